@@ -1,0 +1,67 @@
+cmake_minimum_required(VERSION 3.20)
+project(quadzip VERSION 0.1.0 LANGUAGES CXX)
+
+# Options ------------------------------------------------------------------------------------
+option(QZ_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(QZ_BUILD_TOOLS "Build the quadzip command-line tool" ON)
+option(QZ_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(QZ_WERROR "Treat warnings in quadzip's own code as errors" OFF)
+set(QZ_CORPUS_DIR "${CMAKE_SOURCE_DIR}/../shared/corpus" CACHE PATH "Real test meshes")
+set(QZ_TOOLS_DIR "${CMAKE_SOURCE_DIR}/../shared/tools" CACHE PATH "Independent checking scripts")
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release)
+endif()
+
+set(QZ_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion)
+if(QZ_WERROR)
+  list(APPEND QZ_WARNINGS -Werror)
+endif()
+if(QZ_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+# The library: codec, container, topology. No dependencies. --------------------------------
+add_library(quadzip
+  src/core/crc32.cpp
+  src/connectivity/edge_table.cpp
+  src/connectivity/encoder.cpp
+  src/connectivity/decoder.cpp
+  src/connectivity/stream_v1.cpp
+  src/mesh/topology.cpp
+  src/container.cpp
+  src/quadzip.cpp)
+add_library(quadzip::quadzip ALIAS quadzip)
+target_include_directories(quadzip
+  PUBLIC $<BUILD_INTERFACE:${CMAKE_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>
+  PRIVATE ${CMAKE_SOURCE_DIR}/src)
+target_compile_options(quadzip PRIVATE ${QZ_WARNINGS})
+
+# File formats: consumes the public API only. ------------------------------------------------
+add_library(quadzip_io io/read_obj.cpp io/write_obj.cpp io/compare.cpp)
+target_include_directories(quadzip_io PUBLIC ${CMAKE_SOURCE_DIR}/io)
+target_link_libraries(quadzip_io PUBLIC quadzip)
+target_compile_options(quadzip_io PRIVATE ${QZ_WARNINGS})
+
+if(QZ_BUILD_TOOLS)
+  find_package(CLI11 REQUIRED)
+  add_executable(quadzip_cli tools/quadzip/main.cpp)
+  set_target_properties(quadzip_cli PROPERTIES OUTPUT_NAME quadzip)
+  target_link_libraries(quadzip_cli PRIVATE quadzip_io CLI11::CLI11)
+  target_compile_options(quadzip_cli PRIVATE ${QZ_WARNINGS})
+  install(TARGETS quadzip_cli RUNTIME DESTINATION bin)
+endif()
+
+install(TARGETS quadzip EXPORT quadzipTargets ARCHIVE DESTINATION lib)
+install(DIRECTORY include/ DESTINATION include)
+install(EXPORT quadzipTargets NAMESPACE quadzip:: DESTINATION lib/cmake/quadzip
+        FILE quadzipConfig.cmake)
+
+if(QZ_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()

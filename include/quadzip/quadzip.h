@@ -1,0 +1,161 @@
+// quadzip: lossless compression of quad-dominant polygon meshes.
+//
+// The public API. A Mesh is a plain polygon soup (positions + face corner lists); encode()
+// turns it into a self-describing .qz byte stream and decode() turns it back. decode() is
+// safe on untrusted input: a truncated, corrupted or forged stream yields an Error, never a
+// crash, a hang or an allocation larger than a small multiple of the input size.
+//
+// Vertex renumbering: the decoder emits vertices in the codec's conquest order and faces in
+// conquest order, each rotated to start at its gate corner. EncodeReport::vertex_order and
+// face_order say exactly how the decoded mesh maps back to the input.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <span>
+#include <string>
+#include <utility>
+#include <variant>
+#include <vector>
+
+namespace quadzip {
+
+// ---- errors --------------------------------------------------------------------------------
+
+enum class Error : uint8_t {
+  kInvalidArgument = 1,   // options out of range
+  kNotQuad,               // a face has a degree the codec cannot take yet
+  kDegenerateFace,        // a face repeats a vertex
+  kBadIndex,              // a face references a vertex that does not exist
+  kNonManifoldEdge,       // an edge has more than two faces
+  kInconsistentOrientation,  // two faces traverse an edge in the same direction
+  kNonManifoldVertex,     // a vertex's corners form more than one fan
+  kTooLarge,              // counts beyond what the format can hold
+  kBadMagic,              // not a .qz stream
+  kUnsupportedVersion,    // a major version this build cannot read
+  kTruncated,             // the stream ends early
+  kChecksumMismatch,      // the payload CRC does not match
+  kCorrupt,               // the stream is structurally invalid
+};
+
+// A short, stable name for an error code, e.g. "checksum-mismatch".
+const char* error_name(Error e);
+
+// An error code plus a human-readable message naming the offending element.
+struct Status {
+  Error code;
+  std::string message;
+  int64_t face = -1;  // 0-based index of the offending input face, if any (tools map it to a line)
+};
+
+// Either a value or a Status. Deliberately small: ok(), value(), status().
+template <class T>
+class Result {
+ public:
+  Result(T value) : v_(std::move(value)) {}              // NOLINT: implicit by design
+  Result(Status status) : v_(std::move(status)) {}       // NOLINT
+  bool ok() const { return v_.index() == 0; }
+  T& value() & { return std::get<0>(v_); }
+  const T& value() const& { return std::get<0>(v_); }
+  T&& value() && { return std::get<0>(std::move(v_)); }
+  const Status& status() const { return std::get<1>(v_); }
+
+ private:
+  std::variant<T, Status> v_;
+};
+
+// ---- meshes --------------------------------------------------------------------------------
+
+// A polygon mesh. Face f has corners face_indices[face_offsets[f] .. face_offsets[f+1]).
+// face_offsets is empty or has face_count()+1 entries starting at 0.
+struct Mesh {
+  std::vector<float> positions;        // x, y, z per vertex
+  std::vector<uint32_t> face_indices;  // vertex index per corner
+  std::vector<uint32_t> face_offsets;  // prefix sums of face degrees
+
+  size_t vertex_count() const { return positions.size() / 3; }
+  size_t face_count() const { return face_offsets.empty() ? 0 : face_offsets.size() - 1; }
+  uint32_t face_degree(size_t f) const { return face_offsets[f + 1] - face_offsets[f]; }
+  std::span<const uint32_t> face(size_t f) const {
+    return {face_indices.data() + face_offsets[f], face_degree(f)};
+  }
+  // Appends a face; keeps face_offsets consistent.
+  void add_face(std::span<const uint32_t> corners);
+};
+
+// ---- codec ---------------------------------------------------------------------------------
+
+struct EncodeOptions {
+  // Reserved for later format versions (entropy coding, quantization). v1 has no knobs.
+};
+
+// What the encoder did, for tools, tests and attribute remapping.
+struct EncodeReport {
+  // Decoded vertex i is input vertex vertex_order[i].
+  std::vector<uint32_t> vertex_order;
+  // Decoded face i is input face face_order[i].first read from its corner .second.
+  std::vector<std::pair<uint32_t, uint8_t>> face_order;
+  size_t bytes_total = 0;
+  size_t bytes_connectivity = 0;  // opcodes, hole and handle records, component headers, counts
+  size_t bytes_geometry = 0;
+};
+
+// Compresses a manifold, consistently oriented pure-quad mesh (isolated vertices allowed).
+Result<std::vector<uint8_t>> encode(const Mesh& mesh, const EncodeOptions& options = {},
+                                    EncodeReport* report = nullptr);
+
+// Decompresses a .qz stream. Safe on untrusted input.
+Result<Mesh> decode(std::span<const uint8_t> data);
+
+// Header-level facts about a .qz stream, read without decoding the mesh (but with the
+// checksum verified).
+struct StreamInfo {
+  uint32_t format_major = 0;
+  uint32_t format_minor = 0;
+  uint64_t vertices = 0;
+  uint64_t faces = 0;
+  uint64_t holes = 0;
+  uint64_t components = 0;
+  uint64_t opcodes = 0;
+  uint64_t handles = 0;
+  size_t bytes_total = 0;
+  size_t bytes_connectivity = 0;
+  size_t bytes_geometry = 0;
+};
+Result<StreamInfo> inspect(std::span<const uint8_t> data);
+
+// The thesis's ASCII view of a stream (section 4.7.1): opcode tokens (Q1..Q13, HOLE records),
+// and one handle record per line. Used by `quadzip export-thesis`.
+struct ThesisFiles {
+  std::string codes;
+  std::string handles;
+};
+Result<ThesisFiles> thesis_files(const Mesh& mesh);
+
+// Topology report of any polygon mesh (no codec restrictions). Definitions in docs/ALGORITHM.md.
+struct TopologyReport {
+  size_t vertices = 0;
+  size_t referenced_vertices = 0;
+  size_t faces = 0;
+  size_t edges = 0;
+  std::vector<std::pair<uint32_t, size_t>> degree_histogram;  // (degree, count), ascending
+  size_t components = 0;       // faces connected through shared vertices
+  size_t boundary_loops = 0;   // connected pieces of the graph of one-face edges
+  long long euler_characteristic = 0;  // V_referenced - E + F
+  double genus = 0;            // sum over components of (2 - chi - b) / 2
+  std::vector<double> component_genus;  // per component, in order of first face
+  size_t non_manifold_edges = 0;      // edges with more than two faces
+  size_t non_manifold_vertices = 0;   // vertices whose corners form several fans
+  size_t inconsistent_edges = 0;      // two-face edges traversed twice the same way
+  size_t degenerate_faces = 0;        // faces repeating a vertex
+  size_t bad_indices = 0;             // corners that reference no vertex
+  bool codec_ready = false;           // encode() accepts it
+  std::string codec_problem;          // why not, naming the first offending element
+};
+TopologyReport analyze(const Mesh& mesh);
+
+// Format version written by encode().
+inline constexpr uint32_t kFormatMajor = 1;
+inline constexpr uint32_t kFormatMinor = 0;
+
+}  // namespace quadzip

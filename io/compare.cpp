@@ -1,0 +1,53 @@
+// Round-trip comparison for `quadzip verify` and the tests.
+#include <algorithm>
+#include <cstring>
+
+#include "obj.h"
+
+namespace quadzip::io {
+namespace {
+
+// Faces as oriented cyclic sequences: rotate each to start at its smallest vertex, then sort.
+std::vector<std::vector<uint32_t>> canonical(const Mesh& m, const std::vector<uint32_t>* map) {
+  std::vector<std::vector<uint32_t>> faces(m.face_count());
+  for (size_t f = 0; f < m.face_count(); ++f) {
+    auto c = m.face(f);
+    std::vector<uint32_t> v(c.begin(), c.end());
+    if (map)
+      for (uint32_t& x : v) x = (*map)[x];
+    std::rotate(v.begin(), std::min_element(v.begin(), v.end()), v.end());
+    faces[f] = std::move(v);
+  }
+  std::sort(faces.begin(), faces.end());
+  return faces;
+}
+
+}  // namespace
+
+std::optional<std::string> compare_roundtrip(const Mesh& a, const Mesh& b, const EncodeReport& r) {
+  if (a.vertex_count() != b.vertex_count())
+    return "vertex count " + std::to_string(a.vertex_count()) + " became " +
+           std::to_string(b.vertex_count());
+  if (a.face_count() != b.face_count())
+    return "face count " + std::to_string(a.face_count()) + " became " +
+           std::to_string(b.face_count());
+  if (r.vertex_order.size() != a.vertex_count() || r.face_order.size() != a.face_count())
+    return std::string("encoder report does not cover the mesh");
+  for (size_t i = 0; i < b.vertex_count(); ++i)
+    if (std::memcmp(&b.positions[3 * i], &a.positions[3 * size_t{r.vertex_order[i]}], 12) != 0)
+      return "position of vertex " + std::to_string(r.vertex_order[i] + 1) + " changed";
+  for (size_t f = 0; f < b.face_count(); ++f) {
+    auto [of, rot] = r.face_order[f];
+    auto orig = a.face(of);
+    auto dec = b.face(f);
+    if (orig.size() != dec.size()) return "face " + std::to_string(of + 1) + " changed degree";
+    for (size_t i = 0; i < dec.size(); ++i)
+      if (r.vertex_order[dec[i]] != orig[(rot + i) % orig.size()])
+        return "face " + std::to_string(of + 1) + " changed";
+  }
+  if (canonical(a, nullptr) != canonical(b, &r.vertex_order))
+    return std::string("face sets differ as oriented cyclic sequences");
+  return std::nullopt;
+}
+
+}  // namespace quadzip::io

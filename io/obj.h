@@ -1,0 +1,43 @@
+// Wavefront OBJ reading and writing, and file helpers for the CLI. A separate target that
+// consumes the public API only.
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "quadzip/quadzip.h"
+
+namespace quadzip::io {
+
+struct ObjFile {
+  Mesh mesh;
+  std::vector<uint32_t> face_lines;   // 1-based source line of each face
+  std::vector<std::string> warnings;  // what was read but not kept, said once per kind
+  size_t texcoords = 0, normals = 0;
+};
+
+// Parses OBJ text: `v x y z [w]`, `f` with corners a, a/b, a//c, a/b/c (1-based or negative
+// relative indices), '\' line continuations. Coordinates are rounded once to the nearest
+// float, as strtof does (std::from_chars). Errors name `name:line`.
+Result<ObjFile> parse_obj(std::string_view text, const std::string& name);
+Result<ObjFile> read_obj(const std::string& path);
+
+// Shortest decimal text that reads back to the same float32 bits (std::to_chars).
+std::string write_obj(const Mesh& mesh);
+
+Result<std::vector<uint8_t>> read_file(const std::string& path);
+
+// Writes through a temporary file in the same folder and renames it into place, so a
+// failure never leaves a partial output. Refuses to replace an existing file unless `force`.
+std::optional<Status> write_file_atomic(const std::string& path, std::string_view bytes, bool force);
+
+// Exact round-trip check: decoded face i must be input face face_order[i] read from its gate
+// corner, decoded vertex i must be input vertex vertex_order[i] bit for bit, and the face sets
+// must agree as oriented cyclic sequences. Returns the first difference, or nullopt.
+std::optional<std::string> compare_roundtrip(const Mesh& original, const Mesh& decoded,
+                                             const EncodeReport& report);
+
+}  // namespace quadzip::io

@@ -1,0 +1,154 @@
+// OBJ reader. One pass over the bytes with std::from_chars; no iostreams per token, so that
+// parsing never dominates the codec.
+#include <charconv>
+#include <cstdio>
+#include <fstream>
+#include <map>
+
+#include "obj.h"
+
+namespace quadzip::io {
+namespace {
+
+Status at_line(const std::string& name, size_t line, const std::string& msg) {
+  return Status{Error::kInvalidArgument, name + ":" + std::to_string(line) + ": " + msg};
+}
+
+bool is_space(char c) { return c == ' ' || c == '\t' || c == '\r' || c == '\f' || c == '\v'; }
+
+std::string_view next_token(std::string_view& s) {
+  size_t i = 0;
+  while (i < s.size() && is_space(s[i])) ++i;
+  size_t j = i;
+  while (j < s.size() && !is_space(s[j])) ++j;
+  std::string_view t = s.substr(i, j - i);
+  s.remove_prefix(j);
+  return t;
+}
+
+bool parse_float(std::string_view t, float& out) {
+  if (!t.empty() && t[0] == '+') t.remove_prefix(1);
+  auto [p, ec] = std::from_chars(t.data(), t.data() + t.size(), out);
+  return ec == std::errc() && p == t.data() + t.size();
+}
+
+bool parse_int(std::string_view t, long long& out) {
+  if (!t.empty() && t[0] == '+') t.remove_prefix(1);
+  auto [p, ec] = std::from_chars(t.data(), t.data() + t.size(), out);
+  return ec == std::errc() && p == t.data() + t.size();
+}
+
+}  // namespace
+
+Result<ObjFile> parse_obj(std::string_view text, const std::string& name) {
+  ObjFile obj;
+  Mesh& m = obj.mesh;
+  m.face_offsets.push_back(0);
+  std::map<std::string, size_t> ignored;
+  std::string joined;  // only used for '\' continuations
+  std::vector<long long> raw_corners;
+  size_t line_no = 0;
+  size_t pos = 0;
+  while (pos < text.size()) {
+    size_t end = text.find('\n', pos);
+    if (end == std::string_view::npos) end = text.size();
+    std::string_view line = text.substr(pos, end - pos);
+    pos = end + 1;
+    ++line_no;
+    const size_t first_line = line_no;
+    if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
+    if (!line.empty() && line.back() == '\\') {
+      joined.assign(line.substr(0, line.size() - 1));
+      while (pos < text.size()) {
+        end = text.find('\n', pos);
+        if (end == std::string_view::npos) end = text.size();
+        std::string_view more = text.substr(pos, end - pos);
+        pos = end + 1;
+        ++line_no;
+        if (!more.empty() && more.back() == '\r') more.remove_suffix(1);
+        const bool cont = !more.empty() && more.back() == '\\';
+        joined += ' ';
+        joined.append(more.substr(0, more.size() - cont));
+        if (!cont) break;
+      }
+      line = joined;
+    }
+    std::string_view rest = line;
+    const std::string_view key = next_token(rest);
+    if (key.empty() || key[0] == '#') continue;
+    if (key == "v") {
+      float xyz[3];
+      for (float& c : xyz)
+        if (!parse_float(next_token(rest), c))
+          return at_line(name, first_line, "bad vertex coordinate (expected `v x y z`)");
+      m.positions.insert(m.positions.end(), xyz, xyz + 3);
+    } else if (key == "f" || key == "fo") {
+      size_t n = 0;
+      for (std::string_view tok = next_token(rest); !tok.empty(); tok = next_token(rest), ++n) {
+        const std::string_view vpart = tok.substr(0, tok.find('/'));
+        long long idx;
+        if (!parse_int(vpart, idx) || idx == 0)
+          return at_line(name, first_line, "bad face corner `" + std::string(tok) + "`");
+        const long long count = static_cast<long long>(m.positions.size() / 3);
+        if (idx < 0) {
+          idx += count;
+          if (idx < 0)
+            return at_line(name, first_line, "relative index " + std::string(vpart) +
+                                                 " points before the first vertex");
+        } else {
+          idx -= 1;
+        }
+        m.face_indices.push_back(static_cast<uint32_t>(std::min<long long>(idx, 0xffffffffLL)));
+        raw_corners.push_back(idx);
+      }
+      if (n < 3) return at_line(name, first_line, "face with fewer than 3 corners");
+      m.face_offsets.push_back(static_cast<uint32_t>(m.face_indices.size()));
+      obj.face_lines.push_back(static_cast<uint32_t>(first_line));
+    } else if (key == "vt") {
+      ++obj.texcoords;
+    } else if (key == "vn") {
+      ++obj.normals;
+    } else {
+      ++ignored[std::string(key)];
+    }
+  }
+  const long long nv = static_cast<long long>(m.positions.size() / 3);
+  for (size_t f = 0; f + 1 < m.face_offsets.size(); ++f)
+    for (uint32_t c = m.face_offsets[f]; c < m.face_offsets[f + 1]; ++c)
+      if (raw_corners[c] >= nv)
+        return at_line(name, obj.face_lines[f], "face references vertex " +
+                                                    std::to_string(raw_corners[c] + 1) +
+                                                    " but the file defines " +
+                                                    std::to_string(nv) + " vertices");
+  if (m.face_offsets.size() == 1) m.face_offsets.clear();
+  if (obj.texcoords || obj.normals)
+    obj.warnings.push_back(std::to_string(obj.texcoords) + " texture coordinates (vt) and " +
+                           std::to_string(obj.normals) +
+                           " normals (vn) are not supported yet and are dropped");
+  for (auto& [k, n] : ignored)
+    obj.warnings.push_back(std::to_string(n) + " `" + k + "` line" + (n > 1 ? "s" : "") +
+                           " ignored");
+  return obj;
+}
+
+Result<std::vector<uint8_t>> read_file(const std::string& path) {
+  std::FILE* f = std::fopen(path.c_str(), "rb");
+  if (!f) return Status{Error::kInvalidArgument, path + ": cannot open for reading"};
+  std::vector<uint8_t> data;
+  uint8_t buf[1 << 16];
+  size_t n;
+  while ((n = std::fread(buf, 1, sizeof buf, f)) > 0) data.insert(data.end(), buf, buf + n);
+  const bool err = std::ferror(f);
+  std::fclose(f);
+  if (err) return Status{Error::kInvalidArgument, path + ": read error"};
+  return data;
+}
+
+Result<ObjFile> read_obj(const std::string& path) {
+  auto data = read_file(path);
+  if (!data.ok()) return data.status();
+  const auto& d = data.value();
+  return parse_obj(std::string_view(reinterpret_cast<const char*>(d.data()), d.size()), path);
+}
+
+}  // namespace quadzip::io

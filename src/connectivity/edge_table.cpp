@@ -1,0 +1,150 @@
+// Edge Table construction (thesis 4.2.1, Algorithm 1, made precise in design/connectivity.md
+// 1.1 and 6). Linear time: twins are found through a per-vertex list of outgoing half-edges
+// (a CSR array), not a hash map, so the cost is O(sum of valence^2) which is O(F) for meshes
+// of bounded valence and stays fast on the valence-360 poles of real data.
+#include "connectivity/edge_table.h"
+
+#include <string>
+
+#include "core/status.h"
+
+namespace quadzip::conn {
+namespace {
+
+constexpr uint32_t kNone = 0xffffffffu;
+
+std::string vtx(uint32_t v) { return std::to_string(v + 1); }
+std::string fc(uint32_t f) { return std::to_string(f + 1); }
+
+Status face_error(Error code, uint32_t face, std::string msg) {
+  Status s = make_error(code, std::move(msg));
+  s.face = face;
+  return s;
+}
+
+}  // namespace
+
+Result<EdgeTable> build_edge_table(const Mesh& mesh) {
+  const size_t nv = mesh.vertex_count();
+  const size_t nf = mesh.face_count();
+  if (nv >= kNone || nf >= kNone / 8)
+    return make_error(Error::kTooLarge, "mesh too large for 32-bit ids");
+
+  EdgeTable t;
+  t.nv_ = static_cast<uint32_t>(nv);
+  t.nq_ = static_cast<uint32_t>(nf);
+  t.E_.reserve(4 * nf);
+  for (uint32_t f = 0; f < nf; ++f) {
+    auto c = mesh.face(f);
+    if (c.size() != 4)
+      return face_error(Error::kNotQuad, f,
+                        "face " + fc(f) + " has " + std::to_string(c.size()) +
+                            " corners; this format codes quads only (try `quadzip quadify`)");
+    for (uint32_t v : c)
+      if (v >= nv)
+        return face_error(Error::kBadIndex, f,
+                          "face " + fc(f) + " references vertex " + vtx(v) + " but the mesh has " +
+                              std::to_string(nv) + " vertices");
+    for (int i = 0; i < 4; ++i)
+      for (int j = i + 1; j < 4; ++j)
+        if (c[i] == c[j])
+          return face_error(Error::kDegenerateFace, f,
+                            "face " + fc(f) + " is degenerate: vertex " + vtx(c[i]) +
+                                " appears twice; remove or repair the face");
+    t.E_.insert(t.E_.end(), c.begin(), c.end());
+  }
+
+  // Outgoing half-edges of every vertex, grouped by start vertex.
+  const uint32_t nh = static_cast<uint32_t>(t.E_.size());
+  std::vector<uint32_t> out_start(nv + 1, 0), out(nh);
+  for (uint32_t h = 0; h < nh; ++h) ++out_start[t.E_[h] + 1];
+  for (size_t v = 0; v < nv; ++v) out_start[v + 1] += out_start[v];
+  {
+    std::vector<uint32_t> fill(out_start.begin(), out_start.end() - 1);
+    for (uint32_t h = 0; h < nh; ++h) out[fill[t.E_[h]]++] = h;
+  }
+  auto end_of = [&](uint32_t h) { return t.E_[(h & ~3u) | ((h + 1) & 3u)]; };
+
+  t.O_.assign(nh, kNone);
+  for (uint32_t h = 0; h < nh; ++h) {
+    const uint32_t u = t.E_[h], v = end_of(h);
+    uint32_t same = 0, twin = kNone, opposite = 0;
+    for (uint32_t k = out_start[u]; k < out_start[u + 1]; ++k)
+      if (end_of(out[k]) == v) ++same;
+    for (uint32_t k = out_start[v]; k < out_start[v + 1]; ++k)
+      if (end_of(out[k]) == u) twin = out[k], ++opposite;
+    if (same + opposite > 2)
+      return face_error(Error::kNonManifoldEdge, h / 4,
+                        "edge (" + vtx(u) + ", " + vtx(v) + ") of face " + fc(h / 4) + " has " +
+                            std::to_string(same + opposite) +
+                            " faces; the codec needs at most two per edge (non-manifold edge)");
+    if (same > 1)
+      return face_error(Error::kInconsistentOrientation, h / 4,
+                        "edge (" + vtx(u) + ", " + vtx(v) + ") is traversed in the same direction "
+                            "by two faces, one of them face " + fc(h / 4) +
+                            " (inconsistent orientation); re-orient the faces consistently");
+    t.O_[h] = twin;
+  }
+
+  // Border loops -> virtual hole faces. Each border half-edge u->v contributes hole half-edge
+  // v->u; the next border half-edge of the loop is the one ending at u.
+  std::vector<uint32_t> border_ending_at(nv, kNone);
+  for (uint32_t h = 0; h < nh; ++h) {
+    if (t.O_[h] != kNone) continue;
+    const uint32_t v = end_of(h);
+    if (border_ending_at[v] != kNone)
+      return face_error(Error::kNonManifoldVertex, h / 4,
+                        "vertex " + vtx(v) + " lies on the border twice (two holes or sheets "
+                            "touch there, at face " + fc(h / 4) +
+                            "); split it into one vertex per fan");
+    border_ending_at[v] = h;
+  }
+  std::vector<uint8_t> in_hole(nh, 0);
+  t.hole_start_.assign(1, nh);
+  for (uint32_t h = 0; h < nh; ++h) {
+    if (t.O_[h] != kNone || in_hole[h]) continue;
+    const uint32_t hole = t.hole_count();
+    uint32_t b = h;
+    do {
+      in_hole[b] = 1;
+      const uint32_t hh = static_cast<uint32_t>(t.E_.size());
+      t.E_.push_back(end_of(b));
+      t.O_.push_back(b);
+      t.O_[b] = hh;
+      t.hole_of_.push_back(hole);
+      b = border_ending_at[t.E_[b]];
+      // b == kNone cannot happen: at every vertex of an edge-manifold oriented surface the
+      // border half-edges in and out are equally many.
+    } while (b != h && b != kNone && !in_hole[b]);
+    if (b != h)
+      return face_error(Error::kNonManifoldVertex, h / 4,
+                        "the border through face " + fc(h / 4) + " does not close into a loop");
+    t.hole_start_.push_back(static_cast<uint32_t>(t.E_.size()));
+  }
+
+  // One corner fan per vertex on the capped surface: the rotation x -> twin(prev(x)) around
+  // each vertex must be a single cycle.
+  const uint32_t nall = t.half_edge_count();
+  std::vector<uint8_t> seen(nall, 0);
+  std::vector<uint8_t> fans(nv, 0);
+  for (uint32_t h = 0; h < nall; ++h) {
+    if (seen[h]) continue;
+    uint32_t x = h;
+    do {
+      seen[x] = 1;
+      x = t.O_[t.prev(HalfEdgeId(x)).v];
+    } while (!seen[x]);
+    const uint32_t v = t.E_[h];
+    if (++fans[v] > 1) {
+      uint32_t f = t.face(HalfEdgeId(h)).v;
+      if (f >= t.nq_) f = t.O_[h] / 4;
+      return face_error(Error::kNonManifoldVertex, f,
+                        "vertex " + vtx(v) + " is non-manifold: its faces form several fans "
+                            "(e.g. two surfaces touch at this vertex, near face " + fc(f) +
+                            "); split it into one vertex per fan");
+    }
+  }
+  return t;
+}
+
+}  // namespace quadzip::conn

@@ -1,0 +1,72 @@
+// Container framing. The CRC covers the whole payload so that corruption which would still
+// decode to *some* valid mesh (design/connectivity.md 8: 362 of 5,000 mutations) is caught.
+#include "container.h"
+
+#include <string>
+
+#include "core/byte_io.h"
+#include "core/crc32.h"
+#include "core/status.h"
+
+namespace quadzip {
+namespace {
+constexpr uint8_t kMagic[4] = {'Q', 'Z', 'I', 'P'};
+}
+
+std::vector<uint8_t> write_container(std::span<const Section> sections) {
+  core::ByteWriter payload;
+  for (const Section& s : sections) {
+    payload.u8(s.id);
+    payload.varint(s.bytes.size());
+    payload.bytes(s.bytes);
+  }
+  core::ByteWriter out;
+  out.bytes(kMagic);
+  out.u8(static_cast<uint8_t>(kFormatMajor));
+  out.u8(static_cast<uint8_t>(kFormatMinor));
+  out.u16(0);
+  out.u64(payload.size());
+  out.u32(core::crc32(payload.buffer()));
+  out.bytes(payload.buffer());
+  return std::move(out.buffer());
+}
+
+Result<Container> read_container(std::span<const uint8_t> data) {
+  if (data.size() < 4 || !std::equal(kMagic, kMagic + 4, data.begin()))
+    return make_error(Error::kBadMagic, "not a quadzip file (bad magic)");
+  if (data.size() < kHeaderSize) return make_error(Error::kTruncated, "header truncated");
+  core::ByteReader in(data.subspan(4));
+  Container c;
+  c.major = in.u8();
+  c.minor = in.u8();
+  const uint16_t flags = in.u16();
+  const uint64_t size = in.u64();
+  const uint32_t crc = in.u32();
+  if (c.major != kFormatMajor)
+    return make_error(Error::kUnsupportedVersion,
+                      "format version " + std::to_string(c.major) + "." + std::to_string(c.minor) +
+                          " is not supported by this build (it reads " +
+                          std::to_string(kFormatMajor) + ".x)");
+  if (flags != 0) return make_error(Error::kCorrupt, "unknown header flags");
+  if (size > data.size() - kHeaderSize)
+    return make_error(Error::kTruncated, "file truncated: payload of " + std::to_string(size) +
+                                             " bytes declared, " +
+                                             std::to_string(data.size() - kHeaderSize) + " present");
+  if (size < data.size() - kHeaderSize)
+    return make_error(Error::kCorrupt, "trailing bytes after the payload");
+  auto payload = data.subspan(kHeaderSize);
+  if (core::crc32(payload) != crc)
+    return make_error(Error::kChecksumMismatch, "checksum mismatch: the file is corrupted");
+  core::ByteReader p(payload);
+  while (p.remaining() > 0) {
+    const uint8_t id = p.u8();
+    const uint64_t len = p.varint();
+    if (!p.ok() || len > p.remaining()) return make_error(Error::kCorrupt, "bad section size");
+    auto bytes = p.bytes(len);
+    if (id >= 128) continue;  // optional section of a later minor version
+    c.sections.push_back({id, bytes});
+  }
+  return c;
+}
+
+}  // namespace quadzip

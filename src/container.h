@@ -1,0 +1,33 @@
+// The .qz container (docs/FORMAT.md, "Container"): magic, major.minor version, payload size,
+// CRC-32 of the payload, then sections (id, size, bytes).
+#pragma once
+
+#include <cstdint>
+#include <span>
+#include <vector>
+
+#include "quadzip/quadzip.h"
+
+namespace quadzip {
+
+enum class SectionId : uint8_t { kConnectivity = 1, kGeometry = 2 };
+
+struct Section {
+  uint8_t id;
+  std::span<const uint8_t> bytes;
+};
+
+struct Container {
+  uint32_t major = 0, minor = 0;
+  std::vector<Section> sections;  // in stream order; views into the input
+};
+
+inline constexpr size_t kHeaderSize = 20;
+
+std::vector<uint8_t> write_container(std::span<const Section> sections);
+
+// Checks magic, version, sizes and checksum, and splits the payload into sections. Optional
+// sections (id >= 128) of later minor versions are skipped.
+Result<Container> read_container(std::span<const uint8_t> data);
+
+}  // namespace quadzip

@@ -1,0 +1,165 @@
+// The public API: encode/decode/inspect glue between the container, the connectivity codec
+// and the geometry section. Geometry in v1 is float32 positions in decoder vertex order.
+#include "quadzip/quadzip.h"
+
+#include <optional>
+#include <string>
+
+#include "connectivity/decoder.h"
+#include "connectivity/edge_table.h"
+#include "connectivity/encoder.h"
+#include "connectivity/opcodes.h"
+#include "connectivity/stream_v1.h"
+#include "container.h"
+#include "core/byte_io.h"
+#include "core/status.h"
+
+namespace quadzip {
+
+const char* error_name(Error e) {
+  switch (e) {
+    case Error::kInvalidArgument: return "invalid-argument";
+    case Error::kNotQuad: return "not-quad";
+    case Error::kDegenerateFace: return "degenerate-face";
+    case Error::kBadIndex: return "bad-index";
+    case Error::kNonManifoldEdge: return "non-manifold-edge";
+    case Error::kInconsistentOrientation: return "inconsistent-orientation";
+    case Error::kNonManifoldVertex: return "non-manifold-vertex";
+    case Error::kTooLarge: return "too-large";
+    case Error::kBadMagic: return "bad-magic";
+    case Error::kUnsupportedVersion: return "unsupported-version";
+    case Error::kTruncated: return "truncated";
+    case Error::kChecksumMismatch: return "checksum-mismatch";
+    case Error::kCorrupt: return "corrupt";
+  }
+  return "unknown";
+}
+
+void Mesh::add_face(std::span<const uint32_t> corners) {
+  if (face_offsets.empty()) face_offsets.push_back(0);
+  face_indices.insert(face_indices.end(), corners.begin(), corners.end());
+  face_offsets.push_back(static_cast<uint32_t>(face_indices.size()));
+}
+
+namespace {
+
+std::optional<Status> check_mesh_arrays(const Mesh& m) {
+  if (m.positions.size() % 3) return make_error(Error::kInvalidArgument, "positions not xyz");
+  if (!m.face_offsets.empty() &&
+      (m.face_offsets.front() != 0 || m.face_offsets.back() != m.face_indices.size()))
+    return make_error(Error::kInvalidArgument, "face_offsets do not cover face_indices");
+  for (size_t f = 0; f + 1 < m.face_offsets.size(); ++f)
+    if (m.face_offsets[f + 1] < m.face_offsets[f])
+      return make_error(Error::kInvalidArgument, "face_offsets decrease");
+  if (m.face_offsets.empty() && !m.face_indices.empty())
+    return make_error(Error::kInvalidArgument, "face_indices without face_offsets");
+  return std::nullopt;
+}
+
+struct Parsed {
+  conn::ConnectivityCode code;
+  std::span<const uint8_t> geometry;
+  size_t conn_bytes = 0;
+  uint32_t major = 0, minor = 0;
+};
+
+Result<Parsed> parse(std::span<const uint8_t> data) {
+  QZ_TRY_ASSIGN(c, read_container(data));
+  if (c.sections.size() != 2 || c.sections[0].id != uint8_t(SectionId::kConnectivity) ||
+      c.sections[1].id != uint8_t(SectionId::kGeometry))
+    return make_error(Error::kCorrupt, "expected a connectivity and a geometry section");
+  QZ_TRY_ASSIGN(code, conn::read_connectivity_v1(c.sections[0].bytes));
+  Parsed p{std::move(code), c.sections[1].bytes, c.sections[0].bytes.size(), c.major, c.minor};
+  if (p.geometry.size() != 12ull * p.code.vertex_count)
+    return make_error(Error::kCorrupt, "geometry section size does not match the vertex count");
+  return p;
+}
+
+}  // namespace
+
+Result<std::vector<uint8_t>> encode(const Mesh& mesh, const EncodeOptions&, EncodeReport* report) {
+  if (auto s = check_mesh_arrays(mesh)) return *s;
+  QZ_TRY_ASSIGN(table, conn::build_edge_table(mesh));
+  conn::ConquestOrder order;
+  const conn::ConnectivityCode code = conn::encode_connectivity(table, &order);
+  core::ByteWriter conn_bytes;
+  conn::write_connectivity_v1(code, conn_bytes);
+  core::ByteWriter geom;
+  for (uint32_t v : order.vertex_order)
+    for (int a = 0; a < 3; ++a) geom.f32(mesh.positions[3 * size_t{v} + a]);
+  const Section sections[] = {{uint8_t(SectionId::kConnectivity), conn_bytes.buffer()},
+                              {uint8_t(SectionId::kGeometry), geom.buffer()}};
+  std::vector<uint8_t> out = write_container(sections);
+  if (report) {
+    report->vertex_order = std::move(order.vertex_order);
+    report->face_order = std::move(order.face_order);
+    report->bytes_total = out.size();
+    report->bytes_geometry = geom.size();
+    report->bytes_connectivity = out.size() - geom.size();  // everything but the positions
+  }
+  return out;
+}
+
+Result<Mesh> decode(std::span<const uint8_t> data) {
+  QZ_TRY_ASSIGN(p, parse(data));
+  QZ_TRY_ASSIGN(corners, conn::decode_connectivity(p.code));
+  Mesh m;
+  m.positions.resize(3ull * p.code.vertex_count);
+  core::ByteReader g(p.geometry);
+  for (float& x : m.positions) x = g.f32();
+  m.face_indices = std::move(corners);
+  if (!m.face_indices.empty()) {
+    m.face_offsets.resize(m.face_indices.size() / 4 + 1);
+    for (size_t f = 0; f < m.face_offsets.size(); ++f) m.face_offsets[f] = uint32_t(4 * f);
+  }
+  // The structural checks make the result a closed-up wrap; this makes it provably an
+  // oriented 2-manifold with one fan per vertex (design/connectivity.md 8, last item).
+  if (auto t = conn::build_edge_table(m); !t.ok())
+    return make_error(Error::kCorrupt, "decoded mesh is not a manifold: " + t.status().message);
+  return m;
+}
+
+Result<StreamInfo> inspect(std::span<const uint8_t> data) {
+  QZ_TRY_ASSIGN(p, parse(data));
+  StreamInfo s;
+  s.format_major = p.major;
+  s.format_minor = p.minor;
+  s.vertices = p.code.vertex_count;
+  s.faces = p.code.quad_count;
+  s.holes = p.code.hole_count;
+  s.components = p.code.roots.size();
+  s.opcodes = p.code.ops.size();
+  s.handles = p.code.handles.size();
+  s.bytes_total = data.size();
+  s.bytes_geometry = p.geometry.size();
+  s.bytes_connectivity = data.size() - p.geometry.size();
+  return s;
+}
+
+Result<ThesisFiles> thesis_files(const Mesh& mesh) {
+  QZ_TRY_ASSIGN(table, conn::build_edge_table(mesh));
+  const conn::ConnectivityCode code = conn::encode_connectivity(table, nullptr);
+  ThesisFiles out;
+  size_t hole = 0, bit = 0;
+  for (size_t i = 0; i < code.ops.size(); ++i) {
+    if (i) out.codes += (i % 16 == 0) ? '\n' : ' ';
+    const uint8_t op = code.ops[i];
+    if (op != conn::kOpHole) {
+      out.codes += 'Q';
+      out.codes += std::to_string(op);
+      continue;
+    }
+    const uint32_t k = code.hole_degrees[hole++];
+    out.codes += "HOLE:" + std::to_string(k) + ":";
+    for (uint32_t j = 0; j + 2 < k; ++j) out.codes += char('0' + code.hole_bits[bit++]);
+    out.codes += ':';
+    for (uint32_t j = 1; j < k; ++j) out.codes += char('0' + code.hole_bits[bit++]);
+  }
+  if (!out.codes.empty()) out.codes += '\n';
+  for (const conn::HandleRecord& h : code.handles)
+    out.handles += std::to_string(h.face) + " " + std::to_string(h.local) + " " +
+                   std::to_string(h.gate_face) + " " + std::to_string(h.gate_local) + "\n";
+  return out;
+}
+
+}  // namespace quadzip

@@ -1,0 +1,282 @@
+// quadzip command-line tool: compress, decompress, verify, info, export-thesis.
+// Errors are one line `quadzip: error: ...` on stderr and exit code 1 (2 for usage errors).
+#include <CLI/CLI.hpp>
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <string>
+
+#include "obj.h"
+#include "quadzip/quadzip.h"
+
+namespace fs = std::filesystem;
+using namespace quadzip;
+
+namespace {
+
+struct Failure {
+  std::string message;
+};
+
+bool g_quiet = false;
+
+void warn(const std::string& msg) {
+  if (!g_quiet) std::fprintf(stderr, "quadzip: warning: %s\n", msg.c_str());
+}
+
+// Reads an OBJ or fails with its problems named; warns about what is dropped.
+io::ObjFile load_obj(const std::string& path) {
+  auto obj = io::read_obj(path);
+  if (!obj.ok()) throw Failure{obj.status().message};
+  for (const std::string& w : obj.value().warnings) warn(path + ": " + w);
+  return std::move(obj).value();
+}
+
+// An encoder error with the face's source line when it names a face.
+Failure mesh_failure(const std::string& path, const io::ObjFile& obj, const Status& s) {
+  std::string where = path;
+  if (s.face >= 0 && size_t(s.face) < obj.face_lines.size())
+    where += ":" + std::to_string(obj.face_lines[s.face]);
+  return Failure{where + ": " + s.message};
+}
+
+std::vector<uint8_t> load_bytes(const std::string& path) {
+  auto d = io::read_file(path);
+  if (!d.ok()) throw Failure{d.status().message};
+  return std::move(d).value();
+}
+
+double bpv(size_t bytes, size_t vertices) {
+  return vertices ? 8.0 * double(bytes) / double(vertices) : 0.0;
+}
+
+std::string default_output(const std::string& in, const char* ext) {
+  return fs::path(in).replace_extension(ext).string();
+}
+
+void write_out(const std::string& path, std::string_view bytes, bool force) {
+  if (auto s = io::write_file_atomic(path, bytes, force)) throw Failure{s->message};
+}
+
+std::string_view as_text(const std::vector<uint8_t>& b) {
+  return {reinterpret_cast<const char*>(b.data()), b.size()};
+}
+
+int cmd_compress(const std::string& in, std::string out, bool force) {
+  if (out.empty()) out = default_output(in, ".qz");
+  io::ObjFile obj = load_obj(in);
+  EncodeReport rep;
+  auto enc = encode(obj.mesh, {}, &rep);
+  if (!enc.ok()) throw mesh_failure(in, obj, enc.status());
+  write_out(out, as_text(enc.value()), force);
+  if (!g_quiet)
+    std::printf("%s -> %s: %zu vertices, %zu faces, %zu bytes (connectivity %zu B = %.3f bpv, "
+                "geometry %zu B)\n",
+                in.c_str(), out.c_str(), obj.mesh.vertex_count(), obj.mesh.face_count(),
+                rep.bytes_total, rep.bytes_connectivity,
+                bpv(rep.bytes_connectivity, obj.mesh.vertex_count()), rep.bytes_geometry);
+  return 0;
+}
+
+int cmd_decompress(const std::string& in, std::string out, bool force) {
+  if (out.empty()) out = default_output(in, ".obj");
+  auto mesh = decode(load_bytes(in));
+  if (!mesh.ok()) throw Failure{in + ": " + mesh.status().message};
+  write_out(out, io::write_obj(mesh.value()), force);
+  if (!g_quiet)
+    std::printf("%s -> %s: %zu vertices, %zu faces\n", in.c_str(), out.c_str(),
+                mesh.value().vertex_count(), mesh.value().face_count());
+  return 0;
+}
+
+int cmd_verify(const std::string& in) {
+  io::ObjFile obj = load_obj(in);
+  const size_t obj_bytes = fs::file_size(in);
+  EncodeReport rep;
+  auto t0 = std::chrono::steady_clock::now();
+  auto enc = encode(obj.mesh, {}, &rep);
+  if (!enc.ok()) throw mesh_failure(in, obj, enc.status());
+  auto t1 = std::chrono::steady_clock::now();
+  auto dec = decode(enc.value());
+  auto t2 = std::chrono::steady_clock::now();
+  if (!dec.ok()) throw Failure{in + ": decoding our own stream failed: " + dec.status().message};
+  if (auto diff = io::compare_roundtrip(obj.mesh, dec.value(), rep))
+    throw Failure{in + ": round trip differs: " + *diff};
+  const size_t nv = obj.mesh.vertex_count();
+  auto ms = [](auto a, auto b) { return std::chrono::duration<double, std::milli>(b - a).count(); };
+  std::printf("%s: identical after round trip (%zu vertices, %zu faces)\n", in.c_str(), nv,
+              obj.mesh.face_count());
+  std::printf("  OBJ %zu B -> qz %zu B (%.2fx smaller)\n", obj_bytes, rep.bytes_total,
+              rep.bytes_total ? double(obj_bytes) / double(rep.bytes_total) : 0.0);
+  std::printf("  connectivity %zu B = %.3f bits/vertex; geometry %zu B = %.1f bits/vertex\n",
+              rep.bytes_connectivity, bpv(rep.bytes_connectivity, nv), rep.bytes_geometry,
+              bpv(rep.bytes_geometry, nv));
+  std::printf("  encode %.2f ms, decode %.2f ms\n", ms(t0, t1), ms(t1, t2));
+  return 0;
+}
+
+void print_mesh_info(const std::string& path, bool json) {
+  io::ObjFile obj = load_obj(path);
+  const TopologyReport r = analyze(obj.mesh);
+  if (json) {
+    std::string hist;
+    for (auto [d, n] : r.degree_histogram)
+      hist += (hist.empty() ? "" : ", ") + ("\"" + std::to_string(d) + "\": " + std::to_string(n));
+    std::string genus;
+    for (double g : r.component_genus) genus += (genus.empty() ? "" : ", ") + std::to_string(g);
+    std::printf(
+        "{\"file\": \"%s\", \"kind\": \"mesh\", \"vertices\": %zu, \"referenced_vertices\": %zu, "
+        "\"faces\": %zu, \"edges\": %zu, \"face_degrees\": {%s}, \"components\": %zu, "
+        "\"boundary_loops\": %zu, \"euler_characteristic\": %lld, \"genus\": %g, "
+        "\"component_genus\": [%s], \"non_manifold_edges\": %zu, \"non_manifold_vertices\": %zu, "
+        "\"inconsistent_edges\": %zu, \"degenerate_faces\": %zu, \"texcoords\": %zu, "
+        "\"normals\": %zu, \"codec_ready\": %s}\n",
+        path.c_str(), r.vertices, r.referenced_vertices, r.faces, r.edges, hist.c_str(),
+        r.components, r.boundary_loops, r.euler_characteristic, r.genus, genus.c_str(),
+        r.non_manifold_edges, r.non_manifold_vertices, r.inconsistent_edges, r.degenerate_faces,
+        obj.texcoords, obj.normals, r.codec_ready ? "true" : "false");
+    return;
+  }
+  std::printf("%s\n  vertices %zu (%zu referenced), faces %zu, edges %zu\n", path.c_str(),
+              r.vertices, r.referenced_vertices, r.faces, r.edges);
+  std::printf("  face degrees:");
+  for (auto [d, n] : r.degree_histogram) std::printf(" %u:%zu", d, n);
+  std::printf("\n  components %zu, boundary loops %zu, Euler characteristic %lld, genus %g\n",
+              r.components, r.boundary_loops, r.euler_characteristic, r.genus);
+  if (r.components > 1 && r.components <= 16) {
+    std::printf("  genus per component:");
+    for (double g : r.component_genus) std::printf(" %g", g);
+    std::printf("\n");
+  }
+  std::printf("  non-manifold edges %zu, non-manifold vertices %zu, inconsistently oriented "
+              "edges %zu, degenerate faces %zu\n",
+              r.non_manifold_edges, r.non_manifold_vertices, r.inconsistent_edges,
+              r.degenerate_faces);
+  if (r.codec_ready) {
+    std::printf("  codec: ready (quadzip compress can take it)\n");
+  } else {
+    auto enc = encode(obj.mesh);  // for the face's line number
+    std::printf("  codec: not ready: %s\n",
+                mesh_failure(path, obj, enc.ok() ? Status{} : enc.status()).message.c_str());
+  }
+}
+
+void print_stream_info(const std::string& path, const std::vector<uint8_t>& bytes, bool json) {
+  auto info = inspect(bytes);
+  if (!info.ok()) throw Failure{path + ": " + info.status().message};
+  const StreamInfo& s = info.value();
+  if (json) {
+    std::printf("{\"file\": \"%s\", \"kind\": \"qz\", \"format_version\": \"%u.%u\", "
+                "\"vertices\": %llu, \"faces\": %llu, \"holes\": %llu, \"components\": %llu, "
+                "\"handles\": %llu, \"bytes_total\": %zu, \"bytes_connectivity\": %zu, "
+                "\"bytes_geometry\": %zu, \"bpv_connectivity\": %.4f}\n",
+                path.c_str(), s.format_major, s.format_minor, (unsigned long long)s.vertices,
+                (unsigned long long)s.faces, (unsigned long long)s.holes,
+                (unsigned long long)s.components, (unsigned long long)s.handles, s.bytes_total,
+                s.bytes_connectivity, s.bytes_geometry, bpv(s.bytes_connectivity, s.vertices));
+    return;
+  }
+  std::printf("%s: quadzip format %u.%u\n  vertices %llu, quads %llu, holes %llu, components "
+              "%llu, handle records %llu\n  bytes: total %zu, connectivity %zu (%.3f bpv), "
+              "geometry %zu\n",
+              path.c_str(), s.format_major, s.format_minor, (unsigned long long)s.vertices,
+              (unsigned long long)s.faces, (unsigned long long)s.holes,
+              (unsigned long long)s.components, (unsigned long long)s.handles, s.bytes_total,
+              s.bytes_connectivity, bpv(s.bytes_connectivity, s.vertices), s.bytes_geometry);
+}
+
+int cmd_info(const std::string& path, bool json) {
+  std::vector<uint8_t> head = load_bytes(path);
+  if (head.size() >= 4 && head[0] == 'Q' && head[1] == 'Z' && head[2] == 'I' && head[3] == 'P')
+    print_stream_info(path, head, json);
+  else
+    print_mesh_info(path, json);
+  return 0;
+}
+
+int cmd_export_thesis(const std::string& in, const std::string& dir, bool force) {
+  io::ObjFile obj = load_obj(in);
+  EncodeReport rep;
+  auto enc = encode(obj.mesh, {}, &rep);
+  if (!enc.ok()) throw mesh_failure(in, obj, enc.status());
+  auto files = thesis_files(obj.mesh);
+  if (!files.ok()) throw mesh_failure(in, obj, files.status());
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  if (ec) throw Failure{dir + ": cannot create folder: " + ec.message()};
+  std::string vertices;
+  char buf[96];
+  for (uint32_t v : rep.vertex_order) {
+    const float* p = &obj.mesh.positions[3 * size_t{v}];
+    std::snprintf(buf, sizeof buf, "%.9g %.9g %.9g\n", p[0], p[1], p[2]);
+    vertices += buf;
+  }
+  write_out(dir + "/codes", files.value().codes, force);
+  write_out(dir + "/handles", files.value().handles, force);
+  write_out(dir + "/vertices", vertices, force);
+  if (!g_quiet) std::printf("wrote %s/codes, %s/handles, %s/vertices\n", dir.c_str(), dir.c_str(), dir.c_str());
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{
+      "quadzip: lossless compression of quad meshes (thesis chapter 4: Edge Table, quad\n"
+      "conquest with opcodes Q1..Q13, Wrap&Zip decoding).\n\n"
+      "  quadzip compress mesh.obj -o mesh.qz      compress an OBJ quad mesh\n"
+      "  quadzip decompress mesh.qz -o back.obj    restore it\n"
+      "  quadzip verify mesh.obj                   round trip in memory, compare, print sizes\n"
+      "  quadzip info mesh.obj | mesh.qz [--json]  topology report, or stream facts\n\n"
+      "Lossless: every face comes back as the same oriented cycle of vertices and every\n"
+      "position bit for bit (float32); unused vertices are kept. The vertex order and the\n"
+      "face order change (the decoder's conquest order), and each face may start at another\n"
+      "corner. Texture coordinates and normals are not supported yet: they are dropped with a\n"
+      "warning. Input must be a manifold, consistently oriented pure-quad mesh; other input is\n"
+      "refused with the first offending face, edge or vertex named."};
+  app.require_subcommand(1);
+  app.add_flag("-q,--quiet", g_quiet, "print nothing but errors");
+  std::string in, out, dir;
+  bool force = false, json = false;
+
+  auto* c = app.add_subcommand("compress", "OBJ -> .qz");
+  c->add_option("input", in, "input OBJ quad mesh")->required()->check(CLI::ExistingFile);
+  c->add_option("-o,--output", out, "output .qz (default: input with .qz)");
+  c->add_flag("-f,--force", force, "overwrite an existing output");
+  auto* d = app.add_subcommand("decompress", ".qz -> OBJ");
+  d->add_option("input", in, "input .qz")->required()->check(CLI::ExistingFile);
+  d->add_option("-o,--output", out, "output OBJ (default: input with .obj)");
+  d->add_flag("-f,--force", force, "overwrite an existing output");
+  auto* v = app.add_subcommand("verify", "compress and decompress in memory; exit 0 only if identical");
+  v->add_option("input", in, "input OBJ")->required()->check(CLI::ExistingFile);
+  auto* i = app.add_subcommand("info", "topology report of a mesh, or the facts of a .qz");
+  i->add_option("file", in, "OBJ or .qz")->required()->check(CLI::ExistingFile);
+  i->add_flag("--json", json, "one JSON object on stdout");
+  auto* t = app.add_subcommand("export-thesis",
+                               "write the thesis's ASCII files (4.7.1): DIR/codes, DIR/handles, DIR/vertices");
+  t->add_option("input", in, "input OBJ")->required()->check(CLI::ExistingFile);
+  t->add_option("dir", dir, "output folder")->required();
+  t->add_flag("-f,--force", force, "overwrite existing files");
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    if (e.get_exit_code() == 0) return app.exit(e);
+    std::fprintf(stderr, "quadzip: error: %s\nRun `quadzip --help` for usage.\n", e.what());
+    return 2;
+  }
+  try {
+    if (*c) return cmd_compress(in, out, force);
+    if (*d) return cmd_decompress(in, out, force);
+    if (*v) return cmd_verify(in);
+    if (*i) return cmd_info(in, json);
+    if (*t) return cmd_export_thesis(in, dir, force);
+  } catch (const Failure& f) {
+    std::fprintf(stderr, "quadzip: error: %s\n", f.message.c_str());
+    return 1;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "quadzip: error: %s\n", e.what());
+    return 1;
+  }
+  return 2;
+}
