@@ -1,1 +1,27 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
 
+add_executable(quadzip_tests
+  random_meshes.cpp
+  test_opcodes.cpp
+  test_edge_table.cpp
+  test_golden_vectors.cpp
+  test_golden_files.cpp
+  test_roundtrip.cpp
+  test_corrupt.cpp
+  test_obj.cpp
+  test_topology.cpp)
+target_link_libraries(quadzip_tests PRIVATE quadzip_io GTest::gtest_main)
+# White-box tests reach into the codec's internals (Edge Table, opcodes, encoder).
+target_include_directories(quadzip_tests PRIVATE ${CMAKE_SOURCE_DIR}/src)
+target_compile_definitions(quadzip_tests PRIVATE
+  QZ_CORPUS_DIR="${QZ_CORPUS_DIR}"
+  QZ_DESIGN_DIR="${CMAKE_SOURCE_DIR}/../shared/design"
+  QZ_GOLDEN_DIR="${CMAKE_CURRENT_SOURCE_DIR}/golden")
+gtest_discover_tests(quadzip_tests DISCOVERY_TIMEOUT 60)
+
+if(QZ_BUILD_TOOLS)
+  find_package(Python3 COMPONENTS Interpreter REQUIRED)
+  add_test(NAME cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh
+           $<TARGET_FILE:quadzip_cli> ${QZ_TOOLS_DIR} ${CMAKE_SOURCE_DIR})
+endif()

@@ -1,0 +1,8 @@
+#!/usr/bin/env bash
+# Debian 12 packages the build and the tests need. The one list, used by README and .ci/run.
+set -euo pipefail
+SUDO=""; [ "$(id -u)" = 0 ] || SUDO=sudo
+export DEBIAN_FRONTEND=noninteractive
+$SUDO apt-get update -qq
+$SUDO apt-get install -y -qq --no-install-recommends \
+  cmake make g++ libgtest-dev libgmock-dev libcli11-dev python3 >/dev/null

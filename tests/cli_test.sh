@@ -1,0 +1,84 @@
+#!/usr/bin/env bash
+# CLI behaviour tests: round trips checked by the independent ../shared/tools scripts, error
+# messages and exit codes, no partial output on failure, --force, info --json, export-thesis.
+# Usage: cli_test.sh QUADZIP TOOLS_DIR SOURCE_DIR
+set -u
+QZ=$1; TOOLS=$2; SRC=$3
+W=$(mktemp -d); trap 'rm -rf "$W"' EXIT
+pass=0; fail=0
+check() {  # check NAME COMMAND...: passes when COMMAND exits 0
+  local name=$1; shift
+  if "$@" >"$W/last.out" 2>&1; then pass=$((pass+1)); else fail=$((fail+1)); echo "FAIL: $name"; sed 's/^/    /' "$W/last.out" | head -20; fi
+}
+expect_exit() {  # expect_exit CODE PATTERN COMMAND...: exit code CODE and stderr matching PATTERN
+  local code=$1 pat=$2; shift 2
+  "$@" >"$W/o" 2>"$W/e"; local rc=$?
+  [ "$rc" = "$code" ] && grep -qE -- "$pat" "$W/e"
+}
+
+# Round trips of generated meshes, checked by mesh_compare.py (independent of our renumbering).
+gen() { python3 "$TOOLS/gen_quads.py" "$@" 2>/dev/null; }
+gen cube 6 -o "$W/cube.obj"; gen sphere 5 -o "$W/sphere.obj"; gen torus 20 12 -o "$W/torus.obj"
+gen genus2 8 5 2 -o "$W/genus2.obj"; gen voxgenus 12 8 2 4 -o "$W/vox4.obj"
+gen holes 16 12 5 -o "$W/holes.obj"; gen twocomp 4 -o "$W/twocomp.obj"; gen plane 9 7 -o "$W/plane.obj"
+gen irrtorus 40 30 --jitter 0.2 --shuffle -o "$W/irr.obj"
+for m in cube sphere torus genus2 vox4 holes twocomp plane irr; do
+  check "verify $m" "$QZ" -q verify "$W/$m.obj"
+  check "compress $m" "$QZ" -q compress "$W/$m.obj" -o "$W/$m.qz"
+  check "decompress $m" "$QZ" -q decompress "$W/$m.qz" -o "$W/$m.back.obj"
+  check "mesh_compare $m" python3 "$TOOLS/mesh_compare.py" "$W/$m.obj" "$W/$m.back.obj" --all-vertices
+done
+cp "$SRC/examples/fandisk_quads.obj" "$W/ex.obj"
+check "example verify prints bpv" bash -c "'$QZ' verify '$W/ex.obj' | grep -q 'bits/vertex'"
+
+# Default output names, refusal to overwrite, --force.
+check "default output name" bash -c "'$QZ' -q compress '$W/ex.obj' && test -s '$W/ex.qz'"
+check "refuses to overwrite" expect_exit 1 "exists; use --force" "$QZ" compress "$W/ex.obj" -o "$W/ex.qz"
+check "--force overwrites" "$QZ" -q compress "$W/ex.obj" -o "$W/ex.qz" --force
+
+# Errors: one line naming file and problem, exit 1; nothing left behind.
+printf 'v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nf 1 2 3 4\nf 1 3 4\n' > "$W/tri.obj"
+check "non-quad named with line" expect_exit 1 "^quadzip: error: .*tri.obj:6: face 2 has 3 corners" "$QZ" compress "$W/tri.obj" -o "$W/tri.qz"
+check "no output after failure" bash -c "! ls '$W' | grep -q '^tri.qz'"
+printf 'v 0 0 0\nv 1 0 x\n' > "$W/bad.obj"
+check "parse error names line" expect_exit 1 "bad.obj:2: bad vertex coordinate" "$QZ" info "$W/bad.obj"
+head -c 100 "$W/cube.qz" > "$W/trunc.qz"
+check "truncated stream" expect_exit 1 "trunc.qz: file truncated" "$QZ" decompress "$W/trunc.qz" -o "$W/trunc.obj"
+check "no output after decode failure" bash -c "! ls '$W' | grep -q '^trunc.obj'"
+cp "$W/cube.qz" "$W/flip.qz"; printf '\x55' | dd of="$W/flip.qz" bs=1 seek=40 conv=notrunc 2>/dev/null
+check "corrupted stream" expect_exit 1 "checksum mismatch" "$QZ" decompress "$W/flip.qz" -o "$W/flip.obj"
+check "usage error exits 2" expect_exit 2 "error" "$QZ" compress
+check "missing file" expect_exit 2 "error" "$QZ" verify "$W/nope.obj"
+check "vt/vn dropped with a warning" expect_exit 0 "warning: .*texture coordinates .* dropped" "$QZ" verify "$TOOLS/../corpus/osd_catmark_lefthanded.obj"
+
+# info, --json, export-thesis.
+# info agrees with the independent mesh_stats.py on every generated and a few corpus meshes.
+info_matches() {
+  python3 - "$QZ" "$TOOLS" "$1" <<'PY'
+import json, subprocess, sys
+qz, tools, path = sys.argv[1:]
+ours = json.loads(subprocess.run([qz, "info", "--json", path], capture_output=True, text=True, check=True).stdout)
+ref = json.loads(subprocess.run([sys.executable, tools + "/mesh_stats.py", "--json", path], capture_output=True, text=True, check=True).stdout)
+pairs = [("vertices", "vertices"), ("faces", "faces"), ("edges", "edges"), ("components", "components"),
+         ("boundary_loops", "boundary_loops"), ("euler_characteristic", "euler_characteristic"),
+         ("non_manifold_edges", "non_manifold_edges"), ("non_manifold_vertices", "non_manifold_vertices"),
+         ("degenerate_faces", "degenerate_faces"), ("inconsistent_edges", "inconsistently_oriented_edges")]
+bad = [(a, ours[a], ref[b]) for a, b in pairs if ours[a] != ref[b]]
+if ref["genus_estimate"].lstrip("-").replace(".", "").isdigit() and float(ref["genus_estimate"]) != ours["genus"]:
+    bad.append(("genus", ours["genus"], ref["genus_estimate"]))
+assert not bad, bad
+PY
+}
+for m in cube sphere torus genus2 vox4 holes twocomp plane irr; do check "info = mesh_stats ($m)" info_matches "$W/$m.obj"; done
+for m in osd_catmark_nonman_edges alec_teapot igl_truck draco_test_nm osd_catmark_val2_foldover; do
+  check "info = mesh_stats ($m)" info_matches "$TOOLS/../corpus/$m.obj"
+done
+check "info text" bash -c "'$QZ' info '$W/holes.obj' | grep -q 'boundary loops 6'"
+check "info --json keys" bash -c "'$QZ' info --json '$W/ex.qz' | python3 -c 'import json,sys; d=json.load(sys.stdin); assert all(k in d for k in (\"format_version\",\"vertices\",\"faces\",\"bytes_total\",\"bytes_connectivity\",\"bytes_geometry\")), d; assert d[\"bytes_total\"]==d[\"bytes_connectivity\"]+d[\"bytes_geometry\"]'"
+gen cube 1 -o "$W/c1.obj"
+check "export-thesis cube codes" bash -c "'$QZ' -q export-thesis '$W/c1.obj' '$W/th' && test \"\$(cat '$W/th/codes')\" = 'Q13 Q12 Q12 Q6 Q1' && test \$(wc -l < '$W/th/vertices') = 8 && test ! -s '$W/th/handles'"
+check "export-thesis torus handles" bash -c "'$QZ' -q export-thesis '$W/torus.obj' '$W/tt' && test \$(wc -l < '$W/tt/handles') = 2"
+check "--help teaches" bash -c "'$QZ' --help | grep -q 'vertex order'"
+
+echo "cli: $pass passed, $fail failed"
+[ "$fail" = 0 ]

@@ -1,0 +1,112 @@
+// Edge Table arithmetic (thesis 4.2.1) and the first-offender errors of the encoder's checks.
+#include <gtest/gtest.h>
+
+#include "connectivity/edge_table.h"
+#include "random_meshes.h"
+
+using namespace quadzip;
+using namespace quadzip::conn;
+using quadzip::gen::make_mesh;
+
+namespace {
+const gen::Faces kCube = {{0, 3, 2, 1}, {4, 5, 6, 7}, {0, 1, 5, 4},
+                              {2, 3, 7, 6}, {1, 2, 6, 5}, {0, 4, 7, 3}};
+}
+
+TEST(EdgeTable, QuadArithmeticFollowsTheThesis) {
+  auto t = build_edge_table(make_mesh(8, kCube));
+  ASSERT_TRUE(t.ok()) << t.status().message;
+  const EdgeTable& et = t.value();
+  EXPECT_EQ(et.quad_count(), 6u);
+  EXPECT_EQ(et.hole_count(), 0u);
+  for (uint32_t h = 0; h < 24; ++h) {
+    const HalfEdgeId c(h);
+    EXPECT_EQ(et.face(c).v, h / 4);                                   // c.q = c / 4
+    EXPECT_EQ(et.next(c).v, 4 * (h / 4) + (h + 1) % 4);               // c.n
+    EXPECT_EQ(et.prev(c).v, 4 * (h / 4) + (h + 3) % 4);               // c.p
+    EXPECT_EQ(et.next(et.next(c)).v, 4 * (h / 4) + (h + 2) % 4);      // c.f
+    EXPECT_EQ(et.twin(et.twin(c)).v, h);                              // c.o.o = c
+    EXPECT_EQ(et.start(et.twin(c)).v, et.start(et.next(c)).v);        // twin runs backwards
+    EXPECT_NE(et.face(et.twin(c)).v, h / 4);
+  }
+}
+
+TEST(EdgeTable, BorderLoopsBecomeHoleFacesTwinningTheBorder) {
+  auto t = build_edge_table(gen::tube(5, 2));  // two border loops of 5 edges
+  ASSERT_TRUE(t.ok()) << t.status().message;
+  const EdgeTable& et = t.value();
+  ASSERT_EQ(et.hole_count(), 2u);
+  for (uint32_t f = et.quad_count(); f < et.face_count(); ++f) {
+    EXPECT_TRUE(et.is_hole(FaceId(f)));
+    EXPECT_EQ(et.face_degree(FaceId(f)), 5u);
+    HalfEdgeId h = et.face_start(FaceId(f));
+    for (int i = 0; i < 5; ++i, h = et.next(h)) {
+      EXPECT_EQ(et.face(h).v, f);
+      EXPECT_LT(et.face(et.twin(h)).v, et.quad_count());
+      EXPECT_EQ(et.start(et.twin(h)).v, et.start(et.next(h)).v);
+      EXPECT_EQ(et.prev(et.next(h)).v, h.v);
+    }
+  }
+}
+
+TEST(EdgeTable, RejectsNonQuadNamingTheFace) {
+  gen::Faces f = kCube;
+  f[3] = {2, 3, 7};
+  auto t = build_edge_table(make_mesh(8, f));
+  ASSERT_FALSE(t.ok());
+  EXPECT_EQ(t.status().code, Error::kNotQuad);
+  EXPECT_EQ(t.status().face, 3);
+  EXPECT_NE(t.status().message.find("face 4 has 3 corners"), std::string::npos);
+}
+
+TEST(EdgeTable, RejectsDegenerateQuad) {
+  gen::Faces f = kCube;
+  f[1] = {4, 5, 4, 7};
+  auto t = build_edge_table(make_mesh(8, f));
+  ASSERT_FALSE(t.ok());
+  EXPECT_EQ(t.status().code, Error::kDegenerateFace);
+  EXPECT_NE(t.status().message.find("vertex 5 appears twice"), std::string::npos);
+}
+
+TEST(EdgeTable, RejectsIndexOutOfRange) {
+  auto t = build_edge_table(make_mesh(3, {{0, 1, 2, 3}}));
+  ASSERT_FALSE(t.ok());
+  EXPECT_EQ(t.status().code, Error::kBadIndex);
+}
+
+TEST(EdgeTable, RejectsInconsistentOrientationNamingTheEdge) {
+  gen::Faces f = kCube;
+  f[2] = {4, 5, 1, 0};  // flipped
+  auto t = build_edge_table(make_mesh(8, f));
+  ASSERT_FALSE(t.ok());
+  EXPECT_EQ(t.status().code, Error::kInconsistentOrientation);
+  EXPECT_NE(t.status().message.find("edge ("), std::string::npos);
+}
+
+TEST(EdgeTable, RejectsNonManifoldEdge) {
+  // Three quads on edge (0,1).
+  auto t = build_edge_table(make_mesh(8, {{0, 1, 2, 3}, {1, 0, 4, 5}, {0, 1, 6, 7}}));
+  ASSERT_FALSE(t.ok());
+  // The third face repeats the directed edge 0->1 of the first; three faces on the edge.
+  EXPECT_EQ(t.status().code, Error::kNonManifoldEdge);
+}
+
+TEST(EdgeTable, RejectsTwoCubesSharingOneVertex) {
+  gen::Faces f = kCube;
+  for (auto q : kCube) {
+    for (uint32_t& v : q) v = v == 6 ? 6 : v + 8;  // second cube touching at vertex 6
+    f.push_back(q);
+  }
+  auto t = build_edge_table(make_mesh(16, f));
+  ASSERT_FALSE(t.ok());
+  EXPECT_EQ(t.status().code, Error::kNonManifoldVertex);
+  EXPECT_NE(t.status().message.find("vertex 7"), std::string::npos) << t.status().message;
+}
+
+TEST(EdgeTable, RejectsPinchedBorderVertex) {
+  // Two quads touching at one corner: the vertex is on the border twice.
+  auto t = build_edge_table(make_mesh(7, {{0, 1, 2, 3}, {2, 4, 5, 6}}));
+  ASSERT_FALSE(t.ok());
+  EXPECT_EQ(t.status().code, Error::kNonManifoldVertex);
+  EXPECT_NE(t.status().message.find("vertex 3"), std::string::npos) << t.status().message;
+}

@@ -1,0 +1,91 @@
+// OBJ reader and writer: corner forms, relative indices, errors with line numbers, warnings
+// for what is dropped, exact float32 round trip of the writer.
+#include <gtest/gtest.h>
+
+#include <cstring>
+#include <random>
+
+#include "obj.h"
+
+using namespace quadzip;
+
+TEST(ObjReader, AllCornerFormsAndNegativeIndices) {
+  const char* text =
+      "# a quad four ways\n"
+      "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\n"
+      "vt 0 0\nvn 0 0 1\n"
+      "f 1 2 3 4\n"
+      "f 1/1 2/1 3/1 4/1\n"
+      "f 1//1 2//1 3//1 4//1\n"
+      "f 1/1/1 2/1/1 3/1/1 4/1/1\n"
+      "f -4 -3 -2 -1\n"
+      "f 1 2 \\\n 3 4\n";
+  auto r = io::parse_obj(text, "q.obj");
+  ASSERT_TRUE(r.ok()) << r.status().message;
+  const Mesh& m = r.value().mesh;
+  ASSERT_EQ(m.face_count(), 6u);
+  for (size_t f = 0; f < 6; ++f)
+    EXPECT_EQ(std::vector<uint32_t>(m.face(f).begin(), m.face(f).end()),
+              (std::vector<uint32_t>{0, 1, 2, 3}));
+  EXPECT_EQ(r.value().face_lines[5], 13u);  // the line the continued face starts on
+  EXPECT_EQ(r.value().texcoords, 1u);
+  EXPECT_EQ(r.value().normals, 1u);
+  ASSERT_FALSE(r.value().warnings.empty());
+  EXPECT_NE(r.value().warnings[0].find("dropped"), std::string::npos);
+}
+
+TEST(ObjReader, ErrorsNameFileAndLine) {
+  auto bad_coord = io::parse_obj("v 0 0 0\nv 1 x 0\n", "m.obj");
+  ASSERT_FALSE(bad_coord.ok());
+  EXPECT_EQ(bad_coord.status().message.rfind("m.obj:2: ", 0), 0u) << bad_coord.status().message;
+  auto bad_index = io::parse_obj("v 0 0 0\nv 1 0 0\nv 1 1 0\nf 1 2 9\n", "m.obj");
+  ASSERT_FALSE(bad_index.ok());
+  EXPECT_NE(bad_index.status().message.find("m.obj:4: "), std::string::npos);
+  EXPECT_NE(bad_index.status().message.find("vertex 9"), std::string::npos);
+  auto zero = io::parse_obj("v 0 0 0\nf 0 1 1\n", "m.obj");
+  EXPECT_FALSE(zero.ok());
+  auto before_first = io::parse_obj("v 0 0 0\nf -2 1 1\n", "m.obj");
+  EXPECT_FALSE(before_first.ok());
+  auto two = io::parse_obj("v 0 0 0\nv 1 1 1\nf 1 2\n", "m.obj");
+  ASSERT_FALSE(two.ok());
+  EXPECT_NE(two.status().message.find("fewer than 3"), std::string::npos);
+}
+
+TEST(ObjReader, IgnoredStatementsAreReportedNotSilent) {
+  auto r = io::parse_obj("o thing\ng part\nusemtl red\nv 0 0 0\ns 1\n", "m.obj");
+  ASSERT_TRUE(r.ok());
+  EXPECT_EQ(r.value().warnings.size(), 4u);
+}
+
+TEST(ObjReader, ParsesLikeStrtofRoundingOnce) {
+  // 1.00000005960464477539 is exactly halfway between two floats rounded up from below by
+  // the trailing digits: strtof and from_chars give 1.0000001, (float)strtod may differ.
+  auto r = io::parse_obj("v 0.1 -2.5e-3 +7\nv 1.000000059604644775390625001 3.4028235e38 -0\n", "m");
+  ASSERT_TRUE(r.ok()) << r.status().message;
+  const auto& p = r.value().mesh.positions;
+  EXPECT_EQ(p[0], strtof("0.1", nullptr));
+  EXPECT_EQ(p[1], strtof("-2.5e-3", nullptr));
+  EXPECT_EQ(p[2], 7.0f);
+  EXPECT_EQ(p[3], strtof("1.000000059604644775390625001", nullptr));
+  EXPECT_EQ(p[4], strtof("3.4028235e38", nullptr));
+  EXPECT_TRUE(std::signbit(p[5]));
+}
+
+TEST(ObjWriter, EveryFloatRoundTripsBitForBit) {
+  std::mt19937 rng(7);
+  Mesh m;
+  for (int i = 0; i < 30000; ++i) {
+    uint32_t bits = rng();
+    float f;
+    std::memcpy(&f, &bits, 4);
+    if (!std::isfinite(f)) f = float(i);
+    m.positions.push_back(f);
+  }
+  m.add_face(std::vector<uint32_t>{0, 1, 2, 3});
+  auto back = io::parse_obj(io::write_obj(m), "w");
+  ASSERT_TRUE(back.ok()) << back.status().message;
+  ASSERT_EQ(back.value().mesh.positions.size(), m.positions.size());
+  EXPECT_EQ(std::memcmp(back.value().mesh.positions.data(), m.positions.data(),
+                        4 * m.positions.size()), 0);
+  EXPECT_EQ(back.value().mesh.face_indices, m.face_indices);
+}

@@ -1,0 +1,50 @@
+// The topology report against ../shared/corpus/MANIFEST.tsv, which mesh_stats.py (an
+// independent implementation) produced.
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <sstream>
+
+#include "obj.h"
+#include "random_meshes.h"
+
+using namespace quadzip;
+
+TEST(Topology, MatchesTheCorpusManifest) {
+  std::ifstream manifest(QZ_CORPUS_DIR "/MANIFEST.tsv");
+  ASSERT_TRUE(manifest);
+  std::string line;
+  std::getline(manifest, line);
+  int rows = 0;
+  while (std::getline(manifest, line)) {
+    std::vector<std::string> c;
+    std::stringstream ss(line);
+    for (std::string x; std::getline(ss, x, '\t');) c.push_back(x);
+    auto obj = io::read_obj(QZ_CORPUS_DIR "/" + c[0]);
+    ASSERT_TRUE(obj.ok()) << obj.status().message;
+    const TopologyReport r = analyze(obj.value().mesh);
+    size_t quads = 0, tris = 0, other = 0;
+    for (auto [d, n] : r.degree_histogram) (d == 4 ? quads : d == 3 ? tris : other) += n;
+    SCOPED_TRACE(c[0]);
+    EXPECT_EQ(std::to_string(r.vertices), c[4]);
+    EXPECT_EQ(std::to_string(r.faces), c[5]);
+    EXPECT_EQ(std::to_string(quads), c[6]);
+    EXPECT_EQ(std::to_string(tris), c[7]);
+    EXPECT_EQ(std::to_string(other), c[8]);
+    EXPECT_EQ(std::to_string(r.boundary_loops), c[9]);
+    EXPECT_EQ(std::to_string(r.components), c[10]);
+    EXPECT_EQ(std::to_string(r.euler_characteristic), c[11]);
+    EXPECT_EQ(std::to_string(r.non_manifold_edges), c[13]);
+    ++rows;
+  }
+  EXPECT_EQ(rows, 48);
+}
+
+TEST(Topology, GenusPerComponentOfKnownShapes) {
+  const TopologyReport r = analyze(gen::merge(
+      {gen::torus_grid(3, 4), gen::cube_grid(2), gen::tube(5, 3)}));
+  ASSERT_EQ(r.components, 3u);
+  EXPECT_EQ(r.component_genus, (std::vector<double>{1, 0, 0}));
+  EXPECT_EQ(r.boundary_loops, 2u);
+  EXPECT_TRUE(r.codec_ready);
+}
