@@ -32,6 +32,8 @@ add_library(quadzip
   src/connectivity/encoder.cpp
   src/connectivity/decoder.cpp
   src/connectivity/stream_v1.cpp
+  src/connectivity/forward_encoder.cpp
+  src/connectivity/forward_decoder.cpp
   src/mesh/topology.cpp
   src/container.cpp
   src/quadzip.cpp)

@@ -13,7 +13,7 @@ namespace {
 constexpr uint8_t kMagic[4] = {'Q', 'Z', 'I', 'P'};
 }
 
-std::vector<uint8_t> write_container(std::span<const Section> sections) {
+std::vector<uint8_t> write_container(std::span<const Section> sections, uint32_t major) {
   core::ByteWriter payload;
   for (const Section& s : sections) {
     payload.u8(s.id);
@@ -22,7 +22,7 @@ std::vector<uint8_t> write_container(std::span<const Section> sections) {
   }
   core::ByteWriter out;
   out.bytes(kMagic);
-  out.u8(static_cast<uint8_t>(kFormatMajor));
+  out.u8(static_cast<uint8_t>(major));
   out.u8(static_cast<uint8_t>(kFormatMinor));
   out.u16(0);
   out.u64(payload.size());
@@ -42,10 +42,10 @@ Result<Container> read_container(std::span<const uint8_t> data) {
   const uint16_t flags = in.u16();
   const uint64_t size = in.u64();
   const uint32_t crc = in.u32();
-  if (c.major != kFormatMajor)
+  if (c.major < 1 || c.major > kFormatMajor)
     return make_error(Error::kUnsupportedVersion,
                       "format version " + std::to_string(c.major) + "." + std::to_string(c.minor) +
-                          " is not supported by this build (it reads " +
+                          " is not supported by this build (it reads 1.x to " +
                           std::to_string(kFormatMajor) + ".x)");
   if (flags != 0) return make_error(Error::kCorrupt, "unknown header flags");
   if (size > data.size() - kHeaderSize)

@@ -24,9 +24,9 @@ struct Container {
 
 inline constexpr size_t kHeaderSize = 20;
 
-std::vector<uint8_t> write_container(std::span<const Section> sections);
+std::vector<uint8_t> write_container(std::span<const Section> sections, uint32_t major);
 
-// Checks magic, version, sizes and checksum, and splits the payload into sections. Optional
+// Checks magic, version (majors 1..kFormatMajor), sizes and checksum, and splits the payload into sections. Optional
 // sections (id >= 128) of later minor versions are skipped.
 Result<Container> read_container(std::span<const uint8_t> data);
 

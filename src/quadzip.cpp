@@ -2,12 +2,14 @@
 // and the geometry section. Geometry in v1 is float32 positions in decoder vertex order.
 #include "quadzip/quadzip.h"
 
+#include <numeric>
 #include <optional>
 #include <string>
 
 #include "connectivity/decoder.h"
 #include "connectivity/edge_table.h"
 #include "connectivity/encoder.h"
+#include "connectivity/forward_codec.h"
 #include "connectivity/opcodes.h"
 #include "connectivity/stream_v1.h"
 #include "container.h"
@@ -56,11 +58,11 @@ std::optional<Status> check_mesh_arrays(const Mesh& m) {
   return std::nullopt;
 }
 
+// A parsed stream: sections checked, connectivity not yet decoded.
 struct Parsed {
-  conn::ConnectivityCode code;
-  std::span<const uint8_t> geometry;
-  size_t conn_bytes = 0;
   uint32_t major = 0, minor = 0;
+  std::span<const uint8_t> connectivity, geometry;
+  uint32_t vertex_count = 0;
 };
 
 Result<Parsed> parse(std::span<const uint8_t> data) {
@@ -68,43 +70,85 @@ Result<Parsed> parse(std::span<const uint8_t> data) {
   if (c.sections.size() != 2 || c.sections[0].id != uint8_t(SectionId::kConnectivity) ||
       c.sections[1].id != uint8_t(SectionId::kGeometry))
     return make_error(Error::kCorrupt, "expected a connectivity and a geometry section");
-  QZ_TRY_ASSIGN(code, conn::read_connectivity_v1(c.sections[0].bytes));
-  Parsed p{std::move(code), c.sections[1].bytes, c.sections[0].bytes.size(), c.major, c.minor};
-  if (p.geometry.size() != 12ull * p.code.vertex_count)
+  Parsed p{c.major, c.minor, c.sections[0].bytes, c.sections[1].bytes, 0};
+  // The vertex count leads both connectivity layouts.
+  core::ByteReader r(p.connectivity);
+  const uint64_t nv = r.varint();
+  if (!r.ok() || nv > 0xfffffffeull) return make_error(Error::kTruncated, "connectivity header truncated");
+  p.vertex_count = static_cast<uint32_t>(nv);
+  if (p.geometry.size() != 12ull * p.vertex_count)
     return make_error(Error::kCorrupt, "geometry section size does not match the vertex count");
   return p;
 }
 
+// Decodes the connectivity of either format into quads in conquest order.
+Result<std::vector<uint32_t>> decode_quads(const Parsed& p, conn::ForwardCost* cost,
+                                           conn::ConnectivityCode* v1_out) {
+  if (p.major == 1) {
+    QZ_TRY_ASSIGN(code, conn::read_connectivity_v1(p.connectivity));
+    auto quads = conn::decode_connectivity(code);
+    if (v1_out) *v1_out = std::move(code);
+    return quads;
+  }
+  QZ_TRY_ASSIGN(d, conn::decode_connectivity_v2(p.connectivity, cost));
+  return std::move(d.corners);
+}
+
 }  // namespace
 
-Result<std::vector<uint8_t>> encode(const Mesh& mesh, const EncodeOptions&, EncodeReport* report) {
+Result<std::vector<uint8_t>> encode(const Mesh& mesh, const EncodeOptions& options,
+                                    EncodeReport* report) {
   if (auto s = check_mesh_arrays(mesh)) return *s;
+  if (options.format < 1 || options.format > kFormatMajor)
+    return make_error(Error::kInvalidArgument,
+                      "format " + std::to_string(options.format) + " does not exist (1 or 2)");
   QZ_TRY_ASSIGN(table, conn::build_edge_table(mesh));
   conn::ConquestOrder order;
-  const conn::ConnectivityCode code = conn::encode_connectivity(table, &order);
   core::ByteWriter conn_bytes;
-  conn::write_connectivity_v1(code, conn_bytes);
+  uint32_t format = options.format;
+  std::string fallback;
+  conn::ForwardCost cost;
+  if (format == 2) {
+    auto v2 = conn::encode_connectivity_v2(table, &order, report ? &cost : nullptr);
+    if (v2.ok()) {
+      conn_bytes.bytes(v2.value());
+    } else {
+      fallback = v2.status().message;  // the forward hypothesis failed: keep the thesis stream
+      format = 1;
+    }
+  }
+  if (format == 1) {
+    const conn::ConnectivityCode code = conn::encode_connectivity(table, &order);
+    conn::write_connectivity_v1(code, conn_bytes);
+  }
   core::ByteWriter geom;
   for (uint32_t v : order.vertex_order)
     for (int a = 0; a < 3; ++a) geom.f32(mesh.positions[3 * size_t{v} + a]);
   const Section sections[] = {{uint8_t(SectionId::kConnectivity), conn_bytes.buffer()},
                               {uint8_t(SectionId::kGeometry), geom.buffer()}};
-  std::vector<uint8_t> out = write_container(sections);
+  std::vector<uint8_t> out = write_container(sections, format);
   if (report) {
     report->vertex_order = std::move(order.vertex_order);
     report->face_order = std::move(order.face_order);
     report->bytes_total = out.size();
     report->bytes_geometry = geom.size();
     report->bytes_connectivity = out.size() - geom.size();  // everything but the positions
+    report->format = format;
+    report->fallback_reason = fallback;
+    if (format == 2) {
+      report->bytes_opcodes = cost.opcodes, report->bytes_holes = cost.holes;
+      report->bytes_aux = cost.aux;
+      report->bytes_headers = double(report->bytes_connectivity) - cost.opcodes - cost.holes - cost.aux;
+    }
   }
   return out;
 }
 
 Result<Mesh> decode(std::span<const uint8_t> data) {
   QZ_TRY_ASSIGN(p, parse(data));
-  QZ_TRY_ASSIGN(corners, conn::decode_connectivity(p.code));
+  QZ_TRY_ASSIGN(corners, decode_quads(p, nullptr, nullptr));
   Mesh m;
-  m.positions.resize(3ull * p.code.vertex_count);
+  m.positions.resize(3ull * p.vertex_count);
   core::ByteReader g(p.geometry);
   for (float& x : m.positions) x = g.f32();
   m.face_indices = std::move(corners);
@@ -112,8 +156,8 @@ Result<Mesh> decode(std::span<const uint8_t> data) {
     m.face_offsets.resize(m.face_indices.size() / 4 + 1);
     for (size_t f = 0; f < m.face_offsets.size(); ++f) m.face_offsets[f] = uint32_t(4 * f);
   }
-  // The structural checks make the result a closed-up wrap; this makes it provably an
-  // oriented 2-manifold with one fan per vertex (design/connectivity.md 8, last item).
+  // The decoders' structural checks make the result a closed-up surface; this makes it provably
+  // an oriented 2-manifold with one fan per vertex (design/connectivity.md 8, last item).
   if (auto t = conn::build_edge_table(m); !t.ok())
     return make_error(Error::kCorrupt, "decoded mesh is not a manifold: " + t.status().message);
   return m;
@@ -124,15 +168,40 @@ Result<StreamInfo> inspect(std::span<const uint8_t> data) {
   StreamInfo s;
   s.format_major = p.major;
   s.format_minor = p.minor;
-  s.vertices = p.code.vertex_count;
-  s.faces = p.code.quad_count;
-  s.holes = p.code.hole_count;
-  s.components = p.code.roots.size();
-  s.opcodes = p.code.ops.size();
-  s.handles = p.code.handles.size();
+  s.vertices = p.vertex_count;
   s.bytes_total = data.size();
   s.bytes_geometry = p.geometry.size();
   s.bytes_connectivity = data.size() - p.geometry.size();
+  conn::ForwardCost cost;
+  conn::ConnectivityCode v1;
+  QZ_TRY_ASSIGN(quads, decode_quads(p, &cost, &v1));
+  s.faces = quads.size() / 4;
+  if (p.major == 1) {
+    s.holes = v1.hole_count;
+    s.components = v1.roots.size();
+    s.opcodes = v1.ops.size();
+    s.handles = v1.handles.size();
+    // Exact sizes of the v1 parts.
+    s.bytes_opcodes = double((v1.ops.size() + 1) / 2);
+    core::ByteWriter with_handles, without_handles;
+    conn::write_connectivity_v1(v1, with_handles);
+    conn::ConnectivityCode no_handles = v1;
+    no_handles.handles.clear();
+    conn::write_connectivity_v1(no_handles, without_handles);
+    s.bytes_aux = double(with_handles.size() - without_handles.size()) + 1;  // +1: nonzero count varint
+    size_t hole_bytes = 0;
+    for (uint32_t k : v1.hole_degrees) hole_bytes += k - 3 < 128 ? 1 : 2;
+    hole_bytes += (std::accumulate(v1.hole_degrees.begin(), v1.hole_degrees.end(), size_t{0},
+                                   [](size_t a, uint32_t k) { return a + 2 * k - 3; }) + 7) / 8;
+    s.bytes_holes = double(hole_bytes);
+  } else {
+    QZ_TRY_ASSIGN(h, conn::read_header_v2(p.connectivity));
+    s.holes = h.hole_count;
+    s.components = h.component_count;
+    s.opcodes = h.quad_count + h.hole_count - h.component_count;
+    s.bytes_opcodes = cost.opcodes, s.bytes_holes = cost.holes, s.bytes_aux = cost.aux;
+  }
+  s.bytes_headers = double(s.bytes_connectivity) - s.bytes_opcodes - s.bytes_holes - s.bytes_aux;
   return s;
 }
 

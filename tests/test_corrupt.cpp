@@ -142,7 +142,9 @@ TEST(Corrupt, HeaderErrorsHaveTheirOwnCodes) {
   t[0] = 'X';
   EXPECT_EQ(decode(t).status().code, Error::kBadMagic);
   t = s;
-  t[4] = 2;  // major version 2
+  t[4] = 3;  // major version 3
+  EXPECT_EQ(decode(t).status().code, Error::kUnsupportedVersion);
+  t[4] = 0;
   EXPECT_EQ(decode(t).status().code, Error::kUnsupportedVersion);
   t = s;
   t.back() ^= 1;

@@ -14,20 +14,26 @@ namespace qt = quadzip::gen;
 
 namespace {
 
-// Encodes, decodes, compares exactly; returns the stream's handle count.
-uint64_t expect_roundtrip(const Mesh& m, const std::string& what) {
+// Encodes in `format`, decodes, compares exactly; returns the stream's facts.
+StreamInfo expect_roundtrip(const Mesh& m, const std::string& what, uint32_t format = 2) {
   EncodeReport rep;
-  auto enc = encode(m, {}, &rep);
+  EncodeOptions opt;
+  opt.format = format;
+  auto enc = encode(m, opt, &rep);
   EXPECT_TRUE(enc.ok()) << what << ": " << (enc.ok() ? "" : enc.status().message);
-  if (!enc.ok()) return 0;
+  if (!enc.ok()) return {};
+  EXPECT_EQ(rep.format, format) << what << ": fell back: " << rep.fallback_reason;
   auto dec = decode(enc.value());
-  EXPECT_TRUE(dec.ok()) << what << ": " << (dec.ok() ? "" : dec.status().message);
-  if (!dec.ok()) return 0;
+  EXPECT_TRUE(dec.ok()) << what << " (format " << format << "): " << (dec.ok() ? "" : dec.status().message);
+  if (!dec.ok()) return {};
   auto diff = io::compare_roundtrip(m, dec.value(), rep);
-  EXPECT_FALSE(diff.has_value()) << what << ": " << diff.value_or("");
+  EXPECT_FALSE(diff.has_value()) << what << " (format " << format << "): " << diff.value_or("");
   auto info = inspect(enc.value());
-  EXPECT_TRUE(info.ok());
-  return info.ok() ? info.value().handles : 0;
+  EXPECT_TRUE(info.ok()) << what;
+  if (!info.ok()) return {};
+  EXPECT_EQ(info.value().format_major, format);
+  EXPECT_EQ(info.value().faces, m.face_count());
+  return info.value();
 }
 
 // 2 * genus of the capped surface, summed over components.
@@ -41,21 +47,23 @@ long long twice_genus(const Mesh& m) {
 struct Tally {
   int meshes = 0;
   long long vertices = 0, faces = 0, handles = 0, max_genus = 0;
-  void add(const Mesh& m, uint64_t h) {
-    ++meshes, vertices += m.vertex_count(), faces += m.face_count(), handles += h;
-    for (double g : analyze(m).component_genus) max_genus = std::max(max_genus, (long long)g);
-  }
+  size_t bytes_v1 = 0, bytes_v2 = 0;
   void print(const char* name) const {
-    std::printf("[campaign] %-28s meshes %5d  V %8lld  F %8lld  handles %6lld  max genus %lld\n",
-                name, meshes, vertices, faces, handles, max_genus);
+    std::printf("[campaign] %-24s meshes %5d  V %8lld  F %8lld  handles(v1) %5lld  max genus %2lld"
+                "  connectivity v1 %7zu B  v2 %7zu B\n",
+                name, meshes, vertices, faces, handles, max_genus, bytes_v1, bytes_v2);
   }
 };
 
+// Both formats must round-trip; format 1 must write exactly 2g handle records.
 void campaign_check(Tally& t, const Mesh& m, const std::string& what) {
   if (m.face_count() == 0) return;
-  const uint64_t h = expect_roundtrip(m, what);
-  EXPECT_EQ((long long)h, twice_genus(m)) << what << ": handle records != 2g";
-  t.add(m, h);
+  const StreamInfo v2 = expect_roundtrip(m, what, 2);
+  const StreamInfo v1 = expect_roundtrip(m, what, 1);
+  EXPECT_EQ((long long)v1.handles, twice_genus(m)) << what << ": handle records != 2g";
+  ++t.meshes, t.vertices += m.vertex_count(), t.faces += m.face_count(), t.handles += v1.handles;
+  t.bytes_v1 += v1.bytes_connectivity, t.bytes_v2 += v2.bytes_connectivity;
+  for (double g : analyze(m).component_genus) t.max_genus = std::max(t.max_genus, (long long)g);
 }
 
 }  // namespace
@@ -78,7 +86,8 @@ TEST(RoundTrip, FixedShapes) {
 TEST(RoundTrip, IsolatedVerticesAndEmptyMeshes) {
   Mesh m = qt::cube_grid(1);
   for (int i = 0; i < 5; ++i) m.positions.insert(m.positions.end(), {1.5f, -2.0f, float(i)});
-  expect_roundtrip(m, "cube + 5 isolated");
+  expect_roundtrip(m, "cube + 5 isolated", 2);
+  expect_roundtrip(m, "cube + 5 isolated", 1);
   Mesh cloud;
   cloud.positions = {1, 2, 3, 4, 5, 6};
   EncodeReport rep;
@@ -169,13 +178,19 @@ TEST(RoundTrip, EveryPureQuadManifoldCorpusMesh) {
     if (!(pure_quad && manifold)) {
       // Must be refused cleanly (later issues make these lossless) or round-trip.
       if (!enc.ok()) EXPECT_FALSE(enc.status().message.empty());
-      else expect_roundtrip(m, col[0]);
+      else expect_roundtrip(m, col[0], 2), expect_roundtrip(m, col[0], 1);
       continue;
     }
     ++tried;
-    const uint64_t h = expect_roundtrip(m, col[0]);
-    EXPECT_EQ((long long)h, twice_genus(m)) << col[0];
-    ok += !::testing::Test::HasFailure();
+    auto failures = [] { return ::testing::UnitTest::GetInstance()->current_test_info()->result()->total_part_count(); };
+    const int before = failures();
+    const StreamInfo v2 = expect_roundtrip(m, col[0], 2);
+    const StreamInfo v1 = expect_roundtrip(m, col[0], 1);
+    EXPECT_EQ((long long)v1.handles, twice_genus(m)) << col[0];
+    std::printf("[corpus] %-40s V %6zu  connectivity v1 %6zu B  v2 %5zu B  (%.3f bpv)\n",
+                col[0].c_str(), m.vertex_count(), v1.bytes_connectivity, v2.bytes_connectivity,
+                8.0 * double(v2.bytes_connectivity) / double(m.vertex_count()));
+    ok += failures() == before;
   }
   std::printf("[corpus] pure-quad manifold meshes round-tripped: %d of %d\n", ok, tried);
   EXPECT_EQ(tried, 22);

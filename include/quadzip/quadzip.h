@@ -86,7 +86,9 @@ struct Mesh {
 // ---- codec ---------------------------------------------------------------------------------
 
 struct EncodeOptions {
-  // Reserved for later format versions (entropy coding, quantization). v1 has no knobs.
+  // 2 (default): forward decoding with entropy-coded opcodes (docs/FORMAT.md section 5).
+  // 1: the thesis-faithful stream (4-bit opcodes, handle records, lazy Wrap&Zip decoding).
+  uint32_t format = 2;
 };
 
 // What the encoder did, for tools, tests and attribute remapping.
@@ -98,6 +100,10 @@ struct EncodeReport {
   size_t bytes_total = 0;
   size_t bytes_connectivity = 0;  // opcodes, hole and handle records, component headers, counts
   size_t bytes_geometry = 0;
+  uint32_t format = 0;           // the format actually written
+  std::string fallback_reason;   // why format 2 was not possible, if it was asked for
+  // Format 2: estimated split of the connectivity bytes (sum of -log2 p of what was coded).
+  double bytes_opcodes = 0, bytes_holes = 0, bytes_aux = 0, bytes_headers = 0;
 };
 
 // Compresses a manifold, consistently oriented pure-quad mesh (isolated vertices allowed).
@@ -117,10 +123,15 @@ struct StreamInfo {
   uint64_t holes = 0;
   uint64_t components = 0;
   uint64_t opcodes = 0;
-  uint64_t handles = 0;
+  uint64_t handles = 0;          // format 1 only: handle records
   size_t bytes_total = 0;
   size_t bytes_connectivity = 0;
   size_t bytes_geometry = 0;
+  // Split of bytes_connectivity: opcodes, HOLE records, aux tokens (format 2: pins and
+  // targets) or handle records (format 1), and headers (container, sections, counts, roots).
+  // Format 2 values are the decoder's sum of -log2 p, so they add up to the coded size
+  // within the range coder's few bytes of flush, which are counted with the headers.
+  double bytes_opcodes = 0, bytes_holes = 0, bytes_aux = 0, bytes_headers = 0;
 };
 Result<StreamInfo> inspect(std::span<const uint8_t> data);
 
@@ -154,8 +165,8 @@ struct TopologyReport {
 };
 TopologyReport analyze(const Mesh& mesh);
 
-// Format version written by encode().
-inline constexpr uint32_t kFormatMajor = 1;
+// Format versions: encode() writes kFormatMajor by default; decode() reads every major from 1.
+inline constexpr uint32_t kFormatMajor = 2;
 inline constexpr uint32_t kFormatMinor = 0;
 
 }  // namespace quadzip

@@ -11,6 +11,8 @@
 namespace quadzip::conn {
 namespace {
 
+constexpr uint32_t kNoFace = 0xffffffffu;
+
 constexpr uint32_t kNone = 0xffffffffu;
 
 std::string vtx(uint32_t v) { return std::to_string(v + 1); }
@@ -145,6 +147,35 @@ Result<EdgeTable> build_edge_table(const Mesh& mesh) {
     }
   }
   return t;
+}
+
+// Components of the face adjacency graph (hole faces included), numbered by their smallest
+// face id; returns per component its root face: the first hole face if it has a border,
+// else its first quad (design/connectivity.md 6). The decoder learns the roots from the
+// stream, so any deterministic rule works; this one is the reference's.
+std::vector<uint32_t> conquest_roots(const EdgeTable& t) {
+  const uint32_t nf = t.face_count();
+  std::vector<uint32_t> parent(nf);
+  for (uint32_t f = 0; f < nf; ++f) parent[f] = f;
+  auto find = [&](uint32_t a) {
+    while (parent[a] != a) a = parent[a] = parent[parent[a]];
+    return a;
+  };
+  for (uint32_t h = 0; h < t.half_edge_count(); ++h) {
+    uint32_t a = find(t.face(HalfEdgeId(h)).v), b = find(t.face(t.twin(HalfEdgeId(h))).v);
+    if (a != b) parent[a > b ? a : b] = a < b ? a : b;  // root = smallest face id
+  }
+  std::vector<uint32_t> comp_of_root(nf, kNoFace), roots;
+  for (uint32_t f = 0; f < nf; ++f) {
+    const uint32_t r = find(f);
+    if (comp_of_root[r] == kNoFace) {  // r == f: f is the component's first (a quad)
+      comp_of_root[r] = static_cast<uint32_t>(roots.size());
+      roots.push_back(f);
+    } else if (t.is_hole(FaceId(f)) && !t.is_hole(FaceId(roots[comp_of_root[r]]))) {
+      roots[comp_of_root[r]] = f;  // first hole face of the component
+    }
+  }
+  return roots;
 }
 
 }  // namespace quadzip::conn

@@ -75,4 +75,8 @@ class EdgeTable {
 // (1-based, as in OBJ); Status::message says what the user can do.
 Result<EdgeTable> build_edge_table(const Mesh& mesh);
 
+// One root face per connected component (hole faces included), components ordered by their
+// smallest face: the first hole face of a component with a border, else its first quad.
+std::vector<uint32_t> conquest_roots(const EdgeTable& table);
+
 }  // namespace quadzip::conn

@@ -1,0 +1,41 @@
+// Format v2 connectivity: the thesis's opcodes conquered in the same order, decoded forward
+// with an exact boundary and entropy coded with degree contexts (design/entropy.md). Handle
+// records are replaced by pin and target tokens.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <span>
+#include <vector>
+
+#include "connectivity/edge_table.h"
+#include "connectivity/encoder.h"
+#include "quadzip/quadzip.h"
+
+namespace quadzip::conn {
+
+// Estimated bytes per category (sum of -log2 p over the coded decisions), for reports.
+struct ForwardCost {
+  double opcodes = 0, holes = 0, aux = 0;
+  size_t header_bytes = 0;  // counts and component roots, exactly
+  uint64_t pins = 0, targets = 0;
+};
+
+// The whole v2 connectivity section. Fails (with a message) only if the forward hypothesis
+// does not hold for this mesh; the caller then falls back to format v1.
+Result<std::vector<uint8_t>> encode_connectivity_v2(const EdgeTable& table, ConquestOrder* order,
+                                                    ForwardCost* cost);
+
+struct ForwardDecoded {
+  uint32_t vertex_count = 0;
+  uint32_t quad_count = 0, hole_count = 0, component_count = 0;
+  std::vector<uint32_t> corners;  // 4 per quad, conquest order, each from its gate corner
+};
+
+// Safe on untrusted input; memory grows with the faces actually decoded, never from counts.
+Result<ForwardDecoded> decode_connectivity_v2(std::span<const uint8_t> section, ForwardCost* cost);
+
+// Only the header (counts), for inspect().
+Result<ForwardDecoded> read_header_v2(std::span<const uint8_t> section);
+
+}  // namespace quadzip::conn

@@ -1,0 +1,110 @@
+// Format v2 connectivity decoder: forward decoding with an exact boundary. Each popped gate
+// reads one face through FaceCoder, the same code the encoder ran. Memory grows with the faces
+// actually decoded; every count from the header is only an upper bound checked as we go.
+#include <algorithm>
+#include <memory>
+
+#include "connectivity/forward_codec.h"
+#include "connectivity/forward_io.h"
+#include "core/byte_io.h"
+#include "core/status.h"
+
+namespace quadzip::conn {
+namespace {
+
+struct Header {
+  uint32_t nv = 0, nq = 0, nh = 0;
+  std::vector<std::pair<bool, uint32_t>> roots;
+  std::span<const uint8_t> coded;
+};
+
+Result<Header> parse_header(std::span<const uint8_t> section) {
+  core::ByteReader in(section);
+  Header h;
+  const uint64_t nv = in.varint(), nq = in.varint(), nh = in.varint(), nc = in.varint();
+  if (!in.ok()) return make_error(Error::kTruncated, "connectivity header truncated");
+  if (nv > 0xfffffffeull || nq > 0x1fffffffull || nh > 4 * nq || nc > nq)
+    return make_error(Error::kCorrupt, "connectivity counts out of range");
+  if (nc > in.remaining()) return make_error(Error::kTruncated, "component headers truncated");
+  h.nv = uint32_t(nv), h.nq = uint32_t(nq), h.nh = uint32_t(nh);
+  uint64_t root_edges = 0, hole_roots = 0;
+  for (uint64_t i = 0; i < nc; ++i) {
+    const uint64_t x = in.varint();
+    if (!in.ok()) return make_error(Error::kTruncated, "component headers truncated");
+    const bool hole = x & 1;
+    const uint64_t k = x >> 1;
+    if (hole ? (k < 3 || k > 4 * nq) : k != 4) return make_error(Error::kCorrupt, "bad component root");
+    if (hole) root_edges += k, ++hole_roots;
+    h.roots.emplace_back(hole, uint32_t(k));
+  }
+  if (root_edges > 4 * nq || hole_roots > nh || nc - hole_roots > nq)
+    return make_error(Error::kCorrupt, "component roots do not fit the counts");
+  const uint64_t len = in.varint();
+  if (!in.ok() || len > in.remaining()) return make_error(Error::kTruncated, "coded connectivity truncated");
+  h.coded = in.bytes(len);
+  if (in.remaining()) return make_error(Error::kCorrupt, "trailing bytes in the connectivity section");
+  return h;
+}
+
+}  // namespace
+
+Result<ForwardDecoded> read_header_v2(std::span<const uint8_t> section) {
+  QZ_TRY_ASSIGN(h, parse_header(section));
+  ForwardDecoded d;
+  d.vertex_count = h.nv, d.quad_count = h.nq, d.hole_count = h.nh;
+  d.component_count = uint32_t(h.roots.size());
+  return d;
+}
+
+Result<ForwardDecoded> decode_connectivity_v2(std::span<const uint8_t> section, ForwardCost* cost) {
+  constexpr uint32_t kN = ForwardState::kNone;
+  QZ_TRY_ASSIGN(h, parse_header(section));
+  auto corrupt = [](const char* why) { return make_error(Error::kCorrupt, why); };
+  ForwardState s;
+  auto models = std::make_unique<ForwardModels>();
+  DecodeIo io(h.coded);
+  double costs[kCostKinds] = {};
+  if (cost) io.meter.cost = costs;
+  FaceCoder<DecodeIo> coder(io, s, *models);
+  ForwardDecoded out;
+  out.vertex_count = h.nv, out.quad_count = h.nq, out.hole_count = h.nh;
+  out.component_count = uint32_t(h.roots.size());
+  std::vector<uint32_t> quad_bases, stack, W;
+  uint64_t quads_left = h.nq, holes_left = h.nh, hole_edges = 0;
+
+  for (auto [hole, k] : h.roots) {
+    if (s.vertex_count() + uint64_t{k} > h.nv) return corrupt("more vertices than declared");
+    W.clear();
+    for (uint32_t i = 0; i < k; ++i) W.push_back(s.add_vertex());
+    const uint32_t b = s.add_root(W.data(), k);
+    if (hole) --holes_left, hole_edges += k; else --quads_left, quad_bases.push_back(b);
+    stack.push_back(b);
+    while (!stack.empty()) {
+      const uint32_t g = stack.back();
+      stack.pop_back();
+      if (s.twin(g) != kN) continue;
+      if (quads_left + holes_left == 0) return corrupt("more faces than declared");
+      coder.max_hole_ = static_cast<uint32_t>(std::min<uint64_t>(4ull * h.nq - hole_edges, 0xffffffffu));
+      const FaceResult r = coder.code(g, holes_left > 0, quads_left > 0, nullptr);
+      if (io.failed) return corrupt("bad integer code");
+      if (!r.ok) return corrupt(r.error);
+      if (io.rc.overrun() > 8) return make_error(Error::kTruncated, "coded connectivity ends early");
+      if (s.vertex_count() > h.nv) return corrupt("more vertices than declared");
+      if (r.hole) --holes_left, hole_edges += r.k; else --quads_left, quad_bases.push_back(r.base);
+      push_run_gates(stack, r, coder.hole_vis, coder.hole_bnd);
+    }
+    if (s.boundary_edges() != 0) return corrupt("component not closed");
+  }
+  if (quads_left || holes_left) return corrupt("fewer faces than declared");
+  out.corners.reserve(4ull * quad_bases.size());
+  for (uint32_t b : quad_bases)
+    for (uint32_t i = 0; i < 4; ++i) out.corners.push_back(s.from(b + i));
+  if (cost) {
+    cost->opcodes = costs[kCostOps] / 8, cost->holes = costs[kCostHoles] / 8;
+    cost->aux = costs[kCostAux] / 8;
+    cost->header_bytes = section.size() - h.coded.size();
+  }
+  return out;
+}
+
+}  // namespace quadzip::conn

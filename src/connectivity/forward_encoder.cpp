@@ -1,0 +1,120 @@
+// Format v2 connectivity encoder: the conquest of encoder.cpp, but run on the decoder's own
+// forward state so that every context and token is computed exactly as the decoder will.
+#include <algorithm>
+#include <memory>
+
+#include "connectivity/forward_codec.h"
+#include "connectivity/forward_io.h"
+#include "core/byte_io.h"
+#include "core/status.h"
+
+namespace quadzip::conn {
+
+Result<std::vector<uint8_t>> encode_connectivity_v2(const EdgeTable& t, ConquestOrder* order,
+                                                    ForwardCost* cost) {
+  constexpr uint32_t kN = ForwardState::kNone;
+  const std::vector<uint32_t> roots = conquest_roots(t);
+  core::ByteWriter header;
+  header.varint(t.vertex_count());
+  header.varint(t.quad_count());
+  header.varint(t.hole_count());
+  header.varint(roots.size());
+  for (uint32_t r : roots) header.varint(uint64_t{t.face_degree(FaceId(r))} << 1 | t.is_hole(FaceId(r)));
+
+  ForwardState s;
+  s.reserve(t.half_edge_count(), t.vertex_count(), t.face_count());
+  auto models = std::make_unique<ForwardModels>();
+  EncodeIo io;
+  double costs[kCostKinds] = {};
+  if (cost) io.meter.cost = costs;
+  FaceCoder<EncodeIo> coder(io, s, *models);
+  coder.max_hole_ = std::max<uint32_t>(3, 4 * t.quad_count());
+
+  std::vector<uint32_t> dec_of(t.half_edge_count(), kN), orig_of;  // half-edge maps
+  orig_of.reserve(t.half_edge_count());
+  std::vector<uint32_t> dec_vertex(t.vertex_count(), kN);
+  std::vector<uint8_t> done(t.face_count(), 0);
+  std::vector<uint32_t> vorder, stack, local, W;
+  std::vector<std::pair<uint32_t, uint8_t>> forder;
+  vorder.reserve(t.vertex_count());
+  forder.reserve(t.quad_count());
+  FaceTruth truth;
+  uint32_t holes_left = t.hole_count(), quads_left = t.quad_count();
+
+  for (uint32_t root : roots) {
+    const FaceId rf(root);
+    const uint32_t k = t.face_degree(rf);
+    W.clear();
+    for (uint32_t i = 0; i < k; ++i) W.push_back(s.add_vertex());
+    const uint32_t b = s.add_root(W.data(), k);
+    HalfEdgeId h = t.face_start(rf);
+    for (uint32_t i = 0; i < k; ++i, h = t.next(h)) {
+      dec_of[h.v] = b + i;
+      orig_of.push_back(h.v);
+      dec_vertex[t.start(h).v] = W[i];
+      vorder.push_back(t.start(h).v);
+    }
+    done[root] = 1;
+    if (t.is_hole(rf)) --holes_left; else --quads_left, forder.emplace_back(root, 0);
+    stack.push_back(b);
+    while (!stack.empty()) {
+      const uint32_t g = stack.back();
+      stack.pop_back();
+      if (s.twin(g) != kN) continue;  // its face was reached another way
+      const HalfEdgeId gate = t.twin(HalfEdgeId(orig_of[g]));
+      const FaceId f = t.face(gate);
+      const uint32_t deg = t.face_degree(f);
+      local.clear();
+      for (HalfEdgeId x = gate; local.size() < deg; x = t.next(x)) local.push_back(x.v);
+      truth.hole = t.is_hole(f);
+      truth.k = deg;
+      truth.vis.assign(deg, 1);
+      truth.bnd.assign(deg, 0);
+      truth.twin.assign(deg, kN);
+      truth.vert.assign(deg, kN);
+      for (uint32_t i = 0; i < deg; ++i) {
+        const uint32_t v = t.start(HalfEdgeId(local[i])).v;
+        truth.vert[i] = dec_vertex[v];
+        truth.vis[i] = dec_vertex[v] != kN;
+        const uint32_t o = t.twin(HalfEdgeId(local[i])).v;
+        if (i > 0 && done[t.face(HalfEdgeId(o)).v]) truth.bnd[i] = 1, truth.twin[i] = dec_of[o];
+      }
+      const FaceResult r = coder.code(g, holes_left > 0, quads_left > 0, &truth);
+      if (!r.ok) return make_error(Error::kCorrupt, std::string("forward coder: ") + r.error);
+      for (uint32_t i = 0; i < deg; ++i) {
+        const uint32_t v = t.start(HalfEdgeId(local[i])).v;
+        if (truth.vis[i] ? s.from(r.base + i) != truth.vert[i] : false)
+          return make_error(Error::kCorrupt, "forward coder: vertex mismatch");
+        if (!truth.vis[i]) {
+          dec_vertex[v] = s.from(r.base + i);
+          vorder.push_back(v);
+        }
+        dec_of[local[i]] = r.base + i;
+        orig_of.push_back(local[i]);
+      }
+      done[f.v] = 1;
+      if (truth.hole) --holes_left; else --quads_left, forder.emplace_back(f.v, uint8_t(gate.v & 3));
+      push_run_gates(stack, r, coder.hole_vis, coder.hole_bnd);
+    }
+  }
+  for (uint32_t v = 0; v < t.vertex_count(); ++v)
+    if (dec_vertex[v] == kN) vorder.push_back(v);
+
+  std::vector<uint8_t> coded = io.rc.finish();
+  core::ByteWriter out;
+  out.bytes(header.buffer());
+  out.varint(coded.size());
+  out.bytes(coded);
+  if (cost) {
+    cost->opcodes = costs[kCostOps] / 8, cost->holes = costs[kCostHoles] / 8;
+    cost->aux = costs[kCostAux] / 8;
+    cost->header_bytes = out.size() - coded.size();
+  }
+  if (order) {
+    order->vertex_order = std::move(vorder);
+    order->face_order = std::move(forder);
+  }
+  return std::move(out.buffer());
+}
+
+}  // namespace quadzip::conn

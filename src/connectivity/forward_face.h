@@ -1,0 +1,320 @@
+// One face of the forward connectivity coder (format v2; design/entropy.md sections 3 and 5),
+// written once for both directions: `Io` is either the encoding side, which is handed the true
+// answers (a FaceTruth) and writes them, or the decoding side, which reads them. Both run this
+// same code on the same ForwardState, so they cannot drift apart.
+//
+// Per face: a HOLE flag (only while holes remain); for a quad the binarised opcode P, N, V2,
+// V3, F (entropy.md 5.2) with context (decision, bits so far, degree so far of w0 and w1, and
+// of w3 / w2 once P / N identified them); for a hole its degree, vertex bits and unforced edge
+// bits. A boundary edge next to the gate is the neighbouring boundary edge, except at a pinched
+// vertex, where a pin token picks it among the vertex's other boundary corners. Edges and
+// vertices that no chain reaches are target tokens: a forward distance along the loop, or a
+// global index past a bounded walk.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "connectivity/forward_state.h"
+#include "connectivity/opcodes.h"
+#include "entropy/gamma.h"
+
+namespace quadzip::conn {
+
+inline constexpr uint32_t kTargetWalk = 4096;  // longest loop walk for a target token
+
+// What the encoder knows about the face it is about to conquer (decoder ids).
+struct FaceTruth {
+  bool hole = false;
+  uint32_t k = 4;
+  std::vector<uint8_t> vis, bnd;      // per local index, as in the HOLE record
+  std::vector<uint32_t> twin;         // decoder half-edge of each boundary edge's twin
+  std::vector<uint32_t> vert;         // decoder vertex of each visited vertex
+};
+
+enum CostKind { kCostOps, kCostHoles, kCostAux, kCostKinds };
+
+struct ForwardModels {
+  static constexpr int kNodes = 64, kDeg = 8, kDegX = 9;
+  std::vector<entropy::AdaptiveBit> op;  // [node][d0][d1][d2x][d3x]
+  entropy::AdaptiveBit hole_flag[kDeg][kDeg];
+  entropy::AdaptiveGamma hole_degree;
+  entropy::AdaptiveBit hole_vbit[2], hole_ebit[2][2];
+  entropy::AdaptiveBit target_near[2];
+  entropy::AdaptiveGamma target_distance[2];
+  ForwardModels() : op(size_t(kNodes) * kDeg * kDeg * kDegX * kDegX) {}
+};
+
+struct FaceResult {
+  bool ok = true;
+  const char* error = nullptr;
+  bool hole = false;
+  uint32_t k = 0;
+  uint32_t base = ForwardState::kNone;  // first half-edge of the attached face
+  uint8_t vis[4];                        // quads only: visited flags for the run rule
+  uint8_t bnd[4];
+};
+
+// Codes the face across gate g and attaches it. `truth` is null when decoding.
+// `hole_vis`/`hole_bnd` are scratch buffers for hole faces.
+template <class Io>
+class FaceCoder {
+ public:
+  FaceCoder(Io& io, ForwardState& s, ForwardModels& m) : io_(io), s_(s), m_(m) {}
+
+  std::vector<uint8_t> hole_vis, hole_bnd;  // the last hole face's bits (for the run rule)
+
+  FaceResult code(uint32_t g, bool holes_left, bool quads_left, const FaceTruth* truth) {
+    truth_ = truth;
+    g_ = g;
+    FaceResult r;
+    const uint32_t w0 = s_.to(g), w1 = s_.from(g);
+    d0_ = deg(w0), d1_ = deg(w1);
+    bool hole = false;
+    if (holes_left && quads_left) {
+      io_.set_cost(kCostHoles);
+      hole = io_.bit(m_.hole_flag[d0_][d1_], truth && truth->hole);
+    } else {
+      hole = holes_left;
+    }
+    r.hole = hole;
+    if (!hole) {
+      if (!quad_face(r, w0, w1)) return fail(r);
+    } else {
+      if (!hole_face(r, w0, w1)) return fail(r);
+    }
+    return r;
+  }
+
+ private:
+  uint32_t deg(uint32_t v) const { uint32_t d = s_.degree(v); return d < 7 ? d : 7; }
+  FaceResult& fail(FaceResult& r) {
+    r.ok = false;
+    if (!r.error) r.error = error_ ? error_ : "inconsistent connectivity";
+    return r;
+  }
+  bool bad(const char* why) {
+    error_ = why;
+    return false;
+  }
+
+  entropy::AdaptiveBit& op_model(uint32_t node, uint32_t d2x, uint32_t d3x) {
+    return m_.op[(((size_t(node) * 8 + d0_) * 8 + d1_) * 9 + d2x) * 9 + d3x];
+  }
+
+  // The twin of a new edge that ends at v (its twin ends at v): the local candidate, or a pin
+  // among the other boundary corners of a pinched v. `truth` is the encoder's answer.
+  bool resolve_end(uint32_t v, uint32_t cand, uint32_t truth, uint32_t& out) {
+    if (s_.boundary_out(v) <= 1) {
+      if (truth_ && truth != cand) return bad("pin hypothesis violated (end)");
+      out = cand;
+      return true;
+    }
+    // Candidates: bprev of each boundary out-edge of v, except the local one.
+    const uint32_t skip = cand == ForwardState::kNone ? cand : s_.next_boundary(cand);
+    return pick(v, skip, truth == ForwardState::kNone ? truth : s_.next_boundary(truth), out,
+                /*end=*/true);
+  }
+  bool resolve_start(uint32_t v, uint32_t cand, uint32_t truth, uint32_t& out) {
+    if (s_.boundary_out(v) <= 1) {
+      if (truth_ && truth != cand) return bad("pin hypothesis violated (start)");
+      out = cand;
+      return true;
+    }
+    return pick(v, cand, truth, out, /*end=*/false);
+  }
+  bool pick(uint32_t v, uint32_t skip, uint32_t truth_out, uint32_t& out, bool end) {
+    const uint32_t n = s_.boundary_out(v) - 1;
+    uint32_t index = 0;
+    if (truth_) {
+      if (truth_out == skip) return bad("pin at the local candidate");
+      uint32_t i = 0;
+      bool found = false;
+      for (uint32_t e = s_.first_out(v); e != ForwardState::kNone; e = s_.next_out(e)) {
+        if (e == skip) continue;
+        if (e == truth_out) { index = i; found = true; break; }
+        ++i;
+      }
+      if (!found) return bad("pin not among the corners");
+    }
+    io_.set_cost(kCostAux);
+    index = io_.uniform(n, index);
+    uint32_t i = 0;
+    for (uint32_t e = s_.first_out(v); e != ForwardState::kNone; e = s_.next_out(e)) {
+      if (e == skip) continue;
+      if (i++ == index) {
+        out = end ? s_.prev_boundary(e) : e;
+        return true;
+      }
+    }
+    return bad("pin index out of range");
+  }
+
+  // A boundary edge no chain reaches (kind 0) or a visited vertex touching no resolved edge
+  // (kind 1): distance along the loop from the gate, or a global index.
+  bool target(int kind, uint32_t truth, uint32_t& out) {
+    io_.set_cost(kCostAux);
+    uint32_t dist = 0;
+    if (truth_) {
+      uint32_t x = g_;
+      for (uint32_t d = 1; d <= kTargetWalk; ++d) {
+        x = s_.next_boundary(x);
+        if (x == g_) break;
+        if (kind == 0 ? x == truth : s_.from(x) == truth) { dist = d; break; }
+      }
+    }
+    const bool near = io_.bit(m_.target_near[kind], dist != 0);
+    if (near) {
+      dist = entropy::code_gamma(io_, m_.target_distance[kind], dist - 1) + 1;
+      if (dist > kTargetWalk) return bad("target distance too large");
+      uint32_t x = g_;
+      for (uint32_t d = 0; d < dist; ++d) x = s_.next_boundary(x);
+      out = kind == 0 ? x : s_.from(x);
+    } else {
+      const uint32_t n = kind == 0 ? s_.half_edge_count() : s_.vertex_count();
+      out = io_.uniform(n, truth_ ? truth : 0);
+    }
+    if (kind == 0 && (out == g_ || s_.twin(out) != ForwardState::kNone))
+      return bad("edge target not on the boundary");
+    if (kind == 1 && s_.boundary_out(out) == 0) return bad("vertex target not on the boundary");
+    return true;
+  }
+
+  bool quad_face(FaceResult& r, uint32_t w0, uint32_t w1) {
+    constexpr uint32_t kN = ForwardState::kNone;
+    uint32_t W[4] = {w0, w1, kN, kN};
+    uint32_t tw[4] = {kN, kN, kN, kN};
+    const FaceTruth* t = truth_;
+    io_.set_cost(kCostOps);
+    uint32_t node = 1;
+    const bool P = io_.bit(op_model(node, 0, 0), t && t->bnd[3]);
+    node = node * 2 + P;
+    uint32_t d3x = 0, d2x = 0;
+    if (P) {
+      if (!resolve_start(w0, s_.next_boundary(g_), t ? t->twin[3] : kN, tw[3])) return false;
+      W[3] = s_.to(tw[3]);
+      d3x = deg(W[3]) + 1;
+      io_.set_cost(kCostOps);
+    }
+    const bool N = io_.bit(op_model(node, 0, d3x), t && t->bnd[1]);
+    node = node * 2 + N;
+    if (N) {
+      if (!resolve_end(w1, s_.prev_boundary(g_), t ? t->twin[1] : kN, tw[1])) return false;
+      W[2] = s_.from(tw[1]);
+      d2x = deg(W[2]) + 1;
+      io_.set_cost(kCostOps);
+    }
+    bool v2 = true, v3 = true;
+    if (!N) {
+      v2 = io_.bit(op_model(node, d2x, d3x), t && t->vis[2]);
+      node = node * 2 + v2;
+    }
+    if (!P) {
+      v3 = io_.bit(op_model(node, d2x, d3x), t && t->vis[3]);
+      node = node * 2 + v3;
+    }
+    bool F = false;
+    if (v2 && v3) F = io_.bit(op_model(node, d2x, d3x), t && t->bnd[2]);
+    if (F) {
+      if (N) {
+        if (!resolve_end(W[2], s_.prev_boundary(tw[1]), t ? t->twin[2] : kN, tw[2])) return false;
+      } else if (P) {
+        if (!resolve_start(W[3], s_.next_boundary(tw[3]), t ? t->twin[2] : kN, tw[2])) return false;
+      } else if (!target(0, t ? t->twin[2] : kN, tw[2])) {
+        return false;
+      }
+      // l2 runs W2 -> W3; its twin runs W3 -> W2.
+      if (W[2] == kN) W[2] = s_.to(tw[2]);
+      if (W[3] == kN) W[3] = s_.from(tw[2]);
+    }
+    const bool vis[4] = {true, true, v2, v3};
+    for (int i = 2; i < 4; ++i)
+      if (vis[i] && W[i] == kN && !target(1, t ? t->vert[i] : kN, W[i])) return false;
+    for (int i = 2; i < 4; ++i)
+      if (!vis[i]) W[i] = s_.add_vertex();
+    if (!check_and_attach(r, W, tw, 4)) return false;
+    r.k = 4;
+    for (int i = 0; i < 4; ++i) r.vis[i] = vis[i];
+    r.bnd[0] = 0, r.bnd[1] = N, r.bnd[2] = F, r.bnd[3] = P;
+    return true;
+  }
+
+  bool hole_face(FaceResult& r, uint32_t w0, uint32_t w1) {
+    constexpr uint32_t kN = ForwardState::kNone;
+    const FaceTruth* t = truth_;
+    io_.set_cost(kCostHoles);
+    const uint32_t k = entropy::code_gamma(io_, m_.hole_degree, t ? t->k - 3 : 0) + 3;
+    if (k < 3 || k > max_hole_) return bad("hole degree out of range");
+    hole_vis.assign(k, 1);
+    hole_bnd.assign(k, 0);
+    uint8_t prev = 1;
+    for (uint32_t i = 2; i < k; ++i) prev = hole_vis[i] = io_.bit(m_.hole_vbit[prev], t && t->vis[i]);
+    prev = 0;
+    for (uint32_t i = 1; i < k; ++i) {
+      if (!hole_vis[i] || !hole_vis[i + 1 == k ? 0 : i + 1]) continue;  // forced 0
+      prev = hole_bnd[i] = io_.bit(m_.hole_ebit[prev][hole_bnd[i - 1]], t && t->bnd[i]);
+    }
+    W_.assign(k, kN);
+    tw_.assign(k, kN);
+    W_[0] = w0, W_[1] = w1;
+    // Chain from the w1 side: l1, l2, ... while on the boundary.
+    uint32_t cand = s_.prev_boundary(g_);
+    for (uint32_t i = 1; i < k && hole_bnd[i]; ++i) {
+      if (!resolve_end(W_[i], cand, t ? t->twin[i] : kN, tw_[i])) return false;
+      if (i + 1 < k) W_[i + 1] = s_.from(tw_[i]);
+      cand = s_.prev_boundary(tw_[i]);
+    }
+    // Then from the w0 side: l{k-1}, l{k-2}, ... while on the boundary and unresolved.
+    cand = s_.next_boundary(g_);
+    for (uint32_t i = k - 1; i >= 1 && hole_bnd[i] && tw_[i] == kN; --i) {
+      if (!resolve_start(W_[i + 1 == k ? 0 : i + 1], cand, t ? t->twin[i] : kN, tw_[i])) return false;
+      if (W_[i] == kN) W_[i] = s_.to(tw_[i]);
+      cand = s_.next_boundary(tw_[i]);
+    }
+    for (uint32_t i = 1; i < k; ++i) {
+      if (!hole_bnd[i] || tw_[i] != kN) continue;
+      if (!target(0, t ? t->twin[i] : kN, tw_[i])) return false;
+      if (W_[i] == kN) W_[i] = s_.to(tw_[i]);
+      if (i + 1 < k && W_[i + 1] == kN) W_[i + 1] = s_.from(tw_[i]);
+    }
+    for (uint32_t i = 2; i < k; ++i)
+      if (hole_vis[i] && W_[i] == kN && !target(1, t ? t->vert[i] : kN, W_[i])) return false;
+    for (uint32_t i = 2; i < k; ++i)
+      if (!hole_vis[i]) W_[i] = s_.add_vertex();
+    if (!check_and_attach(r, W_.data(), tw_.data(), k)) return false;
+    r.k = k;
+    return true;
+  }
+
+  // Every resolved twin must be a distinct boundary edge W[i+1] -> W[i]; the vertices must be
+  // distinct. Then attach. Checked on both sides; only forged input fails here.
+  bool check_and_attach(FaceResult& r, const uint32_t* W, const uint32_t* tw, uint32_t k) {
+    if (!s_.distinct(W, k)) return bad("face repeats a vertex");
+    for (uint32_t i = 1; i < k; ++i) {
+      const uint32_t x = tw[i];
+      if (x == ForwardState::kNone) continue;
+      if (x >= s_.half_edge_count() || x == g_ || s_.twin(x) != ForwardState::kNone ||
+          s_.from(x) != W[i + 1 == k ? 0 : i + 1] || s_.to(x) != W[i])
+        return bad("twin does not match the face");
+      for (uint32_t j = 1; j < i; ++j)
+        if (tw[j] == x) return bad("one edge twinned twice");
+    }
+    r.base = s_.attach(g_, W, tw, k);
+    if (r.base == ForwardState::kNone) return bad("face does not fit the boundary");
+    return true;
+  }
+
+ public:
+  uint32_t max_hole_ = 3;  // set by the caller: the largest hole degree still possible
+
+ private:
+  Io& io_;
+  ForwardState& s_;
+  ForwardModels& m_;
+  const FaceTruth* truth_ = nullptr;
+  const char* error_ = nullptr;
+  uint32_t g_ = 0, d0_ = 0, d1_ = 0;
+  std::vector<uint32_t> W_, tw_;
+};
+
+}  // namespace quadzip::conn

@@ -1,0 +1,156 @@
+// The exact boundary of a partially decoded mesh, shared by the forward encoder and decoder
+// (design/entropy.md section 5). Unlike the lazy Wrap&Zip decoder, every twin is known as soon
+// as a face is attached, so the face count of every vertex ("degree so far") is exact, and
+// that is the context which makes the opcodes cheap.
+//
+// Boundary half-edges form exact loops through explicit next/prev pointers, updated in O(k)
+// per attached face: at each corner of the new face, the boundary edge arriving there is linked
+// to the one leaving it (new edges of the face, or the neighbours of the edges it consumed).
+// A vertex with more than one boundary out-edge is *pinched*; its out-edges are kept in a small
+// intrusive list so that pins can be enumerated. Every step must match on both sides.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+namespace quadzip::conn {
+
+class ForwardState {
+ public:
+  static constexpr uint32_t kNone = 0xffffffffu;
+
+  void reserve(size_t half_edges, size_t vertices, size_t faces) {
+    for (auto* v : {&from_, &to_, &twin_, &bnext_, &bprev_, &vnext_, &vprev_, &mark_})
+      v->reserve(half_edges);
+    for (auto* v : {&vhead_, &bcount_, &degree_, &vmark_}) v->reserve(vertices);
+    face_base_.reserve(faces + 1);
+  }
+
+  uint32_t vertex_count() const { return static_cast<uint32_t>(degree_.size()); }
+  uint32_t half_edge_count() const { return static_cast<uint32_t>(from_.size()); }
+  uint32_t face_count() const { return static_cast<uint32_t>(face_base_.size()); }
+  uint64_t boundary_edges() const { return boundary_; }
+
+  uint32_t from(uint32_t h) const { return from_[h]; }
+  uint32_t to(uint32_t h) const { return to_[h]; }
+  uint32_t twin(uint32_t h) const { return twin_[h]; }
+  uint32_t next_boundary(uint32_t h) const { return bnext_[h]; }
+  uint32_t prev_boundary(uint32_t h) const { return bprev_[h]; }
+  uint32_t degree(uint32_t v) const { return degree_[v]; }                 // faces so far
+  uint32_t boundary_out(uint32_t v) const { return bcount_[v]; }           // > 1: pinched
+  uint32_t first_out(uint32_t v) const { return vhead_[v]; }               // boundary out-edges
+  uint32_t next_out(uint32_t h) const { return vnext_[h]; }
+  uint32_t face_base(uint32_t f) const { return face_base_[f]; }
+
+  uint32_t add_vertex() {
+    vhead_.push_back(kNone);
+    bcount_.push_back(0);
+    degree_.push_back(0);
+    vmark_.push_back(0);
+    return static_cast<uint32_t>(degree_.size() - 1);
+  }
+
+  // A component's root: k new vertices W, all its edges on the boundary, one loop.
+  uint32_t add_root(const uint32_t* w, uint32_t k) {
+    const uint32_t b = push_face(w, k);
+    for (uint32_t i = 0; i < k; ++i) {
+      link(b + i, b + (i + 1 == k ? 0 : i + 1));
+      add_out(b + i);
+    }
+    return b;
+  }
+
+  // True when the k vertices are distinct and existing (a forged stream may repeat one).
+  bool distinct(const uint32_t* w, uint32_t k) {
+    ++stamp_;
+    for (uint32_t i = 0; i < k; ++i) {
+      if (w[i] >= vertex_count() || vmark_[w[i]] == stamp_) return false;
+      vmark_[w[i]] = stamp_;
+    }
+    return true;
+  }
+
+  // Attaches face W[0..k-1] across boundary edge g (W0 = to(g), W1 = from(g)); tw[i] (i >= 1)
+  // is the boundary edge twinned with the face's edge i, or kNone for a new boundary edge.
+  // The caller has checked that every tw[i] is a distinct boundary edge other than g running
+  // W[i+1] -> W[i]. Returns the face's first half-edge, or kNone if the boundary pointers are
+  // inconsistent with the face (possible only for forged input).
+  uint32_t attach(uint32_t g, const uint32_t* w, const uint32_t* tw, uint32_t k) {
+    ++stamp_;
+    auto consumed = [&](uint32_t i) { return i == 0 ? g : tw[i]; };
+    mark_at(g);
+    for (uint32_t i = 1; i < k; ++i)
+      if (tw[i] != kNone) mark_at(tw[i]);
+    const uint32_t b = half_edge_count();
+    // Links are computed from the old pointers first (they are read only from consumed edges
+    // and written only to surviving ones, so the order does not matter).
+    links_.clear();
+    for (uint32_t j = 0; j < k; ++j) {
+      const uint32_t pj = j == 0 ? k - 1 : j - 1;
+      const bool pres = pj == 0 || tw[pj] != kNone, jres = j == 0 || tw[j] != kNone;
+      const uint32_t left = pres ? bprev_[consumed(pj)] : b + pj;
+      const uint32_t right = jres ? bnext_[consumed(j)] : b + j;
+      const bool lc = left < b && mark_[left] == stamp_, rc = right < b && mark_[right] == stamp_;
+      if (lc || rc) {
+        // The corner closes a gap completely: the two consumed edges were neighbours.
+        if (pres && jres && left == consumed(j) && right == consumed(pj)) continue;
+        return kNone;
+      }
+      links_.push_back({left, right});
+    }
+    push_face(w, k);
+    set_twin(g, b);
+    for (uint32_t i = 1; i < k; ++i) {
+      if (tw[i] != kNone) set_twin(tw[i], b + i);
+      else add_out(b + i);
+    }
+    for (auto [l, r] : links_) link(l, r);
+    return b;
+  }
+
+ private:
+  uint32_t push_face(const uint32_t* w, uint32_t k) {
+    const uint32_t b = half_edge_count();
+    face_base_.push_back(b);
+    for (uint32_t i = 0; i < k; ++i) {
+      from_.push_back(w[i]);
+      to_.push_back(w[i + 1 == k ? 0 : i + 1]);
+      for (auto* v : {&twin_, &bnext_, &bprev_, &vnext_, &vprev_}) v->push_back(kNone);
+      mark_.push_back(0);
+      ++degree_[w[i]];
+    }
+    return b;
+  }
+  void mark_at(uint32_t h) { mark_[h] = stamp_; }
+  void link(uint32_t a, uint32_t b) { bnext_[a] = b, bprev_[b] = a; }
+  void add_out(uint32_t h) {
+    const uint32_t v = from_[h];
+    vnext_[h] = vhead_[v];
+    vprev_[h] = kNone;
+    if (vhead_[v] != kNone) vprev_[vhead_[v]] = h;
+    vhead_[v] = h;
+    ++bcount_[v];
+    ++boundary_;
+  }
+  void remove_out(uint32_t h) {
+    const uint32_t v = from_[h];
+    if (vprev_[h] != kNone) vnext_[vprev_[h]] = vnext_[h]; else vhead_[v] = vnext_[h];
+    if (vnext_[h] != kNone) vprev_[vnext_[h]] = vprev_[h];
+    --bcount_[v];
+    --boundary_;
+  }
+  void set_twin(uint32_t old_edge, uint32_t new_edge) {
+    twin_[old_edge] = new_edge;
+    twin_[new_edge] = old_edge;
+    remove_out(old_edge);
+  }
+
+  std::vector<uint32_t> from_, to_, twin_, bnext_, bprev_, vnext_, vprev_, mark_;
+  std::vector<uint32_t> vhead_, bcount_, degree_, vmark_;
+  std::vector<uint32_t> face_base_;
+  std::vector<std::pair<uint32_t, uint32_t>> links_;
+  uint32_t stamp_ = 0;
+  uint64_t boundary_ = 0;
+};
+
+}  // namespace quadzip::conn

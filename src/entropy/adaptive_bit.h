@@ -1,0 +1,41 @@
+// An adaptive binary probability: 16-bit P(bit = 1) plus a hit count, updated as
+// p += (y - p) / (n + 1.5) with n capped (design/entropy.md section 4: the cap 255 is within
+// 0.3% of 1023 and 30 costs +2.8%). The division is a reciprocal table, so an update is one
+// multiply and a shift.
+#pragma once
+
+#include <array>
+#include <cstdint>
+
+namespace quadzip::entropy {
+
+inline constexpr int kProbBits = 16;
+inline constexpr uint32_t kProbOne = 1u << kProbBits;
+inline constexpr uint32_t kProbMin = 32, kProbMax = kProbOne - 32;  // never a zero-width interval
+
+template <int kLimit>
+struct AdaptiveBitTable {
+  static constexpr std::array<uint32_t, kLimit + 1> make() {
+    std::array<uint32_t, kLimit + 1> t{};
+    for (int n = 0; n <= kLimit; ++n) t[n] = static_cast<uint32_t>(65536.0 / (n + 1.5) + 0.5);
+    return t;
+  }
+  static constexpr std::array<uint32_t, kLimit + 1> kRecip = make();
+};
+
+struct AdaptiveBit {
+  static constexpr int kLimit = 255;
+  uint16_t p1 = kProbOne / 2;  // P(1) in 1/65536
+  uint8_t n = 0;
+
+  uint32_t p() const { return p1; }
+  void update(bool bit) {
+    const int32_t target = bit ? int32_t(kProbMax) : int32_t(kProbMin);
+    const int32_t delta =
+        static_cast<int32_t>((int64_t(target - int32_t(p1)) * AdaptiveBitTable<kLimit>::kRecip[n]) >> 16);
+    p1 = static_cast<uint16_t>(int32_t(p1) + delta);
+    if (n < kLimit) ++n;
+  }
+};
+
+}  // namespace quadzip::entropy
