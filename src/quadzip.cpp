@@ -132,7 +132,8 @@ Result<std::vector<uint8_t>> encode(const Mesh& mesh, const EncodeOptions& optio
     report->face_order = std::move(order.face_order);
     report->bytes_total = out.size();
     report->bytes_geometry = geom.size();
-    report->bytes_connectivity = out.size() - geom.size();  // everything but the positions
+    report->bytes_connectivity = conn_bytes.size();
+    report->bytes_container = out.size() - geom.size() - conn_bytes.size();
     report->format = format;
     report->fallback_reason = fallback;
     if (format == 2) {
@@ -171,7 +172,8 @@ Result<StreamInfo> inspect(std::span<const uint8_t> data) {
   s.vertices = p.vertex_count;
   s.bytes_total = data.size();
   s.bytes_geometry = p.geometry.size();
-  s.bytes_connectivity = data.size() - p.geometry.size();
+  s.bytes_connectivity = p.connectivity.size();
+  s.bytes_container = data.size() - p.geometry.size() - p.connectivity.size();
   conn::ForwardCost cost;
   conn::ConnectivityCode v1;
   QZ_TRY_ASSIGN(quads, decode_quads(p, &cost, &v1));

@@ -33,14 +33,15 @@ void fix_crc(std::vector<uint8_t>& s) {
   for (int i = 0; i < 4; ++i) s[16 + i] = uint8_t(crc >> (8 * i));
 }
 
-std::vector<uint8_t> with_connectivity(const std::vector<uint8_t>& conn, size_t nv) {
+std::vector<uint8_t> with_connectivity(const std::vector<uint8_t>& conn, size_t nv,
+                                       uint8_t major = 1) {
   core::ByteWriter p;
   p.u8(1), p.varint(conn.size()), p.bytes(conn);
   p.u8(2), p.varint(12 * nv);
   for (size_t i = 0; i < 3 * nv; ++i) p.f32(0.0f);
   core::ByteWriter out;
   const uint8_t magic[] = {'Q', 'Z', 'I', 'P'};
-  out.bytes(magic), out.u8(1), out.u8(0), out.u16(0), out.u64(p.size());
+  out.bytes(magic), out.u8(major), out.u8(0), out.u16(0), out.u64(p.size());
   out.u32(core::crc32(p.buffer()));
   out.bytes(p.buffer());
   return out.buffer();
@@ -134,6 +135,18 @@ TEST(Corrupt, HugeForgedCountsAreRejectedWithoutAllocating) {
   auto d = decode(s);
   ASSERT_FALSE(d.ok());
   EXPECT_EQ(d.status().code, Error::kCorrupt);
+}
+
+TEST(Corrupt, ForgedV2CountsAreBoundsNotAllocations) {
+  // A v2 header may declare far more faces than its few coded bytes make: the decoder must
+  // stop with an error once the data runs out, not allocate for the declared counts.
+  for (uint64_t nq : {uint64_t{1} << 28, uint64_t{1} << 20, uint64_t{7}}) {
+    core::ByteWriter c;
+    c.varint(4), c.varint(nq), c.varint(0), c.varint(1), c.varint(4 << 1);  // V, Q, H, C, root
+    c.varint(3), c.u8(0x5a), c.u8(0xa5), c.u8(0x3c);                       // 3 coded bytes
+    auto d = decode(with_connectivity(c.buffer(), 4, 2));
+    EXPECT_FALSE(d.ok());
+  }
 }
 
 TEST(Corrupt, HeaderErrorsHaveTheirOwnCodes) {

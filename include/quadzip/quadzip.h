@@ -97,8 +97,9 @@ struct EncodeReport {
   std::vector<uint32_t> vertex_order;
   // Decoded face i is input face face_order[i].first read from its corner .second.
   std::vector<std::pair<uint32_t, uint8_t>> face_order;
-  size_t bytes_total = 0;
-  size_t bytes_connectivity = 0;  // opcodes, hole and handle records, component headers, counts
+  size_t bytes_total = 0;         // = container + connectivity + geometry
+  size_t bytes_container = 0;     // file header (magic, version, size, CRC) and section framing
+  size_t bytes_connectivity = 0;  // opcodes, hole and handle records or tokens, roots, counts
   size_t bytes_geometry = 0;
   uint32_t format = 0;           // the format actually written
   std::string fallback_reason;   // why format 2 was not possible, if it was asked for
@@ -124,11 +125,12 @@ struct StreamInfo {
   uint64_t components = 0;
   uint64_t opcodes = 0;
   uint64_t handles = 0;          // format 1 only: handle records
-  size_t bytes_total = 0;
+  size_t bytes_total = 0;         // = container + connectivity + geometry
+  size_t bytes_container = 0;
   size_t bytes_connectivity = 0;
   size_t bytes_geometry = 0;
   // Split of bytes_connectivity: opcodes, HOLE records, aux tokens (format 2: pins and
-  // targets) or handle records (format 1), and headers (container, sections, counts, roots).
+  // targets) or handle records (format 1), and headers (counts and component roots).
   // Format 2 values are the decoder's sum of -log2 p, so they add up to the coded size
   // within the range coder's few bytes of flush, which are counted with the headers.
   double bytes_opcodes = 0, bytes_holes = 0, bytes_aux = 0, bytes_headers = 0;

@@ -32,7 +32,8 @@ struct ForwardDecoded {
   std::vector<uint32_t> corners;  // 4 per quad, conquest order, each from its gate corner
 };
 
-// Safe on untrusted input; memory grows with the faces actually decoded, never from counts.
+// Safe on untrusted input. The caller must have checked that the stream's geometry backs the
+// vertex count: memory is reserved in proportion to it, and grows with what is decoded.
 Result<ForwardDecoded> decode_connectivity_v2(std::span<const uint8_t> section, ForwardCost* cost);
 
 // Only the header (counts), for inspect().

@@ -61,6 +61,10 @@ Result<ForwardDecoded> decode_connectivity_v2(std::span<const uint8_t> section, 
   QZ_TRY_ASSIGN(h, parse_header(section));
   auto corrupt = [](const char* why) { return make_error(Error::kCorrupt, why); };
   ForwardState s;
+  // The caller has checked that the geometry section backs nv, so a reservation proportional to
+  // nv stays proportional to the input; beyond it, vectors grow with what is really decoded.
+  const uint64_t faces_hint = std::min<uint64_t>(uint64_t{h.nq} + h.nh, 2ull * h.nv + 64);
+  s.reserve(4 * faces_hint, h.nv, faces_hint);
   auto models = std::make_unique<ForwardModels>();
   DecodeIo io(h.coded);
   double costs[kCostKinds] = {};
@@ -70,6 +74,7 @@ Result<ForwardDecoded> decode_connectivity_v2(std::span<const uint8_t> section, 
   out.vertex_count = h.nv, out.quad_count = h.nq, out.hole_count = h.nh;
   out.component_count = uint32_t(h.roots.size());
   std::vector<uint32_t> quad_bases, stack, W;
+  quad_bases.reserve(faces_hint);
   uint64_t quads_left = h.nq, holes_left = h.nh, hole_edges = 0;
 
   for (auto [hole, k] : h.roots) {

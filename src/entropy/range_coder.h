@@ -42,8 +42,24 @@ class RangeEncoder {
     }
     encode_uniform_small(value, n);
   }
+  // Flushes with as few bytes as possible: the decoder reads missing trailing bytes as zero,
+  // so we pick the value in [low, low + range) with the most trailing zero bytes.
   std::vector<uint8_t> finish() {
-    for (int i = 0; i < 5; ++i) shift_low();
+    int n = 4;
+    for (int bytes = 1; bytes <= 4; ++bytes) {
+      const uint64_t unit = uint64_t{1} << (32 - 8 * bytes);
+      const uint64_t v = (low_ + unit - 1) & ~(unit - 1);
+      if (v >= low_ && v < low_ + range_) {
+        low_ = v;
+        n = bytes;
+        break;
+      }
+    }
+    for (int i = 0; i <= n; ++i) shift_low();
+    while (!out_.empty() && out_.back() == 0 && trailing_zeros_dropped_ < 4) {
+      out_.pop_back();  // only bytes the decoder would read as zero anyway
+      ++trailing_zeros_dropped_;
+    }
     return std::move(out_);
   }
 
@@ -75,6 +91,7 @@ class RangeEncoder {
   uint8_t cache_ = 0;
   bool have_cache_ = false;
   uint64_t pending_ff_ = 0;
+  int trailing_zeros_dropped_ = 0;
   std::vector<uint8_t> out_;
 };
 

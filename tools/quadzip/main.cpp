@@ -62,18 +62,28 @@ std::string_view as_text(const std::vector<uint8_t>& b) {
   return {reinterpret_cast<const char*>(b.data()), b.size()};
 }
 
-int cmd_compress(const std::string& in, std::string out, bool force) {
+// Encodes with the user's options; warns when format 2 had to fall back to format 1.
+std::vector<uint8_t> encode_or_fail(const std::string& in, const io::ObjFile& obj,
+                                    const EncodeOptions& opt, EncodeReport& rep) {
+  auto enc = encode(obj.mesh, opt, &rep);
+  if (!enc.ok()) throw mesh_failure(in, obj, enc.status());
+  if (!rep.fallback_reason.empty())
+    warn(in + ": wrote format 1 because format 2 could not code this mesh (" +
+         rep.fallback_reason + "); please report it");
+  return std::move(enc).value();
+}
+
+int cmd_compress(const std::string& in, std::string out, bool force, const EncodeOptions& opt) {
   if (out.empty()) out = default_output(in, ".qz");
   io::ObjFile obj = load_obj(in);
   EncodeReport rep;
-  auto enc = encode(obj.mesh, {}, &rep);
-  if (!enc.ok()) throw mesh_failure(in, obj, enc.status());
-  write_out(out, as_text(enc.value()), force);
+  std::vector<uint8_t> enc = encode_or_fail(in, obj, opt, rep);
+  write_out(out, as_text(enc), force);
   if (!g_quiet)
-    std::printf("%s -> %s: %zu vertices, %zu faces, %zu bytes (connectivity %zu B = %.3f bpv, "
-                "geometry %zu B)\n",
+    std::printf("%s -> %s: %zu vertices, %zu faces, %zu bytes (format %u; connectivity %zu B = "
+                "%.3f bpv, geometry %zu B)\n",
                 in.c_str(), out.c_str(), obj.mesh.vertex_count(), obj.mesh.face_count(),
-                rep.bytes_total, rep.bytes_connectivity,
+                rep.bytes_total, rep.format, rep.bytes_connectivity,
                 bpv(rep.bytes_connectivity, obj.mesh.vertex_count()), rep.bytes_geometry);
   return 0;
 }
@@ -89,15 +99,14 @@ int cmd_decompress(const std::string& in, std::string out, bool force) {
   return 0;
 }
 
-int cmd_verify(const std::string& in) {
+int cmd_verify(const std::string& in, const EncodeOptions& opt) {
   io::ObjFile obj = load_obj(in);
   const size_t obj_bytes = fs::file_size(in);
   EncodeReport rep;
   auto t0 = std::chrono::steady_clock::now();
-  auto enc = encode(obj.mesh, {}, &rep);
-  if (!enc.ok()) throw mesh_failure(in, obj, enc.status());
+  std::vector<uint8_t> enc = encode_or_fail(in, obj, opt, rep);
   auto t1 = std::chrono::steady_clock::now();
-  auto dec = decode(enc.value());
+  auto dec = decode(enc);
   auto t2 = std::chrono::steady_clock::now();
   if (!dec.ok()) throw Failure{in + ": decoding our own stream failed: " + dec.status().message};
   if (auto diff = io::compare_roundtrip(obj.mesh, dec.value(), rep))
@@ -106,8 +115,8 @@ int cmd_verify(const std::string& in) {
   auto ms = [](auto a, auto b) { return std::chrono::duration<double, std::milli>(b - a).count(); };
   std::printf("%s: identical after round trip (%zu vertices, %zu faces)\n", in.c_str(), nv,
               obj.mesh.face_count());
-  std::printf("  OBJ %zu B -> qz %zu B (%.2fx smaller)\n", obj_bytes, rep.bytes_total,
-              rep.bytes_total ? double(obj_bytes) / double(rep.bytes_total) : 0.0);
+  std::printf("  OBJ %zu B -> qz %zu B (%.2fx smaller), format %u\n", obj_bytes, rep.bytes_total,
+              rep.bytes_total ? double(obj_bytes) / double(rep.bytes_total) : 0.0, rep.format);
   std::printf("  connectivity %zu B = %.3f bits/vertex; geometry %zu B = %.1f bits/vertex\n",
               rep.bytes_connectivity, bpv(rep.bytes_connectivity, nv), rep.bytes_geometry,
               bpv(rep.bytes_geometry, nv));
@@ -165,24 +174,33 @@ void print_stream_info(const std::string& path, const std::vector<uint8_t>& byte
   auto info = inspect(bytes);
   if (!info.ok()) throw Failure{path + ": " + info.status().message};
   const StreamInfo& s = info.value();
+  const bool v1 = s.format_major == 1;
   if (json) {
     std::printf("{\"file\": \"%s\", \"kind\": \"qz\", \"format_version\": \"%u.%u\", "
                 "\"vertices\": %llu, \"faces\": %llu, \"holes\": %llu, \"components\": %llu, "
-                "\"handles\": %llu, \"bytes_total\": %zu, \"bytes_connectivity\": %zu, "
-                "\"bytes_geometry\": %zu, \"bpv_connectivity\": %.4f}\n",
+                "\"opcodes\": %llu, \"handles\": %llu, \"bytes_total\": %zu, \"bytes_container\": %zu, "
+                "\"bytes_connectivity\": %zu, \"bytes_geometry\": %zu, \"bpv_connectivity\": %.4f, "
+                "\"connectivity_split\": {\"opcodes\": %.1f, \"holes\": %.1f, \"%s\": %.1f, "
+                "\"headers\": %.1f}}\n",
                 path.c_str(), s.format_major, s.format_minor, (unsigned long long)s.vertices,
                 (unsigned long long)s.faces, (unsigned long long)s.holes,
-                (unsigned long long)s.components, (unsigned long long)s.handles, s.bytes_total,
-                s.bytes_connectivity, s.bytes_geometry, bpv(s.bytes_connectivity, s.vertices));
+                (unsigned long long)s.components, (unsigned long long)s.opcodes,
+                (unsigned long long)s.handles, s.bytes_total, s.bytes_container,
+                s.bytes_connectivity, s.bytes_geometry, bpv(s.bytes_connectivity, s.vertices),
+                s.bytes_opcodes, s.bytes_holes, v1 ? "handles" : "aux_tokens", s.bytes_aux,
+                s.bytes_headers);
     return;
   }
   std::printf("%s: quadzip format %u.%u\n  vertices %llu, quads %llu, holes %llu, components "
-              "%llu, handle records %llu\n  bytes: total %zu, connectivity %zu (%.3f bpv), "
-              "geometry %zu\n",
+              "%llu%s\n  bytes: total %zu = container %zu + connectivity %zu (%.3f bpv) + geometry "
+              "%zu\n  connectivity: opcodes %.1f, holes %.1f, %s %.1f, headers %.1f%s\n",
               path.c_str(), s.format_major, s.format_minor, (unsigned long long)s.vertices,
               (unsigned long long)s.faces, (unsigned long long)s.holes,
-              (unsigned long long)s.components, (unsigned long long)s.handles, s.bytes_total,
-              s.bytes_connectivity, bpv(s.bytes_connectivity, s.vertices), s.bytes_geometry);
+              (unsigned long long)s.components,
+              v1 ? (", handle records " + std::to_string(s.handles)).c_str() : "", s.bytes_total,
+              s.bytes_container, s.bytes_connectivity, bpv(s.bytes_connectivity, s.vertices),
+              s.bytes_geometry, s.bytes_opcodes, s.bytes_holes, v1 ? "handles" : "pin/target tokens",
+              s.bytes_aux, s.bytes_headers, v1 ? "" : " (estimated from the model's probabilities)");
 }
 
 int cmd_info(const std::string& path, bool json) {
@@ -223,7 +241,9 @@ int cmd_export_thesis(const std::string& in, const std::string& dir, bool force)
 int main(int argc, char** argv) {
   CLI::App app{
       "quadzip: lossless compression of quad meshes (thesis chapter 4: Edge Table, quad\n"
-      "conquest with opcodes Q1..Q13, Wrap&Zip decoding).\n\n"
+      "conquest with opcodes Q1..Q13). Format 2 (default) decodes forward with an exact boundary\n"
+      "and range-codes the opcodes by the degrees of the face's vertices; format 1 is the\n"
+      "thesis's stream (4-bit opcodes, handle records, Wrap&Zip decoding).\n\n"
       "  quadzip compress mesh.obj -o mesh.qz      compress an OBJ quad mesh\n"
       "  quadzip decompress mesh.qz -o back.obj    restore it\n"
       "  quadzip verify mesh.obj                   round trip in memory, compare, print sizes\n"
@@ -239,7 +259,12 @@ int main(int argc, char** argv) {
   std::string in, out, dir;
   bool force = false, json = false;
 
+  EncodeOptions opt;
   auto* c = app.add_subcommand("compress", "OBJ -> .qz");
+  c->add_option("--format", opt.format,
+                "2 (default): entropy-coded, forward-decoded; 1: the thesis's stream (4-bit "
+                "opcodes, handle records, Wrap&Zip)")
+      ->check(CLI::Range(1, 2));
   c->add_option("input", in, "input OBJ quad mesh")->required()->check(CLI::ExistingFile);
   c->add_option("-o,--output", out, "output .qz (default: input with .qz)");
   c->add_flag("-f,--force", force, "overwrite an existing output");
@@ -249,6 +274,7 @@ int main(int argc, char** argv) {
   d->add_flag("-f,--force", force, "overwrite an existing output");
   auto* v = app.add_subcommand("verify", "compress and decompress in memory; exit 0 only if identical");
   v->add_option("input", in, "input OBJ")->required()->check(CLI::ExistingFile);
+  v->add_option("--format", opt.format, "format to round-trip through (1 or 2)")->check(CLI::Range(1, 2));
   auto* i = app.add_subcommand("info", "topology report of a mesh, or the facts of a .qz");
   i->add_option("file", in, "OBJ or .qz")->required()->check(CLI::ExistingFile);
   i->add_flag("--json", json, "one JSON object on stdout");
@@ -266,9 +292,9 @@ int main(int argc, char** argv) {
     return 2;
   }
   try {
-    if (*c) return cmd_compress(in, out, force);
+    if (*c) return cmd_compress(in, out, force, opt);
     if (*d) return cmd_decompress(in, out, force);
-    if (*v) return cmd_verify(in);
+    if (*v) return cmd_verify(in, opt);
     if (*i) return cmd_info(in, json);
     if (*t) return cmd_export_thesis(in, dir, force);
   } catch (const Failure& f) {
