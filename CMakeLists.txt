@@ -67,3 +67,9 @@ if(QZ_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
 endif()
+
+# Benchmarks against peer codecs (Debian draco / libdraco-dev); never a library dependency.
+option(QZ_BUILD_BENCH "Build the benchmarks in bench/ (needs libdraco-dev)" OFF)
+if(QZ_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()

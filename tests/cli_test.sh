@@ -45,7 +45,7 @@ check "parse error names line" expect_exit 1 "bad.obj:2: bad vertex coordinate" 
 head -c 100 "$W/cube.qz" > "$W/trunc.qz"
 check "truncated stream" expect_exit 1 "trunc.qz: file truncated" "$QZ" decompress "$W/trunc.qz" -o "$W/trunc.obj"
 check "no output after decode failure" bash -c "! ls '$W' | grep -q '^trunc.obj'"
-cp "$W/cube.qz" "$W/flip.qz"; printf '\x55' | dd of="$W/flip.qz" bs=1 seek=40 conv=notrunc 2>/dev/null
+python3 -c "import sys; d = bytearray(open(sys.argv[1], 'rb').read()); d[40] ^= 0x55; open(sys.argv[2], 'wb').write(d)" "$W/cube.qz" "$W/flip.qz"
 check "corrupted stream" expect_exit 1 "checksum mismatch" "$QZ" decompress "$W/flip.qz" -o "$W/flip.obj"
 check "usage error exits 2" expect_exit 2 "error" "$QZ" compress
 check "missing file" expect_exit 2 "error" "$QZ" verify "$W/nope.obj"
@@ -74,9 +74,12 @@ for m in osd_catmark_nonman_edges alec_teapot igl_truck draco_test_nm osd_catmar
   check "info = mesh_stats ($m)" info_matches "$TOOLS/../corpus/$m.obj"
 done
 check "info text" bash -c "'$QZ' info '$W/holes.obj' | grep -q 'boundary loops 6'"
-check "info --json keys" bash -c "'$QZ' info --json '$W/ex.qz' | python3 -c 'import json,sys; d=json.load(sys.stdin); assert all(k in d for k in (\"format_version\",\"vertices\",\"faces\",\"bytes_total\",\"bytes_connectivity\",\"bytes_geometry\")), d; assert d[\"bytes_total\"]==d[\"bytes_connectivity\"]+d[\"bytes_geometry\"]'"
+check "info --json keys" bash -c "'$QZ' info --json '$W/ex.qz' | python3 -c 'import json,sys; d=json.load(sys.stdin); assert all(k in d for k in (\"format_version\",\"vertices\",\"faces\",\"bytes_total\",\"bytes_connectivity\",\"bytes_geometry\")), d; assert d[\"bytes_total\"]==d[\"bytes_container\"]+d[\"bytes_connectivity\"]+d[\"bytes_geometry\"]'"
 gen cube 1 -o "$W/c1.obj"
 check "export-thesis cube codes" bash -c "'$QZ' -q export-thesis '$W/c1.obj' '$W/th' && test \"\$(cat '$W/th/codes')\" = 'Q13 Q12 Q12 Q6 Q1' && test \$(wc -l < '$W/th/vertices') = 8 && test ! -s '$W/th/handles'"
+check "compress --format 1" bash -c "'$QZ' -q compress --format 1 '$W/torus.obj' -o '$W/t1.qz' && '$QZ' info --json '$W/t1.qz' | grep -q '\"format_version\": \"1.0\"' && '$QZ' -q decompress '$W/t1.qz' -o '$W/t1.obj' && python3 '$TOOLS/mesh_compare.py' '$W/torus.obj' '$W/t1.obj' --all-vertices"
+check "default is format 2" bash -c "'$QZ' info --json '$W/ex.qz' | grep -q '\"format_version\": \"2.0\"'"
+check "verify --format 1" "$QZ" -q verify --format 1 "$W/holes.obj"
 check "export-thesis torus handles" bash -c "'$QZ' -q export-thesis '$W/torus.obj' '$W/tt' && test \$(wc -l < '$W/tt/handles') = 2"
 check "--help teaches" bash -c "'$QZ' --help | grep -q 'vertex order'"
 

@@ -23,8 +23,10 @@ struct ForwardCost {
 
 // The whole v2 connectivity section. Fails (with a message) only if the forward hypothesis
 // does not hold for this mesh; the caller then falls back to format v1.
+// `context_mask` (bench only) drops contexts to measure their worth: 1 d(w0), 2 d(w1),
+// 4 d(w2)/d(w3), 8 bits so far; streams written with a mask other than 15 do not decode.
 Result<std::vector<uint8_t>> encode_connectivity_v2(const EdgeTable& table, ConquestOrder* order,
-                                                    ForwardCost* cost);
+                                                    ForwardCost* cost, uint32_t context_mask = 15);
 
 struct ForwardDecoded {
   uint32_t vertex_count = 0;

@@ -11,7 +11,7 @@
 namespace quadzip::conn {
 
 Result<std::vector<uint8_t>> encode_connectivity_v2(const EdgeTable& t, ConquestOrder* order,
-                                                    ForwardCost* cost) {
+                                                    ForwardCost* cost, uint32_t context_mask) {
   constexpr uint32_t kN = ForwardState::kNone;
   const std::vector<uint32_t> roots = conquest_roots(t);
   core::ByteWriter header;
@@ -29,6 +29,7 @@ Result<std::vector<uint8_t>> encode_connectivity_v2(const EdgeTable& t, Conquest
   if (cost) io.meter.cost = costs;
   FaceCoder<EncodeIo> coder(io, s, *models);
   coder.max_hole_ = std::max<uint32_t>(3, 4 * t.quad_count());
+  coder.mask_ = context_mask;
 
   std::vector<uint32_t> dec_of(t.half_edge_count(), kN), orig_of;  // half-edge maps
   orig_of.reserve(t.half_edge_count());

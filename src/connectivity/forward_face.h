@@ -99,7 +99,12 @@ class FaceCoder {
   }
 
   entropy::AdaptiveBit& op_model(uint32_t node, uint32_t d2x, uint32_t d3x) {
-    return m_.op[(((size_t(node) * 8 + d0_) * 8 + d1_) * 9 + d2x) * 9 + d3x];
+    // The context mask exists only for measuring what each context is worth (bench/); both
+    // sides of a real stream use the full context.
+    const uint32_t d0 = mask_ & 1 ? d0_ : 0, d1 = mask_ & 2 ? d1_ : 0;
+    if (!(mask_ & 4)) d2x = d3x = 0;
+    if (!(mask_ & 8)) node = 1;
+    return m_.op[(((size_t(node) * 8 + d0) * 8 + d1) * 9 + d2x) * 9 + d3x];
   }
 
   // The twin of a new edge that ends at v (its twin ends at v): the local candidate, or a pin
@@ -306,6 +311,7 @@ class FaceCoder {
 
  public:
   uint32_t max_hole_ = 3;  // set by the caller: the largest hole degree still possible
+  uint32_t mask_ = 15;     // contexts in use: 1 d(w0), 2 d(w1), 4 d(w2)/d(w3), 8 bits so far
 
  private:
   Io& io_;

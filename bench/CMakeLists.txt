@@ -1,0 +1,7 @@
+find_library(DRACO_LIB draco REQUIRED)
+add_executable(bench_connectivity bench_connectivity.cpp)
+target_link_libraries(bench_connectivity PRIVATE quadzip_io ${DRACO_LIB})
+target_include_directories(bench_connectivity PRIVATE ${CMAKE_SOURCE_DIR}/src)
+add_executable(bench_contexts bench_contexts.cpp)
+target_link_libraries(bench_contexts PRIVATE quadzip_io)
+target_include_directories(bench_contexts PRIVATE ${CMAKE_SOURCE_DIR}/src)

@@ -1,0 +1,143 @@
+// Connectivity benchmark: quadzip format 1 and 2 next to bzip2 of the thesis's ASCII codes and
+// Draco 1.5.5 at -cl 10 (triangulated and -preserve_polygons), all in one process and one run.
+// Draco's connectivity bytes are measured exactly: an Edgebreaker encoder subclass records what
+// EncodeConnectivity() appends to the buffer. Decode times are in-process, best of several runs.
+//
+// Usage: bench_connectivity MESH.obj... > table.tsv
+#include <draco/compression/decode.h>
+#include <draco/compression/mesh/mesh_edgebreaker_encoder.h>
+#include <draco/io/mesh_io.h>
+
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <string>
+
+#include "connectivity/edge_table.h"
+#include "connectivity/forward_codec.h"
+#include "obj.h"
+#include "quadzip/quadzip.h"
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+template <class F>
+double best_ms(F&& f, int runs = 7) {
+  double best = 1e300;
+  for (int i = 0; i < runs; ++i) {
+    auto t0 = Clock::now();
+    f();
+    best = std::min(best, std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
+  }
+  return best;
+}
+
+class MeteredEdgebreaker : public draco::MeshEdgebreakerEncoder {
+ public:
+  size_t connectivity_bytes = 0;
+
+ protected:
+  draco::Status EncodeConnectivity() override {
+    const size_t before = buffer()->size();
+    draco::Status s = draco::MeshEdgebreakerEncoder::EncodeConnectivity();
+    connectivity_bytes = buffer()->size() - before;
+    return s;
+  }
+};
+
+struct DracoResult {
+  size_t connectivity = 0, total = 0;
+  double encode_ms = 0, decode_ms = 0;
+  bool ok = false;
+};
+
+DracoResult run_draco(const std::string& path, bool preserve_polygons) {
+  DracoResult r;
+  draco::Options load;
+  load.SetBool("preserve_polygons", preserve_polygons);
+  auto mesh = draco::ReadMeshFromFile(path, load);
+  if (!mesh.ok()) return r;
+  const draco::Mesh& m = *mesh.value();
+  draco::EncoderOptions opt = draco::EncoderOptions::CreateDefaultOptions();
+  opt.SetSpeed(0, 0);  // -cl 10
+  const int pos = m.GetNamedAttributeId(draco::GeometryAttribute::POSITION);
+  opt.SetAttributeInt(pos, "quantization_bits", 11);  // draco_encoder's default -qp 11
+  draco::EncoderBuffer buf;
+  r.encode_ms = best_ms([&] {
+    MeteredEdgebreaker enc;
+    enc.SetMesh(m);
+    buf.Clear();
+    if (enc.Encode(opt, &buf).ok()) r.connectivity = enc.connectivity_bytes;
+  }, 3);
+  r.total = buf.size();
+  r.decode_ms = best_ms([&] {
+    draco::DecoderBuffer in;
+    in.Init(buf.data(), buf.size());
+    draco::Decoder dec;
+    auto out = dec.DecodeMeshFromBuffer(&in);
+    r.ok = out.ok();
+  });
+  return r;
+}
+
+size_t bzip2_size(const std::string& text) {
+  const std::string tmp = std::filesystem::temp_directory_path() / "qz_bench_codes.txt";
+  if (FILE* f = std::fopen(tmp.c_str(), "wb")) {
+    std::fwrite(text.data(), 1, text.size(), f);
+    std::fclose(f);
+  }
+  size_t n = 0;
+  if (FILE* p = popen(("bzip2 -9 -c '" + tmp + "' | wc -c").c_str(), "r")) {
+    if (std::fscanf(p, "%zu", &n) != 1) n = 0;
+    pclose(p);
+  }
+  return n;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::printf("mesh\tV\tF\tqz_v1_B\tqz_v2_B\tqz_v2_bpv\tqz_v2_opcodes_B\tqz_v2_aux_B\tbzip2_codes_B\t"
+              "draco_tri_B\tdraco_pp_B\tv2/draco_tri\tv2/draco_pp\tv2/bzip2\t"
+              "qz_v2_conn_decode_ms\tqz_v2_decode_ms\tqz_v2_Mfaces_per_s\tdraco_tri_decode_ms\t"
+              "qz_v2_encode_ms\tdraco_tri_encode_ms\n");
+  for (int a = 1; a < argc; ++a) {
+    const std::string path = argv[a];
+    auto obj = quadzip::io::read_obj(path);
+    if (!obj.ok()) {
+      std::fprintf(stderr, "%s\n", obj.status().message.c_str());
+      continue;
+    }
+    const quadzip::Mesh& m = obj.value().mesh;
+    quadzip::EncodeReport r1, r2;
+    quadzip::EncodeOptions o1, o2;
+    o1.format = 1;
+    auto s1 = quadzip::encode(m, o1, &r1);
+    auto s2 = quadzip::encode(m, o2, &r2);
+    if (!s1.ok() || !s2.ok() || r2.format != 2) {
+      std::fprintf(stderr, "%s: cannot encode\n", path.c_str());
+      continue;
+    }
+    auto codes = quadzip::thesis_files(m);
+    const size_t bz = bzip2_size(codes.value().codes);
+    const double enc_ms = best_ms([&] { (void)quadzip::encode(m, o2); }, 5);
+    const double dec_ms = best_ms([&] { (void)quadzip::decode(s2.value()); });
+    // Connectivity alone: the section without the container, positions and final validation.
+    const auto& bytes = s2.value();
+    const size_t conn_at = 20 + 1 + (r2.bytes_connectivity < 128 ? 1 : r2.bytes_connectivity < 16384 ? 2 : 3);
+    std::span<const uint8_t> section(bytes.data() + conn_at, r2.bytes_connectivity);
+    const double conn_ms = best_ms([&] { (void)quadzip::conn::decode_connectivity_v2(section, nullptr); });
+    const DracoResult tri = run_draco(path, false), pp = run_draco(path, true);
+    const std::string name = std::filesystem::path(path).stem().string();
+    std::printf("%s\t%zu\t%zu\t%zu\t%zu\t%.3f\t%.1f\t%.1f\t%zu\t%zu\t%zu\t%.3f\t%.3f\t%.3f\t%.3f\t%.3f\t%.2f\t%.3f\t%.3f\t%.3f\n",
+                name.c_str(), m.vertex_count(), m.face_count(), r1.bytes_connectivity,
+                r2.bytes_connectivity, 8.0 * double(r2.bytes_connectivity) / double(m.vertex_count()),
+                r2.bytes_opcodes, r2.bytes_aux, bz, tri.connectivity, pp.connectivity,
+                double(r2.bytes_connectivity) / double(tri.connectivity),
+                double(r2.bytes_connectivity) / double(pp.connectivity),
+                double(r2.bytes_connectivity) / double(bz), conn_ms, dec_ms,
+                double(m.face_count()) / conn_ms / 1000.0, tri.decode_ms, enc_ms, tri.encode_ms);
+    std::fflush(stdout);
+  }
+}
