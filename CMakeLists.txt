@@ -34,6 +34,7 @@ add_library(quadzip
   src/connectivity/stream_v1.cpp
   src/connectivity/forward_encoder.cpp
   src/connectivity/forward_decoder.cpp
+  src/geometry/geometry_codec.cpp
   src/mesh/topology.cpp
   src/container.cpp
   src/quadzip.cpp)
@@ -41,7 +42,8 @@ add_library(quadzip::quadzip ALIAS quadzip)
 target_include_directories(quadzip
   PUBLIC $<BUILD_INTERFACE:${CMAKE_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>
   PRIVATE ${CMAKE_SOURCE_DIR}/src)
-target_compile_options(quadzip PRIVATE ${QZ_WARNINGS})
+# Float predictions must round identically on every machine: no fused multiply-add.
+target_compile_options(quadzip PRIVATE ${QZ_WARNINGS} -ffp-contract=off)
 
 # File formats: consumes the public API only. ------------------------------------------------
 add_library(quadzip_io io/read_obj.cpp io/write_obj.cpp io/compare.cpp)

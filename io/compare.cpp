@@ -1,5 +1,6 @@
 // Round-trip comparison for `quadzip verify` and the tests.
 #include <algorithm>
+#include <cmath>
 #include <cstring>
 
 #include "obj.h"
@@ -24,7 +25,8 @@ std::vector<std::vector<uint32_t>> canonical(const Mesh& m, const std::vector<ui
 
 }  // namespace
 
-std::optional<std::string> compare_roundtrip(const Mesh& a, const Mesh& b, const EncodeReport& r) {
+std::optional<std::string> compare_roundtrip(const Mesh& a, const Mesh& b, const EncodeReport& r,
+                                             double tolerance, double* max_error) {
   if (a.vertex_count() != b.vertex_count())
     return "vertex count " + std::to_string(a.vertex_count()) + " became " +
            std::to_string(b.vertex_count());
@@ -33,9 +35,24 @@ std::optional<std::string> compare_roundtrip(const Mesh& a, const Mesh& b, const
            std::to_string(b.face_count());
   if (r.vertex_order.size() != a.vertex_count() || r.face_order.size() != a.face_count())
     return std::string("encoder report does not cover the mesh");
-  for (size_t i = 0; i < b.vertex_count(); ++i)
-    if (std::memcmp(&b.positions[3 * i], &a.positions[3 * size_t{r.vertex_order[i]}], 12) != 0)
-      return "position of vertex " + std::to_string(r.vertex_order[i] + 1) + " changed";
+  double worst = 0;
+  for (size_t i = 0; i < b.vertex_count(); ++i) {
+    const float* x = &a.positions[3 * size_t{r.vertex_order[i]}];
+    const float* y = &b.positions[3 * i];
+    if (tolerance == 0) {
+      if (std::memcmp(x, y, 12) != 0)
+        return "position of vertex " + std::to_string(r.vertex_order[i] + 1) + " changed";
+      continue;
+    }
+    for (int k = 0; k < 3; ++k) {
+      const double d = std::fabs(double(x[k]) - double(y[k]));
+      if (!(d <= tolerance))
+        return "vertex " + std::to_string(r.vertex_order[i] + 1) + " moved by " + std::to_string(d) +
+               ", more than " + std::to_string(tolerance);
+      worst = std::max(worst, d);
+    }
+  }
+  if (max_error) *max_error = worst;
   for (size_t f = 0; f < b.face_count(); ++f) {
     auto [of, rot] = r.face_order[f];
     auto orig = a.face(of);

@@ -34,10 +34,12 @@ Result<std::vector<uint8_t>> read_file(const std::string& path);
 // failure never leaves a partial output. Refuses to replace an existing file unless `force`.
 std::optional<Status> write_file_atomic(const std::string& path, std::string_view bytes, bool force);
 
-// Exact round-trip check: decoded face i must be input face face_order[i] read from its gate
-// corner, decoded vertex i must be input vertex vertex_order[i] bit for bit, and the face sets
-// must agree as oriented cyclic sequences. Returns the first difference, or nullopt.
+// Round-trip check: decoded face i must be input face face_order[i] read from its gate corner,
+// the face sets must agree as oriented cyclic sequences, and decoded vertex i must be input
+// vertex vertex_order[i]: bit for bit when tolerance is 0, else within `tolerance` on every
+// coordinate. Returns the first difference, or nullopt; *max_error gets the largest deviation.
 std::optional<std::string> compare_roundtrip(const Mesh& original, const Mesh& decoded,
-                                             const EncodeReport& report);
+                                             const EncodeReport& report, double tolerance = 0,
+                                             double* max_error = nullptr);
 
 }  // namespace quadzip::io

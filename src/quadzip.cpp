@@ -15,6 +15,8 @@
 #include "container.h"
 #include "core/byte_io.h"
 #include "core/status.h"
+#include "geometry/geometry_codec.h"
+#include "geometry/topology.h"
 
 namespace quadzip {
 
@@ -71,12 +73,12 @@ Result<Parsed> parse(std::span<const uint8_t> data) {
       c.sections[1].id != uint8_t(SectionId::kGeometry))
     return make_error(Error::kCorrupt, "expected a connectivity and a geometry section");
   Parsed p{c.major, c.minor, c.sections[0].bytes, c.sections[1].bytes, 0};
-  // The vertex count leads both connectivity layouts.
+  // The vertex count leads every connectivity layout.
   core::ByteReader r(p.connectivity);
   const uint64_t nv = r.varint();
   if (!r.ok() || nv > 0xfffffffeull) return make_error(Error::kTruncated, "connectivity header truncated");
   p.vertex_count = static_cast<uint32_t>(nv);
-  if (p.geometry.size() != 12ull * p.vertex_count)
+  if (p.major < 3 && p.geometry.size() != 12ull * p.vertex_count)
     return make_error(Error::kCorrupt, "geometry section size does not match the vertex count");
   return p;
 }
@@ -101,17 +103,24 @@ Result<std::vector<uint8_t>> encode(const Mesh& mesh, const EncodeOptions& optio
   if (auto s = check_mesh_arrays(mesh)) return *s;
   if (options.format < 1 || options.format > kFormatMajor)
     return make_error(Error::kInvalidArgument,
-                      "format " + std::to_string(options.format) + " does not exist (1 or 2)");
+                      "format " + std::to_string(options.format) + " does not exist (1, 2 or 3)");
+  if (options.quantization_bits > 30)
+    return make_error(Error::kInvalidArgument, "quantization bits must be 1..30 (0: lossless)");
+  if (options.quantization_bits && options.format < 3)
+    return make_error(Error::kInvalidArgument, "quantization needs format 3");
   QZ_TRY_ASSIGN(table, conn::build_edge_table(mesh));
   conn::ConquestOrder order;
   core::ByteWriter conn_bytes;
   uint32_t format = options.format;
   std::string fallback;
   conn::ForwardCost cost;
-  if (format == 2) {
+  if (format >= 2) {
     auto v2 = conn::encode_connectivity_v2(table, &order, report ? &cost : nullptr);
     if (v2.ok()) {
       conn_bytes.bytes(v2.value());
+    } else if (options.quantization_bits) {
+      return make_error(Error::kInvalidArgument,
+                        "this mesh needs format 1, which cannot quantize: " + v2.status().message);
     } else {
       fallback = v2.status().message;  // the forward hypothesis failed: keep the thesis stream
       format = 1;
@@ -121,9 +130,26 @@ Result<std::vector<uint8_t>> encode(const Mesh& mesh, const EncodeOptions& optio
     const conn::ConnectivityCode code = conn::encode_connectivity(table, &order);
     conn::write_connectivity_v1(code, conn_bytes);
   }
+  // Positions in decoder order.
+  std::vector<float> positions(mesh.positions.size());
+  for (size_t i = 0; i < order.vertex_order.size(); ++i)
+    for (int a = 0; a < 3; ++a) positions[3 * i + a] = mesh.positions[3 * size_t{order.vertex_order[i]} + a];
   core::ByteWriter geom;
-  for (uint32_t v : order.vertex_order)
-    for (int a = 0; a < 3; ++a) geom.f32(mesh.positions[3 * size_t{v} + a]);
+  geom::GeometryChoice choice;
+  if (format < 3) {
+    for (float x : positions) geom.f32(x);
+  } else {
+    // The decoder's topology: faces in conquest order over decoder vertex ids.
+    std::vector<uint32_t> rank(order.vertex_order.size()), corners(4 * order.face_order.size());
+    for (uint32_t i = 0; i < rank.size(); ++i) rank[order.vertex_order[i]] = i;
+    for (size_t f = 0; f < order.face_order.size(); ++f) {
+      auto [of, rot] = order.face_order[f];
+      auto c = mesh.face(of);
+      for (uint32_t i = 0; i < 4; ++i) corners[4 * f + i] = rank[c[(rot + i) % 4]];
+    }
+    const geom::Topology topo(uint32_t(rank.size()), corners);
+    geom.bytes(geom::encode_geometry(positions, topo, options.quantization_bits, &choice));
+  }
   const Section sections[] = {{uint8_t(SectionId::kConnectivity), conn_bytes.buffer()},
                               {uint8_t(SectionId::kGeometry), geom.buffer()}};
   std::vector<uint8_t> out = write_container(sections, format);
@@ -136,6 +162,9 @@ Result<std::vector<uint8_t>> encode(const Mesh& mesh, const EncodeOptions& optio
     report->bytes_container = out.size() - geom.size() - conn_bytes.size();
     report->format = format;
     report->fallback_reason = fallback;
+    report->geometry_mode = uint32_t(choice.mode);
+    report->decimals = choice.decimals;
+    report->max_error = choice.max_error;
     if (format == 2) {
       report->bytes_opcodes = cost.opcodes, report->bytes_holes = cost.holes;
       report->bytes_aux = cost.aux;
@@ -149,9 +178,15 @@ Result<Mesh> decode(std::span<const uint8_t> data) {
   QZ_TRY_ASSIGN(p, parse(data));
   QZ_TRY_ASSIGN(corners, decode_quads(p, nullptr, nullptr));
   Mesh m;
-  m.positions.resize(3ull * p.vertex_count);
-  core::ByteReader g(p.geometry);
-  for (float& x : m.positions) x = g.f32();
+  if (p.major < 3) {
+    m.positions.resize(3ull * p.vertex_count);
+    core::ByteReader g(p.geometry);
+    for (float& x : m.positions) x = g.f32();
+  } else {
+    const geom::Topology topo(p.vertex_count, corners);
+    QZ_TRY_ASSIGN(positions, geom::decode_geometry(p.geometry, topo, nullptr));
+    m.positions = std::move(positions);
+  }
   m.face_indices = std::move(corners);
   if (!m.face_indices.empty()) {
     m.face_offsets.resize(m.face_indices.size() / 4 + 1);
@@ -178,6 +213,14 @@ Result<StreamInfo> inspect(std::span<const uint8_t> data) {
   conn::ConnectivityCode v1;
   QZ_TRY_ASSIGN(quads, decode_quads(p, &cost, &v1));
   s.faces = quads.size() / 4;
+  if (p.major >= 3) {
+    const geom::Topology topo(p.vertex_count, quads);
+    geom::GeometryChoice g;
+    QZ_TRY_ASSIGN(positions, geom::decode_geometry(p.geometry, topo, &g));
+    s.geometry_mode = uint32_t(g.mode);
+    s.quantization_bits = g.bits;
+    s.decimals = g.decimals;
+  }
   if (p.major == 1) {
     s.holes = v1.hole_count;
     s.components = v1.roots.size();

@@ -2,6 +2,7 @@
 // every pure-quad manifold mesh of ../shared/corpus. Handle records must be 2g per component.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -15,10 +16,12 @@ namespace qt = quadzip::gen;
 namespace {
 
 // Encodes in `format`, decodes, compares exactly; returns the stream's facts.
-StreamInfo expect_roundtrip(const Mesh& m, const std::string& what, uint32_t format = 2) {
+StreamInfo expect_roundtrip(const Mesh& m, const std::string& what, uint32_t format = 3,
+                            uint32_t bits = 0) {
   EncodeReport rep;
   EncodeOptions opt;
   opt.format = format;
+  opt.quantization_bits = bits;
   auto enc = encode(m, opt, &rep);
   EXPECT_TRUE(enc.ok()) << what << ": " << (enc.ok() ? "" : enc.status().message);
   if (!enc.ok()) return {};
@@ -26,8 +29,13 @@ StreamInfo expect_roundtrip(const Mesh& m, const std::string& what, uint32_t for
   auto dec = decode(enc.value());
   EXPECT_TRUE(dec.ok()) << what << " (format " << format << "): " << (dec.ok() ? "" : dec.status().message);
   if (!dec.ok()) return {};
-  auto diff = io::compare_roundtrip(m, dec.value(), rep);
-  EXPECT_FALSE(diff.has_value()) << what << " (format " << format << "): " << diff.value_or("");
+  // Quantized: within the guaranteed half step, plus the float rounding of the decoded value.
+  float extent = 0;
+  for (size_t i = 0; i < m.positions.size(); ++i) extent = std::max(extent, std::fabs(m.positions[i]));
+  const double tol = bits ? rep.max_error + 2 * double(extent) * 0x1p-24 : 0;
+  EXPECT_TRUE(bits == 0 || rep.max_error > 0 || extent == 0) << what;
+  auto diff = io::compare_roundtrip(m, dec.value(), rep, tol);
+  EXPECT_FALSE(diff.has_value()) << what << " (format " << format << ", " << bits << " bits): " << diff.value_or("");
   auto info = inspect(enc.value());
   EXPECT_TRUE(info.ok()) << what;
   if (!info.ok()) return {};
@@ -55,9 +63,12 @@ struct Tally {
   }
 };
 
-// Both formats must round-trip; format 1 must write exactly 2g handle records.
+// Every format must round-trip, lossless and quantized; format 1 must write exactly 2g handle
+// records.
 void campaign_check(Tally& t, const Mesh& m, const std::string& what) {
   if (m.face_count() == 0) return;
+  expect_roundtrip(m, what, 3);
+  expect_roundtrip(m, what, 3, 1 + t.meshes % 30);
   const StreamInfo v2 = expect_roundtrip(m, what, 2);
   const StreamInfo v1 = expect_roundtrip(m, what, 1);
   EXPECT_EQ((long long)v1.handles, twice_genus(m)) << what << ": handle records != 2g";
@@ -86,8 +97,8 @@ TEST(RoundTrip, FixedShapes) {
 TEST(RoundTrip, IsolatedVerticesAndEmptyMeshes) {
   Mesh m = qt::cube_grid(1);
   for (int i = 0; i < 5; ++i) m.positions.insert(m.positions.end(), {1.5f, -2.0f, float(i)});
-  expect_roundtrip(m, "cube + 5 isolated", 2);
-  expect_roundtrip(m, "cube + 5 isolated", 1);
+  for (uint32_t f = 1; f <= 3; ++f) expect_roundtrip(m, "cube + 5 isolated", f);
+  expect_roundtrip(m, "cube + 5 isolated", 3, 12);
   Mesh cloud;
   cloud.positions = {1, 2, 3, 4, 5, 6};
   EncodeReport rep;
@@ -178,15 +189,19 @@ TEST(RoundTrip, EveryPureQuadManifoldCorpusMesh) {
     if (!(pure_quad && manifold)) {
       // Must be refused cleanly (later issues make these lossless) or round-trip.
       if (!enc.ok()) EXPECT_FALSE(enc.status().message.empty());
-      else expect_roundtrip(m, col[0], 2), expect_roundtrip(m, col[0], 1);
+      else expect_roundtrip(m, col[0], 3), expect_roundtrip(m, col[0], 2), expect_roundtrip(m, col[0], 1);
       continue;
     }
     ++tried;
     auto failures = [] { return ::testing::UnitTest::GetInstance()->current_test_info()->result()->total_part_count(); };
     const int before = failures();
+    const StreamInfo v3 = expect_roundtrip(m, col[0], 3);
+    expect_roundtrip(m, col[0], 3, 14);
+    expect_roundtrip(m, col[0], 3, 11);
     const StreamInfo v2 = expect_roundtrip(m, col[0], 2);
     const StreamInfo v1 = expect_roundtrip(m, col[0], 1);
     EXPECT_EQ((long long)v1.handles, twice_genus(m)) << col[0];
+    EXPECT_LE(v3.bytes_geometry, 12 * m.vertex_count() + 1) << col[0];
     std::printf("[corpus] %-40s V %6zu  connectivity v1 %6zu B  v2 %5zu B  (%.3f bpv)\n",
                 col[0].c_str(), m.vertex_count(), v1.bytes_connectivity, v2.bytes_connectivity,
                 8.0 * double(v2.bytes_connectivity) / double(m.vertex_count()));

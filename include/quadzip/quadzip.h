@@ -86,9 +86,14 @@ struct Mesh {
 // ---- codec ---------------------------------------------------------------------------------
 
 struct EncodeOptions {
-  // 2 (default): forward decoding with entropy-coded opcodes (docs/FORMAT.md section 5).
-  // 1: the thesis-faithful stream (4-bit opcodes, handle records, lazy Wrap&Zip decoding).
-  uint32_t format = 2;
+  // 3 (default): forward-decoded, entropy-coded connectivity and predicted, entropy-coded
+  // positions. 2: the same connectivity with raw float32 positions. 1: the thesis-faithful
+  // stream (4-bit opcodes, handle records, lazy Wrap&Zip decoding, raw positions).
+  uint32_t format = 3;
+  // 0 (default): lossless positions, bit for bit. 1..30 (format 3 only): uniform quantization
+  // on the bounding box with this many bits on its largest side; the error of every
+  // coordinate is at most half a step (EncodeReport::max_error).
+  uint32_t quantization_bits = 0;
 };
 
 // What the encoder did, for tools, tests and attribute remapping.
@@ -102,12 +107,16 @@ struct EncodeReport {
   size_t bytes_connectivity = 0;  // opcodes, hole and handle records or tokens, roots, counts
   size_t bytes_geometry = 0;
   uint32_t format = 0;           // the format actually written
+  uint32_t geometry_mode = 0;    // format 3: 0 raw, 1 quantized, 2 float, 3 decimal grid
+  uint32_t decimals = 0;         // decimal-grid mode: digits after the point
+  double max_error = 0;          // quantized: the guaranteed bound on each coordinate's error
   std::string fallback_reason;   // why format 2 was not possible, if it was asked for
   // Format 2: estimated split of the connectivity bytes (sum of -log2 p of what was coded).
   double bytes_opcodes = 0, bytes_holes = 0, bytes_aux = 0, bytes_headers = 0;
 };
 
 // Compresses a manifold, consistently oriented pure-quad mesh (isolated vertices allowed).
+// Options out of range are an Error::kInvalidArgument.
 Result<std::vector<uint8_t>> encode(const Mesh& mesh, const EncodeOptions& options = {},
                                     EncodeReport* report = nullptr);
 
@@ -125,6 +134,8 @@ struct StreamInfo {
   uint64_t components = 0;
   uint64_t opcodes = 0;
   uint64_t handles = 0;          // format 1 only: handle records
+  uint32_t geometry_mode = 0;    // as in EncodeReport
+  uint32_t quantization_bits = 0, decimals = 0;
   size_t bytes_total = 0;         // = container + connectivity + geometry
   size_t bytes_container = 0;
   size_t bytes_connectivity = 0;
@@ -168,7 +179,7 @@ struct TopologyReport {
 TopologyReport analyze(const Mesh& mesh);
 
 // Format versions: encode() writes kFormatMajor by default; decode() reads every major from 1.
-inline constexpr uint32_t kFormatMajor = 2;
+inline constexpr uint32_t kFormatMajor = 3;
 inline constexpr uint32_t kFormatMinor = 0;
 
 }  // namespace quadzip

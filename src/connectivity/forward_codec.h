@@ -34,8 +34,8 @@ struct ForwardDecoded {
   std::vector<uint32_t> corners;  // 4 per quad, conquest order, each from its gate corner
 };
 
-// Safe on untrusted input. The caller must have checked that the stream's geometry backs the
-// vertex count: memory is reserved in proportion to it, and grows with what is decoded.
+// Safe on untrusted input: memory grows with the faces actually decoded (a first reservation
+// from the counts is capped).
 Result<ForwardDecoded> decode_connectivity_v2(std::span<const uint8_t> section, ForwardCost* cost);
 
 // Only the header (counts), for inspect().

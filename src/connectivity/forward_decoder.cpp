@@ -61,9 +61,10 @@ Result<ForwardDecoded> decode_connectivity_v2(std::span<const uint8_t> section, 
   QZ_TRY_ASSIGN(h, parse_header(section));
   auto corrupt = [](const char* why) { return make_error(Error::kCorrupt, why); };
   ForwardState s;
-  // The caller has checked that the geometry section backs nv, so a reservation proportional to
-  // nv stays proportional to the input; beyond it, vectors grow with what is really decoded.
-  const uint64_t faces_hint = std::min<uint64_t>(uint64_t{h.nq} + h.nh, 2ull * h.nv + 64);
+  // A reservation from the counts is capped (format 3 does not back nv with 12 bytes per
+  // vertex); beyond it, vectors grow with what is really decoded.
+  const uint64_t faces_hint =
+      std::min<uint64_t>({uint64_t{h.nq} + h.nh, 2ull * h.nv + 64, uint64_t{1} << 20});
   s.reserve(4 * faces_hint, h.nv, faces_hint);
   auto models = std::make_unique<ForwardModels>();
   DecodeIo io(h.coded);

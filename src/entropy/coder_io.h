@@ -1,0 +1,75 @@
+// The two sides of every symbol coder: EncodeIo writes the answers it is handed, DecodeIo reads
+// them. Coders are templates over an Io (connectivity/forward_face.h, geometry/position_coder.h)
+// so that the encoder and decoder run the same code. Both can add up the cost of what they
+// code, per category, for reports.
+#pragma once
+
+#include <cmath>
+#include <cstdint>
+#include <span>
+
+#include "entropy/range_coder.h"
+
+namespace quadzip::entropy {
+
+inline double bit_cost(uint32_t p1, bool bit) {
+  return -std::log2((bit ? p1 : kProbOne - p1) / double(kProbOne));
+}
+
+struct CostMeter {
+  double* cost = nullptr;  // kCostKinds entries, or null when not measuring
+  int kind = 0;
+  void add_bit(uint32_t p1, bool b) { if (cost) cost[kind] += bit_cost(p1, b); }
+  void add_uniform(uint32_t n) { if (cost && n > 1) cost[kind] += std::log2(double(n)); }
+};
+
+struct EncodeIo {
+  static constexpr bool kEncoding = true;
+  RangeEncoder rc;
+  CostMeter meter;
+  bool bit(AdaptiveBit& m, bool v) {
+    meter.add_bit(m.p(), v);
+    rc.encode(v, m);
+    return v;
+  }
+  uint32_t uniform(uint32_t n, uint32_t v) {
+    meter.add_uniform(n);
+    rc.encode_uniform(v, n);
+    return v;
+  }
+  void set_cost(int kind) { meter.kind = kind; }
+  void fail() {}
+};
+
+struct DecodeIo {
+  static constexpr bool kEncoding = false;
+  explicit DecodeIo(std::span<const uint8_t> in) : rc(in) {}
+  RangeDecoder rc;
+  CostMeter meter;
+  bool failed = false;
+  bool bit(AdaptiveBit& m, bool) {
+    const uint32_t p = m.p();
+    const bool b = rc.decode(m);
+    meter.add_bit(p, b);
+    return b;
+  }
+  uint32_t uniform(uint32_t n, uint32_t) {
+    meter.add_uniform(n);
+    return n <= 1 ? 0 : rc.decode_uniform(n);
+  }
+  void set_cost(int kind) { meter.kind = kind; }
+  void fail() { failed = true; }
+};
+
+// Raw bits (n <= 32), uniformly.
+template <class Io>
+uint64_t code_raw(Io& io, int n, uint64_t value) {
+  uint64_t out = 0;
+  for (int shift = 0; shift < n; shift += 16) {
+    const int w = n - shift < 16 ? n - shift : 16;
+    out |= uint64_t{io.uniform(uint32_t(1) << w, uint32_t((value >> shift) & ((1u << w) - 1)))} << shift;
+  }
+  return out;
+}
+
+}  // namespace quadzip::entropy

@@ -1,0 +1,292 @@
+// Geometry modes. Every mode runs the same predictor and residual coder (predict.h,
+// residual_coder.h) on integers or floats, over the decoded topology, so encoder and decoder
+// see identical neighbours.
+//
+// * quantized: Draco's uniform grid on the bounding box, step = largest side / (2^q - 1),
+//   q_i = floor((x - min) / step + 0.5); decoded x = (float)(min + q_i * step).
+// * float: lossless float32; the residual is ord(x) - ord(prediction), where ord maps float
+//   bits to integers in value order.
+// * decimal: lossless for files written with d decimals: x = n * 10^-d exactly as the OBJ reader
+//   rounds it (one correctly rounded decimal-to-float conversion); values off the grid escape.
+// * raw: float32 as stored by formats 1 and 2.
+#include "geometry/geometry_codec.h"
+
+#include <algorithm>
+#include <bit>
+#include <charconv>
+#include <cmath>
+#include <cstring>
+#include <memory>
+
+#include "core/byte_io.h"
+#include "core/status.h"
+#include "entropy/coder_io.h"
+#include "geometry/predict.h"
+#include "geometry/residual_coder.h"
+
+namespace quadzip::geom {
+namespace {
+
+using entropy::DecodeIo;
+using entropy::EncodeIo;
+
+uint32_t float_bits(float f) { return std::bit_cast<uint32_t>(f); }
+uint32_t ord(float f) {
+  const uint32_t u = float_bits(f);
+  return u >> 31 ? ~u : u | 0x80000000u;
+}
+float unord(uint32_t o) { return std::bit_cast<float>(o >> 31 ? o & 0x7fffffffu : ~o); }
+
+// n * 10^-decimals as the OBJ reader would have parsed its text: one correct rounding.
+float decimal_to_float(int64_t n, uint32_t decimals) {
+  char buf[48];
+  auto r = std::to_chars(buf, buf + 24, n);
+  *r.ptr++ = 'e';
+  *r.ptr++ = '-';
+  r = std::to_chars(r.ptr, buf + sizeof buf, decimals);
+  float f = 0;
+  std::from_chars(buf, r.ptr, f);
+  return f;
+}
+constexpr double kPow10[] = {1, 1e1, 1e2, 1e3, 1e4, 1e5, 1e6, 1e7, 1e8, 1e9};
+constexpr uint32_t kMaxDecimals = 9;
+constexpr double kDecimalLimit = 1e15;  // |n| bound; keeps residuals far from overflow
+constexpr int64_t kDecimalMax = 999999999999999, kDecimalMin = -kDecimalMax;
+
+// The grid integer of x (also for escaped values, as a prediction input); 0 off range.
+int64_t decimal_of(float x, uint32_t d) {
+  const double s = double(x) * kPow10[d];
+  return std::isfinite(s) && std::fabs(s) < kDecimalLimit ? std::llround(s) : 0;
+}
+bool on_grid(float x, uint32_t d) {
+  return std::isfinite(x) && float_bits(decimal_to_float(decimal_of(x, d), d)) == float_bits(x);
+}
+
+// The smallest d whose grid holds at least 98% of the values (checked on a sample first).
+bool find_decimals(std::span<const float> p, uint32_t& out) {
+  if (p.empty()) return false;
+  const size_t step = std::max<size_t>(1, p.size() / 3000);
+  for (uint32_t d = 0; d <= kMaxDecimals; ++d) {
+    size_t hits = 0, n = 0;
+    for (size_t i = 0; i < p.size(); i += step, ++n) hits += on_grid(p[i], d);
+    if (hits * 100 >= n * 98) return out = d, true;
+  }
+  return false;
+}
+
+// Shared loop: predicts every vertex in decoder order from the values before it and codes the
+// residual. `value` maps the stored domain; for the float mode the domain is double.
+struct ModeModels {
+  ResidualModels residual;
+  entropy::AdaptiveBit escape[3];
+};
+
+// Decoded values must lie in [lo, hi] (checked at once, so predictor sums cannot overflow).
+template <class Io>
+bool code_integers(Io& io, ModeModels& m, const Topology& t, int64_t* v, bool decimal,
+                   uint32_t d, float* raw, int64_t lo, int64_t hi) {
+  int64_t pred[3], e[3];
+  for (uint32_t r = 0; r < t.vertex_count(); ++r) {
+    predict<IntDomain>(t, v, r, pred);
+    bool esc[3] = {false, false, false};
+    if (decimal)
+      for (int k = 0; k < 3; ++k) {
+        const bool want = Io::kEncoding && !on_grid(raw[3 * size_t{r} + k], d);
+        esc[k] = io.bit(m.escape[k], want);
+      }
+    for (int k = 0; k < 3; ++k) e[k] = Io::kEncoding ? v[3 * size_t{r} + k] - pred[k] : 0;
+    if (!code_residual(io, m.residual, e)) return false;
+    for (int k = 0; k < 3; ++k) {
+      if (!Io::kEncoding) {
+        v[3 * size_t{r} + k] = pred[k] + e[k];
+        if (v[3 * size_t{r} + k] < lo || v[3 * size_t{r} + k] > hi) return false;
+        if (decimal && !esc[k]) raw[3 * size_t{r} + k] = decimal_to_float(v[3 * size_t{r} + k], d);
+      }
+      if (esc[k]) {
+        // An off-grid value: its float bits raw; its grid integer stays a prediction input.
+        const uint32_t bits = uint32_t(entropy::code_raw(io, 32, float_bits(raw[3 * size_t{r} + k])));
+        raw[3 * size_t{r} + k] = std::bit_cast<float>(bits);
+        if (!Io::kEncoding) v[3 * size_t{r} + k] = decimal_of(std::bit_cast<float>(bits), d);
+      }
+    }
+  }
+  return true;
+}
+
+template <class Io>
+bool code_floats(Io& io, ModeModels& m, const Topology& t, float* p) {
+  std::vector<double> v(3ull * t.vertex_count());
+  if (Io::kEncoding)
+    for (size_t i = 0; i < v.size(); ++i) v[i] = p[i];
+  double pred[3];
+  int64_t e[3];
+  for (uint32_t r = 0; r < t.vertex_count(); ++r) {
+    predict<FloatDomain>(t, v.data(), r, pred);
+    for (int k = 0; k < 3; ++k)
+      e[k] = Io::kEncoding ? int64_t{ord(p[3 * size_t{r} + k])} - int64_t{ord(float(pred[k]))} : 0;
+    if (!code_residual(io, m.residual, e)) return false;
+    if (!Io::kEncoding)
+      for (int k = 0; k < 3; ++k) {
+        const int64_t o = int64_t{ord(float(pred[k]))} + e[k];
+        if (o < 0 || o > 0xffffffffll) return false;
+        const float f = unord(uint32_t(o));
+        p[3 * size_t{r} + k] = f;
+        v[3 * size_t{r} + k] = std::isfinite(f) ? double(f) : 0.0;
+      }
+    else
+      for (int k = 0; k < 3; ++k)
+        if (!std::isfinite(p[3 * size_t{r} + k])) v[3 * size_t{r} + k] = 0.0;
+  }
+  return true;
+}
+
+struct Box {
+  float min[3] = {0, 0, 0};
+  float extent = 0;
+};
+
+Box bounding_box(std::span<const float> p) {
+  Box b;
+  if (p.empty()) return b;
+  float lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
+  for (size_t i = 0; i < p.size(); ++i)
+    if (std::isfinite(p[i])) lo[i % 3] = std::min(lo[i % 3], p[i]), hi[i % 3] = std::max(hi[i % 3], p[i]);
+  for (int k = 0; k < 3; ++k) {
+    if (lo[k] > hi[k]) lo[k] = hi[k] = 0;
+    b.min[k] = lo[k];
+    b.extent = std::max(b.extent, float(double(hi[k]) - double(lo[k])));
+  }
+  return b;
+}
+
+double quant_step(const Box& b, uint32_t bits) {
+  return b.extent > 0 ? double(b.extent) / double((uint64_t{1} << bits) - 1) : 1.0;
+}
+
+void put_coded(core::ByteWriter& out, EncodeIo& io) {
+  std::vector<uint8_t> coded = io.rc.finish();
+  out.varint(coded.size());
+  out.bytes(coded);
+}
+
+}  // namespace
+
+std::vector<uint8_t> encode_geometry(std::span<const float> p, const Topology& t, uint32_t bits,
+                                     GeometryChoice* choice) {
+  const size_t n = p.size();
+  auto models = std::make_unique<ModeModels>();
+  if (bits > 0) {
+    const Box b = bounding_box(p);
+    const double step = quant_step(b, bits);
+    const int64_t top = int64_t((uint64_t{1} << bits) - 1);
+    std::vector<int64_t> q(n);
+    for (size_t i = 0; i < n; ++i) {
+      const double x = std::isfinite(p[i]) ? (double(p[i]) - double(b.min[i % 3])) / step : 0.0;
+      q[i] = std::clamp<int64_t>(int64_t(std::floor(x + 0.5)), 0, top);
+    }
+    core::ByteWriter out;
+    out.u8(uint8_t(Mode::kQuantized));
+    out.u8(uint8_t(bits));
+    for (float m : b.min) out.f32(m);
+    out.f32(b.extent);
+    EncodeIo io;
+    code_integers(io, *models, t, q.data(), false, 0, nullptr, 0, top);
+    put_coded(out, io);
+    if (choice) *choice = {Mode::kQuantized, bits, 0, step / 2};
+    return std::move(out.buffer());
+  }
+  // Lossless: keep the smallest of raw, float and (if the values sit on one) decimal grid.
+  core::ByteWriter raw;
+  raw.u8(uint8_t(Mode::kRaw));
+  for (float x : p) raw.f32(x);
+  std::vector<uint8_t> best = std::move(raw.buffer());
+  GeometryChoice best_choice{Mode::kRaw, 0, 0, 0};
+  {
+    std::vector<float> copy(p.begin(), p.end());
+    core::ByteWriter out;
+    out.u8(uint8_t(Mode::kFloat));
+    EncodeIo io;
+    code_floats(io, *models, t, copy.data());
+    put_coded(out, io);
+    if (out.size() < best.size()) best = std::move(out.buffer()), best_choice = {Mode::kFloat, 0, 0, 0};
+  }
+  uint32_t d;
+  if (find_decimals(p, d)) {
+    models = std::make_unique<ModeModels>();
+    std::vector<float> copy(p.begin(), p.end());
+    std::vector<int64_t> v(n);
+    for (size_t i = 0; i < n; ++i) v[i] = decimal_of(p[i], d);
+    core::ByteWriter out;
+    out.u8(uint8_t(Mode::kDecimal));
+    out.u8(uint8_t(d));
+    EncodeIo io;
+    code_integers(io, *models, t, v.data(), true, d, copy.data(), kDecimalMin, kDecimalMax);
+    put_coded(out, io);
+    if (out.size() < best.size()) best = std::move(out.buffer()), best_choice = {Mode::kDecimal, 0, d, 0};
+  }
+  if (choice) *choice = best_choice;
+  return best;
+}
+
+Result<std::vector<float>> decode_geometry(std::span<const uint8_t> section, const Topology& t,
+                                           GeometryChoice* choice) {
+  core::ByteReader in(section);
+  const uint8_t mode = in.u8();
+  const size_t nv = t.vertex_count(), n = 3 * nv;
+  auto corrupt = [](const char* why) { return make_error(Error::kCorrupt, why); };
+  if (!in.ok()) return make_error(Error::kTruncated, "geometry section empty");
+  std::vector<float> p;
+  if (mode == uint8_t(Mode::kRaw)) {
+    if (in.remaining() != 12ull * nv) return corrupt("raw geometry size does not match the vertex count");
+    p.resize(n);
+    for (float& x : p) x = in.f32();
+    if (choice) *choice = {Mode::kRaw, 0, 0, 0};
+    return p;
+  }
+  GeometryChoice c{Mode(mode), 0, 0, 0};
+  Box b;
+  if (mode == uint8_t(Mode::kQuantized)) {
+    c.bits = in.u8();
+    for (float& m : b.min) m = in.f32();
+    b.extent = in.f32();
+    if (!in.ok()) return make_error(Error::kTruncated, "geometry header truncated");
+    if (c.bits < 1 || c.bits > 30) return corrupt("quantization bits out of range");
+    if (!std::isfinite(b.extent) || b.extent < 0 || !std::isfinite(b.min[0]) ||
+        !std::isfinite(b.min[1]) || !std::isfinite(b.min[2]))
+      return corrupt("bad bounding box");
+  } else if (mode == uint8_t(Mode::kDecimal)) {
+    c.decimals = in.u8();
+    if (!in.ok()) return make_error(Error::kTruncated, "geometry header truncated");
+    if (c.decimals > kMaxDecimals) return corrupt("decimal count out of range");
+  } else if (mode != uint8_t(Mode::kFloat)) {
+    return corrupt("unknown geometry mode");
+  }
+  const uint64_t len = in.varint();
+  if (!in.ok() || len != in.remaining()) return make_error(Error::kTruncated, "geometry data truncated");
+  DecodeIo io(in.bytes(len));
+  auto models = std::make_unique<ModeModels>();
+  // The vertex count comes from connectivity the decoder has already rebuilt, so this
+  // allocation is backed by decoded data, not by a header field alone.
+  p.resize(n);
+  bool ok;
+  if (mode == uint8_t(Mode::kFloat)) {
+    ok = code_floats(io, *models, t, p.data());
+  } else {
+    std::vector<int64_t> v(n);
+    const bool decimal = mode == uint8_t(Mode::kDecimal);
+    const int64_t top = decimal ? kDecimalMax : int64_t((uint64_t{1} << c.bits) - 1);
+    ok = code_integers(io, *models, t, v.data(), decimal, c.decimals, p.data(),
+                       decimal ? kDecimalMin : 0, top);
+    if (ok && !decimal) {
+      const double step = quant_step(b, c.bits);
+      c.max_error = step / 2;
+      for (size_t i = 0; i < n; ++i) p[i] = float(double(b.min[i % 3]) + double(v[i]) * step);
+    }
+  }
+  if (!ok) return corrupt("bad geometry residual");
+  if (io.rc.overrun() > 8) return make_error(Error::kTruncated, "geometry data ends early");
+  if (choice) *choice = c;
+  return p;
+}
+
+}  // namespace quadzip::geom

@@ -1,0 +1,32 @@
+// The geometry section of format 3 (docs/FORMAT.md section 7): positions in decoder order,
+// predicted from the decoded connectivity, in one of four modes.
+#pragma once
+
+#include <cstdint>
+#include <span>
+#include <vector>
+
+#include "geometry/topology.h"
+#include "quadzip/quadzip.h"
+
+namespace quadzip::geom {
+
+enum class Mode : uint8_t { kRaw = 0, kQuantized = 1, kFloat = 2, kDecimal = 3 };
+
+struct GeometryChoice {
+  Mode mode = Mode::kRaw;
+  uint32_t bits = 0;      // quantized
+  uint32_t decimals = 0;  // decimal grid
+  double max_error = 0;   // quantized: the guaranteed bound, step / 2
+};
+
+// positions: 3 floats per vertex in decoder order. quantization_bits = 0: lossless (the
+// smallest of raw, float and decimal-grid coding); else 1..30 bits on the bounding box.
+std::vector<uint8_t> encode_geometry(std::span<const float> positions, const Topology& topo,
+                                     uint32_t quantization_bits, GeometryChoice* choice);
+
+// Decodes into `positions` (resized to 3 * vertex_count). Safe on untrusted input.
+Result<std::vector<float>> decode_geometry(std::span<const uint8_t> section, const Topology& topo,
+                                           GeometryChoice* choice);
+
+}  // namespace quadzip::geom

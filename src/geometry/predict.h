@@ -1,0 +1,82 @@
+// Position prediction in decoder order (design/geometry.md section 4, predictor "e"): the mean
+// of every quad parallelogram n1 + n2 - o around the vertex whose three other corners are
+// decoded; else, for w2/w3 of the introducing quad, the across-gate prediction from the face
+// beyond its gate; else the mean of decoded neighbours; else the previous vertex. Written once
+// for integer positions (quantized or decimal; symmetric rounded division) and for float32
+// values (computed in double, rounded to float). Must match on both sides exactly.
+#pragma once
+
+#include <cmath>
+#include <cstdint>
+
+#include "geometry/topology.h"
+
+namespace quadzip::geom {
+
+// Integers: averages with symmetric rounding (geometry.md's rdiv).
+struct IntDomain {
+  using T = int64_t;
+  static T mean(T sum, int64_t n) {
+    return sum >= 0 ? (sum + n / 2) / n : -((-sum + n / 2) / n);
+  }
+};
+
+// Floats: the arithmetic is done in double and rounded once to float; a non-finite prediction
+// becomes 0 so that NaN payloads never matter.
+struct FloatDomain {
+  using T = double;
+  static T mean(T sum, int64_t n) {
+    const float f = static_cast<float>(sum / double(n));
+    return std::isfinite(f) ? double(f) : 0.0;
+  }
+};
+
+template <class D>
+void predict(const Topology& t, const typename D::T* v, uint32_t r, typename D::T out[3]) {
+  using T = typename D::T;
+  T sum[3] = {0, 0, 0};
+  int64_t n = 0;
+  auto add = [&](uint32_t a, uint32_t b, uint32_t o) {  // a + b - o
+    for (int k = 0; k < 3; ++k) sum[k] += v[3 * size_t{a} + k] + v[3 * size_t{b} + k] - v[3 * size_t{o} + k];
+    ++n;
+  };
+  auto finish = [&] {
+    for (int k = 0; k < 3; ++k) out[k] = D::mean(sum[k], n);
+  };
+  const auto corners = t.corners_of(r);
+  for (uint32_t c : corners) {
+    const uint32_t n1 = t.at(Topology::next(c)), o = t.at(Topology::opposite(c)), n2 = t.at(Topology::prev(c));
+    if (n1 < r && n2 < r && o < r) add(n1, n2, o);
+  }
+  if (n) return finish();
+  if (!corners.empty()) {
+    // Across the gate of the introducing quad F = (w0, w1, w2, w3): the face G beyond w0 -> w1
+    // is (w1, w0, g2, g3) with g2 next to w0.
+    const uint32_t c = corners[0], pos = c & 3, base = c & ~3u;
+    const uint32_t w0 = t.at(base), w1 = t.at(base + 1);
+    uint32_t gc;
+    if ((pos == 2 || pos == 3) && w0 < r && w1 < r && t.find_edge(w1, w0, gc)) {
+      // gc sits at w1 in G; G's corners after it: w0, g2, g3.
+      const uint32_t g2 = t.at(Topology::opposite(gc)), g3 = t.at(Topology::prev(gc));
+      if (pos == 2) {
+        if (g2 < r) add(w0, w1, g2);
+        if (g3 < r) add(w1, w1, g3);
+      } else {
+        if (g3 < r) add(w0, w1, g3);
+        if (g2 < r) add(w0, w0, g2);
+      }
+      if (n) return finish();
+    }
+    for (uint32_t k : corners) {
+      for (uint32_t nb : {t.at(Topology::next(k)), t.at(Topology::prev(k))}) {
+        if (nb >= r) continue;
+        for (int a = 0; a < 3; ++a) sum[a] += v[3 * size_t{nb} + a];
+        ++n;
+      }
+    }
+    if (n) return finish();
+  }
+  for (int k = 0; k < 3; ++k) out[k] = r ? v[3 * size_t{r - 1} + k] : T(0);
+}
+
+}  // namespace quadzip::geom

@@ -1,0 +1,54 @@
+// Prediction residuals (design/geometry.md section 1): per coordinate, the class k = bit length
+// of |e| from an adaptive binary tree whose context is (coordinate, class of the previous
+// coordinate; for x, the previous vertex's x class), then a raw sign, one adaptive bit below the
+// leading one per (coordinate, k), and the remaining k - 2 bits raw. Both directions.
+#pragma once
+
+#include <bit>
+#include <cstdint>
+
+#include "entropy/coder_io.h"
+
+namespace quadzip::geom {
+
+inline constexpr int kMaxClass = 62;    // |e| < 2^62
+inline constexpr int kClassContexts = 24;
+
+struct ResidualModels {
+  entropy::AdaptiveBit cls[3][kClassContexts][64];
+  entropy::AdaptiveBit refine[3][kMaxClass + 1];
+  int prev[3] = {0, 0, 0};  // last class per coordinate
+};
+
+// Codes one vertex's residual (3 values). Returns false on a class no encoder writes.
+template <class Io>
+bool code_residual(Io& io, ResidualModels& m, int64_t e[3]) {
+  for (int c = 0; c < 3; ++c) {
+    const uint64_t mag = Io::kEncoding ? (e[c] < 0 ? 0 - uint64_t(e[c]) : uint64_t(e[c])) : 0;
+    const int want = Io::kEncoding ? static_cast<int>(std::bit_width(mag)) : 0;
+    const int ctx = std::min(c == 0 ? m.prev[0] : m.prev[c - 1], kClassContexts - 1);
+    uint32_t node = 1;
+    for (int level = 5; level >= 0; --level)
+      node = 2 * node + io.bit(m.cls[c][ctx][node], (want >> level) & 1);
+    const int k = int(node - 64);
+    if (k > kMaxClass) return false;
+    m.prev[c] = k;
+    if (k == 0) {
+      e[c] = 0;
+      continue;
+    }
+    const bool neg = io.uniform(2, Io::kEncoding && e[c] < 0) != 0;
+    uint64_t v = uint64_t{1} << (k - 1);
+    if (k >= 2) {
+      v |= uint64_t{io.bit(m.refine[c][k], (mag >> (k - 2)) & 1)} << (k - 2);
+      const int rest = k - 2;
+      const uint64_t low = mag & ((uint64_t{1} << rest) - 1);
+      v |= entropy::code_raw(io, std::min(rest, 32), low & 0xffffffffu);
+      if (rest > 32) v |= entropy::code_raw(io, rest - 32, low >> 32) << 32;
+    }
+    e[c] = neg ? -int64_t(v) : int64_t(v);
+  }
+  return true;
+}
+
+}  // namespace quadzip::geom
