@@ -4,15 +4,12 @@
 // EncodeConnectivity() appends to the buffer. Decode times are in-process, best of several runs.
 //
 // Usage: bench_connectivity MESH.obj... > table.tsv
-#include <draco/compression/decode.h>
-#include <draco/compression/mesh/mesh_edgebreaker_encoder.h>
-#include <draco/io/mesh_io.h>
-
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
 #include <string>
 
+#include "draco_peer.h"
 #include "connectivity/edge_table.h"
 #include "connectivity/forward_codec.h"
 #include "obj.h"
@@ -20,66 +17,9 @@
 
 namespace {
 
-using Clock = std::chrono::steady_clock;
-
-template <class F>
-double best_ms(F&& f, int runs = 7) {
-  double best = 1e300;
-  for (int i = 0; i < runs; ++i) {
-    auto t0 = Clock::now();
-    f();
-    best = std::min(best, std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
-  }
-  return best;
-}
-
-class MeteredEdgebreaker : public draco::MeshEdgebreakerEncoder {
- public:
-  size_t connectivity_bytes = 0;
-
- protected:
-  draco::Status EncodeConnectivity() override {
-    const size_t before = buffer()->size();
-    draco::Status s = draco::MeshEdgebreakerEncoder::EncodeConnectivity();
-    connectivity_bytes = buffer()->size() - before;
-    return s;
-  }
-};
-
-struct DracoResult {
-  size_t connectivity = 0, total = 0;
-  double encode_ms = 0, decode_ms = 0;
-  bool ok = false;
-};
-
-DracoResult run_draco(const std::string& path, bool preserve_polygons) {
-  DracoResult r;
-  draco::Options load;
-  load.SetBool("preserve_polygons", preserve_polygons);
-  auto mesh = draco::ReadMeshFromFile(path, load);
-  if (!mesh.ok()) return r;
-  const draco::Mesh& m = *mesh.value();
-  draco::EncoderOptions opt = draco::EncoderOptions::CreateDefaultOptions();
-  opt.SetSpeed(0, 0);  // -cl 10
-  const int pos = m.GetNamedAttributeId(draco::GeometryAttribute::POSITION);
-  opt.SetAttributeInt(pos, "quantization_bits", 11);  // draco_encoder's default -qp 11
-  draco::EncoderBuffer buf;
-  r.encode_ms = best_ms([&] {
-    MeteredEdgebreaker enc;
-    enc.SetMesh(m);
-    buf.Clear();
-    if (enc.Encode(opt, &buf).ok()) r.connectivity = enc.connectivity_bytes;
-  }, 3);
-  r.total = buf.size();
-  r.decode_ms = best_ms([&] {
-    draco::DecoderBuffer in;
-    in.Init(buf.data(), buf.size());
-    draco::Decoder dec;
-    auto out = dec.DecodeMeshFromBuffer(&in);
-    r.ok = out.ok();
-  });
-  return r;
-}
+using quadzip::bench::best_ms;
+using quadzip::bench::run_draco;
+using quadzip::bench::DracoResult;
 
 size_t bzip2_size(const std::string& text) {
   const std::string tmp = std::filesystem::temp_directory_path() / "qz_bench_codes.txt";
@@ -115,7 +55,7 @@ int main(int argc, char** argv) {
     o1.format = 1;
     auto s1 = quadzip::encode(m, o1, &r1);
     auto s2 = quadzip::encode(m, o2, &r2);
-    if (!s1.ok() || !s2.ok() || r2.format != 2) {
+    if (!s1.ok() || !s2.ok() || r2.format < 2) {
       std::fprintf(stderr, "%s: cannot encode\n", path.c_str());
       continue;
     }
@@ -128,7 +68,7 @@ int main(int argc, char** argv) {
     const size_t conn_at = 20 + 1 + (r2.bytes_connectivity < 128 ? 1 : r2.bytes_connectivity < 16384 ? 2 : 3);
     std::span<const uint8_t> section(bytes.data() + conn_at, r2.bytes_connectivity);
     const double conn_ms = best_ms([&] { (void)quadzip::conn::decode_connectivity_v2(section, nullptr); });
-    const DracoResult tri = run_draco(path, false), pp = run_draco(path, true);
+    const DracoResult tri = run_draco(m, false, 11), pp = run_draco(m, true, 11);
     const std::string name = std::filesystem::path(path).stem().string();
     std::printf("%s\t%zu\t%zu\t%zu\t%zu\t%.3f\t%.1f\t%.1f\t%zu\t%zu\t%zu\t%.3f\t%.3f\t%.3f\t%.3f\t%.3f\t%.2f\t%.3f\t%.3f\t%.3f\n",
                 name.c_str(), m.vertex_count(), m.face_count(), r1.bytes_connectivity,

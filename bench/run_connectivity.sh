@@ -9,7 +9,7 @@ if ! dpkg -s libdraco-dev draco bzip2 >/dev/null 2>&1; then
   $SUDO apt-get install -y -qq libdraco-dev draco bzip2 >/dev/null
 fi
 cmake -S . -B build-bench -DCMAKE_BUILD_TYPE=Release -DQZ_BUILD_BENCH=ON -DQZ_BUILD_TESTS=OFF >/dev/null
-cmake --build build-bench -j"$(nproc)" --target bench_connectivity bench_contexts >/dev/null
+cmake --build build-bench -j"$(nproc)" --target bench_connectivity bench_contexts bench_geometry >/dev/null
 meshes=$(awk -F'\t' 'NR > 1 && $6 == $7 && $14 == "0" && $15 !~ /non_manifold_vertices|degenerate/ {print $1}' "$corpus/MANIFEST.tsv")
 tsv=$(mktemp)
 for m in $meshes; do ./build-bench/bench/bench_connectivity "$corpus/$m" | tail -n +2; done > "$tsv"
@@ -63,5 +63,37 @@ print("|" + "---|" * len(head))
 for r in rows:
     print("| " + " | ".join(r) + " |")
 print("| **total** | " + " | ".join(str(sum(int(r[i]) for r in rows)) for i in range(1, len(head))) + " |")
+PY
+geo=$(awk -F'\t' 'NR > 1 && $5 >= 500 && $6 == $7 && $14 == "0" && $15 !~ /non_manifold_vertices|degenerate/ {print $1}' "$corpus/MANIFEST.tsv")
+./build-bench/bench/bench_geometry $(for m in $geo; do echo "$corpus/$m"; done) > "$tsv.geo"
+python3 - "$tsv.geo" >> docs/BENCHMARKS.md <<'PY'
+import statistics, sys
+rows = [l.rstrip("\n").split("\t") for l in open(sys.argv[1])][1:]
+print("\n## Geometry and whole files: format 3 against Draco 1.5.5 and xz\n")
+print("Corpus meshes with at least 500 vertices, positions only (Draco is given a positions-only "
+      "OBJ of the same mesh; its geometry bytes are everything its encoder writes after the "
+      "connectivity). `-cl 10`, same `-qp`. Lossless: quadzip picks raw, predicted float32 or "
+      "decimal grid per mesh; `xz -9` compresses the whole OBJ text. Times in-process, best of 7 "
+      "(decode) or 5 (encode).\n")
+for bits in ("14", "11"):
+    r = [x for x in rows if x[2] == bits]
+    print(f"### {bits} bits\n")
+    print("| mesh | V | qz geometry B | bpv | Draco tri geometry B | Draco tri total B | Draco pp total B | qz total B | geometry / Draco tri | total / Draco tri | total / Draco pp | qz decode ms | Draco decode ms | qz encode ms | Draco encode ms |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")
+    for x in r:
+        print(f"| {x[0]} | {x[1]} | {x[3]} | {x[5]} | {x[6]} | {x[7]} | {x[9]} | {x[4]} | {x[10]} | {x[11]} | {x[12]} | {x[14]} | {x[16]} | {x[13]} | {x[15]} |")
+    g = [float(x[10]) for x in r]; t = [float(x[11]) for x in r]; p = [float(x[12]) for x in r]
+    sp = [float(x[17]) for x in r]
+    print(f"\n**{bits} bits:** geometry / Draco tri median {statistics.median(g):.3f} (worst {max(g):.3f}); "
+          f"total / Draco tri median {statistics.median(t):.3f}; total / Draco pp median "
+          f"{statistics.median(p):.3f}, worst {max(p):.3f}; Draco decode time / ours median "
+          f"{statistics.median(sp):.2f} (quadzip is *slower* where this is below 1).\n")
+r = [x for x in rows if x[2] == "lossless"]
+print("### Lossless\n")
+print("| mesh | V | mode | qz geometry B | bpv | qz total B | xz -9 of the OBJ B | total / xz | qz decode ms | qz encode ms |")
+print("|---|---|---|---|---|---|---|---|---|---|")
+for x in r:
+    print(f"| {x[0]} | {x[1]} | {x[6]} | {x[3]} | {x[5]} | {x[4]} | {x[7]} | {x[11]} | {x[14]} | {x[13]} |")
+print(f"\n**Lossless:** total / xz median {statistics.median(float(x[11]) for x in r):.3f}, worst {max(float(x[11]) for x in r):.3f}.")
 PY
 echo "wrote docs/BENCHMARKS.md"

@@ -36,7 +36,7 @@ enum CostKind { kCostOps, kCostHoles, kCostAux, kCostKinds };
 
 struct ForwardModels {
   static constexpr int kNodes = 64, kDeg = 8, kDegX = 9;
-  std::vector<entropy::AdaptiveBit> op;  // [node][d0][d1][d2x][d3x]
+  entropy::ZeroedArray<entropy::AdaptiveBit> op;  // [node][d0][d1][d2x][d3x]
   entropy::AdaptiveBit hole_flag[kDeg][kDeg];
   entropy::AdaptiveGamma hole_degree;
   entropy::AdaptiveBit hole_vbit[2], hole_ebit[2][2];

@@ -6,6 +6,8 @@
 
 #include <array>
 #include <cstdint>
+#include <cstdlib>
+#include <new>
 
 namespace quadzip::entropy {
 
@@ -23,19 +25,39 @@ struct AdaptiveBitTable {
   static constexpr std::array<uint32_t, kLimit + 1> kRecip = make();
 };
 
+// All-zero bytes are the initial state (P(1) = 1/2, no hits), so large model tables can come
+// from zeroed memory (see ZeroedArray) and cost nothing until a context is first used.
 struct AdaptiveBit {
   static constexpr int kLimit = 255;
-  uint16_t p1 = kProbOne / 2;  // P(1) in 1/65536
+  uint16_t q = 0;  // P(1) in 1/65536, xor 0x8000
   uint8_t n = 0;
 
-  uint32_t p() const { return p1; }
+  uint32_t p() const { return q ^ 0x8000u; }
   void update(bool bit) {
+    const int32_t p1 = int32_t(p());
     const int32_t target = bit ? int32_t(kProbMax) : int32_t(kProbMin);
     const int32_t delta =
-        static_cast<int32_t>((int64_t(target - int32_t(p1)) * AdaptiveBitTable<kLimit>::kRecip[n]) >> 16);
-    p1 = static_cast<uint16_t>(int32_t(p1) + delta);
+        static_cast<int32_t>((int64_t(target - p1) * AdaptiveBitTable<kLimit>::kRecip[n]) >> 16);
+    q = static_cast<uint16_t>(uint32_t(p1 + delta) ^ 0x8000u);
     if (n < kLimit) ++n;
   }
+};
+
+// A fixed-size array of trivially constructible T whose initial state is all-zero bytes,
+// allocated with calloc: the operating system hands out zero pages lazily.
+template <class T>
+class ZeroedArray {
+ public:
+  explicit ZeroedArray(size_t n) : p_(static_cast<T*>(std::calloc(n, sizeof(T)))) {
+    if (!p_) throw std::bad_alloc();
+  }
+  ~ZeroedArray() { std::free(p_); }
+  ZeroedArray(const ZeroedArray&) = delete;
+  ZeroedArray& operator=(const ZeroedArray&) = delete;
+  T& operator[](size_t i) { return p_[i]; }
+
+ private:
+  T* p_;
 };
 
 }  // namespace quadzip::entropy

@@ -1,4 +1,4 @@
-// The geometry section of format 3 (docs/FORMAT.md section 7): positions in decoder order,
+// The geometry section of format 3 (docs/FORMAT.md section 6): positions in decoder order,
 // predicted from the decoded connectivity, in one of four modes.
 #pragma once
 

@@ -1,7 +1,9 @@
 // quadzip command-line tool: compress, decompress, verify, info, export-thesis.
 // Errors are one line `quadzip: error: ...` on stderr and exit code 1 (2 for usage errors).
 #include <CLI/CLI.hpp>
+#include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <string>
@@ -109,12 +111,25 @@ int cmd_verify(const std::string& in, const EncodeOptions& opt) {
   auto dec = decode(enc);
   auto t2 = std::chrono::steady_clock::now();
   if (!dec.ok()) throw Failure{in + ": decoding our own stream failed: " + dec.status().message};
-  if (auto diff = io::compare_roundtrip(obj.mesh, dec.value(), rep))
+  // Quantized: each coordinate within the guaranteed half step (plus float32 rounding of the
+  // decoded value).
+  float extent = 0;
+  for (float x : obj.mesh.positions) extent = std::max(extent, std::fabs(x));
+  const double tolerance = rep.max_error > 0 ? rep.max_error + 2 * double(extent) * 0x1p-24 : 0;
+  double measured = 0;
+  if (auto diff = io::compare_roundtrip(obj.mesh, dec.value(), rep, tolerance, &measured))
     throw Failure{in + ": round trip differs: " + *diff};
   const size_t nv = obj.mesh.vertex_count();
   auto ms = [](auto a, auto b) { return std::chrono::duration<double, std::milli>(b - a).count(); };
-  std::printf("%s: identical after round trip (%zu vertices, %zu faces)\n", in.c_str(), nv,
-              obj.mesh.face_count());
+  if (opt.quantization_bits)
+    std::printf("%s: same faces after round trip, positions quantized to %u bits (%zu vertices, "
+                "%zu faces)\n  max error %.6g (bound %.6g = half a step; %.3g of the largest side)\n",
+                in.c_str(), opt.quantization_bits, nv, obj.mesh.face_count(), measured,
+                rep.max_error, rep.max_error * 2 * double((1u << opt.quantization_bits) - 1) > 0
+                    ? measured / (rep.max_error * 2 * double((1u << opt.quantization_bits) - 1)) : 0.0);
+  else
+    std::printf("%s: identical after round trip (%zu vertices, %zu faces)\n", in.c_str(), nv,
+                obj.mesh.face_count());
   std::printf("  OBJ %zu B -> qz %zu B (%.2fx smaller), format %u\n", obj_bytes, rep.bytes_total,
               rep.bytes_total ? double(obj_bytes) / double(rep.bytes_total) : 0.0, rep.format);
   std::printf("  connectivity %zu B = %.3f bits/vertex; geometry %zu B = %.1f bits/vertex\n",
@@ -170,6 +185,15 @@ void print_mesh_info(const std::string& path, bool json) {
   }
 }
 
+std::string geometry_mode_name(const StreamInfo& s) {
+  switch (s.geometry_mode) {
+    case 1: return "quantized to " + std::to_string(s.quantization_bits) + " bits";
+    case 2: return "lossless float32 (predicted)";
+    case 3: return "lossless decimal grid, " + std::to_string(s.decimals) + " decimals";
+    default: return "raw float32";
+  }
+}
+
 void print_stream_info(const std::string& path, const std::vector<uint8_t>& bytes, bool json) {
   auto info = inspect(bytes);
   if (!info.ok()) throw Failure{path + ": " + info.status().message};
@@ -181,14 +205,14 @@ void print_stream_info(const std::string& path, const std::vector<uint8_t>& byte
                 "\"opcodes\": %llu, \"handles\": %llu, \"bytes_total\": %zu, \"bytes_container\": %zu, "
                 "\"bytes_connectivity\": %zu, \"bytes_geometry\": %zu, \"bpv_connectivity\": %.4f, "
                 "\"connectivity_split\": {\"opcodes\": %.1f, \"holes\": %.1f, \"%s\": %.1f, "
-                "\"headers\": %.1f}}\n",
+                "\"headers\": %.1f}, \"geometry_mode\": \"%s\", \"quantization_bits\": %u}\n",
                 path.c_str(), s.format_major, s.format_minor, (unsigned long long)s.vertices,
                 (unsigned long long)s.faces, (unsigned long long)s.holes,
                 (unsigned long long)s.components, (unsigned long long)s.opcodes,
                 (unsigned long long)s.handles, s.bytes_total, s.bytes_container,
                 s.bytes_connectivity, s.bytes_geometry, bpv(s.bytes_connectivity, s.vertices),
                 s.bytes_opcodes, s.bytes_holes, v1 ? "handles" : "aux_tokens", s.bytes_aux,
-                s.bytes_headers);
+                s.bytes_headers, geometry_mode_name(s).c_str(), s.quantization_bits);
     return;
   }
   std::printf("%s: quadzip format %u.%u\n  vertices %llu, quads %llu, holes %llu, components "
@@ -201,6 +225,7 @@ void print_stream_info(const std::string& path, const std::vector<uint8_t>& byte
               s.bytes_container, s.bytes_connectivity, bpv(s.bytes_connectivity, s.vertices),
               s.bytes_geometry, s.bytes_opcodes, s.bytes_holes, v1 ? "handles" : "pin/target tokens",
               s.bytes_aux, s.bytes_headers, v1 ? "" : " (estimated from the model's probabilities)");
+  std::printf("  geometry: %s\n", geometry_mode_name(s).c_str());
 }
 
 int cmd_info(const std::string& path, bool json) {
@@ -241,9 +266,11 @@ int cmd_export_thesis(const std::string& in, const std::string& dir, bool force)
 int main(int argc, char** argv) {
   CLI::App app{
       "quadzip: lossless compression of quad meshes (thesis chapter 4: Edge Table, quad\n"
-      "conquest with opcodes Q1..Q13). Format 2 (default) decodes forward with an exact boundary\n"
-      "and range-codes the opcodes by the degrees of the face's vertices; format 1 is the\n"
-      "thesis's stream (4-bit opcodes, handle records, Wrap&Zip decoding).\n\n"
+      "conquest with opcodes Q1..Q13). Format 3 (default) decodes the connectivity forward and\n"
+      "range-codes the opcodes by the degrees of the face's vertices, and predicts positions\n"
+      "from the quads around them; --format 1 writes the thesis's own stream (4-bit opcodes,\n"
+      "handle records, Wrap&Zip decoding).\n\n"
+      "  quadzip compress -q 14 mesh.obj           quantize positions to 14 bits (lossy)\n"
       "  quadzip compress mesh.obj -o mesh.qz      compress an OBJ quad mesh\n"
       "  quadzip decompress mesh.qz -o back.obj    restore it\n"
       "  quadzip verify mesh.obj                   round trip in memory, compare, print sizes\n"
@@ -251,7 +278,9 @@ int main(int argc, char** argv) {
       "Lossless: every face comes back as the same oriented cycle of vertices and every\n"
       "position bit for bit (float32); unused vertices are kept. The vertex order and the\n"
       "face order change (the decoder's conquest order), and each face may start at another\n"
-      "corner. Texture coordinates and normals are not supported yet: they are dropped with a\n"
+      "corner. With -q BITS positions are quantized instead (each coordinate within half a\n"
+      "step of BITS bits on the bounding box's largest side).\n"
+      "Texture coordinates and normals are not supported yet: they are dropped with a\n"
       "warning. Input must be a manifold, consistently oriented pure-quad mesh; other input is\n"
       "refused with the first offending face, edge or vertex named."};
   app.require_subcommand(1);
@@ -262,11 +291,15 @@ int main(int argc, char** argv) {
   EncodeOptions opt;
   auto* c = app.add_subcommand("compress", "OBJ -> .qz");
   c->add_option("--format", opt.format,
-                "2 (default): entropy-coded, forward-decoded; 1: the thesis's stream (4-bit "
-                "opcodes, handle records, Wrap&Zip)")
-      ->check(CLI::Range(1, 2));
+                "3 (default): entropy-coded connectivity and positions; 2: raw float32 positions; "
+                "1: the thesis's stream (4-bit opcodes, handle records, Wrap&Zip)")
+      ->check(CLI::Range(1, 3));
   c->add_option("input", in, "input OBJ quad mesh")->required()->check(CLI::ExistingFile);
   c->add_option("-o,--output", out, "output .qz (default: input with .qz)");
+  c->add_option("-q,--quantize", opt.quantization_bits,
+                "quantize positions to BITS (1..30) on the bounding box's largest side; each "
+                "coordinate moves at most half a step. Default: lossless")
+      ->check(CLI::Range(1, 30));
   c->add_flag("-f,--force", force, "overwrite an existing output");
   auto* d = app.add_subcommand("decompress", ".qz -> OBJ");
   d->add_option("input", in, "input .qz")->required()->check(CLI::ExistingFile);
@@ -274,7 +307,10 @@ int main(int argc, char** argv) {
   d->add_flag("-f,--force", force, "overwrite an existing output");
   auto* v = app.add_subcommand("verify", "compress and decompress in memory; exit 0 only if identical");
   v->add_option("input", in, "input OBJ")->required()->check(CLI::ExistingFile);
-  v->add_option("--format", opt.format, "format to round-trip through (1 or 2)")->check(CLI::Range(1, 2));
+  v->add_option("--format", opt.format, "format to round-trip through (1, 2 or 3)")->check(CLI::Range(1, 3));
+  v->add_option("-q,--quantize", opt.quantization_bits,
+                "round-trip with positions quantized to BITS; prints the largest error measured")
+      ->check(CLI::Range(1, 30));
   auto* i = app.add_subcommand("info", "topology report of a mesh, or the facts of a .qz");
   i->add_option("file", in, "OBJ or .qz")->required()->check(CLI::ExistingFile);
   i->add_flag("--json", json, "one JSON object on stdout");

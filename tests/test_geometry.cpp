@@ -1,0 +1,120 @@
+// Geometry coding: exact float32 round trips of awkward values, the decimal-grid mode with
+// escapes, the quantization bound, and that predictions never read a vertex not yet decoded.
+#include <gtest/gtest.h>
+
+#include <bit>
+#include <cmath>
+#include <cstring>
+#include <random>
+
+#include "geometry/predict.h"
+#include "geometry/topology.h"
+#include "obj.h"
+#include "random_meshes.h"
+
+using namespace quadzip;
+namespace qt = quadzip::gen;
+
+namespace {
+
+Mesh with_positions(Mesh m, const std::vector<float>& values) {
+  for (size_t i = 0; i < m.positions.size(); ++i) m.positions[i] = values[i % values.size()];
+  return m;
+}
+
+EncodeReport roundtrip_exact(const Mesh& m) {
+  EncodeReport rep;
+  auto enc = encode(m, {}, &rep);
+  EXPECT_TRUE(enc.ok());
+  auto dec = decode(enc.value());
+  EXPECT_TRUE(dec.ok()) << (dec.ok() ? "" : dec.status().message);
+  if (dec.ok()) EXPECT_FALSE(io::compare_roundtrip(m, dec.value(), rep).has_value());
+  return rep;
+}
+
+}  // namespace
+
+TEST(Geometry, AwkwardFloatsRoundTripBitForBit) {
+  const std::vector<float> values = {
+      0.0f, -0.0f, INFINITY, -INFINITY, std::bit_cast<float>(0x7fc00001u),
+      std::bit_cast<float>(0xffa00000u), 1e-45f, -1e-40f, 3.4028235e38f, -3.4028235e38f, 1.0f,
+      std::nextafter(1.0f, 2.0f), 123456.789f};
+  const EncodeReport rep = roundtrip_exact(with_positions(qt::torus_grid(7, 9), values));
+  EXPECT_EQ(rep.format, 3u);
+}
+
+TEST(Geometry, RandomBitPatternsRoundTripExactly) {
+  std::mt19937 rng(11);
+  Mesh m = qt::cube_grid(6);
+  for (float& x : m.positions) x = std::bit_cast<float>(uint32_t(rng()));
+  roundtrip_exact(m);
+}
+
+TEST(Geometry, DecimalGridIsChosenAndEscapesStayExact) {
+  std::mt19937 rng(12);
+  Mesh m = qt::torus_grid(20, 30);
+  for (size_t i = 0; i < m.positions.size(); ++i) {
+    const int n = int(rng() % 2000000) - 1000000;
+    m.positions[i] = std::strtof((std::to_string(n / 1000) + "." +
+                                  std::to_string(1000 + std::abs(n) % 1000).substr(1)).c_str(), nullptr);
+    if (n < 0 && n / 1000 == 0) m.positions[i] = -m.positions[i];
+  }
+  m.positions[5] = 0.1234567f;  // off the 3-decimal grid: an escape
+  m.positions[77] = NAN;
+  const EncodeReport rep = roundtrip_exact(m);
+  EXPECT_EQ(rep.geometry_mode, 3u);
+  EXPECT_EQ(rep.decimals, 3u);
+}
+
+TEST(Geometry, QuantizationErrorIsWithinHalfAStep) {
+  std::mt19937 rng(13);
+  Mesh m = qt::cube_grid(8);
+  for (float& x : m.positions) x = float(rng() % 100000) / 977.0f - 40.0f;
+  for (uint32_t bits : {1u, 2u, 8u, 11u, 14u, 20u, 30u}) {
+    EncodeOptions opt;
+    opt.quantization_bits = bits;
+    EncodeReport rep;
+    auto enc = encode(m, opt, &rep);
+    ASSERT_TRUE(enc.ok());
+    auto dec = decode(enc.value());
+    ASSERT_TRUE(dec.ok());
+    double measured = 0;
+    auto diff = io::compare_roundtrip(m, dec.value(), rep, rep.max_error * (1 + 1e-9) + 1e-5, &measured);
+    EXPECT_FALSE(diff.has_value()) << bits << ": " << diff.value_or("");
+    EXPECT_LE(measured, rep.max_error + 1e-5) << bits;
+    EXPECT_GT(rep.max_error, 0) << bits;
+  }
+}
+
+TEST(Geometry, OptionsOutOfRangeAreRefused) {
+  EncodeOptions opt;
+  opt.quantization_bits = 31;
+  EXPECT_EQ(encode(qt::cube_grid(1), opt).status().code, Error::kInvalidArgument);
+  opt.quantization_bits = 12;
+  opt.format = 2;
+  EXPECT_EQ(encode(qt::cube_grid(1), opt).status().code, Error::kInvalidArgument);
+}
+
+TEST(Geometry, PredictionsReadOnlyDecodedVertices) {
+  // Replace every vertex after r by garbage: the prediction of r must not change.
+  std::mt19937 rng(14);
+  Mesh m = qt::relabel(rng, qt::delete_faces(rng, qt::torus_grid(9, 11), 0.1));
+  EncodeReport rep;
+  ASSERT_TRUE(encode(m, {}, &rep).ok());
+  std::vector<uint32_t> rank(m.vertex_count());
+  for (uint32_t i = 0; i < rank.size(); ++i) rank[rep.vertex_order[i]] = i;
+  std::vector<uint32_t> corners;
+  for (auto [f, rot] : rep.face_order)
+    for (uint32_t i = 0; i < 4; ++i) corners.push_back(rank[m.face(f)[(rot + i) % 4]]);
+  const geom::Topology topo(uint32_t(rank.size()), corners);
+  std::vector<int64_t> v(3 * rank.size());
+  for (auto& x : v) x = int64_t(rng() % 1000);
+  for (uint32_t r = 0; r < rank.size(); r += 7) {
+    int64_t a[3], b[3];
+    geom::predict<geom::IntDomain>(topo, v.data(), r, a);
+    std::vector<int64_t> w = v;
+    for (size_t i = 3 * size_t{r}; i < w.size(); ++i) w[i] = int64_t(rng());
+    geom::predict<geom::IntDomain>(topo, w.data(), r, b);
+    EXPECT_EQ(std::vector<int64_t>(a, a + 3), std::vector<int64_t>(b, b + 3)) << r;
+  }
+}
