@@ -39,10 +39,7 @@ Result<Header> parse_header(std::span<const uint8_t> section) {
   }
   if (root_edges > 4 * nq || hole_roots > nh || nc - hole_roots > nq)
     return make_error(Error::kCorrupt, "component roots do not fit the counts");
-  const uint64_t len = in.varint();
-  if (!in.ok() || len > in.remaining()) return make_error(Error::kTruncated, "coded connectivity truncated");
-  h.coded = in.bytes(len);
-  if (in.remaining()) return make_error(Error::kCorrupt, "trailing bytes in the connectivity section");
+  h.coded = in.bytes(in.remaining());  // the coded symbols run to the end of the section
   return h;
 }
 
@@ -77,13 +74,14 @@ Result<ForwardDecoded> decode_connectivity_v2(std::span<const uint8_t> section, 
   std::vector<uint32_t> quad_bases, stack, W;
   quad_bases.reserve(faces_hint);
   uint64_t quads_left = h.nq, holes_left = h.nh, hole_edges = 0;
+  for (auto [hole, k] : h.roots) hole ? (--holes_left, hole_edges += k) : --quads_left;
 
   for (auto [hole, k] : h.roots) {
     if (s.vertex_count() + uint64_t{k} > h.nv) return corrupt("more vertices than declared");
     W.clear();
     for (uint32_t i = 0; i < k; ++i) W.push_back(s.add_vertex());
     const uint32_t b = s.add_root(W.data(), k);
-    if (hole) --holes_left, hole_edges += k; else --quads_left, quad_bases.push_back(b);
+    if (!hole) quad_bases.push_back(b);
     stack.push_back(b);
     while (!stack.empty()) {
       const uint32_t g = stack.back();

@@ -40,7 +40,9 @@ Result<std::vector<uint8_t>> encode_connectivity_v2(const EdgeTable& t, Conquest
   vorder.reserve(t.vertex_count());
   forder.reserve(t.quad_count());
   FaceTruth truth;
+  // Roots are known to both sides from the header: only the other faces are left to code.
   uint32_t holes_left = t.hole_count(), quads_left = t.quad_count();
+  for (uint32_t r : roots) t.is_hole(FaceId(r)) ? --holes_left : --quads_left;
 
   for (uint32_t root : roots) {
     const FaceId rf(root);
@@ -56,7 +58,7 @@ Result<std::vector<uint8_t>> encode_connectivity_v2(const EdgeTable& t, Conquest
       vorder.push_back(t.start(h).v);
     }
     done[root] = 1;
-    if (t.is_hole(rf)) --holes_left; else --quads_left, forder.emplace_back(root, 0);
+    if (!t.is_hole(rf)) forder.emplace_back(root, 0);
     stack.push_back(b);
     while (!stack.empty()) {
       const uint32_t g = stack.back();
@@ -104,8 +106,7 @@ Result<std::vector<uint8_t>> encode_connectivity_v2(const EdgeTable& t, Conquest
   std::vector<uint8_t> coded = io.rc.finish();
   core::ByteWriter out;
   out.bytes(header.buffer());
-  out.varint(coded.size());
-  out.bytes(coded);
+  out.bytes(coded);  // runs to the end of the section
   if (cost) {
     cost->opcodes = costs[kCostOps] / 8, cost->holes = costs[kCostHoles] / 8;
     cost->aux = costs[kCostAux] / 8;

@@ -13,7 +13,7 @@ namespace quadzip::entropy {
 
 inline constexpr int kProbBits = 16;
 inline constexpr uint32_t kProbOne = 1u << kProbBits;
-inline constexpr uint32_t kProbMin = 32, kProbMax = kProbOne - 32;  // never a zero-width interval
+inline constexpr uint32_t kProbMin = 16, kProbMax = kProbOne - 16;  // 12-bit-like floor; never zero width
 
 template <int kLimit>
 struct AdaptiveBitTable {
