@@ -6,6 +6,7 @@ option(QZ_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(QZ_BUILD_TOOLS "Build the quadzip command-line tool" ON)
 option(QZ_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(QZ_WERROR "Treat warnings in quadzip's own code as errors" OFF)
+option(QZ_BUILD_FUZZERS "Build libFuzzer targets (clang; implies AddressSanitizer + UBSan)" OFF)
 set(QZ_CORPUS_DIR "${CMAKE_SOURCE_DIR}/../shared/corpus" CACHE PATH "Real test meshes")
 set(QZ_TOOLS_DIR "${CMAKE_SOURCE_DIR}/../shared/tools" CACHE PATH "Independent checking scripts")
 
@@ -20,9 +21,14 @@ set(QZ_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-convers
 if(QZ_WERROR)
   list(APPEND QZ_WARNINGS -Werror)
 endif()
-if(QZ_SANITIZE)
+if(QZ_SANITIZE OR QZ_BUILD_FUZZERS)
   add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
   add_link_options(-fsanitize=address,undefined)
+endif()
+if(QZ_BUILD_FUZZERS)
+  # The checksum is skipped in fuzzing builds (and only there) so that mutations reach the
+  # decoders instead of stopping at the CRC.
+  add_compile_options(-fsanitize=fuzzer-no-link -DFUZZING_BUILD_MODE_UNSAFE_FOR_PRODUCTION)
 endif()
 
 # The library: codec, container, topology. No dependencies. --------------------------------
@@ -68,6 +74,7 @@ install(EXPORT quadzipTargets NAMESPACE quadzip:: DESTINATION lib/cmake/quadzip
 if(QZ_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
+  add_subdirectory(fuzz)
 endif()
 
 # Benchmarks against peer codecs (Debian draco / libdraco-dev); never a library dependency.

@@ -1,14 +1,32 @@
 #!/usr/bin/env bash
 # Builds and runs every test twice: an optimised build with -Werror, then the same suite under
-# AddressSanitizer + UndefinedBehaviorSanitizer.
+# AddressSanitizer + UndefinedBehaviorSanitizer; then runs each libFuzzer target for 20 s.
+# Ends with one line "N passed, M failed" over all stages.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 jobs=$(nproc)
+log=$(mktemp)
+count() {  # adds ctest's "x% tests passed, F tests failed out of T" to the totals
+  local line; line=$(grep -E "tests passed, [0-9]+ tests failed out of [0-9]+" "$log" | tail -1)
+  local failed total; failed=$(echo "$line" | sed -E 's/.* ([0-9]+) tests failed out of ([0-9]+).*/\1/')
+  total=$(echo "$line" | sed -E 's/.* ([0-9]+) tests failed out of ([0-9]+).*/\2/')
+  passed_all=$((passed_all + total - failed)); failed_all=$((failed_all + failed))
+}
+passed_all=0; failed_all=0
+
 cmake -S . -B build -DCMAKE_BUILD_TYPE=Release -DQZ_WERROR=ON -DQZ_BUILD_TESTS=ON >/dev/null
 cmake --build build -j"$jobs"
-ctest --test-dir build -j"$jobs" --output-on-failure
+ctest --test-dir build -j"$jobs" --output-on-failure 2>&1 | tee "$log" || true
+count
+
 cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DQZ_SANITIZE=ON -DQZ_WERROR=ON \
   -DQZ_BUILD_TESTS=ON >/dev/null
 cmake --build build-asan -j"$jobs"
 ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1 \
-  ctest --test-dir build-asan -j"$jobs" --output-on-failure
+  ctest --test-dir build-asan -j"$jobs" --output-on-failure 2>&1 | tee "$log" || true
+count
+
+if bash scripts/fuzz.sh 20; then passed_all=$((passed_all + 3)); else failed_all=$((failed_all + 3)); fi
+rm -f "$log"
+echo "$passed_all passed, $failed_all failed"
+[ "$failed_all" = 0 ]

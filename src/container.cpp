@@ -55,8 +55,12 @@ Result<Container> read_container(std::span<const uint8_t> data) {
   if (size < data.size() - kHeaderSize)
     return make_error(Error::kCorrupt, "trailing bytes after the payload");
   auto payload = data.subspan(kHeaderSize);
+#ifndef FUZZING_BUILD_MODE_UNSAFE_FOR_PRODUCTION
   if (core::crc32(payload) != crc)
     return make_error(Error::kChecksumMismatch, "checksum mismatch: the file is corrupted");
+#else
+  (void)crc;  // fuzzing builds skip it, so that mutations reach the decoders proper
+#endif
   core::ByteReader p(payload);
   while (p.remaining() > 0) {
     const uint8_t id = p.u8();

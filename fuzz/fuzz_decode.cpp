@@ -1,0 +1,38 @@
+// Fuzz target: decode arbitrary bytes. Anything decode() accepts must be a valid oriented
+// 2-manifold quad mesh; anything else an error with a message. Never a crash or a hang.
+#include <cstdint>
+#include <cstdlib>
+
+#include <vector>
+
+#include "core/crc32.h"
+#include "quadzip/quadzip.h"
+
+namespace {
+
+void decode_one(std::span<const uint8_t> in) {
+  auto mesh = quadzip::decode(in);
+  auto info = quadzip::inspect(in);
+  if (mesh.ok() != info.ok()) std::abort();  // both parse the same stream
+  if (!mesh.ok()) {
+    if (mesh.status().message.empty()) std::abort();
+    return;
+  }
+  const quadzip::TopologyReport r = quadzip::analyze(mesh.value());
+  if (!r.codec_ready || info.value().faces != mesh.value().face_count()) std::abort();
+}
+
+}  // namespace
+
+extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
+  decode_one({data, size});
+  // The same bytes with the header's CRC made to match, so that replays in ordinary builds
+  // (which check the CRC) reach the decoders too.
+  if (size >= 20) {
+    std::vector<uint8_t> fixed(data, data + size);
+    const uint32_t crc = quadzip::core::crc32(std::span(fixed).subspan(20));
+    for (int i = 0; i < 4; ++i) fixed[16 + i] = uint8_t(crc >> (8 * i));
+    decode_one(fixed);
+  }
+  return 0;
+}

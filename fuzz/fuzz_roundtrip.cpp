@@ -1,0 +1,62 @@
+// Fuzz target: encode-decode round trip with exact comparison, on a mesh built from the input:
+// byte 0 picks the builder (a raw quad soup, which the encoder mostly refuses, or a voxel
+// surface grown from the input's bits with faces deleted by later bits, which is always a
+// manifold). Every format and a quantized variant must round-trip or be refused cleanly.
+#include <cmath>
+#include <cstdint>
+#include <cstdlib>
+#include <random>
+
+#include "obj.h"
+#include "random_meshes.h"
+
+using namespace quadzip;
+
+namespace {
+
+Mesh soup(const uint8_t* d, size_t n) {
+  const uint32_t nv = n ? 4 + d[0] % 60 : 4;
+  Mesh m = gen::make_mesh(nv, {});
+  for (size_t i = 1; i + 4 <= n; i += 4) {
+    const uint32_t q[4] = {d[i] % nv, d[i + 1] % nv, d[i + 2] % nv, d[i + 3] % nv};
+    m.add_face(q);
+  }
+  return m;
+}
+
+Mesh voxels(const uint8_t* d, size_t n) {
+  std::seed_seq seq(d, d + n);
+  std::mt19937 rng(seq);
+  const uint32_t box = n ? 3 + d[0] % 3 : 3;
+  Mesh m = gen::random_voxels(rng, box, 0.2 + 0.6 * (n > 1 ? d[1] / 255.0 : 0.5));
+  if (n > 2 && d[2] & 1) m = gen::delete_faces(rng, m, (d[2] >> 1) / 400.0);
+  return gen::relabel(rng, m);
+}
+
+void check(const Mesh& m, uint32_t format, uint32_t bits) {
+  EncodeOptions opt;
+  opt.format = format;
+  opt.quantization_bits = bits;
+  EncodeReport rep;
+  auto enc = encode(m, opt, &rep);
+  if (!enc.ok()) {
+    if (enc.status().message.empty()) std::abort();
+    return;
+  }
+  auto dec = decode(enc.value());
+  if (!dec.ok()) std::abort();
+  float extent = 0;
+  for (float x : m.positions) extent = std::max(extent, std::fabs(x));
+  const double tol = bits ? rep.max_error + 2 * double(extent) * 0x1p-24 : 0;
+  if (io::compare_roundtrip(m, dec.value(), rep, tol)) std::abort();
+}
+
+}  // namespace
+
+extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
+  if (size == 0) return 0;
+  const Mesh m = data[0] & 1 ? voxels(data + 1, size - 1) : soup(data + 1, size - 1);
+  for (uint32_t f = 1; f <= 3; ++f) check(m, f, 0);
+  check(m, 3, 1 + data[0] % 30);
+  return 0;
+}

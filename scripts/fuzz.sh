@@ -1,0 +1,26 @@
+#!/usr/bin/env bash
+# Builds the libFuzzer targets with clang 14 and runs each for a fixed time (default 20 s) on a
+# scratch copy of its corpus in fuzz/corpus/. Fails if any target finds a crash, leak, timeout
+# or sanitizer report; the input that did it is left in build-fuzz/artifacts/.
+# Usage: bash scripts/fuzz.sh [SECONDS_PER_TARGET]
+set -euo pipefail
+cd "$(dirname "$0")/.."
+seconds=${1:-20}
+CC=clang-14 CXX=clang++-14 cmake -S . -B build-fuzz -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+  -DQZ_BUILD_FUZZERS=ON -DQZ_BUILD_TOOLS=OFF -DQZ_BUILD_TESTS=ON >/dev/null
+cmake --build build-fuzz -j"$(nproc)" --target fuzz_decode fuzz_roundtrip fuzz_obj >/dev/null
+mkdir -p build-fuzz/artifacts
+status=0
+for t in decode roundtrip obj; do
+  scratch=$(mktemp -d)
+  cp fuzz/corpus/$t/* "$scratch/"
+  if ./build-fuzz/fuzz/fuzz_$t "$scratch" -max_total_time="$seconds" -rss_limit_mb=2048 -timeout=10 \
+       -artifact_prefix=build-fuzz/artifacts/$t- > build-fuzz/fuzz_$t.log 2>&1; then
+    echo "fuzz_$t: $(grep -Eo 'stat::number_of_executed_units: [0-9]+' build-fuzz/fuzz_$t.log || tail -1 build-fuzz/fuzz_$t.log)"
+    grep -E "^#[0-9]+.*DONE" build-fuzz/fuzz_$t.log | tail -1 || true
+  else
+    echo "fuzz_$t FAILED:"; tail -40 build-fuzz/fuzz_$t.log; status=1
+  fi
+  rm -rf "$scratch"
+done
+exit $status
