@@ -42,6 +42,7 @@ add_library(quadzip
   src/connectivity/forward_decoder.cpp
   src/geometry/geometry_codec.cpp
   src/mesh/topology.cpp
+  src/mesh/quadify.cpp
   src/container.cpp
   src/quadzip.cpp)
 add_library(quadzip::quadzip ALIAS quadzip)

@@ -78,7 +78,7 @@ check "info --json keys" bash -c "'$QZ' info --json '$W/ex.qz' | python3 -c 'imp
 gen cube 1 -o "$W/c1.obj"
 check "export-thesis cube codes" bash -c "'$QZ' -q export-thesis '$W/c1.obj' '$W/th' && test \"\$(cat '$W/th/codes')\" = 'Q13 Q12 Q12 Q6 Q1' && test \$(wc -l < '$W/th/vertices') = 8 && test ! -s '$W/th/handles'"
 check "compress --format 1" bash -c "'$QZ' -q compress --format 1 '$W/torus.obj' -o '$W/t1.qz' && '$QZ' info --json '$W/t1.qz' | grep -q '\"format_version\": \"1.0\"' && '$QZ' -q decompress '$W/t1.qz' -o '$W/t1.obj' && python3 '$TOOLS/mesh_compare.py' '$W/torus.obj' '$W/t1.obj' --all-vertices"
-check "default is format 2" bash -c "'$QZ' info --json '$W/ex.qz' | grep -q '\"format_version\": \"2.0\"'"
+check "default is format 3" bash -c "'$QZ' info --json '$W/ex.qz' | grep -q '\"format_version\": \"3.0\"'"
 check "verify --format 1" "$QZ" -q verify --format 1 "$W/holes.obj"
 check "export-thesis torus handles" bash -c "'$QZ' -q export-thesis '$W/torus.obj' '$W/tt' && test \$(wc -l < '$W/tt/handles') = 2"
 check "--help teaches" bash -c "'$QZ' --help | grep -q 'vertex order'"

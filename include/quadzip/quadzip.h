@@ -178,6 +178,11 @@ struct TopologyReport {
 };
 TopologyReport analyze(const Mesh& mesh);
 
+// The thesis's polygon-to-quad conversion (4.1.1): each face's centre joined to its edge
+// midpoints, giving V + E + F vertices (originals first, then edge midpoints in order of first
+// use, then face centres) and sum(deg) quads oriented like their faces.
+Result<Mesh> quadify(const Mesh& mesh);
+
 // Format versions: encode() writes kFormatMajor by default; decode() reads every major from 1.
 inline constexpr uint32_t kFormatMajor = 3;
 inline constexpr uint32_t kFormatMinor = 0;

@@ -103,6 +103,12 @@ Result<EdgeTable> build_edge_table(const Mesh& mesh) {
   }
   std::vector<uint8_t> in_hole(nh, 0);
   t.hole_start_.assign(1, nh);
+  // Hole half-edges are appended: one per border half-edge. Reserve so nothing is copied.
+  size_t border = 0;
+  for (uint32_t h = 0; h < nh; ++h) border += t.O_[h] == kNone;
+  t.E_.reserve(nh + border);
+  t.O_.reserve(nh + border);
+  t.hole_of_.reserve(border);
   for (uint32_t h = 0; h < nh; ++h) {
     if (t.O_[h] != kNone || in_hole[h]) continue;
     const uint32_t hole = t.hole_count();

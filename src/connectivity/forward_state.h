@@ -20,8 +20,7 @@ class ForwardState {
   static constexpr uint32_t kNone = 0xffffffffu;
 
   void reserve(size_t half_edges, size_t vertices, size_t faces) {
-    for (auto* v : {&from_, &to_, &twin_, &bnext_, &bprev_, &vnext_, &vprev_, &mark_})
-      v->reserve(half_edges);
+    for (auto* v : {&from_, &to_, &twin_, &bnext_, &bprev_, &vnext_}) v->reserve(half_edges);
     for (auto* v : {&vhead_, &bcount_, &degree_, &vmark_}) v->reserve(vertices);
     face_base_.reserve(faces + 1);
   }
@@ -76,32 +75,30 @@ class ForwardState {
   // W[i+1] -> W[i]. Returns the face's first half-edge, or kNone if the boundary pointers are
   // inconsistent with the face (possible only for forged input).
   uint32_t attach(uint32_t g, const uint32_t* w, const uint32_t* tw, uint32_t k) {
-    ++stamp_;
     auto consumed = [&](uint32_t i) { return i == 0 ? g : tw[i]; };
-    mark_at(g);
-    for (uint32_t i = 1; i < k; ++i)
-      if (tw[i] != kNone) mark_at(tw[i]);
-    const uint32_t b = half_edge_count();
-    // Links are computed from the old pointers first (they are read only from consumed edges
-    // and written only to surviving ones, so the order does not matter).
+    const uint32_t b = push_face(w, k);
+    // Twin the consumed (old boundary) edges first: an old edge with a twin is then exactly a
+    // consumed one, since every other old edge in a boundary loop has none.
+    for (uint32_t i = 0; i < k; ++i)
+      if (i == 0 || tw[i] != kNone) twin_[consumed(i)] = b + i, twin_[b + i] = consumed(i);
+    // Links are computed from the old pointers (read only from consumed edges, written only to
+    // surviving ones, so the order does not matter).
     links_.clear();
     for (uint32_t j = 0; j < k; ++j) {
       const uint32_t pj = j == 0 ? k - 1 : j - 1;
       const bool pres = pj == 0 || tw[pj] != kNone, jres = j == 0 || tw[j] != kNone;
       const uint32_t left = pres ? bprev_[consumed(pj)] : b + pj;
       const uint32_t right = jres ? bnext_[consumed(j)] : b + j;
-      const bool lc = left < b && mark_[left] == stamp_, rc = right < b && mark_[right] == stamp_;
+      const bool lc = left < b && twin_[left] != kNone, rc = right < b && twin_[right] != kNone;
       if (lc || rc) {
         // The corner closes a gap completely: the two consumed edges were neighbours.
         if (pres && jres && left == consumed(j) && right == consumed(pj)) continue;
-        return kNone;
+        return kNone;  // forged input; the caller stops decoding
       }
       links_.push_back({left, right});
     }
-    push_face(w, k);
-    set_twin(g, b);
-    for (uint32_t i = 1; i < k; ++i) {
-      if (tw[i] != kNone) set_twin(tw[i], b + i);
+    for (uint32_t i = 0; i < k; ++i) {
+      if (i == 0 || tw[i] != kNone) remove_out(consumed(i));
       else add_out(b + i);
     }
     for (auto [l, r] : links_) link(l, r);
@@ -115,37 +112,32 @@ class ForwardState {
     for (uint32_t i = 0; i < k; ++i) {
       from_.push_back(w[i]);
       to_.push_back(w[i + 1 == k ? 0 : i + 1]);
-      for (auto* v : {&twin_, &bnext_, &bprev_, &vnext_, &vprev_}) v->push_back(kNone);
-      mark_.push_back(0);
+      for (auto* v : {&twin_, &bnext_, &bprev_, &vnext_}) v->push_back(kNone);
       ++degree_[w[i]];
     }
     return b;
   }
-  void mark_at(uint32_t h) { mark_[h] = stamp_; }
   void link(uint32_t a, uint32_t b) { bnext_[a] = b, bprev_[b] = a; }
+  // A vertex's boundary out-edges: a singly linked list, newest first. Lists hold one edge
+  // except at pinched vertices, so removal by scanning is O(1) in practice.
   void add_out(uint32_t h) {
     const uint32_t v = from_[h];
     vnext_[h] = vhead_[v];
-    vprev_[h] = kNone;
-    if (vhead_[v] != kNone) vprev_[vhead_[v]] = h;
     vhead_[v] = h;
     ++bcount_[v];
     ++boundary_;
   }
   void remove_out(uint32_t h) {
     const uint32_t v = from_[h];
-    if (vprev_[h] != kNone) vnext_[vprev_[h]] = vnext_[h]; else vhead_[v] = vnext_[h];
-    if (vnext_[h] != kNone) vprev_[vnext_[h]] = vprev_[h];
+    uint32_t* at = &vhead_[v];
+    while (*at != h && *at != kNone) at = &vnext_[*at];  // h is there: it was on the boundary
+    if (*at == kNone) return;
+    *at = vnext_[h];
     --bcount_[v];
     --boundary_;
   }
-  void set_twin(uint32_t old_edge, uint32_t new_edge) {
-    twin_[old_edge] = new_edge;
-    twin_[new_edge] = old_edge;
-    remove_out(old_edge);
-  }
 
-  std::vector<uint32_t> from_, to_, twin_, bnext_, bprev_, vnext_, vprev_, mark_;
+  std::vector<uint32_t> from_, to_, twin_, bnext_, bprev_, vnext_;
   std::vector<uint32_t> vhead_, bcount_, degree_, vmark_;
   std::vector<uint32_t> face_base_;
   std::vector<std::pair<uint32_t, uint32_t>> links_;

@@ -237,6 +237,19 @@ int cmd_info(const std::string& path, bool json) {
   return 0;
 }
 
+int cmd_quadify(const std::string& in, std::string out, bool force) {
+  if (out.empty()) out = fs::path(in).replace_extension(".quad.obj").string();
+  io::ObjFile obj = load_obj(in);
+  auto q = quadify(obj.mesh);
+  if (!q.ok()) throw mesh_failure(in, obj, q.status());
+  write_out(out, io::write_obj(q.value()), force);
+  if (!g_quiet)
+    std::printf("%s -> %s: %zu faces -> %zu quads, %zu -> %zu vertices\n", in.c_str(), out.c_str(),
+                obj.mesh.face_count(), q.value().face_count(), obj.mesh.vertex_count(),
+                q.value().vertex_count());
+  return 0;
+}
+
 int cmd_export_thesis(const std::string& in, const std::string& dir, bool force) {
   io::ObjFile obj = load_obj(in);
   EncodeReport rep;
@@ -274,7 +287,8 @@ int main(int argc, char** argv) {
       "  quadzip compress mesh.obj -o mesh.qz      compress an OBJ quad mesh\n"
       "  quadzip decompress mesh.qz -o back.obj    restore it\n"
       "  quadzip verify mesh.obj                   round trip in memory, compare, print sizes\n"
-      "  quadzip info mesh.obj | mesh.qz [--json]  topology report, or stream facts\n\n"
+      "  quadzip info mesh.obj | mesh.qz [--json]  topology report, or stream facts\n"
+      "  quadzip quadify tris.obj -o quads.obj     thesis 4.1.1: any polygons -> quads\n\n"
       "Lossless: every face comes back as the same oriented cycle of vertices and every\n"
       "position bit for bit (float32); unused vertices are kept. The vertex order and the\n"
       "face order change (the decoder's conquest order), and each face may start at another\n"
@@ -314,6 +328,12 @@ int main(int argc, char** argv) {
   auto* i = app.add_subcommand("info", "topology report of a mesh, or the facts of a .qz");
   i->add_option("file", in, "OBJ or .qz")->required()->check(CLI::ExistingFile);
   i->add_flag("--json", json, "one JSON object on stdout");
+  auto* qf = app.add_subcommand(
+      "quadify", "the thesis's 4.1.1 conversion: every face becomes quads joining its centre to its "
+                 "edge midpoints (V+E+F vertices, sum of degrees quads)");
+  qf->add_option("input", in, "input OBJ (any polygons)")->required()->check(CLI::ExistingFile);
+  qf->add_option("-o,--output", out, "output OBJ (default: input with .quad.obj)");
+  qf->add_flag("-f,--force", force, "overwrite an existing output");
   auto* t = app.add_subcommand("export-thesis",
                                "write the thesis's ASCII files (4.7.1): DIR/codes, DIR/handles, DIR/vertices");
   t->add_option("input", in, "input OBJ")->required()->check(CLI::ExistingFile);
@@ -333,6 +353,7 @@ int main(int argc, char** argv) {
     if (*v) return cmd_verify(in, opt);
     if (*i) return cmd_info(in, json);
     if (*t) return cmd_export_thesis(in, dir, force);
+    if (*qf) return cmd_quadify(in, out, force);
   } catch (const Failure& f) {
     std::fprintf(stderr, "quadzip: error: %s\n", f.message.c_str());
     return 1;
