@@ -43,8 +43,8 @@ print(f"\n**Summary ({len(rows)} meshes).** v2 / Draco triangulated: median {sta
       f"{sum(int(r[3]) for r in rows)} B, Draco tri {sum(int(r[9]) for r in rows)} B, Draco pp "
       f"{sum(int(r[10]) for r in rows)} B.")
 print(f"\nDecode speed: v2 connectivity decode at {statistics.median(float(r[16]) for r in rows):.1f} M faces/s "
-      f"(median); full decode / Draco triangulated decode: median "
-      f"{statistics.median(float(r[15]) / float(r[17]) for r in rows):.2f}.")
+      f"(median); quadzip's whole lossless decode (format 3, exact float positions) takes a median "
+      f"{statistics.median(float(r[15]) / float(r[17]) for r in rows):.2f}x the time of Draco's decode at 11 bits (see the geometry section for equal-precision times).")
 PY
 paths=$(for m in $meshes; do echo "$corpus/$m"; done)
 ./build-bench/bench/bench_contexts $paths > "$tsv.ctx"
