@@ -41,6 +41,7 @@ add_library(quadzip
   src/connectivity/forward_encoder.cpp
   src/connectivity/forward_decoder.cpp
   src/geometry/geometry_codec.cpp
+  src/geometry/manifold_check.cpp
   src/mesh/topology.cpp
   src/mesh/quadify.cpp
   src/container.cpp

@@ -16,6 +16,7 @@
 #include "core/byte_io.h"
 #include "core/status.h"
 #include "geometry/geometry_codec.h"
+#include "geometry/manifold_check.h"
 #include "geometry/topology.h"
 
 namespace quadzip {
@@ -178,24 +179,26 @@ Result<Mesh> decode(std::span<const uint8_t> data) {
   QZ_TRY_ASSIGN(p, parse(data));
   QZ_TRY_ASSIGN(corners, decode_quads(p, nullptr, nullptr));
   Mesh m;
-  if (p.major < 3) {
-    m.positions.resize(3ull * p.vertex_count);
-    core::ByteReader g(p.geometry);
-    for (float& x : m.positions) x = g.f32();
-  } else {
+  {
     const geom::Topology topo(p.vertex_count, corners);
-    QZ_TRY_ASSIGN(positions, geom::decode_geometry(p.geometry, topo, nullptr));
-    m.positions = std::move(positions);
+    // The decoders' structural checks make the result a closed-up surface; this makes it
+    // provably an oriented 2-manifold with one fan per vertex (design/connectivity.md 8).
+    if (auto bad = geom::check_manifold(topo))
+      return make_error(Error::kCorrupt, "decoded mesh is not a manifold: " + *bad);
+    if (p.major < 3) {
+      m.positions.resize(3ull * p.vertex_count);
+      core::ByteReader g(p.geometry);
+      for (float& x : m.positions) x = g.f32();
+    } else {
+      QZ_TRY_ASSIGN(positions, geom::decode_geometry(p.geometry, topo, nullptr));
+      m.positions = std::move(positions);
+    }
   }
   m.face_indices = std::move(corners);
   if (!m.face_indices.empty()) {
     m.face_offsets.resize(m.face_indices.size() / 4 + 1);
     for (size_t f = 0; f < m.face_offsets.size(); ++f) m.face_offsets[f] = uint32_t(4 * f);
   }
-  // The decoders' structural checks make the result a closed-up surface; this makes it provably
-  // an oriented 2-manifold with one fan per vertex (design/connectivity.md 8, last item).
-  if (auto t = conn::build_edge_table(m); !t.ok())
-    return make_error(Error::kCorrupt, "decoded mesh is not a manifold: " + t.status().message);
   return m;
 }
 

@@ -7,6 +7,7 @@
 #include <cstring>
 #include <random>
 
+#include "geometry/manifold_check.h"
 #include "geometry/predict.h"
 #include "geometry/topology.h"
 #include "obj.h"
@@ -116,5 +117,45 @@ TEST(Geometry, PredictionsReadOnlyDecodedVertices) {
     for (size_t i = 3 * size_t{r}; i < w.size(); ++i) w[i] = int64_t(rng());
     geom::predict<geom::IntDomain>(topo, w.data(), r, b);
     EXPECT_EQ(std::vector<int64_t>(a, a + 3), std::vector<int64_t>(b, b + 3)) << r;
+  }
+}
+
+TEST(ManifoldCheck, AgreesWithTheEdgeTableChecks) {
+  std::mt19937 rng(15);
+  auto verdicts_agree = [](const Mesh& m) {
+    const geom::Topology t(uint32_t(m.vertex_count()), m.face_indices);
+    const bool ours = !geom::check_manifold(t).has_value();
+    const bool table = analyze(m).codec_ready;
+    return ours == table;
+  };
+  // Valid: tori, open meshes with holes, several components.
+  EXPECT_TRUE(verdicts_agree(qt::torus_grid(5, 6)));
+  EXPECT_TRUE(verdicts_agree(qt::delete_faces(rng, qt::cube_grid(4), 0.2)));
+  EXPECT_TRUE(verdicts_agree(qt::merge({qt::tube(3, 2), qt::cube_grid(2)})));
+  // Two cubes sharing one vertex: two fans.
+  Mesh two = qt::merge({qt::cube_grid(1), qt::cube_grid(1)});
+  for (uint32_t& v : two.face_indices)
+    if (v == 8) v = 0;
+  EXPECT_TRUE(verdicts_agree(two));
+  EXPECT_TRUE(geom::check_manifold(geom::Topology(uint32_t(two.vertex_count()), two.face_indices)).has_value());
+  // A repeated directed edge (one face duplicated).
+  Mesh dup = qt::cube_grid(1);
+  dup.add_face(dup.face(0));
+  EXPECT_TRUE(verdicts_agree(dup));
+  EXPECT_TRUE(geom::check_manifold(geom::Topology(uint32_t(dup.vertex_count()), dup.face_indices)).has_value());
+  // A degenerate quad.
+  Mesh deg = qt::cube_grid(1);
+  deg.face_indices[1] = deg.face_indices[0];
+  EXPECT_TRUE(geom::check_manifold(geom::Topology(uint32_t(deg.vertex_count()), deg.face_indices)).has_value());
+  // Random soups: both must agree on every one.
+  for (int i = 0; i < 300; ++i) {
+    Mesh m = qt::make_mesh(12, {});
+    for (int f = 0; f < 4 + i % 12; ++f) {
+      std::vector<uint32_t> q(4);
+      for (auto& x : q) x = uint32_t(rng() % 12);
+      m.add_face(q);
+    }
+    if (analyze(m).degenerate_faces) continue;
+    EXPECT_TRUE(verdicts_agree(m)) << i;
   }
 }
