@@ -37,6 +37,11 @@ struct EncodeIo {
     rc.encode_uniform(v, n);
     return v;
   }
+  uint32_t raw(int n, uint32_t v) {
+    if (meter.cost) meter.cost[meter.kind] += n;
+    rc.encode_direct(v, n);
+    return v;
+  }
   void set_cost(int kind) { meter.kind = kind; }
   void fail() {}
 };
@@ -57,19 +62,18 @@ struct DecodeIo {
     meter.add_uniform(n);
     return n <= 1 ? 0 : rc.decode_uniform(n);
   }
+  uint32_t raw(int n, uint32_t) {
+    if (meter.cost) meter.cost[meter.kind] += n;
+    return rc.decode_direct(n);
+  }
   void set_cost(int kind) { meter.kind = kind; }
   void fail() { failed = true; }
 };
 
-// Raw bits (n <= 32), uniformly.
+// Raw bits (n <= 32), most significant first, without division.
 template <class Io>
 uint64_t code_raw(Io& io, int n, uint64_t value) {
-  uint64_t out = 0;
-  for (int shift = 0; shift < n; shift += 16) {
-    const int w = n - shift < 16 ? n - shift : 16;
-    out |= uint64_t{io.uniform(uint32_t(1) << w, uint32_t((value >> shift) & ((1u << w) - 1)))} << shift;
-  }
-  return out;
+  return n > 0 ? io.raw(n, uint32_t(value)) : 0;
 }
 
 }  // namespace quadzip::entropy

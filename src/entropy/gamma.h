@@ -1,6 +1,6 @@
 // Adaptive Elias-gamma integers: the bit length in unary with one adaptive bit per position,
-// then the bits below the leading one coded uniformly. Written once for both directions on any
-// Io with bit(model, value) and uniform(n, value) (see connectivity/forward_face.h).
+// then the bits below the leading one raw. Written once for both directions on any
+// Io with bit(model, value) and raw(n, value) (see connectivity/forward_face.h).
 #pragma once
 
 #include <array>
@@ -29,7 +29,7 @@ uint32_t code_gamma(Io& io, AdaptiveGamma& g, uint32_t x) {
     }
   }
   uint64_t r = uint64_t{1} << nb;
-  if (nb) r += io.uniform(uint32_t(1) << nb, static_cast<uint32_t>(v - r));
+  if (nb) r += io.raw(nb, static_cast<uint32_t>(v - r));
   return static_cast<uint32_t>(r - 1);
 }
 

@@ -44,6 +44,17 @@ class RangeEncoder {
   }
   // Flushes with as few bytes as possible: the decoder reads missing trailing bytes as zero,
   // so we pick the value in [low, low + range) with the most trailing zero bytes.
+  // n raw bits (n <= 32), most significant first, each by halving the range: no division.
+  void encode_direct(uint32_t value, int n) {
+    for (int i = n - 1; i >= 0; --i) {
+      range_ >>= 1;
+      if ((value >> i) & 1) low_ += range_;
+      while (range_ < (1u << 24)) {
+        range_ <<= 8;
+        shift_low();
+      }
+    }
+  }
   std::vector<uint8_t> finish() {
     int n = 4;
     for (int bytes = 1; bytes <= 4; ++bytes) {
@@ -130,6 +141,17 @@ class RangeDecoder {
     }
     value |= decode_uniform_small(n) << shift;
     return value < total ? value : total - 1;  // only corrupt input reaches the clamp
+  }
+  uint32_t decode_direct(int n) {
+    uint32_t v = 0;
+    for (int i = 0; i < n; ++i) {
+      range_ >>= 1;
+      const uint32_t bit = code_ >= range_;
+      code_ -= range_ & (0u - bit);
+      v = (v << 1) | bit;
+      normalize();
+    }
+    return v;
   }
   // Bytes the decoder had to invent past the end of its input (0 for an intact stream, at most
   // the 4 look-ahead bytes of a stream that ends exactly).

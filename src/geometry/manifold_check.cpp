@@ -18,7 +18,7 @@ std::optional<std::string> check_manifold(const Topology& t) {
     const auto corners = t.corners_of(v);
     const size_t d = corners.size();
     if (d == 0) continue;
-    outs.resize(d), ins.resize(d), succ.assign(d, UINT32_MAX), has_pred.assign(d, 0);
+    outs.resize(d), ins.resize(d), has_pred.assign(d, 0);
     for (size_t i = 0; i < d; ++i) {
       const uint32_t c = corners[i];
       outs[i] = t.at(Topology::next(c));
@@ -30,24 +30,40 @@ std::optional<std::string> check_manifold(const Topology& t) {
           return "face " + std::to_string(c / 4 + 1) + " repeats a vertex";
       }
     }
-    by_in.resize(d);
-    for (size_t i = 0; i < d; ++i) by_in[i] = {ins[i], uint32_t(i)};
-    std::sort(by_in.begin(), by_in.end());
-    for (size_t i = 1; i < d; ++i)
-      if (by_in[i].first == by_in[i - 1].first)
-        return "edge (" + std::to_string(by_in[i].first + 1) + ", " + std::to_string(v + 1) + ") occurs twice";
-    std::vector<uint32_t>& sorted_outs = succ;  // reuse as scratch for the out() check
-    sorted_outs.assign(outs.begin(), outs.end());
-    std::sort(sorted_outs.begin(), sorted_outs.end());
-    for (size_t i = 1; i < d; ++i)
-      if (sorted_outs[i] == sorted_outs[i - 1])
-        return "edge (" + std::to_string(v + 1) + ", " + std::to_string(sorted_outs[i] + 1) + ") occurs twice";
-    succ.assign(d, UINT32_MAX);
     size_t ends = 0;
-    for (size_t i = 0; i < d; ++i) {
-      auto it = std::lower_bound(by_in.begin(), by_in.end(), std::make_pair(outs[i], uint32_t(0)));
-      if (it != by_in.end() && it->first == outs[i]) succ[i] = it->second, has_pred[it->second] = 1;
-      else ++ends;
+    succ.assign(d, UINT32_MAX);
+    if (d <= 16) {
+      // Typical valences: quadratic scans beat sorting.
+      for (size_t i = 0; i < d; ++i)
+        for (size_t j = i + 1; j < d; ++j) {
+          if (ins[i] == ins[j])
+            return "edge (" + std::to_string(ins[i] + 1) + ", " + std::to_string(v + 1) + ") occurs twice";
+          if (outs[i] == outs[j])
+            return "edge (" + std::to_string(v + 1) + ", " + std::to_string(outs[i] + 1) + ") occurs twice";
+        }
+      for (size_t i = 0; i < d; ++i) {
+        size_t j = 0;
+        while (j < d && ins[j] != outs[i]) ++j;
+        if (j < d) succ[i] = uint32_t(j), has_pred[j] = 1;
+        else ++ends;
+      }
+    } else {
+      by_in.resize(d);
+      for (size_t i = 0; i < d; ++i) by_in[i] = {ins[i], uint32_t(i)};
+      std::sort(by_in.begin(), by_in.end());
+      for (size_t i = 1; i < d; ++i)
+        if (by_in[i].first == by_in[i - 1].first)
+          return "edge (" + std::to_string(by_in[i].first + 1) + ", " + std::to_string(v + 1) + ") occurs twice";
+      std::vector<uint32_t> sorted_outs(outs.begin(), outs.end());
+      std::sort(sorted_outs.begin(), sorted_outs.end());
+      for (size_t i = 1; i < d; ++i)
+        if (sorted_outs[i] == sorted_outs[i - 1])
+          return "edge (" + std::to_string(v + 1) + ", " + std::to_string(sorted_outs[i] + 1) + ") occurs twice";
+      for (size_t i = 0; i < d; ++i) {
+        auto it = std::lower_bound(by_in.begin(), by_in.end(), std::make_pair(outs[i], uint32_t(0)));
+        if (it != by_in.end() && it->first == outs[i]) succ[i] = it->second, has_pred[it->second] = 1;
+        else ++ends;
+      }
     }
     if (ends > 1) return "vertex " + std::to_string(v + 1) + " has several fans";
     size_t start = 0;

@@ -37,7 +37,7 @@ bool code_residual(Io& io, ResidualModels& m, int64_t e[3]) {
       e[c] = 0;
       continue;
     }
-    const bool neg = io.uniform(2, Io::kEncoding && e[c] < 0) != 0;
+    const bool neg = io.raw(1, Io::kEncoding && e[c] < 0) != 0;
     uint64_t v = uint64_t{1} << (k - 1);
     if (k >= 2) {
       v |= uint64_t{io.bit(m.refine[c][k], (mag >> (k - 2)) & 1)} << (k - 2);
