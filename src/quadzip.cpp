@@ -138,6 +138,7 @@ Result<std::vector<uint8_t>> encode(const Mesh& mesh, const EncodeOptions& optio
   core::ByteWriter geom;
   geom::GeometryChoice choice;
   if (format < 3) {
+    geom.reserve(4 * positions.size());
     for (float x : positions) geom.f32(x);
   } else {
     // The decoder's topology: faces in conquest order over decoder vertex ids.

@@ -29,6 +29,7 @@ class ByteWriter {
     u32(u);
   }
   size_t size() const { return buf_.size(); }
+  void reserve(size_t n) { buf_.reserve(n); }
   std::vector<uint8_t>& buffer() { return buf_; }
 
  private:

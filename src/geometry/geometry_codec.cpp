@@ -196,11 +196,11 @@ std::vector<uint8_t> encode_geometry(std::span<const float> p, const Topology& t
     return std::move(out.buffer());
   }
   // Lossless: keep the smallest of raw, float and (if the values sit on one) decimal grid.
-  core::ByteWriter raw;
-  raw.u8(uint8_t(Mode::kRaw));
-  for (float x : p) raw.f32(x);
-  std::vector<uint8_t> best = std::move(raw.buffer());
+  // Raw's size is known without writing it.
+  const size_t raw_size = 1 + 4 * n;
+  std::vector<uint8_t> best;
   GeometryChoice best_choice{Mode::kRaw, 0, 0, 0};
+  auto better = [&](size_t size) { return size < (best.empty() ? raw_size : best.size()); };
   {
     std::vector<float> copy(p.begin(), p.end());
     core::ByteWriter out;
@@ -208,7 +208,7 @@ std::vector<uint8_t> encode_geometry(std::span<const float> p, const Topology& t
     EncodeIo io;
     code_floats(io, *models, t, copy.data());
     put_coded(out, io);
-    if (out.size() < best.size()) best = std::move(out.buffer()), best_choice = {Mode::kFloat, 0, 0, 0};
+    if (better(out.size())) best = std::move(out.buffer()), best_choice = {Mode::kFloat, 0, 0, 0};
   }
   uint32_t d;
   if (find_decimals(p, d)) {
@@ -222,7 +222,14 @@ std::vector<uint8_t> encode_geometry(std::span<const float> p, const Topology& t
     EncodeIo io;
     code_integers(io, *models, t, v.data(), true, d, copy.data(), kDecimalMin, kDecimalMax);
     put_coded(out, io);
-    if (out.size() < best.size()) best = std::move(out.buffer()), best_choice = {Mode::kDecimal, 0, d, 0};
+    if (better(out.size())) best = std::move(out.buffer()), best_choice = {Mode::kDecimal, 0, d, 0};
+  }
+  if (best.empty()) {
+    core::ByteWriter raw;
+    raw.reserve(raw_size);
+    raw.u8(uint8_t(Mode::kRaw));
+    for (float x : p) raw.f32(x);
+    best = std::move(raw.buffer());
   }
   if (choice) *choice = best_choice;
   return best;
