@@ -84,17 +84,21 @@ Result<Parsed> parse(std::span<const uint8_t> data) {
   return p;
 }
 
-// Decodes the connectivity of either format into quads in conquest order.
-Result<std::vector<uint32_t>> decode_quads(const Parsed& p, conn::ForwardCost* cost,
-                                           conn::ConnectivityCode* v1_out) {
+// Decoded faces in conquest order: corners, and face offsets unless every face is a quad.
+struct Faces {
+  std::vector<uint32_t> corners, offsets;
+  size_t count() const { return offsets.empty() ? corners.size() / 4 : offsets.size() - 1; }
+};
+
+Result<Faces> decode_faces(const Parsed& p, conn::ForwardCost* cost, conn::ConnectivityCode* v1_out) {
   if (p.major == 1) {
     QZ_TRY_ASSIGN(code, conn::read_connectivity_v1(p.connectivity));
-    auto quads = conn::decode_connectivity(code);
+    QZ_TRY_ASSIGN(quads, conn::decode_connectivity(code));
     if (v1_out) *v1_out = std::move(code);
-    return quads;
+    return Faces{std::move(quads), {}};
   }
   QZ_TRY_ASSIGN(d, conn::decode_connectivity_v2(p.connectivity, cost));
-  return std::move(d.corners);
+  return Faces{std::move(d.corners), std::move(d.offsets)};
 }
 
 }  // namespace
@@ -110,6 +114,14 @@ Result<std::vector<uint8_t>> encode(const Mesh& mesh, const EncodeOptions& optio
   if (options.quantization_bits && options.format < 3)
     return make_error(Error::kInvalidArgument, "quantization needs format 3");
   QZ_TRY_ASSIGN(table, conn::build_edge_table(mesh));
+  if (table.polygon_count() && options.format == 1) {
+    const uint32_t f = table.input_face(conn::FaceId(table.quad_count()));
+    Status s = make_error(Error::kNotQuad, "face " + std::to_string(f + 1) + " has " +
+                                               std::to_string(mesh.face_degree(f)) +
+                                               " corners; format 1 codes quads only (use format 2 or 3)");
+    s.face = f;
+    return s;
+  }
   conn::ConquestOrder order;
   core::ByteWriter conn_bytes;
   uint32_t format = options.format;
@@ -119,9 +131,9 @@ Result<std::vector<uint8_t>> encode(const Mesh& mesh, const EncodeOptions& optio
     auto v2 = conn::encode_connectivity_v2(table, &order, report ? &cost : nullptr);
     if (v2.ok()) {
       conn_bytes.bytes(v2.value());
-    } else if (options.quantization_bits) {
+    } else if (options.quantization_bits || table.polygon_count()) {
       return make_error(Error::kInvalidArgument,
-                        "this mesh needs format 1, which cannot quantize: " + v2.status().message);
+                        "this mesh cannot be coded by format 2 or 3: " + v2.status().message);
     } else {
       fallback = v2.status().message;  // the forward hypothesis failed: keep the thesis stream
       format = 1;
@@ -142,14 +154,16 @@ Result<std::vector<uint8_t>> encode(const Mesh& mesh, const EncodeOptions& optio
     for (float x : positions) geom.f32(x);
   } else {
     // The decoder's topology: faces in conquest order over decoder vertex ids.
-    std::vector<uint32_t> rank(order.vertex_order.size()), corners(4 * order.face_order.size());
+    std::vector<uint32_t> rank(order.vertex_order.size()), corners, offsets;
     for (uint32_t i = 0; i < rank.size(); ++i) rank[order.vertex_order[i]] = i;
-    for (size_t f = 0; f < order.face_order.size(); ++f) {
-      auto [of, rot] = order.face_order[f];
+    corners.reserve(mesh.face_indices.size());
+    if (table.polygon_count()) offsets.reserve(mesh.face_count() + 1), offsets.push_back(0);
+    for (auto [of, rot] : order.face_order) {
       auto c = mesh.face(of);
-      for (uint32_t i = 0; i < 4; ++i) corners[4 * f + i] = rank[c[(rot + i) % 4]];
+      for (size_t i = 0; i < c.size(); ++i) corners.push_back(rank[c[(rot + i) % c.size()]]);
+      if (table.polygon_count()) offsets.push_back(uint32_t(corners.size()));
     }
-    const geom::Topology topo(uint32_t(rank.size()), corners);
+    const geom::Topology topo(uint32_t(rank.size()), corners, offsets);
     geom.bytes(geom::encode_geometry(positions, topo, options.quantization_bits, &choice));
   }
   const Section sections[] = {{uint8_t(SectionId::kConnectivity), conn_bytes.buffer()},
@@ -178,10 +192,10 @@ Result<std::vector<uint8_t>> encode(const Mesh& mesh, const EncodeOptions& optio
 
 Result<Mesh> decode(std::span<const uint8_t> data) {
   QZ_TRY_ASSIGN(p, parse(data));
-  QZ_TRY_ASSIGN(corners, decode_quads(p, nullptr, nullptr));
+  QZ_TRY_ASSIGN(faces, decode_faces(p, nullptr, nullptr));
   Mesh m;
   {
-    const geom::Topology topo(p.vertex_count, corners);
+    const geom::Topology topo(p.vertex_count, faces.corners, faces.offsets);
     // The decoders' structural checks make the result a closed-up surface; this makes it
     // provably an oriented 2-manifold with one fan per vertex (design/connectivity.md 8).
     if (auto bad = geom::check_manifold(topo))
@@ -195,8 +209,10 @@ Result<Mesh> decode(std::span<const uint8_t> data) {
       m.positions = std::move(positions);
     }
   }
-  m.face_indices = std::move(corners);
-  if (!m.face_indices.empty()) {
+  m.face_indices = std::move(faces.corners);
+  if (!faces.offsets.empty()) {
+    m.face_offsets = std::move(faces.offsets);
+  } else if (!m.face_indices.empty()) {
     m.face_offsets.resize(m.face_indices.size() / 4 + 1);
     for (size_t f = 0; f < m.face_offsets.size(); ++f) m.face_offsets[f] = uint32_t(4 * f);
   }
@@ -215,10 +231,10 @@ Result<StreamInfo> inspect(std::span<const uint8_t> data) {
   s.bytes_container = data.size() - p.geometry.size() - p.connectivity.size();
   conn::ForwardCost cost;
   conn::ConnectivityCode v1;
-  QZ_TRY_ASSIGN(quads, decode_quads(p, &cost, &v1));
-  s.faces = quads.size() / 4;
+  QZ_TRY_ASSIGN(faces, decode_faces(p, &cost, &v1));
+  s.faces = faces.count();
   if (p.major >= 3) {
-    const geom::Topology topo(p.vertex_count, quads);
+    const geom::Topology topo(p.vertex_count, faces.corners, faces.offsets);
     geom::GeometryChoice g;
     QZ_TRY_ASSIGN(positions, geom::decode_geometry(p.geometry, topo, &g));
     s.geometry_mode = uint32_t(g.mode);
@@ -246,8 +262,9 @@ Result<StreamInfo> inspect(std::span<const uint8_t> data) {
   } else {
     QZ_TRY_ASSIGN(h, conn::read_header_v2(p.connectivity));
     s.holes = h.hole_count;
+    s.polygons = h.polygon_count;
     s.components = h.component_count;
-    s.opcodes = h.quad_count + h.hole_count - h.component_count;
+    s.opcodes = h.quad_count + h.polygon_count + h.hole_count - h.component_count;
     s.bytes_opcodes = cost.opcodes, s.bytes_holes = cost.holes, s.bytes_aux = cost.aux;
   }
   s.bytes_headers = double(s.bytes_connectivity) - s.bytes_opcodes - s.bytes_holes - s.bytes_aux;
@@ -256,6 +273,13 @@ Result<StreamInfo> inspect(std::span<const uint8_t> data) {
 
 Result<ThesisFiles> thesis_files(const Mesh& mesh) {
   QZ_TRY_ASSIGN(table, conn::build_edge_table(mesh));
+  if (table.polygon_count()) {
+    const uint32_t f = table.input_face(conn::FaceId(table.quad_count()));
+    Status s = make_error(Error::kNotQuad, "face " + std::to_string(f + 1) +
+                                               " is not a quad; the thesis's files describe quad meshes");
+    s.face = f;
+    return s;
+  }
   const conn::ConnectivityCode code = conn::encode_connectivity(table, nullptr);
   ThesisFiles out;
   size_t hole = 0, bit = 0;

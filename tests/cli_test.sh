@@ -38,8 +38,11 @@ check "--force overwrites" "$QZ" -q compress "$W/ex.obj" -o "$W/ex.qz" --force
 
 # Errors: one line naming file and problem, exit 1; nothing left behind.
 printf 'v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nf 1 2 3 4\nf 1 3 4\n' > "$W/tri.obj"
-check "non-quad named with line" expect_exit 1 "^quadzip: error: .*tri.obj:6: face 2 has 3 corners" "$QZ" compress "$W/tri.obj" -o "$W/tri.qz"
-check "no output after failure" bash -c "! ls '$W' | grep -q '^tri.qz'"
+check "bad orientation named with line" expect_exit 1 "^quadzip: error: .*tri.obj:6: edge \(3, 4\) is traversed in the same direction by faces 1 and 2" "$QZ" compress "$W/tri.obj" -o "$W/tri.qz"
+printf 'v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nf 1 3 2\nf 1 2 4\nf 2 3 4\nf 3 1 4\n' > "$W/tet.obj"
+check "triangles compress by default" "$QZ" -q verify "$W/tet.obj"
+check "format 1 refuses triangles by name" expect_exit 1 "tet.obj:5: face 1 has 3 corners; format 1 codes quads only" "$QZ" compress --format 1 "$W/tet.obj" -o "$W/tet1.qz"
+check "no output after failure" bash -c "! ls '$W' | grep -qE '^(tri|tet1).qz'"
 printf 'v 0 0 0\nv 1 0 x\n' > "$W/bad.obj"
 check "parse error names line" expect_exit 1 "bad.obj:2: bad vertex coordinate" "$QZ" info "$W/bad.obj"
 head -c 100 "$W/cube.qz" > "$W/trunc.qz"

@@ -189,6 +189,24 @@ Mesh delete_faces(std::mt19937& rng, const Mesh& m, double p) {
   return split_fans(kept);
 }
 
+Mesh split_quads(std::mt19937& rng, const Mesh& m, double p) {
+  std::bernoulli_distribution split(p);
+  Mesh out;
+  out.positions = m.positions;
+  for (size_t f = 0; f < m.face_count(); ++f) {
+    auto c = m.face(f);
+    if (c.size() != 4 || !split(rng)) {
+      out.add_face(c);
+      continue;
+    }
+    const uint32_t r = rng() & 1;  // diagonal 0-2 or 1-3
+    const uint32_t a = c[r], b = c[r + 1], d = c[(r + 2) % 4], e = c[(r + 3) % 4];
+    out.add_face(std::vector<uint32_t>{a, b, d});
+    out.add_face(std::vector<uint32_t>{a, d, e});
+  }
+  return out;
+}
+
 Mesh merge(const std::vector<Mesh>& parts) {
   Mesh out;
   for (const Mesh& p : parts) {

@@ -32,6 +32,9 @@ Mesh random_growth(std::mt19937& rng, uint32_t box, uint32_t count);
 Mesh delete_faces(std::mt19937& rng, const Mesh& m, double p);
 // Splits non-manifold vertices into one copy per fan (no faces removed).
 Mesh split_fans(const Mesh& m);
+// Splits each quad with probability p into two triangles along a random diagonal (a polygon
+// mesh with the same surface).
+Mesh split_quads(std::mt19937& rng, const Mesh& m, double p);
 // Disjoint union.
 Mesh merge(const std::vector<Mesh>& parts);
 // Random vertex permutation, face order and corner rotation; same surface.

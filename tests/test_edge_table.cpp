@@ -49,14 +49,43 @@ TEST(EdgeTable, BorderLoopsBecomeHoleFacesTwinningTheBorder) {
   }
 }
 
-TEST(EdgeTable, RejectsNonQuadNamingTheFace) {
+TEST(EdgeTable, MixedDegreesKeepQuadsInTheThesisLayout) {
+  // A cube with one side split into two triangles.
   gen::Faces f = kCube;
   f[3] = {2, 3, 7};
+  f.push_back({2, 7, 6});
   auto t = build_edge_table(make_mesh(8, f));
+  ASSERT_TRUE(t.ok()) << t.status().message;
+  EXPECT_EQ(t.value().quad_count(), 5u);
+  EXPECT_EQ(t.value().polygon_count(), 2u);
+  EXPECT_EQ(t.value().hole_count(), 0u);
+  EXPECT_EQ(t.value().input_face(FaceId(3)), 4u);  // quads first, in input order
+  EXPECT_EQ(t.value().input_face(FaceId(5)), 3u);  // then the triangles
+  EXPECT_TRUE(t.value().is_polygon(FaceId(6)));
+  EXPECT_EQ(t.value().face_degree(FaceId(6)), 3u);
+}
+
+TEST(EdgeTable, RejectsFacesWithFewerThanThreeCorners) {
+  Mesh m = make_mesh(8, kCube);
+  m.add_face(std::vector<uint32_t>{0, 1});
+  auto t = build_edge_table(m);
   ASSERT_FALSE(t.ok());
-  EXPECT_EQ(t.status().code, Error::kNotQuad);
-  EXPECT_EQ(t.status().face, 3);
-  EXPECT_NE(t.status().message.find("face 4 has 3 corners"), std::string::npos);
+  EXPECT_EQ(t.status().code, Error::kDegenerateFace);
+  EXPECT_EQ(t.status().face, 6);
+  EXPECT_NE(t.status().message.find("face 7 has 2 corners"), std::string::npos);
+}
+
+TEST(EdgeTable, FormatOneRefusesPolygonsNamingTheFace) {
+  gen::Faces f = kCube;
+  f[3] = {2, 3, 7};
+  f.push_back({2, 7, 6});
+  EncodeOptions opt;
+  opt.format = 1;
+  auto e = encode(make_mesh(8, f), opt);
+  ASSERT_FALSE(e.ok());
+  EXPECT_EQ(e.status().code, Error::kNotQuad);
+  EXPECT_EQ(e.status().face, 3);
+  EXPECT_NE(e.status().message.find("face 4 has 3 corners"), std::string::npos);
 }
 
 TEST(EdgeTable, RejectsDegenerateQuad) {

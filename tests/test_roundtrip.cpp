@@ -63,6 +63,16 @@ struct Tally {
   }
 };
 
+// Polygon meshes: formats 3 (lossless and quantized) and 2 round-trip; format 1 refuses.
+void polygon_check(Tally& t, const Mesh& m, const std::string& what) {
+  if (m.face_count() == 0) return;
+  expect_roundtrip(m, what, 3);
+  expect_roundtrip(m, what, 3, 1 + t.meshes % 30);
+  const StreamInfo v2 = expect_roundtrip(m, what, 2);
+  ++t.meshes, t.vertices += m.vertex_count(), t.faces += m.face_count();
+  t.bytes_v2 += v2.bytes_connectivity;
+}
+
 // Every format must round-trip, lossless and quantized; format 1 must write exactly 2g handle
 // records.
 void campaign_check(Tally& t, const Mesh& m, const std::string& what) {
@@ -168,45 +178,76 @@ TEST(RoundTrip, RandomMultiComponentAndOddLoops) {
   t.print("components + odd loops");
 }
 
-TEST(RoundTrip, EveryPureQuadManifoldCorpusMesh) {
+TEST(RoundTrip, RandomPolygonMeshesWithTriangles) {
+  std::mt19937 rng(8);
+  Tally t;
+  for (int i = 0; i < 200; ++i) {
+    Mesh base = i % 4 == 0   ? qt::random_voxels(rng, 3 + i % 3, 0.5)
+                : i % 4 == 1 ? qt::delete_faces(rng, qt::torus_grid(4 + i % 7, 5), 0.15)
+                : i % 4 == 2 ? qt::merge({qt::tube(3 + i % 5, 2), qt::cube_grid(2)})
+                             : qt::random_growth(rng, 6, 12 + i % 40);
+    Mesh m = qt::relabel(rng, qt::split_quads(rng, base, 0.05 + 0.9 * ((i * 29) % 100) / 100.0));
+    polygon_check(t, m, "polygons " + std::to_string(i));
+  }
+  t.print("triangles + quads");
+}
+
+TEST(RoundTrip, EveryManifoldCorpusMesh) {
   std::ifstream manifest(QZ_CORPUS_DIR "/MANIFEST.tsv");
   ASSERT_TRUE(manifest) << "corpus not found at " QZ_CORPUS_DIR;
   std::string line;
   std::getline(manifest, line);
-  int tried = 0, ok = 0;
+  int quads = 0, quads_ok = 0, polygons = 0, polygons_ok = 0, refused = 0;
+  auto failures = [] { return ::testing::UnitTest::GetInstance()->current_test_info()->result()->total_part_count(); };
   while (std::getline(manifest, line)) {
     std::vector<std::string> col;
     std::stringstream ss(line);
     for (std::string c; std::getline(ss, c, '\t');) col.push_back(c);
     const bool pure_quad = col[5] == col[6];
     const bool manifold = col[13] == "0" && col[14].find("non_manifold_vertices") == std::string::npos &&
-                          col[14].find("degenerate") == std::string::npos;
+                          col[14].find("degenerate") == std::string::npos &&
+                          col[14].find("inconsistently") == std::string::npos;
     const std::string path = QZ_CORPUS_DIR "/" + col[0];
     auto obj = io::read_obj(path);
     ASSERT_TRUE(obj.ok()) << obj.status().message;
     const Mesh& m = obj.value().mesh;
-    auto enc = encode(m);
-    if (!(pure_quad && manifold)) {
-      // Must be refused cleanly (later issues make these lossless) or round-trip.
-      if (!enc.ok()) EXPECT_FALSE(enc.status().message.empty());
-      else expect_roundtrip(m, col[0], 3), expect_roundtrip(m, col[0], 2), expect_roundtrip(m, col[0], 1);
+    if (!manifold) {
+      // Refused with the element named (lossless messy input is a later issue), never wrong.
+      auto enc = encode(m);
+      if (!enc.ok()) {
+        EXPECT_FALSE(enc.status().message.empty()) << col[0];
+        ++refused;
+      } else {
+        expect_roundtrip(m, col[0], 3);
+      }
       continue;
     }
-    ++tried;
-    auto failures = [] { return ::testing::UnitTest::GetInstance()->current_test_info()->result()->total_part_count(); };
     const int before = failures();
     const StreamInfo v3 = expect_roundtrip(m, col[0], 3);
     expect_roundtrip(m, col[0], 3, 14);
     expect_roundtrip(m, col[0], 3, 11);
     const StreamInfo v2 = expect_roundtrip(m, col[0], 2);
-    const StreamInfo v1 = expect_roundtrip(m, col[0], 1);
-    EXPECT_EQ((long long)v1.handles, twice_genus(m)) << col[0];
     EXPECT_LE(v3.bytes_geometry, 12 * m.vertex_count() + 1) << col[0];
-    std::printf("[corpus] %-40s V %6zu  connectivity v1 %6zu B  v2 %5zu B  (%.3f bpv)\n",
-                col[0].c_str(), m.vertex_count(), v1.bytes_connectivity, v2.bytes_connectivity,
-                8.0 * double(v2.bytes_connectivity) / double(m.vertex_count()));
-    ok += failures() == before;
+    if (pure_quad) {
+      const StreamInfo v1 = expect_roundtrip(m, col[0], 1);
+      EXPECT_EQ((long long)v1.handles, twice_genus(m)) << col[0];
+      std::printf("[corpus] %-40s V %6zu  connectivity v1 %6zu B  v2 %5zu B  (%.3f bpv)\n",
+                  col[0].c_str(), m.vertex_count(), v1.bytes_connectivity, v2.bytes_connectivity,
+                  8.0 * double(v2.bytes_connectivity) / double(m.vertex_count()));
+      ++quads, quads_ok += failures() == before;
+    } else {
+      EncodeOptions one;
+      one.format = 1;
+      EXPECT_EQ(encode(m, one).status().code, Error::kNotQuad) << col[0];
+      std::printf("[corpus] %-40s V %6zu  F %6zu  polygons %6llu  connectivity v2 %6zu B (%.3f bpv)\n",
+                  col[0].c_str(), m.vertex_count(), m.face_count(),
+                  (unsigned long long)v3.polygons, v2.bytes_connectivity,
+                  8.0 * double(v2.bytes_connectivity) / double(m.vertex_count()));
+      ++polygons, polygons_ok += failures() == before;
+    }
   }
-  std::printf("[corpus] pure-quad manifold meshes round-tripped: %d of %d\n", ok, tried);
-  EXPECT_EQ(tried, 22);
+  std::printf("[corpus] round-tripped: pure-quad %d of %d, with other polygons %d of %d; "
+              "messy meshes refused %d\n", quads_ok, quads, polygons_ok, polygons, refused);
+  EXPECT_EQ(quads, 22);
+  EXPECT_EQ(polygons, 16);
 }

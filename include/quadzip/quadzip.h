@@ -101,7 +101,7 @@ struct EncodeReport {
   // Decoded vertex i is input vertex vertex_order[i].
   std::vector<uint32_t> vertex_order;
   // Decoded face i is input face face_order[i].first read from its corner .second.
-  std::vector<std::pair<uint32_t, uint8_t>> face_order;
+  std::vector<std::pair<uint32_t, uint32_t>> face_order;
   size_t bytes_total = 0;         // = container + connectivity + geometry
   size_t bytes_container = 0;     // file header (magic, version, size, CRC) and section framing
   size_t bytes_connectivity = 0;  // opcodes, hole and handle records or tokens, roots, counts
@@ -115,7 +115,8 @@ struct EncodeReport {
   double bytes_opcodes = 0, bytes_holes = 0, bytes_aux = 0, bytes_headers = 0;
 };
 
-// Compresses a manifold, consistently oriented pure-quad mesh (isolated vertices allowed).
+// Compresses a manifold, consistently oriented polygon mesh (isolated vertices allowed). Quads
+// are the cheap common case; faces of other degrees need format 2 or 3.
 // Options out of range are an Error::kInvalidArgument.
 Result<std::vector<uint8_t>> encode(const Mesh& mesh, const EncodeOptions& options = {},
                                     EncodeReport* report = nullptr);
@@ -129,7 +130,8 @@ struct StreamInfo {
   uint32_t format_major = 0;
   uint32_t format_minor = 0;
   uint64_t vertices = 0;
-  uint64_t faces = 0;
+  uint64_t faces = 0;             // all real faces
+  uint64_t polygons = 0;          // of which not quads (formats 2 and 3)
   uint64_t holes = 0;
   uint64_t components = 0;
   uint64_t opcodes = 0;

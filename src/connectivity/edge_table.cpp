@@ -4,6 +4,7 @@
 // of bounded valence and stays fast on the valence-360 poles of real data.
 #include "connectivity/edge_table.h"
 
+#include <algorithm>
 #include <string>
 
 #include "core/status.h"
@@ -29,32 +30,52 @@ Status face_error(Error code, uint32_t face, std::string msg) {
 Result<EdgeTable> build_edge_table(const Mesh& mesh) {
   const size_t nv = mesh.vertex_count();
   const size_t nf = mesh.face_count();
-  if (nv >= kNone || nf >= kNone / 8)
+  if (nv >= kNone || mesh.face_indices.size() >= kNone / 4)
     return make_error(Error::kTooLarge, "mesh too large for 32-bit ids");
 
   EdgeTable t;
   t.nv_ = static_cast<uint32_t>(nv);
-  t.nq_ = static_cast<uint32_t>(nf);
-  t.E_.reserve(4 * nf);
   for (uint32_t f = 0; f < nf; ++f) {
     auto c = mesh.face(f);
-    if (c.size() != 4)
-      return face_error(Error::kNotQuad, f,
+    if (c.size() < 3)
+      return face_error(Error::kDegenerateFace, f,
                         "face " + fc(f) + " has " + std::to_string(c.size()) +
-                            " corners; this format codes quads only (try `quadzip quadify`)");
+                            " corners; a face needs at least 3");
     for (uint32_t v : c)
       if (v >= nv)
         return face_error(Error::kBadIndex, f,
                           "face " + fc(f) + " references vertex " + vtx(v) + " but the mesh has " +
                               std::to_string(nv) + " vertices");
-    for (int i = 0; i < 4; ++i)
-      for (int j = i + 1; j < 4; ++j)
-        if (c[i] == c[j])
-          return face_error(Error::kDegenerateFace, f,
-                            "face " + fc(f) + " is degenerate: vertex " + vtx(c[i]) +
-                                " appears twice; remove or repair the face");
+    (c.size() == 4 ? t.quad_input_ : t.poly_input_).push_back(f);
+  }
+  t.nq_ = static_cast<uint32_t>(t.quad_input_.size());
+  t.np_ = static_cast<uint32_t>(t.poly_input_.size());
+  t.E_.reserve(mesh.face_indices.size());
+  t.side_start_.assign(1, 4 * t.nq_);  // absolute: side faces follow the quads
+  for (uint32_t f : t.quad_input_) {
+    auto c = mesh.face(f);
     t.E_.insert(t.E_.end(), c.begin(), c.end());
   }
+  for (uint32_t p = 0; p < t.np_; ++p) {
+    auto c = mesh.face(t.poly_input_[p]);
+    t.E_.insert(t.E_.end(), c.begin(), c.end());
+    t.side_of_.insert(t.side_of_.end(), c.size(), p);
+    t.side_start_.push_back(static_cast<uint32_t>(t.E_.size()));
+  }
+  // Repeated vertices, in input face order so the first offender is named.
+  {
+    std::vector<uint32_t> seen(nv, kNone);
+    for (uint32_t f = 0; f < nf; ++f)
+      for (uint32_t v : mesh.face(f)) {
+        if (seen[v] == f)
+          return face_error(Error::kDegenerateFace, f,
+                            "face " + fc(f) + " is degenerate: vertex " + vtx(v) +
+                                " appears twice; remove or repair the face");
+        seen[v] = f;
+      }
+  }
+  // The input face of a real half-edge, for messages.
+  auto input_of = [&](uint32_t h) { return t.input_face(t.face(HalfEdgeId(h))); };
 
   // Outgoing half-edges of every vertex, grouped by start vertex, each with its end vertex next
   // to it: a twin search then reads one contiguous bucket instead of chasing E for every entry
@@ -67,7 +88,7 @@ Result<EdgeTable> build_edge_table(const Mesh& mesh) {
   std::vector<Out> out(nh);
   for (uint32_t h = 0; h < nh; ++h) ++out_start[t.E_[h] + 1];
   for (size_t v = 0; v < nv; ++v) out_start[v + 1] += out_start[v];
-  auto end_of = [&](uint32_t h) { return t.E_[(h & ~3u) | ((h + 1) & 3u)]; };
+  auto end_of = [&](uint32_t h) { return t.E_[t.next(HalfEdgeId(h)).v]; };
   {
     std::vector<uint32_t> fill(out_start.begin(), out_start.end() - 1);
     for (uint32_t h = 0; h < nh; ++h) out[fill[t.E_[h]]++] = {end_of(h), h};
@@ -83,15 +104,21 @@ Result<EdgeTable> build_edge_table(const Mesh& mesh) {
     for (uint32_t k = out_start[v]; k < out_start[v + 1]; ++k)
       if (out[k].end == u) twin = out[k].half_edge, ++opposite;
     if (same + opposite > 2)
-      return face_error(Error::kNonManifoldEdge, h / 4,
-                        "edge (" + vtx(u) + ", " + vtx(v) + ") of face " + fc(h / 4) + " has " +
+      return face_error(Error::kNonManifoldEdge, input_of(h),
+                        "edge (" + vtx(u) + ", " + vtx(v) + ") of face " + fc(input_of(h)) + " has " +
                             std::to_string(same + opposite) +
                             " faces; the codec needs at most two per edge (non-manifold edge)");
-    if (same > 1)
-      return face_error(Error::kInconsistentOrientation, h / 4,
+    if (same > 1) {
+      // Name both faces; point at the later one (it conflicts with what came before).
+      uint32_t other = h;
+      for (uint32_t k = out_start[u]; k < out_start[u + 1]; ++k)
+        if (out[k].end == v && out[k].half_edge != h) other = out[k].half_edge;
+      const uint32_t a = std::min(input_of(h), input_of(other)), b = std::max(input_of(h), input_of(other));
+      return face_error(Error::kInconsistentOrientation, b,
                         "edge (" + vtx(u) + ", " + vtx(v) + ") is traversed in the same direction "
-                            "by two faces, one of them face " + fc(h / 4) +
+                            "by faces " + fc(a) + " and " + fc(b) +
                             " (inconsistent orientation); re-orient the faces consistently");
+    }
     t.O_[h] = twin;
     if (twin != kNone) t.O_[twin] = h;
   }
@@ -103,23 +130,22 @@ Result<EdgeTable> build_edge_table(const Mesh& mesh) {
     if (t.O_[h] != kNone) continue;
     const uint32_t v = end_of(h);
     if (border_ending_at[v] != kNone)
-      return face_error(Error::kNonManifoldVertex, h / 4,
+      return face_error(Error::kNonManifoldVertex, input_of(h),
                         "vertex " + vtx(v) + " lies on the border twice (two holes or sheets "
-                            "touch there, at face " + fc(h / 4) +
+                            "touch there, at face " + fc(input_of(h)) +
                             "); split it into one vertex per fan");
     border_ending_at[v] = h;
   }
   std::vector<uint8_t> in_hole(nh, 0);
-  t.hole_start_.assign(1, nh);
   // Hole half-edges are appended: one per border half-edge. Reserve so nothing is copied.
   size_t border = 0;
   for (uint32_t h = 0; h < nh; ++h) border += t.O_[h] == kNone;
   t.E_.reserve(nh + border);
   t.O_.reserve(nh + border);
-  t.hole_of_.reserve(border);
+  t.side_of_.reserve(t.side_of_.size() + border);
   for (uint32_t h = 0; h < nh; ++h) {
     if (t.O_[h] != kNone || in_hole[h]) continue;
-    const uint32_t hole = t.hole_count();
+    const uint32_t side = static_cast<uint32_t>(t.side_start_.size()) - 1;
     uint32_t b = h;
     do {
       in_hole[b] = 1;
@@ -127,15 +153,15 @@ Result<EdgeTable> build_edge_table(const Mesh& mesh) {
       t.E_.push_back(end_of(b));
       t.O_.push_back(b);
       t.O_[b] = hh;
-      t.hole_of_.push_back(hole);
+      t.side_of_.push_back(side);
       b = border_ending_at[t.E_[b]];
       // b == kNone cannot happen: at every vertex of an edge-manifold oriented surface the
       // border half-edges in and out are equally many.
     } while (b != h && b != kNone && !in_hole[b]);
     if (b != h)
-      return face_error(Error::kNonManifoldVertex, h / 4,
-                        "the border through face " + fc(h / 4) + " does not close into a loop");
-    t.hole_start_.push_back(static_cast<uint32_t>(t.E_.size()));
+      return face_error(Error::kNonManifoldVertex, input_of(h),
+                        "the border through face " + fc(input_of(h)) + " does not close into a loop");
+    t.side_start_.push_back(static_cast<uint32_t>(t.E_.size()));
   }
 
   // One corner fan per vertex on the capped surface: the rotation x -> twin(prev(x)) around
@@ -152,8 +178,7 @@ Result<EdgeTable> build_edge_table(const Mesh& mesh) {
     } while (!seen[x]);
     const uint32_t v = t.E_[h];
     if (++fans[v] > 1) {
-      uint32_t f = t.face(HalfEdgeId(h)).v;
-      if (f >= t.nq_) f = t.O_[h] / 4;
+      const uint32_t f = input_of(t.face(HalfEdgeId(h)).v >= t.nq_ + t.np_ ? t.O_[h] : h);
       return face_error(Error::kNonManifoldVertex, f,
                         "vertex " + vtx(v) + " is non-manifold: its faces form several fans "
                             "(e.g. two surfaces touch at this vertex, near face " + fc(f) +

@@ -1,10 +1,11 @@
-// The Edge Table of thesis 4.2.1 (a corner table for quads), extended with virtual hole
-// faces (design/connectivity.md 1.1 and 6).
+// The Edge Table of thesis 4.2.1 (a corner table for quads), extended with faces of other
+// degrees and virtual hole faces (design/connectivity.md 1.1 and 6).
 //
 // Half-edge h of quad q is 4q + i, so h.q = h / 4 and next/prev/facing are arithmetic on the
-// low two bits, as in the thesis. Each border loop becomes one virtual hole face whose
-// half-edges are appended after the quads' and twin the border half-edges; after that every
-// half-edge has a twin and the capped surface is closed. Arrays: E (start vertex of each
+// low two bits, as in the thesis: the common case stays the fast one. Faces of other degrees
+// follow with an offset table, then one virtual hole face per border loop, whose half-edges
+// twin the border half-edges; after that every half-edge has a twin and the capped surface is
+// closed. Arrays: E (start vertex of each
 // half-edge), O (twin). The thesis's G (positions) stays in the Mesh; the codec never reads it.
 #pragma once
 
@@ -33,43 +34,49 @@ class EdgeTable {
  public:
   uint32_t vertex_count() const { return nv_; }
   uint32_t quad_count() const { return nq_; }
-  uint32_t hole_count() const { return static_cast<uint32_t>(hole_start_.size()) - 1; }
-  uint32_t face_count() const { return nq_ + hole_count(); }
+  uint32_t polygon_count() const { return np_; }  // real faces of degree != 4
+  uint32_t hole_count() const { return static_cast<uint32_t>(side_start_.size()) - 1 - np_; }
+  uint32_t face_count() const { return nq_ + static_cast<uint32_t>(side_start_.size()) - 1; }
   uint32_t half_edge_count() const { return static_cast<uint32_t>(E_.size()); }
 
-  bool is_hole(FaceId f) const { return f.v >= nq_; }
+  // Faces: quads 0..Q-1 (the thesis's 4q layout), then polygons, then virtual hole faces.
+  bool is_hole(FaceId f) const { return f.v >= nq_ + np_; }
+  bool is_polygon(FaceId f) const { return f.v >= nq_ && f.v < nq_ + np_; }
+  // The input face a real face came from.
+  uint32_t input_face(FaceId f) const { return f.v < nq_ ? quad_input_[f.v] : poly_input_[f.v - nq_]; }
   VertexId start(HalfEdgeId h) const { return VertexId(E_[h.v]); }      // h.e
   HalfEdgeId twin(HalfEdgeId h) const { return HalfEdgeId(O_[h.v]); }    // h.o
   FaceId face(HalfEdgeId h) const {                                      // h.q
-    return h.v < 4 * nq_ ? FaceId(h.v >> 2) : FaceId(nq_ + hole_of_[h.v - 4 * nq_]);
+    return h.v < 4 * nq_ ? FaceId(h.v >> 2) : FaceId(nq_ + side_of_[h.v - 4 * nq_]);
   }
   HalfEdgeId face_start(FaceId f) const {
-    return HalfEdgeId(f.v < nq_ ? 4 * f.v : hole_start_[f.v - nq_]);
+    return HalfEdgeId(f.v < nq_ ? 4 * f.v : side_start_[f.v - nq_]);
   }
   uint32_t face_degree(FaceId f) const {
-    return f.v < nq_ ? 4 : hole_start_[f.v - nq_ + 1] - hole_start_[f.v - nq_];
+    return f.v < nq_ ? 4 : side_start_[f.v - nq_ + 1] - side_start_[f.v - nq_];
   }
   HalfEdgeId next(HalfEdgeId h) const {                                  // h.n
     if (h.v < 4 * nq_) return HalfEdgeId((h.v & ~3u) | ((h.v + 1) & 3u));
-    uint32_t f = hole_of_[h.v - 4 * nq_];
-    return HalfEdgeId(h.v + 1 == hole_start_[f + 1] ? hole_start_[f] : h.v + 1);
+    const uint32_t f = side_of_[h.v - 4 * nq_];
+    return HalfEdgeId(h.v + 1 == side_start_[f + 1] ? side_start_[f] : h.v + 1);
   }
   HalfEdgeId prev(HalfEdgeId h) const {                                  // h.p
     if (h.v < 4 * nq_) return HalfEdgeId((h.v & ~3u) | ((h.v + 3) & 3u));
-    uint32_t f = hole_of_[h.v - 4 * nq_];
-    return HalfEdgeId(h.v == hole_start_[f] ? hole_start_[f + 1] - 1 : h.v - 1);
+    const uint32_t f = side_of_[h.v - 4 * nq_];
+    return HalfEdgeId(h.v == side_start_[f] ? side_start_[f + 1] - 1 : h.v - 1);
   }
 
  private:
   friend Result<EdgeTable> build_edge_table(const Mesh& mesh);
-  uint32_t nv_ = 0, nq_ = 0;
+  uint32_t nv_ = 0, nq_ = 0, np_ = 0;
   std::vector<uint32_t> E_, O_;
-  std::vector<uint32_t> hole_start_{0};   // absolute half-edge offsets, hole_count()+1 entries
-  std::vector<uint32_t> hole_of_;        // hole index of each hole half-edge
+  std::vector<uint32_t> side_start_{0};  // absolute half-edge offsets of polygons then holes
+  std::vector<uint32_t> side_of_;        // side face of each half-edge past the quads
+  std::vector<uint32_t> quad_input_, poly_input_;
 };
 
-// Builds the table in linear time and checks everything the codec requires: pure quads,
-// indices in range, no repeated vertex in a face, every directed edge at most once (so no
+// Builds the table in linear time and checks everything the codec requires: faces of at least
+// three corners, indices in range, no repeated vertex in a face, every directed edge at most once (so no
 // non-manifold or inconsistently oriented edge), border loops that do not pinch, and one
 // corner fan per vertex. The first failure is returned with the face, edge or vertex named
 // (1-based, as in OBJ); Status::message says what the user can do.

@@ -28,7 +28,7 @@ ConnectivityCode encode_connectivity(const EdgeTable& t, ConquestOrder* order) {
   std::vector<uint32_t> gates;  // run-head local indices of the current face
   std::vector<uint32_t> vorder;
   vorder.reserve(t.vertex_count());
-  std::vector<std::pair<uint32_t, uint8_t>> forder;
+  std::vector<std::pair<uint32_t, uint32_t>> forder;
   forder.reserve(t.quad_count());
   uint32_t face_index = 0;  // decoder face index: every conquered face, roots and holes too
 
@@ -43,7 +43,7 @@ ConnectivityCode encode_connectivity(const EdgeTable& t, ConquestOrder* order) {
       vertex_seen[t.start(h).v] = 1;
       vorder.push_back(t.start(h).v);
     }
-    if (!t.is_hole(rf)) forder.emplace_back(root, 0);
+    if (!t.is_hole(rf)) forder.emplace_back(t.input_face(rf), 0);
     pending_face[h0.v] = face_index++;
     pending_local[h0.v] = 0;
     stack.push_back(h0.v);
@@ -64,7 +64,7 @@ ConnectivityCode encode_connectivity(const EdgeTable& t, ConquestOrder* order) {
       };
       const uint32_t fidx = face_index++;
       if (!t.is_hole(f)) {
-        forder.emplace_back(f.v, static_cast<uint8_t>(gate.v & 3));
+        forder.emplace_back(t.input_face(f), gate.v & 3);
         code.ops.push_back(kOpOfKey[case_key(boundary(3), boundary(2), boundary(1), visited(2),
                                              visited(3))]);
       } else {

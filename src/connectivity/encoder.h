@@ -12,7 +12,7 @@ namespace quadzip::conn {
 
 struct ConquestOrder {
   std::vector<uint32_t> vertex_order;                  // decoded vertex i = input vertex [i]
-  std::vector<std::pair<uint32_t, uint8_t>> face_order;  // (input quad, corner of its gate)
+  std::vector<std::pair<uint32_t, uint32_t>> face_order;  // (input quad, corner of its gate)
 };
 
 // Linear time. Never fails on a table that build_edge_table accepted.

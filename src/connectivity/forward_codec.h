@@ -30,8 +30,10 @@ Result<std::vector<uint8_t>> encode_connectivity_v2(const EdgeTable& table, Conq
 
 struct ForwardDecoded {
   uint32_t vertex_count = 0;
-  uint32_t quad_count = 0, hole_count = 0, component_count = 0;
-  std::vector<uint32_t> corners;  // 4 per quad, conquest order, each from its gate corner
+  uint32_t quad_count = 0, polygon_count = 0, hole_count = 0, component_count = 0;
+  // Real faces in conquest order, each from its gate corner; offsets (face starts plus the end)
+  // only when some face is not a quad.
+  std::vector<uint32_t> corners, offsets;
 };
 
 // Safe on untrusted input: memory grows with the faces actually decoded (a first reservation

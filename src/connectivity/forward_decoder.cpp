@@ -13,31 +13,37 @@ namespace quadzip::conn {
 namespace {
 
 struct Header {
-  uint32_t nv = 0, nq = 0, nh = 0;
-  std::vector<std::pair<bool, uint32_t>> roots;
+  uint32_t nv = 0, nq = 0, np = 0, nh = 0;
+  uint64_t polygon_corners = 0;
+  std::vector<std::pair<FaceKind, uint32_t>> roots;
   std::span<const uint8_t> coded;
 };
 
 Result<Header> parse_header(std::span<const uint8_t> section) {
   core::ByteReader in(section);
   Header h;
-  const uint64_t nv = in.varint(), nq = in.varint(), nh = in.varint(), nc = in.varint();
+  const uint64_t nv = in.varint(), nq = in.varint(), np = in.varint(), pc = in.varint();
+  const uint64_t nh = in.varint(), nc = in.varint();
   if (!in.ok()) return make_error(Error::kTruncated, "connectivity header truncated");
-  if (nv > 0xfffffffeull || nq > 0x1fffffffull || nh > 4 * nq || nc > nq)
+  const uint64_t real_edges = 4 * nq + pc;
+  if (nv > 0xfffffffeull || nq > 0x1fffffffull || np > 0x3fffffffull || pc > 0x7fffffffull ||
+      pc < 3 * np || nh > real_edges || nc > nq + np)
     return make_error(Error::kCorrupt, "connectivity counts out of range");
   if (nc > in.remaining()) return make_error(Error::kTruncated, "component headers truncated");
-  h.nv = uint32_t(nv), h.nq = uint32_t(nq), h.nh = uint32_t(nh);
-  uint64_t root_edges = 0, hole_roots = 0;
+  h.nv = uint32_t(nv), h.nq = uint32_t(nq), h.np = uint32_t(np), h.nh = uint32_t(nh);
+  h.polygon_corners = pc;
+  uint64_t root_edges = 0, roots_of[3] = {0, 0, 0};
   for (uint64_t i = 0; i < nc; ++i) {
     const uint64_t x = in.varint();
     if (!in.ok()) return make_error(Error::kTruncated, "component headers truncated");
-    const bool hole = x & 1;
-    const uint64_t k = x >> 1;
-    if (hole ? (k < 3 || k > 4 * nq) : k != 4) return make_error(Error::kCorrupt, "bad component root");
-    if (hole) root_edges += k, ++hole_roots;
-    h.roots.emplace_back(hole, uint32_t(k));
+    const uint64_t kind = x & 3, k = x >> 2;
+    if (kind > 2 || (kind == 0 ? k != 4 : (k < 3 || k > real_edges || (kind == 2 && k == 4))))
+      return make_error(Error::kCorrupt, "bad component root");
+    if (kind != 0) root_edges += k;
+    ++roots_of[kind];
+    h.roots.emplace_back(FaceKind(kind), uint32_t(k));
   }
-  if (root_edges > 4 * nq || hole_roots > nh || nc - hole_roots > nq)
+  if (root_edges > real_edges + pc || roots_of[0] > nq || roots_of[1] > nh || roots_of[2] > np)
     return make_error(Error::kCorrupt, "component roots do not fit the counts");
   h.coded = in.bytes(in.remaining());  // the coded symbols run to the end of the section
   return h;
@@ -48,7 +54,7 @@ Result<Header> parse_header(std::span<const uint8_t> section) {
 Result<ForwardDecoded> read_header_v2(std::span<const uint8_t> section) {
   QZ_TRY_ASSIGN(h, parse_header(section));
   ForwardDecoded d;
-  d.vertex_count = h.nv, d.quad_count = h.nq, d.hole_count = h.nh;
+  d.vertex_count = h.nv, d.quad_count = h.nq, d.polygon_count = h.np, d.hole_count = h.nh;
   d.component_count = uint32_t(h.roots.size());
   return d;
 }
@@ -61,7 +67,7 @@ Result<ForwardDecoded> decode_connectivity_v2(std::span<const uint8_t> section, 
   // A reservation from the counts is capped (format 3 does not back nv with 12 bytes per
   // vertex); beyond it, vectors grow with what is really decoded.
   const uint64_t faces_hint =
-      std::min<uint64_t>({uint64_t{h.nq} + h.nh, 2ull * h.nv + 64, uint64_t{1} << 20});
+      std::min<uint64_t>({uint64_t{h.nq} + h.np + h.nh, 2ull * h.nv + 64, uint64_t{1} << 20});
   s.reserve(4 * faces_hint, h.nv, faces_hint);
   auto models = std::make_unique<ForwardModels>();
   DecodeIo io(h.coded);
@@ -69,40 +75,58 @@ Result<ForwardDecoded> decode_connectivity_v2(std::span<const uint8_t> section, 
   if (cost) io.meter.cost = costs;
   FaceCoder<DecodeIo> coder(io, s, *models);
   ForwardDecoded out;
-  out.vertex_count = h.nv, out.quad_count = h.nq, out.hole_count = h.nh;
+  out.vertex_count = h.nv, out.quad_count = h.nq, out.polygon_count = h.np, out.hole_count = h.nh;
   out.component_count = uint32_t(h.roots.size());
-  std::vector<uint32_t> quad_bases, stack, W;
-  quad_bases.reserve(faces_hint);
-  uint64_t quads_left = h.nq, holes_left = h.nh, hole_edges = 0;
-  for (auto [hole, k] : h.roots) hole ? (--holes_left, hole_edges += k) : --quads_left;
-
-  for (auto [hole, k] : h.roots) {
+  std::vector<std::pair<uint32_t, uint32_t>> faces;  // (first half-edge, degree) of real faces
+  std::vector<uint32_t> stack, W;
+  faces.reserve(faces_hint);
+  const uint64_t real_edges = 4ull * h.nq + h.polygon_corners;
+  uint64_t quads_left = h.nq, polygons_left = h.np, holes_left = h.nh, hole_edges = 0,
+           polygon_corners_left = h.polygon_corners;
+  for (auto [kind, k] : h.roots) {
+    if (kind == FaceKind::kHole) --holes_left, hole_edges += k;
+    else if (kind == FaceKind::kQuad) --quads_left;
+    else if (k > polygon_corners_left) return corrupt("polygon roots exceed the polygon corners");
+    else --polygons_left, polygon_corners_left -= k;
+  }
+  for (auto [kind, k] : h.roots) {
     if (s.vertex_count() + uint64_t{k} > h.nv) return corrupt("more vertices than declared");
     W.clear();
     for (uint32_t i = 0; i < k; ++i) W.push_back(s.add_vertex());
     const uint32_t b = s.add_root(W.data(), k);
-    if (!hole) quad_bases.push_back(b);
+    if (kind != FaceKind::kHole) faces.emplace_back(b, k);
     stack.push_back(b);
     while (!stack.empty()) {
       const uint32_t g = stack.back();
       stack.pop_back();
       if (s.twin(g) != kN) continue;
-      if (quads_left + holes_left == 0) return corrupt("more faces than declared");
-      coder.max_hole_ = static_cast<uint32_t>(std::min<uint64_t>(4ull * h.nq - hole_edges, 0xffffffffu));
-      const FaceResult r = coder.code(g, holes_left > 0, quads_left > 0, nullptr);
+      if (quads_left + polygons_left + holes_left == 0) return corrupt("more faces than declared");
+      coder.max_hole_ = static_cast<uint32_t>(std::min<uint64_t>(real_edges - std::min(real_edges, hole_edges), 0xffffffffu));
+      coder.max_polygon_ = static_cast<uint32_t>(std::min<uint64_t>(polygon_corners_left, 0xffffffffu));
+      const FaceResult r = coder.code(g, quads_left > 0, polygons_left > 0, holes_left > 0, nullptr);
       if (io.failed) return corrupt("bad integer code");
       if (!r.ok) return corrupt(r.error);
       if (io.rc.overrun() > 8) return make_error(Error::kTruncated, "coded connectivity ends early");
       if (s.vertex_count() > h.nv) return corrupt("more vertices than declared");
-      if (r.hole) --holes_left, hole_edges += r.k; else --quads_left, quad_bases.push_back(r.base);
+      if (r.kind == FaceKind::kHole) {
+        --holes_left, hole_edges += r.k;
+      } else {
+        if (r.kind == FaceKind::kQuad) --quads_left;
+        else --polygons_left, polygon_corners_left -= r.k;  // r.k <= max_polygon_
+        faces.emplace_back(r.base, r.k);
+      }
       push_run_gates(stack, r, coder.hole_vis, coder.hole_bnd);
     }
     if (s.boundary_edges() != 0) return corrupt("component not closed");
   }
-  if (quads_left || holes_left) return corrupt("fewer faces than declared");
-  out.corners.reserve(4ull * quad_bases.size());
-  for (uint32_t b : quad_bases)
-    for (uint32_t i = 0; i < 4; ++i) out.corners.push_back(s.from(b + i));
+  if (quads_left || polygons_left || holes_left || polygon_corners_left)
+    return corrupt("fewer faces than declared");
+  out.corners.reserve(4ull * h.nq + h.polygon_corners);
+  if (h.np) out.offsets.reserve(faces.size() + 1), out.offsets.push_back(0);
+  for (auto [b, k] : faces) {
+    for (uint32_t i = 0; i < k; ++i) out.corners.push_back(s.from(b + i));
+    if (h.np) out.offsets.push_back(uint32_t(out.corners.size()));
+  }
   if (cost) {
     cost->opcodes = costs[kCostOps] / 8, cost->holes = costs[kCostHoles] / 8;
     cost->aux = costs[kCostAux] / 8;

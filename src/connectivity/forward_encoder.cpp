@@ -14,12 +14,21 @@ Result<std::vector<uint8_t>> encode_connectivity_v2(const EdgeTable& t, Conquest
                                                     ForwardCost* cost, uint32_t context_mask) {
   constexpr uint32_t kN = ForwardState::kNone;
   const std::vector<uint32_t> roots = conquest_roots(t);
+  auto kind_of = [&](FaceId f) {
+    return t.is_hole(f) ? FaceKind::kHole : t.is_polygon(f) ? FaceKind::kPolygon : FaceKind::kQuad;
+  };
+  uint64_t polygon_corners = 0;
+  for (uint32_t p = 0; p < t.polygon_count(); ++p)
+    polygon_corners += t.face_degree(FaceId(t.quad_count() + p));
   core::ByteWriter header;
   header.varint(t.vertex_count());
   header.varint(t.quad_count());
+  header.varint(t.polygon_count());
+  header.varint(polygon_corners);
   header.varint(t.hole_count());
   header.varint(roots.size());
-  for (uint32_t r : roots) header.varint(uint64_t{t.face_degree(FaceId(r))} << 1 | t.is_hole(FaceId(r)));
+  for (uint32_t r : roots)
+    header.varint(uint64_t{t.face_degree(FaceId(r))} << 2 | uint64_t(kind_of(FaceId(r))));
 
   ForwardState s;
   s.reserve(t.half_edge_count(), t.vertex_count(), t.face_count());
@@ -28,7 +37,8 @@ Result<std::vector<uint8_t>> encode_connectivity_v2(const EdgeTable& t, Conquest
   double costs[kCostKinds] = {};
   if (cost) io.meter.cost = costs;
   FaceCoder<EncodeIo> coder(io, s, *models);
-  coder.max_hole_ = std::max<uint32_t>(3, 4 * t.quad_count());
+  coder.max_hole_ = static_cast<uint32_t>(std::max<uint64_t>(3, 4ull * t.quad_count() + polygon_corners));
+  coder.max_polygon_ = static_cast<uint32_t>(std::max<uint64_t>(3, polygon_corners));
   coder.mask_ = context_mask;
 
   std::vector<uint32_t> dec_of(t.half_edge_count(), kN), orig_of;  // half-edge maps
@@ -36,13 +46,16 @@ Result<std::vector<uint8_t>> encode_connectivity_v2(const EdgeTable& t, Conquest
   std::vector<uint32_t> dec_vertex(t.vertex_count(), kN);
   std::vector<uint8_t> done(t.face_count(), 0);
   std::vector<uint32_t> vorder, stack, local, W;
-  std::vector<std::pair<uint32_t, uint8_t>> forder;
+  std::vector<std::pair<uint32_t, uint32_t>> forder;
   vorder.reserve(t.vertex_count());
   forder.reserve(t.quad_count());
   FaceTruth truth;
   // Roots are known to both sides from the header: only the other faces are left to code.
-  uint32_t holes_left = t.hole_count(), quads_left = t.quad_count();
-  for (uint32_t r : roots) t.is_hole(FaceId(r)) ? --holes_left : --quads_left;
+  uint32_t holes_left = t.hole_count(), quads_left = t.quad_count(), polygons_left = t.polygon_count();
+  for (uint32_t r : roots) {
+    const FaceKind k = kind_of(FaceId(r));
+    k == FaceKind::kHole ? --holes_left : k == FaceKind::kQuad ? --quads_left : --polygons_left;
+  }
 
   for (uint32_t root : roots) {
     const FaceId rf(root);
@@ -58,7 +71,7 @@ Result<std::vector<uint8_t>> encode_connectivity_v2(const EdgeTable& t, Conquest
       vorder.push_back(t.start(h).v);
     }
     done[root] = 1;
-    if (!t.is_hole(rf)) forder.emplace_back(root, 0);
+    if (!t.is_hole(rf)) forder.emplace_back(t.input_face(rf), 0);
     stack.push_back(b);
     while (!stack.empty()) {
       const uint32_t g = stack.back();
@@ -69,7 +82,7 @@ Result<std::vector<uint8_t>> encode_connectivity_v2(const EdgeTable& t, Conquest
       const uint32_t deg = t.face_degree(f);
       local.clear();
       for (HalfEdgeId x = gate; local.size() < deg; x = t.next(x)) local.push_back(x.v);
-      truth.hole = t.is_hole(f);
+      truth.kind = kind_of(f);
       truth.k = deg;
       truth.vis.assign(deg, 1);
       truth.bnd.assign(deg, 0);
@@ -82,7 +95,7 @@ Result<std::vector<uint8_t>> encode_connectivity_v2(const EdgeTable& t, Conquest
         const uint32_t o = t.twin(HalfEdgeId(local[i])).v;
         if (i > 0 && done[t.face(HalfEdgeId(o)).v]) truth.bnd[i] = 1, truth.twin[i] = dec_of[o];
       }
-      const FaceResult r = coder.code(g, holes_left > 0, quads_left > 0, &truth);
+      const FaceResult r = coder.code(g, quads_left > 0, polygons_left > 0, holes_left > 0, &truth);
       if (!r.ok) return make_error(Error::kCorrupt, std::string("forward coder: ") + r.error);
       for (uint32_t i = 0; i < deg; ++i) {
         const uint32_t v = t.start(HalfEdgeId(local[i])).v;
@@ -96,7 +109,12 @@ Result<std::vector<uint8_t>> encode_connectivity_v2(const EdgeTable& t, Conquest
         orig_of.push_back(local[i]);
       }
       done[f.v] = 1;
-      if (truth.hole) --holes_left; else --quads_left, forder.emplace_back(f.v, uint8_t(gate.v & 3));
+      if (truth.kind == FaceKind::kHole) {
+        --holes_left;
+      } else {
+        truth.kind == FaceKind::kQuad ? --quads_left : --polygons_left;
+        forder.emplace_back(t.input_face(f), gate.v - t.face_start(f).v);
+      }
       push_run_gates(stack, r, coder.hole_vis, coder.hole_bnd);
     }
   }

@@ -23,9 +23,11 @@ namespace quadzip::conn {
 
 inline constexpr uint32_t kTargetWalk = 4096;  // longest loop walk for a target token
 
+enum class FaceKind : uint8_t { kQuad = 0, kHole = 1, kPolygon = 2 };
+
 // What the encoder knows about the face it is about to conquer (decoder ids).
 struct FaceTruth {
-  bool hole = false;
+  FaceKind kind = FaceKind::kQuad;
   uint32_t k = 4;
   std::vector<uint8_t> vis, bnd;      // per local index, as in the HOLE record
   std::vector<uint32_t> twin;         // decoder half-edge of each boundary edge's twin
@@ -37,9 +39,12 @@ enum CostKind { kCostOps, kCostHoles, kCostAux, kCostKinds };
 struct ForwardModels {
   static constexpr int kNodes = 64, kDeg = 8, kDegX = 9;
   entropy::ZeroedArray<entropy::AdaptiveBit> op;  // [node][d0][d1][d2x][d3x]
-  entropy::AdaptiveBit hole_flag[kDeg][kDeg];
-  entropy::AdaptiveGamma hole_degree;
-  entropy::AdaptiveBit hole_vbit[2], hole_ebit[2][2];
+  entropy::AdaptiveBit nonquad_flag[kDeg][kDeg];   // the face is not a quad
+  entropy::AdaptiveBit hole_flag[kDeg][kDeg];      // ... and it is a hole, not a polygon
+  struct Side {                                    // faces of any degree: holes, polygons
+    entropy::AdaptiveGamma degree;
+    entropy::AdaptiveBit vbit[2], ebit[2][2];
+  } side[2];                                       // [0] holes, [1] polygons
   entropy::AdaptiveBit target_near[2];
   entropy::AdaptiveGamma target_distance[2];
   ForwardModels() : op(size_t(kNodes) * kDeg * kDeg * kDegX * kDegX) {}
@@ -48,7 +53,8 @@ struct ForwardModels {
 struct FaceResult {
   bool ok = true;
   const char* error = nullptr;
-  bool hole = false;
+  FaceKind kind = FaceKind::kQuad;
+  bool hole = false;                     // kind == kHole
   uint32_t k = 0;
   uint32_t base = ForwardState::kNone;  // first half-edge of the attached face
   uint8_t vis[4];                        // quads only: visited flags for the run rule
@@ -62,26 +68,32 @@ class FaceCoder {
  public:
   FaceCoder(Io& io, ForwardState& s, ForwardModels& m) : io_(io), s_(s), m_(m) {}
 
-  std::vector<uint8_t> hole_vis, hole_bnd;  // the last hole face's bits (for the run rule)
+  std::vector<uint8_t> hole_vis, hole_bnd;  // the last side face's bits (for the run rule)
 
-  FaceResult code(uint32_t g, bool holes_left, bool quads_left, const FaceTruth* truth) {
+  // The caller guarantees that at least one kind is left.
+  FaceResult code(uint32_t g, bool quads_left, bool polygons_left, bool holes_left,
+                  const FaceTruth* truth) {
     truth_ = truth;
     g_ = g;
     FaceResult r;
     const uint32_t w0 = s_.to(g), w1 = s_.from(g);
     d0_ = deg(w0), d1_ = deg(w1);
+    const FaceKind want = truth ? truth->kind : FaceKind::kQuad;
+    bool quad = quads_left;
+    io_.set_cost(kCostHoles);
+    if (quads_left && (polygons_left || holes_left))
+      quad = !io_.bit(m_.nonquad_flag[d0_][d1_], want != FaceKind::kQuad);
     bool hole = false;
-    if (holes_left && quads_left) {
-      io_.set_cost(kCostHoles);
-      hole = io_.bit(m_.hole_flag[d0_][d1_], truth && truth->hole);
-    } else {
+    if (!quad) {
       hole = holes_left;
+      if (holes_left && polygons_left) hole = io_.bit(m_.hole_flag[d0_][d1_], want == FaceKind::kHole);
     }
+    r.kind = quad ? FaceKind::kQuad : hole ? FaceKind::kHole : FaceKind::kPolygon;
     r.hole = hole;
-    if (!hole) {
+    if (quad) {
       if (!quad_face(r, w0, w1)) return fail(r);
     } else {
-      if (!hole_face(r, w0, w1)) return fail(r);
+      if (!side_face(r, w0, w1, hole)) return fail(r);
     }
     return r;
   }
@@ -244,20 +256,24 @@ class FaceCoder {
     return true;
   }
 
-  bool hole_face(FaceResult& r, uint32_t w0, uint32_t w1) {
+  // A hole face or a real polygon: degree, vertex bits, unforced edge bits, then the same chain
+  // and target resolution for both.
+  bool side_face(FaceResult& r, uint32_t w0, uint32_t w1, bool hole) {
     constexpr uint32_t kN = ForwardState::kNone;
     const FaceTruth* t = truth_;
+    ForwardModels::Side& sm = m_.side[hole ? 0 : 1];
     io_.set_cost(kCostHoles);
-    const uint32_t k = entropy::code_gamma(io_, m_.hole_degree, t ? t->k - 3 : 0) + 3;
-    if (k < 3 || k > max_hole_) return bad("hole degree out of range");
+    const uint32_t k = entropy::code_gamma(io_, sm.degree, t ? t->k - 3 : 0) + 3;
+    if (k < 3 || k > (hole ? max_hole_ : max_polygon_)) return bad("face degree out of range");
+    if (!hole && k == 4) return bad("a polygon record of degree 4");
     hole_vis.assign(k, 1);
     hole_bnd.assign(k, 0);
     uint8_t prev = 1;
-    for (uint32_t i = 2; i < k; ++i) prev = hole_vis[i] = io_.bit(m_.hole_vbit[prev], t && t->vis[i]);
+    for (uint32_t i = 2; i < k; ++i) prev = hole_vis[i] = io_.bit(sm.vbit[prev], t && t->vis[i]);
     prev = 0;
     for (uint32_t i = 1; i < k; ++i) {
       if (!hole_vis[i] || !hole_vis[i + 1 == k ? 0 : i + 1]) continue;  // forced 0
-      prev = hole_bnd[i] = io_.bit(m_.hole_ebit[prev][hole_bnd[i - 1]], t && t->bnd[i]);
+      prev = hole_bnd[i] = io_.bit(sm.ebit[prev][hole_bnd[i - 1]], t && t->bnd[i]);
     }
     W_.assign(k, kN);
     tw_.assign(k, kN);
@@ -310,7 +326,8 @@ class FaceCoder {
   }
 
  public:
-  uint32_t max_hole_ = 3;  // set by the caller: the largest hole degree still possible
+  uint32_t max_hole_ = 3;     // set by the caller: the largest hole degree still possible
+  uint32_t max_polygon_ = 3;  // ... and polygon degree
   uint32_t mask_ = 15;     // contexts in use: 1 d(w0), 2 d(w1), 4 d(w2)/d(w3), 8 bits so far
 
  private:

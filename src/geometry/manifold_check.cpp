@@ -11,6 +11,15 @@
 namespace quadzip::geom {
 
 std::optional<std::string> check_manifold(const Topology& t) {
+  {
+    // Distinct vertices in every face.
+    std::vector<uint32_t> stamp(t.vertex_count(), UINT32_MAX);
+    for (uint32_t f = 0; f < t.face_count(); ++f)
+      for (uint32_t c = t.face_begin(f); c < t.face_end(f); ++c) {
+        if (stamp[t.at(c)] == f) return "face " + std::to_string(f + 1) + " repeats a vertex";
+        stamp[t.at(c)] = f;
+      }
+  }
   std::vector<uint32_t> outs, ins, succ;
   std::vector<std::pair<uint32_t, uint32_t>> by_in;
   std::vector<uint8_t> has_pred;
@@ -21,14 +30,8 @@ std::optional<std::string> check_manifold(const Topology& t) {
     outs.resize(d), ins.resize(d), has_pred.assign(d, 0);
     for (size_t i = 0; i < d; ++i) {
       const uint32_t c = corners[i];
-      outs[i] = t.at(Topology::next(c));
-      ins[i] = t.at(Topology::prev(c));
-      // Four distinct vertices per quad (checked at the face's first corner only).
-      if ((c & 3) == 0) {
-        const uint32_t a = t.at(c), b = t.at(c + 1), e = t.at(c + 2), f = t.at(c + 3);
-        if (a == b || a == e || a == f || b == e || b == f || e == f)
-          return "face " + std::to_string(c / 4 + 1) + " repeats a vertex";
-      }
+      outs[i] = t.at(t.next(c));
+      ins[i] = t.at(t.prev(c));
     }
     size_t ends = 0;
     succ.assign(d, UINT32_MAX);

@@ -1,4 +1,4 @@
-// The decoder's last safety net: is the decoded quad mesh an oriented 2-manifold with one
+// The decoder's last safety net: is the decoded mesh an oriented 2-manifold with one
 // corner fan per vertex? Forged streams that pass every structural check of a decoder could
 // still describe a multi-edge or two surfaces touching at a vertex; this rejects them.
 #pragma once
@@ -10,7 +10,7 @@
 
 namespace quadzip::geom {
 
-// nullopt if every quad has four distinct vertices, no directed edge occurs twice, and the
+// nullopt if every face has distinct vertices, no directed edge occurs twice, and the
 // corners around each vertex form a single fan (a cycle, or one path at a border).
 std::optional<std::string> check_manifold(const Topology& t);
 

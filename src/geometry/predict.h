@@ -45,30 +45,35 @@ void predict(const Topology& t, const typename D::T* v, uint32_t r, typename D::
   };
   const auto corners = t.corners_of(r);
   for (uint32_t c : corners) {
-    const uint32_t n1 = t.at(Topology::next(c)), o = t.at(Topology::opposite(c)), n2 = t.at(Topology::prev(c));
+    if (t.degree(c) != 4) continue;  // parallelograms live in quads
+    const uint32_t n1 = t.at(t.next(c)), o = t.at(t.next(t.next(c))), n2 = t.at(t.prev(c));
     if (n1 < r && n2 < r && o < r) add(n1, n2, o);
   }
   if (n) return finish();
   if (!corners.empty()) {
     // Across the gate of the introducing quad F = (w0, w1, w2, w3): the face G beyond w0 -> w1
     // is (w1, w0, g2, g3) with g2 next to w0.
-    const uint32_t c = corners[0], pos = c & 3, base = c & ~3u;
-    const uint32_t w0 = t.at(base), w1 = t.at(base + 1);
+    const uint32_t c = corners[0], base = t.face_begin(t.face(c)), pos = c - base;
     uint32_t gc;
-    if ((pos == 2 || pos == 3) && w0 < r && w1 < r && t.find_edge(w1, w0, gc)) {
-      // gc sits at w1 in G; G's corners after it: w0, g2, g3.
-      const uint32_t g2 = t.at(Topology::opposite(gc)), g3 = t.at(Topology::prev(gc));
-      if (pos == 2) {
-        if (g2 < r) add(w0, w1, g2);
-        if (g3 < r) add(w1, w1, g3);
-      } else {
-        if (g3 < r) add(w0, w1, g3);
-        if (g2 < r) add(w0, w0, g2);
+    if (t.degree(c) == 4 && (pos == 2 || pos == 3)) {
+      const uint32_t w0 = t.at(base), w1 = t.at(base + 1);
+      if (w0 < r && w1 < r && t.find_edge(w1, w0, gc)) {
+        // gc sits at w1 in G; G's corners after it: w0, g2, g3 (G may be any polygon).
+        const uint32_t after_w0 = t.next(t.next(gc));
+        const uint32_t g2 = t.at(after_w0), g3 = t.at(t.next(after_w0));
+        const bool quad_g = t.degree(gc) == 4;
+        if (pos == 2) {
+          if (g2 < r) add(w0, w1, g2);
+          if (quad_g && g3 < r) add(w1, w1, g3);
+        } else {
+          if (quad_g && g3 < r) add(w0, w1, g3);
+          if (g2 < r) add(w0, w0, g2);
+        }
+        if (n) return finish();
       }
-      if (n) return finish();
     }
     for (uint32_t k : corners) {
-      for (uint32_t nb : {t.at(Topology::next(k)), t.at(Topology::prev(k))}) {
+      for (uint32_t nb : {t.at(t.next(k)), t.at(t.prev(k))}) {
         if (nb >= r) continue;
         for (int a = 0; a < 3; ++a) sum[a] += v[3 * size_t{nb} + a];
         ++n;

@@ -1,6 +1,7 @@
 // The decoded mesh's topology as the geometry coder sees it: faces in decoder order over decoder
-// vertex ids, and each vertex's faces in that order (a CSR array). Encoder and decoder build the
-// same one, so predictions on both sides read the same neighbours.
+// vertex ids, and each vertex's corners in face order (a CSR array). Encoder and decoder build
+// the same one, so predictions on both sides read the same neighbours. Pure-quad meshes keep
+// the thesis's arithmetic (corner c of quad c / 4); mixed meshes use face offsets.
 #pragma once
 
 #include <cstdint>
@@ -11,24 +12,49 @@ namespace quadzip::geom {
 
 class Topology {
  public:
-  // corners: 4 per quad, in decoder face order, decoder vertex ids < vertex_count.
-  Topology(uint32_t vertex_count, std::span<const uint32_t> corners) : corners_(corners) {
+  // corners: all faces' vertex ids in decoder order; offsets: face starts plus the end (empty
+  // when every face is a quad).
+  Topology(uint32_t vertex_count, std::span<const uint32_t> corners,
+           std::span<const uint32_t> offsets = {})
+      : corners_(corners), offsets_(offsets), quads_(offsets.empty()) {
+    if (!quads_) {
+      face_of_.resize(corners.size());
+      for (uint32_t f = 0; f + 1 < offsets.size(); ++f)
+        for (uint32_t c = offsets[f]; c < offsets[f + 1]; ++c) face_of_[c] = f;
+    }
     start_.assign(vertex_count + 1, 0);
     for (uint32_t v : corners) ++start_[v + 1];
     for (uint32_t v = 0; v < vertex_count; ++v) start_[v + 1] += start_[v];
-    faces_.resize(corners.size());
+    at_vertex_.resize(corners.size());
     std::vector<uint32_t> fill(start_.begin(), start_.end() - 1);
-    for (uint32_t c = 0; c < corners.size(); ++c) faces_[fill[corners[c]]++] = c;  // corner ids
+    for (uint32_t c = 0; c < corners.size(); ++c) at_vertex_[fill[corners[c]]++] = c;
   }
   uint32_t vertex_count() const { return static_cast<uint32_t>(start_.size() - 1); }
-  // The corners at vertex v (corner id = 4 * face + position), in face order.
+  uint32_t face_count() const {
+    return quads_ ? uint32_t(corners_.size() / 4) : uint32_t(offsets_.size() - 1);
+  }
+  // The corners at vertex v, in face order.
   std::span<const uint32_t> corners_of(uint32_t v) const {
-    return {faces_.data() + start_[v], start_[v + 1] - start_[v]};
+    return {at_vertex_.data() + start_[v], start_[v + 1] - start_[v]};
   }
   uint32_t at(uint32_t corner) const { return corners_[corner]; }
-  static uint32_t next(uint32_t corner) { return (corner & ~3u) | ((corner + 1) & 3u); }
-  static uint32_t prev(uint32_t corner) { return (corner & ~3u) | ((corner + 3) & 3u); }
-  static uint32_t opposite(uint32_t corner) { return corner ^ 2u; }
+  uint32_t face_begin(uint32_t f) const { return quads_ ? 4 * f : offsets_[f]; }
+  uint32_t face_end(uint32_t f) const { return quads_ ? 4 * f + 4 : offsets_[f + 1]; }
+  uint32_t face(uint32_t corner) const { return quads_ ? corner >> 2 : face_of_[corner]; }
+  uint32_t degree(uint32_t corner) const {
+    const uint32_t f = face(corner);
+    return face_end(f) - face_begin(f);
+  }
+  uint32_t next(uint32_t c) const {
+    if (quads_) return (c & ~3u) | ((c + 1) & 3u);
+    const uint32_t f = face_of_[c];
+    return c + 1 == offsets_[f + 1] ? offsets_[f] : c + 1;
+  }
+  uint32_t prev(uint32_t c) const {
+    if (quads_) return (c & ~3u) | ((c + 3) & 3u);
+    const uint32_t f = face_of_[c];
+    return c == offsets_[f] ? offsets_[f + 1] - 1 : c - 1;
+  }
   // The corner of the face containing directed edge a -> b that sits at a, if any.
   bool find_edge(uint32_t a, uint32_t b, uint32_t& corner) const {
     for (uint32_t c : corners_of(a))
@@ -37,8 +63,9 @@ class Topology {
   }
 
  private:
-  std::span<const uint32_t> corners_;
-  std::vector<uint32_t> start_, faces_;
+  std::span<const uint32_t> corners_, offsets_;
+  bool quads_;
+  std::vector<uint32_t> face_of_, start_, at_vertex_;
 };
 
 }  // namespace quadzip::geom
