@@ -295,8 +295,9 @@ int main(int argc, char** argv) {
       "corner. With -q BITS positions are quantized instead (each coordinate within half a\n"
       "step of BITS bits on the bounding box's largest side).\n"
       "Texture coordinates and normals are not supported yet: they are dropped with a\n"
-      "warning. Input must be a manifold, consistently oriented pure-quad mesh; other input is\n"
-      "refused with the first offending face, edge or vertex named."};
+      "warning. Input must be a manifold, consistently oriented polygon mesh (quads are the\n"
+      "cheap case; triangles and n-gons need format 2 or 3); other input is refused with the\n"
+      "first offending face, edge or vertex named."};
   app.require_subcommand(1);
   app.add_flag("-q,--quiet", g_quiet, "print nothing but errors");
   std::string in, out, dir;
