@@ -55,12 +55,14 @@ int main(int argc, char** argv) {
     o1.format = 1;
     auto s1 = quadzip::encode(m, o1, &r1);
     auto s2 = quadzip::encode(m, o2, &r2);
-    if (!s1.ok() || !s2.ok() || r2.format < 2) {
+    if (!s2.ok() || r2.format < 2) {
       std::fprintf(stderr, "%s: cannot encode\n", path.c_str());
       continue;
     }
+    // Polygon meshes have no format 1 stream and no thesis codes: those columns are 0.
     auto codes = quadzip::thesis_files(m);
-    const size_t bz = bzip2_size(codes.value().codes);
+    const size_t bz = codes.ok() ? bzip2_size(codes.value().codes) : 0;
+    if (!s1.ok()) r1.bytes_connectivity = 0;
     const double enc_ms = best_ms([&] { (void)quadzip::encode(m, o2); }, 5);
     const double dec_ms = best_ms([&] { (void)quadzip::decode(s2.value()); });
     // Connectivity alone: the section without the container, positions and final validation.
@@ -76,7 +78,7 @@ int main(int argc, char** argv) {
                 r2.bytes_opcodes, r2.bytes_aux, bz, tri.connectivity, pp.connectivity,
                 double(r2.bytes_connectivity) / double(tri.connectivity),
                 double(r2.bytes_connectivity) / double(pp.connectivity),
-                double(r2.bytes_connectivity) / double(bz), conn_ms, dec_ms,
+                bz ? double(r2.bytes_connectivity) / double(bz) : 0.0, conn_ms, dec_ms,
                 double(m.face_count()) / conn_ms / 1000.0, tri.decode_ms, enc_ms, tri.encode_ms);
     std::fflush(stdout);
   }

@@ -47,6 +47,7 @@ struct ForwardModels {
   } side[2];                                       // [0] holes, [1] polygons
   entropy::AdaptiveBit target_near[2];
   entropy::AdaptiveGamma target_distance[2];
+  entropy::AdaptiveBit tri[8][kDeg][kDeg][kDegX];  // triangles: [node][d0][d1][d(w2) + 1 or 0]
   ForwardModels() : op(size_t(kNodes) * kDeg * kDeg * kDegX * kDegX) {}
 };
 
@@ -256,6 +257,39 @@ class FaceCoder {
     return true;
   }
 
+  // A triangle, coded like a quad (design note: P_3 = 5 cases, Edgebreaker's CLERS): P (edge 2,
+  // w2 -> w0, on the boundary), N (edge 1), V2 if neither, each with the degrees so far of w0,
+  // w1 and of w2 once P or N identified it.
+  bool triangle(FaceResult& r, uint32_t w0, uint32_t w1) {
+    constexpr uint32_t kN = ForwardState::kNone;
+    uint32_t W[3] = {w0, w1, kN}, tw[3] = {kN, kN, kN};
+    const FaceTruth* t = truth_;
+    io_.set_cost(kCostOps);
+    const bool P = io_.bit(m_.tri[1][d0_][d1_][0], t && t->bnd[2]);
+    uint32_t d2x = 0;
+    if (P) {
+      if (!resolve_start(w0, s_.next_boundary(g_), t ? t->twin[2] : kN, tw[2])) return false;
+      W[2] = s_.to(tw[2]);
+      d2x = deg(W[2]) + 1;
+      io_.set_cost(kCostOps);
+    }
+    const bool N = io_.bit(m_.tri[2 + P][d0_][d1_][d2x], t && t->bnd[1]);
+    if (N) {
+      if (!resolve_end(w1, s_.prev_boundary(g_), t ? t->twin[1] : kN, tw[1])) return false;
+      if (W[2] == kN) W[2] = s_.from(tw[1]);
+      io_.set_cost(kCostOps);
+    }
+    bool v2 = P || N;
+    if (!v2) v2 = io_.bit(m_.tri[4][d0_][d1_][0], t && t->vis[2]);
+    if (v2 && W[2] == kN && !target(1, t ? t->vert[2] : kN, W[2])) return false;
+    if (!v2) W[2] = s_.add_vertex();
+    if (!check_and_attach(r, W, tw, 3)) return false;
+    r.k = 3;
+    hole_vis.assign({1, 1, uint8_t(v2)});
+    hole_bnd.assign({0, uint8_t(N), uint8_t(P)});
+    return true;
+  }
+
   // A hole face or a real polygon: degree, vertex bits, unforced edge bits, then the same chain
   // and target resolution for both.
   bool side_face(FaceResult& r, uint32_t w0, uint32_t w1, bool hole) {
@@ -266,6 +300,7 @@ class FaceCoder {
     const uint32_t k = entropy::code_gamma(io_, sm.degree, t ? t->k - 3 : 0) + 3;
     if (k < 3 || k > (hole ? max_hole_ : max_polygon_)) return bad("face degree out of range");
     if (!hole && k == 4) return bad("a polygon record of degree 4");
+    if (!hole && k == 3) return triangle(r, w0, w1);
     hole_vis.assign(k, 1);
     hole_bnd.assign(k, 0);
     uint8_t prev = 1;
