@@ -64,6 +64,21 @@ for r in rows:
     print("| " + " | ".join(r) + " |")
 print("| **total** | " + " | ".join(str(sum(int(r[i]) for r in rows)) for i in range(1, len(head))) + " |")
 PY
+poly=$(awk -F'\t' 'NR > 1 && $6 != $7 && $14 == "0" && $15 !~ /non_manifold_vertices|degenerate|inconsistently/ {print $1}' "$corpus/MANIFEST.tsv")
+./build-bench/bench/bench_connectivity $(for m in $poly; do echo "$corpus/$m"; done) | tail -n +2 > "$tsv.poly"
+python3 - "$tsv.poly" >> docs/BENCHMARKS.md <<'PY'
+import statistics, sys
+rows = [l.rstrip("\n").split("\t") for l in open(sys.argv[1]) if l.strip()]
+print("\n## Connectivity of polygon meshes (triangles, n-gons, quad-dominant)\n")
+print("The manifold corpus meshes that are not pure quads (format 3; format 1 codes quads only). "
+      "Draco as above.\n")
+print("| mesh | V | F | qz B | bpv | Draco tri B | Draco pp B | qz / Draco tri | qz / Draco pp |")
+print("|---|---|---|---|---|---|---|---|---|")
+for r in rows:
+    print(f"| {r[0]} | {r[1]} | {r[2]} | {r[4]} | {r[5]} | {r[9]} | {r[10]} | {r[11]} | {r[12]} |")
+tri = [float(r[11]) for r in rows]
+print(f"\nqz / Draco triangulated: median {statistics.median(tri):.3f}, worst {max(tri):.3f}.")
+PY
 geo=$(awk -F'\t' 'NR > 1 && $5 >= 500 && $6 == $7 && $14 == "0" && $15 !~ /non_manifold_vertices|degenerate/ {print $1}' "$corpus/MANIFEST.tsv")
 ./build-bench/bench/bench_geometry $(for m in $geo; do echo "$corpus/$m"; done) > "$tsv.geo"
 python3 - "$tsv.geo" >> docs/BENCHMARKS.md <<'PY'

@@ -1,7 +1,7 @@
 // Fuzz target: encode-decode round trip with exact comparison, on a mesh built from the input:
-// byte 0 picks the builder (a raw quad soup, which the encoder mostly refuses, or a voxel
-// surface grown from the input's bits with faces deleted by later bits, which is always a
-// manifold). Every format and a quantized variant must round-trip or be refused cleanly.
+// byte 0 picks the builder (a polygon soup, which the encoder mostly refuses, or a voxel
+// surface grown from the input's bits with faces deleted and quads split into triangles by
+// later bits, which is always a manifold). Every format and a quantized variant must round-trip or be refused cleanly.
 #include <cmath>
 #include <cstdint>
 #include <cstdlib>
@@ -14,12 +14,16 @@ using namespace quadzip;
 
 namespace {
 
+// Faces of degree 3..5 over a few vertices: the encoder refuses most, must never crash.
 Mesh soup(const uint8_t* d, size_t n) {
   const uint32_t nv = n ? 4 + d[0] % 60 : 4;
   Mesh m = gen::make_mesh(nv, {});
-  for (size_t i = 1; i + 4 <= n; i += 4) {
-    const uint32_t q[4] = {d[i] % nv, d[i + 1] % nv, d[i + 2] % nv, d[i + 3] % nv};
-    m.add_face(q);
+  for (size_t i = 1; i < n;) {
+    const uint32_t k = 3 + d[i++] % 3;
+    if (i + k > n) break;
+    std::vector<uint32_t> f(k);
+    for (uint32_t j = 0; j < k; ++j) f[j] = d[i++] % nv;
+    m.add_face(f);
   }
   return m;
 }
@@ -30,6 +34,7 @@ Mesh voxels(const uint8_t* d, size_t n) {
   const uint32_t box = n ? 3 + d[0] % 3 : 3;
   Mesh m = gen::random_voxels(rng, box, 0.2 + 0.6 * (n > 1 ? d[1] / 255.0 : 0.5));
   if (n > 2 && d[2] & 1) m = gen::delete_faces(rng, m, (d[2] >> 1) / 400.0);
+  if (n > 3 && d[3] & 1) m = gen::split_quads(rng, m, (d[3] >> 1) / 127.0);
   return gen::relabel(rng, m);
 }
 
@@ -56,7 +61,7 @@ void check(const Mesh& m, uint32_t format, uint32_t bits) {
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   if (size == 0) return 0;
   const Mesh m = data[0] & 1 ? voxels(data + 1, size - 1) : soup(data + 1, size - 1);
-  for (uint32_t f = 1; f <= 3; ++f) check(m, f, 0);
+  for (uint32_t f = 1; f <= 3; ++f) check(m, f, 0);  // format 1 refuses polygons cleanly
   check(m, 3, 1 + data[0] % 30);
   return 0;
 }

@@ -22,12 +22,14 @@ struct Header {
 Result<Header> parse_header(std::span<const uint8_t> section) {
   core::ByteReader in(section);
   Header h;
-  const uint64_t nv = in.varint(), nq = in.varint(), np = in.varint(), pc = in.varint();
+  const uint64_t nv = in.varint(), nq_flag = in.varint(), nq = nq_flag >> 1;
+  const bool polygons = nq_flag & 1;
+  const uint64_t np = polygons ? in.varint() : 0, pc = polygons ? in.varint() : 0;
   const uint64_t nh = in.varint(), nc = in.varint();
   if (!in.ok()) return make_error(Error::kTruncated, "connectivity header truncated");
   const uint64_t real_edges = 4 * nq + pc;
   if (nv > 0xfffffffeull || nq > 0x1fffffffull || np > 0x3fffffffull || pc > 0x7fffffffull ||
-      pc < 3 * np || nh > real_edges || nc > nq + np)
+      pc < 3 * np || (polygons && np == 0) || nh > real_edges || nc > nq + np)
     return make_error(Error::kCorrupt, "connectivity counts out of range");
   if (nc > in.remaining()) return make_error(Error::kTruncated, "component headers truncated");
   h.nv = uint32_t(nv), h.nq = uint32_t(nq), h.np = uint32_t(np), h.nh = uint32_t(nh);

@@ -22,9 +22,12 @@ Result<std::vector<uint8_t>> encode_connectivity_v2(const EdgeTable& t, Conquest
     polygon_corners += t.face_degree(FaceId(t.quad_count() + p));
   core::ByteWriter header;
   header.varint(t.vertex_count());
-  header.varint(t.quad_count());
-  header.varint(t.polygon_count());
-  header.varint(polygon_corners);
+  // Pure-quad meshes pay nothing for polygons: a flag in the quad count's low bit.
+  header.varint(uint64_t{t.quad_count()} << 1 | (t.polygon_count() > 0));
+  if (t.polygon_count()) {
+    header.varint(t.polygon_count());
+    header.varint(polygon_corners);
+  }
   header.varint(t.hole_count());
   header.varint(roots.size());
   for (uint32_t r : roots)
