@@ -283,8 +283,8 @@ int main(int argc, char** argv) {
       "range-codes the opcodes by the degrees of the face's vertices, and predicts positions\n"
       "from the quads around them; --format 1 writes the thesis's own stream (4-bit opcodes,\n"
       "handle records, Wrap&Zip decoding).\n\n"
+      "  quadzip compress mesh.obj -o mesh.qz      compress an OBJ mesh (lossless)\n"
       "  quadzip compress -q 14 mesh.obj           quantize positions to 14 bits (lossy)\n"
-      "  quadzip compress mesh.obj -o mesh.qz      compress an OBJ quad mesh\n"
       "  quadzip decompress mesh.qz -o back.obj    restore it\n"
       "  quadzip verify mesh.obj                   round trip in memory, compare, print sizes\n"
       "  quadzip info mesh.obj | mesh.qz [--json]  topology report, or stream facts\n"
@@ -309,7 +309,7 @@ int main(int argc, char** argv) {
                 "3 (default): entropy-coded connectivity and positions; 2: raw float32 positions; "
                 "1: the thesis's stream (4-bit opcodes, handle records, Wrap&Zip)")
       ->check(CLI::Range(1, 3));
-  c->add_option("input", in, "input OBJ quad mesh")->required()->check(CLI::ExistingFile);
+  c->add_option("input", in, "input OBJ (a quad-dominant polygon mesh)")->required()->check(CLI::ExistingFile);
   c->add_option("-o,--output", out, "output .qz (default: input with .qz)");
   c->add_option("-q,--quantize", opt.quantization_bits,
                 "quantize positions to BITS (1..30) on the bounding box's largest side; each "
