@@ -54,7 +54,7 @@ target_include_directories(quadzip
 target_compile_options(quadzip PRIVATE ${QZ_WARNINGS} -ffp-contract=off)
 
 # File formats: consumes the public API only. ------------------------------------------------
-add_library(quadzip_io io/read_obj.cpp io/write_obj.cpp io/compare.cpp)
+add_library(quadzip_io io/read_obj.cpp io/write_obj.cpp io/ply.cpp io/compare.cpp)
 target_include_directories(quadzip_io PUBLIC ${CMAKE_SOURCE_DIR}/io)
 target_link_libraries(quadzip_io PUBLIC quadzip)
 target_compile_options(quadzip_io PRIVATE ${QZ_WARNINGS})

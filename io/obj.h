@@ -28,6 +28,15 @@ Result<ObjFile> read_obj(const std::string& path);
 // Shortest decimal text that reads back to the same float32 bits (std::to_chars).
 std::string write_obj(const Mesh& mesh);
 
+// PLY: ascii and binary (little or big endian); vertex x, y, z of any scalar type, faces as
+// vertex_indices lists of any degree. Other properties are dropped with a warning.
+bool looks_like_ply(std::string_view text);
+Result<ObjFile> parse_ply(std::string_view text, const std::string& name);
+// Binary little-endian PLY, float32 positions (exact), faces up to 255 corners.
+std::string write_ply(const Mesh& mesh);
+// Reads OBJ or PLY, told apart by the file's first line.
+Result<ObjFile> read_mesh(const std::string& path);
+
 Result<std::vector<uint8_t>> read_file(const std::string& path);
 
 // Writes through a temporary file in the same folder and renames it into place, so a

@@ -151,4 +151,12 @@ Result<ObjFile> read_obj(const std::string& path) {
   return parse_obj(std::string_view(reinterpret_cast<const char*>(d.data()), d.size()), path);
 }
 
+Result<ObjFile> read_mesh(const std::string& path) {
+  auto data = read_file(path);
+  if (!data.ok()) return data.status();
+  const auto& d = data.value();
+  const std::string_view text(reinterpret_cast<const char*>(d.data()), d.size());
+  return looks_like_ply(text) ? parse_ply(text, path) : parse_obj(text, path);
+}
+
 }  // namespace quadzip::io

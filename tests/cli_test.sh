@@ -84,6 +84,7 @@ check "compress --format 1" bash -c "'$QZ' -q compress --format 1 '$W/torus.obj'
 check "default is format 3" bash -c "'$QZ' info --json '$W/ex.qz' | grep -q '\"format_version\": \"3.0\"'"
 check "verify --format 1" "$QZ" -q verify --format 1 "$W/holes.obj"
 check "export-thesis torus handles" bash -c "'$QZ' -q export-thesis '$W/torus.obj' '$W/tt' && test \$(wc -l < '$W/tt/handles') = 2"
+check "decompress to PLY, compress from PLY" bash -c "'$QZ' -q decompress '$W/holes.qz' -o '$W/holes.ply' && head -c 4 '$W/holes.ply' | grep -q ply && '$QZ' -q compress '$W/holes.ply' -o '$W/holes2.qz' && '$QZ' -q decompress '$W/holes2.qz' -o '$W/holes2.obj' && python3 '$TOOLS/mesh_compare.py' '$W/holes.obj' '$W/holes2.obj' --all-vertices"
 check "--help teaches" bash -c "'$QZ' --help | grep -q 'vertex order'"
 
 echo "cli: $pass passed, $fail failed"

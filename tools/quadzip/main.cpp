@@ -26,9 +26,9 @@ void warn(const std::string& msg) {
   if (!g_quiet) std::fprintf(stderr, "quadzip: warning: %s\n", msg.c_str());
 }
 
-// Reads an OBJ or fails with its problems named; warns about what is dropped.
+// Reads an OBJ or PLY file or fails with its problems named; warns about what is dropped.
 io::ObjFile load_obj(const std::string& path) {
-  auto obj = io::read_obj(path);
+  auto obj = io::read_mesh(path);
   if (!obj.ok()) throw Failure{obj.status().message};
   for (const std::string& w : obj.value().warnings) warn(path + ": " + w);
   return std::move(obj).value();
@@ -94,7 +94,11 @@ int cmd_decompress(const std::string& in, std::string out, bool force) {
   if (out.empty()) out = default_output(in, ".obj");
   auto mesh = decode(load_bytes(in));
   if (!mesh.ok()) throw Failure{in + ": " + mesh.status().message};
-  write_out(out, io::write_obj(mesh.value()), force);
+  const bool ply = fs::path(out).extension() == ".ply";
+  if (ply)
+    for (size_t f = 0; f < mesh.value().face_count(); ++f)
+      if (mesh.value().face_degree(f) > 255) throw Failure{out + ": a face has more than 255 corners; write OBJ"};
+  write_out(out, ply ? io::write_ply(mesh.value()) : io::write_obj(mesh.value()), force);
   if (!g_quiet)
     std::printf("%s -> %s: %zu vertices, %zu faces\n", in.c_str(), out.c_str(),
                 mesh.value().vertex_count(), mesh.value().face_count());
@@ -318,7 +322,7 @@ int main(int argc, char** argv) {
   c->add_flag("-f,--force", force, "overwrite an existing output");
   auto* d = app.add_subcommand("decompress", ".qz -> OBJ");
   d->add_option("input", in, "input .qz")->required()->check(CLI::ExistingFile);
-  d->add_option("-o,--output", out, "output OBJ (default: input with .obj)");
+  d->add_option("-o,--output", out, "output OBJ, or binary PLY if it ends in .ply (default: input with .obj)");
   d->add_flag("-f,--force", force, "overwrite an existing output");
   auto* v = app.add_subcommand("verify", "compress and decompress in memory; exit 0 only if identical");
   v->add_option("input", in, "input OBJ")->required()->check(CLI::ExistingFile);

@@ -1,0 +1,262 @@
+// PLY reading and writing: ASCII, binary_little_endian and binary_big_endian; vertex x, y, z of
+// any scalar type; faces as a list property (vertex_indices or vertex_index) of any degree.
+// Other properties and elements are read past and reported once as dropped (never silently).
+#include <algorithm>
+#include <bit>
+#include <charconv>
+#include <cctype>
+#include <cstring>
+
+#include "obj.h"
+
+namespace quadzip::io {
+namespace {
+
+enum class Type { kChar, kUChar, kShort, kUShort, kInt, kUInt, kFloat, kDouble, kBad };
+
+Type type_of(std::string_view s) {
+  if (s == "char" || s == "int8") return Type::kChar;
+  if (s == "uchar" || s == "uint8") return Type::kUChar;
+  if (s == "short" || s == "int16") return Type::kShort;
+  if (s == "ushort" || s == "uint16") return Type::kUShort;
+  if (s == "int" || s == "int32") return Type::kInt;
+  if (s == "uint" || s == "uint32") return Type::kUInt;
+  if (s == "float" || s == "float32") return Type::kFloat;
+  if (s == "double" || s == "float64") return Type::kDouble;
+  return Type::kBad;
+}
+size_t size_of(Type t) {
+  switch (t) {
+    case Type::kChar: case Type::kUChar: return 1;
+    case Type::kShort: case Type::kUShort: return 2;
+    case Type::kInt: case Type::kUInt: case Type::kFloat: return 4;
+    case Type::kDouble: return 8;
+    default: return 0;
+  }
+}
+
+struct Property {
+  std::string name;
+  Type type = Type::kBad, count_type = Type::kBad;  // count_type set: a list
+  bool list() const { return count_type != Type::kBad; }
+};
+struct Element {
+  std::string name;
+  uint64_t count = 0;
+  std::vector<Property> props;
+};
+
+// Reads scalars from the body in the file's encoding; fails past the end.
+class Body {
+ public:
+  Body(std::string_view data, int format) : d_(data), format_(format) {}
+  bool read(Type t, double& out) {
+    if (format_ == 0) {
+      while (pos_ < d_.size() && std::isspace(static_cast<unsigned char>(d_[pos_]))) ++pos_;
+      size_t end = pos_;
+      while (end < d_.size() && !std::isspace(static_cast<unsigned char>(d_[end]))) ++end;
+      if (end == pos_) return false;
+      auto [p, ec] = std::from_chars(d_.data() + pos_, d_.data() + end, out);
+      if (ec != std::errc() || p != d_.data() + end) return false;
+      pos_ = end;
+      return true;
+    }
+    const size_t n = size_of(t);
+    if (n == 0 || d_.size() - pos_ < n) return false;
+    unsigned char b[8];
+    std::memcpy(b, d_.data() + pos_, n);
+    pos_ += n;
+    if (format_ == 2) std::reverse(b, b + n);  // big endian
+    switch (t) {
+      case Type::kChar: out = int8_t(b[0]); break;
+      case Type::kUChar: out = b[0]; break;
+      case Type::kShort: { int16_t v; std::memcpy(&v, b, 2); out = v; break; }
+      case Type::kUShort: { uint16_t v; std::memcpy(&v, b, 2); out = v; break; }
+      case Type::kInt: { int32_t v; std::memcpy(&v, b, 4); out = v; break; }
+      case Type::kUInt: { uint32_t v; std::memcpy(&v, b, 4); out = v; break; }
+      case Type::kFloat: { float v; std::memcpy(&v, b, 4); out = v; break; }
+      case Type::kDouble: { double v; std::memcpy(&v, b, 8); out = v; break; }
+      default: return false;
+    }
+    return true;
+  }
+  // Exact float32 for float properties (no trip through double rounding for text).
+  bool read_float(Type t, float& out) {
+    if (format_ == 0) {
+      while (pos_ < d_.size() && std::isspace(static_cast<unsigned char>(d_[pos_]))) ++pos_;
+      size_t end = pos_;
+      while (end < d_.size() && !std::isspace(static_cast<unsigned char>(d_[end]))) ++end;
+      auto [p, ec] = std::from_chars(d_.data() + pos_, d_.data() + end, out);
+      if (end == pos_ || ec != std::errc() || p != d_.data() + end) return false;
+      pos_ = end;
+      return true;
+    }
+    double v;
+    if (!read(t, v)) return false;
+    out = static_cast<float>(v);
+    return true;
+  }
+
+ private:
+  std::string_view d_;
+  int format_;  // 0 ascii, 1 little endian, 2 big endian
+  size_t pos_ = 0;
+};
+
+Status ply_error(const std::string& name, const std::string& msg) {
+  return Status{Error::kInvalidArgument, name + ": " + msg};
+}
+
+}  // namespace
+
+bool looks_like_ply(std::string_view text) { return text.substr(0, 4) == "ply\n" || text.substr(0, 5) == "ply\r\n"; }
+
+Result<ObjFile> parse_ply(std::string_view text, const std::string& name) {
+  size_t pos = 0, line_no = 0;
+  auto next_line = [&](std::string_view& line) {
+    if (pos >= text.size()) return false;
+    size_t end = text.find('\n', pos);
+    if (end == std::string_view::npos) end = text.size();
+    line = text.substr(pos, end - pos);
+    if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
+    pos = end + 1;
+    ++line_no;
+    return true;
+  };
+  std::string_view line;
+  if (!next_line(line) || line != "ply") return ply_error(name, "not a PLY file");
+  int format = -1;
+  std::vector<Element> elements;
+  for (;;) {
+    if (!next_line(line)) return ply_error(name, "header does not end (no end_header)");
+    auto at = [&](const std::string& msg) { return ply_error(name + ":" + std::to_string(line_no), msg); };
+    std::vector<std::string_view> w;
+    for (size_t i = 0; i < line.size();) {
+      while (i < line.size() && line[i] == ' ') ++i;
+      size_t j = i;
+      while (j < line.size() && line[j] != ' ') ++j;
+      if (j > i) w.push_back(line.substr(i, j - i));
+      i = j;
+    }
+    if (w.empty() || w[0] == "comment" || w[0] == "obj_info") continue;
+    if (w[0] == "end_header") break;
+    if (w[0] == "format") {
+      if (w.size() < 2) return at("bad format line");
+      format = w[1] == "ascii" ? 0 : w[1] == "binary_little_endian" ? 1 : w[1] == "binary_big_endian" ? 2 : -2;
+      if (format == -2) return at("unknown format `" + std::string(w[1]) + "`");
+    } else if (w[0] == "element") {
+      if (w.size() != 3) return at("bad element line");
+      Element e;
+      e.name = std::string(w[1]);
+      auto [p, ec] = std::from_chars(w[2].data(), w[2].data() + w[2].size(), e.count);
+      if (ec != std::errc()) return at("bad element count");
+      elements.push_back(std::move(e));
+    } else if (w[0] == "property") {
+      if (elements.empty()) return at("property before any element");
+      Property pr;
+      if (w.size() == 5 && w[1] == "list") {
+        pr.count_type = type_of(w[2]), pr.type = type_of(w[3]), pr.name = std::string(w[4]);
+        if (pr.count_type == Type::kBad || pr.count_type == Type::kFloat || pr.count_type == Type::kDouble)
+          return at("unsupported list count type");
+      } else if (w.size() == 3) {
+        pr.type = type_of(w[1]), pr.name = std::string(w[2]);
+      } else {
+        return at("bad property line");
+      }
+      if (pr.type == Type::kBad) return at("unsupported property type");
+      elements.back().props.push_back(pr);
+    } else {
+      return at("unknown header line `" + std::string(w[0]) + "`");
+    }
+  }
+  if (format < 0) return ply_error(name, "no format line in the header");
+
+  ObjFile out;
+  Mesh& m = out.mesh;
+  Body body(text.substr(pos), format);
+  std::vector<std::string> dropped;
+  for (const Element& e : elements) {
+    const bool vertex = e.name == "vertex", face = e.name == "face";
+    int ix = -1, iy = -1, iz = -1, ilist = -1;
+    for (int i = 0; i < int(e.props.size()); ++i) {
+      const Property& p = e.props[i];
+      if (vertex && p.name == "x" && !p.list()) ix = i;
+      else if (vertex && p.name == "y" && !p.list()) iy = i;
+      else if (vertex && p.name == "z" && !p.list()) iz = i;
+      else if (face && (p.name == "vertex_indices" || p.name == "vertex_index") && p.list()) ilist = i;
+      else dropped.push_back(e.name + "." + p.name);
+    }
+    if (vertex && (ix < 0 || iy < 0 || iz < 0)) return ply_error(name, "vertex element without x, y, z");
+    if (face && ilist < 0) return ply_error(name, "face element without vertex_indices");
+    if (!vertex && !face && e.count) dropped.push_back(e.name + " (" + std::to_string(e.count) + ")");
+    if (vertex) m.positions.reserve(3 * std::min<uint64_t>(e.count, text.size()));
+    std::vector<uint32_t> corners;
+    for (uint64_t r = 0; r < e.count; ++r) {
+      float xyz[3] = {0, 0, 0};
+      for (int i = 0; i < int(e.props.size()); ++i) {
+        const Property& p = e.props[i];
+        double v;
+        if (p.list()) {
+          if (!body.read(p.count_type, v) || v < 0 || v > 1e6)
+            return ply_error(name, e.name + " " + std::to_string(r) + ": bad list length");
+          const uint64_t n = uint64_t(v);
+          corners.clear();
+          for (uint64_t k = 0; k < n; ++k) {
+            if (!body.read(p.type, v) || v < 0 || v >= 4294967295.0)
+              return ply_error(name, e.name + " " + std::to_string(r) + ": bad vertex index");
+            corners.push_back(uint32_t(v));
+          }
+          if (i == ilist) {
+            if (n < 3) return ply_error(name, "face " + std::to_string(r + 1) + " has fewer than 3 corners");
+            for (uint32_t c : corners)
+              if (c >= m.vertex_count())
+                return ply_error(name, "face " + std::to_string(r + 1) + " references vertex " +
+                                           std::to_string(c + 1) + " but the file defines " +
+                                           std::to_string(m.vertex_count()));
+            m.add_face(corners);
+          }
+          continue;
+        }
+        if (i == ix || i == iy || i == iz) {
+          if (!body.read_float(p.type, xyz[i == ix ? 0 : i == iy ? 1 : 2]))
+            return ply_error(name, "vertex " + std::to_string(r + 1) + ": bad coordinate");
+        } else if (!body.read(p.type, v)) {
+          return ply_error(name, e.name + " " + std::to_string(r + 1) + ": data ends early");
+        }
+      }
+      if (vertex) m.positions.insert(m.positions.end(), xyz, xyz + 3);
+    }
+  }
+  if (!dropped.empty()) {
+    std::string list;
+    for (size_t i = 0; i < dropped.size() && i < 8; ++i) list += (i ? ", " : "") + dropped[i];
+    if (dropped.size() > 8) list += ", ...";
+    out.warnings.push_back("PLY properties not supported yet and dropped: " + list);
+  }
+  return out;
+}
+
+std::string write_ply(const Mesh& m) {
+  std::string out = "ply\nformat binary_little_endian 1.0\ncomment written by quadzip\nelement vertex " +
+                    std::to_string(m.vertex_count()) +
+                    "\nproperty float x\nproperty float y\nproperty float z\nelement face " +
+                    std::to_string(m.face_count()) + "\nproperty list uchar int vertex_indices\nend_header\n";
+  auto put = [&](const void* p, size_t n) { out.append(static_cast<const char*>(p), n); };
+  for (float x : m.positions) {
+    const uint32_t u = std::bit_cast<uint32_t>(x);
+    const unsigned char b[4] = {uint8_t(u), uint8_t(u >> 8), uint8_t(u >> 16), uint8_t(u >> 24)};
+    put(b, 4);
+  }
+  for (size_t f = 0; f < m.face_count(); ++f) {
+    auto c = m.face(f);
+    const uint8_t n = static_cast<uint8_t>(c.size());  // writer limit: 255 corners
+    put(&n, 1);
+    for (uint32_t v : c) {
+      const unsigned char b[4] = {uint8_t(v), uint8_t(v >> 8), uint8_t(v >> 16), uint8_t(v >> 24)};
+      put(b, 4);
+    }
+  }
+  return out;
+}
+
+}  // namespace quadzip::io

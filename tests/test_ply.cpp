@@ -1,0 +1,80 @@
+// PLY input and output: ascii and both binary byte orders, any face degree, errors that name
+// the problem, and other properties dropped with a warning, never silently.
+#include <gtest/gtest.h>
+
+#include <bit>
+#include <cstring>
+
+#include "obj.h"
+#include "random_meshes.h"
+
+using namespace quadzip;
+
+TEST(Ply, AsciiWithExtraPropertiesAndMixedFaces) {
+  const char* text =
+      "ply\nformat ascii 1.0\ncomment test\nelement vertex 5\n"
+      "property float x\nproperty float y\nproperty float z\nproperty uchar red\n"
+      "element face 2\nproperty list uchar int vertex_indices\nend_header\n"
+      "0 0 0 255\n1 0 0 0\n1 1 0 0\n0 1 0 0\n0.1 -2.5e-3 7 9\n"
+      "4 0 1 2 3\n3 0 3 4\n";
+  auto r = io::parse_ply(text, "m.ply");
+  ASSERT_TRUE(r.ok()) << r.status().message;
+  const Mesh& m = r.value().mesh;
+  ASSERT_EQ(m.vertex_count(), 5u);
+  ASSERT_EQ(m.face_count(), 2u);
+  EXPECT_EQ(m.face_degree(1), 3u);
+  EXPECT_EQ(m.positions[12], strtof("0.1", nullptr));
+  EXPECT_EQ(m.positions[13], strtof("-2.5e-3", nullptr));
+  ASSERT_EQ(r.value().warnings.size(), 1u);
+  EXPECT_NE(r.value().warnings[0].find("vertex.red"), std::string::npos);
+}
+
+TEST(Ply, BinaryWriterRoundTripsExactly) {
+  std::mt19937 rng(21);
+  Mesh m = gen::split_quads(rng, gen::torus_grid(6, 7), 0.3);
+  for (float& x : m.positions) x = std::bit_cast<float>(uint32_t(rng()) & 0xbf7fffffu);
+  const std::string ply = io::write_ply(m);
+  ASSERT_TRUE(io::looks_like_ply(ply));
+  auto r = io::parse_ply(ply, "w.ply");
+  ASSERT_TRUE(r.ok()) << r.status().message;
+  EXPECT_EQ(std::memcmp(r.value().mesh.positions.data(), m.positions.data(), 4 * m.positions.size()), 0);
+  EXPECT_EQ(r.value().mesh.face_indices, m.face_indices);
+  EXPECT_EQ(r.value().mesh.face_offsets, m.face_offsets);
+  EXPECT_TRUE(r.value().warnings.empty());
+}
+
+TEST(Ply, BigEndianDoublesAndShortIndices) {
+  std::string s = "ply\nformat binary_big_endian 1.0\nelement vertex 3\nproperty double x\n"
+                  "property double y\nproperty double z\nelement face 1\n"
+                  "property list uchar ushort vertex_indices\nend_header\n";
+  auto be64 = [&](double d) {
+    const uint64_t u = std::bit_cast<uint64_t>(d);
+    for (int i = 7; i >= 0; --i) s += char(u >> (8 * i));
+  };
+  for (double d : {0.0, 0.0, 0.0, 1.5, 0.0, 0.0, 0.0, -2.25, 3.0}) be64(d);
+  s += char(3);
+  for (int v : {0, 1, 2}) s += char(0), s += char(v);
+  auto r = io::parse_ply(s, "be.ply");
+  ASSERT_TRUE(r.ok()) << r.status().message;
+  EXPECT_EQ(r.value().mesh.positions, (std::vector<float>{0, 0, 0, 1.5f, 0, 0, 0, -2.25f, 3}));
+  EXPECT_EQ(r.value().mesh.face_indices, (std::vector<uint32_t>{0, 1, 2}));
+}
+
+TEST(Ply, ErrorsNameTheProblem) {
+  auto no_end = io::parse_ply("ply\nformat ascii 1.0\nelement vertex 1\n", "a.ply");
+  ASSERT_FALSE(no_end.ok());
+  EXPECT_NE(no_end.status().message.find("end_header"), std::string::npos);
+  auto bad_format = io::parse_ply("ply\nformat binary_middle 1.0\nend_header\n", "b.ply");
+  ASSERT_FALSE(bad_format.ok());
+  EXPECT_NE(bad_format.status().message.find("b.ply:2"), std::string::npos);
+  const std::string head = "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
+                           "property float z\nelement face 1\nproperty list uchar int vertex_indices\nend_header\n";
+  auto range = io::parse_ply(head + "0 0 0\n1 0 0\n0 1 0\n3 0 1 7\n", "c.ply");
+  ASSERT_FALSE(range.ok());
+  EXPECT_NE(range.status().message.find("references vertex 8"), std::string::npos);
+  auto truncated = io::parse_ply(head + "0 0 0\n1 0 0\n", "d.ply");
+  ASSERT_FALSE(truncated.ok());
+  std::string bin = io::write_ply(gen::cube_grid(2));
+  bin.resize(bin.size() - 3);
+  EXPECT_FALSE(io::parse_ply(bin, "e.ply").ok());
+}
