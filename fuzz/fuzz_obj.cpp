@@ -1,5 +1,7 @@
-// Fuzz target: the OBJ reader. Any text parses or fails with file:line; what parses writes back
-// to text that parses to the same positions (bit for bit) and faces.
+// Fuzz target: the OBJ and PLY readers (told apart by the first line, as read_mesh does). Any
+// input parses or fails with the file named; what parses writes back (as OBJ text, and as
+// binary PLY when every face has at most 255 corners) to the same positions, bit for bit, and
+// faces.
 #include <cstdint>
 #include <cstdlib>
 #include <cstring>
@@ -9,20 +11,27 @@
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   const std::string_view text(reinterpret_cast<const char*>(data), size);
-  auto obj = quadzip::io::parse_obj(text, "fuzz.obj");
+  const bool ply = quadzip::io::looks_like_ply(text);
+  auto obj = ply ? quadzip::io::parse_ply(text, "fuzz.ply") : quadzip::io::parse_obj(text, "fuzz.obj");
   if (!obj.ok()) {
-    if (obj.status().message.rfind("fuzz.obj:", 0) != 0) std::abort();
+    if (obj.status().message.rfind(ply ? "fuzz.ply" : "fuzz.obj:", 0) != 0) std::abort();
     return 0;
   }
   const quadzip::Mesh& m = obj.value().mesh;
   (void)quadzip::analyze(m);
+  auto same = [&](const quadzip::Mesh& n) {
+    return n.positions.size() == m.positions.size() && n.face_indices == m.face_indices &&
+           n.face_offsets == m.face_offsets &&
+           (m.positions.empty() ||
+            std::memcmp(n.positions.data(), m.positions.data(), 4 * m.positions.size()) == 0);
+  };
   auto again = quadzip::io::parse_obj(quadzip::io::write_obj(m), "again.obj");
-  if (!again.ok()) std::abort();
-  const quadzip::Mesh& n = again.value().mesh;
-  if (n.positions.size() != m.positions.size() || n.face_indices != m.face_indices ||
-      n.face_offsets != m.face_offsets ||
-      (!m.positions.empty() &&
-       std::memcmp(n.positions.data(), m.positions.data(), 4 * m.positions.size()) != 0))
-    std::abort();
+  if (!again.ok() || !same(again.value().mesh)) std::abort();
+  bool small = true;
+  for (size_t f = 0; f < m.face_count(); ++f) small &= m.face_degree(f) <= 255;
+  if (small) {
+    auto back = quadzip::io::parse_ply(quadzip::io::write_ply(m), "again.ply");
+    if (!back.ok() || !same(back.value().mesh)) std::abort();
+  }
   return 0;
 }
