@@ -70,7 +70,7 @@ Result<ForwardDecoded> decode_connectivity_v2(std::span<const uint8_t> section, 
   // vertex); beyond it, vectors grow with what is really decoded.
   const uint64_t faces_hint =
       std::min<uint64_t>({uint64_t{h.nq} + h.np + h.nh, 2ull * h.nv + 64, uint64_t{1} << 20});
-  s.reserve(4 * faces_hint, h.nv, faces_hint);
+  s.reserve(4 * faces_hint, std::min<uint64_t>(h.nv, 4 * faces_hint + 64), faces_hint);
   auto models = std::make_unique<ForwardModels>();
   DecodeIo io(h.coded);
   double costs[kCostKinds] = {};

@@ -81,13 +81,35 @@ struct ModeModels {
   entropy::AdaptiveBit escape[3];
 };
 
+// Decoding grows the arrays as vertices arrive (the declared count is not backed by data in
+// these modes) and stops once the coded data has run out; encoding gets them full.
+// The first reservation: vertices the decoded faces reference are backed by data.
+template <class Io, class T>
+void reserve_backed(std::vector<T>& v, const Topology& t, size_t total) {
+  if constexpr (!Io::kEncoding) v.reserve(std::min(total, 3 * (size_t{t.referenced_count()} + 65536)));
+}
+
+template <class Io, class T>
+bool room_for(Io& io, std::vector<T>& v, uint32_t r, size_t total) {
+  if constexpr (!Io::kEncoding) {
+    if ((r & 1023) == 0 && io.rc.overrun() > 8) return false;
+    if (3 * size_t{r} + 3 > v.size())
+      v.resize(std::min(total, std::max<size_t>(3 * size_t{r} + 3, 2 * v.size())));
+  }
+  return true;
+}
+
 // Decoded values must lie in [lo, hi] (checked at once, so predictor sums cannot overflow).
 template <class Io>
-bool code_integers(Io& io, ModeModels& m, const Topology& t, int64_t* v, bool decimal,
-                   uint32_t d, float* raw, int64_t lo, int64_t hi) {
+bool code_integers(Io& io, ModeModels& m, const Topology& t, std::vector<int64_t>& v, bool decimal,
+                   uint32_t d, std::vector<float>& raw, int64_t lo, int64_t hi) {
   int64_t pred[3], e[3];
+  const size_t total = 3 * size_t{t.vertex_count()};
+  reserve_backed<Io>(v, t, total);
+  if (decimal) reserve_backed<Io>(raw, t, total);
   for (uint32_t r = 0; r < t.vertex_count(); ++r) {
-    predict<IntDomain>(t, v, r, pred);
+    if (!room_for(io, v, r, total) || (decimal && !room_for(io, raw, r, total))) return false;
+    predict<IntDomain>(t, v.data(), r, pred);
     bool esc[3] = {false, false, false};
     if (decimal)
       for (int k = 0; k < 3; ++k) {
@@ -114,13 +136,17 @@ bool code_integers(Io& io, ModeModels& m, const Topology& t, int64_t* v, bool de
 }
 
 template <class Io>
-bool code_floats(Io& io, ModeModels& m, const Topology& t, float* p) {
-  std::vector<double> v(3ull * t.vertex_count());
+bool code_floats(Io& io, ModeModels& m, const Topology& t, std::vector<float>& p) {
+  const size_t total = 3 * size_t{t.vertex_count()};
+  std::vector<double> v(Io::kEncoding ? total : 0);
   if (Io::kEncoding)
-    for (size_t i = 0; i < v.size(); ++i) v[i] = p[i];
+    for (size_t i = 0; i < v.size(); ++i) v[i] = std::isfinite(p[i]) ? double(p[i]) : 0.0;
   double pred[3];
   int64_t e[3];
+  reserve_backed<Io>(v, t, total);
+  reserve_backed<Io>(p, t, total);
   for (uint32_t r = 0; r < t.vertex_count(); ++r) {
+    if (!room_for(io, v, r, total) || !room_for(io, p, r, total)) return false;
     predict<FloatDomain>(t, v.data(), r, pred);
     for (int k = 0; k < 3; ++k)
       e[k] = Io::kEncoding ? int64_t{ord(p[3 * size_t{r} + k])} - int64_t{ord(float(pred[k]))} : 0;
@@ -133,9 +159,6 @@ bool code_floats(Io& io, ModeModels& m, const Topology& t, float* p) {
         p[3 * size_t{r} + k] = f;
         v[3 * size_t{r} + k] = std::isfinite(f) ? double(f) : 0.0;
       }
-    else
-      for (int k = 0; k < 3; ++k)
-        if (!std::isfinite(p[3 * size_t{r} + k])) v[3 * size_t{r} + k] = 0.0;
   }
   return true;
 }
@@ -180,6 +203,7 @@ std::vector<uint8_t> encode_geometry(std::span<const float> p, const Topology& t
     const double step = quant_step(b, bits);
     const int64_t top = int64_t((uint64_t{1} << bits) - 1);
     std::vector<int64_t> q(n);
+    std::vector<float> unused;
     for (size_t i = 0; i < n; ++i) {
       const double x = std::isfinite(p[i]) ? (double(p[i]) - double(b.min[i % 3])) / step : 0.0;
       q[i] = std::clamp<int64_t>(int64_t(std::floor(x + 0.5)), 0, top);
@@ -190,7 +214,7 @@ std::vector<uint8_t> encode_geometry(std::span<const float> p, const Topology& t
     for (float m : b.min) out.f32(m);
     out.f32(b.extent);
     EncodeIo io;
-    code_integers(io, *models, t, q.data(), false, 0, nullptr, 0, top);
+    code_integers(io, *models, t, q, false, 0, unused, 0, top);
     put_coded(out, io);
     if (choice) *choice = {Mode::kQuantized, bits, 0, step / 2};
     return std::move(out.buffer());
@@ -206,7 +230,7 @@ std::vector<uint8_t> encode_geometry(std::span<const float> p, const Topology& t
     core::ByteWriter out;
     out.u8(uint8_t(Mode::kFloat));
     EncodeIo io;
-    code_floats(io, *models, t, copy.data());
+    code_floats(io, *models, t, copy);
     put_coded(out, io);
     if (better(out.size())) best = std::move(out.buffer()), best_choice = {Mode::kFloat, 0, 0, 0};
   }
@@ -220,7 +244,7 @@ std::vector<uint8_t> encode_geometry(std::span<const float> p, const Topology& t
     out.u8(uint8_t(Mode::kDecimal));
     out.u8(uint8_t(d));
     EncodeIo io;
-    code_integers(io, *models, t, v.data(), true, d, copy.data(), kDecimalMin, kDecimalMax);
+    code_integers(io, *models, t, v, true, d, copy, kDecimalMin, kDecimalMax);
     put_coded(out, io);
     if (better(out.size())) best = std::move(out.buffer()), best_choice = {Mode::kDecimal, 0, d, 0};
   }
@@ -272,26 +296,25 @@ Result<std::vector<float>> decode_geometry(std::span<const uint8_t> section, con
   if (!in.ok() || len != in.remaining()) return make_error(Error::kTruncated, "geometry data truncated");
   DecodeIo io(in.bytes(len));
   auto models = std::make_unique<ModeModels>();
-  // The vertex count comes from connectivity the decoder has already rebuilt, so this
-  // allocation is backed by decoded data, not by a header field alone.
-  p.resize(n);
+  // Arrays grow as vertices are decoded (room_for): the declared count is not trusted.
   bool ok;
   if (mode == uint8_t(Mode::kFloat)) {
-    ok = code_floats(io, *models, t, p.data());
+    ok = code_floats(io, *models, t, p);
   } else {
-    std::vector<int64_t> v(n);
+    std::vector<int64_t> v;
     const bool decimal = mode == uint8_t(Mode::kDecimal);
     const int64_t top = decimal ? kDecimalMax : int64_t((uint64_t{1} << c.bits) - 1);
-    ok = code_integers(io, *models, t, v.data(), decimal, c.decimals, p.data(),
-                       decimal ? kDecimalMin : 0, top);
+    ok = code_integers(io, *models, t, v, decimal, c.decimals, p, decimal ? kDecimalMin : 0, top);
     if (ok && !decimal) {
+      p.resize(n);
       const double step = quant_step(b, c.bits);
       c.max_error = step / 2;
       for (size_t i = 0; i < n; ++i) p[i] = float(double(b.min[i % 3]) + double(v[i]) * step);
     }
   }
-  if (!ok) return corrupt("bad geometry residual");
   if (io.rc.overrun() > 8) return make_error(Error::kTruncated, "geometry data ends early");
+  if (!ok) return corrupt("bad geometry residual");
+  p.resize(n);  // nv == 0 leaves it empty
   if (choice) *choice = c;
   return p;
 }

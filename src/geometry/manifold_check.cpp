@@ -13,7 +13,7 @@ namespace quadzip::geom {
 std::optional<std::string> check_manifold(const Topology& t) {
   {
     // Distinct vertices in every face.
-    std::vector<uint32_t> stamp(t.vertex_count(), UINT32_MAX);
+    std::vector<uint32_t> stamp(t.referenced_count(), UINT32_MAX);
     for (uint32_t f = 0; f < t.face_count(); ++f)
       for (uint32_t c = t.face_begin(f); c < t.face_end(f); ++c) {
         if (stamp[t.at(c)] == f) return "face " + std::to_string(f + 1) + " repeats a vertex";
@@ -23,7 +23,7 @@ std::optional<std::string> check_manifold(const Topology& t) {
   std::vector<uint32_t> outs, ins, succ;
   std::vector<std::pair<uint32_t, uint32_t>> by_in;
   std::vector<uint8_t> has_pred;
-  for (uint32_t v = 0; v < t.vertex_count(); ++v) {
+  for (uint32_t v = 0; v < t.referenced_count(); ++v) {
     const auto corners = t.corners_of(v);
     const size_t d = corners.size();
     if (d == 0) continue;

@@ -22,19 +22,26 @@ class Topology {
       for (uint32_t f = 0; f + 1 < offsets.size(); ++f)
         for (uint32_t c = offsets[f]; c < offsets[f + 1]; ++c) face_of_[c] = f;
     }
-    start_.assign(vertex_count + 1, 0);
+    // Sized by the vertices the faces reference, not by the declared count: a forged stream's
+    // vertex count is not backed by data (vertices past the last referenced one are isolated).
+    nv_ = vertex_count;
+    uint32_t referenced = 0;
+    for (uint32_t v : corners) referenced = v + 1 > referenced ? v + 1 : referenced;
+    start_.assign(referenced + 1, 0);
     for (uint32_t v : corners) ++start_[v + 1];
-    for (uint32_t v = 0; v < vertex_count; ++v) start_[v + 1] += start_[v];
+    for (uint32_t v = 0; v < referenced; ++v) start_[v + 1] += start_[v];
     at_vertex_.resize(corners.size());
     std::vector<uint32_t> fill(start_.begin(), start_.end() - 1);
     for (uint32_t c = 0; c < corners.size(); ++c) at_vertex_[fill[corners[c]]++] = c;
   }
-  uint32_t vertex_count() const { return static_cast<uint32_t>(start_.size() - 1); }
+  uint32_t vertex_count() const { return nv_; }  // declared, isolated vertices included
+  uint32_t referenced_count() const { return static_cast<uint32_t>(start_.size() - 1); }
   uint32_t face_count() const {
     return quads_ ? uint32_t(corners_.size() / 4) : uint32_t(offsets_.size() - 1);
   }
   // The corners at vertex v, in face order.
   std::span<const uint32_t> corners_of(uint32_t v) const {
+    if (v >= referenced_count()) return {};
     return {at_vertex_.data() + start_[v], start_[v + 1] - start_[v]};
   }
   uint32_t at(uint32_t corner) const { return corners_[corner]; }
@@ -65,6 +72,7 @@ class Topology {
  private:
   std::span<const uint32_t> corners_, offsets_;
   bool quads_;
+  uint32_t nv_ = 0;
   std::vector<uint32_t> face_of_, start_, at_vertex_;
 };
 
