@@ -233,6 +233,12 @@ Result<StreamInfo> inspect(std::span<const uint8_t> data) {
   conn::ConnectivityCode v1;
   QZ_TRY_ASSIGN(faces, decode_faces(p, &cost, &v1));
   s.faces = faces.count();
+  {
+    // The same final check as decode(): inspect() accepts exactly the streams decode() does.
+    const geom::Topology topo(p.vertex_count, faces.corners, faces.offsets);
+    if (auto bad = geom::check_manifold(topo))
+      return make_error(Error::kCorrupt, "decoded mesh is not a manifold: " + *bad);
+  }
   if (p.major >= 3) {
     const geom::Topology topo(p.vertex_count, faces.corners, faces.offsets);
     geom::GeometryChoice g;
