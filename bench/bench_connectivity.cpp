@@ -27,12 +27,7 @@ size_t bzip2_size(const std::string& text) {
     std::fwrite(text.data(), 1, text.size(), f);
     std::fclose(f);
   }
-  size_t n = 0;
-  if (FILE* p = popen(("bzip2 -9 -c '" + tmp + "' | wc -c").c_str(), "r")) {
-    if (std::fscanf(p, "%zu", &n) != 1) n = 0;
-    pclose(p);
-  }
-  return n;
+  return quadzip::bench::compressed_size("bzip2", tmp);
 }
 
 }  // namespace

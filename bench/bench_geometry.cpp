@@ -10,19 +10,6 @@
 #include "obj.h"
 #include "quadzip/quadzip.h"
 
-namespace {
-
-size_t xz_size(const std::string& path) {
-  size_t n = 0;
-  if (FILE* p = popen(("xz -9 -c '" + path + "' | wc -c").c_str(), "r")) {
-    if (std::fscanf(p, "%zu", &n) != 1) n = 0;
-    pclose(p);
-  }
-  return n;
-}
-
-}  // namespace
-
 int main(int argc, char** argv) {
   using quadzip::bench::best_ms;
   std::printf("mesh\tV\tbits\tqz_geom_B\tqz_total_B\tqz_geom_bpv\tdraco_tri_geom_B\tdraco_tri_total_B\t"
@@ -44,7 +31,7 @@ int main(int argc, char** argv) {
       const double enc_ms = best_ms([&] { (void)quadzip::encode(m, opt); }, 5);
       const double dec_ms = best_ms([&] { (void)quadzip::decode(enc.value()); });
       if (bits == 0) {
-        const size_t xz = xz_size(path);
+        const size_t xz = quadzip::bench::compressed_size("xz", path);
         std::printf("%s\t%zu\tlossless\t%zu\t%zu\t%.2f\t%s\t%zu\t\t\t\t%.3f\t\t%.3f\t%.3f\t\t\t\n",
                     name.c_str(), m.vertex_count(), rep.bytes_geometry, rep.bytes_total,
                     8.0 * double(rep.bytes_geometry) / nv,

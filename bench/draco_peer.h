@@ -95,4 +95,14 @@ inline DracoResult run_draco(const quadzip::Mesh& m, bool preserve_polygons, int
   return run_draco(tmp, preserve_polygons, qp);
 }
 
+// Bytes that `TOOL -9 -c PATH` writes (bzip2, xz): the general-purpose baselines.
+inline size_t compressed_size(const std::string& tool, const std::string& path) {
+  size_t n = 0;
+  if (FILE* p = popen((tool + " -9 -c '" + path + "' | wc -c").c_str(), "r")) {
+    if (std::fscanf(p, "%zu", &n) != 1) n = 0;
+    pclose(p);
+  }
+  return n;
+}
+
 }  // namespace quadzip::bench

@@ -18,7 +18,6 @@ namespace quadzip::conn {
 struct ForwardCost {
   double opcodes = 0, holes = 0, aux = 0;
   size_t header_bytes = 0;  // counts and component roots, exactly
-  uint64_t pins = 0, targets = 0;
 };
 
 // The whole v2 connectivity section. Fails (with a message) only if the forward hypothesis

@@ -96,7 +96,4 @@ inline constexpr std::array<QuadShape, 14> kQuadShapes = [] {
   return t;
 }();
 
-// Number of gates each quad opcode pushes. Q8 pushes three.
-constexpr int gate_count(uint8_t op) { return __builtin_popcount(kQuadShapes[op].gate_mask); }
-
 }  // namespace quadzip::conn
