@@ -44,6 +44,8 @@ add_library(quadzip
   src/geometry/manifold_check.cpp
   src/mesh/topology.cpp
   src/mesh/quadify.cpp
+  src/planar/cdt.cpp
+  src/planar/planar_codec.cpp
   src/container.cpp
   src/quadzip.cpp)
 add_library(quadzip::quadzip ALIAS quadzip)

@@ -10,7 +10,7 @@
 
 namespace quadzip {
 
-enum class SectionId : uint8_t { kConnectivity = 1, kGeometry = 2 };
+enum class SectionId : uint8_t { kConnectivity = 1, kGeometry = 2, kDelaunay2D = 3 };
 
 struct Section {
   uint8_t id;

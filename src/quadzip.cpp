@@ -18,6 +18,7 @@
 #include "geometry/geometry_codec.h"
 #include "geometry/manifold_check.h"
 #include "geometry/topology.h"
+#include "planar/planar_codec.h"
 
 namespace quadzip {
 
@@ -36,6 +37,7 @@ const char* error_name(Error e) {
     case Error::kTruncated: return "truncated";
     case Error::kChecksumMismatch: return "checksum-mismatch";
     case Error::kCorrupt: return "corrupt";
+    case Error::kNotPlanar: return "not-planar";
   }
   return "unknown";
 }
@@ -70,6 +72,11 @@ struct Parsed {
 
 Result<Parsed> parse(std::span<const uint8_t> data) {
   QZ_TRY_ASSIGN(c, read_container(data));
+  if (c.major == 4) {
+    if (c.sections.size() != 1 || c.sections[0].id != uint8_t(SectionId::kDelaunay2D))
+      return make_error(Error::kCorrupt, "expected one delaunay2d section");
+    return Parsed{c.major, c.minor, c.sections[0].bytes, {}, 0};
+  }
   if (c.sections.size() != 2 || c.sections[0].id != uint8_t(SectionId::kConnectivity) ||
       c.sections[1].id != uint8_t(SectionId::kGeometry))
     return make_error(Error::kCorrupt, "expected a connectivity and a geometry section");
@@ -103,10 +110,56 @@ Result<Faces> decode_faces(const Parsed& p, conn::ForwardCost* cost, conn::Conne
 
 }  // namespace
 
+namespace {
+
+Result<std::vector<uint8_t>> encode_delaunay2d(const Mesh& mesh, const EncodeOptions& options,
+                                               EncodeReport* report) {
+  planar::PlanarReport pr;
+  QZ_TRY_ASSIGN(section, planar::encode_planar(mesh, options.quantization_bits, report ? &pr : nullptr));
+  const Section sections[] = {{uint8_t(SectionId::kDelaunay2D), section}};
+  std::vector<uint8_t> out = write_container(sections, 4);
+  if (report) {
+    *report = EncodeReport{};
+    report->vertex_order = std::move(pr.vertex_order);
+    report->face_order = std::move(pr.face_order);
+    report->bytes_total = out.size();
+    report->bytes_connectivity = pr.bytes_connectivity;
+    report->bytes_geometry = pr.bytes_geometry;
+    report->bytes_container = out.size() - section.size();
+    report->format = 4;
+    report->geometry_mode = pr.grid == planar::Grid::kQuantized ? 1 : pr.grid == planar::Grid::kDecimal ? 3 : 4;
+    report->decimals = pr.decimals;
+    report->max_error = pr.max_error;
+    report->flips = pr.flips;
+    report->rounds = pr.rounds;
+  }
+  return out;
+}
+
+Result<std::vector<uint8_t>> encode_polygon(const Mesh& mesh, const EncodeOptions& options,
+                                            EncodeReport* report, std::string fallback);
+
+}  // namespace
+
 Result<std::vector<uint8_t>> encode(const Mesh& mesh, const EncodeOptions& options,
                                     EncodeReport* report) {
   if (auto s = check_mesh_arrays(mesh)) return *s;
-  if (options.format < 1 || options.format > kFormatMajor)
+  if (options.method == Method::kDelaunay2D) {
+    auto planar = encode_delaunay2d(mesh, options, report);
+    if (planar.ok() || planar.status().code != Error::kTooLarge || !options.allow_fallback) return planar;
+    EncodeOptions polygon = options;
+    polygon.method = Method::kPolygon;
+    polygon.format = 3;
+    return encode_polygon(mesh, polygon, report, "delaunay2d: " + planar.status().message);
+  }
+  return encode_polygon(mesh, options, report, {});
+}
+
+namespace {
+
+Result<std::vector<uint8_t>> encode_polygon(const Mesh& mesh, const EncodeOptions& options,
+                                            EncodeReport* report, std::string fallback) {
+  if (options.format < 1 || options.format > 3)
     return make_error(Error::kInvalidArgument,
                       "format " + std::to_string(options.format) + " does not exist (1, 2 or 3)");
   if (options.quantization_bits > 30)
@@ -125,7 +178,6 @@ Result<std::vector<uint8_t>> encode(const Mesh& mesh, const EncodeOptions& optio
   conn::ConquestOrder order;
   core::ByteWriter conn_bytes;
   uint32_t format = options.format;
-  std::string fallback;
   conn::ForwardCost cost;
   if (format >= 2) {
     auto v2 = conn::encode_connectivity_v2(table, &order, report ? &cost : nullptr);
@@ -177,7 +229,8 @@ Result<std::vector<uint8_t>> encode(const Mesh& mesh, const EncodeOptions& optio
     report->bytes_connectivity = conn_bytes.size();
     report->bytes_container = out.size() - geom.size() - conn_bytes.size();
     report->format = format;
-    report->fallback_reason = fallback;
+    report->fallback_reason = std::move(fallback);
+    report->flips = report->rounds = 0;
     report->geometry_mode = uint32_t(choice.mode);
     report->decimals = choice.decimals;
     report->max_error = choice.max_error;
@@ -190,8 +243,11 @@ Result<std::vector<uint8_t>> encode(const Mesh& mesh, const EncodeOptions& optio
   return out;
 }
 
+}  // namespace
+
 Result<Mesh> decode(std::span<const uint8_t> data) {
   QZ_TRY_ASSIGN(p, parse(data));
+  if (p.major == 4) return planar::decode_planar(p.connectivity, nullptr);
   QZ_TRY_ASSIGN(faces, decode_faces(p, nullptr, nullptr));
   Mesh m;
   {
@@ -222,6 +278,21 @@ Result<Mesh> decode(std::span<const uint8_t> data) {
 Result<StreamInfo> inspect(std::span<const uint8_t> data) {
   QZ_TRY_ASSIGN(p, parse(data));
   StreamInfo s;
+  if (p.major == 4) {
+    planar::PlanarReport info;
+    QZ_TRY_ASSIGN(mesh, planar::decode_planar(p.connectivity, &info));
+    s.format_major = p.major, s.format_minor = p.minor;
+    s.method = Method::kDelaunay2D;
+    s.vertices = mesh.vertex_count(), s.faces = mesh.face_count(), s.polygons = mesh.face_count();
+    s.holes = info.loops, s.flips = info.flips, s.rounds = info.rounds;
+    s.geometry_mode = info.grid == planar::Grid::kQuantized ? 1 : info.grid == planar::Grid::kDecimal ? 3 : 4;
+    s.quantization_bits = info.bits, s.decimals = info.decimals;
+    s.bytes_total = data.size();
+    s.bytes_connectivity = info.bytes_connectivity, s.bytes_geometry = info.bytes_geometry;
+    s.bytes_container = data.size() - p.connectivity.size();
+    s.bytes_headers = double(s.bytes_connectivity);
+    return s;
+  }
   s.format_major = p.major;
   s.format_minor = p.minor;
   s.vertices = p.vertex_count;

@@ -36,6 +36,7 @@ enum class Error : uint8_t {
   kTruncated,             // the stream ends early
   kChecksumMismatch,      // the payload CRC does not match
   kCorrupt,               // the stream is structurally invalid
+  kNotPlanar,             // delaunay2d: not a valid planar (x,y) triangulation
 };
 
 // A short, stable name for an error code, e.g. "checksum-mismatch".
@@ -85,7 +86,17 @@ struct Mesh {
 
 // ---- codec ---------------------------------------------------------------------------------
 
+// How the connectivity is coded. kPolygon: the quad-dominant conquest codec (formats 1-3).
+// kDelaunay2D (format 4): planar or 2.5D triangle meshes by constrained-Delaunay flips
+// (thesis chapter 5): x and y on an integer grid, z carried along; see docs/ALGORITHM.md.
+enum class Method : uint8_t { kPolygon = 0, kDelaunay2D = 1 };
+
 struct EncodeOptions {
+  Method method = Method::kPolygon;
+  // kDelaunay2D: if the method's limits are exceeded (positions off a 28-bit grid, flips
+  // beyond the format's cap), write the default format instead and say why in
+  // EncodeReport::fallback_reason. Invalid planar input is an error either way.
+  bool allow_fallback = true;
   // 3 (default): forward-decoded, entropy-coded connectivity and predicted, entropy-coded
   // positions. 2: the same connectivity with raw float32 positions. 1: the thesis-faithful
   // stream (4-bit opcodes, handle records, lazy Wrap&Zip decoding, raw positions).
@@ -107,10 +118,12 @@ struct EncodeReport {
   size_t bytes_connectivity = 0;  // opcodes, hole and handle records or tokens, roots, counts
   size_t bytes_geometry = 0;
   uint32_t format = 0;           // the format actually written
-  uint32_t geometry_mode = 0;    // format 3: 0 raw, 1 quantized, 2 float, 3 decimal grid
+  uint32_t geometry_mode = 0;    // format 3: 0 raw, 1 quantized, 2 float, 3 decimal grid; format 4 also 4: binary grid
   uint32_t decimals = 0;         // decimal-grid mode: digits after the point
   double max_error = 0;          // quantized: the guaranteed bound on each coordinate's error
-  std::string fallback_reason;   // why format 2 was not possible, if it was asked for
+  std::string fallback_reason;   // why the format or method asked for was not possible
+  uint64_t flips = 0;            // format 4: Lawson flips coded
+  uint32_t rounds = 0;           // format 4: flip rounds
   // Format 2: estimated split of the connectivity bytes (sum of -log2 p of what was coded).
   double bytes_opcodes = 0, bytes_holes = 0, bytes_aux = 0, bytes_headers = 0;
 };
@@ -137,6 +150,8 @@ struct StreamInfo {
   uint64_t opcodes = 0;
   uint64_t handles = 0;          // format 1 only: handle records
   uint32_t geometry_mode = 0;    // as in EncodeReport
+  Method method = Method::kPolygon;
+  uint64_t flips = 0, rounds = 0;  // format 4 (kDelaunay2D); its border loops are in `holes`
   uint32_t quantization_bits = 0, decimals = 0;
   size_t bytes_total = 0;         // = container + connectivity + geometry
   size_t bytes_container = 0;
@@ -186,7 +201,8 @@ TopologyReport analyze(const Mesh& mesh);
 Result<Mesh> quadify(const Mesh& mesh);
 
 // Format versions: encode() writes kFormatMajor by default; decode() reads every major from 1.
-inline constexpr uint32_t kFormatMajor = 3;
+// Format 4 is the kDelaunay2D method.
+inline constexpr uint32_t kFormatMajor = 4;
 inline constexpr uint32_t kFormatMinor = 0;
 
 }  // namespace quadzip

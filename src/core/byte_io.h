@@ -97,4 +97,7 @@ class ByteReader {
   bool ok_ = true;
 };
 
+inline uint64_t zigzag(int64_t v) { return (uint64_t(v) << 1) ^ uint64_t(v >> 63); }
+inline int64_t unzigzag(uint64_t u) { return int64_t(u >> 1) ^ -int64_t(u & 1); }
+
 }  // namespace quadzip::core

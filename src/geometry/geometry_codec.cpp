@@ -22,6 +22,7 @@
 #include "core/status.h"
 #include "entropy/coder_io.h"
 #include "geometry/predict.h"
+#include "geometry/float_grid.h"
 #include "geometry/residual_coder.h"
 
 namespace quadzip::geom {
@@ -29,38 +30,6 @@ namespace {
 
 using entropy::DecodeIo;
 using entropy::EncodeIo;
-
-uint32_t float_bits(float f) { return std::bit_cast<uint32_t>(f); }
-uint32_t ord(float f) {
-  const uint32_t u = float_bits(f);
-  return u >> 31 ? ~u : u | 0x80000000u;
-}
-float unord(uint32_t o) { return std::bit_cast<float>(o >> 31 ? o & 0x7fffffffu : ~o); }
-
-// n * 10^-decimals as the OBJ reader would have parsed its text: one correct rounding.
-float decimal_to_float(int64_t n, uint32_t decimals) {
-  char buf[48];
-  auto r = std::to_chars(buf, buf + 24, n);
-  *r.ptr++ = 'e';
-  *r.ptr++ = '-';
-  r = std::to_chars(r.ptr, buf + sizeof buf, decimals);
-  float f = 0;
-  std::from_chars(buf, r.ptr, f);
-  return f;
-}
-constexpr double kPow10[] = {1, 1e1, 1e2, 1e3, 1e4, 1e5, 1e6, 1e7, 1e8, 1e9};
-constexpr uint32_t kMaxDecimals = 9;
-constexpr double kDecimalLimit = 1e15;  // |n| bound; keeps residuals far from overflow
-constexpr int64_t kDecimalMax = 999999999999999, kDecimalMin = -kDecimalMax;
-
-// The grid integer of x (also for escaped values, as a prediction input); 0 off range.
-int64_t decimal_of(float x, uint32_t d) {
-  const double s = double(x) * kPow10[d];
-  return std::isfinite(s) && std::fabs(s) < kDecimalLimit ? std::llround(s) : 0;
-}
-bool on_grid(float x, uint32_t d) {
-  return std::isfinite(x) && float_bits(decimal_to_float(decimal_of(x, d), d)) == float_bits(x);
-}
 
 // The smallest d whose grid holds at least 98% of the values (checked on a sample first).
 bool find_decimals(std::span<const float> p, uint32_t& out) {

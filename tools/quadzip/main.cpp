@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <map>
 #include <string>
 
 #include "obj.h"
@@ -64,12 +65,15 @@ std::string_view as_text(const std::vector<uint8_t>& b) {
   return {reinterpret_cast<const char*>(b.data()), b.size()};
 }
 
-// Encodes with the user's options; warns when format 2 had to fall back to format 1.
+// Encodes with the user's options; warns when the format or method asked for fell back.
 std::vector<uint8_t> encode_or_fail(const std::string& in, const io::ObjFile& obj,
                                     const EncodeOptions& opt, EncodeReport& rep) {
   auto enc = encode(obj.mesh, opt, &rep);
   if (!enc.ok()) throw mesh_failure(in, obj, enc.status());
-  if (!rep.fallback_reason.empty())
+  if (!rep.fallback_reason.empty() && opt.method == Method::kDelaunay2D)
+    warn(in + ": wrote format " + std::to_string(rep.format) + " (the polygon coder) instead of delaunay2d: " +
+         rep.fallback_reason.substr(rep.fallback_reason.find(": ") + 2));
+  else if (!rep.fallback_reason.empty())
     warn(in + ": wrote format 1 because format 2 could not code this mesh (" +
          rep.fallback_reason + "); please report it");
   return std::move(enc).value();
@@ -83,10 +87,11 @@ int cmd_compress(const std::string& in, std::string out, bool force, const Encod
   write_out(out, as_text(enc), force);
   if (!g_quiet)
     std::printf("%s -> %s: %zu vertices, %zu faces, %zu bytes (format %u; connectivity %zu B = "
-                "%.3f bpv, geometry %zu B)\n",
+                "%.3f bpv, geometry %zu B)%s\n",
                 in.c_str(), out.c_str(), obj.mesh.vertex_count(), obj.mesh.face_count(),
                 rep.bytes_total, rep.format, rep.bytes_connectivity,
-                bpv(rep.bytes_connectivity, obj.mesh.vertex_count()), rep.bytes_geometry);
+                bpv(rep.bytes_connectivity, obj.mesh.vertex_count()), rep.bytes_geometry,
+                rep.format == 4 ? (", " + std::to_string(rep.flips) + " flips").c_str() : "");
   return 0;
 }
 
@@ -194,6 +199,7 @@ std::string geometry_mode_name(const StreamInfo& s) {
     case 1: return "quantized to " + std::to_string(s.quantization_bits) + " bits";
     case 2: return "lossless float32 (predicted)";
     case 3: return "lossless decimal grid, " + std::to_string(s.decimals) + " decimals";
+    case 4: return "lossless binary grid";
     default: return "raw float32";
   }
 }
@@ -203,6 +209,28 @@ void print_stream_info(const std::string& path, const std::vector<uint8_t>& byte
   if (!info.ok()) throw Failure{path + ": " + info.status().message};
   const StreamInfo& s = info.value();
   const bool v1 = s.format_major == 1;
+  if (s.method == Method::kDelaunay2D) {
+    if (json)
+      std::printf("{\"file\": \"%s\", \"kind\": \"qz\", \"format_version\": \"%u.%u\", "
+                  "\"method\": \"delaunay2d\", \"vertices\": %llu, \"faces\": %llu, \"border_loops\": %llu, "
+                  "\"flips\": %llu, \"rounds\": %llu, \"bytes_total\": %zu, \"bytes_container\": %zu, "
+                  "\"bytes_connectivity\": %zu, \"bytes_geometry\": %zu, \"bpv_connectivity\": %.4f, "
+                  "\"geometry_mode\": \"%s\", \"quantization_bits\": %u}\n",
+                  path.c_str(), s.format_major, s.format_minor, (unsigned long long)s.vertices,
+                  (unsigned long long)s.faces, (unsigned long long)s.holes, (unsigned long long)s.flips,
+                  (unsigned long long)s.rounds, s.bytes_total, s.bytes_container, s.bytes_connectivity,
+                  s.bytes_geometry, bpv(s.bytes_connectivity, s.vertices), geometry_mode_name(s).c_str(),
+                  s.quantization_bits);
+    else
+      std::printf("%s: quadzip format %u.%u (delaunay2d)\n  vertices %llu, triangles %llu, border loops %llu, "
+                  "flips %llu in %llu rounds\n  bytes: total %zu = container %zu + connectivity %zu (%.3f bpv) + "
+                  "geometry %zu\n  geometry: %s\n",
+                  path.c_str(), s.format_major, s.format_minor, (unsigned long long)s.vertices,
+                  (unsigned long long)s.faces, (unsigned long long)s.holes, (unsigned long long)s.flips,
+                  (unsigned long long)s.rounds, s.bytes_total, s.bytes_container, s.bytes_connectivity,
+                  bpv(s.bytes_connectivity, s.vertices), s.bytes_geometry, geometry_mode_name(s).c_str());
+    return;
+  }
   if (json) {
     std::printf("{\"file\": \"%s\", \"kind\": \"qz\", \"format_version\": \"%u.%u\", "
                 "\"vertices\": %llu, \"faces\": %llu, \"holes\": %llu, \"components\": %llu, "
@@ -301,7 +329,19 @@ int main(int argc, char** argv) {
       "Texture coordinates and normals are not supported yet: they are dropped with a\n"
       "warning. Input must be a manifold, consistently oriented polygon mesh (quads are the\n"
       "cheap case; triangles and n-gons need format 2 or 3); other input is refused with the\n"
-      "first offending face, edge or vertex named."};
+      "first offending face, edge or vertex named.\n\n"
+      "--method delaunay2d (format 4, thesis chapter 5) is for flat triangle meshes: a planar\n"
+      "mesh (all z equal) or a 2.5D terrain / height field (TIN: triangulated in x,y, each\n"
+      "vertex carrying its own z). It stores the vertices (border loops first) and the edge\n"
+      "flips that turn the mesh into the constrained Delaunay triangulation of its vertices, so\n"
+      "a Delaunay mesh costs almost nothing. x and y must sit exactly on a decimal or binary\n"
+      "grid of at most 2^28 steps (e.g. files written with fixed decimals), or use -q BITS\n"
+      "(at most 28); otherwise, or if the mesh needs too many flips, the default polygon coder\n"
+      "is used and a warning says why. Refused with the problem named: non-triangles,\n"
+      "duplicate (x,y) points, zero-area (vertical) faces, folds and overhangs (mixed\n"
+      "orientation), overlaps, non-manifold edges or vertices. Renumbered: vertices come back\n"
+      "as border loops, then interior vertices in a space-filling-curve order, then unused\n"
+      "ones; triangles in the decoder's order, each the same oriented cycle."};
   app.require_subcommand(1);
   app.add_flag("-q,--quiet", g_quiet, "print nothing but errors");
   std::string in, out, dir;
@@ -320,6 +360,11 @@ int main(int argc, char** argv) {
                 "coordinate moves at most half a step. Default: lossless")
       ->check(CLI::Range(1, 30));
   c->add_flag("-f,--force", force, "overwrite an existing output");
+  const std::map<std::string, Method> methods{{"polygon", Method::kPolygon}, {"delaunay2d", Method::kDelaunay2D}};
+  c->add_option("--method", opt.method,
+                "polygon (default): any quad-dominant polygon mesh; delaunay2d: a planar or 2.5D "
+                "(terrain) triangle mesh by constrained-Delaunay flips (see below)")
+      ->transform(CLI::CheckedTransformer(methods, CLI::ignore_case));
   auto* d = app.add_subcommand("decompress", ".qz -> OBJ");
   d->add_option("input", in, "input .qz")->required()->check(CLI::ExistingFile);
   d->add_option("-o,--output", out, "output OBJ, or binary PLY if it ends in .ply (default: input with .obj)");
@@ -327,6 +372,8 @@ int main(int argc, char** argv) {
   auto* v = app.add_subcommand("verify", "compress and decompress in memory; exit 0 only if identical");
   v->add_option("input", in, "input OBJ")->required()->check(CLI::ExistingFile);
   v->add_option("--format", opt.format, "format to round-trip through (1, 2 or 3)")->check(CLI::Range(1, 3));
+  v->add_option("--method", opt.method, "polygon (default) or delaunay2d, as for compress")
+      ->transform(CLI::CheckedTransformer(methods, CLI::ignore_case));
   v->add_option("-q,--quantize", opt.quantization_bits,
                 "round-trip with positions quantized to BITS; prints the largest error measured")
       ->check(CLI::Range(1, 30));
