@@ -1,13 +1,16 @@
 // Fuzz target: encode-decode round trip with exact comparison, on a mesh built from the input:
 // byte 0 picks the builder (a polygon soup, which the encoder mostly refuses, or a voxel
 // surface grown from the input's bits with faces deleted and quads split into triangles by
-// later bits, which is always a manifold). Every format and a quantized variant must round-trip or be refused cleanly.
+// later bits, which is always a manifold, or a planar triangulation for --method delaunay2d:
+// a jittered grid with holes and random flips). Every format, delaunay2d and a quantized
+// variant must round-trip or be refused cleanly.
 #include <cmath>
 #include <cstdint>
 #include <cstdlib>
 #include <random>
 
 #include "obj.h"
+#include "planar_meshes.h"
 #include "random_meshes.h"
 
 using namespace quadzip;
@@ -38,8 +41,26 @@ Mesh voxels(const uint8_t* d, size_t n) {
   return gen::relabel(rng, m);
 }
 
-void check(const Mesh& m, uint32_t format, uint32_t bits) {
+// A valid planar triangulation (grid cells removed by input bits, random flips), or, with a
+// byte's low bit set, the same mesh with a few vertices moved by the input (mostly refused).
+Mesh planar_mesh(const uint8_t* d, size_t n) {
+  std::seed_seq seq(d, d + n);
+  std::mt19937 rng(seq);
+  const int k = n ? 2 + d[0] % 14 : 4;
+  gen2d::Planar m = gen2d::grid(rng, k, 64, n > 1 ? d[1] % 16 : 0, true, [&](int x, int y) {
+    const size_t bit = size_t(y * k + x);
+    return !(n > 2 + bit / 8 && bit > 0 && ((d[2 + bit / 8] >> (bit % 8)) & 1) && (bit % 5 == 0));
+  });
+  gen2d::random_flips(rng, m, n > 2 ? d[2] % 64 : 0);
+  if (n > 3 && (d[3] & 1))
+    for (size_t i = 4; i + 2 < n && i < 40; i += 3) m.pts[d[i] % m.pts.size()] = {d[i + 1] * 4, d[i + 2] * 4};
+  return gen2d::to_mesh(rng, m, n > 1 && (d[1] & 16), gen2d::Coords::kIntegers, n > 2 ? d[2] % 3 : 0);
+}
+
+void check(const Mesh& m, uint32_t format, uint32_t bits, Method method = Method::kPolygon) {
   EncodeOptions opt;
+  opt.method = method;
+  opt.allow_fallback = (bits & 1) != 0;
   opt.format = format;
   opt.quantization_bits = bits;
   EncodeReport rep;
@@ -60,8 +81,16 @@ void check(const Mesh& m, uint32_t format, uint32_t bits) {
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   if (size == 0) return 0;
+  if ((data[0] & 3) == 2) {
+    const Mesh m = planar_mesh(data + 1, size - 1);
+    check(m, 3, 0, Method::kDelaunay2D);
+    check(m, 3, 1 + data[0] % 28, Method::kDelaunay2D);
+    check(m, 3, 0);
+    return 0;
+  }
   const Mesh m = data[0] & 1 ? voxels(data + 1, size - 1) : soup(data + 1, size - 1);
   for (uint32_t f = 1; f <= 3; ++f) check(m, f, 0);  // format 1 refuses polygons cleanly
   check(m, 3, 1 + data[0] % 30);
+  check(m, 3, 0, Method::kDelaunay2D);  // almost always refused as not planar
   return 0;
 }

@@ -87,5 +87,25 @@ check "export-thesis torus handles" bash -c "'$QZ' -q export-thesis '$W/torus.ob
 check "decompress to PLY, compress from PLY" bash -c "'$QZ' -q decompress '$W/holes.qz' -o '$W/holes.ply' && head -c 4 '$W/holes.ply' | grep -q ply && '$QZ' -q compress '$W/holes.ply' -o '$W/holes2.qz' && '$QZ' -q decompress '$W/holes2.qz' -o '$W/holes2.obj' && python3 '$TOOLS/mesh_compare.py' '$W/holes.obj' '$W/holes2.obj' --all-vertices"
 check "--help teaches" bash -c "'$QZ' --help | grep -q 'vertex order'"
 
+# --method delaunay2d (format 4): planar and 2.5D triangle meshes, checked by mesh_compare.py.
+planar() { python3 "$SRC/tests/planar_obj.py" "$@"; }
+planar jgrid 30 1 "$W/pj.obj"; planar holes 24 2 "$W/ph.obj"; planar terrain 20 3 "$W/pt.obj"
+planar clockwise 12 4 "$W/pc.obj"; planar quads 4 5 "$W/pq.obj"
+for m in pj ph pt pc; do
+  check "delaunay2d compress $m" bash -c "'$QZ' -q compress --method delaunay2d '$W/$m.obj' -o '$W/$m.qz' && '$QZ' info --json '$W/$m.qz' | grep -q '\"format_version\": \"4.0\"'"
+  check "delaunay2d decompress $m" "$QZ" -q decompress "$W/$m.qz" -o "$W/$m.back.obj"
+  check "delaunay2d mesh_compare $m" python3 "$TOOLS/mesh_compare.py" "$W/$m.obj" "$W/$m.back.obj" --all-vertices
+  check "delaunay2d verify $m" "$QZ" -q verify --method delaunay2d "$W/$m.obj"
+done
+check "delaunay2d info --json flips" bash -c "'$QZ' info --json '$W/pj.qz' | python3 -c 'import json,sys; d=json.load(sys.stdin); assert d[\"method\"]==\"delaunay2d\" and d[\"flips\"]>0 and d[\"bytes_connectivity\"]>0, d; assert d[\"bytes_total\"]==d[\"bytes_container\"]+d[\"bytes_connectivity\"]+d[\"bytes_geometry\"], d'"
+check "delaunay2d quantized" bash -c "'$QZ' verify --method delaunay2d -q 16 '$W/pt.obj' | grep -q 'quantized to 16 bits'"
+check "delaunay2d refuses quads by name" expect_exit 1 "pq.obj:[0-9]+: face 1 has 4 corners; --method delaunay2d codes triangle meshes only" "$QZ" compress --method delaunay2d "$W/pq.obj" -o "$W/pq.qz"
+check "delaunay2d refuses a vertical face by name" expect_exit 1 "tet.obj:6: face 2 has zero area in x,y" "$QZ" compress --method delaunay2d "$W/tet.obj" -o "$W/tet4.qz"
+check "no output after delaunay2d failure" bash -c "! ls '$W' | grep -qE '^(pq|tet4).qz'"
+# Floats of a wide dynamic range sit on no grid of 2^28 steps.
+printf 'v 1e-7 0 0\nv 1000.3333 0 0\nv 0 1000.7777 0\nv 1000.1111 1000.9999 0\nf 1 2 3\nf 2 4 3\n' > "$W/offgrid.obj"
+check "delaunay2d falls back off the grid with a warning" expect_exit 0 "warning: .*instead of delaunay2d: x and y are not on a decimal or binary grid" "$QZ" compress --method delaunay2d "$W/offgrid.obj" -o "$W/offgrid.qz"
+check "--help explains delaunay2d" bash -c "'$QZ' --help | grep -q 'constrained Delaunay triangulation' && '$QZ' compress --help | grep -q 'delaunay2d'"
+
 echo "cli: $pass passed, $fail failed"
 [ "$fail" = 0 ]

@@ -155,7 +155,7 @@ TEST(Corrupt, HeaderErrorsHaveTheirOwnCodes) {
   t[0] = 'X';
   EXPECT_EQ(decode(t).status().code, Error::kBadMagic);
   t = s;
-  t[4] = 4;  // major version 4
+  t[4] = uint8_t(kFormatMajor + 1);  // a major version from the future
   EXPECT_EQ(decode(t).status().code, Error::kUnsupportedVersion);
   t[4] = 0;
   EXPECT_EQ(decode(t).status().code, Error::kUnsupportedVersion);

@@ -6,8 +6,9 @@
 // crash, a hang or an allocation larger than a small multiple of the input size.
 //
 // Vertex renumbering: the decoder emits vertices in the codec's conquest order and faces in
-// conquest order, each rotated to start at its gate corner. EncodeReport::vertex_order and
-// face_order say exactly how the decoded mesh maps back to the input.
+// conquest order, each rotated to start at its gate corner (Method::kDelaunay2D: border loops,
+// interior vertices in Hilbert order, unused vertices; triangles in the decoder's order).
+// EncodeReport::vertex_order and face_order say exactly how the decoded mesh maps back.
 #pragma once
 
 #include <cstddef>

@@ -373,7 +373,14 @@ Result<std::vector<uint8_t>> encode_planar(const Mesh& mesh, uint32_t bits, Plan
   std::string why;
   if (!(bits ? quantized_grid(mesh, bits, g, xy, why) : lossless_grid(mesh, g, xy, why)))
     return make_error(Error::kTooLarge, why);
-  QZ_TRY_ASSIGN(prep, prepare(mesh, xy));
+  auto prepared = prepare(mesh, xy);
+  if (!prepared.ok()) {
+    if (!bits) return prepared.status();
+    Status s = prepared.status();  // quantization can merge, flatten or fold what was valid
+    s.message = "after quantizing x,y to " + std::to_string(bits) + " bits: " + s.message + "; try more bits";
+    return s;
+  }
+  Prepared& prep = prepared.value();
   const uint32_t m = prep.triangulated;
 
   // z: one value for all, or per vertex (order-preserving float bits, or the x,y step).

@@ -1,4 +1,4 @@
-// Method DELAUNAY2D (container major 4, docs/FORMAT.md section 8): a planar or 2.5D triangle
+// Method DELAUNAY2D (container major 4, docs/FORMAT.md section 7): a planar or 2.5D triangle
 // mesh as its vertices (border loops first) plus the Lawson flips that turn it into the
 // constrained Delaunay triangulation of those vertices; the decoder rebuilds that CDT and
 // replays the flips backwards.
