@@ -321,6 +321,43 @@ TEST(Delaunay2D, LosslessFallsBackOffGridAndRefusesWhenAskedNotTo) {
   EXPECT_FALSE(io::compare_roundtrip(mesh, dec.value(), rep).has_value());
 }
 
+// The double chain (design/delaunay2d.md section 4): two convex chains of k points triangulated
+// by two fans need exactly k(k-1)/2 flips in k-1 rounds; beyond the cap 16 m + 1024 the encoder
+// falls back to the polygon coder (or refuses when told not to).
+Planar double_chain(int k, int64_t w, int64_t h) {
+  Planar m;
+  const double mid = (k - 1) / 2.0;
+  for (int i = 0; i < k; ++i) m.pts.push_back({2 * i * w, -int64_t((i - mid) * (i - mid))});
+  for (int i = 0; i < k; ++i) m.pts.push_back({(2 * i + 1) * w, h + int64_t((i - mid) * (i - mid))});
+  for (int j = 0; j + 1 < k; ++j) m.tris.insert(m.tris.end(), {0u, uint32_t(k + j + 1), uint32_t(k + j)});
+  for (int i = 0; i + 1 < k; ++i) m.tris.insert(m.tris.end(), {uint32_t(i), uint32_t(i + 1), uint32_t(2 * k - 1)});
+  return m;
+}
+
+TEST(Delaunay2D, QuadraticFlipsAreCappedWithFallback) {
+  std::mt19937 rng(14);
+  for (int k : {5, 12, 20, 40}) {
+    const Trip t = round_trip(to_mesh(rng, double_chain(k, 1000, 3000), false, Coords::kIntegers));
+    EXPECT_TRUE(t.ok) << k;
+    EXPECT_EQ(t.report.flips, uint64_t(k) * (k - 1) / 2) << k;
+    EXPECT_EQ(t.report.rounds, uint32_t(k - 1)) << k;
+  }
+  const Mesh big = to_mesh(rng, double_chain(120, 1000, 30000), false, Coords::kIntegers);
+  auto refused = encode(big, delaunay_options());
+  ASSERT_FALSE(refused.ok());
+  EXPECT_EQ(refused.status().code, Error::kTooLarge);
+  EXPECT_NE(refused.status().message.find("cap"), std::string::npos) << refused.status().message;
+  EncodeOptions lenient = delaunay_options();
+  lenient.allow_fallback = true;
+  EncodeReport rep;
+  auto enc = encode(big, lenient, &rep);
+  ASSERT_TRUE(enc.ok());
+  EXPECT_EQ(rep.format, 3u);
+  auto dec = decode(enc.value());
+  ASSERT_TRUE(dec.ok());
+  EXPECT_FALSE(io::compare_roundtrip(big, dec.value(), rep).has_value());
+}
+
 // ---- refusals -------------------------------------------------------------------------------
 
 Status refusal(const Mesh& m) {

@@ -30,7 +30,7 @@ namespace {
 using entropy::DecodeIo;
 using entropy::EncodeIo;
 
-constexpr uint8_t kFlagClockwise = 1, kFlagIndexRule = 2, kFlagHasZ = 4;
+constexpr uint8_t kFlagClockwise = 1, kFlagIndexRule = 2, kFlagHasZ = 4, kFlagLinear = 32;
 constexpr int64_t kGridLimit = int64_t{1} << kCoordBits;
 constexpr int64_t kZLimit = int64_t{1} << 40;
 
@@ -336,23 +336,27 @@ std::array<uint32_t, 3> sorted_key(uint32_t a, uint32_t b, uint32_t c) {
 
 // ---- positions -----------------------------------------------------------------------------
 
+// Each vertex predicted from the one before it in stream order (`linear`: extrapolated from the
+// two before it, which makes the constant steps of regular grids cost nothing).
 template <class Io>
-bool code_positions(Io& io, std::vector<int64_t>& v, uint64_t n, bool quantized_z) {
+bool code_positions(Io& io, std::vector<int64_t>& v, uint64_t n, bool quantized_z, bool linear) {
   auto models = std::make_unique<geom::ResidualModels>();
-  int64_t prev[3] = {0, 0, 0};
+  int64_t prev[3] = {0, 0, 0}, step[3] = {0, 0, 0};
   if constexpr (!Io::kEncoding) v.clear(), v.reserve(3 * std::min<uint64_t>(n, 1u << 20));
   for (uint64_t i = 0; i < n; ++i) {
     if constexpr (!Io::kEncoding)
       if ((i & 1023) == 0 && io.rc.overrun() > 8) return false;
-    int64_t e[3] = {0, 0, 0};
+    int64_t e[3] = {0, 0, 0}, pred[3];
+    for (int a = 0; a < 3; ++a) pred[a] = prev[a] + (linear ? step[a] : 0);  // |pred| < 2^42
     if constexpr (Io::kEncoding)
-      for (int a = 0; a < 3; ++a) e[a] = v[3 * i + a] - prev[a];
+      for (int a = 0; a < 3; ++a) e[a] = v[3 * i + a] - pred[a];
     if (!geom::code_residual(io, *models, e)) return false;
     for (int a = 0; a < 3; ++a) {
-      const int64_t x = prev[a] + e[a];  // |prev| <= 2^40, |e| < 2^62: no overflow
+      const int64_t x = pred[a] + e[a];  // |e| < 2^62: no overflow
       const bool ok = a < 2 ? (x >= 0 && x < kGridLimit)
                             : (quantized_z ? (x > -kZLimit && x < kZLimit) : (x >= 0 && x <= 0xffffffffll));
       if (!ok) return false;
+      step[a] = x - prev[a];
       prev[a] = x;
       if constexpr (!Io::kEncoding) v.push_back(x);
     }
@@ -387,6 +391,47 @@ Result<std::vector<uint8_t>> encode_planar(const Mesh& mesh, uint32_t bits, Plan
   const float* pos = mesh.positions.data();
   bool has_z = false;
   for (uint32_t i = 1; i < n && !has_z; ++i) has_z = geom::float_bits(pos[3 * i + 2]) != geom::float_bits(pos[2]);
+
+  // Positions: interior vertices in Hilbert order or row by row (regular grids), each with the
+  // previous-vertex or the linear predictor; the smallest of the four is kept. The decoder
+  // needs neither choice but the predictor bit: it reads vertices in stream order.
+  const auto position_values = [&](const std::vector<uint32_t>& order, std::vector<int64_t>& values) -> bool {
+    values.assign(3ull * n, 0);
+    for (uint32_t i = 0; i < n; ++i) {
+      const uint32_t s = order[i];
+      values[3 * i] = xy[s].x, values[3 * i + 1] = xy[s].y;
+      if (!has_z) continue;
+      if (bits) {
+        const double q = std::nearbyint((double(pos[3 * s + 2]) - g.z0) / double(g.step));
+        if (!(std::fabs(q) < double(kZLimit))) return false;
+        values[3 * i + 2] = int64_t(q);
+      } else {
+        values[3 * i + 2] = geom::ord(pos[3 * s + 2]);
+      }
+    }
+    return true;
+  };
+  std::vector<uint8_t> geo_bytes;
+  bool linear = false;
+  {
+    std::vector<uint32_t> rows = prep.order;
+    const size_t loop_end = std::accumulate(prep.loop_sizes.begin(), prep.loop_sizes.end(), size_t{0});
+    std::sort(rows.begin() + loop_end, rows.begin() + m, [&](uint32_t a, uint32_t b) {
+      return xy[a].y != xy[b].y ? xy[a].y < xy[b].y : xy[a].x < xy[b].x;
+    });
+    const std::vector<uint32_t>* best_order = nullptr;
+    std::vector<int64_t> values;
+    for (const std::vector<uint32_t>* order : {&prep.order, &rows}) {
+      if (!position_values(*order, values)) return make_error(Error::kTooLarge, "z spans too many quantization steps");
+      for (bool lin : {false, true}) {
+        EncodeIo io;
+        code_positions(io, values, n, bits != 0, lin);
+        std::vector<uint8_t> bytes = io.rc.finish();
+        if (!best_order || bytes.size() < geo_bytes.size()) geo_bytes = std::move(bytes), linear = lin, best_order = order;
+      }
+    }
+    if (best_order != &prep.order) prep.order = *best_order;
+  }
 
   // Stream numbering.
   std::vector<uint32_t> rank(n);
@@ -457,27 +502,10 @@ Result<std::vector<uint8_t>> encode_planar(const Mesh& mesh, uint32_t bits, Plan
   if (!same) return make_error(Error::kCorrupt, "internal error: the flip rounds did not reproduce the mesh");
   const std::vector<uint8_t> flip_bytes = flips.empty() ? std::vector<uint8_t>{} : flip_io.rc.finish();
 
-  // Positions in stream order.
-  std::vector<int64_t> values(3ull * n);
-  for (uint32_t i = 0; i < n; ++i) {
-    const uint32_t s = prep.order[i];
-    values[3 * i] = xy[s].x, values[3 * i + 1] = xy[s].y;
-    if (!has_z) continue;
-    if (bits) {
-      const double q = std::nearbyint((double(pos[3 * s + 2]) - g.z0) / double(g.step));
-      if (!(std::fabs(q) < double(kZLimit))) return make_error(Error::kTooLarge, "z spans too many quantization steps");
-      values[3 * i + 2] = int64_t(q);
-    } else {
-      values[3 * i + 2] = geom::ord(pos[3 * s + 2]);
-    }
-  }
-  EncodeIo geo_io;
-  code_positions(geo_io, values, n, bits != 0);
-  const std::vector<uint8_t> geo_bytes = geo_io.rc.finish();
-
   core::ByteWriter w;
   w.varint(n);
-  w.u8(uint8_t((prep.clockwise ? kFlagClockwise : 0) | (has_z ? kFlagHasZ : 0) | (uint8_t(g.kind) << 3)));
+  w.u8(uint8_t((prep.clockwise ? kFlagClockwise : 0) | (has_z ? kFlagHasZ : 0) | (uint8_t(g.kind) << 3) |
+               (linear ? kFlagLinear : 0)));
   w.varint(prep.loop_sizes.size());
   for (uint32_t k : prep.loop_sizes) w.varint(k);
   w.varint(n - m);
@@ -523,7 +551,7 @@ Result<Mesh> decode_planar(std::span<const uint8_t> section, PlanarReport* info)
   const uint64_t loops = r.varint();
   if (!r.ok()) return make_error(Error::kTruncated, "delaunay2d header truncated");
   if (n >= (uint64_t{1} << 31)) return make_error(Error::kCorrupt, "vertex count out of range");
-  if (flags & ~uint8_t(kFlagClockwise | kFlagIndexRule | kFlagHasZ | (3 << 3)))
+  if (flags & ~uint8_t(kFlagClockwise | kFlagIndexRule | kFlagHasZ | (3 << 3) | kFlagLinear))
     return make_error(Error::kCorrupt, "unknown delaunay2d flags");
   if (flags & kFlagIndexRule) return make_error(Error::kUnsupportedVersion, "the index tie-break rule is not supported");
   const uint8_t kind = (flags >> 3) & 3;
@@ -571,7 +599,7 @@ Result<Mesh> decode_planar(std::span<const uint8_t> section, PlanarReport* info)
   std::vector<int64_t> values;
   {
     DecodeIo io(r.bytes(geo_size));
-    if (!code_positions(io, values, n, g.kind == Grid::kQuantized) || io.failed || io.rc.overrun() > 8)
+    if (!code_positions(io, values, n, g.kind == Grid::kQuantized, flags & kFlagLinear) || io.failed || io.rc.overrun() > 8)
       return make_error(values.size() < 3 * n ? Error::kTruncated : Error::kCorrupt, "delaunay2d positions corrupt or truncated");
   }
   const size_t geometry_end = r.position();
