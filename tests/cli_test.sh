@@ -107,5 +107,12 @@ printf 'v 1e-7 0 0\nv 1000.3333 0 0\nv 0 1000.7777 0\nv 1000.1111 1000.9999 0\nf
 check "delaunay2d falls back off the grid with a warning" expect_exit 0 "warning: .*instead of delaunay2d: x and y are not on a decimal or binary grid" "$QZ" compress --method delaunay2d "$W/offgrid.obj" -o "$W/offgrid.qz"
 check "--help explains delaunay2d" bash -c "'$QZ' --help | grep -q 'constrained Delaunay triangulation' && '$QZ' compress --help | grep -q 'delaunay2d'"
 
+# Folder mode: every mesh of a folder on several threads, a summary, exit 1 naming each failure.
+mkdir -p "$W/batch/in/sub"; cp "$W/cube.obj" "$W/batch/in/"; cp "$W/holes.obj" "$W/batch/in/sub/"
+printf 'v 0 0 0\nv 1 0 x\n' > "$W/batch/in/broken.obj"
+check "batch compress: exit 1, failure named, others written" bash -c "'$QZ' compress '$W/batch/in' -o '$W/batch/qz' --threads 2 > '$W/batch/sum' 2> '$W/batch/err'; test \$? = 1 && grep -q 'broken.obj:2: bad vertex coordinate' '$W/batch/err' && grep -q '1 of 3 files failed' '$W/batch/err' && grep -q '2 of 3 files ok' '$W/batch/sum' && test -s '$W/batch/qz/cube.qz' && test -s '$W/batch/qz/sub/holes.qz' && test ! -e '$W/batch/qz/broken.qz'"
+check "batch decompress round trip" bash -c "'$QZ' -q decompress '$W/batch/qz' -o '$W/batch/back' && python3 '$TOOLS/mesh_compare.py' '$W/holes.obj' '$W/batch/back/sub/holes.obj' --all-vertices"
+check "batch -o must be a folder" expect_exit 1 "must name a folder" "$QZ" compress "$W/batch/in" -o "$W/cube.obj"
+
 echo "cli: $pass passed, $fail failed"
 [ "$fail" = 0 ]

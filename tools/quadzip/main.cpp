@@ -9,6 +9,10 @@
 #include <map>
 #include <string>
 
+#include <thread>
+#include <unistd.h>
+
+#include "batch.h"
 #include "obj.h"
 #include "quadzip/quadzip.h"
 
@@ -79,34 +83,114 @@ std::vector<uint8_t> encode_or_fail(const std::string& in, const io::ObjFile& ob
   return std::move(enc).value();
 }
 
-int cmd_compress(const std::string& in, std::string out, bool force, const EncodeOptions& opt) {
+// A stage note on stderr for long jobs ("reading", "encoding", ...), only on a terminal.
+struct Stage {
+  bool on;
+  explicit Stage(bool enabled) : on(enabled && !g_quiet && isatty(fileno(stderr))) {}
+  void operator()(const std::string& what) const {
+    if (on) std::fprintf(stderr, "\r\033[K%s...", what.c_str()), std::fflush(stderr);
+  }
+  ~Stage() {
+    if (on) std::fprintf(stderr, "\r\033[K"), std::fflush(stderr);
+  }
+};
+
+constexpr uintmax_t kLongJobBytes = 32u << 20;  // inputs from which the stages are shown
+
+uintmax_t file_size_or_0(const std::string& path) {
+  std::error_code ec;
+  const uintmax_t n = fs::file_size(path, ec);
+  return ec ? 0 : n;
+}
+
+cli::BatchResult compress_file(const std::string& in, std::string out, bool force, const EncodeOptions& opt,
+                               bool show_stages) {
   if (out.empty()) out = default_output(in, ".qz");
+  cli::BatchResult r;
+  r.in_bytes = file_size_or_0(in);
+  const Stage stage(show_stages && r.in_bytes >= kLongJobBytes);
+  stage("reading " + in);
   io::ObjFile obj = load_obj(in);
+  stage("compressing " + std::to_string(obj.mesh.face_count()) + " faces");
   EncodeReport rep;
   std::vector<uint8_t> enc = encode_or_fail(in, obj, opt, rep);
+  stage("writing " + out);
   write_out(out, as_text(enc), force);
-  if (!g_quiet)
+  r.ok = true, r.out_bytes = enc.size(), r.vertices = obj.mesh.vertex_count(), r.faces = obj.mesh.face_count();
+  if (!g_quiet && show_stages)
     std::printf("%s -> %s: %zu vertices, %zu faces, %zu bytes (format %u; connectivity %zu B = "
                 "%.3f bpv, geometry %zu B)%s\n",
                 in.c_str(), out.c_str(), obj.mesh.vertex_count(), obj.mesh.face_count(),
                 rep.bytes_total, rep.format, rep.bytes_connectivity,
                 bpv(rep.bytes_connectivity, obj.mesh.vertex_count()), rep.bytes_geometry,
                 rep.format == 4 ? (", " + std::to_string(rep.flips) + " flips").c_str() : "");
-  return 0;
+  return r;
 }
 
-int cmd_decompress(const std::string& in, std::string out, bool force) {
+cli::BatchResult decompress_file(const std::string& in, std::string out, bool force, bool show_stages) {
   if (out.empty()) out = default_output(in, ".obj");
+  cli::BatchResult r;
+  r.in_bytes = file_size_or_0(in);
+  const Stage stage(show_stages && r.in_bytes >= kLongJobBytes / 16);
+  stage("decompressing " + in);
   auto mesh = decode(load_bytes(in));
   if (!mesh.ok()) throw Failure{in + ": " + mesh.status().message};
   const bool ply = fs::path(out).extension() == ".ply";
   if (ply)
     for (size_t f = 0; f < mesh.value().face_count(); ++f)
       if (mesh.value().face_degree(f) > 255) throw Failure{out + ": a face has more than 255 corners; write OBJ"};
-  write_out(out, ply ? io::write_ply(mesh.value()) : io::write_obj(mesh.value()), force);
-  if (!g_quiet)
+  stage("writing " + out);
+  const std::string text = ply ? io::write_ply(mesh.value()) : io::write_obj(mesh.value());
+  write_out(out, text, force);
+  r.ok = true, r.out_bytes = text.size(), r.vertices = mesh.value().vertex_count(), r.faces = mesh.value().face_count();
+  if (!g_quiet && show_stages)
     std::printf("%s -> %s: %zu vertices, %zu faces\n", in.c_str(), out.c_str(),
                 mesh.value().vertex_count(), mesh.value().face_count());
+  return r;
+}
+
+// Every mesh file of a folder (OBJ, PLY; or .qz), in parallel, into out_dir (default: the
+// same folder), with a summary table; exit 1 if any file failed, each failure named.
+int cmd_batch(bool compressing, const std::string& dir, std::string out_dir, bool force, const EncodeOptions& opt,
+              unsigned threads) {
+  if (out_dir.empty()) out_dir = dir;
+  if (fs::exists(out_dir) && !fs::is_directory(out_dir))
+    throw Failure{out_dir + ": the input is a folder, so -o must name a folder"};
+  const auto jobs = compressing ? cli::batch_jobs(dir, out_dir, {".obj", ".ply"}, ".qz")
+                                : cli::batch_jobs(dir, out_dir, {".qz"}, ".obj");
+  if (jobs.empty()) throw Failure{dir + ": no " + std::string(compressing ? ".obj or .ply" : ".qz") + " files in this folder"};
+  if (threads == 0) threads = std::max(1u, std::thread::hardware_concurrency());
+  const bool progress = !g_quiet && isatty(fileno(stderr));
+  const auto results = cli::run_batch(jobs, threads, progress, [&](const cli::BatchJob& j) {
+    std::error_code ec;
+    fs::create_directories(j.out.parent_path(), ec);
+    try {
+      return compressing ? compress_file(j.in.string(), j.out.string(), force, opt, false)
+                         : decompress_file(j.in.string(), j.out.string(), force, false);
+    } catch (const Failure& f) {
+      cli::BatchResult r;
+      r.error = f.message;
+      return r;
+    }
+  });
+  if (!g_quiet) cli::print_batch_summary(stdout, jobs, results);
+  int failed = 0;
+  for (const auto& r : results)
+    if (!r.ok) ++failed, std::fprintf(stderr, "quadzip: error: %s\n", r.error.c_str());
+  if (failed) std::fprintf(stderr, "quadzip: error: %d of %zu files failed\n", failed, jobs.size());
+  return failed ? 1 : 0;
+}
+
+int cmd_compress(const std::string& in, const std::string& out, bool force, const EncodeOptions& opt,
+                 unsigned threads) {
+  if (fs::is_directory(in)) return cmd_batch(true, in, out, force, opt, threads);
+  compress_file(in, out, force, opt, true);
+  return 0;
+}
+
+int cmd_decompress(const std::string& in, const std::string& out, bool force, unsigned threads) {
+  if (fs::is_directory(in)) return cmd_batch(false, in, out, force, {}, threads);
+  decompress_file(in, out, force, true);
   return 0;
 }
 
@@ -318,6 +402,7 @@ int main(int argc, char** argv) {
       "  quadzip compress mesh.obj -o mesh.qz      compress an OBJ mesh (lossless)\n"
       "  quadzip compress -q 14 mesh.obj           quantize positions to 14 bits (lossy)\n"
       "  quadzip decompress mesh.qz -o back.obj    restore it\n"
+      "  quadzip compress scans/ -o packed/        every .obj/.ply of a folder, on all cores\n"
       "  quadzip verify mesh.obj                   round trip in memory, compare, print sizes\n"
       "  quadzip info mesh.obj | mesh.qz [--json]  topology report, or stream facts\n"
       "  quadzip quadify tris.obj -o quads.obj     thesis 4.1.1: any polygons -> quads\n\n"
@@ -353,8 +438,15 @@ int main(int argc, char** argv) {
                 "3 (default): entropy-coded connectivity and positions; 2: raw float32 positions; "
                 "1: the thesis's stream (4-bit opcodes, handle records, Wrap&Zip)")
       ->check(CLI::Range(1, 3));
-  c->add_option("input", in, "input OBJ (a quad-dominant polygon mesh)")->required()->check(CLI::ExistingFile);
-  c->add_option("-o,--output", out, "output .qz (default: input with .qz)");
+  unsigned threads = 0;
+  c->add_option("input", in, "input OBJ or PLY (a quad-dominant polygon mesh), or a folder: every .obj and .ply "
+                             "below it, in parallel, with a summary table")
+      ->required()
+      ->check(CLI::ExistingPath);
+  c->add_option("-o,--output", out, "output .qz (default: input with .qz); for a folder, the output folder "
+                                    "(default: next to each input)");
+  c->add_option("--threads", threads, "files compressed at once in folder mode (default: all cores)")
+      ->check(CLI::Range(1, 1024));
   c->add_option("-q,--quantize", opt.quantization_bits,
                 "quantize positions to BITS (1..30) on the bounding box's largest side; each "
                 "coordinate moves at most half a step. Default: lossless")
@@ -366,8 +458,11 @@ int main(int argc, char** argv) {
                 "(terrain) triangle mesh by constrained-Delaunay flips (see below)")
       ->transform(CLI::CheckedTransformer(methods, CLI::ignore_case));
   auto* d = app.add_subcommand("decompress", ".qz -> OBJ");
-  d->add_option("input", in, "input .qz")->required()->check(CLI::ExistingFile);
-  d->add_option("-o,--output", out, "output OBJ, or binary PLY if it ends in .ply (default: input with .obj)");
+  d->add_option("input", in, "input .qz, or a folder: every .qz below it, in parallel")->required()->check(CLI::ExistingPath);
+  d->add_option("-o,--output", out, "output OBJ, or binary PLY if it ends in .ply (default: input with .obj); for a "
+                                    "folder, the output folder");
+  d->add_option("--threads", threads, "files decompressed at once in folder mode (default: all cores)")
+      ->check(CLI::Range(1, 1024));
   d->add_flag("-f,--force", force, "overwrite an existing output");
   auto* v = app.add_subcommand("verify", "compress and decompress in memory; exit 0 only if identical");
   v->add_option("input", in, "input OBJ")->required()->check(CLI::ExistingFile);
@@ -400,8 +495,8 @@ int main(int argc, char** argv) {
     return 2;
   }
   try {
-    if (*c) return cmd_compress(in, out, force, opt);
-    if (*d) return cmd_decompress(in, out, force);
+    if (*c) return cmd_compress(in, out, force, opt, threads);
+    if (*d) return cmd_decompress(in, out, force, threads);
     if (*v) return cmd_verify(in, opt);
     if (*i) return cmd_info(in, json);
     if (*t) return cmd_export_thesis(in, dir, force);
