@@ -18,6 +18,7 @@ import statistics, sys, platform, subprocess
 rows = [l.rstrip("\n").split("\t") for l in open(sys.argv[1]) if l.strip()]
 cpu = next((l.split(":", 1)[1].strip() for l in open("/proc/cpuinfo") if l.startswith("model name")), "?")
 print("# Benchmarks\n")
+print("Method delaunay2d (format 4) has its own page: docs/BENCHMARKS_DELAUNAY2D.md (`bash bench/run_delaunay2d.sh`).\n")
 print("## Connectivity: quadzip format 1 and 2, bzip2 of the thesis's codes, Draco 1.5.5\n")
 print(f"Made by `bash {sys.argv[2].strip()}` on {cpu}, {subprocess.getoutput('nproc')} cores "
       "(timings are noisy on this shared machine; compare ratios within one run).\n")
