@@ -44,6 +44,7 @@ add_library(quadzip
   src/geometry/manifold_check.cpp
   src/mesh/topology.cpp
   src/mesh/quadify.cpp
+  src/attributes/corner_attributes.cpp
   src/planar/cdt.cpp
   src/planar/planar_codec.cpp
   src/container.cpp

@@ -64,6 +64,29 @@ std::optional<std::string> compare_roundtrip(const Mesh& a, const Mesh& b, const
   }
   if (canonical(a, nullptr) != canonical(b, &r.vertex_order))
     return std::string("face sets differ as oriented cyclic sequences");
+  // Per-corner attributes: every corner keeps exactly its value (or its absence).
+  const struct {
+    const std::vector<float>&va, &vb;
+    const std::vector<uint32_t>&ia, &ib;
+    int dim;
+    const char* name;
+  } attrs[] = {{a.texcoords, b.texcoords, a.texcoord_indices, b.texcoord_indices, 2, "texture coordinate"},
+               {a.normals, b.normals, a.normal_indices, b.normal_indices, 3, "normal"}};
+  for (const auto& at : attrs) {
+    if (at.ia.empty() != at.ib.empty()) return std::string(at.name) + "s appeared or vanished";
+    if (at.ia.empty()) continue;
+    if (at.va.size() != at.vb.size()) return std::string(at.name) + " table size changed";
+    for (size_t f = 0; f < b.face_count(); ++f) {
+      auto [of, rot] = r.face_order[f];
+      const uint32_t deg = a.face_degree(of);
+      for (uint32_t i = 0; i < deg; ++i) {
+        const uint32_t ea = at.ia[a.face_offsets[of] + (rot + i) % deg], eb = at.ib[b.face_offsets[f] + i];
+        if ((ea == kNoAttribute) != (eb == kNoAttribute) ||
+            (ea != kNoAttribute && std::memcmp(&at.va[size_t{ea} * at.dim], &at.vb[size_t{eb} * at.dim], 4 * at.dim) != 0))
+          return std::string(at.name) + " of a corner of face " + std::to_string(of + 1) + " changed";
+      }
+    }
+  }
   return std::nullopt;
 }
 

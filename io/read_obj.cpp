@@ -1,9 +1,11 @@
 // OBJ reader. One pass over the bytes with std::from_chars; no iostreams per token, so that
 // parsing never dominates the codec.
+#include <algorithm>
 #include <charconv>
 #include <cstdio>
 #include <fstream>
 #include <map>
+#include <optional>
 
 #include "obj.h"
 
@@ -46,7 +48,8 @@ Result<ObjFile> parse_obj(std::string_view text, const std::string& name) {
   m.face_offsets.push_back(0);
   std::map<std::string, size_t> ignored;
   std::string joined;  // only used for '\' continuations
-  std::vector<long long> raw_corners;
+  std::vector<long long> raw_corners, raw_uv, raw_normal;  // -1: the corner has none
+  size_t w_dropped = 0;
   size_t line_no = 0;
   size_t pos = 0;
   while (pos < text.size()) {
@@ -85,28 +88,56 @@ Result<ObjFile> parse_obj(std::string_view text, const std::string& name) {
     } else if (key == "f" || key == "fo") {
       size_t n = 0;
       for (std::string_view tok = next_token(rest); !tok.empty(); tok = next_token(rest), ++n) {
-        const std::string_view vpart = tok.substr(0, tok.find('/'));
-        long long idx;
-        if (!parse_int(vpart, idx) || idx == 0)
-          return at_line(name, first_line, "bad face corner `" + std::string(tok) + "`");
-        const long long count = static_cast<long long>(m.positions.size() / 3);
-        if (idx < 0) {
-          idx += count;
-          if (idx < 0)
-            return at_line(name, first_line, "relative index " + std::string(vpart) +
-                                                 " points before the first vertex");
-        } else {
-          idx -= 1;
+        // a, a/b, a//c, a/b/c: vertex, texture coordinate, normal (1-based or negative).
+        std::string_view parts[3];
+        size_t count = 0;
+        for (std::string_view t = tok; count < 3;) {
+          const size_t slash = t.find('/');
+          parts[count++] = t.substr(0, slash);
+          if (slash == std::string_view::npos) break;
+          t.remove_prefix(slash + 1);
         }
-        m.face_indices.push_back(static_cast<uint32_t>(std::min<long long>(idx, 0xffffffffLL)));
-        raw_corners.push_back(idx);
+        const long long counts[3] = {static_cast<long long>(m.positions.size() / 3),
+                                     static_cast<long long>(m.texcoords.size() / 2),
+                                     static_cast<long long>(m.normals.size() / 3)};
+        long long idx[3] = {-1, -1, -1};
+        for (size_t k = 0; k < count; ++k) {
+          if (k > 0 && parts[k].empty()) continue;  // a//c
+          if (!parse_int(parts[k], idx[k]) || idx[k] == 0)
+            return at_line(name, first_line, "bad face corner `" + std::string(tok) + "`");
+          if (idx[k] < 0) {
+            idx[k] += counts[k];
+            if (idx[k] < 0)
+              return at_line(name, first_line, "relative index " + std::string(parts[k]) +
+                                                   " points before the first " +
+                                                   (k == 0 ? "vertex" : k == 1 ? "texture coordinate" : "normal"));
+          } else {
+            idx[k] -= 1;
+          }
+        }
+        m.face_indices.push_back(static_cast<uint32_t>(std::min<long long>(idx[0], 0xffffffffLL)));
+        raw_corners.push_back(idx[0]);
+        raw_uv.push_back(idx[1]);
+        raw_normal.push_back(idx[2]);
       }
       if (n < 3) return at_line(name, first_line, "face with fewer than 3 corners");
       m.face_offsets.push_back(static_cast<uint32_t>(m.face_indices.size()));
       obj.face_lines.push_back(static_cast<uint32_t>(first_line));
     } else if (key == "vt") {
+      float uv[2] = {0, 0}, w = 0;
+      if (!parse_float(next_token(rest), uv[0]))
+        return at_line(name, first_line, "bad texture coordinate (expected `vt u [v [w]]`)");
+      const std::string_view tv = next_token(rest), tw = next_token(rest);
+      if ((!tv.empty() && !parse_float(tv, uv[1])) || (!tw.empty() && !parse_float(tw, w)))
+        return at_line(name, first_line, "bad texture coordinate (expected `vt u [v [w]]`)");
+      if (w != 0) ++w_dropped;
+      m.texcoords.insert(m.texcoords.end(), uv, uv + 2);
       ++obj.texcoords;
     } else if (key == "vn") {
+      float n[3];
+      for (float& c : n)
+        if (!parse_float(next_token(rest), c)) return at_line(name, first_line, "bad normal (expected `vn x y z`)");
+      m.normals.insert(m.normals.end(), n, n + 3);
       ++obj.normals;
     } else {
       ++ignored[std::string(key)];
@@ -120,11 +151,31 @@ Result<ObjFile> parse_obj(std::string_view text, const std::string& name) {
                                                     std::to_string(raw_corners[c] + 1) +
                                                     " but the file defines " +
                                                     std::to_string(nv) + " vertices");
+  // Per-corner attributes, kept only if some corner uses them.
+  const long long nt = static_cast<long long>(m.texcoords.size() / 2), nn = static_cast<long long>(m.normals.size() / 3);
+  const auto corners_of = [&](const std::vector<long long>& raw, long long count, std::vector<uint32_t>& out,
+                              const char* what) -> std::optional<Status> {
+    if (std::none_of(raw.begin(), raw.end(), [](long long i) { return i >= 0; })) return std::nullopt;
+    out.resize(raw.size());
+    for (size_t f = 0; f + 1 < m.face_offsets.size(); ++f)
+      for (uint32_t c = m.face_offsets[f]; c < m.face_offsets[f + 1]; ++c) {
+        if (raw[c] >= count)
+          return at_line(name, obj.face_lines[f], std::string("face references ") + what + " " +
+                                                      std::to_string(raw[c] + 1) + " but the file defines " +
+                                                      std::to_string(count));
+        out[c] = raw[c] < 0 ? kNoAttribute : static_cast<uint32_t>(raw[c]);
+      }
+    return std::nullopt;
+  };
+  if (auto e = corners_of(raw_uv, nt, m.texcoord_indices, "texture coordinate")) return *e;
+  if (auto e = corners_of(raw_normal, nn, m.normal_indices, "normal")) return *e;
   if (m.face_offsets.size() == 1) m.face_offsets.clear();
-  if (obj.texcoords || obj.normals)
-    obj.warnings.push_back(std::to_string(obj.texcoords) + " texture coordinates (vt) and " +
-                           std::to_string(obj.normals) +
-                           " normals (vn) are not supported yet and are dropped");
+  if (w_dropped)
+    obj.warnings.push_back(std::to_string(w_dropped) + " texture coordinates have a third (w) component; it is dropped");
+  if ((obj.texcoords && m.texcoord_indices.empty()) || (obj.normals && m.normal_indices.empty()))
+    obj.warnings.push_back("texture coordinates or normals that no face uses are dropped");
+  if (m.texcoord_indices.empty()) m.texcoords.clear();
+  if (m.normal_indices.empty()) m.normals.clear();
   for (auto& [k, n] : ignored)
     obj.warnings.push_back(std::to_string(n) + " `" + k + "` line" + (n > 1 ? "s" : "") +
                            " ignored");

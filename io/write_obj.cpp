@@ -24,12 +24,34 @@ std::string write_obj(const Mesh& m) {
     }
     out += '\n';
   }
+  const auto table = [&](const char* key, const std::vector<float>& values, int dim) {
+    for (size_t i = 0; i + dim <= values.size(); i += dim) {
+      out += key;
+      for (int a = 0; a < dim; ++a) {
+        out += ' ';
+        auto r = std::to_chars(buf, buf + sizeof buf, values[i + a]);
+        out.append(buf, r.ptr);
+      }
+      out += '\n';
+    }
+  };
+  const bool uv = !m.texcoord_indices.empty(), nrm = !m.normal_indices.empty();
+  if (uv) table("vt", m.texcoords, 2);
+  if (nrm) table("vn", m.normals, 3);
+  const auto index = [&](uint32_t i) {
+    auto r = std::to_chars(buf, buf + sizeof buf, uint64_t{i} + 1);
+    out.append(buf, r.ptr);
+  };
   for (size_t f = 0; f < m.face_count(); ++f) {
     out += 'f';
-    for (uint32_t v : m.face(f)) {
+    for (uint32_t c = m.face_offsets[f]; c < m.face_offsets[f + 1]; ++c) {
       out += ' ';
-      auto r = std::to_chars(buf, buf + sizeof buf, uint64_t{v} + 1);
-      out.append(buf, r.ptr);
+      index(m.face_indices[c]);
+      const bool has_uv = uv && m.texcoord_indices[c] != kNoAttribute;
+      const bool has_n = nrm && m.normal_indices[c] != kNoAttribute;
+      if (has_uv || has_n) out += '/';
+      if (has_uv) index(m.texcoord_indices[c]);
+      if (has_n) out += '/', index(m.normal_indices[c]);
     }
     out += '\n';
   }

@@ -23,7 +23,10 @@ std::vector<uint8_t> write_container(std::span<const Section> sections, uint32_t
   core::ByteWriter out;
   out.bytes(kMagic);
   out.u8(static_cast<uint8_t>(major));
-  out.u8(static_cast<uint8_t>(kFormatMinor));
+  // Minor 1 only when an optional section is present, so that streams without one stay x.0.
+  bool optional = false;
+  for (const Section& s : sections) optional = optional || s.id >= 128;
+  out.u8(static_cast<uint8_t>(optional ? kFormatMinor : 0));
   out.u16(0);
   out.u64(payload.size());
   out.u32(core::crc32(payload.buffer()));
@@ -67,8 +70,13 @@ Result<Container> read_container(std::span<const uint8_t> data) {
     const uint64_t len = p.varint();
     if (!p.ok() || len > p.remaining()) return make_error(Error::kCorrupt, "bad section size");
     auto bytes = p.bytes(len);
-    if (id >= 128) continue;  // optional section of a later minor version
-    c.sections.push_back({id, bytes});
+    if (id == uint8_t(SectionId::kAttributes)) {
+      if (!c.optional.empty()) return make_error(Error::kCorrupt, "two attribute sections");
+      c.optional.push_back({id, bytes});
+    } else if (id < 128) {
+      c.sections.push_back({id, bytes});
+    }  // else: an optional section of a later minor version
+
   }
   return c;
 }

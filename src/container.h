@@ -10,7 +10,7 @@
 
 namespace quadzip {
 
-enum class SectionId : uint8_t { kConnectivity = 1, kGeometry = 2, kDelaunay2D = 3 };
+enum class SectionId : uint8_t { kConnectivity = 1, kGeometry = 2, kDelaunay2D = 3, kAttributes = 128 };
 
 struct Section {
   uint8_t id;
@@ -19,7 +19,8 @@ struct Section {
 
 struct Container {
   uint32_t major = 0, minor = 0;
-  std::vector<Section> sections;  // in stream order; views into the input
+  std::vector<Section> sections;  // mandatory ones, in stream order; views into the input
+  std::vector<Section> optional;  // optional ones this build knows (kAttributes)
 };
 
 inline constexpr size_t kHeaderSize = 20;
@@ -27,7 +28,7 @@ inline constexpr size_t kHeaderSize = 20;
 std::vector<uint8_t> write_container(std::span<const Section> sections, uint32_t major);
 
 // Checks magic, version (majors 1..kFormatMajor), sizes and checksum, and splits the payload into sections. Optional
-// sections (id >= 128) of later minor versions are skipped.
+// sections (id >= 128) this build does not know are skipped; known ones are in `optional`.
 Result<Container> read_container(std::span<const uint8_t> data);
 
 }  // namespace quadzip

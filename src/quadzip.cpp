@@ -6,6 +6,7 @@
 #include <optional>
 #include <string>
 
+#include "attributes/corner_attributes.h"
 #include "connectivity/decoder.h"
 #include "connectivity/edge_table.h"
 #include "connectivity/encoder.h"
@@ -68,6 +69,7 @@ struct Parsed {
   uint32_t major = 0, minor = 0;
   std::span<const uint8_t> connectivity, geometry;
   uint32_t vertex_count = 0;
+  std::span<const uint8_t> attributes;  // empty if the stream has none
 };
 
 Result<Parsed> parse(std::span<const uint8_t> data) {
@@ -75,12 +77,13 @@ Result<Parsed> parse(std::span<const uint8_t> data) {
   if (c.major == 4) {
     if (c.sections.size() != 1 || c.sections[0].id != uint8_t(SectionId::kDelaunay2D))
       return make_error(Error::kCorrupt, "expected one delaunay2d section");
-    return Parsed{c.major, c.minor, c.sections[0].bytes, {}, 0};
+    return Parsed{c.major, c.minor, c.sections[0].bytes, {}, 0, c.optional.empty() ? std::span<const uint8_t>{} : c.optional[0].bytes};
   }
   if (c.sections.size() != 2 || c.sections[0].id != uint8_t(SectionId::kConnectivity) ||
       c.sections[1].id != uint8_t(SectionId::kGeometry))
     return make_error(Error::kCorrupt, "expected a connectivity and a geometry section");
-  Parsed p{c.major, c.minor, c.sections[0].bytes, c.sections[1].bytes, 0};
+  Parsed p{c.major, c.minor, c.sections[0].bytes, c.sections[1].bytes, 0,
+           c.optional.empty() ? std::span<const uint8_t>{} : c.optional[0].bytes};
   // The vertex count leads every connectivity layout.
   core::ByteReader r(p.connectivity);
   const uint64_t nv = r.varint();
@@ -112,20 +115,35 @@ Result<Faces> decode_faces(const Parsed& p, conn::ForwardCost* cost, conn::Conne
 
 namespace {
 
+// The corner-attribute section for a mesh whose decoded order is known (empty if it has none).
+std::vector<uint8_t> with_attributes(const Mesh& mesh, const std::vector<uint32_t>& vertex_order,
+                                     const std::vector<std::pair<uint32_t, uint32_t>>& face_order,
+                                     std::vector<uint32_t>& texcoord_order, std::vector<uint32_t>& normal_order) {
+  if (!attr::has_attributes(mesh)) return {};
+  std::vector<uint32_t> rank(vertex_order.size());
+  for (uint32_t i = 0; i < rank.size(); ++i) rank[vertex_order[i]] = i;
+  return attr::encode_attributes(mesh, {face_order, rank}, &texcoord_order, &normal_order);
+}
+
 Result<std::vector<uint8_t>> encode_delaunay2d(const Mesh& mesh, const EncodeOptions& options,
                                                EncodeReport* report) {
   planar::PlanarReport pr;
-  QZ_TRY_ASSIGN(section, planar::encode_planar(mesh, options.quantization_bits, report ? &pr : nullptr));
-  const Section sections[] = {{uint8_t(SectionId::kDelaunay2D), section}};
+  QZ_TRY_ASSIGN(section, planar::encode_planar(mesh, options.quantization_bits, &pr));
+  std::vector<uint32_t> texcoord_order, normal_order;
+  const std::vector<uint8_t> attributes = with_attributes(mesh, pr.vertex_order, pr.face_order, texcoord_order, normal_order);
+  std::vector<Section> sections = {{uint8_t(SectionId::kDelaunay2D), section}};
+  if (!attributes.empty()) sections.push_back({uint8_t(SectionId::kAttributes), attributes});
   std::vector<uint8_t> out = write_container(sections, 4);
   if (report) {
     *report = EncodeReport{};
+    report->texcoord_order = std::move(texcoord_order), report->normal_order = std::move(normal_order);
+    report->bytes_attributes = attributes.size();
     report->vertex_order = std::move(pr.vertex_order);
     report->face_order = std::move(pr.face_order);
     report->bytes_total = out.size();
     report->bytes_connectivity = pr.bytes_connectivity;
     report->bytes_geometry = pr.bytes_geometry;
-    report->bytes_container = out.size() - section.size();
+    report->bytes_container = out.size() - section.size() - attributes.size();
     report->format = 4;
     report->geometry_mode = pr.grid == planar::Grid::kQuantized ? 1 : pr.grid == planar::Grid::kDecimal ? 3 : 4;
     report->decimals = pr.decimals;
@@ -144,6 +162,7 @@ Result<std::vector<uint8_t>> encode_polygon(const Mesh& mesh, const EncodeOption
 Result<std::vector<uint8_t>> encode(const Mesh& mesh, const EncodeOptions& options,
                                     EncodeReport* report) {
   if (auto s = check_mesh_arrays(mesh)) return *s;
+  if (auto s = attr::check_attributes(mesh)) return *s;
   if (options.method == Method::kDelaunay2D) {
     auto planar = encode_delaunay2d(mesh, options, report);
     if (planar.ok() || planar.status().code != Error::kTooLarge || !options.allow_fallback) return planar;
@@ -218,16 +237,21 @@ Result<std::vector<uint8_t>> encode_polygon(const Mesh& mesh, const EncodeOption
     const geom::Topology topo(uint32_t(rank.size()), corners, offsets);
     geom.bytes(geom::encode_geometry(positions, topo, options.quantization_bits, &choice));
   }
-  const Section sections[] = {{uint8_t(SectionId::kConnectivity), conn_bytes.buffer()},
-                              {uint8_t(SectionId::kGeometry), geom.buffer()}};
+  std::vector<uint32_t> texcoord_order, normal_order;
+  const std::vector<uint8_t> attributes = with_attributes(mesh, order.vertex_order, order.face_order, texcoord_order, normal_order);
+  std::vector<Section> sections = {{uint8_t(SectionId::kConnectivity), conn_bytes.buffer()},
+                                   {uint8_t(SectionId::kGeometry), geom.buffer()}};
+  if (!attributes.empty()) sections.push_back({uint8_t(SectionId::kAttributes), attributes});
   std::vector<uint8_t> out = write_container(sections, format);
   if (report) {
+    report->texcoord_order = std::move(texcoord_order), report->normal_order = std::move(normal_order);
+    report->bytes_attributes = attributes.size();
     report->vertex_order = std::move(order.vertex_order);
     report->face_order = std::move(order.face_order);
     report->bytes_total = out.size();
     report->bytes_geometry = geom.size();
     report->bytes_connectivity = conn_bytes.size();
-    report->bytes_container = out.size() - geom.size() - conn_bytes.size();
+    report->bytes_container = out.size() - geom.size() - conn_bytes.size() - attributes.size();
     report->format = format;
     report->fallback_reason = std::move(fallback);
     report->flips = report->rounds = 0;
@@ -247,7 +271,12 @@ Result<std::vector<uint8_t>> encode_polygon(const Mesh& mesh, const EncodeOption
 
 Result<Mesh> decode(std::span<const uint8_t> data) {
   QZ_TRY_ASSIGN(p, parse(data));
-  if (p.major == 4) return planar::decode_planar(p.connectivity, nullptr);
+  if (p.major == 4) {
+    QZ_TRY_ASSIGN(planar, planar::decode_planar(p.connectivity, nullptr));
+    if (!p.attributes.empty())
+      if (auto s = attr::decode_attributes(p.attributes, planar)) return *s;
+    return planar;
+  }
   QZ_TRY_ASSIGN(faces, decode_faces(p, nullptr, nullptr));
   Mesh m;
   {
@@ -272,12 +301,20 @@ Result<Mesh> decode(std::span<const uint8_t> data) {
     m.face_offsets.resize(m.face_indices.size() / 4 + 1);
     for (size_t f = 0; f < m.face_offsets.size(); ++f) m.face_offsets[f] = uint32_t(4 * f);
   }
+  if (!p.attributes.empty())
+    if (auto s = attr::decode_attributes(p.attributes, m)) return *s;
   return m;
 }
 
 Result<StreamInfo> inspect(std::span<const uint8_t> data) {
   QZ_TRY_ASSIGN(p, parse(data));
   StreamInfo s;
+  if (!p.attributes.empty()) {
+    // Decoding everything is the only full check of the attribute section.
+    QZ_TRY_ASSIGN(full, decode(data));
+    s.bytes_attributes = p.attributes.size();
+    s.texcoords = full.texcoords.size() / 2, s.normals = full.normals.size() / 3;
+  }
   if (p.major == 4) {
     planar::PlanarReport info;
     QZ_TRY_ASSIGN(mesh, planar::decode_planar(p.connectivity, &info));
@@ -289,7 +326,7 @@ Result<StreamInfo> inspect(std::span<const uint8_t> data) {
     s.quantization_bits = info.bits, s.decimals = info.decimals;
     s.bytes_total = data.size();
     s.bytes_connectivity = info.bytes_connectivity, s.bytes_geometry = info.bytes_geometry;
-    s.bytes_container = data.size() - p.connectivity.size();
+    s.bytes_container = data.size() - p.connectivity.size() - p.attributes.size();
     s.bytes_headers = double(s.bytes_connectivity);
     return s;
   }
@@ -299,7 +336,7 @@ Result<StreamInfo> inspect(std::span<const uint8_t> data) {
   s.bytes_total = data.size();
   s.bytes_geometry = p.geometry.size();
   s.bytes_connectivity = p.connectivity.size();
-  s.bytes_container = data.size() - p.geometry.size() - p.connectivity.size();
+  s.bytes_container = data.size() - p.geometry.size() - p.connectivity.size() - p.attributes.size();
   conn::ForwardCost cost;
   conn::ConnectivityCode v1;
   QZ_TRY_ASSIGN(faces, decode_faces(p, &cost, &v1));

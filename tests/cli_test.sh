@@ -52,7 +52,12 @@ python3 -c "import sys; d = bytearray(open(sys.argv[1], 'rb').read()); d[40] ^= 
 check "corrupted stream" expect_exit 1 "checksum mismatch" "$QZ" decompress "$W/flip.qz" -o "$W/flip.obj"
 check "usage error exits 2" expect_exit 2 "error" "$QZ" compress
 check "missing file" expect_exit 2 "error" "$QZ" verify "$W/nope.obj"
-check "vt/vn dropped with a warning" expect_exit 0 "warning: .*texture coordinates .* dropped" "$QZ" verify "$TOOLS/../corpus/osd_catmark_lefthanded.obj"
+# Texture coordinates and normals per corner, seams included, checked by attr_compare.py.
+for m in vcl_spot_quadrangulated alec_beast osd_catmark_lefthanded osd_catmark_nonquads alec_suzanne; do
+  check "attributes round trip ($m)" bash -c "'$QZ' -q compress '$TOOLS/../corpus/$m.obj' -o '$W/$m.qz' && '$QZ' -q decompress '$W/$m.qz' -o '$W/$m.back.obj' && python3 '$TOOLS/attr_compare.py' '$TOOLS/../corpus/$m.obj' '$W/$m.back.obj' | grep -q '^equal'"
+done
+check "attribute bytes reported" bash -c "'$QZ' verify '$TOOLS/../corpus/alec_suzanne.obj' 2>/dev/null | grep -q 'corner attributes'"
+check "info --json attributes" bash -c "'$QZ' info --json '$W/alec_beast.qz' | python3 -c 'import json,sys; d=json.load(sys.stdin); assert d[\"format_version\"]==\"3.1\" and d[\"texcoords\"]>0 and d[\"bytes_attributes\"]>0, d; assert d[\"bytes_total\"]==d[\"bytes_container\"]+d[\"bytes_connectivity\"]+d[\"bytes_geometry\"]+d[\"bytes_attributes\"], d'"
 
 # info, --json, export-thesis.
 # info agrees with the independent mesh_stats.py on every generated and a few corpus meshes.

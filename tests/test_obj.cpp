@@ -30,8 +30,13 @@ TEST(ObjReader, AllCornerFormsAndNegativeIndices) {
   EXPECT_EQ(r.value().face_lines[5], 13u);  // the line the continued face starts on
   EXPECT_EQ(r.value().texcoords, 1u);
   EXPECT_EQ(r.value().normals, 1u);
-  ASSERT_FALSE(r.value().warnings.empty());
-  EXPECT_NE(r.value().warnings[0].find("dropped"), std::string::npos);
+  EXPECT_TRUE(r.value().warnings.empty());  // vt and vn are kept now
+  ASSERT_EQ(m.texcoord_indices.size(), 24u);
+  EXPECT_EQ(m.texcoord_indices[0], kNoAttribute);  // f 1 2 3 4
+  EXPECT_EQ(m.texcoord_indices[4], 0u);            // f 1/1 ...
+  EXPECT_EQ(m.texcoord_indices[8], kNoAttribute);  // f 1//1 ...
+  EXPECT_EQ(m.normal_indices[8], 0u);
+  EXPECT_EQ(m.normal_indices[12], 0u);             // f 1/1/1 ...
 }
 
 TEST(ObjReader, ErrorsNameFileAndLine) {

@@ -74,6 +74,13 @@ struct Mesh {
   std::vector<float> positions;        // x, y, z per vertex
   std::vector<uint32_t> face_indices;  // vertex index per corner
   std::vector<uint32_t> face_offsets;  // prefix sums of face degrees
+  // Optional per-corner attributes, as OBJ's `vt` and `vn`: a table of values and, for every
+  // corner (parallel to face_indices), an index into it or kNoAttribute. An empty index array
+  // means the mesh has none. A vertex on a seam has several texture coordinates this way.
+  std::vector<float> texcoords;            // u, v per entry
+  std::vector<uint32_t> texcoord_indices;  // per corner, or empty
+  std::vector<float> normals;              // x, y, z per entry
+  std::vector<uint32_t> normal_indices;    // per corner, or empty
 
   size_t vertex_count() const { return positions.size() / 3; }
   size_t face_count() const { return face_offsets.empty() ? 0 : face_offsets.size() - 1; }
@@ -84,6 +91,8 @@ struct Mesh {
   // Appends a face; keeps face_offsets consistent.
   void add_face(std::span<const uint32_t> corners);
 };
+
+inline constexpr uint32_t kNoAttribute = 0xffffffffu;
 
 // ---- codec ---------------------------------------------------------------------------------
 
@@ -114,7 +123,11 @@ struct EncodeReport {
   std::vector<uint32_t> vertex_order;
   // Decoded face i is input face face_order[i].first read from its corner .second.
   std::vector<std::pair<uint32_t, uint32_t>> face_order;
-  size_t bytes_total = 0;         // = container + connectivity + geometry
+  // Decoded texture coordinate / normal entry i is input entry texcoord_order[i] (the tables
+  // come back in order of first use, unused entries last).
+  std::vector<uint32_t> texcoord_order, normal_order;
+  size_t bytes_attributes = 0;    // the corner-attribute section
+  size_t bytes_total = 0;         // = container + connectivity + geometry + attributes
   size_t bytes_container = 0;     // file header (magic, version, size, CRC) and section framing
   size_t bytes_connectivity = 0;  // opcodes, hole and handle records or tokens, roots, counts
   size_t bytes_geometry = 0;
@@ -154,10 +167,12 @@ struct StreamInfo {
   Method method = Method::kPolygon;
   uint64_t flips = 0, rounds = 0;  // format 4 (kDelaunay2D); its border loops are in `holes`
   uint32_t quantization_bits = 0, decimals = 0;
-  size_t bytes_total = 0;         // = container + connectivity + geometry
+  size_t bytes_total = 0;         // = container + connectivity + geometry + attributes
   size_t bytes_container = 0;
   size_t bytes_connectivity = 0;
   size_t bytes_geometry = 0;
+  size_t bytes_attributes = 0;    // corner attributes (minor version 1)
+  uint64_t texcoords = 0, normals = 0;  // attribute table sizes
   // Split of bytes_connectivity: opcodes, HOLE records, aux tokens (format 2: pins and
   // targets) or handle records (format 1), and headers (counts and component roots).
   // Format 2 values are the decoder's sum of -log2 p, so they add up to the coded size
@@ -204,6 +219,7 @@ Result<Mesh> quadify(const Mesh& mesh);
 // Format versions: encode() writes kFormatMajor by default; decode() reads every major from 1.
 // Format 4 is the kDelaunay2D method.
 inline constexpr uint32_t kFormatMajor = 4;
-inline constexpr uint32_t kFormatMinor = 0;
+// Minor 1: the optional corner-attribute section (texture coordinates, normals).
+inline constexpr uint32_t kFormatMinor = 1;
 
 }  // namespace quadzip

@@ -228,6 +228,9 @@ int cmd_verify(const std::string& in, const EncodeOptions& opt) {
   std::printf("  connectivity %zu B = %.3f bits/vertex; geometry %zu B = %.1f bits/vertex\n",
               rep.bytes_connectivity, bpv(rep.bytes_connectivity, nv), rep.bytes_geometry,
               bpv(rep.bytes_geometry, nv));
+  if (rep.bytes_attributes)
+    std::printf("  corner attributes %zu B (%zu texture coordinates, %zu normals, %zu corners)\n", rep.bytes_attributes,
+                obj.mesh.texcoords.size() / 2, obj.mesh.normals.size() / 3, obj.mesh.face_indices.size());
   std::printf("  encode %.2f ms, decode %.2f ms\n", ms(t0, t1), ms(t1, t2));
   return 0;
 }
@@ -299,12 +302,14 @@ void print_stream_info(const std::string& path, const std::vector<uint8_t>& byte
                   "\"method\": \"delaunay2d\", \"vertices\": %llu, \"faces\": %llu, \"border_loops\": %llu, "
                   "\"flips\": %llu, \"rounds\": %llu, \"bytes_total\": %zu, \"bytes_container\": %zu, "
                   "\"bytes_connectivity\": %zu, \"bytes_geometry\": %zu, \"bpv_connectivity\": %.4f, "
-                  "\"geometry_mode\": \"%s\", \"quantization_bits\": %u}\n",
+                  "\"geometry_mode\": \"%s\", \"quantization_bits\": %u, \"bytes_attributes\": %zu, "
+                  "\"texcoords\": %llu, \"normals\": %llu}\n",
                   path.c_str(), s.format_major, s.format_minor, (unsigned long long)s.vertices,
                   (unsigned long long)s.faces, (unsigned long long)s.holes, (unsigned long long)s.flips,
                   (unsigned long long)s.rounds, s.bytes_total, s.bytes_container, s.bytes_connectivity,
                   s.bytes_geometry, bpv(s.bytes_connectivity, s.vertices), geometry_mode_name(s).c_str(),
-                  s.quantization_bits);
+                  s.quantization_bits, s.bytes_attributes, (unsigned long long)s.texcoords,
+                  (unsigned long long)s.normals);
     else
       std::printf("%s: quadzip format %u.%u (delaunay2d)\n  vertices %llu, triangles %llu, border loops %llu, "
                   "flips %llu in %llu rounds\n  bytes: total %zu = container %zu + connectivity %zu (%.3f bpv) + "
@@ -321,14 +326,16 @@ void print_stream_info(const std::string& path, const std::vector<uint8_t>& byte
                 "\"opcodes\": %llu, \"handles\": %llu, \"bytes_total\": %zu, \"bytes_container\": %zu, "
                 "\"bytes_connectivity\": %zu, \"bytes_geometry\": %zu, \"bpv_connectivity\": %.4f, "
                 "\"connectivity_split\": {\"opcodes\": %.1f, \"holes\": %.1f, \"%s\": %.1f, "
-                "\"headers\": %.1f}, \"geometry_mode\": \"%s\", \"quantization_bits\": %u}\n",
+                "\"headers\": %.1f}, \"geometry_mode\": \"%s\", \"quantization_bits\": %u, "
+                "\"bytes_attributes\": %zu, \"texcoords\": %llu, \"normals\": %llu}\n",
                 path.c_str(), s.format_major, s.format_minor, (unsigned long long)s.vertices,
                 (unsigned long long)s.faces, (unsigned long long)s.holes,
                 (unsigned long long)s.components, (unsigned long long)s.opcodes,
                 (unsigned long long)s.handles, s.bytes_total, s.bytes_container,
                 s.bytes_connectivity, s.bytes_geometry, bpv(s.bytes_connectivity, s.vertices),
                 s.bytes_opcodes, s.bytes_holes, v1 ? "handles" : "aux_tokens", s.bytes_aux,
-                s.bytes_headers, geometry_mode_name(s).c_str(), s.quantization_bits);
+                s.bytes_headers, geometry_mode_name(s).c_str(), s.quantization_bits, s.bytes_attributes,
+                (unsigned long long)s.texcoords, (unsigned long long)s.normals);
     return;
   }
   std::printf("%s: quadzip format %u.%u\n  vertices %llu, quads %llu, holes %llu, components "
@@ -342,6 +349,9 @@ void print_stream_info(const std::string& path, const std::vector<uint8_t>& byte
               s.bytes_geometry, s.bytes_opcodes, s.bytes_holes, v1 ? "handles" : "pin/target tokens",
               s.bytes_aux, s.bytes_headers, v1 ? "" : " (estimated from the model's probabilities)");
   std::printf("  geometry: %s\n", geometry_mode_name(s).c_str());
+  if (s.bytes_attributes)
+    std::printf("  corner attributes: %zu B (%llu texture coordinates, %llu normals)\n", s.bytes_attributes,
+                (unsigned long long)s.texcoords, (unsigned long long)s.normals);
 }
 
 int cmd_info(const std::string& path, bool json) {
@@ -411,8 +421,9 @@ int main(int argc, char** argv) {
       "face order change (the decoder's conquest order), and each face may start at another\n"
       "corner. With -q BITS positions are quantized instead (each coordinate within half a\n"
       "step of BITS bits on the bounding box's largest side).\n"
-      "Texture coordinates and normals are not supported yet: they are dropped with a\n"
-      "warning. Input must be a manifold, consistently oriented polygon mesh (quads are the\n"
+      "OBJ texture coordinates (vt) and normals (vn) come back exactly, per corner, seams\n"
+      "included (the vt/vn tables in order of first use); groups, objects and materials are\n"
+      "not kept yet (a warning says so). Input must be a manifold, consistently oriented polygon mesh (quads are the\n"
       "cheap case; triangles and n-gons need format 2 or 3); other input is refused with the\n"
       "first offending face, edge or vertex named.\n\n"
       "--method delaunay2d (format 4, thesis chapter 5) is for flat triangle meshes: a planar\n"

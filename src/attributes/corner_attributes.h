@@ -1,0 +1,35 @@
+// The corner-attribute section (docs/FORMAT.md section 9): texture coordinates and normals
+// per corner, with their seams, after any connectivity. Corners are visited in decoded face
+// order; each corner's entry is coded relative to the entries already used at its vertex
+// (usually "the same as before" or "a new entry"), and the table values in order of first use.
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <span>
+#include <utility>
+#include <vector>
+
+#include "quadzip/quadzip.h"
+
+namespace quadzip::attr {
+
+// What the encoder needs to know about the decoded mesh: decoded face i is input face
+// face_order[i].first read from corner .second; input vertex v is decoded vertex rank[v].
+struct DecodedOrder {
+  std::span<const std::pair<uint32_t, uint32_t>> face_order;
+  std::span<const uint32_t> rank;
+};
+
+bool has_attributes(const Mesh& m);
+// Checks sizes and indices; the message names the first bad corner.
+std::optional<Status> check_attributes(const Mesh& m);
+
+// Section bytes; texcoord_order / normal_order get the decoded table order.
+std::vector<uint8_t> encode_attributes(const Mesh& mesh, const DecodedOrder& order,
+                                       std::vector<uint32_t>* texcoord_order, std::vector<uint32_t>* normal_order);
+
+// Adds the attributes to a decoded mesh (faces and vertices already there). Safe on hostile input.
+std::optional<Status> decode_attributes(std::span<const uint8_t> section, Mesh& mesh);
+
+}  // namespace quadzip::attr

@@ -1,0 +1,188 @@
+// Corner attributes (texture coordinates and normals, docs/FORMAT.md section 9): seams,
+// corners without a value, unused and shared table entries, every format and method, OBJ
+// syntax, bad indices, and hostile attribute sections.
+#include <gtest/gtest.h>
+
+#include <random>
+
+#include "container.h"
+#include "obj.h"
+#include "planar_meshes.h"
+#include "random_meshes.h"
+
+using namespace quadzip;
+namespace qt = quadzip::gen;
+
+namespace {
+
+// Gives every corner a texture coordinate (and optionally a normal): per vertex one or more
+// values (seams with probability `seams`), some corners without any (`holes`), a few values
+// shared by unrelated vertices, and unused table entries.
+void add_attributes(std::mt19937& rng, Mesh& m, double seams, double holes, bool normals) {
+  std::uniform_real_distribution<float> u(-2, 2);
+  std::vector<std::vector<uint32_t>> per_vertex(m.vertex_count());
+  m.texcoords.clear(), m.texcoord_indices.clear(), m.normals.clear(), m.normal_indices.clear();
+  for (size_t c = 0; c < m.face_indices.size(); ++c) {
+    auto& mine = per_vertex[m.face_indices[c]];
+    uint32_t e;
+    if (std::bernoulli_distribution(holes)(rng)) {
+      e = kNoAttribute;
+    } else if (!mine.empty() && !std::bernoulli_distribution(seams)(rng)) {
+      e = mine[rng() % mine.size()];
+    } else if (!m.texcoords.empty() && rng() % 10 == 0) {
+      e = uint32_t(rng() % (m.texcoords.size() / 2));  // shared with another vertex
+      mine.push_back(e);
+    } else {
+      e = uint32_t(m.texcoords.size() / 2);
+      m.texcoords.insert(m.texcoords.end(), {u(rng), u(rng)});
+      mine.push_back(e);
+    }
+    m.texcoord_indices.push_back(e);
+  }
+  for (int i = 0; i < 3; ++i) m.texcoords.insert(m.texcoords.end(), {u(rng), u(rng)});  // unused
+  if (!normals) return;
+  for (size_t c = 0; c < m.face_indices.size(); ++c) {
+    m.normal_indices.push_back(uint32_t(m.normals.size() / 3));
+    m.normals.insert(m.normals.end(), {u(rng), u(rng), u(rng)});
+  }
+}
+
+void expect_round_trip(const Mesh& m, const EncodeOptions& opt) {
+  EncodeReport rep;
+  auto e = encode(m, opt, &rep);
+  ASSERT_TRUE(e.ok()) << e.status().message;
+  auto d = decode(e.value());
+  ASSERT_TRUE(d.ok()) << d.status().message;
+  auto diff = io::compare_roundtrip(m, d.value(), rep);
+  EXPECT_FALSE(diff.has_value()) << *diff;
+  EXPECT_EQ(rep.texcoord_order.size(), m.texcoords.size() / 2);
+  EXPECT_GT(rep.bytes_attributes, 0u);
+  auto info = inspect(e.value());
+  ASSERT_TRUE(info.ok());
+  EXPECT_EQ(info.value().format_minor, 1u);
+  EXPECT_EQ(info.value().texcoords, m.texcoords.size() / 2);
+}
+
+}  // namespace
+
+TEST(Attributes, SeamsHolesSharedAndUnusedEntriesRoundTrip) {
+  std::mt19937 rng(1);
+  for (int i = 0; i < 60; ++i) {
+    Mesh m = i % 3 == 0 ? qt::torus_grid(3 + i % 5, 4 + i % 3)
+                        : qt::relabel(rng, qt::split_quads(rng, qt::delete_faces(rng, qt::cube_grid(2 + i % 3), 0.1), 0.3));
+    add_attributes(rng, m, i % 4 * 0.1, i % 5 == 0 ? 0.2 : 0.0, i % 2 == 0);
+    for (uint32_t format : {2u, 3u}) {
+      EncodeOptions opt;
+      opt.format = format;
+      expect_round_trip(m, opt);
+    }
+  }
+}
+
+TEST(Attributes, QuantizedPositionsKeepAttributesExact) {
+  std::mt19937 rng(2);
+  Mesh m = qt::torus_grid(9, 7);
+  add_attributes(rng, m, 0.3, 0.0, true);
+  EncodeOptions opt;
+  opt.quantization_bits = 12;
+  EncodeReport rep;
+  auto e = encode(m, opt, &rep);
+  ASSERT_TRUE(e.ok());
+  auto d = decode(e.value());
+  ASSERT_TRUE(d.ok());
+  EXPECT_FALSE(io::compare_roundtrip(m, d.value(), rep, rep.max_error + 1e-5).has_value());
+}
+
+TEST(Attributes, Delaunay2DCarriesThemToo) {
+  std::mt19937 rng(3);
+  gen2d::Planar p = gen2d::grid(rng, 9, 100, 20, true, gen2d::kAll);
+  Mesh m = gen2d::to_mesh(rng, p, false, gen2d::Coords::kIntegers);
+  add_attributes(rng, m, 0.2, 0.1, true);
+  EncodeOptions opt;
+  opt.method = Method::kDelaunay2D;
+  opt.allow_fallback = false;
+  expect_round_trip(m, opt);
+}
+
+TEST(Attributes, BadIndicesAreNamed) {
+  Mesh m = qt::cube_grid(1);
+  m.texcoords = {0, 0, 1, 1};
+  m.texcoord_indices.assign(m.face_indices.size(), 0);
+  m.texcoord_indices[9] = 7;  // face 3
+  auto e = encode(m);
+  ASSERT_FALSE(e.ok());
+  EXPECT_EQ(e.status().code, Error::kBadIndex);
+  EXPECT_EQ(e.status().face, 2);
+  EXPECT_NE(e.status().message.find("texture coordinate 8"), std::string::npos) << e.status().message;
+  m.texcoord_indices.pop_back();
+  EXPECT_EQ(encode(m).status().code, Error::kInvalidArgument);
+}
+
+TEST(Attributes, ObjCornerSyntaxRoundTrips) {
+  const std::string text =
+      "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nv 2 0 0\n"
+      "vt 0 0\nvt 1 0\nvt 1 1\nvt 0.5 0.25 0\n"
+      "vn 0 0 1\nvn 0 0 -1\n"
+      "f 1/1/1 2/2/1 3/3/1 4/4/1\n"
+      "f 2//2 5//2 3//2\n"
+      "f -4/-1 -3/-2 -1/-3\n";
+  auto obj = io::parse_obj(text, "t.obj");
+  ASSERT_TRUE(obj.ok()) << obj.status().message;
+  const Mesh& m = obj.value().mesh;
+  ASSERT_EQ(m.texcoord_indices.size(), 10u);
+  EXPECT_EQ(m.texcoord_indices[4], kNoAttribute);  // 2//2
+  EXPECT_EQ(m.texcoord_indices[7], 3u);            // -1 of 4 entries
+  EXPECT_EQ(m.normal_indices[7], kNoAttribute);
+  EXPECT_EQ(m.normal_indices[4], 1u);
+  auto again = io::parse_obj(io::write_obj(m), "again.obj");
+  ASSERT_TRUE(again.ok());
+  EXPECT_EQ(again.value().mesh.texcoord_indices, m.texcoord_indices);
+  EXPECT_EQ(again.value().mesh.normal_indices, m.normal_indices);
+  EXPECT_EQ(again.value().mesh.texcoords, m.texcoords);
+  auto bad = io::parse_obj("v 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nf 1/1 2/2 3/1\n", "bad.obj");
+  ASSERT_FALSE(bad.ok());
+  EXPECT_NE(bad.status().message.find("bad.obj:5: face references texture coordinate 2"), std::string::npos)
+      << bad.status().message;
+}
+
+TEST(Attributes, ForgedSectionsNeverCrash) {
+  std::mt19937 rng(4);
+  Mesh m = qt::torus_grid(5, 4);
+  add_attributes(rng, m, 0.3, 0.1, true);
+  auto e = encode(m);
+  ASSERT_TRUE(e.ok());
+  auto c = read_container(e.value());
+  ASSERT_TRUE(c.ok());
+  ASSERT_EQ(c.value().optional.size(), 1u);
+  const std::vector<uint8_t> conn(c.value().sections[0].bytes.begin(), c.value().sections[0].bytes.end());
+  const std::vector<uint8_t> geo(c.value().sections[1].bytes.begin(), c.value().sections[1].bytes.end());
+  const std::vector<uint8_t> attr(c.value().optional[0].bytes.begin(), c.value().optional[0].bytes.end());
+  int rejected = 0;
+  for (int i = 0; i < 2000; ++i) {
+    std::vector<uint8_t> t = attr;
+    const size_t at = rng() % t.size();
+    switch (i % 4) {
+      case 0: t[at] = uint8_t(rng()); break;
+      case 1: t[at] ^= uint8_t(1u << (rng() % 8)); break;
+      case 2: t.resize(at); break;
+      case 3: t.insert(t.begin() + at, uint8_t(rng())); break;
+    }
+    const Section s[] = {{uint8_t(SectionId::kConnectivity), conn}, {uint8_t(SectionId::kGeometry), geo},
+                         {uint8_t(SectionId::kAttributes), t}};
+    auto d = decode(write_container(s, 3));
+    if (!d.ok()) {
+      ++rejected;
+      continue;
+    }
+    // Whatever decodes is consistent: every index within its table.
+    for (uint32_t x : d.value().texcoord_indices) EXPECT_TRUE(x == kNoAttribute || x < d.value().texcoords.size() / 2);
+    for (uint32_t x : d.value().normal_indices) EXPECT_TRUE(x == kNoAttribute || x < d.value().normals.size() / 3);
+  }
+  EXPECT_GT(rejected, 500);
+}
+
+TEST(Attributes, StreamsWithoutThemStayMinorZero) {
+  auto e = encode(qt::cube_grid(2));
+  ASSERT_TRUE(e.ok());
+  EXPECT_EQ(e.value()[5], 0);
+}
