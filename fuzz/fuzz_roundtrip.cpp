@@ -31,6 +31,21 @@ Mesh soup(const uint8_t* d, size_t n) {
   return m;
 }
 
+// Per-corner texture coordinates from the input bits: seams, corners without one, unused entries.
+void add_texcoords(Mesh& m, std::mt19937& rng) {
+  std::vector<uint32_t> last(m.vertex_count(), kNoAttribute);
+  for (size_t c = 0; c < m.face_indices.size(); ++c) {
+    const uint32_t r = rng() % 8, v = m.face_indices[c];
+    uint32_t e = last[v];
+    if (r == 0) e = kNoAttribute;
+    else if (e == kNoAttribute || r == 1) e = uint32_t(m.texcoords.size() / 2), m.texcoords.insert(m.texcoords.end(), {float(rng() % 97) / 8, float(rng() % 89) / 4});
+    else if (r == 2 && !m.texcoords.empty()) e = uint32_t(rng() % (m.texcoords.size() / 2));
+    if (e != kNoAttribute) last[v] = e;
+    m.texcoord_indices.push_back(e);
+  }
+  m.texcoords.insert(m.texcoords.end(), {0.5f, 0.25f});
+}
+
 Mesh voxels(const uint8_t* d, size_t n) {
   std::seed_seq seq(d, d + n);
   std::mt19937 rng(seq);
@@ -38,7 +53,9 @@ Mesh voxels(const uint8_t* d, size_t n) {
   Mesh m = gen::random_voxels(rng, box, 0.2 + 0.6 * (n > 1 ? d[1] / 255.0 : 0.5));
   if (n > 2 && d[2] & 1) m = gen::delete_faces(rng, m, (d[2] >> 1) / 400.0);
   if (n > 3 && d[3] & 1) m = gen::split_quads(rng, m, (d[3] >> 1) / 127.0);
-  return gen::relabel(rng, m);
+  m = gen::relabel(rng, m);
+  if (n > 4 && d[4] & 1) add_texcoords(m, rng);
+  return m;
 }
 
 // A valid planar triangulation (grid cells removed by input bits, random flips), or, with a

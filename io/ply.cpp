@@ -174,25 +174,41 @@ Result<ObjFile> parse_ply(std::string_view text, const std::string& name) {
   ObjFile out;
   Mesh& m = out.mesh;
   Body body(text.substr(pos), format);
+  std::vector<float> vertex_uvs;
+  std::vector<std::pair<uint32_t, uint32_t>> face_uv;  // first entry, count
   std::vector<std::string> dropped;
   for (const Element& e : elements) {
     const bool vertex = e.name == "vertex", face = e.name == "face";
-    int ix = -1, iy = -1, iz = -1, ilist = -1;
+    int ix = -1, iy = -1, iz = -1, ilist = -1, iuv = -1;
+    int attr[5] = {-1, -1, -1, -1, -1};  // u, v, nx, ny, nz
     for (int i = 0; i < int(e.props.size()); ++i) {
       const Property& p = e.props[i];
-      if (vertex && p.name == "x" && !p.list()) ix = i;
-      else if (vertex && p.name == "y" && !p.list()) iy = i;
-      else if (vertex && p.name == "z" && !p.list()) iz = i;
-      else if (face && (p.name == "vertex_indices" || p.name == "vertex_index") && p.list()) ilist = i;
-      else dropped.push_back(e.name + "." + p.name);
+      const std::string& n = p.name;
+      if (vertex && n == "x" && !p.list()) ix = i;
+      else if (vertex && n == "y" && !p.list()) iy = i;
+      else if (vertex && n == "z" && !p.list()) iz = i;
+      else if (vertex && !p.list() && (n == "u" || n == "s" || n == "texture_u")) attr[0] = i;
+      else if (vertex && !p.list() && (n == "v" || n == "t" || n == "texture_v")) attr[1] = i;
+      else if (vertex && !p.list() && n == "nx") attr[2] = i;
+      else if (vertex && !p.list() && n == "ny") attr[3] = i;
+      else if (vertex && !p.list() && n == "nz") attr[4] = i;
+      else if (face && (n == "vertex_indices" || n == "vertex_index") && p.list()) ilist = i;
+      else if (face && n == "texcoord" && p.list()) iuv = i;  // per corner: u, v pairs (MeshLab)
+      else dropped.push_back(e.name + "." + n);
     }
+    const bool vertex_uv = attr[0] >= 0 && attr[1] >= 0, vertex_normal = attr[2] >= 0 && attr[3] >= 0 && attr[4] >= 0;
+    if (vertex && !vertex_uv)
+      for (int k : {0, 1}) if (attr[k] >= 0) dropped.push_back("vertex." + e.props[attr[k]].name), attr[k] = -1;
+    if (vertex && !vertex_normal)
+      for (int k : {2, 3, 4}) if (attr[k] >= 0) dropped.push_back("vertex." + e.props[attr[k]].name), attr[k] = -1;
     if (vertex && (ix < 0 || iy < 0 || iz < 0)) return ply_error(name, "vertex element without x, y, z");
     if (face && ilist < 0) return ply_error(name, "face element without vertex_indices");
     if (!vertex && !face && e.count) dropped.push_back(e.name + " (" + std::to_string(e.count) + ")");
     if (vertex) m.positions.reserve(3 * std::min<uint64_t>(e.count, text.size()));
     std::vector<uint32_t> corners;
+    std::vector<double> list_values;
     for (uint64_t r = 0; r < e.count; ++r) {
-      float xyz[3] = {0, 0, 0};
+      float xyz[3] = {0, 0, 0}, extra[5] = {0, 0, 0, 0, 0};
       for (int i = 0; i < int(e.props.size()); ++i) {
         const Property& p = e.props[i];
         double v;
@@ -200,6 +216,17 @@ Result<ObjFile> parse_ply(std::string_view text, const std::string& name) {
           if (!body.read(p.count_type, v) || v < 0 || v > 1e6)
             return ply_error(name, e.name + " " + std::to_string(r) + ": bad list length");
           const uint64_t n = uint64_t(v);
+          if (i == iuv) {  // 2 floats per corner of this face
+            if (n % 2) return ply_error(name, "face " + std::to_string(r + 1) + ": texcoord list of odd length");
+            const size_t first = m.texcoords.size();
+            for (uint64_t k = 0; k < n; ++k) {
+              float f;
+              if (!body.read_float(p.type, f)) return ply_error(name, "face " + std::to_string(r + 1) + ": bad texcoord");
+              m.texcoords.push_back(f);
+            }
+            face_uv.emplace_back(uint32_t(first / 2), uint32_t(n / 2));
+            continue;
+          }
           corners.clear();
           for (uint64_t k = 0; k < n; ++k) {
             if (!body.read(p.type, v) || v < 0 || v >= 4294967295.0)
@@ -217,16 +244,39 @@ Result<ObjFile> parse_ply(std::string_view text, const std::string& name) {
           }
           continue;
         }
+        const int a = int(std::find(attr, attr + 5, i) - attr);
         if (i == ix || i == iy || i == iz) {
           if (!body.read_float(p.type, xyz[i == ix ? 0 : i == iy ? 1 : 2]))
             return ply_error(name, "vertex " + std::to_string(r + 1) + ": bad coordinate");
+        } else if (a < 5) {
+          if (!body.read_float(p.type, extra[a]))
+            return ply_error(name, "vertex " + std::to_string(r + 1) + ": bad " + p.name);
         } else if (!body.read(p.type, v)) {
           return ply_error(name, e.name + " " + std::to_string(r + 1) + ": data ends early");
         }
       }
-      if (vertex) m.positions.insert(m.positions.end(), xyz, xyz + 3);
+      if (vertex) {
+        m.positions.insert(m.positions.end(), xyz, xyz + 3);
+        if (vertex_uv) vertex_uvs.insert(vertex_uvs.end(), extra, extra + 2);
+        if (vertex_normal) m.normals.insert(m.normals.end(), extra + 2, extra + 5);
+      }
     }
   }
+  // Per-vertex values become per-corner attributes whose entry is the corner's vertex; a face
+  // texcoord list gives each of its corners its own entry.
+  if (!face_uv.empty()) {
+    if (face_uv.size() != m.face_count()) return ply_error(name, "texcoord lists for only some faces");
+    m.texcoord_indices.resize(m.face_indices.size());
+    for (size_t f = 0; f < m.face_count(); ++f) {
+      if (face_uv[f].second != m.face_degree(f))
+        return ply_error(name, "face " + std::to_string(f + 1) + ": texcoord list does not match its corners");
+      for (uint32_t k = 0; k < m.face_degree(f); ++k) m.texcoord_indices[m.face_offsets[f] + k] = face_uv[f].first + k;
+    }
+  } else if (!vertex_uvs.empty()) {
+    m.texcoords = std::move(vertex_uvs);
+    m.texcoord_indices = m.face_indices;
+  }
+  if (!m.normals.empty()) m.normal_indices = m.face_indices;
   if (!dropped.empty()) {
     std::string list;
     for (size_t i = 0; i < dropped.size() && i < 8; ++i) list += (i ? ", " : "") + dropped[i];
@@ -236,24 +286,60 @@ Result<ObjFile> parse_ply(std::string_view text, const std::string& name) {
   return out;
 }
 
-std::string write_ply(const Mesh& m) {
+// True if every corner of every vertex has the same entry (and every corner one): the
+// attribute can be written as a vertex property.
+static bool per_vertex(const Mesh& m, const std::vector<uint32_t>& idx, std::vector<uint32_t>& entry_of) {
+  entry_of.assign(m.vertex_count(), kNoAttribute);
+  for (size_t c = 0; c < idx.size(); ++c) {
+    if (idx[c] == kNoAttribute) return false;
+    uint32_t& e = entry_of[m.face_indices[c]];
+    if (e != kNoAttribute && e != idx[c]) return false;
+    e = idx[c];
+  }
+  return true;
+}
+
+std::string write_ply(const Mesh& m, std::string* dropped) {
+  std::vector<uint32_t> uv_of, n_of;
+  const bool uv_vertex = !m.texcoord_indices.empty() && per_vertex(m, m.texcoord_indices, uv_of);
+  uint32_t max_degree = 0;
+  for (size_t f = 0; f < m.face_count(); ++f) max_degree = std::max(max_degree, m.face_degree(f));
+  const bool uv_corner = !m.texcoord_indices.empty() && !uv_vertex && max_degree <= 127 &&
+                         std::none_of(m.texcoord_indices.begin(), m.texcoord_indices.end(), [](uint32_t x) { return x == kNoAttribute; });
+  const bool n_vertex = !m.normal_indices.empty() && per_vertex(m, m.normal_indices, n_of);
+  if (dropped) {
+    dropped->clear();
+    if (!m.texcoord_indices.empty() && !uv_vertex && !uv_corner)
+      *dropped += "texture coordinates (some corners have none, or a face has more than 127 corners)";
+    if (!m.normal_indices.empty() && !n_vertex) *dropped += std::string(dropped->empty() ? "" : "; ") + "normals (not one per vertex)";
+  }
   std::string out = "ply\nformat binary_little_endian 1.0\ncomment written by quadzip\nelement vertex " +
-                    std::to_string(m.vertex_count()) +
-                    "\nproperty float x\nproperty float y\nproperty float z\nelement face " +
-                    std::to_string(m.face_count()) + "\nproperty list uchar int vertex_indices\nend_header\n";
-  auto put = [&](const void* p, size_t n) { out.append(static_cast<const char*>(p), n); };
-  for (float x : m.positions) {
-    const uint32_t u = std::bit_cast<uint32_t>(x);
-    const unsigned char b[4] = {uint8_t(u), uint8_t(u >> 8), uint8_t(u >> 16), uint8_t(u >> 24)};
-    put(b, 4);
+                    std::to_string(m.vertex_count()) + "\nproperty float x\nproperty float y\nproperty float z\n";
+  if (uv_vertex) out += "property float u\nproperty float v\n";
+  if (n_vertex) out += "property float nx\nproperty float ny\nproperty float nz\n";
+  out += "element face " + std::to_string(m.face_count()) + "\nproperty list uchar int vertex_indices\n";
+  if (uv_corner) out += "property list uchar float texcoord\n";
+  out += "end_header\n";
+  auto put32 = [&](uint32_t u) {
+    const char b[4] = {char(uint8_t(u)), char(uint8_t(u >> 8)), char(uint8_t(u >> 16)), char(uint8_t(u >> 24))};
+    out.append(b, 4);
+  };
+  auto putf = [&](float x) { put32(std::bit_cast<uint32_t>(x)); };
+  for (size_t v = 0; v < m.vertex_count(); ++v) {
+    for (int a = 0; a < 3; ++a) putf(m.positions[3 * v + a]);
+    // A vertex no face uses has no entry: write 0.
+    if (uv_vertex) for (int a = 0; a < 2; ++a) putf(uv_of[v] == kNoAttribute ? 0.0f : m.texcoords[2 * size_t{uv_of[v]} + a]);
+    if (n_vertex) for (int a = 0; a < 3; ++a) putf(n_of[v] == kNoAttribute ? 0.0f : m.normals[3 * size_t{n_of[v]} + a]);
   }
   for (size_t f = 0; f < m.face_count(); ++f) {
     auto c = m.face(f);
     const uint8_t n = static_cast<uint8_t>(c.size());  // writer limit: 255 corners
-    put(&n, 1);
-    for (uint32_t v : c) {
-      const unsigned char b[4] = {uint8_t(v), uint8_t(v >> 8), uint8_t(v >> 16), uint8_t(v >> 24)};
-      put(b, 4);
+    out += char(n);
+    for (uint32_t v : c) put32(v);
+    if (uv_corner) {
+      out += char(uint8_t(2 * n));  // writer limit: 127 corners with texcoords
+      for (uint32_t k = m.face_offsets[f]; k < m.face_offsets[f + 1]; ++k)
+        for (int a = 0; a < 2; ++a) putf(m.texcoords[2 * size_t{m.texcoord_indices[k]} + a]);
     }
   }
   return out;

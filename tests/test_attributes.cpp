@@ -186,3 +186,39 @@ TEST(Attributes, StreamsWithoutThemStayMinorZero) {
   ASSERT_TRUE(e.ok());
   EXPECT_EQ(e.value()[5], 0);
 }
+
+TEST(Attributes, PlyCarriesVertexAndCornerAttributes) {
+  std::mt19937 rng(5);
+  // Per-vertex texture coordinates and normals -> vertex properties; seams -> face texcoord lists.
+  for (double seams : {0.0, 0.3}) {
+    Mesh m = qt::torus_grid(5, 4);
+    add_attributes(rng, m, seams, 0.0, false);
+    if (seams == 0.0) {  // one entry per vertex, in vertex order
+      m.texcoords.clear();
+      for (size_t v = 0; v < m.vertex_count(); ++v) m.texcoords.insert(m.texcoords.end(), {float(v) / 7, float(v) / 3});
+      m.texcoord_indices = m.face_indices;
+      m.normals.clear();
+      for (size_t v = 0; v < m.vertex_count(); ++v) m.normals.insert(m.normals.end(), {0.5f, float(v), -1});
+      m.normal_indices = m.face_indices;
+    }
+    std::string dropped;
+    const std::string ply = io::write_ply(m, &dropped);
+    EXPECT_EQ(dropped, "");
+    auto back = io::parse_ply(ply, "t.ply");
+    ASSERT_TRUE(back.ok()) << back.status().message;
+    const Mesh& b = back.value().mesh;
+    ASSERT_EQ(b.texcoord_indices.size(), m.face_indices.size());
+    for (size_t c = 0; c < m.face_indices.size(); ++c) {
+      EXPECT_EQ(b.texcoords[2 * b.texcoord_indices[c]], m.texcoords[2 * m.texcoord_indices[c]]);
+      EXPECT_EQ(b.texcoords[2 * b.texcoord_indices[c] + 1], m.texcoords[2 * m.texcoord_indices[c] + 1]);
+      if (seams == 0.0) EXPECT_EQ(b.normals[3 * b.normal_indices[c] + 1], m.normals[3 * m.normal_indices[c] + 1]);
+    }
+  }
+  // Corners without a value cannot be written: said, not silent.
+  Mesh m = qt::cube_grid(1);
+  add_attributes(rng, m, 0.5, 0.3, true);
+  std::string dropped;
+  io::write_ply(m, &dropped);
+  EXPECT_NE(dropped.find("texture coordinates"), std::string::npos);
+  EXPECT_NE(dropped.find("normals"), std::string::npos);
+}

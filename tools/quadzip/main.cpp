@@ -140,7 +140,9 @@ cli::BatchResult decompress_file(const std::string& in, std::string out, bool fo
     for (size_t f = 0; f < mesh.value().face_count(); ++f)
       if (mesh.value().face_degree(f) > 255) throw Failure{out + ": a face has more than 255 corners; write OBJ"};
   stage("writing " + out);
-  const std::string text = ply ? io::write_ply(mesh.value()) : io::write_obj(mesh.value());
+  std::string dropped;
+  const std::string text = ply ? io::write_ply(mesh.value(), &dropped) : io::write_obj(mesh.value());
+  if (!dropped.empty()) warn(out + ": PLY cannot hold these " + dropped + "; they are left out (write .obj to keep them)");
   write_out(out, text, force);
   r.ok = true, r.out_bytes = text.size(), r.vertices = mesh.value().vertex_count(), r.faces = mesh.value().face_count();
   if (!g_quiet && show_stages)
