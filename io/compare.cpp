@@ -70,20 +70,35 @@ std::optional<std::string> compare_roundtrip(const Mesh& a, const Mesh& b, const
     const std::vector<uint32_t>&ia, &ib;
     int dim;
     const char* name;
-  } attrs[] = {{a.texcoords, b.texcoords, a.texcoord_indices, b.texcoord_indices, 2, "texture coordinate"},
-               {a.normals, b.normals, a.normal_indices, b.normal_indices, 3, "normal"}};
+    double tolerance;  // < 0: exact
+    bool unit;         // compare with the input normalised
+  } attrs[] = {{a.texcoords, b.texcoords, a.texcoord_indices, b.texcoord_indices, 2, "texture coordinate",
+                r.texcoord_bits ? r.texcoord_max_error + 1e-6 : -1, false},
+               {a.normals, b.normals, a.normal_indices, b.normal_indices, 3, "normal",
+                r.normal_bits ? r.normal_max_error + 1e-6 : -1, true}};
   for (const auto& at : attrs) {
     if (at.ia.empty() != at.ib.empty()) return std::string(at.name) + "s appeared or vanished";
     if (at.ia.empty()) continue;
-    if (at.va.size() != at.vb.size()) return std::string(at.name) + " table size changed";
+    if (at.va.size() != at.vb.size() && at.tolerance < 0) return std::string(at.name) + " table size changed";
     for (size_t f = 0; f < b.face_count(); ++f) {
       auto [of, rot] = r.face_order[f];
       const uint32_t deg = a.face_degree(of);
       for (uint32_t i = 0; i < deg; ++i) {
         const uint32_t ea = at.ia[a.face_offsets[of] + (rot + i) % deg], eb = at.ib[b.face_offsets[f] + i];
-        if ((ea == kNoAttribute) != (eb == kNoAttribute) ||
-            (ea != kNoAttribute && std::memcmp(&at.va[size_t{ea} * at.dim], &at.vb[size_t{eb} * at.dim], 4 * at.dim) != 0))
-          return std::string(at.name) + " of a corner of face " + std::to_string(of + 1) + " changed";
+        bool same = (ea == kNoAttribute) == (eb == kNoAttribute);
+        if (same && ea != kNoAttribute) {
+          const float* x = &at.va[size_t{ea} * at.dim];
+          const float* y = &at.vb[size_t{eb} * at.dim];
+          if (at.tolerance < 0) {
+            same = std::memcmp(x, y, 4 * at.dim) == 0;
+          } else {
+            double len = 0;
+            for (int k = 0; k < at.dim; ++k) len += double(x[k]) * x[k];
+            len = at.unit && len > 0 ? std::sqrt(len) : 1;
+            for (int k = 0; k < at.dim; ++k) same = same && std::fabs(double(x[k]) / len - double(y[k])) <= at.tolerance;
+          }
+        }
+        if (!same) return std::string(at.name) + " of a corner of face " + std::to_string(of + 1) + " changed";
       }
     }
   }

@@ -116,28 +116,43 @@ Result<Faces> decode_faces(const Parsed& p, conn::ForwardCost* cost, conn::Conne
 namespace {
 
 // The corner-attribute section for a mesh whose decoded order is known (empty if it has none).
-std::vector<uint8_t> with_attributes(const Mesh& mesh, const std::vector<uint32_t>& vertex_order,
-                                     const std::vector<std::pair<uint32_t, uint32_t>>& face_order,
-                                     std::vector<uint32_t>& texcoord_order, std::vector<uint32_t>& normal_order) {
-  if (!attr::has_attributes(mesh)) return {};
+struct AttributeResult {
+  std::vector<uint8_t> bytes;
+  std::vector<uint32_t> texcoord_order, normal_order;
+  double texcoord_error = 0, normal_error = 0;
+  attr::Quantization bits;
+  void report(EncodeReport* r) {
+    if (!r) return;
+    r->texcoord_order = std::move(texcoord_order), r->normal_order = std::move(normal_order);
+    r->bytes_attributes = bytes.size();
+    r->texcoord_max_error = texcoord_error, r->normal_max_error = normal_error;
+    r->texcoord_bits = bits.texcoord_bits, r->normal_bits = bits.normal_bits;
+  }
+};
+AttributeResult with_attributes(const Mesh& mesh, const EncodeOptions& options, const std::vector<uint32_t>& vertex_order,
+                                const std::vector<std::pair<uint32_t, uint32_t>>& face_order) {
+  AttributeResult out;
+  if (!attr::has_attributes(mesh)) return out;
   std::vector<uint32_t> rank(vertex_order.size());
   for (uint32_t i = 0; i < rank.size(); ++i) rank[vertex_order[i]] = i;
-  return attr::encode_attributes(mesh, {face_order, rank}, &texcoord_order, &normal_order);
+  out.bits = {options.texcoord_bits, options.normal_bits};
+  out.bytes = attr::encode_attributes(mesh, {face_order, rank}, out.bits,
+                                      &out.texcoord_order, &out.normal_order, &out.texcoord_error, &out.normal_error);
+  return out;
 }
 
 Result<std::vector<uint8_t>> encode_delaunay2d(const Mesh& mesh, const EncodeOptions& options,
                                                EncodeReport* report) {
   planar::PlanarReport pr;
   QZ_TRY_ASSIGN(section, planar::encode_planar(mesh, options.quantization_bits, &pr));
-  std::vector<uint32_t> texcoord_order, normal_order;
-  const std::vector<uint8_t> attributes = with_attributes(mesh, pr.vertex_order, pr.face_order, texcoord_order, normal_order);
+  AttributeResult attrs = with_attributes(mesh, options, pr.vertex_order, pr.face_order);
+  const std::vector<uint8_t>& attributes = attrs.bytes;
   std::vector<Section> sections = {{uint8_t(SectionId::kDelaunay2D), section}};
   if (!attributes.empty()) sections.push_back({uint8_t(SectionId::kAttributes), attributes});
   std::vector<uint8_t> out = write_container(sections, 4);
   if (report) {
     *report = EncodeReport{};
-    report->texcoord_order = std::move(texcoord_order), report->normal_order = std::move(normal_order);
-    report->bytes_attributes = attributes.size();
+    attrs.report(report);
     report->vertex_order = std::move(pr.vertex_order);
     report->face_order = std::move(pr.face_order);
     report->bytes_total = out.size();
@@ -163,6 +178,9 @@ Result<std::vector<uint8_t>> encode(const Mesh& mesh, const EncodeOptions& optio
                                     EncodeReport* report) {
   if (auto s = check_mesh_arrays(mesh)) return *s;
   if (auto s = attr::check_attributes(mesh)) return *s;
+  if (options.texcoord_bits > 30 || options.normal_bits > 30)
+    return make_error(Error::kInvalidArgument, "attribute quantization bits must be 1..30 (0: lossless)");
+  if (auto s = attr::check_quantizable(mesh, {options.texcoord_bits, options.normal_bits})) return *s;
   if (options.method == Method::kDelaunay2D) {
     auto planar = encode_delaunay2d(mesh, options, report);
     if (planar.ok() || planar.status().code != Error::kTooLarge || !options.allow_fallback) return planar;
@@ -237,15 +255,16 @@ Result<std::vector<uint8_t>> encode_polygon(const Mesh& mesh, const EncodeOption
     const geom::Topology topo(uint32_t(rank.size()), corners, offsets);
     geom.bytes(geom::encode_geometry(positions, topo, options.quantization_bits, &choice));
   }
-  std::vector<uint32_t> texcoord_order, normal_order;
-  const std::vector<uint8_t> attributes = with_attributes(mesh, order.vertex_order, order.face_order, texcoord_order, normal_order);
+  AttributeResult attrs = with_attributes(mesh, options, order.vertex_order, order.face_order);
+  const std::vector<uint8_t>& attributes = attrs.bytes;
   std::vector<Section> sections = {{uint8_t(SectionId::kConnectivity), conn_bytes.buffer()},
                                    {uint8_t(SectionId::kGeometry), geom.buffer()}};
   if (!attributes.empty()) sections.push_back({uint8_t(SectionId::kAttributes), attributes});
   std::vector<uint8_t> out = write_container(sections, format);
   if (report) {
-    report->texcoord_order = std::move(texcoord_order), report->normal_order = std::move(normal_order);
-    report->bytes_attributes = attributes.size();
+    const size_t attribute_bytes = attributes.size();
+    attrs.report(report);
+    report->bytes_attributes = attribute_bytes;
     report->vertex_order = std::move(order.vertex_order);
     report->face_order = std::move(order.face_order);
     report->bytes_total = out.size();

@@ -56,6 +56,7 @@ check "missing file" expect_exit 2 "error" "$QZ" verify "$W/nope.obj"
 for m in vcl_spot_quadrangulated alec_beast osd_catmark_lefthanded osd_catmark_nonquads alec_suzanne; do
   check "attributes round trip ($m)" bash -c "'$QZ' -q compress '$TOOLS/../corpus/$m.obj' -o '$W/$m.qz' && '$QZ' -q decompress '$W/$m.qz' -o '$W/$m.back.obj' && python3 '$TOOLS/attr_compare.py' '$TOOLS/../corpus/$m.obj' '$W/$m.back.obj' | grep -q '^equal'"
 done
+check "quantized attributes verify" bash -c "'$QZ' verify -q 14 --quantize-uv 12 --quantize-normal 10 '$TOOLS/../corpus/osd_catmark_lefthanded.obj' 2>/dev/null | grep -q 'texture coordinates at 12 bits'"
 check "attribute bytes reported" bash -c "'$QZ' verify '$TOOLS/../corpus/alec_suzanne.obj' 2>/dev/null | grep -q 'corner attributes'"
 check "info --json attributes" bash -c "'$QZ' info --json '$W/alec_beast.qz' | python3 -c 'import json,sys; d=json.load(sys.stdin); assert d[\"format_version\"]==\"3.1\" and d[\"texcoords\"]>0 and d[\"bytes_attributes\"]>0, d; assert d[\"bytes_total\"]==d[\"bytes_container\"]+d[\"bytes_connectivity\"]+d[\"bytes_geometry\"]+d[\"bytes_attributes\"], d'"
 

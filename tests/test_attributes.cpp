@@ -222,3 +222,34 @@ TEST(Attributes, PlyCarriesVertexAndCornerAttributes) {
   EXPECT_NE(dropped.find("texture coordinates"), std::string::npos);
   EXPECT_NE(dropped.find("normals"), std::string::npos);
 }
+
+TEST(Attributes, QuantizedTextureCoordinatesAndOctahedralNormals) {
+  std::mt19937 rng(6);
+  Mesh m = qt::torus_grid(12, 9);
+  add_attributes(rng, m, 0.2, 0.05, true);
+  for (float& n : m.normals) n *= 3;  // not unit length: decoded normals are
+  for (uint32_t bits : {4u, 8u, 12u, 16u}) {
+    EncodeOptions opt;
+    opt.texcoord_bits = bits, opt.normal_bits = bits;
+    EncodeReport rep;
+    auto e = encode(m, opt, &rep);
+    ASSERT_TRUE(e.ok()) << e.status().message;
+    auto d = decode(e.value());
+    ASSERT_TRUE(d.ok()) << d.status().message;
+    EXPECT_FALSE(io::compare_roundtrip(m, d.value(), rep).has_value()) << bits;
+    // Half a step on the largest side (here 4 units) for texture coordinates; the octahedral
+    // step for normals (about 4 / 2^bits per component, with margin).
+    EXPECT_LE(rep.texcoord_max_error, 4.0 / double((1u << bits) - 1) / 2 * 1.0001 + 1e-6) << bits;
+    EXPECT_LE(rep.normal_max_error, 4.0 / double(1u << bits)) << bits;
+    for (size_t i = 0; i + 2 < d.value().normals.size(); i += 3) {
+      const float* n = &d.value().normals[i];
+      EXPECT_NEAR(n[0] * n[0] + n[1] * n[1] + n[2] * n[2], 1.0, 1e-5);
+    }
+  }
+  m.texcoords[3] = std::nanf("");
+  EncodeOptions opt;
+  opt.texcoord_bits = 10;
+  auto bad = encode(m, opt);
+  ASSERT_FALSE(bad.ok());
+  EXPECT_NE(bad.status().message.find("texture coordinate 2 is not finite"), std::string::npos) << bad.status().message;
+}

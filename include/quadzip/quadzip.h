@@ -115,6 +115,10 @@ struct EncodeOptions {
   // on the bounding box with this many bits on its largest side; the error of every
   // coordinate is at most half a step (EncodeReport::max_error).
   uint32_t quantization_bits = 0;
+  // 0 (default): texture coordinates / normals bit for bit. 1..30: texture coordinates on a
+  // grid of that many bits on their bounding box's largest side; normals on the octahedral
+  // square (unit length after decoding). EncodeReport::*_max_error gives the deviation.
+  uint32_t texcoord_bits = 0, normal_bits = 0;
 };
 
 // What the encoder did, for tools, tests and attribute remapping.
@@ -127,6 +131,9 @@ struct EncodeReport {
   // come back in order of first use, unused entries last).
   std::vector<uint32_t> texcoord_order, normal_order;
   size_t bytes_attributes = 0;    // the corner-attribute section
+  uint32_t texcoord_bits = 0, normal_bits = 0;  // as asked (0: lossless)
+  double texcoord_max_error = 0;  // quantized texture coordinates: largest component deviation
+  double normal_max_error = 0;    // quantized normals: largest component deviation of the unit normal
   size_t bytes_total = 0;         // = container + connectivity + geometry + attributes
   size_t bytes_container = 0;     // file header (magic, version, size, CRC) and section framing
   size_t bytes_connectivity = 0;  // opcodes, hole and handle records or tokens, roots, counts

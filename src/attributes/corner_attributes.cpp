@@ -1,6 +1,7 @@
 #include "attributes/corner_attributes.h"
 
 #include <algorithm>
+#include <cmath>
 #include <memory>
 #include <string>
 
@@ -18,7 +19,7 @@ using entropy::AdaptiveBit;
 using entropy::DecodeIo;
 using entropy::EncodeIo;
 
-constexpr uint8_t kTexcoords = 1, kNormals = 2, kPartial = 1;
+constexpr uint8_t kTexcoords = 1, kNormals = 2, kPartial = 1, kQuantized = 2;
 constexpr uint64_t kMaxEntries = uint64_t{1} << 28;
 
 struct Models {
@@ -87,28 +88,77 @@ bool code_entries(Io& io, std::span<const uint32_t> corner_vertex, std::vector<u
   return true;
 }
 
-// Table values in id order, each predicted by the one before (order-preserving float ints).
+// Table values in id order, on order-preserving float integers. An entry is predicted at the
+// corner that first used it, from the corners of that face whose entries are already known:
+// the parallelogram of the other three corners of a quad, else the mean of its face
+// neighbours, else the previous entry.
 template <class Io>
-bool code_values(Io& io, std::vector<float>& values, uint64_t table, int dim) {
+bool code_values(Io& io, std::vector<int64_t>& values, uint64_t table, int dim, int64_t hi, std::span<const uint32_t> ids,
+                 std::span<const uint32_t> face_offsets) {
   auto models = std::make_unique<geom::ResidualModels>();
-  int64_t prev[3] = {0, 0, 0};
+  std::vector<uint32_t> first(size_t(std::min<uint64_t>(table, ids.size())), kNoAttribute), face_of;
+  face_of.reserve(ids.size());
+  for (size_t f = 0; f + 1 < face_offsets.size(); ++f)
+    for (uint32_t k = face_offsets[f]; k < face_offsets[f + 1]; ++k) face_of.push_back(uint32_t(f));
+  for (uint32_t k = 0; k < ids.size(); ++k)
+    if (ids[k] < first.size() && first[ids[k]] == kNoAttribute) first[ids[k]] = k;
+  std::vector<int64_t>& ord = values;  // the integers (decoding: so far), dim per entry
   if constexpr (!Io::kEncoding) values.clear(), values.reserve(size_t(std::min<uint64_t>(table, 1u << 20)) * dim);
+  const auto known = [&](uint32_t k, uint64_t i) { return ids[k] != kNoAttribute && ids[k] < i; };
   for (uint64_t i = 0; i < table; ++i) {
     if constexpr (!Io::kEncoding)
       if ((i & 1023) == 0 && io.rc.overrun() > 8) return false;
+    int64_t pred[3] = {0, 0, 0};
+    bool have = false;
+    if (i < first.size() && first[i] != kNoAttribute) {
+      const uint32_t k = first[i], f = face_of[k], start = face_offsets[f], deg = face_offsets[f + 1] - start;
+      const uint32_t j = k - start, n1 = start + (j + 1) % deg, n2 = start + (j + deg - 1) % deg;
+      if (deg == 4 && known(n1, i) && known(n2, i) && known(start + (j + 2) % 4, i)) {
+        const uint32_t o = start + (j + 2) % 4;
+        for (int a = 0; a < dim; ++a)
+          pred[a] = std::clamp<int64_t>(ord[dim * ids[n1] + a] + ord[dim * ids[n2] + a] - ord[dim * ids[o] + a], 0, hi);
+        have = true;
+      } else if (known(n1, i) || known(n2, i)) {
+        const int count = int(known(n1, i)) + int(known(n2, i));
+        for (int a = 0; a < dim; ++a)
+          pred[a] = ((known(n1, i) ? ord[dim * ids[n1] + a] : 0) + (known(n2, i) ? ord[dim * ids[n2] + a] : 0)) / count;
+        have = true;
+      }
+    }
+    if (!have && i > 0)
+      for (int a = 0; a < dim; ++a) pred[a] = ord[dim * (i - 1) + a];
     int64_t e[3] = {0, 0, 0};
     if constexpr (Io::kEncoding)
-      for (int a = 0; a < dim; ++a) e[a] = int64_t(geom::ord(values[dim * i + a])) - prev[a];
+      for (int a = 0; a < dim; ++a) e[a] = values[dim * i + a] - pred[a];
     if (!geom::code_residual(io, *models, e)) return false;
     for (int a = 0; a < dim; ++a) {
-      const int64_t o = prev[a] + e[a];
-      if (o < 0 || o > 0xffffffffll) return false;
-      prev[a] = o;
-      if constexpr (!Io::kEncoding) values.push_back(geom::unord(uint32_t(o)));
+      const int64_t o = pred[a] + e[a];
+      if (o < 0 || o > hi) return false;
+      if constexpr (!Io::kEncoding) values.push_back(o);
     }
     if (dim < 3 && e[2] != 0) return false;
   }
   return true;
+}
+
+// Octahedral map of a direction to [-1, 1]^2 and back (the decoded normal has unit length).
+void octahedral(const float n[3], double& u, double& v) {
+  const double l1 = std::fabs(double(n[0])) + std::fabs(double(n[1])) + std::fabs(double(n[2]));
+  double x = l1 > 0 ? n[0] / l1 : 0, y = l1 > 0 ? n[1] / l1 : 0;
+  if (l1 > 0 && n[2] < 0) {
+    const double ox = x, oy = y;
+    x = (1 - std::fabs(oy)) * (ox < 0 ? -1 : 1), y = (1 - std::fabs(ox)) * (oy < 0 ? -1 : 1);
+  }
+  u = x, v = y;
+}
+void from_octahedral(double x, double y, float out[3]) {
+  double z = 1 - std::fabs(x) - std::fabs(y);
+  if (z < 0) {
+    const double ox = x, oy = y;
+    x = (1 - std::fabs(oy)) * (ox < 0 ? -1 : 1), y = (1 - std::fabs(ox)) * (oy < 0 ? -1 : 1);
+  }
+  const double len = std::sqrt(x * x + y * y + z * z);
+  out[0] = float(x / len), out[1] = float(y / len), out[2] = float(z / len);
 }
 
 struct Attribute {
@@ -144,13 +194,28 @@ std::optional<Status> check_attributes(const Mesh& m) {
   return std::nullopt;
 }
 
-std::vector<uint8_t> encode_attributes(const Mesh& mesh, const DecodedOrder& order,
-                                       std::vector<uint32_t>* texcoord_order, std::vector<uint32_t>* normal_order) {
+std::optional<Status> check_quantizable(const Mesh& m, const Quantization& q) {
+  const struct { const std::vector<float>& v; bool on; const char* name; int dim; } all[] = {
+      {m.texcoords, q.texcoord_bits && !m.texcoord_indices.empty(), "texture coordinate", 2},
+      {m.normals, q.normal_bits && !m.normal_indices.empty(), "normal", 3}};
+  for (const auto& a : all)
+    if (a.on)
+      for (size_t i = 0; i < a.v.size(); ++i)
+        if (!std::isfinite(a.v[i]))
+          return make_error(Error::kInvalidArgument, std::string(a.name) + " " + std::to_string(i / a.dim + 1) +
+                                                         " is not finite and cannot be quantized");
+  return std::nullopt;
+}
+
+std::vector<uint8_t> encode_attributes(const Mesh& mesh, const DecodedOrder& order, const Quantization& q,
+                                       std::vector<uint32_t>* texcoord_order, std::vector<uint32_t>* normal_order,
+                                       double* texcoord_error, double* normal_error) {
   // Decoded corners: vertex and input corner.
-  std::vector<uint32_t> vertex, input_corner;
+  std::vector<uint32_t> vertex, input_corner, offsets{0};
   vertex.reserve(mesh.face_indices.size()), input_corner.reserve(mesh.face_indices.size());
   for (auto [f, rot] : order.face_order) {
     const uint32_t deg = mesh.face_degree(f);
+    offsets.push_back(offsets.back() + deg);
     for (uint32_t j = 0; j < deg; ++j) {
       const uint32_t c = mesh.face_offsets[f] + (rot + j) % deg;
       input_corner.push_back(c);
@@ -181,15 +246,59 @@ std::vector<uint8_t> encode_attributes(const Mesh& mesh, const DecodedOrder& ord
     }
     for (uint32_t e = 0; e < entries; ++e)
       if (id_of[e] == kNoAttribute) id_of[e] = uint32_t(table_order.size()), table_order.push_back(e);
-    std::vector<float> values(at.values->size());
-    for (uint32_t i = 0; i < entries; ++i)
-      for (int d = 0; d < at.dim; ++d) values[at.dim * i + d] = (*at.values)[at.dim * table_order[i] + d];
+    // Values as integers: order-preserving float bits (lossless), a grid on the bounding box
+    // (texture coordinates), or the octahedral square (normals).
+    const uint32_t bits = a == 0 ? q.texcoord_bits : q.normal_bits;
+    const int qdim = bits && a == 1 ? 2 : at.dim;
+    std::vector<int64_t> ints(size_t(entries) * qdim);
+    float lo[2] = {0, 0}, step = 1;
+    double worst = 0;
+    if (bits && a == 0) {
+      float hi[2] = {0, 0};
+      for (uint32_t i = 0; i < entries; ++i)
+        for (int d = 0; d < 2; ++d) {
+          const float x = (*at.values)[2 * i + d];
+          if (i == 0 || x < lo[d]) lo[d] = x;
+          if (i == 0 || x > hi[d]) hi[d] = x;
+        }
+      const double extent = std::max(double(hi[0]) - lo[0], double(hi[1]) - lo[1]);
+      step = extent > 0 ? float(extent / double((uint64_t{1} << bits) - 1)) : 1.0f;
+      if (!(step > 0) || !std::isfinite(step)) step = 1.0f;
+    }
+    const int64_t levels = bits ? int64_t((uint64_t{1} << bits) - 1) : 0;
+    for (uint32_t i = 0; i < entries; ++i) {
+      const float* x = &(*at.values)[at.dim * size_t{table_order[i]}];
+      if (!bits) {
+        for (int d = 0; d < at.dim; ++d) ints[at.dim * i + d] = geom::ord(x[d]);
+      } else if (a == 0) {
+        for (int d = 0; d < 2; ++d) {
+          const int64_t v = std::clamp<int64_t>(int64_t(std::nearbyint((double(x[d]) - lo[d]) / double(step))), 0, levels);
+          ints[2 * i + d] = v;
+          worst = std::max(worst, std::fabs(double(float(double(lo[d]) + double(v) * double(step))) - double(x[d])));
+        }
+      } else {
+        double u, v;
+        octahedral(x, u, v);
+        ints[2 * i] = std::clamp<int64_t>(int64_t(std::nearbyint((u + 1) / 2 * double(levels))), 0, levels);
+        ints[2 * i + 1] = std::clamp<int64_t>(int64_t(std::nearbyint((v + 1) / 2 * double(levels))), 0, levels);
+        float back[3];
+        from_octahedral(double(ints[2 * i]) / double(levels) * 2 - 1, double(ints[2 * i + 1]) / double(levels) * 2 - 1, back);
+        const double len = std::sqrt(double(x[0]) * x[0] + double(x[1]) * x[1] + double(x[2]) * x[2]);
+        for (int d = 0; d < 3; ++d) worst = std::max(worst, std::fabs(double(back[d]) - (len > 0 ? x[d] / len : 0.0)));
+      }
+    }
+    if (a == 0 && texcoord_error) *texcoord_error = worst;
+    if (a == 1 && normal_error) *normal_error = worst;
     EncodeIo io;
     code_entries(io, vertex, ids, entries, partial, vertices);
-    code_values(io, values, entries, at.dim);
+    code_values(io, ints, entries, qdim, bits ? levels : 0xffffffffll, ids, offsets);
     const std::vector<uint8_t> bytes = io.rc.finish();
     w.varint(entries);
-    w.u8(partial ? kPartial : 0);
+    w.u8(uint8_t((partial ? kPartial : 0) | (bits ? kQuantized : 0)));
+    if (bits) {
+      w.u8(uint8_t(bits));
+      if (a == 0) w.f32(lo[0]), w.f32(lo[1]), w.f32(step);
+    }
     w.varint(bytes.size());
     w.bytes(bytes);
     if (orders[a]) *orders[a] = std::move(table_order);
@@ -210,13 +319,37 @@ std::optional<Status> decode_attributes(std::span<const uint8_t> section, Mesh& 
     if (!(present & (a ? kNormals : kTexcoords))) continue;
     const uint64_t entries = r.varint();
     const uint8_t flags = r.u8();
+    uint32_t bits = 0;
+    float lo[2] = {0, 0}, step = 1;
+    if (flags & kQuantized) {
+      bits = r.u8();
+      if (a == 0) lo[0] = r.f32(), lo[1] = r.f32(), step = r.f32();
+    }
     const uint64_t size = r.varint();
     if (!r.ok() || size > r.remaining()) return make_error(Error::kTruncated, "attribute section truncated");
-    if (entries >= kMaxEntries || (flags & ~kPartial)) return make_error(Error::kCorrupt, "bad attribute header");
+    if (entries >= kMaxEntries || (flags & ~(kPartial | kQuantized)) || ((flags & kQuantized) && (bits < 1 || bits > 30)) ||
+        !std::isfinite(lo[0]) || !std::isfinite(lo[1]) || !std::isfinite(step))
+      return make_error(Error::kCorrupt, "bad attribute header");
+    const int dim = a ? 3 : 2, qdim = bits && a == 1 ? 2 : dim;
+    const int64_t levels = bits ? int64_t((uint64_t{1} << bits) - 1) : 0;
     DecodeIo io(r.bytes(size));
+    std::vector<int64_t> ints;
     if (!code_entries(io, vertex, *indices[a], entries, flags & kPartial, vertices) ||
-        !code_values(io, *tables[a], entries, a ? 3 : 2) || io.failed || io.rc.overrun() > 8)
+        !code_values(io, ints, entries, qdim, bits ? levels : 0xffffffffll, *indices[a], mesh.face_offsets) || io.failed ||
+        io.rc.overrun() > 8)
       return make_error(io.rc.overrun() > 8 ? Error::kTruncated : Error::kCorrupt, "corner attributes corrupt or truncated");
+    std::vector<float>& table = *tables[a];
+    table.resize(size_t(entries) * dim);
+    for (uint64_t i = 0; i < entries; ++i) {
+      if (!bits) {
+        for (int d = 0; d < dim; ++d) table[dim * i + d] = geom::unord(uint32_t(ints[dim * i + d]));
+      } else if (a == 0) {
+        for (int d = 0; d < 2; ++d) table[2 * i + d] = float(double(lo[d]) + double(ints[2 * i + d]) * double(step));
+      } else {
+        from_octahedral(double(ints[2 * i]) / double(levels) * 2 - 1, double(ints[2 * i + 1]) / double(levels) * 2 - 1,
+                        &table[3 * i]);
+      }
+    }
   }
   if (r.remaining()) return make_error(Error::kCorrupt, "bytes after the attributes");
   return std::nullopt;

@@ -25,9 +25,20 @@ bool has_attributes(const Mesh& m);
 // Checks sizes and indices; the message names the first bad corner.
 std::optional<Status> check_attributes(const Mesh& m);
 
-// Section bytes; texcoord_order / normal_order get the decoded table order.
-std::vector<uint8_t> encode_attributes(const Mesh& mesh, const DecodedOrder& order,
-                                       std::vector<uint32_t>* texcoord_order, std::vector<uint32_t>* normal_order);
+// 0: lossless. Texture coordinates: a grid of 2^bits - 1 steps on their bounding box's
+// largest side; normals: the octahedral square with 2^bits - 1 steps per side.
+struct Quantization {
+  uint32_t texcoord_bits = 0, normal_bits = 0;
+};
+
+// Quantized attributes must be finite (the message names the first that is not).
+std::optional<Status> check_quantizable(const Mesh& m, const Quantization& q);
+
+// Section bytes; texcoord_order / normal_order get the decoded table order, *_error the
+// largest deviation of a quantized component (normals: of the unit normal).
+std::vector<uint8_t> encode_attributes(const Mesh& mesh, const DecodedOrder& order, const Quantization& q,
+                                       std::vector<uint32_t>* texcoord_order, std::vector<uint32_t>* normal_order,
+                                       double* texcoord_error, double* normal_error);
 
 // Adds the attributes to a decoded mesh (faces and vertices already there). Safe on hostile input.
 std::optional<Status> decode_attributes(std::span<const uint8_t> section, Mesh& mesh);

@@ -231,8 +231,12 @@ int cmd_verify(const std::string& in, const EncodeOptions& opt) {
               rep.bytes_connectivity, bpv(rep.bytes_connectivity, nv), rep.bytes_geometry,
               bpv(rep.bytes_geometry, nv));
   if (rep.bytes_attributes)
-    std::printf("  corner attributes %zu B (%zu texture coordinates, %zu normals, %zu corners)\n", rep.bytes_attributes,
-                obj.mesh.texcoords.size() / 2, obj.mesh.normals.size() / 3, obj.mesh.face_indices.size());
+    std::printf("  corner attributes %zu B (%zu texture coordinates%s, %zu normals%s, %zu corners)\n", rep.bytes_attributes,
+                obj.mesh.texcoords.size() / 2,
+                rep.texcoord_bits ? (" at " + std::to_string(rep.texcoord_bits) + " bits, max error " + std::to_string(rep.texcoord_max_error)).c_str() : "",
+                obj.mesh.normals.size() / 3,
+                rep.normal_bits ? (" at " + std::to_string(rep.normal_bits) + " bits, max error " + std::to_string(rep.normal_max_error)).c_str() : "",
+                obj.mesh.face_indices.size());
   std::printf("  encode %.2f ms, decode %.2f ms\n", ms(t0, t1), ms(t1, t2));
   return 0;
 }
@@ -464,6 +468,13 @@ int main(int argc, char** argv) {
                 "quantize positions to BITS (1..30) on the bounding box's largest side; each "
                 "coordinate moves at most half a step. Default: lossless")
       ->check(CLI::Range(1, 30));
+  c->add_option("--quantize-uv", opt.texcoord_bits,
+                "quantize texture coordinates to BITS (1..30) on their bounding box's largest side. Default: lossless")
+      ->check(CLI::Range(1, 30));
+  c->add_option("--quantize-normal", opt.normal_bits,
+                "quantize normals to BITS (1..30) per side of the octahedral square (decoded at unit length). "
+                "Default: lossless")
+      ->check(CLI::Range(1, 30));
   c->add_flag("-f,--force", force, "overwrite an existing output");
   const std::map<std::string, Method> methods{{"polygon", Method::kPolygon}, {"delaunay2d", Method::kDelaunay2D}};
   c->add_option("--method", opt.method,
@@ -480,6 +491,8 @@ int main(int argc, char** argv) {
   auto* v = app.add_subcommand("verify", "compress and decompress in memory; exit 0 only if identical");
   v->add_option("input", in, "input OBJ")->required()->check(CLI::ExistingFile);
   v->add_option("--format", opt.format, "format to round-trip through (1, 2 or 3)")->check(CLI::Range(1, 3));
+  v->add_option("--quantize-uv", opt.texcoord_bits, "as for compress")->check(CLI::Range(1, 30));
+  v->add_option("--quantize-normal", opt.normal_bits, "as for compress")->check(CLI::Range(1, 30));
   v->add_option("--method", opt.method, "polygon (default) or delaunay2d, as for compress")
       ->transform(CLI::CheckedTransformer(methods, CLI::ignore_case));
   v->add_option("-q,--quantize", opt.quantization_bits,
