@@ -94,7 +94,7 @@ bool code_entries(Io& io, std::span<const uint32_t> corner_vertex, std::vector<u
 // neighbours, else the previous entry.
 template <class Io>
 bool code_values(Io& io, std::vector<int64_t>& values, uint64_t table, int dim, int64_t hi, std::span<const uint32_t> ids,
-                 std::span<const uint32_t> face_offsets) {
+                 std::span<const uint32_t> face_offsets, std::span<const uint32_t> corner_vertex) {
   auto models = std::make_unique<geom::ResidualModels>();
   std::vector<uint32_t> first(size_t(std::min<uint64_t>(table, ids.size())), kNoAttribute), face_of;
   face_of.reserve(ids.size());
@@ -102,6 +102,28 @@ bool code_values(Io& io, std::vector<int64_t>& values, uint64_t table, int dim, 
     for (uint32_t k = face_offsets[f]; k < face_offsets[f + 1]; ++k) face_of.push_back(uint32_t(f));
   for (uint32_t k = 0; k < ids.size(); ++k)
     if (ids[k] < first.size() && first[ids[k]] == kNoAttribute) first[ids[k]] = k;
+  // Twins of half-edges: corner c runs from its vertex to the next corner's; twin[c] is the
+  // corner of the neighbouring face that runs back.
+  const auto next_in_face = [&](uint32_t c) {
+    const uint32_t f = face_of[c];
+    return c + 1 == face_offsets[f + 1] ? face_offsets[f] : c + 1;
+  };
+  const auto prev_in_face = [&](uint32_t c) {
+    const uint32_t f = face_of[c];
+    return c == face_offsets[f] ? face_offsets[f + 1] - 1 : c - 1;
+  };
+  std::vector<uint32_t> twin(ids.size(), kNoAttribute);
+  {
+    std::vector<std::pair<uint64_t, uint32_t>> keyed(ids.size());
+    for (uint32_t c = 0; c < ids.size(); ++c)
+      keyed[c] = {(uint64_t{corner_vertex[c]} << 32) | corner_vertex[next_in_face(c)], c};
+    std::sort(keyed.begin(), keyed.end());
+    for (uint32_t c = 0; c < ids.size(); ++c) {
+      const uint64_t rev = (uint64_t{corner_vertex[next_in_face(c)]} << 32) | corner_vertex[c];
+      auto it = std::lower_bound(keyed.begin(), keyed.end(), std::make_pair(rev, 0u));
+      if (it != keyed.end() && it->first == rev) twin[c] = it->second;
+    }
+  }
   std::vector<int64_t>& ord = values;  // the integers (decoding: so far), dim per entry
   if constexpr (!Io::kEncoding) values.clear(), values.reserve(size_t(std::min<uint64_t>(table, 1u << 20)) * dim);
   const auto known = [&](uint32_t k, uint64_t i) { return ids[k] != kNoAttribute && ids[k] < i; };
@@ -118,6 +140,33 @@ bool code_values(Io& io, std::vector<int64_t>& values, uint64_t table, int dim, 
         for (int a = 0; a < dim; ++a)
           pred[a] = std::clamp<int64_t>(ord[dim * ids[n1] + a] + ord[dim * ids[n2] + a] - ord[dim * ids[o] + a], 0, hi);
         have = true;
+      }
+      // Across the edge before the previous corner, into the neighbouring face, if it is not a
+      // seam: p + q - g2, and for a quad neighbour 2 p - g3 (the geometry's across-gate terms).
+      const uint32_t o2 = prev_in_face(n2), t = deg >= 3 ? twin[o2] : kNoAttribute;
+      if (!have && t != kNoAttribute && known(n2, i) && known(o2, i) && ids[t] == ids[n2] &&
+          ids[next_in_face(t)] == ids[o2]) {
+        const uint32_t g2 = next_in_face(next_in_face(t)), g3 = prev_in_face(t);
+        const bool quad = face_offsets[face_of[t] + 1] - face_offsets[face_of[t]] == 4;
+        int64_t sum[3] = {0, 0, 0};
+        int terms = 0;
+        if (known(g2, i)) {
+          for (int a = 0; a < dim; ++a) sum[a] += ord[dim * ids[n2] + a] + ord[dim * ids[o2] + a] - ord[dim * ids[g2] + a];
+          ++terms;
+        }
+        if (quad && known(g3, i)) {
+          for (int a = 0; a < dim; ++a) sum[a] += 2 * ord[dim * ids[n2] + a] - ord[dim * ids[g3] + a];
+          ++terms;
+        }
+        if (terms) {
+          for (int a = 0; a < dim; ++a) {
+            const int64_t m = sum[a] >= 0 ? (sum[a] + terms / 2) / terms : -((-sum[a] + terms / 2) / terms);
+            pred[a] = std::clamp<int64_t>(m, 0, hi);
+          }
+          have = true;
+        }
+      }
+      if (have) {
       } else if (known(n1, i) || known(n2, i)) {
         const int count = int(known(n1, i)) + int(known(n2, i));
         for (int a = 0; a < dim; ++a)
@@ -291,7 +340,7 @@ std::vector<uint8_t> encode_attributes(const Mesh& mesh, const DecodedOrder& ord
     if (a == 1 && normal_error) *normal_error = worst;
     EncodeIo io;
     code_entries(io, vertex, ids, entries, partial, vertices);
-    code_values(io, ints, entries, qdim, bits ? levels : 0xffffffffll, ids, offsets);
+    code_values(io, ints, entries, qdim, bits ? levels : 0xffffffffll, ids, offsets, vertex);
     const std::vector<uint8_t> bytes = io.rc.finish();
     w.varint(entries);
     w.u8(uint8_t((partial ? kPartial : 0) | (bits ? kQuantized : 0)));
@@ -335,7 +384,8 @@ std::optional<Status> decode_attributes(std::span<const uint8_t> section, Mesh& 
     DecodeIo io(r.bytes(size));
     std::vector<int64_t> ints;
     if (!code_entries(io, vertex, *indices[a], entries, flags & kPartial, vertices) ||
-        !code_values(io, ints, entries, qdim, bits ? levels : 0xffffffffll, *indices[a], mesh.face_offsets) || io.failed ||
+        !code_values(io, ints, entries, qdim, bits ? levels : 0xffffffffll, *indices[a], mesh.face_offsets,
+                     mesh.face_indices) || io.failed ||
         io.rc.overrun() > 8)
       return make_error(io.rc.overrun() > 8 ? Error::kTruncated : Error::kCorrupt, "corner attributes corrupt or truncated");
     std::vector<float>& table = *tables[a];
