@@ -182,10 +182,13 @@ TEST(Delaunay2D, RandomDelaunayMeshesNeedNoFlips) {
     EXPECT_EQ(t.report.flips, 0u);
     EXPECT_LE(t.report.bytes_connectivity, 12u);  // flags, counts, loop size, F = 0
   }
-  // The <= 0.05 bits per vertex target at 2,000 vertices.
-  const Planar big = delaunay(random_points(rng, 2000, 1 << 20));
-  const Trip t = round_trip(to_mesh(rng, big, false, Coords::kIntegers));
-  EXPECT_LE(8.0 * double(t.report.bytes_connectivity) / 2000, 0.05);
+  // The <= 0.05 bits per vertex target, from 1,000 vertices (6 bytes: n, flags, L, one loop
+  // size, F = 0).
+  for (size_t n : {1000, 2000}) {
+    const Planar big = delaunay(random_points(rng, n, 1 << 20));
+    const Trip t = round_trip(to_mesh(rng, big, false, Coords::kIntegers));
+    EXPECT_LE(8.0 * double(t.report.bytes_connectivity) / double(n), 0.05) << n;
+  }
 }
 
 TEST(Delaunay2D, RandomFlipsRoundTrip) {

@@ -30,7 +30,7 @@ namespace {
 using entropy::DecodeIo;
 using entropy::EncodeIo;
 
-constexpr uint8_t kFlagClockwise = 1, kFlagIndexRule = 2, kFlagHasZ = 4, kFlagLinear = 32;
+constexpr uint8_t kFlagClockwise = 1, kFlagIndexRule = 2, kFlagHasZ = 4, kFlagLinear = 32, kFlagLoose = 64;
 constexpr int64_t kGridLimit = int64_t{1} << kCoordBits;
 constexpr int64_t kZLimit = int64_t{1} << 40;
 
@@ -505,10 +505,10 @@ Result<std::vector<uint8_t>> encode_planar(const Mesh& mesh, uint32_t bits, Plan
   core::ByteWriter w;
   w.varint(n);
   w.u8(uint8_t((prep.clockwise ? kFlagClockwise : 0) | (has_z ? kFlagHasZ : 0) | (uint8_t(g.kind) << 3) |
-               (linear ? kFlagLinear : 0)));
+               (linear ? kFlagLinear : 0) | (n > m ? kFlagLoose : 0)));
   w.varint(prep.loop_sizes.size());
   for (uint32_t k : prep.loop_sizes) w.varint(k);
-  w.varint(n - m);
+  if (n > m) w.varint(n - m);
   const size_t conn_header = w.size();
   switch (g.kind) {
     case Grid::kQuantized: w.u8(uint8_t(g.bits)), w.f32(g.x0), w.f32(g.y0), w.f32(g.z0), w.f32(g.step); break;
@@ -551,7 +551,7 @@ Result<Mesh> decode_planar(std::span<const uint8_t> section, PlanarReport* info)
   const uint64_t loops = r.varint();
   if (!r.ok()) return make_error(Error::kTruncated, "delaunay2d header truncated");
   if (n >= (uint64_t{1} << 31)) return make_error(Error::kCorrupt, "vertex count out of range");
-  if (flags & ~uint8_t(kFlagClockwise | kFlagIndexRule | kFlagHasZ | (3 << 3) | kFlagLinear))
+  if (flags & ~uint8_t(kFlagClockwise | kFlagIndexRule | kFlagHasZ | (3 << 3) | kFlagLinear | kFlagLoose))
     return make_error(Error::kCorrupt, "unknown delaunay2d flags");
   if (flags & kFlagIndexRule) return make_error(Error::kUnsupportedVersion, "the index tie-break rule is not supported");
   const uint8_t kind = (flags >> 3) & 3;
@@ -566,8 +566,9 @@ Result<Mesh> decode_planar(std::span<const uint8_t> section, PlanarReport* info)
     in_loops += k;
     loop_sizes.push_back(uint32_t(k));
   }
-  const uint64_t loose = r.varint();
+  const uint64_t loose = (flags & kFlagLoose) ? r.varint() : 0;
   if (!r.ok()) return make_error(Error::kTruncated, "delaunay2d header truncated");
+  if ((flags & kFlagLoose) && loose == 0) return make_error(Error::kCorrupt, "unreferenced vertex count of 0 flagged");
   if (loose > n - in_loops) return make_error(Error::kCorrupt, "unreferenced vertex count out of range");
   const uint64_t m = n - loose;
   if (loops == 0 && m) return make_error(Error::kCorrupt, "triangulated vertices without a border");
