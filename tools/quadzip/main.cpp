@@ -140,7 +140,9 @@ cli::BatchResult decompress_file(const std::string& in, std::string out, bool fo
     for (size_t f = 0; f < mesh.value().face_count(); ++f)
       if (mesh.value().face_degree(f) > 255) throw Failure{out + ": a face has more than 255 corners; write OBJ"};
   stage("writing " + out);
-  const std::string text = ply ? io::write_ply(mesh.value()) : io::write_obj(mesh.value());
+  std::string dropped;
+  const std::string text = ply ? io::write_ply(mesh.value(), &dropped) : io::write_obj(mesh.value());
+  if (!dropped.empty()) warn(out + ": PLY cannot hold these " + dropped + "; they are left out (write .obj to keep them)");
   write_out(out, text, force);
   r.ok = true, r.out_bytes = text.size(), r.vertices = mesh.value().vertex_count(), r.faces = mesh.value().face_count();
   if (!g_quiet && show_stages)
@@ -228,6 +230,13 @@ int cmd_verify(const std::string& in, const EncodeOptions& opt) {
   std::printf("  connectivity %zu B = %.3f bits/vertex; geometry %zu B = %.1f bits/vertex\n",
               rep.bytes_connectivity, bpv(rep.bytes_connectivity, nv), rep.bytes_geometry,
               bpv(rep.bytes_geometry, nv));
+  if (rep.bytes_attributes)
+    std::printf("  corner attributes %zu B (%zu texture coordinates%s, %zu normals%s, %zu corners)\n", rep.bytes_attributes,
+                obj.mesh.texcoords.size() / 2,
+                rep.texcoord_bits ? (" at " + std::to_string(rep.texcoord_bits) + " bits, max error " + std::to_string(rep.texcoord_max_error)).c_str() : "",
+                obj.mesh.normals.size() / 3,
+                rep.normal_bits ? (" at " + std::to_string(rep.normal_bits) + " bits, max error " + std::to_string(rep.normal_max_error)).c_str() : "",
+                obj.mesh.face_indices.size());
   std::printf("  encode %.2f ms, decode %.2f ms\n", ms(t0, t1), ms(t1, t2));
   return 0;
 }
@@ -299,12 +308,14 @@ void print_stream_info(const std::string& path, const std::vector<uint8_t>& byte
                   "\"method\": \"delaunay2d\", \"vertices\": %llu, \"faces\": %llu, \"border_loops\": %llu, "
                   "\"flips\": %llu, \"rounds\": %llu, \"bytes_total\": %zu, \"bytes_container\": %zu, "
                   "\"bytes_connectivity\": %zu, \"bytes_geometry\": %zu, \"bpv_connectivity\": %.4f, "
-                  "\"geometry_mode\": \"%s\", \"quantization_bits\": %u}\n",
+                  "\"geometry_mode\": \"%s\", \"quantization_bits\": %u, \"bytes_attributes\": %zu, "
+                  "\"texcoords\": %llu, \"normals\": %llu}\n",
                   path.c_str(), s.format_major, s.format_minor, (unsigned long long)s.vertices,
                   (unsigned long long)s.faces, (unsigned long long)s.holes, (unsigned long long)s.flips,
                   (unsigned long long)s.rounds, s.bytes_total, s.bytes_container, s.bytes_connectivity,
                   s.bytes_geometry, bpv(s.bytes_connectivity, s.vertices), geometry_mode_name(s).c_str(),
-                  s.quantization_bits);
+                  s.quantization_bits, s.bytes_attributes, (unsigned long long)s.texcoords,
+                  (unsigned long long)s.normals);
     else
       std::printf("%s: quadzip format %u.%u (delaunay2d)\n  vertices %llu, triangles %llu, border loops %llu, "
                   "flips %llu in %llu rounds\n  bytes: total %zu = container %zu + connectivity %zu (%.3f bpv) + "
@@ -321,14 +332,16 @@ void print_stream_info(const std::string& path, const std::vector<uint8_t>& byte
                 "\"opcodes\": %llu, \"handles\": %llu, \"bytes_total\": %zu, \"bytes_container\": %zu, "
                 "\"bytes_connectivity\": %zu, \"bytes_geometry\": %zu, \"bpv_connectivity\": %.4f, "
                 "\"connectivity_split\": {\"opcodes\": %.1f, \"holes\": %.1f, \"%s\": %.1f, "
-                "\"headers\": %.1f}, \"geometry_mode\": \"%s\", \"quantization_bits\": %u}\n",
+                "\"headers\": %.1f}, \"geometry_mode\": \"%s\", \"quantization_bits\": %u, "
+                "\"bytes_attributes\": %zu, \"texcoords\": %llu, \"normals\": %llu}\n",
                 path.c_str(), s.format_major, s.format_minor, (unsigned long long)s.vertices,
                 (unsigned long long)s.faces, (unsigned long long)s.holes,
                 (unsigned long long)s.components, (unsigned long long)s.opcodes,
                 (unsigned long long)s.handles, s.bytes_total, s.bytes_container,
                 s.bytes_connectivity, s.bytes_geometry, bpv(s.bytes_connectivity, s.vertices),
                 s.bytes_opcodes, s.bytes_holes, v1 ? "handles" : "aux_tokens", s.bytes_aux,
-                s.bytes_headers, geometry_mode_name(s).c_str(), s.quantization_bits);
+                s.bytes_headers, geometry_mode_name(s).c_str(), s.quantization_bits, s.bytes_attributes,
+                (unsigned long long)s.texcoords, (unsigned long long)s.normals);
     return;
   }
   std::printf("%s: quadzip format %u.%u\n  vertices %llu, quads %llu, holes %llu, components "
@@ -342,6 +355,9 @@ void print_stream_info(const std::string& path, const std::vector<uint8_t>& byte
               s.bytes_geometry, s.bytes_opcodes, s.bytes_holes, v1 ? "handles" : "pin/target tokens",
               s.bytes_aux, s.bytes_headers, v1 ? "" : " (estimated from the model's probabilities)");
   std::printf("  geometry: %s\n", geometry_mode_name(s).c_str());
+  if (s.bytes_attributes)
+    std::printf("  corner attributes: %zu B (%llu texture coordinates, %llu normals)\n", s.bytes_attributes,
+                (unsigned long long)s.texcoords, (unsigned long long)s.normals);
 }
 
 int cmd_info(const std::string& path, bool json) {
@@ -411,8 +427,9 @@ int main(int argc, char** argv) {
       "face order change (the decoder's conquest order), and each face may start at another\n"
       "corner. With -q BITS positions are quantized instead (each coordinate within half a\n"
       "step of BITS bits on the bounding box's largest side).\n"
-      "Texture coordinates and normals are not supported yet: they are dropped with a\n"
-      "warning. Input must be a manifold, consistently oriented polygon mesh (quads are the\n"
+      "OBJ texture coordinates (vt) and normals (vn) come back exactly, per corner, seams\n"
+      "included (the vt/vn tables in order of first use); groups, objects and materials are\n"
+      "not kept yet (a warning says so). Input must be a manifold, consistently oriented polygon mesh (quads are the\n"
       "cheap case; triangles and n-gons need format 2 or 3); other input is refused with the\n"
       "first offending face, edge or vertex named.\n\n"
       "--method delaunay2d (format 4, thesis chapter 5) is for flat triangle meshes: a planar\n"
@@ -451,6 +468,13 @@ int main(int argc, char** argv) {
                 "quantize positions to BITS (1..30) on the bounding box's largest side; each "
                 "coordinate moves at most half a step. Default: lossless")
       ->check(CLI::Range(1, 30));
+  c->add_option("--quantize-uv", opt.texcoord_bits,
+                "quantize texture coordinates to BITS (1..30) on their bounding box's largest side. Default: lossless")
+      ->check(CLI::Range(1, 30));
+  c->add_option("--quantize-normal", opt.normal_bits,
+                "quantize normals to BITS (1..30) per side of the octahedral square (decoded at unit length). "
+                "Default: lossless")
+      ->check(CLI::Range(1, 30));
   c->add_flag("-f,--force", force, "overwrite an existing output");
   const std::map<std::string, Method> methods{{"polygon", Method::kPolygon}, {"delaunay2d", Method::kDelaunay2D}};
   c->add_option("--method", opt.method,
@@ -467,6 +491,8 @@ int main(int argc, char** argv) {
   auto* v = app.add_subcommand("verify", "compress and decompress in memory; exit 0 only if identical");
   v->add_option("input", in, "input OBJ")->required()->check(CLI::ExistingFile);
   v->add_option("--format", opt.format, "format to round-trip through (1, 2 or 3)")->check(CLI::Range(1, 3));
+  v->add_option("--quantize-uv", opt.texcoord_bits, "as for compress")->check(CLI::Range(1, 30));
+  v->add_option("--quantize-normal", opt.normal_bits, "as for compress")->check(CLI::Range(1, 30));
   v->add_option("--method", opt.method, "polygon (default) or delaunay2d, as for compress")
       ->transform(CLI::CheckedTransformer(methods, CLI::ignore_case));
   v->add_option("-q,--quantize", opt.quantization_bits,
