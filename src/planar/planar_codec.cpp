@@ -213,7 +213,7 @@ Result<Prepared> prepare(const Mesh& mesh, const std::vector<Point>& xy) {
     for (size_t i = 1; i < idx.size(); ++i)
       if (xy[idx[i]] == xy[idx[i - 1]])
         return refuse(Error::kNotPlanar, "duplicate (x,y) point: vertices " + vtx(idx[i - 1]) + " and " + vtx(idx[i]) +
-                                             (xy.size() && true ? " (after mapping to the coding grid)" : ""));
+                                             " (on the coding grid)");
   }
 
   // Directed edges: half-edge h = corner h's vertex -> the next corner's vertex.
@@ -470,7 +470,7 @@ Result<std::vector<uint8_t>> encode_planar(const Mesh& mesh, uint32_t bits, Plan
     TriTable replay = c;
     std::vector<uint32_t> level(replay.triangle_count(), 0);
     for (size_t i = flips.size(); i-- > 0;) {
-      const auto [a, b, cc, d] = flips[i];  // the decoder flips cd back into ab
+      const uint32_t cc = flips[i][2], d = flips[i][3];  // the decoder flips cd back into ab
       const uint32_t x = replay.edge_corner(cc, d);
       if (x == kNoCorner || replay.o[x] == kNoCorner)
         return make_error(Error::kCorrupt, "internal error: a Lawson flip does not replay");
@@ -479,7 +479,6 @@ Result<std::vector<uint8_t>> encode_planar(const Mesh& mesh, uint32_t bits, Plan
       replay.flip(x);
       level[x / 3] = level[y / 3] = lv;
       level_of_edge[edge_key(cc, d)] = lv;
-      (void)a, (void)b;
     }
   }
   EncodeIo flip_io;
