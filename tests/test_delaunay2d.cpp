@@ -438,6 +438,23 @@ TEST(Delaunay2D, EveryTruncationIsRejected) {
   }
 }
 
+TEST(Delaunay2D, RandomByteChangesAreCaughtByTheChecksum) {
+  // A changed flip bit often decodes to another valid triangulation (design note section 8);
+  // the container's CRC is what rejects it.
+  std::mt19937 rng(15);
+  for (const Mesh& m : hostile_samples()) {
+    auto e = encode(m, delaunay_options());
+    ASSERT_TRUE(e.ok());
+    for (int i = 0; i < 300; ++i) {
+      std::vector<uint8_t> t = e.value();
+      t[20 + rng() % (t.size() - 20)] ^= uint8_t(1u << (rng() % 8));
+      auto d = decode(t);
+      ASSERT_FALSE(d.ok());
+      EXPECT_EQ(d.status().code, Error::kChecksumMismatch);
+    }
+  }
+}
+
 TEST(Delaunay2D, ForgedSectionsWithValidChecksumNeverCrash) {
   // Mutated sections re-wrapped with a correct CRC: the decoder's own checks must hold, and
   // whatever decodes is a valid planar triangulation (it re-encodes).
