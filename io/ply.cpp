@@ -173,7 +173,7 @@ Result<ObjFile> parse_ply(std::string_view text, const std::string& name) {
 
   ObjFile out;
   Mesh& m = out.mesh;
-  Body body(text.substr(pos), format);
+  Body body(text.substr(std::min(pos, text.size())), format);  // a header may end the file without a newline
   std::vector<float> vertex_uvs;
   std::vector<std::pair<uint32_t, uint32_t>> face_uv;  // first entry, count
   std::vector<std::string> dropped;

@@ -60,6 +60,17 @@ TEST(Ply, BigEndianDoublesAndShortIndices) {
   EXPECT_EQ(r.value().mesh.face_indices, (std::vector<uint32_t>{0, 1, 2}));
 }
 
+TEST(Ply, HeaderEndingTheFileIsAnEmptyBodyNotACrash) {
+  // Found by fuzz_obj: `end_header` as the last line, without a newline.
+  auto r = io::parse_ply("ply\nformat ascii 1.0\nelement vertex 2\nproperty float x\nproperty float y\n"
+                         "property float z\nend_header", "eof.ply");
+  ASSERT_FALSE(r.ok());
+  EXPECT_NE(r.status().message.find("eof.ply"), std::string::npos) << r.status().message;
+  auto empty = io::parse_ply("ply\nformat ascii 1.0\nelement vertex 0\nproperty float x\nproperty float y\n"
+                             "property float z\nend_header", "empty.ply");
+  EXPECT_TRUE(empty.ok());
+}
+
 TEST(Ply, ErrorsNameTheProblem) {
   auto no_end = io::parse_ply("ply\nformat ascii 1.0\nelement vertex 1\n", "a.ply");
   ASSERT_FALSE(no_end.ok());
