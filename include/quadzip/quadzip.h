@@ -223,8 +223,8 @@ TopologyReport analyze(const Mesh& mesh);
 // use, then face centres) and sum(deg) quads oriented like their faces.
 Result<Mesh> quadify(const Mesh& mesh);
 
-// Format versions: encode() writes kFormatMajor by default; decode() reads every major from 1.
-// Format 4 is the kDelaunay2D method.
+// Format versions: decode() reads every major from 1 to kFormatMajor. encode() writes 3 by
+// default, 4 for Method::kDelaunay2D.
 inline constexpr uint32_t kFormatMajor = 4;
 // Minor 1: the optional corner-attribute section (texture coordinates, normals).
 inline constexpr uint32_t kFormatMinor = 1;
