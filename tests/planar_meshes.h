@@ -79,21 +79,7 @@ inline std::vector<Point> random_points(std::mt19937& rng, size_t n, int64_t ran
 // Random strictly convex (hence valid) edge flips: the mesh stays a triangulation of the
 // same domain but is no longer Delaunay.
 inline void random_flips(std::mt19937& rng, Planar& m, size_t count) {
-  TriTable t;
-  t.v = m.tris;
-  t.o.assign(t.v.size(), planar::kNoCorner);
-  t.corner_of.assign(m.pts.size(), planar::kNoCorner);
-  std::vector<std::pair<uint64_t, uint32_t>> edge(t.v.size());
-  for (uint32_t c = 0; c < t.v.size(); ++c) {
-    edge[c] = {(uint64_t{t.v[planar::next_corner(c)]} << 32) | t.v[planar::prev_corner(c)], c};
-    t.corner_of[t.v[c]] = c;
-  }
-  std::sort(edge.begin(), edge.end());
-  for (uint32_t c = 0; c < t.v.size(); ++c) {
-    const uint64_t rev = (uint64_t{t.v[planar::prev_corner(c)]} << 32) | t.v[planar::next_corner(c)];
-    auto it = std::lower_bound(edge.begin(), edge.end(), std::make_pair(rev, 0u));
-    if (it != edge.end() && it->first == rev) t.o[c] = it->second;
-  }
+  TriTable t = planar::make_tri_table(m.tris, uint32_t(m.pts.size()));
   for (size_t done = 0, tries = 0; done < count && tries < 50 * count + 100; ++tries) {
     const uint32_t c = uint32_t(rng() % t.v.size());
     if (t.o[c] == planar::kNoCorner) continue;

@@ -7,6 +7,7 @@
 
 #include "core/byte_io.h"
 #include "core/status.h"
+#include "core/twins.h"
 #include "entropy/coder_io.h"
 #include "geometry/float_grid.h"
 #include "geometry/residual_coder.h"
@@ -112,18 +113,11 @@ bool code_values(Io& io, std::vector<int64_t>& values, uint64_t table, int dim, 
     const uint32_t f = face_of[c];
     return c == face_offsets[f] ? face_offsets[f + 1] - 1 : c - 1;
   };
-  std::vector<uint32_t> twin(ids.size(), kNoAttribute);
-  {
-    std::vector<std::pair<uint64_t, uint32_t>> keyed(ids.size());
-    for (uint32_t c = 0; c < ids.size(); ++c)
-      keyed[c] = {(uint64_t{corner_vertex[c]} << 32) | corner_vertex[next_in_face(c)], c};
-    std::sort(keyed.begin(), keyed.end());
-    for (uint32_t c = 0; c < ids.size(); ++c) {
-      const uint64_t rev = (uint64_t{corner_vertex[next_in_face(c)]} << 32) | corner_vertex[c];
-      auto it = std::lower_bound(keyed.begin(), keyed.end(), std::make_pair(rev, 0u));
-      if (it != keyed.end() && it->first == rev) twin[c] = it->second;
-    }
-  }
+  const std::vector<uint32_t> twin =
+      core::match_twins(
+          uint32_t(ids.size()), [&](uint32_t c) { return corner_vertex[c]; },
+          [&](uint32_t c) { return corner_vertex[next_in_face(c)]; })
+          .twin;
   std::vector<int64_t>& ord = values;  // the integers (decoding: so far), dim per entry
   if constexpr (!Io::kEncoding) values.clear(), values.reserve(size_t(std::min<uint64_t>(table, 1u << 20)) * dim);
   const auto known = [&](uint32_t k, uint64_t i) { return ids[k] != kNoAttribute && ids[k] < i; };

@@ -21,7 +21,6 @@ struct RoundModels {
 
 struct RoundStats {
   uint32_t rounds = 0;
-  uint64_t candidates = 0;
 };
 
 inline uint64_t edge_key(uint32_t a, uint32_t b) {
@@ -58,7 +57,7 @@ bool code_rounds(Io& io, TriTable& t, const std::vector<Point>& p, uint64_t flip
         stamp[c / 3] = stamp[d / 3] = round;
       }
     }
-    if (stats) stats->rounds = round, stats->candidates += cand.size();
+    if (stats) stats->rounds = round;
     if (marked.empty()) return false;
     touched.clear();
     for (uint32_t c : marked) {

@@ -17,6 +17,7 @@
 
 #include "core/byte_io.h"
 #include "core/status.h"
+#include "core/twins.h"
 #include "entropy/coder_io.h"
 #include "geometry/float_grid.h"
 #include "geometry/residual_coder.h"
@@ -220,24 +221,16 @@ Result<Prepared> prepare(const Mesh& mesh, const std::vector<Point>& xy) {
   const uint32_t nh = 3 * nf;
   const auto from = [&](uint32_t h) { return out.tris[h]; };
   const auto to = [&](uint32_t h) { return out.tris[next_corner(h)]; };
-  std::vector<std::pair<uint64_t, uint32_t>> keyed(nh);
-  for (uint32_t h = 0; h < nh; ++h) keyed[h] = {(uint64_t{from(h)} << 32) | to(h), h};
-  std::sort(keyed.begin(), keyed.end());
-  for (size_t i = 1; i < keyed.size(); ++i)
-    if (keyed[i].first == keyed[i - 1].first) {
-      const uint32_t h = keyed[i].second, g = keyed[i - 1].second;
-      const uint32_t a = std::min(h, g) / 3, b = std::max(h, g) / 3;
-      return refuse(Error::kNonManifoldEdge,
-                    "edge (" + vtx(from(h)) + ", " + vtx(to(h)) + ") is used twice in the same direction, by faces " +
-                        vtx(a) + " and " + vtx(b) + " (a duplicate face, or more than two faces on the edge)",
-                    b);
-    }
-  std::vector<uint32_t> twin(nh, kNoCorner);
-  for (uint32_t h = 0; h < nh; ++h) {
-    const uint64_t rev = (uint64_t{to(h)} << 32) | from(h);
-    auto it = std::lower_bound(keyed.begin(), keyed.end(), std::make_pair(rev, 0u));
-    if (it != keyed.end() && it->first == rev) twin[h] = it->second;
+  core::Twins twins = core::match_twins(nh, from, to);
+  if (twins.repeated_a != core::kNoTwin) {
+    const uint32_t h = twins.repeated_a, g = twins.repeated_b;
+    const uint32_t a = std::min(h, g) / 3, b = std::max(h, g) / 3;
+    return refuse(Error::kNonManifoldEdge,
+                  "edge (" + vtx(from(h)) + ", " + vtx(to(h)) + ") is used twice in the same direction, by faces " +
+                      vtx(a) + " and " + vtx(b) + " (a duplicate face, or more than two faces on the edge)",
+                  b);
   }
+  const std::vector<uint32_t>& twin = twins.twin;
   // One boundary pass and one fan per vertex.
   std::vector<uint32_t> border_next(n, kNoCorner), corners(n, 0), start(n, kNoCorner);
   for (uint32_t h = 0; h < nh; ++h) {
@@ -294,26 +287,6 @@ Result<Prepared> prepare(const Mesh& mesh, const std::vector<Point>& xy) {
     if (!referenced[v]) out.order.push_back(v);
   if (nf && out.loop_sizes.empty()) return refuse(Error::kNotPlanar, "the mesh has no border (a closed surface is not planar)");
   return out;
-}
-
-// Links opposite corners of CCW triangles over vertices 0..n-1 (checked manifold).
-TriTable table_of(const std::vector<uint32_t>& tris, uint32_t n) {
-  TriTable t;
-  t.v = tris;
-  t.o.assign(tris.size(), kNoCorner);
-  t.corner_of.assign(n, kNoCorner);
-  std::vector<std::pair<uint64_t, uint32_t>> keyed(tris.size());
-  for (uint32_t c = 0; c < tris.size(); ++c) {
-    keyed[c] = {(uint64_t{tris[next_corner(c)]} << 32) | tris[prev_corner(c)], c};
-    t.corner_of[tris[c]] = c;
-  }
-  std::sort(keyed.begin(), keyed.end());
-  for (uint32_t c = 0; c < tris.size(); ++c) {
-    const uint64_t rev = (uint64_t{tris[prev_corner(c)]} << 32) | tris[next_corner(c)];
-    auto it = std::lower_bound(keyed.begin(), keyed.end(), std::make_pair(rev, 0u));
-    if (it != keyed.end() && it->first == rev) t.o[c] = it->second;
-  }
-  return t;
 }
 
 // Triangles as rotation-normalised triples (smallest vertex first), sorted.
@@ -442,10 +415,10 @@ Result<std::vector<uint8_t>> encode_planar(const Mesh& mesh, uint32_t bits, Plan
   for (size_t c = 0; c < tris.size(); ++c) tris[c] = rank[prep.tris[c]];
 
   // Lawson from the mesh to the CDT, recording each flip ab -> cd.
-  TriTable mesh_table = table_of(tris, m);
-  std::vector<std::array<uint32_t, 4>> flips;
-  if (!lawson(mesh_table, p, flip_cap(m), [&](uint32_t a, uint32_t b, uint32_t c, uint32_t d) {
-        flips.push_back({a, b, c, d});
+  TriTable mesh_table = make_tri_table(tris, m);
+  std::vector<std::array<uint32_t, 2>> flips;  // the new edge cd of each flip ab -> cd
+  if (!lawson(mesh_table, p, flip_cap(m), [&](uint32_t, uint32_t, uint32_t c, uint32_t d) {
+        flips.push_back({c, d});
       }))
     return make_error(Error::kTooLarge, "the mesh needs more than " + std::to_string(flip_cap(m)) +
                                             " flips to its Delaunay triangulation (the format's cap)");
@@ -470,7 +443,7 @@ Result<std::vector<uint8_t>> encode_planar(const Mesh& mesh, uint32_t bits, Plan
     TriTable replay = c;
     std::vector<uint32_t> level(replay.triangle_count(), 0);
     for (size_t i = flips.size(); i-- > 0;) {
-      const uint32_t cc = flips[i][2], d = flips[i][3];  // the decoder flips cd back into ab
+      const uint32_t cc = flips[i][0], d = flips[i][1];  // the decoder flips cd back
       const uint32_t x = replay.edge_corner(cc, d);
       if (x == kNoCorner || replay.o[x] == kNoCorner)
         return make_error(Error::kCorrupt, "internal error: a Lawson flip does not replay");

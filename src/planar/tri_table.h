@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "core/twins.h"
 #include "planar/predicates.h"
 
 namespace quadzip::planar {
@@ -72,10 +73,22 @@ struct TriTable {
     return kNoCorner;
   }
 
-  // Links opposite corners of a triangle soup by matching directed edges; false if an edge is
-  // used twice in one direction (the caller has checked manifoldness before).
-  bool link_all(uint32_t vertex_count);
 };
+
+// The corner table of CCW triangles (3 vertex ids each) over vertices 0..n-1, opposite corners
+// linked by matching directed edges (the caller has checked the soup is manifold).
+inline TriTable make_tri_table(const std::vector<uint32_t>& tris, uint32_t n) {
+  TriTable t;
+  t.v = tris;
+  t.corner_of.assign(n, kNoCorner);
+  for (uint32_t c = 0; c < tris.size(); ++c) t.corner_of[tris[c]] = c;
+  // Corner c faces the edge from its next corner's vertex to its previous one's.
+  t.o = core::match_twins(
+            uint32_t(tris.size()), [&](uint32_t c) { return tris[next_corner(c)]; },
+            [&](uint32_t c) { return tris[prev_corner(c)]; })
+            .twin;
+  return t;
+}
 
 // Canonical Lawson pass: flips illegal edges (predicates.h) until none is left, never across
 // a constraint (o == kNoCorner or fixed). Calls on_flip(a, b, c, d) for each flip of ab into
