@@ -2,6 +2,7 @@
 // decode to *some* valid mesh (design/connectivity.md 8: 362 of 5,000 mutations) is caught.
 #include "container.h"
 
+#include <algorithm>
 #include <string>
 
 #include "core/byte_io.h"
@@ -13,7 +14,7 @@ namespace {
 constexpr uint8_t kMagic[4] = {'Q', 'Z', 'I', 'P'};
 }
 
-std::vector<uint8_t> write_container(std::span<const Section> sections, uint32_t major) {
+std::vector<uint8_t> write_container(std::span<const Section> sections, uint32_t major, uint32_t minor) {
   core::ByteWriter payload;
   for (const Section& s : sections) {
     payload.u8(s.id);
@@ -23,10 +24,10 @@ std::vector<uint8_t> write_container(std::span<const Section> sections, uint32_t
   core::ByteWriter out;
   out.bytes(kMagic);
   out.u8(static_cast<uint8_t>(major));
-  // Minor 1 only when an optional section is present, so that streams without one stay x.0.
+  // The minor version of the newest optional feature used; streams without one stay x.0.
   bool optional = false;
   for (const Section& s : sections) optional = optional || s.id >= 128;
-  out.u8(static_cast<uint8_t>(optional ? kFormatMinor : 0));
+  out.u8(static_cast<uint8_t>(optional ? std::max(minor, 1u) : 0));
   out.u16(0);
   out.u64(payload.size());
   out.u32(core::crc32(payload.buffer()));

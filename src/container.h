@@ -25,7 +25,8 @@ struct Container {
 
 inline constexpr size_t kHeaderSize = 20;
 
-std::vector<uint8_t> write_container(std::span<const Section> sections, uint32_t major);
+// minor: the minor version the optional sections need (streams without one are written x.0).
+std::vector<uint8_t> write_container(std::span<const Section> sections, uint32_t major, uint32_t minor = 1);
 
 // Checks magic, version (majors 1..kFormatMajor), sizes and checksum, and splits the payload into sections. Optional
 // sections (id >= 128) this build does not know are skipped; known ones are in `optional`.

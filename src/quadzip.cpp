@@ -121,6 +121,7 @@ struct AttributeResult {
   std::vector<uint32_t> texcoord_order, normal_order;
   double texcoord_error = 0, normal_error = 0;
   attr::Quantization bits;
+  uint32_t minor = 0;
   void report(EncodeReport* r) {
     if (!r) return;
     r->texcoord_order = std::move(texcoord_order), r->normal_order = std::move(normal_order);
@@ -129,27 +130,48 @@ struct AttributeResult {
     r->texcoord_bits = bits.texcoord_bits, r->normal_bits = bits.normal_bits;
   }
 };
+// decoded_positions: what the decoder will have, in its vertex order (the geometric
+// attribute predictors need exactly those).
 AttributeResult with_attributes(const Mesh& mesh, const EncodeOptions& options, const std::vector<uint32_t>& vertex_order,
-                                const std::vector<std::pair<uint32_t, uint32_t>>& face_order) {
+                                const std::vector<std::pair<uint32_t, uint32_t>>& face_order,
+                                std::span<const float> decoded_positions) {
   AttributeResult out;
   if (!attr::has_attributes(mesh)) return out;
   std::vector<uint32_t> rank(vertex_order.size());
   for (uint32_t i = 0; i < rank.size(); ++i) rank[vertex_order[i]] = i;
   out.bits = {options.texcoord_bits, options.normal_bits};
-  out.bytes = attr::encode_attributes(mesh, {face_order, rank}, out.bits,
+  out.bytes = attr::encode_attributes(mesh, {face_order, rank}, out.bits, decoded_positions, &out.minor,
                                       &out.texcoord_order, &out.normal_order, &out.texcoord_error, &out.normal_error);
   return out;
+}
+
+// Input positions in the decoder's vertex order (lossless geometry decodes to exactly these).
+std::vector<float> positions_in_order(const Mesh& mesh, std::span<const uint32_t> vertex_order) {
+  std::vector<float> p(3 * vertex_order.size());
+  for (size_t i = 0; i < vertex_order.size(); ++i)
+    for (int a = 0; a < 3; ++a) p[3 * i + a] = mesh.positions[3 * size_t{vertex_order[i]} + a];
+  return p;
 }
 
 Result<std::vector<uint8_t>> encode_delaunay2d(const Mesh& mesh, const EncodeOptions& options,
                                                EncodeReport* report) {
   planar::PlanarReport pr;
   QZ_TRY_ASSIGN(section, planar::encode_planar(mesh, options.quantization_bits, &pr));
-  AttributeResult attrs = with_attributes(mesh, options, pr.vertex_order, pr.face_order);
+  AttributeResult attrs;
+  if (attr::has_attributes(mesh)) {
+    std::vector<float> decoded;
+    if (options.quantization_bits) {
+      QZ_TRY_ASSIGN(m, planar::decode_planar(section, nullptr));
+      decoded = std::move(m.positions);
+    } else {
+      decoded = positions_in_order(mesh, pr.vertex_order);
+    }
+    attrs = with_attributes(mesh, options, pr.vertex_order, pr.face_order, decoded);
+  }
   const std::vector<uint8_t>& attributes = attrs.bytes;
   std::vector<Section> sections = {{uint8_t(SectionId::kDelaunay2D), section}};
   if (!attributes.empty()) sections.push_back({uint8_t(SectionId::kAttributes), attributes});
-  std::vector<uint8_t> out = write_container(sections, 4);
+  std::vector<uint8_t> out = write_container(sections, 4, attrs.minor);
   if (report) {
     *report = EncodeReport{};
     attrs.report(report);
@@ -254,13 +276,17 @@ Result<std::vector<uint8_t>> encode_polygon(const Mesh& mesh, const EncodeOption
     }
     const geom::Topology topo(uint32_t(rank.size()), corners, offsets);
     geom.bytes(geom::encode_geometry(positions, topo, options.quantization_bits, &choice));
+    if (attr::has_attributes(mesh) && options.quantization_bits) {
+      QZ_TRY_ASSIGN(decoded, geom::decode_geometry(geom.buffer(), topo, nullptr));
+      positions = std::move(decoded);
+    }
   }
-  AttributeResult attrs = with_attributes(mesh, options, order.vertex_order, order.face_order);
+  AttributeResult attrs = with_attributes(mesh, options, order.vertex_order, order.face_order, positions);
   const std::vector<uint8_t>& attributes = attrs.bytes;
   std::vector<Section> sections = {{uint8_t(SectionId::kConnectivity), conn_bytes.buffer()},
                                    {uint8_t(SectionId::kGeometry), geom.buffer()}};
   if (!attributes.empty()) sections.push_back({uint8_t(SectionId::kAttributes), attributes});
-  std::vector<uint8_t> out = write_container(sections, format);
+  std::vector<uint8_t> out = write_container(sections, format, attrs.minor);
   if (report) {
     const size_t attribute_bytes = attributes.size();
     attrs.report(report);

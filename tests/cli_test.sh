@@ -58,7 +58,7 @@ for m in vcl_spot_quadrangulated alec_beast osd_catmark_lefthanded osd_catmark_n
 done
 check "quantized attributes verify" bash -c "'$QZ' verify -q 14 --quantize-uv 12 --quantize-normal 10 '$TOOLS/../corpus/osd_catmark_lefthanded.obj' 2>/dev/null | grep -q 'texture coordinates at 12 bits'"
 check "attribute bytes reported" bash -c "'$QZ' verify '$TOOLS/../corpus/alec_suzanne.obj' 2>/dev/null | grep -q 'corner attributes'"
-check "info --json attributes" bash -c "'$QZ' info --json '$W/alec_beast.qz' | python3 -c 'import json,sys; d=json.load(sys.stdin); assert d[\"format_version\"]==\"3.1\" and d[\"texcoords\"]>0 and d[\"bytes_attributes\"]>0, d; assert d[\"bytes_total\"]==d[\"bytes_container\"]+d[\"bytes_connectivity\"]+d[\"bytes_geometry\"]+d[\"bytes_attributes\"], d'"
+check "info --json attributes" bash -c "'$QZ' info --json '$W/alec_beast.qz' | python3 -c 'import json,sys; d=json.load(sys.stdin); assert d[\"format_version\"]==\"3.2\" and d[\"texcoords\"]>0 and d[\"bytes_attributes\"]>0, d; assert d[\"bytes_total\"]==d[\"bytes_container\"]+d[\"bytes_connectivity\"]+d[\"bytes_geometry\"]+d[\"bytes_attributes\"], d'"
 
 # info, --json, export-thesis.
 # info agrees with the independent mesh_stats.py on every generated and a few corpus meshes.

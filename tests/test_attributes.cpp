@@ -3,8 +3,10 @@
 // syntax, bad indices, and hostile attribute sections.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <random>
 
+#include "attributes/corner_attributes.h"
 #include "container.h"
 #include "obj.h"
 #include "planar_meshes.h"
@@ -59,7 +61,8 @@ void expect_round_trip(const Mesh& m, const EncodeOptions& opt) {
   EXPECT_GT(rep.bytes_attributes, 0u);
   auto info = inspect(e.value());
   ASSERT_TRUE(info.ok());
-  EXPECT_EQ(info.value().format_minor, 1u);
+  EXPECT_GE(info.value().format_minor, 1u);  // 2 when the geometric predictors paid
+  EXPECT_LE(info.value().format_minor, 2u);
   EXPECT_EQ(info.value().texcoords, m.texcoords.size() / 2);
 }
 
@@ -252,4 +255,79 @@ TEST(Attributes, QuantizedTextureCoordinatesAndOctahedralNormals) {
   auto bad = encode(m, opt);
   ASSERT_FALSE(bad.ok());
   EXPECT_NE(bad.status().message.find("texture coordinate 2 is not finite"), std::string::npos) << bad.status().message;
+}
+
+namespace {
+// An n x n grid of irregular quads on a gentle bump with the texture map (x, y) / n (a planar
+// projection), one entry per vertex.
+Mesh bumpy_grid_with_uvs(uint32_t n) {
+  Mesh m;
+  for (uint32_t j = 0; j <= n; ++j)
+    for (uint32_t i = 0; i <= n; ++i) {
+      const double x = i + 0.3 * std::sin(1.7 * j + i), y = j + 0.3 * std::cos(1.3 * i + 2 * j);
+      m.positions.insert(m.positions.end(), {float(x), float(y), float(0.1 * std::sin(i * 0.3) * std::cos(j * 0.2))});
+      m.texcoords.insert(m.texcoords.end(), {float(x / n), float(y / n)});
+    }
+  m.face_offsets.push_back(0);
+  for (uint32_t j = 0; j < n; ++j)
+    for (uint32_t i = 0; i < n; ++i) {
+      const uint32_t a = j * (n + 1) + i;
+      m.face_indices.insert(m.face_indices.end(), {a, a + 1, a + n + 2, a + n + 1});
+      m.face_offsets.push_back(uint32_t(m.face_indices.size()));
+    }
+  m.texcoord_indices = m.face_indices;
+  return m;
+}
+}  // namespace
+
+TEST(Attributes, GeometricPredictionFollowsTheSurface) {
+  // Minor version 2: the UV of a new corner from the 3D shape of its faces. On a planar
+  // projection the residuals are mostly the 12-bit rounding of the known corners; the minor-1
+  // parallelogram rule misses by the quads' irregularity.
+  const Mesh m = bumpy_grid_with_uvs(60);
+  for (uint32_t position_bits : {0u, 14u}) {
+    EncodeOptions opt;
+    opt.quantization_bits = position_bits, opt.texcoord_bits = 12;
+    EncodeReport rep;
+    auto e = encode(m, opt, &rep);
+    ASSERT_TRUE(e.ok()) << e.status().message;
+    auto d = decode(e.value());
+    ASSERT_TRUE(d.ok()) << d.status().message;
+    const auto diff = io::compare_roundtrip(m, d.value(), rep, rep.max_error + 1e-5);
+    EXPECT_FALSE(diff.has_value()) << *diff;
+    EXPECT_EQ(e.value()[5], 2) << "minor version";
+    // The same section with the minor-1 predictors only (no positions given).
+    std::vector<uint32_t> rank(rep.vertex_order.size());
+    for (uint32_t i = 0; i < rank.size(); ++i) rank[rep.vertex_order[i]] = i;
+    uint32_t minor = 0;
+    const auto v1 = attr::encode_attributes(m, {rep.face_order, rank}, {12, 0}, {}, &minor, nullptr, nullptr, nullptr, nullptr);
+    EXPECT_EQ(minor, 1u);
+    EXPECT_LT(double(rep.bytes_attributes), 0.8 * double(v1.size())) << rep.bytes_attributes << " vs " << v1.size();
+  }
+}
+
+TEST(Attributes, AVertexWithAHundredThousandEntriesDecodesInLinearTime) {
+  // A fan whose hub corner has a different texture coordinate in every face: the per-vertex
+  // entry lists once took time quadratic in the hub's corner count (a hostile stream could
+  // hang the decoder); now every list operation is O(1).
+  const uint32_t n = 100000;
+  Mesh m;
+  m.positions = {0, 0, 0};
+  for (uint32_t i = 0; i < n; ++i)
+    m.positions.insert(m.positions.end(), {float(std::cos(2 * M_PI * i / n)), float(std::sin(2 * M_PI * i / n)), 0});
+  m.face_offsets.push_back(0);
+  for (uint32_t i = 1; i <= n; ++i) {
+    m.face_indices.insert(m.face_indices.end(), {0, i, i % n + 1});
+    m.face_offsets.push_back(uint32_t(m.face_indices.size()));
+  }
+  for (uint32_t c = 0; c < m.face_indices.size(); ++c) {
+    m.texcoord_indices.push_back(c);
+    m.texcoords.insert(m.texcoords.end(), {float(c % 977) / 977, float(c % 1013) / 1013});
+  }
+  EncodeReport rep;
+  auto e = encode(m, {}, &rep);
+  ASSERT_TRUE(e.ok()) << e.status().message;
+  auto d = decode(e.value());
+  ASSERT_TRUE(d.ok()) << d.status().message;
+  EXPECT_FALSE(io::compare_roundtrip(m, d.value(), rep).has_value());
 }

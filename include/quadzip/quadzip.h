@@ -226,7 +226,8 @@ Result<Mesh> quadify(const Mesh& mesh);
 // Format versions: decode() reads every major from 1 to kFormatMajor. encode() writes 3 by
 // default, 4 for Method::kDelaunay2D.
 inline constexpr uint32_t kFormatMajor = 4;
-// Minor 1: the optional corner-attribute section (texture coordinates, normals).
-inline constexpr uint32_t kFormatMinor = 1;
+// Minor 1: the optional corner-attribute section (texture coordinates, normals); minor 2: its
+// predictors from the decoded positions.
+inline constexpr uint32_t kFormatMinor = 2;
 
 }  // namespace quadzip

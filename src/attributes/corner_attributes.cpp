@@ -1,10 +1,13 @@
 #include "attributes/corner_attributes.h"
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
 #include <memory>
 #include <string>
+#include <unordered_map>
 
+#include "attributes/geometric_prediction.h"
 #include "core/byte_io.h"
 #include "core/status.h"
 #include "core/twins.h"
@@ -20,48 +23,69 @@ using entropy::AdaptiveBit;
 using entropy::DecodeIo;
 using entropy::EncodeIo;
 
-constexpr uint8_t kTexcoords = 1, kNormals = 2, kPartial = 1, kQuantized = 2;
+constexpr uint8_t kTexcoords = 1, kNormals = 2, kPartial = 1, kQuantized = 2, kGeometric = 4;
 constexpr uint64_t kMaxEntries = uint64_t{1} << 28;
 
 struct Models {
   AdaptiveBit has, seen[4], first[4], fresh[2];
 };
 
-// Per vertex, the entries used at it so far, in order of first use there.
+// Per vertex, the entries used at it so far, in order of first use there: slots sized by the
+// vertex's corner count, and a hash of (vertex, entry) for the position, so that every
+// operation is O(1) even at a vertex of a million corners (a hostile fan).
 struct VertexLists {
-  std::vector<uint32_t> head, tail, count;
-  std::vector<uint32_t> entry, next;
-  explicit VertexLists(size_t vertices) : head(vertices, kNoAttribute), tail(vertices, kNoAttribute), count(vertices, 0) {}
+  std::vector<uint32_t> start, count, slot;
+  std::unordered_map<uint64_t, uint32_t> rank;
+  VertexLists(size_t vertices, std::span<const uint32_t> corner_vertex) : start(vertices + 1, 0), count(vertices, 0) {
+    for (uint32_t v : corner_vertex) ++start[v + 1];
+    for (size_t v = 0; v < vertices; ++v) start[v + 1] += start[v];
+    slot.resize(corner_vertex.size());
+  }
+  static uint64_t key(uint32_t v, uint32_t x) { return uint64_t{v} << 32 | x; }
   // Position of x in v's list, or kNoAttribute.
   uint32_t find(uint32_t v, uint32_t x) const {
-    uint32_t r = 0;
-    for (uint32_t k = head[v]; k != kNoAttribute; k = next[k], ++r)
-      if (entry[k] == x) return r;
-    return kNoAttribute;
+    const auto it = rank.find(key(v, x));
+    return it == rank.end() ? kNoAttribute : it->second;
   }
-  uint32_t at(uint32_t v, uint32_t r) const {
-    uint32_t k = head[v];
-    while (r-- > 0) k = next[k];
-    return entry[k];
-  }
-  void add(uint32_t v, uint32_t x) {
-    const uint32_t k = uint32_t(entry.size());
-    entry.push_back(x), next.push_back(kNoAttribute);
-    if (tail[v] == kNoAttribute) head[v] = k; else next[tail[v]] = k;
-    tail[v] = k;
-    ++count[v];
+  uint32_t at(uint32_t v, uint32_t r) const { return slot[start[v] + r]; }
+  void add(uint32_t v, uint32_t x) {  // at most once per corner of v
+    rank.emplace(key(v, x), count[v]);
+    slot[start[v] + count[v]++] = x;
   }
 };
 
+// The decoded corners: each one's vertex, face and twin (the corner of the neighbouring face
+// whose edge runs back along this corner's outgoing edge; kNoAttribute on a border).
+struct Corners {
+  std::span<const uint32_t> vertex, offsets;
+  std::vector<uint32_t> face_of, twin;
+  Corners(std::span<const uint32_t> corner_vertex, std::span<const uint32_t> face_offsets)
+      : vertex(corner_vertex), offsets(face_offsets) {
+    face_of.reserve(vertex.size());
+    for (size_t f = 0; f + 1 < offsets.size(); ++f)
+      for (uint32_t k = offsets[f]; k < offsets[f + 1]; ++k) face_of.push_back(uint32_t(f));
+    twin = core::match_twins(
+               uint32_t(vertex.size()), [&](uint32_t c) { return vertex[c]; },
+               [&](uint32_t c) { return vertex[next(c)]; })
+               .twin;
+  }
+  uint32_t next(uint32_t c) const { return c + 1 == offsets[face_of[c] + 1] ? offsets[face_of[c]] : c + 1; }
+  uint32_t prev(uint32_t c) const { return c == offsets[face_of[c]] ? offsets[face_of[c] + 1] - 1 : c - 1; }
+};
+
 // The entry of every corner (ids in order of first use) given each corner's vertex.
+// edge_seams (minor 2): before the per-vertex lists, the entry across an already coded
+// neighbouring face's edge at the corner is tried (seams run along edges).
 template <class Io>
-bool code_entries(Io& io, std::span<const uint32_t> corner_vertex, std::vector<uint32_t>& ids, uint64_t table,
-                  bool partial, size_t vertices) {
+bool code_entries(Io& io, const Corners& cs, std::vector<uint32_t>& ids, uint64_t table, bool partial, size_t vertices,
+                  bool edge_seams) {
   Models m;
-  VertexLists lists(vertices);
+  AdaptiveBit match[4];
+  std::span<const uint32_t> corner_vertex = cs.vertex;
+  VertexLists lists(vertices, corner_vertex);
   uint64_t used = 0;
   if constexpr (!Io::kEncoding) ids.assign(corner_vertex.size(), kNoAttribute);
-  for (size_t c = 0; c < corner_vertex.size(); ++c) {
+  for (uint32_t c = 0; c < corner_vertex.size(); ++c) {
     if constexpr (!Io::kEncoding)
       if ((c & 1023) == 0 && io.rc.overrun() > 8) return false;
     const uint32_t v = corner_vertex[c];
@@ -69,6 +93,22 @@ bool code_entries(Io& io, std::span<const uint32_t> corner_vertex, std::vector<u
     if (partial && !io.bit(m.has, x != kNoAttribute)) {
       ids[c] = kNoAttribute;
       continue;
+    }
+    if (edge_seams) {
+      const uint32_t f = cs.face_of[c], p = cs.prev(c), ta = cs.twin[p], tb = cs.twin[c];
+      // A: the edge from the previous corner (coded unless c starts its face); B: the outgoing edge.
+      const bool a = ta != kNoAttribute && cs.face_of[ta] < f && p < c && ids[ta] != kNoAttribute;
+      const bool b = tb != kNoAttribute && cs.face_of[tb] < f && ids[cs.next(tb)] != kNoAttribute;
+      const bool a_matched = a && ids[cs.next(ta)] == ids[p];
+      uint32_t guess = kNoAttribute;
+      int ctx = 0;
+      if (a_matched) guess = ids[ta], ctx = 0;
+      else if (b) guess = ids[cs.next(tb)], ctx = a ? 1 : 2;
+      else if (a) guess = ids[ta], ctx = 3;
+      if (guess != kNoAttribute && io.bit(match[ctx], x == guess)) {
+        ids[c] = guess;
+        continue;
+      }
     }
     const uint32_t n = lists.count[v];
     const uint32_t r = Io::kEncoding ? lists.find(v, x) : 0;
@@ -89,35 +129,196 @@ bool code_entries(Io& io, std::span<const uint32_t> corner_vertex, std::vector<u
   return true;
 }
 
+// Residuals of the geometric predictors: the residual coder of 6.2 with the class tree's
+// context taken from how much the candidate predictions disagreed (`spread`, 0..9) instead of
+// the previous entry, and for the second component also from the first one's class.
+struct SpreadModels {
+  static constexpr int kSpreads = 10;
+  AdaptiveBit cls[3][kSpreads * 4][64];
+  AdaptiveBit refine[3][geom::kMaxClass + 1];
+};
+template <class Io>
+bool code_spread_residual(Io& io, SpreadModels& m, int spread, int64_t e[3]) {
+  int first_class = 0;
+  for (int c = 0; c < 3; ++c) {
+    const uint64_t mag = Io::kEncoding ? (e[c] < 0 ? 0 - uint64_t(e[c]) : uint64_t(e[c])) : 0;
+    const int want = Io::kEncoding ? static_cast<int>(std::bit_width(mag)) : 0;
+    const int ctx = spread * 4 + (c == 0 ? 0 : 1 + std::min(first_class, 2));
+    uint32_t node = 1;
+    for (int level = 5; level >= 0; --level) node = 2 * node + io.bit(m.cls[c][ctx][node], (want >> level) & 1);
+    const int k = int(node - 64);
+    if (k > geom::kMaxClass) return false;
+    if (c == 0) first_class = k;
+    if (k == 0) {
+      e[c] = 0;
+      continue;
+    }
+    const bool neg = io.raw(1, Io::kEncoding && e[c] < 0) != 0;
+    uint64_t v = uint64_t{1} << (k - 1);
+    if (k >= 2) {
+      v |= uint64_t{io.bit(m.refine[c][k], (mag >> (k - 2)) & 1)} << (k - 2);
+      const int rest = k - 2;
+      const uint64_t low = mag & ((uint64_t{1} << rest) - 1);
+      v |= entropy::code_raw(io, std::min(rest, 32), low & 0xffffffffu);
+      if (rest > 32) v |= entropy::code_raw(io, rest - 32, low >> 32) << 32;
+    }
+    e[c] = neg ? -int64_t(v) : int64_t(v);
+  }
+  return true;
+}
+
+// How table integers map to values, for the geometric predictors: positions empty means the
+// minor-version-1 predictor only.
+struct ValueSpace {
+  std::span<const float> positions;  // decoded, in decoded vertex order
+  bool normals = false, quantized = false;
+  int64_t levels = 0;  // quantized: the largest integer
+};
+
+Uv uv_of(std::span<const int64_t> ord, uint32_t id, const ValueSpace& s) {
+  if (s.quantized) return {double(ord[2 * size_t{id}]), double(ord[2 * size_t{id} + 1])};
+  return {double(geom::unord(uint32_t(ord[2 * size_t{id}]))), double(geom::unord(uint32_t(ord[2 * size_t{id} + 1])))};
+}
+int64_t int_of(double x, const ValueSpace& s) {
+  if (s.quantized) return int64_t(std::nearbyint(std::clamp(x, 0.0, double(s.levels))));
+  return geom::ord(float(x));
+}
+
+// Octahedral map of a direction to [-1, 1]^2 and back (the decoded normal has unit length).
+void octahedral(const float n[3], double& u, double& v) {
+  const double l1 = std::fabs(double(n[0])) + std::fabs(double(n[1])) + std::fabs(double(n[2]));
+  double x = l1 > 0 ? n[0] / l1 : 0, y = l1 > 0 ? n[1] / l1 : 0;
+  if (l1 > 0 && n[2] < 0) {
+    const double ox = x, oy = y;
+    x = (1 - std::fabs(oy)) * (ox < 0 ? -1 : 1), y = (1 - std::fabs(ox)) * (oy < 0 ? -1 : 1);
+  }
+  u = x, v = y;
+}
+int64_t octahedral_level(double u, int64_t levels) {
+  return std::clamp<int64_t>(int64_t(std::nearbyint((u + 1) / 2 * double(levels))), 0, levels);
+}
+
+// Work bounds per entry (a hostile stream may give one entry to a million corners or faces).
+constexpr uint32_t kMaxCorners = 16, kMaxEdges = 6;
+constexpr int kMaxCandidates = 16;
+constexpr double kQuadWeight = 4;  // an affine quad fit counts as four unfoldings (measured)
+
+// Entry i from the positions (docs/FORMAT.md 9.2): texture coordinates as the mean of one
+// prediction per face that uses i and has two known corners next to it (affine quad, or the
+// triangle rule on the best known edge); normals as the direction of the sum of those faces'
+// Newell normals. False: no such face, use the minor-1 predictor.
+int predict_geometric(uint64_t i, std::span<const uint32_t> by_id, std::span<const uint32_t> by_id_start,
+                       std::span<const uint32_t> ids, std::span<const uint32_t> face_of,
+                       std::span<const uint32_t> face_offsets, std::span<const uint32_t> corner_vertex,
+                       std::span<const uint32_t> twin, std::span<const Vec3> face_normals,
+                       std::span<const int64_t> ord, const ValueSpace& s, int dim, int64_t hi, int64_t pred[3]) {
+  const auto known = [&](uint32_t k) { return ids[k] != kNoAttribute && ids[k] < i; };
+  const auto pos = [&](uint32_t k) { return position(s.positions, corner_vertex[k]); };
+  if (s.normals) {
+    Vec3 sum;
+    const uint32_t end = std::min(by_id_start[i + 1], by_id_start[i] + kMaxCorners);
+    for (uint32_t t = by_id_start[i]; t < end; ++t) {
+      const Vec3 n = face_normals[face_of[by_id[t]]];
+      sum.x += n.x, sum.y += n.y, sum.z += n.z;
+    }
+    const double len = std::sqrt(dot(sum, sum));
+    if (!(len > 0) || !std::isfinite(len)) return 0;
+    const float n[3] = {float(sum.x / len), float(sum.y / len), float(sum.z / len)};
+    if (s.quantized) {
+      double u, v;
+      octahedral(n, u, v);
+      pred[0] = octahedral_level(u, s.levels), pred[1] = octahedral_level(v, s.levels);
+    } else {
+      for (int a = 0; a < 3; ++a) pred[a] = std::clamp<int64_t>(geom::ord(n[a]), 0, hi);
+    }
+    return 1;
+  }
+  double su = 0, sv = 0, wsum = 0;
+  int count = 0;
+  Uv cand[kMaxCandidates];
+  const auto next = [&](uint32_t c) {
+    const uint32_t f = face_of[c];
+    return c + 1 == face_offsets[f + 1] ? face_offsets[f] : c + 1;
+  };
+  const uint32_t end = std::min(by_id_start[i + 1], by_id_start[i] + kMaxCorners);
+  for (uint32_t t = by_id_start[i]; t < end; ++t) {
+    const uint32_t k = by_id[t], f = face_of[k], start = face_offsets[f], deg = face_offsets[f + 1] - start;
+    const uint32_t j = k - start, n1 = start + (j + 1) % deg, n2 = start + (j + deg - 1) % deg;
+    const uint32_t nn1 = start + (j + 2) % deg;
+    Uv out;
+    if (deg == 4 && known(n1) && known(n2) && known(nn1)) {
+      if (affine_quad(pos(k), pos(n1), pos(nn1), pos(n2), uv_of(ord, ids[n1], s), uv_of(ord, ids[nn1], s),
+                      uv_of(ord, ids[n2], s), out) && count < kMaxCandidates) {
+        cand[count++] = out, su += kQuadWeight * out.u, sv += kQuadWeight * out.v, wsum += kQuadWeight;
+      }
+    }
+    // Every known edge of the face away from k whose neighbour across it is not a seam: the
+    // affine map of the edge and the neighbour's next corner, unfolded across the edge.
+    uint32_t edges = 0;
+    for (uint32_t x = n1; x != k && next(x) != k && edges < kMaxEdges; x = next(x), ++edges) {
+      const uint32_t y = next(x), tw = twin[x];
+      if (!known(x) || !known(y) || tw == kNoAttribute) continue;
+      if (ids[tw] != ids[y] || ids[next(tw)] != ids[x]) continue;
+      uint32_t steps = 0;
+      for (uint32_t g = next(next(tw)); g != tw && steps < kMaxEdges; g = next(g), ++steps) {
+        if (known(g) && count < kMaxCandidates &&
+            unfold_across(pos(x), pos(y), pos(g), pos(k), uv_of(ord, ids[x], s), uv_of(ord, ids[y], s),
+                          uv_of(ord, ids[g], s), out))
+          cand[count++] = out, su += out.u, sv += out.v, wsum += 1;
+      }
+    }
+  }
+  if (!count) return 0;
+  const double u = su / wsum, v = sv / wsum;
+  if (!std::isfinite(u) || !std::isfinite(v)) return 0;
+  pred[0] = std::clamp<int64_t>(int_of(u, s), 0, hi), pred[1] = std::clamp<int64_t>(int_of(v, s), 0, hi);
+  (void)dim;
+  if (count == 1) return 1;
+  // How much the candidates disagree, in table integers: the context of the residual.
+  int64_t spread = 0;
+  for (int c = 0; c < count; ++c)
+    for (const int64_t q : {int_of(cand[c].u, s) - pred[0], int_of(cand[c].v, s) - pred[1]})
+      spread = std::max(spread, q < 0 ? -q : q);
+  return 2 + std::min(int(std::bit_width(uint64_t(spread))), 7);
+}
+
 // Table values in id order, on order-preserving float integers. An entry is predicted at the
 // corner that first used it, from the corners of that face whose entries are already known:
 // the parallelogram of the other three corners of a quad, else the mean of its face
 // neighbours, else the previous entry.
 template <class Io>
 bool code_values(Io& io, std::vector<int64_t>& values, uint64_t table, int dim, int64_t hi, std::span<const uint32_t> ids,
-                 std::span<const uint32_t> face_offsets, std::span<const uint32_t> corner_vertex) {
+                 const Corners& cs, const ValueSpace& space) {
   auto models = std::make_unique<geom::ResidualModels>();
-  std::vector<uint32_t> first(size_t(std::min<uint64_t>(table, ids.size())), kNoAttribute), face_of;
-  face_of.reserve(ids.size());
-  for (size_t f = 0; f + 1 < face_offsets.size(); ++f)
-    for (uint32_t k = face_offsets[f]; k < face_offsets[f + 1]; ++k) face_of.push_back(uint32_t(f));
+  auto spread_models = std::make_unique<SpreadModels>();
+  std::span<const uint32_t> face_offsets = cs.offsets, corner_vertex = cs.vertex;
+  const std::vector<uint32_t>& face_of = cs.face_of;
+  const std::vector<uint32_t>& twin = cs.twin;
+  std::vector<uint32_t> first(size_t(std::min<uint64_t>(table, ids.size())), kNoAttribute);
   for (uint32_t k = 0; k < ids.size(); ++k)
     if (ids[k] < first.size() && first[ids[k]] == kNoAttribute) first[ids[k]] = k;
-  // Twins of half-edges: corner c runs from its vertex to the next corner's; twin[c] is the
-  // corner of the neighbouring face that runs back.
-  const auto next_in_face = [&](uint32_t c) {
-    const uint32_t f = face_of[c];
-    return c + 1 == face_offsets[f + 1] ? face_offsets[f] : c + 1;
-  };
-  const auto prev_in_face = [&](uint32_t c) {
-    const uint32_t f = face_of[c];
-    return c == face_offsets[f] ? face_offsets[f + 1] - 1 : c - 1;
-  };
-  const std::vector<uint32_t> twin =
-      core::match_twins(
-          uint32_t(ids.size()), [&](uint32_t c) { return corner_vertex[c]; },
-          [&](uint32_t c) { return corner_vertex[next_in_face(c)]; })
-          .twin;
+  // With positions: every corner of each entry, by id (counting sort), and normals the faces'.
+  const bool geometric = !space.positions.empty();
+  std::vector<Vec3> face_normals;
+  if (geometric && space.normals) {
+    face_normals.resize(face_offsets.size() - 1);
+    for (size_t f = 0; f + 1 < face_offsets.size(); ++f)
+      add_face_normal(space.positions, corner_vertex.subspan(face_offsets[f], face_offsets[f + 1] - face_offsets[f]),
+                      face_normals[f]);
+  }
+  std::vector<uint32_t> by_id_start, by_id;
+  if (geometric) {
+    by_id_start.assign(first.size() + 1, 0);
+    for (uint32_t x : ids)
+      if (x < first.size()) ++by_id_start[x + 1];
+    for (size_t i = 0; i < first.size(); ++i) by_id_start[i + 1] += by_id_start[i];
+    by_id.resize(by_id_start.back());
+    std::vector<uint32_t> fill(by_id_start.begin(), by_id_start.end() - 1);
+    for (uint32_t k = 0; k < ids.size(); ++k)
+      if (ids[k] < first.size()) by_id[fill[ids[k]]++] = k;
+  }
+  const auto next_in_face = [&](uint32_t c) { return cs.next(c); };
+  const auto prev_in_face = [&](uint32_t c) { return cs.prev(c); };
   std::vector<int64_t>& ord = values;  // the integers (decoding: so far), dim per entry
   if constexpr (!Io::kEncoding) values.clear(), values.reserve(size_t(std::min<uint64_t>(table, 1u << 20)) * dim);
   const auto known = [&](uint32_t k, uint64_t i) { return ids[k] != kNoAttribute && ids[k] < i; };
@@ -126,7 +327,11 @@ bool code_values(Io& io, std::vector<int64_t>& values, uint64_t table, int dim, 
       if ((i & 1023) == 0 && io.rc.overrun() > 8) return false;
     int64_t pred[3] = {0, 0, 0};
     bool have = false;
-    if (i < first.size() && first[i] != kNoAttribute) {
+    int candidates = 0;
+    if (geometric && i < first.size() && first[i] != kNoAttribute)
+      have = (candidates = predict_geometric(i, by_id, by_id_start, ids, face_of, face_offsets, corner_vertex, twin,
+                                             face_normals, ord, space, dim, hi, pred)) > 0;
+    if (!have && i < first.size() && first[i] != kNoAttribute) {
       const uint32_t k = first[i], f = face_of[k], start = face_offsets[f], deg = face_offsets[f + 1] - start;
       const uint32_t j = k - start, n1 = start + (j + 1) % deg, n2 = start + (j + deg - 1) % deg;
       if (deg == 4 && known(n1, i) && known(n2, i) && known(start + (j + 2) % 4, i)) {
@@ -173,7 +378,8 @@ bool code_values(Io& io, std::vector<int64_t>& values, uint64_t table, int dim, 
     int64_t e[3] = {0, 0, 0};
     if constexpr (Io::kEncoding)
       for (int a = 0; a < dim; ++a) e[a] = values[dim * i + a] - pred[a];
-    if (!geom::code_residual(io, *models, e)) return false;
+    if (geometric ? !code_spread_residual(io, *spread_models, candidates, e) : !geom::code_residual(io, *models, e))
+      return false;
     for (int a = 0; a < dim; ++a) {
       const int64_t o = pred[a] + e[a];
       if (o < 0 || o > hi) return false;
@@ -184,16 +390,6 @@ bool code_values(Io& io, std::vector<int64_t>& values, uint64_t table, int dim, 
   return true;
 }
 
-// Octahedral map of a direction to [-1, 1]^2 and back (the decoded normal has unit length).
-void octahedral(const float n[3], double& u, double& v) {
-  const double l1 = std::fabs(double(n[0])) + std::fabs(double(n[1])) + std::fabs(double(n[2]));
-  double x = l1 > 0 ? n[0] / l1 : 0, y = l1 > 0 ? n[1] / l1 : 0;
-  if (l1 > 0 && n[2] < 0) {
-    const double ox = x, oy = y;
-    x = (1 - std::fabs(oy)) * (ox < 0 ? -1 : 1), y = (1 - std::fabs(ox)) * (oy < 0 ? -1 : 1);
-  }
-  u = x, v = y;
-}
 void from_octahedral(double x, double y, float out[3]) {
   double z = 1 - std::fabs(x) - std::fabs(y);
   if (z < 0) {
@@ -251,8 +447,10 @@ std::optional<Status> check_quantizable(const Mesh& m, const Quantization& q) {
 }
 
 std::vector<uint8_t> encode_attributes(const Mesh& mesh, const DecodedOrder& order, const Quantization& q,
+                                       std::span<const float> positions, uint32_t* minor,
                                        std::vector<uint32_t>* texcoord_order, std::vector<uint32_t>* normal_order,
                                        double* texcoord_error, double* normal_error) {
+  if (minor) *minor = 1;
   // Decoded corners: vertex and input corner.
   std::vector<uint32_t> vertex, input_corner, offsets{0};
   vertex.reserve(mesh.face_indices.size()), input_corner.reserve(mesh.face_indices.size());
@@ -266,6 +464,7 @@ std::vector<uint8_t> encode_attributes(const Mesh& mesh, const DecodedOrder& ord
     }
   }
   const size_t vertices = order.rank.empty() ? 0 : *std::max_element(order.rank.begin(), order.rank.end()) + 1;
+  const Corners corners(vertex, offsets);
   core::ByteWriter w;
   const Attribute all[] = {{&mesh.texcoords, &mesh.texcoord_indices, 2}, {&mesh.normals, &mesh.normal_indices, 3}};
   std::vector<uint32_t>* orders[] = {texcoord_order, normal_order};
@@ -322,8 +521,7 @@ std::vector<uint8_t> encode_attributes(const Mesh& mesh, const DecodedOrder& ord
       } else {
         double u, v;
         octahedral(x, u, v);
-        ints[2 * i] = std::clamp<int64_t>(int64_t(std::nearbyint((u + 1) / 2 * double(levels))), 0, levels);
-        ints[2 * i + 1] = std::clamp<int64_t>(int64_t(std::nearbyint((v + 1) / 2 * double(levels))), 0, levels);
+        ints[2 * i] = octahedral_level(u, levels), ints[2 * i + 1] = octahedral_level(v, levels);
         float back[3];
         from_octahedral(double(ints[2 * i]) / double(levels) * 2 - 1, double(ints[2 * i + 1]) / double(levels) * 2 - 1, back);
         const double len = std::sqrt(double(x[0]) * x[0] + double(x[1]) * x[1] + double(x[2]) * x[2]);
@@ -332,12 +530,22 @@ std::vector<uint8_t> encode_attributes(const Mesh& mesh, const DecodedOrder& ord
     }
     if (a == 0 && texcoord_error) *texcoord_error = worst;
     if (a == 1 && normal_error) *normal_error = worst;
-    EncodeIo io;
-    code_entries(io, vertex, ids, entries, partial, vertices);
-    code_values(io, ints, entries, qdim, bits ? levels : 0xffffffffll, ids, offsets, vertex);
-    const std::vector<uint8_t> bytes = io.rc.finish();
+    // Both predictors; the geometric one (minor version 2) where it is smaller.
+    std::vector<uint8_t> bytes;
+    bool geometric = false;
+    for (bool with_positions : {false, true}) {
+      if (with_positions && positions.empty()) break;
+      ValueSpace space;
+      if (with_positions) space = {positions, a == 1, bits != 0, levels};
+      EncodeIo io;
+      code_entries(io, corners, ids, entries, partial, vertices, with_positions);
+      code_values(io, ints, entries, qdim, bits ? levels : 0xffffffffll, ids, corners, space);
+      std::vector<uint8_t> b = io.rc.finish();
+      if (!with_positions || b.size() < bytes.size()) bytes = std::move(b), geometric = with_positions;
+    }
+    if (geometric && minor) *minor = 2;
     w.varint(entries);
-    w.u8(uint8_t((partial ? kPartial : 0) | (bits ? kQuantized : 0)));
+    w.u8(uint8_t((partial ? kPartial : 0) | (bits ? kQuantized : 0) | (geometric ? kGeometric : 0)));
     if (bits) {
       w.u8(uint8_t(bits));
       if (a == 0) w.f32(lo[0]), w.f32(lo[1]), w.f32(step);
@@ -354,7 +562,7 @@ std::optional<Status> decode_attributes(std::span<const uint8_t> section, Mesh& 
   const uint8_t present = r.u8();
   if (!r.ok()) return make_error(Error::kTruncated, "attribute section truncated");
   if (present & ~(kTexcoords | kNormals)) return make_error(Error::kCorrupt, "unknown attributes");
-  std::span<const uint32_t> vertex(mesh.face_indices);
+  const Corners corners(mesh.face_indices, mesh.face_offsets);
   const size_t vertices = mesh.vertex_count();
   std::vector<float>* tables[] = {&mesh.texcoords, &mesh.normals};
   std::vector<uint32_t>* indices[] = {&mesh.texcoord_indices, &mesh.normal_indices};
@@ -370,16 +578,17 @@ std::optional<Status> decode_attributes(std::span<const uint8_t> section, Mesh& 
     }
     const uint64_t size = r.varint();
     if (!r.ok() || size > r.remaining()) return make_error(Error::kTruncated, "attribute section truncated");
-    if (entries >= kMaxEntries || (flags & ~(kPartial | kQuantized)) || ((flags & kQuantized) && (bits < 1 || bits > 30)) ||
+    if (entries >= kMaxEntries || (flags & ~(kPartial | kQuantized | kGeometric)) || ((flags & kQuantized) && (bits < 1 || bits > 30)) ||
         !std::isfinite(lo[0]) || !std::isfinite(lo[1]) || !std::isfinite(step))
       return make_error(Error::kCorrupt, "bad attribute header");
     const int dim = a ? 3 : 2, qdim = bits && a == 1 ? 2 : dim;
     const int64_t levels = bits ? int64_t((uint64_t{1} << bits) - 1) : 0;
     DecodeIo io(r.bytes(size));
     std::vector<int64_t> ints;
-    if (!code_entries(io, vertex, *indices[a], entries, flags & kPartial, vertices) ||
-        !code_values(io, ints, entries, qdim, bits ? levels : 0xffffffffll, *indices[a], mesh.face_offsets,
-                     mesh.face_indices) || io.failed ||
+    ValueSpace space;
+    if (flags & kGeometric) space = {mesh.positions, a == 1, bits != 0, levels};
+    if (!code_entries(io, corners, *indices[a], entries, flags & kPartial, vertices, flags & kGeometric) ||
+        !code_values(io, ints, entries, qdim, bits ? levels : 0xffffffffll, *indices[a], corners, space) || io.failed ||
         io.rc.overrun() > 8)
       return make_error(io.rc.overrun() > 8 ? Error::kTruncated : Error::kCorrupt, "corner attributes corrupt or truncated");
     std::vector<float>& table = *tables[a];

@@ -34,9 +34,12 @@ struct Quantization {
 // Quantized attributes must be finite (the message names the first that is not).
 std::optional<Status> check_quantizable(const Mesh& m, const Quantization& q);
 
-// Section bytes; texcoord_order / normal_order get the decoded table order, *_error the
-// largest deviation of a quantized component (normals: of the unit normal).
+// Section bytes; `positions` are the decoded positions in decoded vertex order (empty: only
+// the minor-1 predictors); *minor gets the minor version the section needs (1, or 2 when a
+// geometric predictor paid). texcoord_order / normal_order get the decoded table order,
+// *_error the largest deviation of a quantized component (normals: of the unit normal).
 std::vector<uint8_t> encode_attributes(const Mesh& mesh, const DecodedOrder& order, const Quantization& q,
+                                       std::span<const float> positions, uint32_t* minor,
                                        std::vector<uint32_t>* texcoord_order, std::vector<uint32_t>* normal_order,
                                        double* texcoord_error, double* normal_error);
 

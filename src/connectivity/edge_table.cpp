@@ -93,16 +93,25 @@ Result<EdgeTable> build_edge_table(const Mesh& mesh) {
     std::vector<uint32_t> fill(out_start.begin(), out_start.end() - 1);
     for (uint32_t h = 0; h < nh; ++h) out[fill[t.E_[h]]++] = {end_of(h), h};
   }
+  // Each bucket sorted by end vertex: the searches below are O(log valence), so a vertex of a
+  // hundred thousand faces (a fan) costs no more per edge than any other.
+  const auto by_end = [](const Out& a, const Out& b) { return a.end < b.end || (a.end == b.end && a.half_edge < b.half_edge); };
+  for (size_t v = 0; v < nv; ++v)
+    if (out_start[v + 1] - out_start[v] > 1) std::sort(out.begin() + out_start[v], out.begin() + out_start[v + 1], by_end);
+  // The run of half-edges from u to w in u's bucket.
+  const auto run = [&](uint32_t u, uint32_t w) {
+    const auto first = out.begin() + out_start[u], last = out.begin() + out_start[u + 1];
+    return std::equal_range(first, last, Out{w, 0}, [](const Out& a, const Out& b) { return a.end < b.end; });
+  };
 
   t.O_.assign(nh, kNone);
   for (uint32_t h = 0; h < nh; ++h) {
     // Paired already from its twin's side, whose counts were the mirror image of ours.
     if (t.O_[h] != kNone) continue;
     const uint32_t u = t.E_[h], v = end_of(h);
-    uint32_t same = 0, twin = kNone, opposite = 0;
-    for (uint32_t k = out_start[u]; k < out_start[u + 1]; ++k) same += out[k].end == v;
-    for (uint32_t k = out_start[v]; k < out_start[v + 1]; ++k)
-      if (out[k].end == u) twin = out[k].half_edge, ++opposite;
+    const auto forward = run(u, v), backward = run(v, u);
+    const uint32_t same = uint32_t(forward.second - forward.first), opposite = uint32_t(backward.second - backward.first);
+    const uint32_t twin = opposite ? (backward.second - 1)->half_edge : kNone;
     if (same + opposite > 2)
       return face_error(Error::kNonManifoldEdge, input_of(h),
                         "edge (" + vtx(u) + ", " + vtx(v) + ") of face " + fc(input_of(h)) + " has " +
@@ -111,8 +120,8 @@ Result<EdgeTable> build_edge_table(const Mesh& mesh) {
     if (same > 1) {
       // Name both faces; point at the later one (it conflicts with what came before).
       uint32_t other = h;
-      for (uint32_t k = out_start[u]; k < out_start[u + 1]; ++k)
-        if (out[k].end == v && out[k].half_edge != h) other = out[k].half_edge;
+      for (auto k = forward.first; k != forward.second; ++k)
+        if (k->half_edge != h) other = k->half_edge;
       const uint32_t a = std::min(input_of(h), input_of(other)), b = std::max(input_of(h), input_of(other));
       return face_error(Error::kInconsistentOrientation, b,
                         "edge (" + vtx(u) + ", " + vtx(v) + ") is traversed in the same direction "
