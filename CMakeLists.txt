@@ -45,6 +45,7 @@ add_library(quadzip
   src/mesh/topology.cpp
   src/mesh/quadify.cpp
   src/attributes/corner_attributes.cpp
+  src/metadata/face_tags.cpp
   src/planar/cdt.cpp
   src/planar/planar_codec.cpp
   src/container.cpp

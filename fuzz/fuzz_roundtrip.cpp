@@ -8,6 +8,7 @@
 #include <cstdint>
 #include <cstdlib>
 #include <random>
+#include <string>
 
 #include "obj.h"
 #include "planar_meshes.h"
@@ -46,6 +47,18 @@ void add_texcoords(Mesh& m, std::mt19937& rng) {
   m.texcoords.insert(m.texcoords.end(), {0.5f, 0.25f});
 }
 
+// Face tags in runs and a material library (the OBJ metadata section).
+void add_tags(Mesh& m, std::mt19937& rng) {
+  const uint32_t tags = 1 + rng() % 5;
+  for (uint32_t t = 0; t < tags; ++t) m.face_tags.push_back({"o" + std::to_string(t % 2), "", "m" + std::to_string(t), ""});
+  uint32_t current = 0;
+  for (size_t f = 0; f < m.face_count(); ++f) {
+    if (rng() % 5 == 0) current = uint32_t(rng() % tags);
+    m.face_tag_indices.push_back(current);
+  }
+  m.material_libraries = {"x.mtl"};
+}
+
 Mesh voxels(const uint8_t* d, size_t n) {
   std::seed_seq seq(d, d + n);
   std::mt19937 rng(seq);
@@ -55,6 +68,7 @@ Mesh voxels(const uint8_t* d, size_t n) {
   if (n > 3 && d[3] & 1) m = gen::split_quads(rng, m, (d[3] >> 1) / 127.0);
   m = gen::relabel(rng, m);
   if (n > 4 && d[4] & 1) add_texcoords(m, rng);
+  if (n > 4 && d[4] & 2 && m.face_count()) add_tags(m, rng);
   return m;
 }
 

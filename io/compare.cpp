@@ -102,6 +102,18 @@ std::optional<std::string> compare_roundtrip(const Mesh& a, const Mesh& b, const
       }
     }
   }
+  // OBJ metadata: the same libraries, and every face the same object, group, material and
+  // smoothing group.
+  if (a.material_libraries != b.material_libraries) return std::string("mtllib lines changed");
+  if (a.face_tag_indices.empty() != b.face_tag_indices.empty()) return std::string("face tags appeared or vanished");
+  if (!a.face_tag_indices.empty()) {
+    if (b.face_tag_indices.size() != b.face_count()) return std::string("face tags do not cover every face");
+    for (size_t f = 0; f < b.face_count(); ++f) {
+      const uint32_t of = r.face_order[f].first, ta = a.face_tag_indices[of], tb = b.face_tag_indices[f];
+      if (tb >= b.face_tags.size() || !(a.face_tags[ta] == b.face_tags[tb]))
+        return "object, group, material or smoothing group of face " + std::to_string(of + 1) + " changed";
+    }
+  }
   return std::nullopt;
 }
 

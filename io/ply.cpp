@@ -312,6 +312,8 @@ std::string write_ply(const Mesh& m, std::string* dropped) {
     if (!m.texcoord_indices.empty() && !uv_vertex && !uv_corner)
       *dropped += "texture coordinates (some corners have none, or a face has more than 127 corners)";
     if (!m.normal_indices.empty() && !n_vertex) *dropped += std::string(dropped->empty() ? "" : "; ") + "normals (not one per vertex)";
+    if (!m.face_tag_indices.empty() || !m.material_libraries.empty())
+      *dropped += std::string(dropped->empty() ? "" : "; ") + "OBJ object/group/material names (write .obj to keep them)";
   }
   std::string out = "ply\nformat binary_little_endian 1.0\ncomment written by quadzip\nelement vertex " +
                     std::to_string(m.vertex_count()) + "\nproperty float x\nproperty float y\nproperty float z\n";

@@ -6,6 +6,7 @@
 #include <fstream>
 #include <map>
 #include <optional>
+#include <tuple>
 
 #include "obj.h"
 
@@ -51,6 +52,10 @@ Result<ObjFile> parse_obj(std::string_view text, const std::string& name) {
   std::vector<long long> raw_corners, raw_uv, raw_normal;  // -1: the corner has none
   size_t w_dropped = 0;
   size_t line_no = 0;
+  FaceTag tag;          // in effect
+  bool tagged = false;  // some `o`, `g`, `usemtl` or `s` line was seen
+  std::vector<uint32_t> face_tag;
+  std::map<std::tuple<std::string, std::string, std::string, std::string>, uint32_t> tag_ids;
   size_t pos = 0;
   while (pos < text.size()) {
     size_t end = text.find('\n', pos);
@@ -122,6 +127,15 @@ Result<ObjFile> parse_obj(std::string_view text, const std::string& name) {
       }
       if (n < 3) return at_line(name, first_line, "face with fewer than 3 corners");
       m.face_offsets.push_back(static_cast<uint32_t>(m.face_indices.size()));
+      // The face's tag: the previous face's unless a tag line came in between.
+      if (face_tag.empty() || !(m.face_tags[face_tag.back()] == tag)) {
+        auto [it, fresh] = tag_ids.try_emplace(std::make_tuple(tag.object, tag.group, tag.material, tag.smoothing),
+                                               uint32_t(m.face_tags.size()));
+        if (fresh) m.face_tags.push_back(tag);
+        face_tag.push_back(it->second);
+      } else {
+        face_tag.push_back(face_tag.back());
+      }
       obj.face_lines.push_back(static_cast<uint32_t>(first_line));
     } else if (key == "vt") {
       float uv[2] = {0, 0}, w = 0;
@@ -139,6 +153,20 @@ Result<ObjFile> parse_obj(std::string_view text, const std::string& name) {
         if (!parse_float(next_token(rest), c)) return at_line(name, first_line, "bad normal (expected `vn x y z`)");
       m.normals.insert(m.normals.end(), n, n + 3);
       ++obj.normals;
+    } else if (key == "o" || key == "g" || key == "usemtl" || key == "s") {
+      // The rest of the line, trimmed: `g` may name several groups.
+      std::string_view value = rest;
+      while (!value.empty() && is_space(value.front())) value.remove_prefix(1);
+      while (!value.empty() && is_space(value.back())) value.remove_suffix(1);
+      if (key == "s" && value == "0") value = "off";
+      std::string& field = key == "o" ? tag.object : key == "g" ? tag.group : key == "usemtl" ? tag.material : tag.smoothing;
+      field.assign(value);
+      tagged = true;
+    } else if (key == "mtllib") {
+      std::string_view value = rest;
+      while (!value.empty() && is_space(value.front())) value.remove_prefix(1);
+      while (!value.empty() && is_space(value.back())) value.remove_suffix(1);
+      m.material_libraries.emplace_back(value);
     } else {
       ++ignored[std::string(key)];
     }
@@ -170,6 +198,10 @@ Result<ObjFile> parse_obj(std::string_view text, const std::string& name) {
   if (auto e = corners_of(raw_uv, nt, m.texcoord_indices, "texture coordinate")) return *e;
   if (auto e = corners_of(raw_normal, nn, m.normal_indices, "normal")) return *e;
   if (m.face_offsets.size() == 1) m.face_offsets.clear();
+  if (tagged && (face_tag.empty() || !(m.face_tags[face_tag.back()] == tag)))
+    obj.warnings.push_back("`o`/`g`/`usemtl`/`s` lines that no face follows are dropped");
+  if (tagged && !face_tag.empty()) m.face_tag_indices = std::move(face_tag);
+  else m.face_tags.clear();
   if (w_dropped)
     obj.warnings.push_back(std::to_string(w_dropped) + " texture coordinates have a third (w) component; it is dropped");
   if ((obj.texcoords && m.texcoord_indices.empty()) || (obj.normals && m.normal_indices.empty()))

@@ -4,6 +4,7 @@
 #include <charconv>
 #include <cstdio>
 #include <cstdlib>
+#include <string>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -15,6 +16,15 @@ std::string write_obj(const Mesh& m) {
   std::string out;
   out.reserve(m.vertex_count() * 40 + m.face_indices.size() * 8);
   char buf[64];
+  // Metadata text on one line: a line break inside a name (possible from the API or a forged
+  // stream) would otherwise start a new OBJ statement.
+  const auto line = [&](const char* key, const std::string& value) {
+    out += key;
+    if (!value.empty()) out += ' ';
+    for (char c : value) out += c == '\n' || c == '\r' ? ' ' : c;
+    out += '\n';
+  };
+  for (const std::string& lib : m.material_libraries) line("mtllib", lib);
   for (size_t v = 0; v < m.vertex_count(); ++v) {
     out += 'v';
     for (int a = 0; a < 3; ++a) {
@@ -42,7 +52,17 @@ std::string write_obj(const Mesh& m) {
     auto r = std::to_chars(buf, buf + sizeof buf, uint64_t{i} + 1);
     out.append(buf, r.ptr);
   };
+  const bool tagged = m.face_tag_indices.size() == m.face_count();
+  FaceTag current;  // what a reader has in effect before the first tag line
   for (size_t f = 0; f < m.face_count(); ++f) {
+    if (tagged && m.face_tag_indices[f] < m.face_tags.size() && !(m.face_tags[m.face_tag_indices[f]] == current)) {
+      const FaceTag& t = m.face_tags[m.face_tag_indices[f]];
+      if (t.object != current.object) line("o", t.object);
+      if (t.group != current.group) line("g", t.group);
+      if (t.material != current.material) line("usemtl", t.material);
+      if (t.smoothing != current.smoothing) line("s", t.smoothing.empty() ? std::string("off") : t.smoothing);
+      current = t;
+    }
     out += 'f';
     for (uint32_t c = m.face_offsets[f]; c < m.face_offsets[f + 1]; ++c) {
       out += ' ';

@@ -71,8 +71,9 @@ Result<Container> read_container(std::span<const uint8_t> data) {
     const uint64_t len = p.varint();
     if (!p.ok() || len > p.remaining()) return make_error(Error::kCorrupt, "bad section size");
     auto bytes = p.bytes(len);
-    if (id == uint8_t(SectionId::kAttributes)) {
-      if (!c.optional.empty()) return make_error(Error::kCorrupt, "two attribute sections");
+    if (id == uint8_t(SectionId::kAttributes) || id == uint8_t(SectionId::kMetadata)) {
+      for (const Section& s : c.optional)
+        if (s.id == id) return make_error(Error::kCorrupt, "two optional sections with id " + std::to_string(id));
       c.optional.push_back({id, bytes});
     } else if (id < 128) {
       c.sections.push_back({id, bytes});

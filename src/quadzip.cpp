@@ -7,6 +7,7 @@
 #include <string>
 
 #include "attributes/corner_attributes.h"
+#include "metadata/face_tags.h"
 #include "connectivity/decoder.h"
 #include "connectivity/edge_table.h"
 #include "connectivity/encoder.h"
@@ -70,6 +71,7 @@ struct Parsed {
   std::span<const uint8_t> connectivity, geometry;
   uint32_t vertex_count = 0;
   std::span<const uint8_t> attributes;  // empty if the stream has none
+  std::span<const uint8_t> metadata;    // likewise
 };
 
 Result<Parsed> parse(std::span<const uint8_t> data) {
@@ -77,13 +79,13 @@ Result<Parsed> parse(std::span<const uint8_t> data) {
   if (c.major == 4) {
     if (c.sections.size() != 1 || c.sections[0].id != uint8_t(SectionId::kDelaunay2D))
       return make_error(Error::kCorrupt, "expected one delaunay2d section");
-    return Parsed{c.major, c.minor, c.sections[0].bytes, {}, 0, c.optional.empty() ? std::span<const uint8_t>{} : c.optional[0].bytes};
+    return Parsed{c.major, c.minor, c.sections[0].bytes, {}, 0, c.find(SectionId::kAttributes), c.find(SectionId::kMetadata)};
   }
   if (c.sections.size() != 2 || c.sections[0].id != uint8_t(SectionId::kConnectivity) ||
       c.sections[1].id != uint8_t(SectionId::kGeometry))
     return make_error(Error::kCorrupt, "expected a connectivity and a geometry section");
-  Parsed p{c.major, c.minor, c.sections[0].bytes, c.sections[1].bytes, 0,
-           c.optional.empty() ? std::span<const uint8_t>{} : c.optional[0].bytes};
+  Parsed p{c.major, c.minor, c.sections[0].bytes, c.sections[1].bytes, 0, c.find(SectionId::kAttributes),
+           c.find(SectionId::kMetadata)};
   // The vertex count leads every connectivity layout.
   core::ByteReader r(p.connectivity);
   const uint64_t nv = r.varint();
@@ -145,6 +147,21 @@ AttributeResult with_attributes(const Mesh& mesh, const EncodeOptions& options, 
   return out;
 }
 
+// The OBJ metadata section for a mesh whose decoded order is known (empty if it has none).
+std::vector<uint8_t> with_metadata(const Mesh& mesh, std::span<const uint32_t> vertex_order,
+                                   std::span<const std::pair<uint32_t, uint32_t>> face_order) {
+  if (!meta::has_metadata(mesh)) return {};
+  std::vector<uint32_t> rank(vertex_order.size()), corners, offsets{0};
+  for (uint32_t i = 0; i < rank.size(); ++i) rank[vertex_order[i]] = i;
+  corners.reserve(mesh.face_indices.size());
+  for (auto [f, rot] : face_order) {
+    const auto c = mesh.face(f);
+    for (size_t j = 0; j < c.size(); ++j) corners.push_back(rank[c[(rot + j) % c.size()]]);
+    offsets.push_back(uint32_t(corners.size()));
+  }
+  return meta::encode_metadata(mesh, face_order, corners, offsets);
+}
+
 // Input positions in the decoder's vertex order (lossless geometry decodes to exactly these).
 std::vector<float> positions_in_order(const Mesh& mesh, std::span<const uint32_t> vertex_order) {
   std::vector<float> p(3 * vertex_order.size());
@@ -171,7 +188,9 @@ Result<std::vector<uint8_t>> encode_delaunay2d(const Mesh& mesh, const EncodeOpt
   const std::vector<uint8_t>& attributes = attrs.bytes;
   std::vector<Section> sections = {{uint8_t(SectionId::kDelaunay2D), section}};
   if (!attributes.empty()) sections.push_back({uint8_t(SectionId::kAttributes), attributes});
-  std::vector<uint8_t> out = write_container(sections, 4, attrs.minor);
+  const std::vector<uint8_t> metadata = with_metadata(mesh, pr.vertex_order, pr.face_order);
+  if (!metadata.empty()) sections.push_back({uint8_t(SectionId::kMetadata), metadata});
+  std::vector<uint8_t> out = write_container(sections, 4, metadata.empty() ? attrs.minor : 3);
   if (report) {
     *report = EncodeReport{};
     attrs.report(report);
@@ -181,6 +200,7 @@ Result<std::vector<uint8_t>> encode_delaunay2d(const Mesh& mesh, const EncodeOpt
     report->bytes_connectivity = pr.bytes_connectivity;
     report->bytes_geometry = pr.bytes_geometry;
     report->bytes_container = out.size() - section.size() - attributes.size();
+    report->bytes_metadata = metadata.size();
     report->format = 4;
     report->geometry_mode = pr.grid == planar::Grid::kQuantized ? 1 : pr.grid == planar::Grid::kDecimal ? 3 : 4;
     report->decimals = pr.decimals;
@@ -200,6 +220,7 @@ Result<std::vector<uint8_t>> encode(const Mesh& mesh, const EncodeOptions& optio
                                     EncodeReport* report) {
   if (auto s = check_mesh_arrays(mesh)) return *s;
   if (auto s = attr::check_attributes(mesh)) return *s;
+  if (auto s = meta::check_metadata(mesh)) return *s;
   if (options.texcoord_bits > 30 || options.normal_bits > 30)
     return make_error(Error::kInvalidArgument, "attribute quantization bits must be 1..30 (0: lossless)");
   if (auto s = attr::check_quantizable(mesh, {options.texcoord_bits, options.normal_bits})) return *s;
@@ -286,7 +307,9 @@ Result<std::vector<uint8_t>> encode_polygon(const Mesh& mesh, const EncodeOption
   std::vector<Section> sections = {{uint8_t(SectionId::kConnectivity), conn_bytes.buffer()},
                                    {uint8_t(SectionId::kGeometry), geom.buffer()}};
   if (!attributes.empty()) sections.push_back({uint8_t(SectionId::kAttributes), attributes});
-  std::vector<uint8_t> out = write_container(sections, format, attrs.minor);
+  const std::vector<uint8_t> metadata = with_metadata(mesh, order.vertex_order, order.face_order);
+  if (!metadata.empty()) sections.push_back({uint8_t(SectionId::kMetadata), metadata});
+  std::vector<uint8_t> out = write_container(sections, format, metadata.empty() ? attrs.minor : 3);
   if (report) {
     const size_t attribute_bytes = attributes.size();
     attrs.report(report);
@@ -297,6 +320,7 @@ Result<std::vector<uint8_t>> encode_polygon(const Mesh& mesh, const EncodeOption
     report->bytes_geometry = geom.size();
     report->bytes_connectivity = conn_bytes.size();
     report->bytes_container = out.size() - geom.size() - conn_bytes.size() - attributes.size();
+    report->bytes_metadata = metadata.size();
     report->format = format;
     report->fallback_reason = std::move(fallback);
     report->flips = report->rounds = 0;
@@ -320,6 +344,8 @@ Result<Mesh> decode(std::span<const uint8_t> data) {
     QZ_TRY_ASSIGN(planar, planar::decode_planar(p.connectivity, nullptr));
     if (!p.attributes.empty())
       if (auto s = attr::decode_attributes(p.attributes, planar)) return *s;
+    if (!p.metadata.empty())
+      if (auto s = meta::decode_metadata(p.metadata, planar)) return *s;
     return planar;
   }
   QZ_TRY_ASSIGN(faces, decode_faces(p, nullptr, nullptr));
@@ -348,17 +374,21 @@ Result<Mesh> decode(std::span<const uint8_t> data) {
   }
   if (!p.attributes.empty())
     if (auto s = attr::decode_attributes(p.attributes, m)) return *s;
+  if (!p.metadata.empty())
+    if (auto s = meta::decode_metadata(p.metadata, m)) return *s;
   return m;
 }
 
 Result<StreamInfo> inspect(std::span<const uint8_t> data) {
   QZ_TRY_ASSIGN(p, parse(data));
   StreamInfo s;
-  if (!p.attributes.empty()) {
-    // Decoding everything is the only full check of the attribute section.
+  if (!p.attributes.empty() || !p.metadata.empty()) {
+    // Decoding everything is the only full check of the optional sections.
     QZ_TRY_ASSIGN(full, decode(data));
     s.bytes_attributes = p.attributes.size();
     s.texcoords = full.texcoords.size() / 2, s.normals = full.normals.size() / 3;
+    s.bytes_metadata = p.metadata.size();
+    s.face_tags = full.face_tags.size(), s.material_libraries = full.material_libraries.size();
   }
   if (p.major == 4) {
     planar::PlanarReport info;

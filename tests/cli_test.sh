@@ -60,6 +60,30 @@ check "quantized attributes verify" bash -c "'$QZ' verify -q 14 --quantize-uv 12
 check "attribute bytes reported" bash -c "'$QZ' verify '$TOOLS/../corpus/alec_suzanne.obj' 2>/dev/null | grep -q 'corner attributes'"
 check "info --json attributes" bash -c "'$QZ' info --json '$W/alec_beast.qz' | python3 -c 'import json,sys; d=json.load(sys.stdin); assert d[\"format_version\"]==\"3.2\" and d[\"texcoords\"]>0 and d[\"bytes_attributes\"]>0, d; assert d[\"bytes_total\"]==d[\"bytes_container\"]+d[\"bytes_connectivity\"]+d[\"bytes_geometry\"]+d[\"bytes_attributes\"], d'"
 
+# OBJ metadata: mtllib lines and each face's object/group/material/smoothing group come back
+# (counted per tag by an independent reader), with no "ignored" warning.
+tag_counts() {
+  python3 - "$1" <<'PY'
+import sys, collections
+cur = {'o': '', 'g': '', 'usemtl': '', 's': ''}; libs = []; n = collections.Counter()
+for line in open(sys.argv[1]):
+    k = line.split()[:1]
+    if not k: continue
+    k = k[0]; rest = line.strip()[len(k):].strip()
+    if k in cur: cur[k] = 'off' if (k == 's' and rest == '0') else rest
+    elif k == 'mtllib': libs.append(rest)
+    elif k == 'f': n[tuple(cur.values())] += 1
+print(libs, sorted(n.items()))
+PY
+}
+for m in vcl_spot_quadrangulated osd_catmark_lefthanded bncc_canyon; do
+  check "metadata compress ($m)" bash -c "'$QZ' compress '$TOOLS/../corpus/$m.obj' -o '$W/$m.meta.qz' 2>'$W/$m.warn' && ! grep -q 'ignored' '$W/$m.warn'"
+  check "metadata decompress ($m)" "$QZ" -q decompress "$W/$m.meta.qz" -o "$W/$m.meta.obj"
+  tag_counts "$TOOLS/../corpus/$m.obj" > "$W/$m.tags.in"; tag_counts "$W/$m.meta.obj" > "$W/$m.tags.out" 2>&1
+  check "metadata per face ($m)" cmp "$W/$m.tags.in" "$W/$m.tags.out"
+done
+check "info shows metadata" bash -c "'$QZ' info '$W/osd_catmark_lefthanded.meta.qz' | grep -q 'OBJ metadata: .*(33 object/group/material tags'"
+
 # info, --json, export-thesis.
 # info agrees with the independent mesh_stats.py on every generated and a few corpus meshes.
 info_matches() {

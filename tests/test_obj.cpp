@@ -57,9 +57,15 @@ TEST(ObjReader, ErrorsNameFileAndLine) {
 }
 
 TEST(ObjReader, IgnoredStatementsAreReportedNotSilent) {
-  auto r = io::parse_obj("o thing\ng part\nusemtl red\nv 0 0 0\ns 1\n", "m.obj");
+  auto r = io::parse_obj("l 1 2\nvp 0.5 0.5\nv 0 0 0\nv 1 0 0\ncstype bezier\nl 2 1\n", "m.obj");
   ASSERT_TRUE(r.ok());
-  EXPECT_EQ(r.value().warnings.size(), 4u);
+  ASSERT_EQ(r.value().warnings.size(), 3u);
+  EXPECT_EQ(r.value().warnings[1], "2 `l` lines ignored");  // sorted by keyword
+  // Tag lines that no face follows have nothing to belong to: said, not silent.
+  auto tail = io::parse_obj("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\nusemtl unused\n", "m.obj");
+  ASSERT_TRUE(tail.ok());
+  ASSERT_EQ(tail.value().warnings.size(), 1u);
+  EXPECT_NE(tail.value().warnings[0].find("no face follows"), std::string::npos) << tail.value().warnings[0];
 }
 
 TEST(ObjReader, ParsesLikeStrtofRoundingOnce) {

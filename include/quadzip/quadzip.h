@@ -68,6 +68,13 @@ class Result {
 
 // ---- meshes --------------------------------------------------------------------------------
 
+// What OBJ says about a run of faces: the object (`o`), group (`g`, all its names), material
+// (`usemtl`) and smoothing group (`s`, with `0` read as `off`) in effect; empty if none.
+struct FaceTag {
+  std::string object, group, material, smoothing;
+  friend bool operator==(const FaceTag&, const FaceTag&) = default;
+};
+
 // A polygon mesh. Face f has corners face_indices[face_offsets[f] .. face_offsets[f+1]).
 // face_offsets is empty or has face_count()+1 entries starting at 0.
 struct Mesh {
@@ -81,6 +88,11 @@ struct Mesh {
   std::vector<uint32_t> texcoord_indices;  // per corner, or empty
   std::vector<float> normals;              // x, y, z per entry
   std::vector<uint32_t> normal_indices;    // per corner, or empty
+  // Optional OBJ metadata: the `mtllib` lines, and per face an index into face_tags (or an
+  // empty face_tag_indices: the mesh has no tags).
+  std::vector<std::string> material_libraries;
+  std::vector<FaceTag> face_tags;
+  std::vector<uint32_t> face_tag_indices;
 
   size_t vertex_count() const { return positions.size() / 3; }
   size_t face_count() const { return face_offsets.empty() ? 0 : face_offsets.size() - 1; }
@@ -131,6 +143,7 @@ struct EncodeReport {
   // come back in order of first use, unused entries last).
   std::vector<uint32_t> texcoord_order, normal_order;
   size_t bytes_attributes = 0;    // the corner-attribute section
+  size_t bytes_metadata = 0;      // the OBJ metadata section (counted in bytes_container)
   uint32_t texcoord_bits = 0, normal_bits = 0;  // as asked (0: lossless)
   double texcoord_max_error = 0;  // quantized texture coordinates: largest component deviation
   double normal_max_error = 0;    // quantized normals: largest component deviation of the unit normal
@@ -180,6 +193,8 @@ struct StreamInfo {
   size_t bytes_geometry = 0;
   size_t bytes_attributes = 0;    // corner attributes (minor version 1)
   uint64_t texcoords = 0, normals = 0;  // attribute table sizes
+  size_t bytes_metadata = 0;      // OBJ metadata (minor version 3), counted in bytes_container
+  uint64_t face_tags = 0, material_libraries = 0;
   // Split of bytes_connectivity: opcodes, HOLE records, aux tokens (format 2: pins and
   // targets) or handle records (format 1), and headers (counts and component roots).
   // Format 2 values are the decoder's sum of -log2 p, so they add up to the coded size
@@ -227,7 +242,7 @@ Result<Mesh> quadify(const Mesh& mesh);
 // default, 4 for Method::kDelaunay2D.
 inline constexpr uint32_t kFormatMajor = 4;
 // Minor 1: the optional corner-attribute section (texture coordinates, normals); minor 2: its
-// predictors from the decoded positions.
-inline constexpr uint32_t kFormatMinor = 2;
+// predictors from the decoded positions; minor 3: the optional OBJ metadata section.
+inline constexpr uint32_t kFormatMinor = 3;
 
 }  // namespace quadzip

@@ -297,6 +297,12 @@ std::string geometry_mode_name(const StreamInfo& s) {
   }
 }
 
+void print_metadata_line(const StreamInfo& s) {
+  if (s.bytes_metadata)
+    std::printf("  OBJ metadata: %zu B (%llu object/group/material tags, %llu mtllib lines; in the container bytes)\n",
+                s.bytes_metadata, (unsigned long long)s.face_tags, (unsigned long long)s.material_libraries);
+}
+
 void print_stream_info(const std::string& path, const std::vector<uint8_t>& bytes, bool json) {
   auto info = inspect(bytes);
   if (!info.ok()) throw Failure{path + ": " + info.status().message};
@@ -309,13 +315,15 @@ void print_stream_info(const std::string& path, const std::vector<uint8_t>& byte
                   "\"flips\": %llu, \"rounds\": %llu, \"bytes_total\": %zu, \"bytes_container\": %zu, "
                   "\"bytes_connectivity\": %zu, \"bytes_geometry\": %zu, \"bpv_connectivity\": %.4f, "
                   "\"geometry_mode\": \"%s\", \"quantization_bits\": %u, \"bytes_attributes\": %zu, "
-                  "\"texcoords\": %llu, \"normals\": %llu}\n",
+                  "\"texcoords\": %llu, \"normals\": %llu, \"bytes_metadata\": %zu, \"face_tags\": %llu, "
+                  "\"material_libraries\": %llu}\n",
                   path.c_str(), s.format_major, s.format_minor, (unsigned long long)s.vertices,
                   (unsigned long long)s.faces, (unsigned long long)s.holes, (unsigned long long)s.flips,
                   (unsigned long long)s.rounds, s.bytes_total, s.bytes_container, s.bytes_connectivity,
                   s.bytes_geometry, bpv(s.bytes_connectivity, s.vertices), geometry_mode_name(s).c_str(),
                   s.quantization_bits, s.bytes_attributes, (unsigned long long)s.texcoords,
-                  (unsigned long long)s.normals);
+                  (unsigned long long)s.normals, s.bytes_metadata, (unsigned long long)s.face_tags,
+                  (unsigned long long)s.material_libraries);
     else
       std::printf("%s: quadzip format %u.%u (delaunay2d)\n  vertices %llu, triangles %llu, border loops %llu, "
                   "flips %llu in %llu rounds\n  bytes: total %zu = container %zu + connectivity %zu (%.3f bpv) + "
@@ -324,6 +332,10 @@ void print_stream_info(const std::string& path, const std::vector<uint8_t>& byte
                   (unsigned long long)s.faces, (unsigned long long)s.holes, (unsigned long long)s.flips,
                   (unsigned long long)s.rounds, s.bytes_total, s.bytes_container, s.bytes_connectivity,
                   bpv(s.bytes_connectivity, s.vertices), s.bytes_geometry, geometry_mode_name(s).c_str());
+    if (!json && s.bytes_attributes)
+      std::printf("  corner attributes: %zu B (%llu texture coordinates, %llu normals)\n", s.bytes_attributes,
+                  (unsigned long long)s.texcoords, (unsigned long long)s.normals);
+    if (!json) print_metadata_line(s);
     return;
   }
   if (json) {
@@ -333,7 +345,8 @@ void print_stream_info(const std::string& path, const std::vector<uint8_t>& byte
                 "\"bytes_connectivity\": %zu, \"bytes_geometry\": %zu, \"bpv_connectivity\": %.4f, "
                 "\"connectivity_split\": {\"opcodes\": %.1f, \"holes\": %.1f, \"%s\": %.1f, "
                 "\"headers\": %.1f}, \"geometry_mode\": \"%s\", \"quantization_bits\": %u, "
-                "\"bytes_attributes\": %zu, \"texcoords\": %llu, \"normals\": %llu}\n",
+                "\"bytes_attributes\": %zu, \"texcoords\": %llu, \"normals\": %llu, \"bytes_metadata\": %zu, "
+                "\"face_tags\": %llu, \"material_libraries\": %llu}\n",
                 path.c_str(), s.format_major, s.format_minor, (unsigned long long)s.vertices,
                 (unsigned long long)s.faces, (unsigned long long)s.holes,
                 (unsigned long long)s.components, (unsigned long long)s.opcodes,
@@ -341,7 +354,8 @@ void print_stream_info(const std::string& path, const std::vector<uint8_t>& byte
                 s.bytes_connectivity, s.bytes_geometry, bpv(s.bytes_connectivity, s.vertices),
                 s.bytes_opcodes, s.bytes_holes, v1 ? "handles" : "aux_tokens", s.bytes_aux,
                 s.bytes_headers, geometry_mode_name(s).c_str(), s.quantization_bits, s.bytes_attributes,
-                (unsigned long long)s.texcoords, (unsigned long long)s.normals);
+                (unsigned long long)s.texcoords, (unsigned long long)s.normals, s.bytes_metadata,
+                (unsigned long long)s.face_tags, (unsigned long long)s.material_libraries);
     return;
   }
   std::printf("%s: quadzip format %u.%u\n  vertices %llu, quads %llu, holes %llu, components "
@@ -358,6 +372,7 @@ void print_stream_info(const std::string& path, const std::vector<uint8_t>& byte
   if (s.bytes_attributes)
     std::printf("  corner attributes: %zu B (%llu texture coordinates, %llu normals)\n", s.bytes_attributes,
                 (unsigned long long)s.texcoords, (unsigned long long)s.normals);
+  print_metadata_line(s);
 }
 
 int cmd_info(const std::string& path, bool json) {
