@@ -46,6 +46,7 @@ add_library(quadzip
   src/mesh/quadify.cpp
   src/attributes/corner_attributes.cpp
   src/metadata/face_tags.cpp
+  src/repair/make_manifold.cpp
   src/planar/cdt.cpp
   src/planar/planar_codec.cpp
   src/container.cpp

@@ -1,5 +1,6 @@
 // Fuzz target: decode arbitrary bytes. Anything decode() accepts must be a valid oriented
-// 2-manifold quad mesh; anything else an error with a message. Never a crash or a hang.
+// 2-manifold polygon mesh (format 5: a mesh with valid indices); anything else an error with
+// a message. Never a crash or a hang.
 #include <cstdint>
 #include <cstdlib>
 
@@ -19,7 +20,10 @@ void decode_one(std::span<const uint8_t> in) {
     return;
   }
   const quadzip::TopologyReport r = quadzip::analyze(mesh.value());
-  if (!r.codec_ready || info.value().faces != mesh.value().face_count()) std::abort();
+  // Format 5 restores messy input, so only its indices must be valid; every other major
+  // decodes to a mesh the strict codec takes.
+  const bool messy = info.value().format_major == 5;
+  if ((!messy && !r.codec_ready) || r.bad_indices || info.value().faces != mesh.value().face_count()) std::abort();
 }
 
 }  // namespace

@@ -4,6 +4,7 @@
 // later bits, which is always a manifold, or a planar triangulation for --method delaunay2d:
 // a jittered grid with holes and random flips). Every format, delaunay2d and a quantized
 // variant must round-trip or be refused cleanly.
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <cstdlib>
@@ -59,6 +60,21 @@ void add_tags(Mesh& m, std::mt19937& rng) {
   m.material_libraries = {"x.mtl"};
 }
 
+// Messy input for format 5: some faces turned, duplicated, or repeating a vertex.
+Mesh make_messy(const Mesh& m, std::mt19937& rng) {
+  Mesh out;
+  out.positions = m.positions;
+  for (size_t f = 0; f < m.face_count(); ++f) {
+    std::vector<uint32_t> c(m.face(f).begin(), m.face(f).end());
+    const uint32_t r = rng() % 12;
+    if (r == 0) std::reverse(c.begin(), c.end());
+    out.add_face(c);
+    if (r == 1) out.add_face(c);
+    if (r == 2) c[1] = c[0], out.add_face(c);
+  }
+  return out;
+}
+
 Mesh voxels(const uint8_t* d, size_t n) {
   std::seed_seq seq(d, d + n);
   std::mt19937 rng(seq);
@@ -67,6 +83,7 @@ Mesh voxels(const uint8_t* d, size_t n) {
   if (n > 2 && d[2] & 1) m = gen::delete_faces(rng, m, (d[2] >> 1) / 400.0);
   if (n > 3 && d[3] & 1) m = gen::split_quads(rng, m, (d[3] >> 1) / 127.0);
   m = gen::relabel(rng, m);
+  if (n > 4 && d[4] & 4) m = make_messy(m, rng);
   if (n > 4 && d[4] & 1) add_texcoords(m, rng);
   if (n > 4 && d[4] & 2 && m.face_count()) add_tags(m, rng);
   return m;

@@ -10,7 +10,7 @@
 
 namespace quadzip {
 
-enum class SectionId : uint8_t { kConnectivity = 1, kGeometry = 2, kDelaunay2D = 3, kAttributes = 128, kMetadata = 129 };
+enum class SectionId : uint8_t { kConnectivity = 1, kGeometry = 2, kDelaunay2D = 3, kRepair = 4, kAttributes = 128, kMetadata = 129 };
 
 struct Section {
   uint8_t id;

@@ -8,6 +8,7 @@
 
 #include "attributes/corner_attributes.h"
 #include "metadata/face_tags.h"
+#include "repair/make_manifold.h"
 #include "connectivity/decoder.h"
 #include "connectivity/edge_table.h"
 #include "connectivity/encoder.h"
@@ -72,6 +73,7 @@ struct Parsed {
   uint32_t vertex_count = 0;
   std::span<const uint8_t> attributes;  // empty if the stream has none
   std::span<const uint8_t> metadata;    // likewise
+  std::span<const uint8_t> repair;      // format 5
 };
 
 Result<Parsed> parse(std::span<const uint8_t> data) {
@@ -79,13 +81,16 @@ Result<Parsed> parse(std::span<const uint8_t> data) {
   if (c.major == 4) {
     if (c.sections.size() != 1 || c.sections[0].id != uint8_t(SectionId::kDelaunay2D))
       return make_error(Error::kCorrupt, "expected one delaunay2d section");
-    return Parsed{c.major, c.minor, c.sections[0].bytes, {}, 0, c.find(SectionId::kAttributes), c.find(SectionId::kMetadata)};
+    return Parsed{c.major, c.minor, c.sections[0].bytes, {}, 0, c.find(SectionId::kAttributes), c.find(SectionId::kMetadata), {}};
   }
-  if (c.sections.size() != 2 || c.sections[0].id != uint8_t(SectionId::kConnectivity) ||
-      c.sections[1].id != uint8_t(SectionId::kGeometry))
-    return make_error(Error::kCorrupt, "expected a connectivity and a geometry section");
+  const size_t mandatory = c.major == 5 ? 3 : 2;
+  if (c.sections.size() != mandatory || c.sections[0].id != uint8_t(SectionId::kConnectivity) ||
+      c.sections[1].id != uint8_t(SectionId::kGeometry) ||
+      (c.major == 5 && c.sections[2].id != uint8_t(SectionId::kRepair)))
+    return make_error(Error::kCorrupt, c.major == 5 ? "expected connectivity, geometry and repair sections"
+                                                    : "expected a connectivity and a geometry section");
   Parsed p{c.major, c.minor, c.sections[0].bytes, c.sections[1].bytes, 0, c.find(SectionId::kAttributes),
-           c.find(SectionId::kMetadata)};
+           c.find(SectionId::kMetadata), c.major == 5 ? c.sections[2].bytes : std::span<const uint8_t>{}};
   // The vertex count leads every connectivity layout.
   core::ByteReader r(p.connectivity);
   const uint64_t nv = r.varint();
@@ -214,6 +219,77 @@ Result<std::vector<uint8_t>> encode_delaunay2d(const Mesh& mesh, const EncodeOpt
 Result<std::vector<uint8_t>> encode_polygon(const Mesh& mesh, const EncodeOptions& options,
                                             EncodeReport* report, std::string fallback);
 
+// Messy input (format 5): the manifold pieces coded as format 3 would, then the edits that
+// restore the input, then attributes and metadata on the restored mesh.
+Result<std::vector<uint8_t>> encode_repaired(const Mesh& mesh, const EncodeOptions& options, EncodeReport* report,
+                                             const Status& why) {
+  QZ_TRY_ASSIGN(pieces, repair::make_manifold(mesh));
+  const uint32_t nv = uint32_t(mesh.vertex_count());
+  EncodeReport inner;
+  QZ_TRY_ASSIGN(coded, encode_polygon(pieces.mesh, options, &inner, {}));
+  QZ_TRY_ASSIGN(container, read_container(coded));
+  // Decoder terms: decoded piece vertex d is piece vertex inner.vertex_order[d]; copies
+  // (ids >= nv) merge into the decoded id of their input vertex, which keeps its own id.
+  const std::vector<uint32_t>& order = inner.vertex_order;
+  std::vector<uint32_t> rank(order.size()), final_id(order.size(), 0), vertex_order;
+  for (uint32_t d = 0; d < order.size(); ++d) rank[order[d]] = d;
+  repair::Edits edits;
+  for (uint32_t d = 0; d < order.size(); ++d) {
+    if (order[d] >= nv) {
+      edits.merges.push_back({d, rank[pieces.original[order[d]]]});
+    } else {
+      final_id[d] = uint32_t(vertex_order.size());
+      vertex_order.push_back(order[d]);
+    }
+  }
+  std::vector<std::pair<uint32_t, uint32_t>> face_order;
+  face_order.reserve(mesh.face_count());
+  for (uint32_t i = 0; i < inner.face_order.size(); ++i) {
+    const auto [piece_face, rot] = inner.face_order[i];
+    const uint32_t f = pieces.input_face[piece_face], deg = mesh.face_degree(f);
+    if (pieces.flipped[piece_face]) edits.flips.push_back(i);
+    face_order.push_back({f, pieces.flipped[piece_face] ? (deg - rot) % deg : rot});
+  }
+  for (uint32_t f : pieces.kept_out) {
+    for (uint32_t v : mesh.face(f)) edits.extra_corners.push_back(final_id[rank[v]]);
+    edits.extra_offsets.push_back(uint32_t(edits.extra_corners.size()));
+    face_order.push_back({f, 0});
+  }
+  const std::vector<uint8_t> repair_bytes = repair::write_edits(edits);
+  // Attributes and metadata see the restored mesh, with the positions the decoder will have.
+  std::vector<float> positions;
+  if (attr::has_attributes(mesh)) {
+    if (options.quantization_bits) {
+      QZ_TRY_ASSIGN(decoded, decode(coded));
+      for (uint32_t d = 0; d < order.size(); ++d)
+        if (order[d] < nv) positions.insert(positions.end(), decoded.positions.begin() + 3 * size_t{d}, decoded.positions.begin() + 3 * size_t{d} + 3);
+    } else {
+      positions = positions_in_order(mesh, vertex_order);
+    }
+  }
+  AttributeResult attrs = with_attributes(mesh, options, vertex_order, face_order, positions);
+  const std::vector<uint8_t> metadata = with_metadata(mesh, vertex_order, face_order);
+  std::vector<Section> sections = {container.sections[0], container.sections[1],
+                                   {uint8_t(SectionId::kRepair), repair_bytes}};
+  if (!attrs.bytes.empty()) sections.push_back({uint8_t(SectionId::kAttributes), attrs.bytes});
+  if (!metadata.empty()) sections.push_back({uint8_t(SectionId::kMetadata), metadata});
+  std::vector<uint8_t> out = write_container(sections, 5, metadata.empty() ? attrs.minor : 3);
+  if (report) {
+    *report = std::move(inner);
+    attrs.report(report);
+    report->vertex_order = std::move(vertex_order);
+    report->face_order = std::move(face_order);
+    report->bytes_total = out.size();
+    report->bytes_metadata = metadata.size();
+    report->bytes_container = out.size() - report->bytes_connectivity - report->bytes_geometry - attrs.bytes.size();
+    report->format = 5;
+    report->repair_merges = edits.merges.size(), report->repair_flips = edits.flips.size();
+    report->repair_stored_faces = pieces.kept_out.size(), report->repair_detached_faces = pieces.detached_faces;
+    report->repair_reason = why.message;
+  }
+  return out;
+}
+
 }  // namespace
 
 Result<std::vector<uint8_t>> encode(const Mesh& mesh, const EncodeOptions& options,
@@ -232,7 +308,12 @@ Result<std::vector<uint8_t>> encode(const Mesh& mesh, const EncodeOptions& optio
     polygon.format = 3;
     return encode_polygon(mesh, polygon, report, "delaunay2d: " + planar.status().message);
   }
-  return encode_polygon(mesh, options, report, {});
+  auto strict = encode_polygon(mesh, options, report, {});
+  const Error code = strict.ok() ? Error::kCorrupt : strict.status().code;
+  const bool messy = code == Error::kNonManifoldEdge || code == Error::kInconsistentOrientation ||
+                     code == Error::kNonManifoldVertex || code == Error::kDegenerateFace;
+  if (strict.ok() || !messy || !options.repair || options.format != 3) return strict;
+  return encode_repaired(mesh, options, report, strict.status());
 }
 
 namespace {
@@ -372,6 +453,8 @@ Result<Mesh> decode(std::span<const uint8_t> data) {
     m.face_offsets.resize(m.face_indices.size() / 4 + 1);
     for (size_t f = 0; f < m.face_offsets.size(); ++f) m.face_offsets[f] = uint32_t(4 * f);
   }
+  if (p.major == 5)
+    if (auto s = repair::apply_edits(p.repair, m)) return *s;
   if (!p.attributes.empty())
     if (auto s = attr::decode_attributes(p.attributes, m)) return *s;
   if (!p.metadata.empty())
@@ -382,9 +465,19 @@ Result<Mesh> decode(std::span<const uint8_t> data) {
 Result<StreamInfo> inspect(std::span<const uint8_t> data) {
   QZ_TRY_ASSIGN(p, parse(data));
   StreamInfo s;
-  if (!p.attributes.empty() || !p.metadata.empty()) {
-    // Decoding everything is the only full check of the optional sections.
+  uint64_t final_vertices = 0, final_faces = 0;  // format 5: after the edits
+  if (!p.attributes.empty() || !p.metadata.empty() || p.major == 5) {
+    // Decoding everything is the only full check of these sections.
     QZ_TRY_ASSIGN(full, decode(data));
+    if (p.major == 5) {
+      final_vertices = full.vertex_count(), final_faces = full.face_count();
+      core::ByteReader r(p.repair);
+      s.repair_flips = r.varint();
+      for (uint64_t i = 0; i < s.repair_flips; ++i) r.varint();
+      s.repair_merges = r.varint();
+      for (uint64_t i = 0; i < 2 * s.repair_merges; ++i) r.varint();
+      s.repair_stored_faces = r.varint();
+    }
     s.bytes_attributes = p.attributes.size();
     s.texcoords = full.texcoords.size() / 2, s.normals = full.normals.size() / 3;
     s.bytes_metadata = p.metadata.size();
@@ -422,6 +515,7 @@ Result<StreamInfo> inspect(std::span<const uint8_t> data) {
     if (auto bad = geom::check_manifold(topo))
       return make_error(Error::kCorrupt, "decoded mesh is not a manifold: " + *bad);
   }
+  if (p.major == 5) s.vertices = final_vertices, s.faces = final_faces;
   if (p.major >= 3) {
     const geom::Topology topo(p.vertex_count, faces.corners, faces.offsets);
     geom::GeometryChoice g;

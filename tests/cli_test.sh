@@ -38,7 +38,15 @@ check "--force overwrites" "$QZ" -q compress "$W/ex.obj" -o "$W/ex.qz" --force
 
 # Errors: one line naming file and problem, exit 1; nothing left behind.
 printf 'v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nf 1 2 3 4\nf 1 3 4\n' > "$W/tri.obj"
-check "bad orientation named with line" expect_exit 1 "^quadzip: error: .*tri.obj:6: edge \(3, 4\) is traversed in the same direction by faces 1 and 2" "$QZ" compress "$W/tri.obj" -o "$W/tri.qz"
+check "bad orientation named with line (--strict)" expect_exit 1 "^quadzip: error: .*tri.obj:6: edge \(3, 4\) is traversed in the same direction by faces 1 and 2" "$QZ" compress --strict "$W/tri.obj" -o "$W/tri.qz"
+# By default messy input is coded exactly (format 5), with the problem named in a warning.
+check "messy input coded exactly" expect_exit 0 "tri.obj: not a clean manifold \(edge \(3, 4\) is traversed in the same direction.*1 faces turned back" "$QZ" compress "$W/tri.obj" -o "$W/tri5.qz"
+check "messy decompress" "$QZ" -q decompress "$W/tri5.qz" -o "$W/tri5.obj"
+check "messy mesh_compare" python3 "$TOOLS/mesh_compare.py" "$W/tri.obj" "$W/tri5.obj" --all-vertices
+check "messy info format 5" bash -c "'$QZ' info '$W/tri5.qz' | grep -q 'format 5.0'"
+for m in osd_catmark_nonman_edge100 osd_catmark_nonman_quadpole360 igl_truck alec_teapot draco_non_manifold_wrap; do
+  check "messy corpus $m" bash -c "'$QZ' -q compress '$TOOLS/../corpus/$m.obj' -o '$W/$m.qz' 2>/dev/null && '$QZ' -q decompress '$W/$m.qz' -o '$W/$m.back.obj' && python3 '$TOOLS/mesh_compare.py' '$TOOLS/../corpus/$m.obj' '$W/$m.back.obj' --all-vertices"
+done
 printf 'v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nf 1 3 2\nf 1 2 4\nf 2 3 4\nf 3 1 4\n' > "$W/tet.obj"
 check "triangles compress by default" "$QZ" -q verify "$W/tet.obj"
 check "format 1 refuses triangles by name" expect_exit 1 "tet.obj:5: face 1 has 3 corners; format 1 codes quads only" "$QZ" compress --format 1 "$W/tet.obj" -o "$W/tet1.qz"

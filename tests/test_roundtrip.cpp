@@ -20,7 +20,7 @@ StreamInfo expect_roundtrip(const Mesh& m, const std::string& what, uint32_t for
                             uint32_t bits = 0) {
   EncodeReport rep;
   EncodeOptions opt;
-  opt.format = format;
+  opt.format = format == 5 ? 3 : format;  // 5: messy input, asked as 3, repaired
   opt.quantization_bits = bits;
   auto enc = encode(m, opt, &rep);
   EXPECT_TRUE(enc.ok()) << what << ": " << (enc.ok() ? "" : enc.status().message);
@@ -197,7 +197,7 @@ TEST(RoundTrip, EveryManifoldCorpusMesh) {
   ASSERT_TRUE(manifest) << "corpus not found at " QZ_CORPUS_DIR;
   std::string line;
   std::getline(manifest, line);
-  int quads = 0, quads_ok = 0, polygons = 0, polygons_ok = 0, refused = 0;
+  int quads = 0, quads_ok = 0, polygons = 0, polygons_ok = 0, messy = 0, messy_ok = 0;
   auto failures = [] { return ::testing::UnitTest::GetInstance()->current_test_info()->result()->total_part_count(); };
   while (std::getline(manifest, line)) {
     std::vector<std::string> col;
@@ -212,14 +212,21 @@ TEST(RoundTrip, EveryManifoldCorpusMesh) {
     ASSERT_TRUE(obj.ok()) << obj.status().message;
     const Mesh& m = obj.value().mesh;
     if (!manifold) {
-      // Refused with the element named (lossless messy input is a later issue), never wrong.
-      auto enc = encode(m);
-      if (!enc.ok()) {
-        EXPECT_FALSE(enc.status().message.empty()) << col[0];
-        ++refused;
-      } else {
-        expect_roundtrip(m, col[0], 3);
-      }
+      // Messy: refused with the element named in strict mode; coded exactly (format 5) by
+      // default, lossless and quantized.
+      EncodeOptions strict;
+      strict.repair = false;
+      auto enc = encode(m, strict);
+      EXPECT_FALSE(enc.ok()) << col[0];
+      if (!enc.ok()) EXPECT_GE(enc.status().face, 0) << col[0] << ": " << enc.status().message;
+      const int before = failures();
+      const StreamInfo v5 = expect_roundtrip(m, col[0], 5);
+      expect_roundtrip(m, col[0], 5, 14);
+      EXPECT_GT(v5.repair_merges + v5.repair_flips + v5.repair_stored_faces, 0u) << col[0];
+      std::printf("[corpus] %-40s V %6zu  F %6zu  messy: %llu vertex copies merged, %llu faces turned, %llu stored\n",
+                  col[0].c_str(), m.vertex_count(), m.face_count(), (unsigned long long)v5.repair_merges,
+                  (unsigned long long)v5.repair_flips, (unsigned long long)v5.repair_stored_faces);
+      ++messy, messy_ok += failures() == before;
       continue;
     }
     const int before = failures();
@@ -246,8 +253,10 @@ TEST(RoundTrip, EveryManifoldCorpusMesh) {
       ++polygons, polygons_ok += failures() == before;
     }
   }
-  std::printf("[corpus] round-tripped: pure-quad %d of %d, with other polygons %d of %d; "
-              "messy meshes refused %d\n", quads_ok, quads, polygons_ok, polygons, refused);
+  std::printf("[corpus] round-tripped: pure-quad %d of %d, with other polygons %d of %d, messy %d of %d\n",
+              quads_ok, quads, polygons_ok, polygons, messy_ok, messy);
   EXPECT_EQ(quads, 22);
   EXPECT_EQ(polygons, 16);
+  EXPECT_EQ(messy, 10);
+  EXPECT_EQ(messy_ok, messy);
 }

@@ -131,6 +131,10 @@ struct EncodeOptions {
   // grid of that many bits on their bounding box's largest side; normals on the octahedral
   // square (unit length after decoding). EncodeReport::*_max_error gives the deviation.
   uint32_t texcoord_bits = 0, normal_bits = 0;
+  // Messy input (non-manifold edges or vertices, inconsistent orientation, faces repeating a
+  // vertex): true (default) codes it exactly anyway, as manifold pieces plus the edits that
+  // restore it (format 5, format 3 asked); false refuses it, naming the first offending element.
+  bool repair = true;
 };
 
 // What the encoder did, for tools, tests and attribute remapping.
@@ -158,6 +162,11 @@ struct EncodeReport {
   std::string fallback_reason;   // why the format or method asked for was not possible
   uint64_t flips = 0;            // format 4: Lawson flips coded
   uint32_t rounds = 0;           // format 4: flip rounds
+  // Format 5 (repaired messy input): vertex copies merged back, faces turned back, faces
+  // stored as they are (a vertex twice, under three corners), faces cut loose entirely; and
+  // the first problem the cuts solved, as the strict codec would have named it.
+  uint64_t repair_merges = 0, repair_flips = 0, repair_stored_faces = 0, repair_detached_faces = 0;
+  std::string repair_reason;
   // Format 2: estimated split of the connectivity bytes (sum of -log2 p of what was coded).
   double bytes_opcodes = 0, bytes_holes = 0, bytes_aux = 0, bytes_headers = 0;
 };
@@ -195,6 +204,7 @@ struct StreamInfo {
   uint64_t texcoords = 0, normals = 0;  // attribute table sizes
   size_t bytes_metadata = 0;      // OBJ metadata (minor version 3), counted in bytes_container
   uint64_t face_tags = 0, material_libraries = 0;
+  uint64_t repair_merges = 0, repair_flips = 0, repair_stored_faces = 0;  // format 5
   // Split of bytes_connectivity: opcodes, HOLE records, aux tokens (format 2: pins and
   // targets) or handle records (format 1), and headers (counts and component roots).
   // Format 2 values are the decoder's sum of -log2 p, so they add up to the coded size
@@ -239,8 +249,8 @@ TopologyReport analyze(const Mesh& mesh);
 Result<Mesh> quadify(const Mesh& mesh);
 
 // Format versions: decode() reads every major from 1 to kFormatMajor. encode() writes 3 by
-// default, 4 for Method::kDelaunay2D.
-inline constexpr uint32_t kFormatMajor = 4;
+// default, 4 for Method::kDelaunay2D, 5 for messy input coded as manifold pieces + edits.
+inline constexpr uint32_t kFormatMajor = 5;
 // Minor 1: the optional corner-attribute section (texture coordinates, normals); minor 2: its
 // predictors from the decoded positions; minor 3: the optional OBJ metadata section.
 inline constexpr uint32_t kFormatMinor = 3;

@@ -80,6 +80,16 @@ std::vector<uint8_t> encode_or_fail(const std::string& in, const io::ObjFile& ob
   else if (!rep.fallback_reason.empty())
     warn(in + ": wrote format 1 because format 2 could not code this mesh (" +
          rep.fallback_reason + "); please report it");
+  if (rep.format == 5) {
+    // Messy input, coded exactly anyway: say what the strict codec would have refused.
+    std::string what = std::to_string(rep.repair_merges) + " vertex copies merged back, " +
+                       std::to_string(rep.repair_flips) + " faces turned back, " +
+                       std::to_string(rep.repair_stored_faces) + " faces stored as they are";
+    if (rep.repair_detached_faces) what += ", " + std::to_string(rep.repair_detached_faces) + " faces cut loose";
+    const std::string reason = rep.repair_reason.substr(0, rep.repair_reason.find("; "));  // not the strict advice
+    warn(in + ": not a clean manifold (" + reason + "); coded exactly as manifold pieces (format 5: " +
+         what + "); --strict refuses such input");
+  }
   return std::move(enc).value();
 }
 
@@ -443,10 +453,13 @@ int main(int argc, char** argv) {
       "corner. With -q BITS positions are quantized instead (each coordinate within half a\n"
       "step of BITS bits on the bounding box's largest side).\n"
       "OBJ texture coordinates (vt) and normals (vn) come back exactly, per corner, seams\n"
-      "included (the vt/vn tables in order of first use); groups, objects and materials are\n"
-      "not kept yet (a warning says so). Input must be a manifold, consistently oriented polygon mesh (quads are the\n"
-      "cheap case; triangles and n-gons need format 2 or 3); other input is refused with the\n"
-      "first offending face, edge or vertex named.\n\n"
+      "included (the vt/vn tables in order of first use), and so do mtllib lines and each\n"
+      "face's object, group, material and smoothing group (o, g, usemtl, s).\n"
+      "Any polygon mesh: quads are the cheap case; triangles and n-gons need format 2 or 3.\n"
+      "Messy input (non-manifold edges or vertices, inconsistently oriented faces, faces that\n"
+      "repeat a vertex) is coded exactly too, as manifold pieces plus the few edits that\n"
+      "restore it (format 5; a warning names the first problem); --strict refuses it instead,\n"
+      "naming the first offending face, edge or vertex.\n\n"
       "--method delaunay2d (format 4, thesis chapter 5) is for flat triangle meshes: a planar\n"
       "mesh (all z equal) or a 2.5D terrain / height field (TIN: triangulated in x,y, each\n"
       "vertex carrying its own z). It stores the vertices (border loops first) and the edge\n"
@@ -491,6 +504,10 @@ int main(int argc, char** argv) {
                 "Default: lossless")
       ->check(CLI::Range(1, 30));
   c->add_flag("-f,--force", force, "overwrite an existing output");
+  bool strict = false;
+  c->add_flag("--strict", strict,
+              "refuse messy input (non-manifold edges or vertices, inconsistent orientation, faces repeating a "
+              "vertex) naming the first offending element, instead of coding it exactly as manifold pieces (format 5)");
   const std::map<std::string, Method> methods{{"polygon", Method::kPolygon}, {"delaunay2d", Method::kDelaunay2D}};
   c->add_option("--method", opt.method,
                 "polygon (default): any quad-dominant polygon mesh; delaunay2d: a planar or 2.5D "
@@ -506,6 +523,7 @@ int main(int argc, char** argv) {
   auto* v = app.add_subcommand("verify", "compress and decompress in memory; exit 0 only if identical");
   v->add_option("input", in, "input OBJ")->required()->check(CLI::ExistingFile);
   v->add_option("--format", opt.format, "format to round-trip through (1, 2 or 3)")->check(CLI::Range(1, 3));
+  v->add_flag("--strict", strict, "as for compress");
   v->add_option("--quantize-uv", opt.texcoord_bits, "as for compress")->check(CLI::Range(1, 30));
   v->add_option("--quantize-normal", opt.normal_bits, "as for compress")->check(CLI::Range(1, 30));
   v->add_option("--method", opt.method, "polygon (default) or delaunay2d, as for compress")
@@ -535,6 +553,7 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "quadzip: error: %s\nRun `quadzip --help` for usage.\n", e.what());
     return 2;
   }
+  opt.repair = !strict;
   try {
     if (*c) return cmd_compress(in, out, force, opt, threads);
     if (*d) return cmd_decompress(in, out, force, threads);

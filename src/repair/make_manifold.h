@@ -1,0 +1,41 @@
+// Lossless coding of messy meshes (docs/ALGORITHM.md section 11, docs/FORMAT.md section 11):
+// cut the input into manifold, consistently oriented pieces that the codec takes, and keep the
+// short list of edits that restores the input exactly: vertex copies to merge back, faces to
+// turn back, and faces the codec cannot hold (a vertex twice, fewer than three corners) stored
+// as they are.
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <span>
+#include <utility>
+#include <vector>
+
+#include "quadzip/quadzip.h"
+
+namespace quadzip::repair {
+
+struct Pieces {
+  Mesh mesh;                          // manifold and consistently oriented; no attributes
+  std::vector<uint32_t> original;     // per vertex of `mesh`: the input vertex (copies point back)
+  std::vector<uint32_t> input_face;   // per face of `mesh`: the input face
+  std::vector<uint8_t> flipped;       // per face of `mesh`: its corners run backwards
+  std::vector<uint32_t> kept_out;     // input faces left out of `mesh` (stored as they are)
+  size_t detached_faces = 0;          // faces cut loose entirely to make the rest manifold
+};
+
+// Fails only where no cut helps (a bad vertex index, or more cutting than the bound allows),
+// with the codec's own message.
+Result<Pieces> make_manifold(const Mesh& input);
+
+// The edits in decoder terms, and how to apply them.
+struct Edits {
+  std::vector<uint32_t> flips;                          // decoded faces to turn back, ascending
+  std::vector<std::pair<uint32_t, uint32_t>> merges;    // (copy, original) decoded vertices, copies ascending
+  std::vector<uint32_t> extra_offsets{0}, extra_corners;  // faces appended, over final vertex ids
+};
+std::vector<uint8_t> write_edits(const Edits& e);
+// Applies the section to a decoded mesh (hostile input: every id checked).
+std::optional<Status> apply_edits(std::span<const uint8_t> section, Mesh& mesh, Edits* out = nullptr);
+
+}  // namespace quadzip::repair

@@ -1,0 +1,201 @@
+// Messy input coded exactly (format 5, docs/FORMAT.md section 11): non-manifold edges and
+// vertices, faces turned the wrong way, Moebius bands, duplicate and degenerate faces, with
+// attributes and metadata; strict mode refuses; hostile repair sections never crash.
+#include <gtest/gtest.h>
+
+#include <random>
+
+#include "container.h"
+#include "obj.h"
+#include "random_meshes.h"
+#include "repair/make_manifold.h"
+
+using namespace quadzip;
+namespace qt = quadzip::gen;
+
+namespace {
+
+void expect_exact(const Mesh& m, const std::string& what, uint32_t bits = 0) {
+  EncodeOptions opt;
+  opt.quantization_bits = bits;
+  EncodeReport rep;
+  auto e = encode(m, opt, &rep);
+  ASSERT_TRUE(e.ok()) << what << ": " << e.status().message;
+  EXPECT_EQ(rep.format, 5u) << what;
+  EXPECT_FALSE(rep.repair_reason.empty()) << what;
+  auto d = decode(e.value());
+  ASSERT_TRUE(d.ok()) << what << ": " << d.status().message;
+  const auto diff = io::compare_roundtrip(m, d.value(), rep, bits ? rep.max_error * 1.0001 + 1e-6 : 0);
+  EXPECT_FALSE(diff.has_value()) << what << ": " << *diff;
+  EXPECT_EQ(d.value().vertex_count(), m.vertex_count()) << what;
+  auto info = inspect(e.value());
+  ASSERT_TRUE(info.ok()) << what;
+  EXPECT_EQ(info.value().format_major, 5u);
+  EXPECT_EQ(info.value().faces, m.face_count()) << what;
+  EXPECT_EQ(info.value().vertices, m.vertex_count()) << what;
+  EXPECT_EQ(info.value().repair_merges, rep.repair_merges);
+  EXPECT_EQ(info.value().repair_flips, rep.repair_flips);
+  EXPECT_EQ(info.value().repair_stored_faces, rep.repair_stored_faces);
+}
+
+// A clean mesh made messy in the ways real files are: faces reversed, duplicated, a face
+// repeating a vertex, two sheets glued at a vertex or along an edge.
+Mesh make_messy(std::mt19937& rng, Mesh m, int kind) {
+  const size_t nf = m.face_count();
+  Mesh out;
+  out.positions = m.positions;
+  out.face_offsets.push_back(0);
+  for (size_t f = 0; f < nf; ++f) {
+    std::vector<uint32_t> c(m.face(f).begin(), m.face(f).end());
+    const uint32_t r = rng() % 16;
+    if ((kind & 1) && r == 0) std::reverse(c.begin(), c.end());    // turned
+    out.add_face(c);
+    if ((kind & 2) && r == 1) out.add_face(c);                      // duplicate (a pillow, or an edge with 4 faces)
+    if ((kind & 4) && r == 2 && c.size() == 4) {                    // a vertex twice
+      c[2] = c[0];
+      out.add_face(c);
+    }
+  }
+  if (kind & 8) {
+    // A second copy of the mesh glued at one vertex (a non-manifold vertex) and, if there is a
+    // shared edge, along it (a non-manifold edge).
+    const uint32_t nv = uint32_t(out.vertex_count());
+    out.positions.insert(out.positions.end(), m.positions.begin(), m.positions.end());
+    for (size_t f = 0; f < nf; ++f) {
+      std::vector<uint32_t> c;
+      for (uint32_t v : m.face(f)) c.push_back(v == 0 || (kind & 16 && v == m.face(0)[1]) ? v : v + nv);
+      out.add_face(c);
+    }
+  }
+  return out;
+}
+
+}  // namespace
+
+TEST(Repair, MessyMeshesComeBackExactly) {
+  std::mt19937 rng(21);
+  int messy = 0;
+  for (int i = 0; i < 60; ++i) {
+    Mesh clean = i % 3 == 0 ? qt::torus_grid(4 + i % 4, 3 + i % 3)
+                            : qt::split_quads(rng, qt::delete_faces(rng, qt::cube_grid(2 + i % 3), 0.1), 0.3);
+    const int kind = 1 + i % 31;
+    const Mesh m = make_messy(rng, qt::relabel(rng, clean), kind);
+    EncodeOptions strict;
+    strict.repair = false;
+    if (encode(m, strict).ok()) continue;  // the mutations happened not to make it messy
+    ++messy;
+    expect_exact(m, "mesh " + std::to_string(i) + " kind " + std::to_string(kind));
+    if (i % 4 == 0) expect_exact(m, "quantized mesh " + std::to_string(i), 12);
+  }
+  EXPECT_GE(messy, 50);
+}
+
+TEST(Repair, MoebiusBandAndBowtiesAndShortFaces) {
+  // A Moebius band of 6 quads: no orientation works; one edge is cut.
+  Mesh band;
+  const int n = 6;
+  for (int i = 0; i < n; ++i)
+    for (int s : {0, 1}) band.positions.insert(band.positions.end(), {float(i), float(s), float(i % 3)});
+  for (int i = 0; i < n; ++i) {
+    const uint32_t a = 2 * i, b = 2 * i + 1;
+    const uint32_t c = i + 1 < n ? 2 * (i + 1) : 1, d = i + 1 < n ? 2 * (i + 1) + 1 : 0;  // the twist
+    band.add_face(std::vector<uint32_t>{a, c, d, b});
+  }
+  expect_exact(band, "moebius");
+  // Two triangles touching at one vertex only, then a fan of 5 triangles whose edges all
+  // carry a third face; a face of 2 corners and one of none (API input).
+  Mesh bowtie;
+  bowtie.positions = {0, 0, 0, 1, 0, 0, 0, 1, 0, -1, 0, 0, 0, -1, 0};
+  bowtie.add_face(std::vector<uint32_t>{0, 1, 2});
+  bowtie.add_face(std::vector<uint32_t>{0, 3, 4});
+  expect_exact(bowtie, "bowtie");
+  Mesh shorts = bowtie;
+  shorts.add_face(std::vector<uint32_t>{1, 3});
+  shorts.add_face(std::vector<uint32_t>{});
+  shorts.add_face(std::vector<uint32_t>{2, 2, 2, 2});
+  expect_exact(shorts, "short faces");
+}
+
+TEST(Repair, AttributesAndMetadataFollowTheRestoredMesh) {
+  std::mt19937 rng(22);
+  Mesh m = make_messy(rng, qt::torus_grid(6, 5), 1 | 2 | 8 | 16);
+  for (size_t c = 0; c < m.face_indices.size(); ++c) {
+    m.texcoord_indices.push_back(uint32_t(c % 50));
+    m.normal_indices.push_back(c % 7 == 0 ? kNoAttribute : m.face_indices[c]);
+  }
+  for (int i = 0; i < 50; ++i) m.texcoords.insert(m.texcoords.end(), {float(i) / 50, float(i % 7) / 7});
+  for (size_t v = 0; v < m.vertex_count(); ++v) m.normals.insert(m.normals.end(), {0, 0, 1});
+  m.face_tags = {{"a", "", "red", ""}, {"b", "g", "blue", "1"}};
+  for (size_t f = 0; f < m.face_count(); ++f) m.face_tag_indices.push_back(f % 9 < 5 ? 0 : 1);
+  m.material_libraries = {"m.mtl"};
+  expect_exact(m, "attributes");
+  expect_exact(m, "attributes quantized", 14);
+}
+
+TEST(Repair, StrictModeNamesTheFirstProblem) {
+  Mesh m;
+  m.positions = {0, 0, 0, 1, 0, 0, 1, 1, 0, 0, 1, 0};
+  m.add_face(std::vector<uint32_t>{0, 1, 2, 3});
+  m.add_face(std::vector<uint32_t>{0, 2, 3});
+  EncodeOptions strict;
+  strict.repair = false;
+  auto e = encode(m, strict);
+  ASSERT_FALSE(e.ok());
+  EXPECT_EQ(e.status().code, Error::kInconsistentOrientation);
+  EXPECT_EQ(e.status().face, 1);
+  // Format 1 and 2 never repair (format 5 extends format 3 only).
+  EncodeOptions two;
+  two.format = 2;
+  EXPECT_FALSE(encode(m, two).ok());
+  // A bad index is an error either way.
+  m.add_face(std::vector<uint32_t>{0, 1, 9});
+  auto bad = encode(m);
+  ASSERT_FALSE(bad.ok());
+  EXPECT_EQ(bad.status().code, Error::kBadIndex);
+}
+
+TEST(Repair, ForgedRepairSectionsNeverCrash) {
+  std::mt19937 rng(23);
+  const Mesh m = make_messy(rng, qt::torus_grid(5, 4), 1 | 2 | 4 | 8);
+  auto e = encode(m);
+  ASSERT_TRUE(e.ok());
+  auto c = read_container(e.value());
+  ASSERT_TRUE(c.ok());
+  ASSERT_EQ(c.value().major, 5u);
+  ASSERT_EQ(c.value().sections.size(), 3u);
+  const std::vector<uint8_t> conn(c.value().sections[0].bytes.begin(), c.value().sections[0].bytes.end());
+  const std::vector<uint8_t> geo(c.value().sections[1].bytes.begin(), c.value().sections[1].bytes.end());
+  const std::vector<uint8_t> edits(c.value().sections[2].bytes.begin(), c.value().sections[2].bytes.end());
+  int rejected = 0;
+  for (int i = 0; i < 3000; ++i) {
+    std::vector<uint8_t> t = edits;
+    const size_t at = rng() % t.size();
+    switch (i % 5) {
+      case 0: t[at] = uint8_t(rng()); break;
+      case 1: t[at] ^= uint8_t(1u << (rng() % 8)); break;
+      case 2: t.resize(at); break;
+      case 3: t.insert(t.begin() + at, uint8_t(rng())); break;
+      case 4: t.insert(t.begin() + at, {0xff, 0xff, 0xff, 0xff, 0x0f}); break;  // a huge count or id
+    }
+    const Section s[] = {{uint8_t(SectionId::kConnectivity), conn}, {uint8_t(SectionId::kGeometry), geo},
+                         {uint8_t(SectionId::kRepair), t}};
+    auto d = decode(write_container(s, 5, 0));
+    if (!d.ok()) {
+      ++rejected;
+      continue;
+    }
+    const Mesh& dm = d.value();
+    ASSERT_EQ(dm.face_offsets.back(), dm.face_indices.size());
+    for (uint32_t v : dm.face_indices) ASSERT_LT(v, dm.vertex_count());
+  }
+  EXPECT_GT(rejected, 1000);
+  // Format 5 without its repair section, or a format-3 stream with one, is corrupt.
+  const Section missing[] = {{uint8_t(SectionId::kConnectivity), conn}, {uint8_t(SectionId::kGeometry), geo}};
+  EXPECT_FALSE(decode(write_container(missing, 5, 0)).ok());
+  const Section extra[] = {{uint8_t(SectionId::kConnectivity), conn}, {uint8_t(SectionId::kGeometry), geo},
+                           {uint8_t(SectionId::kRepair), edits}};
+  EXPECT_FALSE(decode(write_container(extra, 3, 0)).ok());
+  // Every truncation of the whole file is rejected.
+  for (size_t n = 0; n < e.value().size(); ++n)
+    EXPECT_FALSE(decode(std::span<const uint8_t>(e.value().data(), n)).ok()) << n;
+}
