@@ -47,6 +47,7 @@ add_library(quadzip
   src/attributes/corner_attributes.cpp
   src/metadata/face_tags.cpp
   src/repair/make_manifold.cpp
+  src/colors/vertex_colors.cpp
   src/planar/cdt.cpp
   src/planar/planar_codec.cpp
   src/container.cpp

@@ -86,6 +86,8 @@ Mesh voxels(const uint8_t* d, size_t n) {
   if (n > 4 && d[4] & 4) m = make_messy(m, rng);
   if (n > 4 && d[4] & 1) add_texcoords(m, rng);
   if (n > 4 && d[4] & 2 && m.face_count()) add_tags(m, rng);
+  if (n > 4 && d[4] & 8)
+    for (size_t i = 0; i < m.positions.size(); ++i) m.colors.push_back(d[4] & 16 ? float(rng() % 256) : float(rng() % 1000) / 999);
   return m;
 }
 

@@ -102,6 +102,14 @@ std::optional<std::string> compare_roundtrip(const Mesh& a, const Mesh& b, const
       }
     }
   }
+  // Vertex colours, bit for bit.
+  if (a.colors.empty() != b.colors.empty()) return std::string("vertex colours appeared or vanished");
+  if (!a.colors.empty()) {
+    if (b.colors.size() != b.positions.size()) return std::string("vertex colour count changed");
+    for (size_t i = 0; i < b.vertex_count(); ++i)
+      if (std::memcmp(&a.colors[3 * size_t{r.vertex_order[i]}], &b.colors[3 * i], 12) != 0)
+        return "colour of vertex " + std::to_string(r.vertex_order[i] + 1) + " changed";
+  }
   // OBJ metadata: the same libraries, and every face the same object, group, material and
   // smoothing group.
   if (a.material_libraries != b.material_libraries) return std::string("mtllib lines changed");

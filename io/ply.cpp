@@ -5,6 +5,7 @@
 #include <bit>
 #include <charconv>
 #include <cctype>
+#include <cmath>
 #include <cstring>
 
 #include "obj.h"
@@ -181,6 +182,7 @@ Result<ObjFile> parse_ply(std::string_view text, const std::string& name) {
     const bool vertex = e.name == "vertex", face = e.name == "face";
     int ix = -1, iy = -1, iz = -1, ilist = -1, iuv = -1;
     int attr[5] = {-1, -1, -1, -1, -1};  // u, v, nx, ny, nz
+    int rgb[3] = {-1, -1, -1};           // red, green, blue (or diffuse_red, ...)
     for (int i = 0; i < int(e.props.size()); ++i) {
       const Property& p = e.props[i];
       const std::string& n = p.name;
@@ -192,6 +194,9 @@ Result<ObjFile> parse_ply(std::string_view text, const std::string& name) {
       else if (vertex && !p.list() && n == "nx") attr[2] = i;
       else if (vertex && !p.list() && n == "ny") attr[3] = i;
       else if (vertex && !p.list() && n == "nz") attr[4] = i;
+      else if (vertex && !p.list() && (n == "red" || n == "diffuse_red" || n == "r")) rgb[0] = i;
+      else if (vertex && !p.list() && (n == "green" || n == "diffuse_green" || n == "g")) rgb[1] = i;
+      else if (vertex && !p.list() && (n == "blue" || n == "diffuse_blue" || n == "b")) rgb[2] = i;
       else if (face && (n == "vertex_indices" || n == "vertex_index") && p.list()) ilist = i;
       else if (face && n == "texcoord" && p.list()) iuv = i;  // per corner: u, v pairs (MeshLab)
       else dropped.push_back(e.name + "." + n);
@@ -201,6 +206,9 @@ Result<ObjFile> parse_ply(std::string_view text, const std::string& name) {
       for (int k : {0, 1}) if (attr[k] >= 0) dropped.push_back("vertex." + e.props[attr[k]].name), attr[k] = -1;
     if (vertex && !vertex_normal)
       for (int k : {2, 3, 4}) if (attr[k] >= 0) dropped.push_back("vertex." + e.props[attr[k]].name), attr[k] = -1;
+    const bool vertex_color = rgb[0] >= 0 && rgb[1] >= 0 && rgb[2] >= 0;
+    if (vertex && !vertex_color)
+      for (int& k : rgb) if (k >= 0) dropped.push_back("vertex." + e.props[k].name), k = -1;
     if (vertex && (ix < 0 || iy < 0 || iz < 0)) return ply_error(name, "vertex element without x, y, z");
     if (face && ilist < 0) return ply_error(name, "face element without vertex_indices");
     if (!vertex && !face && e.count) dropped.push_back(e.name + " (" + std::to_string(e.count) + ")");
@@ -208,7 +216,7 @@ Result<ObjFile> parse_ply(std::string_view text, const std::string& name) {
     std::vector<uint32_t> corners;
     std::vector<double> list_values;
     for (uint64_t r = 0; r < e.count; ++r) {
-      float xyz[3] = {0, 0, 0}, extra[5] = {0, 0, 0, 0, 0};
+      float xyz[3] = {0, 0, 0}, extra[5] = {0, 0, 0, 0, 0}, color[3] = {0, 0, 0};
       for (int i = 0; i < int(e.props.size()); ++i) {
         const Property& p = e.props[i];
         double v;
@@ -244,8 +252,11 @@ Result<ObjFile> parse_ply(std::string_view text, const std::string& name) {
           }
           continue;
         }
-        const int a = int(std::find(attr, attr + 5, i) - attr);
-        if (i == ix || i == iy || i == iz) {
+        const int a = int(std::find(attr, attr + 5, i) - attr), ci = int(std::find(rgb, rgb + 3, i) - rgb);
+        if (ci < 3) {
+          if (!body.read_float(p.type, color[ci]))
+            return ply_error(name, "vertex " + std::to_string(r + 1) + ": bad " + p.name);
+        } else if (i == ix || i == iy || i == iz) {
           if (!body.read_float(p.type, xyz[i == ix ? 0 : i == iy ? 1 : 2]))
             return ply_error(name, "vertex " + std::to_string(r + 1) + ": bad coordinate");
         } else if (a < 5) {
@@ -259,6 +270,7 @@ Result<ObjFile> parse_ply(std::string_view text, const std::string& name) {
         m.positions.insert(m.positions.end(), xyz, xyz + 3);
         if (vertex_uv) vertex_uvs.insert(vertex_uvs.end(), extra, extra + 2);
         if (vertex_normal) m.normals.insert(m.normals.end(), extra + 2, extra + 5);
+        if (vertex_color) m.colors.insert(m.colors.end(), color, color + 3);
       }
     }
   }
@@ -319,6 +331,15 @@ std::string write_ply(const Mesh& m, std::string* dropped) {
                     std::to_string(m.vertex_count()) + "\nproperty float x\nproperty float y\nproperty float z\n";
   if (uv_vertex) out += "property float u\nproperty float v\n";
   if (n_vertex) out += "property float nx\nproperty float ny\nproperty float nz\n";
+  // Colours as bytes when they all are (what scanners write), else as floats.
+  const bool colored = !m.colors.empty() && m.colors.size() == m.positions.size();
+  const bool color_bytes = colored && std::all_of(m.colors.begin(), m.colors.end(), [](float x) {
+    return x >= 0 && x <= 255 && x == std::floor(x);
+  });
+  if (colored) {
+    const char* type = color_bytes ? "uchar" : "float";
+    for (const char* c : {"red", "green", "blue"}) out += std::string("property ") + type + " " + c + "\n";
+  }
   out += "element face " + std::to_string(m.face_count()) + "\nproperty list uchar int vertex_indices\n";
   if (uv_corner) out += "property list uchar float texcoord\n";
   out += "end_header\n";
@@ -332,6 +353,11 @@ std::string write_ply(const Mesh& m, std::string* dropped) {
     // A vertex no face uses has no entry: write 0.
     if (uv_vertex) for (int a = 0; a < 2; ++a) putf(uv_of[v] == kNoAttribute ? 0.0f : m.texcoords[2 * size_t{uv_of[v]} + a]);
     if (n_vertex) for (int a = 0; a < 3; ++a) putf(n_of[v] == kNoAttribute ? 0.0f : m.normals[3 * size_t{n_of[v]} + a]);
+    if (colored)
+      for (int a = 0; a < 3; ++a) {
+        if (color_bytes) out += char(uint8_t(m.colors[3 * v + a]));
+        else putf(m.colors[3 * v + a]);
+      }
   }
   for (size_t f = 0; f < m.face_count(); ++f) {
     auto c = m.face(f);

@@ -52,6 +52,8 @@ Result<ObjFile> parse_obj(std::string_view text, const std::string& name) {
   std::vector<long long> raw_corners, raw_uv, raw_normal;  // -1: the corner has none
   size_t w_dropped = 0;
   size_t line_no = 0;
+  std::vector<float> colors;
+  size_t colored = 0, v_extra = 0;  // vertices with r g b; with some other number of extra values
   FaceTag tag;          // in effect
   bool tagged = false;  // some `o`, `g`, `usemtl` or `s` line was seen
   std::vector<uint32_t> face_tag;
@@ -90,6 +92,18 @@ Result<ObjFile> parse_obj(std::string_view text, const std::string& name) {
         if (!parse_float(next_token(rest), c))
           return at_line(name, first_line, "bad vertex coordinate (expected `v x y z`)");
       m.positions.insert(m.positions.end(), xyz, xyz + 3);
+      // `v x y z r g b` (a common extension for vertex colours), or `v x y z w`.
+      float rgb[3];
+      size_t extra = 0;
+      for (std::string_view t = next_token(rest); !t.empty() && extra < 4; t = next_token(rest), ++extra)
+        if (extra < 3 && !parse_float(t, rgb[extra]))
+          return at_line(name, first_line, "bad vertex colour (expected `v x y z [r g b]`)");
+      if (extra == 3) {
+        colors.insert(colors.end(), rgb, rgb + 3);
+        ++colored;
+      } else if (extra) {
+        ++v_extra;
+      }
     } else if (key == "f" || key == "fo") {
       size_t n = 0;
       for (std::string_view tok = next_token(rest); !tok.empty(); tok = next_token(rest), ++n) {
@@ -202,6 +216,10 @@ Result<ObjFile> parse_obj(std::string_view text, const std::string& name) {
     obj.warnings.push_back("`o`/`g`/`usemtl`/`s` lines that no face follows are dropped");
   if (tagged && !face_tag.empty()) m.face_tag_indices = std::move(face_tag);
   else m.face_tags.clear();
+  if (colored && colored == m.vertex_count()) m.colors = std::move(colors);
+  else if (colored) obj.warnings.push_back(std::to_string(colored) + " of " + std::to_string(m.vertex_count()) +
+                                           " vertices have a colour (`v x y z r g b`); colours are kept only when every vertex has one, so they are dropped");
+  if (v_extra) obj.warnings.push_back(std::to_string(v_extra) + " vertices have extra values that are not a colour (`v x y z w`); they are dropped");
   if (w_dropped)
     obj.warnings.push_back(std::to_string(w_dropped) + " texture coordinates have a third (w) component; it is dropped");
   if ((obj.texcoords && m.texcoord_indices.empty()) || (obj.normals && m.normal_indices.empty()))

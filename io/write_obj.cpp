@@ -25,11 +25,12 @@ std::string write_obj(const Mesh& m) {
     out += '\n';
   };
   for (const std::string& lib : m.material_libraries) line("mtllib", lib);
+  const bool colored = m.colors.size() == m.positions.size() && !m.colors.empty();
   for (size_t v = 0; v < m.vertex_count(); ++v) {
     out += 'v';
-    for (int a = 0; a < 3; ++a) {
+    for (int a = 0; a < (colored ? 6 : 3); ++a) {
       out += ' ';
-      auto r = std::to_chars(buf, buf + sizeof buf, m.positions[3 * v + a]);
+      auto r = std::to_chars(buf, buf + sizeof buf, a < 3 ? m.positions[3 * v + a] : m.colors[3 * v + a - 3]);
       out.append(buf, r.ptr);
     }
     out += '\n';

@@ -71,7 +71,7 @@ Result<Container> read_container(std::span<const uint8_t> data) {
     const uint64_t len = p.varint();
     if (!p.ok() || len > p.remaining()) return make_error(Error::kCorrupt, "bad section size");
     auto bytes = p.bytes(len);
-    if (id == uint8_t(SectionId::kAttributes) || id == uint8_t(SectionId::kMetadata)) {
+    if (id == uint8_t(SectionId::kAttributes) || id == uint8_t(SectionId::kMetadata) || id == uint8_t(SectionId::kColors)) {
       for (const Section& s : c.optional)
         if (s.id == id) return make_error(Error::kCorrupt, "two optional sections with id " + std::to_string(id));
       c.optional.push_back({id, bytes});

@@ -10,7 +10,7 @@
 
 namespace quadzip {
 
-enum class SectionId : uint8_t { kConnectivity = 1, kGeometry = 2, kDelaunay2D = 3, kRepair = 4, kAttributes = 128, kMetadata = 129 };
+enum class SectionId : uint8_t { kConnectivity = 1, kGeometry = 2, kDelaunay2D = 3, kRepair = 4, kAttributes = 128, kMetadata = 129, kColors = 130 };
 
 struct Section {
   uint8_t id;
@@ -20,7 +20,7 @@ struct Section {
 struct Container {
   uint32_t major = 0, minor = 0;
   std::vector<Section> sections;  // mandatory ones, in stream order; views into the input
-  std::vector<Section> optional;  // optional ones this build knows (kAttributes, kMetadata), each at most once
+  std::vector<Section> optional;  // optional ones this build knows (kAttributes, kMetadata, kColors), each at most once
   // The bytes of the optional section `id`, or empty if the stream has none.
   std::span<const uint8_t> find(SectionId id) const {
     for (const Section& s : optional)

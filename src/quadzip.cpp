@@ -7,6 +7,7 @@
 #include <string>
 
 #include "attributes/corner_attributes.h"
+#include "colors/vertex_colors.h"
 #include "metadata/face_tags.h"
 #include "repair/make_manifold.h"
 #include "connectivity/decoder.h"
@@ -74,6 +75,7 @@ struct Parsed {
   std::span<const uint8_t> attributes;  // empty if the stream has none
   std::span<const uint8_t> metadata;    // likewise
   std::span<const uint8_t> repair;      // format 5
+  std::span<const uint8_t> colors;      // empty if none
 };
 
 Result<Parsed> parse(std::span<const uint8_t> data) {
@@ -81,7 +83,8 @@ Result<Parsed> parse(std::span<const uint8_t> data) {
   if (c.major == 4) {
     if (c.sections.size() != 1 || c.sections[0].id != uint8_t(SectionId::kDelaunay2D))
       return make_error(Error::kCorrupt, "expected one delaunay2d section");
-    return Parsed{c.major, c.minor, c.sections[0].bytes, {}, 0, c.find(SectionId::kAttributes), c.find(SectionId::kMetadata), {}};
+    return Parsed{c.major, c.minor, c.sections[0].bytes, {}, 0, c.find(SectionId::kAttributes), c.find(SectionId::kMetadata), {},
+                  c.find(SectionId::kColors)};
   }
   const size_t mandatory = c.major == 5 ? 3 : 2;
   if (c.sections.size() != mandatory || c.sections[0].id != uint8_t(SectionId::kConnectivity) ||
@@ -90,7 +93,8 @@ Result<Parsed> parse(std::span<const uint8_t> data) {
     return make_error(Error::kCorrupt, c.major == 5 ? "expected connectivity, geometry and repair sections"
                                                     : "expected a connectivity and a geometry section");
   Parsed p{c.major, c.minor, c.sections[0].bytes, c.sections[1].bytes, 0, c.find(SectionId::kAttributes),
-           c.find(SectionId::kMetadata), c.major == 5 ? c.sections[2].bytes : std::span<const uint8_t>{}};
+           c.find(SectionId::kMetadata), c.major == 5 ? c.sections[2].bytes : std::span<const uint8_t>{},
+           c.find(SectionId::kColors)};
   // The vertex count leads every connectivity layout.
   core::ByteReader r(p.connectivity);
   const uint64_t nv = r.varint();
@@ -152,19 +156,33 @@ AttributeResult with_attributes(const Mesh& mesh, const EncodeOptions& options, 
   return out;
 }
 
-// The OBJ metadata section for a mesh whose decoded order is known (empty if it has none).
-std::vector<uint8_t> with_metadata(const Mesh& mesh, std::span<const uint32_t> vertex_order,
-                                   std::span<const std::pair<uint32_t, uint32_t>> face_order) {
-  if (!meta::has_metadata(mesh)) return {};
-  std::vector<uint32_t> rank(vertex_order.size()), corners, offsets{0};
-  for (uint32_t i = 0; i < rank.size(); ++i) rank[vertex_order[i]] = i;
+// The optional sections that follow the decoded mesh as a whole: OBJ metadata and vertex
+// colours (each empty if the mesh has none), and the minor version they need.
+struct Extras {
+  std::vector<uint8_t> metadata, colors;
+  uint32_t minor(uint32_t attributes_minor) const {
+    return !colors.empty() ? 4 : !metadata.empty() ? 3 : attributes_minor;
+  }
+  void add_to(std::vector<Section>& sections) const {
+    if (!metadata.empty()) sections.push_back({uint8_t(SectionId::kMetadata), metadata});
+    if (!colors.empty()) sections.push_back({uint8_t(SectionId::kColors), colors});
+  }
+};
+Extras with_extras(const Mesh& mesh, std::span<const uint32_t> vertex_order,
+                   std::span<const std::pair<uint32_t, uint32_t>> face_order) {
+  Extras out;
+  if (!meta::has_metadata(mesh) && mesh.colors.empty()) return out;
+  std::vector<uint32_t> rank(mesh.vertex_count(), 0), corners, offsets{0};
+  for (uint32_t i = 0; i < vertex_order.size(); ++i) rank[vertex_order[i]] = i;
   corners.reserve(mesh.face_indices.size());
   for (auto [f, rot] : face_order) {
     const auto c = mesh.face(f);
     for (size_t j = 0; j < c.size(); ++j) corners.push_back(rank[c[(rot + j) % c.size()]]);
     offsets.push_back(uint32_t(corners.size()));
   }
-  return meta::encode_metadata(mesh, face_order, corners, offsets);
+  if (meta::has_metadata(mesh)) out.metadata = meta::encode_metadata(mesh, face_order, corners, offsets);
+  if (!mesh.colors.empty()) out.colors = color::encode_colors(mesh, vertex_order, corners, offsets);
+  return out;
 }
 
 // Input positions in the decoder's vertex order (lossless geometry decodes to exactly these).
@@ -193,9 +211,9 @@ Result<std::vector<uint8_t>> encode_delaunay2d(const Mesh& mesh, const EncodeOpt
   const std::vector<uint8_t>& attributes = attrs.bytes;
   std::vector<Section> sections = {{uint8_t(SectionId::kDelaunay2D), section}};
   if (!attributes.empty()) sections.push_back({uint8_t(SectionId::kAttributes), attributes});
-  const std::vector<uint8_t> metadata = with_metadata(mesh, pr.vertex_order, pr.face_order);
-  if (!metadata.empty()) sections.push_back({uint8_t(SectionId::kMetadata), metadata});
-  std::vector<uint8_t> out = write_container(sections, 4, metadata.empty() ? attrs.minor : 3);
+  const Extras extras = with_extras(mesh, pr.vertex_order, pr.face_order);
+  extras.add_to(sections);
+  std::vector<uint8_t> out = write_container(sections, 4, extras.minor(attrs.minor));
   if (report) {
     *report = EncodeReport{};
     attrs.report(report);
@@ -205,7 +223,7 @@ Result<std::vector<uint8_t>> encode_delaunay2d(const Mesh& mesh, const EncodeOpt
     report->bytes_connectivity = pr.bytes_connectivity;
     report->bytes_geometry = pr.bytes_geometry;
     report->bytes_container = out.size() - section.size() - attributes.size();
-    report->bytes_metadata = metadata.size();
+    report->bytes_metadata = extras.metadata.size(), report->bytes_colors = extras.colors.size();
     report->format = 4;
     report->geometry_mode = pr.grid == planar::Grid::kQuantized ? 1 : pr.grid == planar::Grid::kDecimal ? 3 : 4;
     report->decimals = pr.decimals;
@@ -216,8 +234,10 @@ Result<std::vector<uint8_t>> encode_delaunay2d(const Mesh& mesh, const EncodeOpt
   return out;
 }
 
+// free_from: vertices with this id or above are copies whose decoded position is dropped.
 Result<std::vector<uint8_t>> encode_polygon(const Mesh& mesh, const EncodeOptions& options,
-                                            EncodeReport* report, std::string fallback);
+                                            EncodeReport* report, std::string fallback,
+                                            uint32_t free_from = 0xffffffffu);
 
 // Messy input (format 5): the manifold pieces coded as format 3 would, then the edits that
 // restore the input, then attributes and metadata on the restored mesh.
@@ -226,7 +246,7 @@ Result<std::vector<uint8_t>> encode_repaired(const Mesh& mesh, const EncodeOptio
   QZ_TRY_ASSIGN(pieces, repair::make_manifold(mesh));
   const uint32_t nv = uint32_t(mesh.vertex_count());
   EncodeReport inner;
-  QZ_TRY_ASSIGN(coded, encode_polygon(pieces.mesh, options, &inner, {}));
+  QZ_TRY_ASSIGN(coded, encode_polygon(pieces.mesh, options, &inner, {}, nv));
   QZ_TRY_ASSIGN(container, read_container(coded));
   // Decoder terms: decoded piece vertex d is piece vertex inner.vertex_order[d]; copies
   // (ids >= nv) merge into the decoded id of their input vertex, which keeps its own id.
@@ -268,19 +288,19 @@ Result<std::vector<uint8_t>> encode_repaired(const Mesh& mesh, const EncodeOptio
     }
   }
   AttributeResult attrs = with_attributes(mesh, options, vertex_order, face_order, positions);
-  const std::vector<uint8_t> metadata = with_metadata(mesh, vertex_order, face_order);
+  const Extras extras = with_extras(mesh, vertex_order, face_order);
   std::vector<Section> sections = {container.sections[0], container.sections[1],
                                    {uint8_t(SectionId::kRepair), repair_bytes}};
   if (!attrs.bytes.empty()) sections.push_back({uint8_t(SectionId::kAttributes), attrs.bytes});
-  if (!metadata.empty()) sections.push_back({uint8_t(SectionId::kMetadata), metadata});
-  std::vector<uint8_t> out = write_container(sections, 5, metadata.empty() ? attrs.minor : 3);
+  extras.add_to(sections);
+  std::vector<uint8_t> out = write_container(sections, 5, extras.minor(attrs.minor));
   if (report) {
     *report = std::move(inner);
     attrs.report(report);
     report->vertex_order = std::move(vertex_order);
     report->face_order = std::move(face_order);
     report->bytes_total = out.size();
-    report->bytes_metadata = metadata.size();
+    report->bytes_metadata = extras.metadata.size(), report->bytes_colors = extras.colors.size();
     report->bytes_container = out.size() - report->bytes_connectivity - report->bytes_geometry - attrs.bytes.size();
     report->format = 5;
     report->repair_merges = edits.merges.size(), report->repair_flips = edits.flips.size();
@@ -297,6 +317,7 @@ Result<std::vector<uint8_t>> encode(const Mesh& mesh, const EncodeOptions& optio
   if (auto s = check_mesh_arrays(mesh)) return *s;
   if (auto s = attr::check_attributes(mesh)) return *s;
   if (auto s = meta::check_metadata(mesh)) return *s;
+  if (auto s = color::check_colors(mesh)) return *s;
   if (options.texcoord_bits > 30 || options.normal_bits > 30)
     return make_error(Error::kInvalidArgument, "attribute quantization bits must be 1..30 (0: lossless)");
   if (auto s = attr::check_quantizable(mesh, {options.texcoord_bits, options.normal_bits})) return *s;
@@ -319,7 +340,7 @@ Result<std::vector<uint8_t>> encode(const Mesh& mesh, const EncodeOptions& optio
 namespace {
 
 Result<std::vector<uint8_t>> encode_polygon(const Mesh& mesh, const EncodeOptions& options,
-                                            EncodeReport* report, std::string fallback) {
+                                            EncodeReport* report, std::string fallback, uint32_t free_from) {
   if (options.format < 1 || options.format > 3)
     return make_error(Error::kInvalidArgument,
                       "format " + std::to_string(options.format) + " does not exist (1, 2 or 3)");
@@ -377,7 +398,18 @@ Result<std::vector<uint8_t>> encode_polygon(const Mesh& mesh, const EncodeOption
       if (table.polygon_count()) offsets.push_back(uint32_t(corners.size()));
     }
     const geom::Topology topo(uint32_t(rank.size()), corners, offsets);
-    geom.bytes(geom::encode_geometry(positions, topo, options.quantization_bits, &choice));
+    std::vector<uint8_t> free(rank.size(), 0);
+    bool any_free = false;
+    for (uint32_t i = 0; i < free.size(); ++i) any_free |= (free[i] = order.vertex_order[i] >= free_from) != 0;
+    std::vector<uint8_t> g = geom::encode_geometry(positions, topo, options.quantization_bits, &choice);
+    if (any_free) {
+      // Copies at their predictions cost nothing themselves but may predict their neighbours
+      // worse than their true positions would: keep the smaller.
+      geom::GeometryChoice c;
+      std::vector<uint8_t> h = geom::encode_geometry(positions, topo, options.quantization_bits, &c, free);
+      if (h.size() < g.size()) g = std::move(h), choice = c;
+    }
+    geom.bytes(g);
     if (attr::has_attributes(mesh) && options.quantization_bits) {
       QZ_TRY_ASSIGN(decoded, geom::decode_geometry(geom.buffer(), topo, nullptr));
       positions = std::move(decoded);
@@ -388,9 +420,9 @@ Result<std::vector<uint8_t>> encode_polygon(const Mesh& mesh, const EncodeOption
   std::vector<Section> sections = {{uint8_t(SectionId::kConnectivity), conn_bytes.buffer()},
                                    {uint8_t(SectionId::kGeometry), geom.buffer()}};
   if (!attributes.empty()) sections.push_back({uint8_t(SectionId::kAttributes), attributes});
-  const std::vector<uint8_t> metadata = with_metadata(mesh, order.vertex_order, order.face_order);
-  if (!metadata.empty()) sections.push_back({uint8_t(SectionId::kMetadata), metadata});
-  std::vector<uint8_t> out = write_container(sections, format, metadata.empty() ? attrs.minor : 3);
+  const Extras extras = with_extras(mesh, order.vertex_order, order.face_order);
+  extras.add_to(sections);
+  std::vector<uint8_t> out = write_container(sections, format, extras.minor(attrs.minor));
   if (report) {
     const size_t attribute_bytes = attributes.size();
     attrs.report(report);
@@ -401,7 +433,7 @@ Result<std::vector<uint8_t>> encode_polygon(const Mesh& mesh, const EncodeOption
     report->bytes_geometry = geom.size();
     report->bytes_connectivity = conn_bytes.size();
     report->bytes_container = out.size() - geom.size() - conn_bytes.size() - attributes.size();
-    report->bytes_metadata = metadata.size();
+    report->bytes_metadata = extras.metadata.size(), report->bytes_colors = extras.colors.size();
     report->format = format;
     report->fallback_reason = std::move(fallback);
     report->flips = report->rounds = 0;
@@ -427,6 +459,8 @@ Result<Mesh> decode(std::span<const uint8_t> data) {
       if (auto s = attr::decode_attributes(p.attributes, planar)) return *s;
     if (!p.metadata.empty())
       if (auto s = meta::decode_metadata(p.metadata, planar)) return *s;
+    if (!p.colors.empty())
+      if (auto s = color::decode_colors(p.colors, planar)) return *s;
     return planar;
   }
   QZ_TRY_ASSIGN(faces, decode_faces(p, nullptr, nullptr));
@@ -459,6 +493,8 @@ Result<Mesh> decode(std::span<const uint8_t> data) {
     if (auto s = attr::decode_attributes(p.attributes, m)) return *s;
   if (!p.metadata.empty())
     if (auto s = meta::decode_metadata(p.metadata, m)) return *s;
+  if (!p.colors.empty())
+    if (auto s = color::decode_colors(p.colors, m)) return *s;
   return m;
 }
 
@@ -466,7 +502,7 @@ Result<StreamInfo> inspect(std::span<const uint8_t> data) {
   QZ_TRY_ASSIGN(p, parse(data));
   StreamInfo s;
   uint64_t final_vertices = 0, final_faces = 0;  // format 5: after the edits
-  if (!p.attributes.empty() || !p.metadata.empty() || p.major == 5) {
+  if (!p.attributes.empty() || !p.metadata.empty() || !p.colors.empty() || p.major == 5) {
     // Decoding everything is the only full check of these sections.
     QZ_TRY_ASSIGN(full, decode(data));
     if (p.major == 5) {
@@ -482,6 +518,7 @@ Result<StreamInfo> inspect(std::span<const uint8_t> data) {
     s.texcoords = full.texcoords.size() / 2, s.normals = full.normals.size() / 3;
     s.bytes_metadata = p.metadata.size();
     s.face_tags = full.face_tags.size(), s.material_libraries = full.material_libraries.size();
+    s.bytes_colors = p.colors.size(), s.colors = !full.colors.empty();
   }
   if (p.major == 4) {
     planar::PlanarReport info;

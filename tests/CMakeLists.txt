@@ -17,7 +17,8 @@ add_executable(quadzip_tests
   test_delaunay2d.cpp
   test_attributes.cpp
   test_metadata.cpp
-  test_repair.cpp)
+  test_repair.cpp
+  test_colors.cpp)
 target_link_libraries(quadzip_tests PRIVATE quadzip_io GTest::gtest_main)
 # White-box tests reach into the codec's internals (Edge Table, opcodes, encoder).
 target_include_directories(quadzip_tests PRIVATE ${CMAKE_SOURCE_DIR}/src)

@@ -93,6 +93,9 @@ struct Mesh {
   std::vector<std::string> material_libraries;
   std::vector<FaceTag> face_tags;
   std::vector<uint32_t> face_tag_indices;
+  // Optional vertex colours, r, g, b per vertex as the file has them (PLY red/green/blue,
+  // usually bytes 0..255; OBJ `v x y z r g b`, usually 0..1), or empty.
+  std::vector<float> colors;
 
   size_t vertex_count() const { return positions.size() / 3; }
   size_t face_count() const { return face_offsets.empty() ? 0 : face_offsets.size() - 1; }
@@ -148,6 +151,7 @@ struct EncodeReport {
   std::vector<uint32_t> texcoord_order, normal_order;
   size_t bytes_attributes = 0;    // the corner-attribute section
   size_t bytes_metadata = 0;      // the OBJ metadata section (counted in bytes_container)
+  size_t bytes_colors = 0;        // the vertex colour section (counted in bytes_container)
   uint32_t texcoord_bits = 0, normal_bits = 0;  // as asked (0: lossless)
   double texcoord_max_error = 0;  // quantized texture coordinates: largest component deviation
   double normal_max_error = 0;    // quantized normals: largest component deviation of the unit normal
@@ -205,6 +209,8 @@ struct StreamInfo {
   size_t bytes_metadata = 0;      // OBJ metadata (minor version 3), counted in bytes_container
   uint64_t face_tags = 0, material_libraries = 0;
   uint64_t repair_merges = 0, repair_flips = 0, repair_stored_faces = 0;  // format 5
+  size_t bytes_colors = 0;        // vertex colours (minor version 4), counted in bytes_container
+  bool colors = false;
   // Split of bytes_connectivity: opcodes, HOLE records, aux tokens (format 2: pins and
   // targets) or handle records (format 1), and headers (counts and component roots).
   // Format 2 values are the decoder's sum of -log2 p, so they add up to the coded size
@@ -252,7 +258,8 @@ Result<Mesh> quadify(const Mesh& mesh);
 // default, 4 for Method::kDelaunay2D, 5 for messy input coded as manifold pieces + edits.
 inline constexpr uint32_t kFormatMajor = 5;
 // Minor 1: the optional corner-attribute section (texture coordinates, normals); minor 2: its
-// predictors from the decoded positions; minor 3: the optional OBJ metadata section.
-inline constexpr uint32_t kFormatMinor = 3;
+// predictors from the decoded positions; minor 3: the optional OBJ metadata section; minor 4:
+// the optional vertex colour section.
+inline constexpr uint32_t kFormatMinor = 4;
 
 }  // namespace quadzip

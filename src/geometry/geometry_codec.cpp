@@ -69,9 +69,11 @@ bool room_for(Io& io, std::vector<T>& v, uint32_t r, size_t total) {
 }
 
 // Decoded values must lie in [lo, hi] (checked at once, so predictor sums cannot overflow).
+// free (encoder only, may be empty): vertices whose position the decoder will discard; they
+// take their prediction, so their residual is zero.
 template <class Io>
 bool code_integers(Io& io, ModeModels& m, const Topology& t, std::vector<int64_t>& v, bool decimal,
-                   uint32_t d, std::vector<float>& raw, int64_t lo, int64_t hi) {
+                   uint32_t d, std::vector<float>& raw, int64_t lo, int64_t hi, std::span<const uint8_t> free = {}) {
   int64_t pred[3], e[3];
   const size_t total = 3 * size_t{t.vertex_count()};
   reserve_backed<Io>(v, t, total);
@@ -79,6 +81,11 @@ bool code_integers(Io& io, ModeModels& m, const Topology& t, std::vector<int64_t
   for (uint32_t r = 0; r < t.vertex_count(); ++r) {
     if (!room_for(io, v, r, total) || (decimal && !room_for(io, raw, r, total))) return false;
     predict<IntDomain>(t, v.data(), r, pred);
+    if (Io::kEncoding && r < free.size() && free[r])
+      for (int k = 0; k < 3; ++k) {
+        v[3 * size_t{r} + k] = std::clamp(pred[k], lo, hi);
+        if (decimal) raw[3 * size_t{r} + k] = decimal_to_float(v[3 * size_t{r} + k], d);
+      }
     bool esc[3] = {false, false, false};
     if (decimal)
       for (int k = 0; k < 3; ++k) {
@@ -105,7 +112,7 @@ bool code_integers(Io& io, ModeModels& m, const Topology& t, std::vector<int64_t
 }
 
 template <class Io>
-bool code_floats(Io& io, ModeModels& m, const Topology& t, std::vector<float>& p) {
+bool code_floats(Io& io, ModeModels& m, const Topology& t, std::vector<float>& p, std::span<const uint8_t> free = {}) {
   const size_t total = 3 * size_t{t.vertex_count()};
   std::vector<double> v(Io::kEncoding ? total : 0);
   if (Io::kEncoding)
@@ -117,6 +124,11 @@ bool code_floats(Io& io, ModeModels& m, const Topology& t, std::vector<float>& p
   for (uint32_t r = 0; r < t.vertex_count(); ++r) {
     if (!room_for(io, v, r, total) || !room_for(io, p, r, total)) return false;
     predict<FloatDomain>(t, v.data(), r, pred);
+    if (Io::kEncoding && r < free.size() && free[r])
+      for (int k = 0; k < 3; ++k) {
+        const float f = float(pred[k]);
+        p[3 * size_t{r} + k] = f, v[3 * size_t{r} + k] = std::isfinite(f) ? double(f) : 0.0;
+      }
     for (int k = 0; k < 3; ++k)
       e[k] = Io::kEncoding ? int64_t{ord(p[3 * size_t{r} + k])} - int64_t{ord(float(pred[k]))} : 0;
     if (!code_residual(io, m.residual, e)) return false;
@@ -164,7 +176,7 @@ void put_coded(core::ByteWriter& out, EncodeIo& io) {
 }  // namespace
 
 std::vector<uint8_t> encode_geometry(std::span<const float> p, const Topology& t, uint32_t bits,
-                                     GeometryChoice* choice) {
+                                     GeometryChoice* choice, std::span<const uint8_t> free) {
   const size_t n = p.size();
   auto models = std::make_unique<ModeModels>();
   if (bits > 0) {
@@ -183,7 +195,7 @@ std::vector<uint8_t> encode_geometry(std::span<const float> p, const Topology& t
     for (float m : b.min) out.f32(m);
     out.f32(b.extent);
     EncodeIo io;
-    code_integers(io, *models, t, q, false, 0, unused, 0, top);
+    code_integers(io, *models, t, q, false, 0, unused, 0, top, free);
     put_coded(out, io);
     if (choice) *choice = {Mode::kQuantized, bits, 0, step / 2};
     return std::move(out.buffer());
@@ -199,7 +211,7 @@ std::vector<uint8_t> encode_geometry(std::span<const float> p, const Topology& t
     core::ByteWriter out;
     out.u8(uint8_t(Mode::kFloat));
     EncodeIo io;
-    code_floats(io, *models, t, copy);
+    code_floats(io, *models, t, copy, free);
     put_coded(out, io);
     if (better(out.size())) best = std::move(out.buffer()), best_choice = {Mode::kFloat, 0, 0, 0};
   }
@@ -213,7 +225,7 @@ std::vector<uint8_t> encode_geometry(std::span<const float> p, const Topology& t
     out.u8(uint8_t(Mode::kDecimal));
     out.u8(uint8_t(d));
     EncodeIo io;
-    code_integers(io, *models, t, v, true, d, copy, kDecimalMin, kDecimalMax);
+    code_integers(io, *models, t, v, true, d, copy, kDecimalMin, kDecimalMax, free);
     put_coded(out, io);
     if (better(out.size())) best = std::move(out.buffer()), best_choice = {Mode::kDecimal, 0, d, 0};
   }

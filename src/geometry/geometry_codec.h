@@ -22,8 +22,11 @@ struct GeometryChoice {
 
 // positions: 3 floats per vertex in decoder order. quantization_bits = 0: lossless (the
 // smallest of raw, float and decimal-grid coding); else 1..30 bits on the bounding box.
+// free (may be empty): per vertex, 1 if the decoder will drop its position (format 5's vertex
+// copies); such a vertex takes its prediction, costing almost nothing.
 std::vector<uint8_t> encode_geometry(std::span<const float> positions, const Topology& topo,
-                                     uint32_t quantization_bits, GeometryChoice* choice);
+                                     uint32_t quantization_bits, GeometryChoice* choice,
+                                     std::span<const uint8_t> free = {});
 
 // Decodes into `positions` (resized to 3 * vertex_count). Safe on untrusted input.
 Result<std::vector<float>> decode_geometry(std::span<const uint8_t> section, const Topology& topo,

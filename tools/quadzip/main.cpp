@@ -311,6 +311,11 @@ void print_metadata_line(const StreamInfo& s) {
   if (s.bytes_metadata)
     std::printf("  OBJ metadata: %zu B (%llu object/group/material tags, %llu mtllib lines; in the container bytes)\n",
                 s.bytes_metadata, (unsigned long long)s.face_tags, (unsigned long long)s.material_libraries);
+  if (s.colors) std::printf("  vertex colours: %zu B (in the container bytes)\n", s.bytes_colors);
+  if (s.format_major == 5)
+    std::printf("  messy input restored by %llu vertex merges, %llu face turns, %llu stored faces\n",
+                (unsigned long long)s.repair_merges, (unsigned long long)s.repair_flips,
+                (unsigned long long)s.repair_stored_faces);
 }
 
 void print_stream_info(const std::string& path, const std::vector<uint8_t>& bytes, bool json) {
@@ -453,8 +458,9 @@ int main(int argc, char** argv) {
       "corner. With -q BITS positions are quantized instead (each coordinate within half a\n"
       "step of BITS bits on the bounding box's largest side).\n"
       "OBJ texture coordinates (vt) and normals (vn) come back exactly, per corner, seams\n"
-      "included (the vt/vn tables in order of first use), and so do mtllib lines and each\n"
-      "face's object, group, material and smoothing group (o, g, usemtl, s).\n"
+      "included (the vt/vn tables in order of first use), and so do mtllib lines, each\n"
+      "face's object, group, material and smoothing group (o, g, usemtl, s), and vertex\n"
+      "colours (PLY red/green/blue, OBJ `v x y z r g b`).\n"
       "Any polygon mesh: quads are the cheap case; triangles and n-gons need format 2 or 3.\n"
       "Messy input (non-manifold edges or vertices, inconsistently oriented faces, faces that\n"
       "repeat a vertex) is coded exactly too, as manifold pieces plus the few edits that\n"

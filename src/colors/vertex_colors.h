@@ -1,0 +1,27 @@
+// Vertex colours (docs/FORMAT.md section 12, minor version 4): PLY red/green/blue and OBJ
+// `v x y z r g b`, per vertex, exactly. Scanners write them as bytes, so a byte mode codes
+// 0..255 integers directly; anything else goes through the order-preserving float integers.
+// Each vertex is predicted by the mean of its already decoded neighbours.
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <span>
+#include <vector>
+
+#include "quadzip/quadzip.h"
+
+namespace quadzip::color {
+
+// colors: 3 per vertex (or empty). The message names the problem.
+std::optional<Status> check_colors(const Mesh& m);
+
+// Section bytes: colours in decoded vertex order (vertex_order[i] = input vertex), decoded
+// faces as corners over decoded vertex ids.
+std::vector<uint8_t> encode_colors(const Mesh& mesh, std::span<const uint32_t> vertex_order,
+                                   std::span<const uint32_t> corners, std::span<const uint32_t> offsets);
+
+// Adds the colours to a decoded mesh. Safe on hostile input.
+std::optional<Status> decode_colors(std::span<const uint8_t> section, Mesh& mesh);
+
+}  // namespace quadzip::color

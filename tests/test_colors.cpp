@@ -1,0 +1,160 @@
+// Vertex colours (docs/FORMAT.md section 12): PLY red/green/blue (bytes or floats) and OBJ
+// `v x y z r g b` come back exactly through every method and format 5; hostile colour sections
+// never crash.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+#include "container.h"
+#include "obj.h"
+#include "planar_meshes.h"
+#include "random_meshes.h"
+
+using namespace quadzip;
+namespace qt = quadzip::gen;
+
+namespace {
+
+// Smooth colours over the positions (what a scanner's texture gives), as bytes or floats.
+void paint(Mesh& m, bool bytes) {
+  m.colors.clear();
+  for (size_t v = 0; v < m.vertex_count(); ++v)
+    for (int a = 0; a < 3; ++a) {
+      const double t = 0.5 + 0.5 * std::sin(0.15 * m.positions[3 * v + a] + a);
+      m.colors.push_back(bytes ? float(std::floor(255 * t)) : float(t));
+    }
+}
+
+EncodeReport expect_exact(const Mesh& m, const EncodeOptions& opt, const std::string& what) {
+  EncodeReport rep;
+  auto e = encode(m, opt, &rep);
+  EXPECT_TRUE(e.ok()) << what << ": " << e.status().message;
+  if (!e.ok()) return rep;
+  EXPECT_EQ(e.value()[5], 4) << what << ": minor version";
+  auto d = decode(e.value());
+  EXPECT_TRUE(d.ok()) << what << ": " << d.status().message;
+  if (!d.ok()) return rep;
+  const auto diff = io::compare_roundtrip(m, d.value(), rep, opt.quantization_bits ? rep.max_error * 1.0001 + 1e-6 : 0);
+  EXPECT_FALSE(diff.has_value()) << what << ": " << *diff;
+  auto info = inspect(e.value());
+  EXPECT_TRUE(info.ok() && info.value().colors && info.value().bytes_colors == rep.bytes_colors) << what;
+  return rep;
+}
+
+}  // namespace
+
+TEST(Colors, EveryMethodCarriesThem) {
+  std::mt19937 rng(31);
+  for (int i = 0; i < 20; ++i) {
+    Mesh m = qt::relabel(rng, qt::split_quads(rng, qt::delete_faces(rng, qt::cube_grid(2 + i % 4), 0.1), 0.3));
+    paint(m, i % 2 == 0);
+    EncodeOptions opt;
+    opt.quantization_bits = i % 3 == 0 ? 12 : 0;
+    expect_exact(m, opt, "mesh " + std::to_string(i));
+  }
+  // Byte colours of a smooth field cost less than their 3 bytes per vertex (here 1.5).
+  Mesh big = qt::torus_grid(60, 40);  // vertex i * 40 + j
+  big.colors.clear();
+  for (uint32_t v = 0; v < big.vertex_count(); ++v)
+    for (int a = 0; a < 3; ++a)
+      big.colors.push_back(float(std::floor(128 + 100 * std::sin(2 * M_PI * (v / 40) / 60 + a) * std::cos(2 * M_PI * (v % 40) / 40))));
+  const EncodeReport rep = expect_exact(big, {}, "smooth");
+  EXPECT_LT(double(rep.bytes_colors), 2.0 * double(big.vertex_count())) << rep.bytes_colors << " B for " << big.vertex_count();
+  // Format 5 (messy) and delaunay2d.
+  Mesh messy = qt::torus_grid(5, 4);
+  messy.add_face(std::vector<uint32_t>(messy.face(0).begin(), messy.face(0).end()));  // a duplicate face
+  paint(messy, true);
+  EXPECT_EQ(expect_exact(messy, {}, "messy").format, 5u);
+  gen2d::Planar p = gen2d::grid(rng, 6, 100, 20, true, gen2d::kAll);
+  Mesh planar = gen2d::to_mesh(rng, p, false, gen2d::Coords::kIntegers);
+  paint(planar, false);
+  EncodeOptions d2;
+  d2.method = Method::kDelaunay2D;
+  d2.allow_fallback = false;
+  EXPECT_EQ(expect_exact(planar, d2, "planar").format, 4u);
+  // A colour table of the wrong size is named.
+  Mesh bad = qt::cube_grid(1);
+  bad.colors = {1, 2, 3};
+  auto e = encode(bad);
+  ASSERT_FALSE(e.ok());
+  EXPECT_NE(e.status().message.find("3 values per vertex"), std::string::npos) << e.status().message;
+}
+
+TEST(Colors, PlyAndObjReadAndWriteThem) {
+  Mesh m = qt::cube_grid(2);
+  paint(m, true);
+  for (bool bytes : {true, false}) {
+    if (!bytes) paint(m, false);
+    const std::string ply = io::write_ply(m);
+    EXPECT_NE(ply.find(bytes ? "property uchar red" : "property float red"), std::string::npos);
+    auto back = io::parse_ply(ply, "c.ply");
+    ASSERT_TRUE(back.ok()) << back.status().message;
+    EXPECT_EQ(back.value().mesh.colors, m.colors);
+    EXPECT_TRUE(back.value().warnings.empty());
+    auto obj = io::parse_obj(io::write_obj(m), "c.obj");
+    ASSERT_TRUE(obj.ok());
+    EXPECT_EQ(obj.value().mesh.colors, m.colors);
+  }
+  // ASCII PLY with diffuse_* names; an alpha channel is dropped with a warning.
+  const std::string ascii =
+      "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\n"
+      "property uchar diffuse_red\nproperty uchar diffuse_green\nproperty uchar diffuse_blue\nproperty uchar alpha\n"
+      "element face 1\nproperty list uchar int vertex_indices\nend_header\n"
+      "0 0 0 255 0 0 255\n1 0 0 0 255 0 255\n0 1 0 0 0 255 255\n3 0 1 2\n";
+  auto a = io::parse_ply(ascii, "a.ply");
+  ASSERT_TRUE(a.ok()) << a.status().message;
+  EXPECT_EQ(a.value().mesh.colors, (std::vector<float>{255, 0, 0, 0, 255, 0, 0, 0, 255}));
+  ASSERT_EQ(a.value().warnings.size(), 1u);
+  EXPECT_NE(a.value().warnings[0].find("vertex.alpha"), std::string::npos);
+  // OBJ: colours only when every vertex has one; `v x y z w` said, not silent.
+  auto partial = io::parse_obj("v 0 0 0 1 0 0\nv 1 0 0\nv 0 1 0 0 0 1\nf 1 2 3\n", "p.obj");
+  ASSERT_TRUE(partial.ok());
+  EXPECT_TRUE(partial.value().mesh.colors.empty());
+  ASSERT_EQ(partial.value().warnings.size(), 1u);
+  EXPECT_NE(partial.value().warnings[0].find("2 of 3 vertices have a colour"), std::string::npos);
+  auto w = io::parse_obj("v 0 0 0 1\nv 1 0 0 1\nv 0 1 0 1\nf 1 2 3\n", "w.obj");
+  ASSERT_TRUE(w.ok());
+  ASSERT_EQ(w.value().warnings.size(), 1u);
+  EXPECT_NE(w.value().warnings[0].find("not a colour"), std::string::npos);
+  auto broken = io::parse_obj("v 0 0 0 1 x 0\n", "b.obj");
+  EXPECT_FALSE(broken.ok());
+}
+
+TEST(Colors, ForgedSectionsNeverCrash) {
+  std::mt19937 rng(32);
+  Mesh m = qt::torus_grid(6, 5);
+  paint(m, true);
+  auto e = encode(m);
+  ASSERT_TRUE(e.ok());
+  auto c = read_container(e.value());
+  ASSERT_TRUE(c.ok());
+  const std::vector<uint8_t> conn(c.value().sections[0].bytes.begin(), c.value().sections[0].bytes.end());
+  const std::vector<uint8_t> geo(c.value().sections[1].bytes.begin(), c.value().sections[1].bytes.end());
+  const auto section = c.value().find(SectionId::kColors);
+  const std::vector<uint8_t> colors(section.begin(), section.end());
+  ASSERT_FALSE(colors.empty());
+  int rejected = 0;
+  for (int i = 0; i < 2000; ++i) {
+    std::vector<uint8_t> t = colors;
+    const size_t at = rng() % t.size();
+    switch (i % 4) {
+      case 0: t[at] = uint8_t(rng()); break;
+      case 1: t[at] ^= uint8_t(1u << (rng() % 8)); break;
+      case 2: t.resize(at); break;
+      case 3: t.insert(t.begin() + at, uint8_t(rng())); break;
+    }
+    const Section s[] = {{uint8_t(SectionId::kConnectivity), conn}, {uint8_t(SectionId::kGeometry), geo},
+                         {uint8_t(SectionId::kColors), t}};
+    auto d = decode(write_container(s, 3, 4));
+    if (!d.ok()) {
+      ++rejected;
+      continue;
+    }
+    if (t.empty()) continue;  // an empty section reads as none
+    ASSERT_EQ(d.value().colors.size(), d.value().positions.size());
+    if (t[0] == 1)  // byte mode
+      for (float x : d.value().colors) ASSERT_TRUE(x >= 0 && x <= 255 && x == std::floor(x));
+  }
+  EXPECT_GT(rejected, 300);
+}
