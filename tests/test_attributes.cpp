@@ -8,6 +8,7 @@
 
 #include "attributes/corner_attributes.h"
 #include "container.h"
+#include "forge.h"
 #include "obj.h"
 #include "planar_meshes.h"
 #include "random_meshes.h"
@@ -162,14 +163,7 @@ TEST(Attributes, ForgedSectionsNeverCrash) {
   const std::vector<uint8_t> attr(c.value().optional[0].bytes.begin(), c.value().optional[0].bytes.end());
   int rejected = 0;
   for (int i = 0; i < 2000; ++i) {
-    std::vector<uint8_t> t = attr;
-    const size_t at = rng() % t.size();
-    switch (i % 4) {
-      case 0: t[at] = uint8_t(rng()); break;
-      case 1: t[at] ^= uint8_t(1u << (rng() % 8)); break;
-      case 2: t.resize(at); break;
-      case 3: t.insert(t.begin() + at, uint8_t(rng())); break;
-    }
+    const std::vector<uint8_t> t = qt::forge(rng, attr, i);
     const Section s[] = {{uint8_t(SectionId::kConnectivity), conn}, {uint8_t(SectionId::kGeometry), geo},
                          {uint8_t(SectionId::kAttributes), t}};
     auto d = decode(write_container(s, 3));

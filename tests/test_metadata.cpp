@@ -6,6 +6,7 @@
 #include <random>
 
 #include "container.h"
+#include "forge.h"
 #include "obj.h"
 #include "planar_meshes.h"
 #include "random_meshes.h"
@@ -155,15 +156,7 @@ TEST(Metadata, ForgedSectionsNeverCrash) {
   ASSERT_FALSE(meta.empty());
   int rejected = 0;
   for (int i = 0; i < 2000; ++i) {
-    std::vector<uint8_t> t = meta;
-    const size_t at = rng() % t.size();
-    switch (i % 5) {
-      case 0: t[at] = uint8_t(rng()); break;
-      case 1: t[at] ^= uint8_t(1u << (rng() % 8)); break;
-      case 2: t.resize(at); break;
-      case 3: t.insert(t.begin() + at, uint8_t(rng())); break;
-      case 4: t[0] = 0xff, t.insert(t.begin() + 1, {0xff, 0xff, 0xff, 0x0f}); break;  // huge count
-    }
+    const std::vector<uint8_t> t = qt::forge(rng, meta, i);
     const Section s[] = {{uint8_t(SectionId::kConnectivity), conn}, {uint8_t(SectionId::kGeometry), geo},
                          {uint8_t(SectionId::kMetadata), t}};
     auto d = decode(write_container(s, 3, 3));

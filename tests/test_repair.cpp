@@ -6,6 +6,7 @@
 #include <random>
 
 #include "container.h"
+#include "forge.h"
 #include "obj.h"
 #include "random_meshes.h"
 #include "repair/make_manifold.h"
@@ -168,15 +169,7 @@ TEST(Repair, ForgedRepairSectionsNeverCrash) {
   const std::vector<uint8_t> edits(c.value().sections[2].bytes.begin(), c.value().sections[2].bytes.end());
   int rejected = 0;
   for (int i = 0; i < 3000; ++i) {
-    std::vector<uint8_t> t = edits;
-    const size_t at = rng() % t.size();
-    switch (i % 5) {
-      case 0: t[at] = uint8_t(rng()); break;
-      case 1: t[at] ^= uint8_t(1u << (rng() % 8)); break;
-      case 2: t.resize(at); break;
-      case 3: t.insert(t.begin() + at, uint8_t(rng())); break;
-      case 4: t.insert(t.begin() + at, {0xff, 0xff, 0xff, 0xff, 0x0f}); break;  // a huge count or id
-    }
+    const std::vector<uint8_t> t = qt::forge(rng, edits, i);
     const Section s[] = {{uint8_t(SectionId::kConnectivity), conn}, {uint8_t(SectionId::kGeometry), geo},
                          {uint8_t(SectionId::kRepair), t}};
     auto d = decode(write_container(s, 5, 0));

@@ -141,28 +141,10 @@ template <class Io>
 bool code_spread_residual(Io& io, SpreadModels& m, int spread, int64_t e[3]) {
   int first_class = 0;
   for (int c = 0; c < 3; ++c) {
-    const uint64_t mag = Io::kEncoding ? (e[c] < 0 ? 0 - uint64_t(e[c]) : uint64_t(e[c])) : 0;
-    const int want = Io::kEncoding ? static_cast<int>(std::bit_width(mag)) : 0;
     const int ctx = spread * 4 + (c == 0 ? 0 : 1 + std::min(first_class, 2));
-    uint32_t node = 1;
-    for (int level = 5; level >= 0; --level) node = 2 * node + io.bit(m.cls[c][ctx][node], (want >> level) & 1);
-    const int k = int(node - 64);
-    if (k > geom::kMaxClass) return false;
+    const int k = geom::code_value(io, m.cls[c][ctx], m.refine[c], e[c]);
+    if (k < 0) return false;
     if (c == 0) first_class = k;
-    if (k == 0) {
-      e[c] = 0;
-      continue;
-    }
-    const bool neg = io.raw(1, Io::kEncoding && e[c] < 0) != 0;
-    uint64_t v = uint64_t{1} << (k - 1);
-    if (k >= 2) {
-      v |= uint64_t{io.bit(m.refine[c][k], (mag >> (k - 2)) & 1)} << (k - 2);
-      const int rest = k - 2;
-      const uint64_t low = mag & ((uint64_t{1} << rest) - 1);
-      v |= entropy::code_raw(io, std::min(rest, 32), low & 0xffffffffu);
-      if (rest > 32) v |= entropy::code_raw(io, rest - 32, low >> 32) << 32;
-    }
-    e[c] = neg ? -int64_t(v) : int64_t(v);
   }
   return true;
 }
