@@ -158,23 +158,11 @@ TEST(Attributes, ForgedSectionsNeverCrash) {
   auto c = read_container(e.value());
   ASSERT_TRUE(c.ok());
   ASSERT_EQ(c.value().optional.size(), 1u);
-  const std::vector<uint8_t> conn(c.value().sections[0].bytes.begin(), c.value().sections[0].bytes.end());
-  const std::vector<uint8_t> geo(c.value().sections[1].bytes.begin(), c.value().sections[1].bytes.end());
-  const std::vector<uint8_t> attr(c.value().optional[0].bytes.begin(), c.value().optional[0].bytes.end());
-  int rejected = 0;
-  for (int i = 0; i < 2000; ++i) {
-    const std::vector<uint8_t> t = qt::forge(rng, attr, i);
-    const Section s[] = {{uint8_t(SectionId::kConnectivity), conn}, {uint8_t(SectionId::kGeometry), geo},
-                         {uint8_t(SectionId::kAttributes), t}};
-    auto d = decode(write_container(s, 3));
-    if (!d.ok()) {
-      ++rejected;
-      continue;
-    }
+  const int rejected = qt::forged_sweep(rng, e.value(), SectionId::kAttributes, 2000, [](const Mesh& dm, const auto&) {
     // Whatever decodes is consistent: every index within its table.
-    for (uint32_t x : d.value().texcoord_indices) EXPECT_TRUE(x == kNoAttribute || x < d.value().texcoords.size() / 2);
-    for (uint32_t x : d.value().normal_indices) EXPECT_TRUE(x == kNoAttribute || x < d.value().normals.size() / 3);
-  }
+    for (uint32_t x : dm.texcoord_indices) EXPECT_TRUE(x == kNoAttribute || x < dm.texcoords.size() / 2);
+    for (uint32_t x : dm.normal_indices) EXPECT_TRUE(x == kNoAttribute || x < dm.normals.size() / 3);
+  });
   EXPECT_GT(rejected, 500);
 }
 

@@ -128,27 +128,11 @@ TEST(Colors, ForgedSectionsNeverCrash) {
   paint(m, true);
   auto e = encode(m);
   ASSERT_TRUE(e.ok());
-  auto c = read_container(e.value());
-  ASSERT_TRUE(c.ok());
-  const std::vector<uint8_t> conn(c.value().sections[0].bytes.begin(), c.value().sections[0].bytes.end());
-  const std::vector<uint8_t> geo(c.value().sections[1].bytes.begin(), c.value().sections[1].bytes.end());
-  const auto section = c.value().find(SectionId::kColors);
-  const std::vector<uint8_t> colors(section.begin(), section.end());
-  ASSERT_FALSE(colors.empty());
-  int rejected = 0;
-  for (int i = 0; i < 2000; ++i) {
-    const std::vector<uint8_t> t = qt::forge(rng, colors, i);
-    const Section s[] = {{uint8_t(SectionId::kConnectivity), conn}, {uint8_t(SectionId::kGeometry), geo},
-                         {uint8_t(SectionId::kColors), t}};
-    auto d = decode(write_container(s, 3, 4));
-    if (!d.ok()) {
-      ++rejected;
-      continue;
-    }
-    if (t.empty()) continue;  // an empty section reads as none
-    ASSERT_EQ(d.value().colors.size(), d.value().positions.size());
+  const int rejected = qt::forged_sweep(rng, e.value(), SectionId::kColors, 2000, [](const Mesh& dm, const auto& t) {
+    if (t.empty()) return;  // an empty section reads as none
+    ASSERT_EQ(dm.colors.size(), dm.positions.size());
     if (t[0] == 1)  // byte mode
-      for (float x : d.value().colors) ASSERT_TRUE(x >= 0 && x <= 255 && x == std::floor(x));
-  }
+      for (float x : dm.colors) ASSERT_TRUE(x >= 0 && x <= 255 && x == std::floor(x));
+  });
   EXPECT_GT(rejected, 300);
 }

@@ -154,20 +154,10 @@ TEST(Metadata, ForgedSectionsNeverCrash) {
   const auto section = c.value().find(SectionId::kMetadata);
   const std::vector<uint8_t> meta(section.begin(), section.end());
   ASSERT_FALSE(meta.empty());
-  int rejected = 0;
-  for (int i = 0; i < 2000; ++i) {
-    const std::vector<uint8_t> t = qt::forge(rng, meta, i);
-    const Section s[] = {{uint8_t(SectionId::kConnectivity), conn}, {uint8_t(SectionId::kGeometry), geo},
-                         {uint8_t(SectionId::kMetadata), t}};
-    auto d = decode(write_container(s, 3, 3));
-    if (!d.ok()) {
-      ++rejected;
-      continue;
-    }
-    const Mesh& dm = d.value();
+  const int rejected = qt::forged_sweep(rng, e.value(), SectionId::kMetadata, 2000, [](const Mesh& dm, const auto&) {
     if (!dm.face_tag_indices.empty()) ASSERT_EQ(dm.face_tag_indices.size(), dm.face_count());
     for (uint32_t x : dm.face_tag_indices) ASSERT_LT(x, dm.face_tags.size());
-  }
+  });
   EXPECT_GT(rejected, 400);
   // Two metadata sections are corrupt.
   const Section twice[] = {{uint8_t(SectionId::kConnectivity), conn}, {uint8_t(SectionId::kGeometry), geo},

@@ -167,20 +167,10 @@ TEST(Repair, ForgedRepairSectionsNeverCrash) {
   const std::vector<uint8_t> conn(c.value().sections[0].bytes.begin(), c.value().sections[0].bytes.end());
   const std::vector<uint8_t> geo(c.value().sections[1].bytes.begin(), c.value().sections[1].bytes.end());
   const std::vector<uint8_t> edits(c.value().sections[2].bytes.begin(), c.value().sections[2].bytes.end());
-  int rejected = 0;
-  for (int i = 0; i < 3000; ++i) {
-    const std::vector<uint8_t> t = qt::forge(rng, edits, i);
-    const Section s[] = {{uint8_t(SectionId::kConnectivity), conn}, {uint8_t(SectionId::kGeometry), geo},
-                         {uint8_t(SectionId::kRepair), t}};
-    auto d = decode(write_container(s, 5, 0));
-    if (!d.ok()) {
-      ++rejected;
-      continue;
-    }
-    const Mesh& dm = d.value();
+  const int rejected = qt::forged_sweep(rng, e.value(), SectionId::kRepair, 3000, [](const Mesh& dm, const auto&) {
     ASSERT_EQ(dm.face_offsets.back(), dm.face_indices.size());
     for (uint32_t v : dm.face_indices) ASSERT_LT(v, dm.vertex_count());
-  }
+  });
   EXPECT_GT(rejected, 1000);
   // Format 5 without its repair section, or a format-3 stream with one, is corrupt.
   const Section missing[] = {{uint8_t(SectionId::kConnectivity), conn}, {uint8_t(SectionId::kGeometry), geo}};
