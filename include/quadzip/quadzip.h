@@ -244,7 +244,8 @@ struct TopologyReport {
   size_t inconsistent_edges = 0;      // two-face edges traversed twice the same way
   size_t degenerate_faces = 0;        // faces repeating a vertex
   size_t bad_indices = 0;             // corners that reference no vertex
-  bool codec_ready = false;           // encode() accepts it
+  bool codec_ready = false;           // a clean manifold: encode() takes it directly (else, if the
+                                      // indices are valid, as format 5 pieces + edits)
   std::string codec_problem;          // why not, naming the first offending element
 };
 TopologyReport analyze(const Mesh& mesh);

@@ -289,11 +289,16 @@ void print_mesh_info(const std::string& path, bool json) {
               r.non_manifold_edges, r.non_manifold_vertices, r.inconsistent_edges,
               r.degenerate_faces);
   if (r.codec_ready) {
-    std::printf("  codec: ready (quadzip compress can take it)\n");
+    std::printf("  codec: ready (a clean manifold: quadzip compress codes it directly)\n");
   } else {
-    auto enc = encode(obj.mesh);  // for the face's line number
-    std::printf("  codec: not ready: %s\n",
+    EncodeOptions strict;
+    strict.repair = false;
+    auto enc = encode(obj.mesh, strict);  // for the face's line number
+    const bool fixable = encode(obj.mesh).ok();
+    std::printf("  codec: %s: %s\n", fixable ? "messy" : "not ready",
                 mesh_failure(path, obj, enc.ok() ? Status{} : enc.status()).message.c_str());
+    if (fixable)
+      std::printf("  (quadzip compress codes it exactly as manifold pieces plus edits, format 5; --strict refuses it)\n");
   }
 }
 
