@@ -333,7 +333,12 @@ Result<std::vector<uint8_t>> encode(const Mesh& mesh, const EncodeOptions& optio
   const Error code = strict.ok() ? Error::kCorrupt : strict.status().code;
   const bool messy = code == Error::kNonManifoldEdge || code == Error::kInconsistentOrientation ||
                      code == Error::kNonManifoldVertex || code == Error::kDegenerateFace;
-  if (strict.ok() || !messy || !options.repair || options.format != 3) return strict;
+  if (strict.ok() || !messy || !options.repair) return strict;
+  if (options.format != 3) {
+    Status s = strict.status();
+    s.message += " (formats 1 and 2 take clean manifolds only; the default format 3 codes such input exactly, as format 5)";
+    return s;
+  }
   return encode_repaired(mesh, options, report, strict.status());
 }
 
