@@ -17,11 +17,13 @@ std::string write_obj(const Mesh& m) {
   out.reserve(m.vertex_count() * 40 + m.face_indices.size() * 8);
   char buf[64];
   // Metadata text on one line: a line break inside a name (possible from the API or a forged
-  // stream) would otherwise start a new OBJ statement.
+  // stream) would otherwise start a new OBJ statement, and a final backslash would join the
+  // next line to this one (found by fuzz_obj).
   const auto line = [&](const char* key, const std::string& value) {
     out += key;
     if (!value.empty()) out += ' ';
     for (char c : value) out += c == '\n' || c == '\r' ? ' ' : c;
+    if (out.back() == '\\') out += ' ';  // a final backslash would continue the line (the reader trims the space)
     out += '\n';
   };
   for (const std::string& lib : m.material_libraries) line("mtllib", lib);

@@ -136,6 +136,18 @@ TEST(Metadata, BadTablesAreNamedAndLineBreaksCannotInjectStatements) {
   ASSERT_TRUE(back.ok());
   EXPECT_EQ(back.value().mesh.vertex_count(), n.vertex_count());
   EXPECT_EQ(back.value().mesh.face_tags[0].object, "x v 9 9 9");
+  // Nor can a final backslash join the next line (found by fuzz_obj: the vertices after an
+  // `mtllib name\` line were lost).
+  Mesh b = qt::cube_grid(1);
+  b.material_libraries = {"dir\\"};
+  b.face_tags = {{"", "g\\", "", ""}};
+  b.face_tag_indices.assign(b.face_count(), 0);
+  auto reread = io::parse_obj(io::write_obj(b), "b.obj");
+  ASSERT_TRUE(reread.ok());
+  EXPECT_EQ(reread.value().mesh.vertex_count(), b.vertex_count());
+  EXPECT_EQ(reread.value().mesh.face_count(), b.face_count());
+  EXPECT_EQ(reread.value().mesh.material_libraries, b.material_libraries);
+  EXPECT_EQ(reread.value().mesh.face_tags[0].group, "g\\");
   std::string dropped;
   io::write_ply(n, &dropped);
   EXPECT_NE(dropped.find("object/group/material"), std::string::npos) << dropped;
