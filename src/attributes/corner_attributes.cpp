@@ -31,11 +31,13 @@ struct Models {
 };
 
 // Per vertex, the entries used at it so far, in order of first use there: slots sized by the
-// vertex's corner count, and a hash of (vertex, entry) for the position, so that every
-// operation is O(1) even at a vertex of a million corners (a hostile fan).
+// vertex's corner count, searched directly while short (the common case: a handful of corners)
+// and through a hash of (vertex, entry) once a list grows long, so that every operation is
+// O(1) even at a vertex of a million corners (a hostile fan) and the hash stays small.
 struct VertexLists {
+  static constexpr uint32_t kShort = 16;
   std::vector<uint32_t> start, count, slot;
-  std::unordered_map<uint64_t, uint32_t> rank;
+  std::unordered_map<uint64_t, uint32_t> rank;  // only for vertices with more than kShort entries
   VertexLists(size_t vertices, std::span<const uint32_t> corner_vertex) : start(vertices + 1, 0), count(vertices, 0) {
     for (uint32_t v : corner_vertex) ++start[v + 1];
     for (size_t v = 0; v < vertices; ++v) start[v + 1] += start[v];
@@ -44,13 +46,22 @@ struct VertexLists {
   static uint64_t key(uint32_t v, uint32_t x) { return uint64_t{v} << 32 | x; }
   // Position of x in v's list, or kNoAttribute.
   uint32_t find(uint32_t v, uint32_t x) const {
+    if (count[v] <= kShort) {
+      for (uint32_t r = 0; r < count[v]; ++r)
+        if (slot[start[v] + r] == x) return r;
+      return kNoAttribute;
+    }
     const auto it = rank.find(key(v, x));
     return it == rank.end() ? kNoAttribute : it->second;
   }
   uint32_t at(uint32_t v, uint32_t r) const { return slot[start[v] + r]; }
   void add(uint32_t v, uint32_t x) {  // at most once per corner of v
-    rank.emplace(key(v, x), count[v]);
     slot[start[v] + count[v]++] = x;
+    if (count[v] == kShort + 1) {
+      for (uint32_t r = 0; r < count[v]; ++r) rank.emplace(key(v, slot[start[v] + r]), r);
+    } else if (count[v] > kShort + 1) {
+      rank.emplace(key(v, x), count[v] - 1);
+    }
   }
 };
 
