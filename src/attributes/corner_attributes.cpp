@@ -10,7 +10,7 @@
 #include "attributes/geometric_prediction.h"
 #include "core/byte_io.h"
 #include "core/status.h"
-#include "core/twins.h"
+#include "core/corners.h"
 #include "entropy/coder_io.h"
 #include "geometry/float_grid.h"
 #include "geometry/residual_coder.h"
@@ -65,24 +65,7 @@ struct VertexLists {
   }
 };
 
-// The decoded corners: each one's vertex, face and twin (the corner of the neighbouring face
-// whose edge runs back along this corner's outgoing edge; kNoAttribute on a border).
-struct Corners {
-  std::span<const uint32_t> vertex, offsets;
-  std::vector<uint32_t> face_of, twin;
-  Corners(std::span<const uint32_t> corner_vertex, std::span<const uint32_t> face_offsets)
-      : vertex(corner_vertex), offsets(face_offsets) {
-    face_of.reserve(vertex.size());
-    for (size_t f = 0; f + 1 < offsets.size(); ++f)
-      for (uint32_t k = offsets[f]; k < offsets[f + 1]; ++k) face_of.push_back(uint32_t(f));
-    twin = core::match_twins(
-               uint32_t(vertex.size()), [&](uint32_t c) { return vertex[c]; },
-               [&](uint32_t c) { return vertex[next(c)]; })
-               .twin;
-  }
-  uint32_t next(uint32_t c) const { return c + 1 == offsets[face_of[c] + 1] ? offsets[face_of[c]] : c + 1; }
-  uint32_t prev(uint32_t c) const { return c == offsets[face_of[c]] ? offsets[face_of[c] + 1] - 1 : c - 1; }
-};
+using core::Corners;
 
 // The entry of every corner (ids in order of first use) given each corner's vertex.
 // edge_seams (minor 2): before the per-vertex lists, the entry across an already coded
@@ -201,10 +184,11 @@ constexpr double kQuadWeight = 4;  // an affine quad fit counts as four unfoldin
 // triangle rule on the best known edge); normals as the direction of the sum of those faces'
 // Newell normals. False: no such face, use the minor-1 predictor.
 int predict_geometric(uint64_t i, std::span<const uint32_t> by_id, std::span<const uint32_t> by_id_start,
-                       std::span<const uint32_t> ids, std::span<const uint32_t> face_of,
-                       std::span<const uint32_t> face_offsets, std::span<const uint32_t> corner_vertex,
-                       std::span<const uint32_t> twin, std::span<const Vec3> face_normals,
-                       std::span<const int64_t> ord, const ValueSpace& s, int dim, int64_t hi, int64_t pred[3]) {
+                      std::span<const uint32_t> ids, const Corners& cs, std::span<const Vec3> face_normals,
+                      std::span<const int64_t> ord, const ValueSpace& s, int64_t hi, int64_t pred[3]) {
+  const std::vector<uint32_t>& face_of = cs.face_of;
+  std::span<const uint32_t> face_offsets = cs.offsets, corner_vertex = cs.vertex;
+  const auto next = [&](uint32_t c) { return cs.next(c); };
   const auto known = [&](uint32_t k) { return ids[k] != kNoAttribute && ids[k] < i; };
   const auto pos = [&](uint32_t k) { return position(s.positions, corner_vertex[k]); };
   if (s.normals) {
@@ -229,10 +213,6 @@ int predict_geometric(uint64_t i, std::span<const uint32_t> by_id, std::span<con
   double su = 0, sv = 0, wsum = 0;
   int count = 0;
   Uv cand[kMaxCandidates];
-  const auto next = [&](uint32_t c) {
-    const uint32_t f = face_of[c];
-    return c + 1 == face_offsets[f + 1] ? face_offsets[f] : c + 1;
-  };
   const uint32_t end = std::min(by_id_start[i + 1], by_id_start[i] + kMaxCorners);
   for (uint32_t t = by_id_start[i]; t < end; ++t) {
     const uint32_t k = by_id[t], f = face_of[k], start = face_offsets[f], deg = face_offsets[f + 1] - start;
@@ -249,7 +229,7 @@ int predict_geometric(uint64_t i, std::span<const uint32_t> by_id, std::span<con
     // affine map of the edge and the neighbour's next corner, unfolded across the edge.
     uint32_t edges = 0;
     for (uint32_t x = n1; x != k && next(x) != k && edges < kMaxEdges; x = next(x), ++edges) {
-      const uint32_t y = next(x), tw = twin[x];
+      const uint32_t y = next(x), tw = cs.twin[x];
       if (!known(x) || !known(y) || tw == kNoAttribute) continue;
       if (ids[tw] != ids[y] || ids[next(tw)] != ids[x]) continue;
       uint32_t steps = 0;
@@ -265,7 +245,6 @@ int predict_geometric(uint64_t i, std::span<const uint32_t> by_id, std::span<con
   const double u = su / wsum, v = sv / wsum;
   if (!std::isfinite(u) || !std::isfinite(v)) return 0;
   pred[0] = std::clamp<int64_t>(int_of(u, s), 0, hi), pred[1] = std::clamp<int64_t>(int_of(v, s), 0, hi);
-  (void)dim;
   if (count == 1) return 1;
   // How much the candidates disagree, in table integers: the context of the residual.
   int64_t spread = 0;
@@ -310,8 +289,6 @@ bool code_values(Io& io, std::vector<int64_t>& values, uint64_t table, int dim, 
     for (uint32_t k = 0; k < ids.size(); ++k)
       if (ids[k] < first.size()) by_id[fill[ids[k]]++] = k;
   }
-  const auto next_in_face = [&](uint32_t c) { return cs.next(c); };
-  const auto prev_in_face = [&](uint32_t c) { return cs.prev(c); };
   std::vector<int64_t>& ord = values;  // the integers (decoding: so far), dim per entry
   if constexpr (!Io::kEncoding) values.clear(), values.reserve(size_t(std::min<uint64_t>(table, 1u << 20)) * dim);
   const auto known = [&](uint32_t k, uint64_t i) { return ids[k] != kNoAttribute && ids[k] < i; };
@@ -322,8 +299,7 @@ bool code_values(Io& io, std::vector<int64_t>& values, uint64_t table, int dim, 
     bool have = false;
     int candidates = 0;
     if (geometric && i < first.size() && first[i] != kNoAttribute)
-      have = (candidates = predict_geometric(i, by_id, by_id_start, ids, face_of, face_offsets, corner_vertex, twin,
-                                             face_normals, ord, space, dim, hi, pred)) > 0;
+      have = (candidates = predict_geometric(i, by_id, by_id_start, ids, cs, face_normals, ord, space, hi, pred)) > 0;
     if (!have && i < first.size() && first[i] != kNoAttribute) {
       const uint32_t k = first[i], f = face_of[k], start = face_offsets[f], deg = face_offsets[f + 1] - start;
       const uint32_t j = k - start, n1 = start + (j + 1) % deg, n2 = start + (j + deg - 1) % deg;
@@ -335,10 +311,10 @@ bool code_values(Io& io, std::vector<int64_t>& values, uint64_t table, int dim, 
       }
       // Across the edge before the previous corner, into the neighbouring face, if it is not a
       // seam: p + q - g2, and for a quad neighbour 2 p - g3 (the geometry's across-gate terms).
-      const uint32_t o2 = prev_in_face(n2), t = deg >= 3 ? twin[o2] : kNoAttribute;
+      const uint32_t o2 = cs.prev(n2), t = deg >= 3 ? twin[o2] : kNoAttribute;
       if (!have && t != kNoAttribute && known(n2, i) && known(o2, i) && ids[t] == ids[n2] &&
-          ids[next_in_face(t)] == ids[o2]) {
-        const uint32_t g2 = next_in_face(next_in_face(t)), g3 = prev_in_face(t);
+          ids[cs.next(t)] == ids[o2]) {
+        const uint32_t g2 = cs.next(cs.next(t)), g3 = cs.prev(t);
         const bool quad = face_offsets[face_of[t] + 1] - face_offsets[face_of[t]] == 4;
         int64_t sum[3] = {0, 0, 0};
         int terms = 0;

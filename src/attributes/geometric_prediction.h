@@ -24,8 +24,6 @@ inline Vec3 position(std::span<const float> p, uint32_t v) {
 struct Uv {
   double u = 0, v = 0;
 };
-// Twice the signed area of the UV triangle (a, b, c).
-inline double uv_area2(Uv a, Uv b, Uv c) { return (b.u - a.u) * (c.v - a.v) - (b.v - a.v) * (c.u - a.u); }
 
 // Edge ab with a known corner g on one side and the unknown c on the other (faces across ab):
 // in the frame of ab (t along it, h across it, in units of |ab|) the texture map is the affine

@@ -6,7 +6,7 @@
 
 #include "core/byte_io.h"
 #include "core/status.h"
-#include "core/twins.h"
+#include "core/corners.h"
 #include "entropy/coder_io.h"
 
 namespace quadzip::meta {
@@ -19,20 +19,12 @@ using entropy::AdaptiveBit;
 // the face it was most likely reached from.
 constexpr uint32_t kNoFace = 0xffffffffu;
 std::vector<uint32_t> earlier_neighbours(std::span<const uint32_t> corner_vertex, std::span<const uint32_t> offsets) {
-  const size_t faces = offsets.empty() ? 0 : offsets.size() - 1;
-  std::vector<uint32_t> face_of(corner_vertex.size()), out(faces, kNoFace);
-  for (uint32_t f = 0; f < faces; ++f)
-    for (uint32_t k = offsets[f]; k < offsets[f + 1]; ++k) face_of[k] = f;
-  const auto next = [&](uint32_t c) { return c + 1 == offsets[face_of[c] + 1] ? offsets[face_of[c]] : c + 1; };
-  const std::vector<uint32_t> twin =
-      core::match_twins(
-          uint32_t(corner_vertex.size()), [&](uint32_t c) { return corner_vertex[c]; },
-          [&](uint32_t c) { return corner_vertex[next(c)]; })
-          .twin;
-  for (uint32_t f = 0; f < faces; ++f)
+  const core::Corners cs(corner_vertex, offsets);
+  std::vector<uint32_t> out(cs.face_count(), kNoFace);
+  for (uint32_t f = 0; f < out.size(); ++f)
     for (uint32_t k = offsets[f]; k < offsets[f + 1]; ++k)
-      if (twin[k] != kNoAttribute && face_of[twin[k]] < f) {
-        out[f] = face_of[twin[k]];
+      if (cs.twin[k] != core::kNoTwin && cs.face_of[cs.twin[k]] < f) {
+        out[f] = cs.face_of[cs.twin[k]];
         break;
       }
   return out;
