@@ -20,9 +20,9 @@ void decode_one(std::span<const uint8_t> in) {
     return;
   }
   const quadzip::TopologyReport r = quadzip::analyze(mesh.value());
-  // Format 5 restores messy input, so only its indices must be valid; every other major
-  // decodes to a mesh the strict codec takes.
-  const bool messy = info.value().format_major == 5;
+  // A repair section (format 5, or 6 with one) restores messy input, so only its indices must
+  // be valid; every other stream decodes to a mesh the strict codec takes.
+  const bool messy = info.value().repaired;
   if ((!messy && !r.codec_ready) || r.bad_indices || info.value().faces != mesh.value().face_count()) std::abort();
 }
 

@@ -74,8 +74,9 @@ struct Parsed {
   uint32_t vertex_count = 0;
   std::span<const uint8_t> attributes;  // empty if the stream has none
   std::span<const uint8_t> metadata;    // likewise
-  std::span<const uint8_t> repair;      // format 5
+  std::span<const uint8_t> repair;      // format 5, or 6 with a repair section
   std::span<const uint8_t> colors;      // empty if none
+  bool repaired = false;                 // the repair section applies
 };
 
 Result<Parsed> parse(std::span<const uint8_t> data) {
@@ -86,15 +87,17 @@ Result<Parsed> parse(std::span<const uint8_t> data) {
     return Parsed{c.major, c.minor, c.sections[0].bytes, {}, 0, c.find(SectionId::kAttributes), c.find(SectionId::kMetadata), {},
                   c.find(SectionId::kColors)};
   }
-  const size_t mandatory = c.major == 5 ? 3 : 2;
-  if (c.sections.size() != mandatory || c.sections[0].id != uint8_t(SectionId::kConnectivity) ||
+  // Format 5 always has a repair section after the geometry, format 6 when the input was messy.
+  const bool repaired = c.major == 5 || (c.major == 6 && c.sections.size() == 3);
+  if (c.sections.size() != 2u + repaired || c.sections[0].id != uint8_t(SectionId::kConnectivity) ||
       c.sections[1].id != uint8_t(SectionId::kGeometry) ||
-      (c.major == 5 && c.sections[2].id != uint8_t(SectionId::kRepair)))
-    return make_error(Error::kCorrupt, c.major == 5 ? "expected connectivity, geometry and repair sections"
-                                                    : "expected a connectivity and a geometry section");
+      (repaired && c.sections[2].id != uint8_t(SectionId::kRepair)))
+    return make_error(Error::kCorrupt, c.major == 5   ? "expected connectivity, geometry and repair sections"
+                                       : c.major == 6 ? "expected connectivity and geometry sections, then at most a repair section"
+                                                      : "expected a connectivity and a geometry section");
   Parsed p{c.major, c.minor, c.sections[0].bytes, c.sections[1].bytes, 0, c.find(SectionId::kAttributes),
-           c.find(SectionId::kMetadata), c.major == 5 ? c.sections[2].bytes : std::span<const uint8_t>{},
-           c.find(SectionId::kColors)};
+           c.find(SectionId::kMetadata), repaired ? c.sections[2].bytes : std::span<const uint8_t>{},
+           c.find(SectionId::kColors), repaired};
   // The vertex count leads every connectivity layout.
   core::ByteReader r(p.connectivity);
   const uint64_t nv = r.varint();
@@ -118,7 +121,7 @@ Result<Faces> decode_faces(const Parsed& p, conn::ForwardCost* cost, conn::Conne
     if (v1_out) *v1_out = std::move(code);
     return Faces{std::move(quads), {}};
   }
-  QZ_TRY_ASSIGN(d, conn::decode_connectivity_v2(p.connectivity, cost));
+  QZ_TRY_ASSIGN(d, conn::decode_connectivity_v2(p.connectivity, cost, /*format6=*/p.major >= 6));
   return Faces{std::move(d.corners), std::move(d.offsets)};
 }
 
@@ -239,7 +242,7 @@ Result<std::vector<uint8_t>> encode_polygon(const Mesh& mesh, const EncodeOption
                                             EncodeReport* report, std::string fallback,
                                             uint32_t free_from = 0xffffffffu);
 
-// Messy input (format 5): the manifold pieces coded as format 3 would, then the edits that
+// Messy input (format 6 with a repair section, or 5): the manifold pieces coded as usual, then the edits that
 // restore the input, then attributes and metadata on the restored mesh.
 Result<std::vector<uint8_t>> encode_repaired(const Mesh& mesh, const EncodeOptions& options, EncodeReport* report,
                                              const Status& why) {
@@ -293,7 +296,8 @@ Result<std::vector<uint8_t>> encode_repaired(const Mesh& mesh, const EncodeOptio
                                    {uint8_t(SectionId::kRepair), repair_bytes}};
   if (!attrs.bytes.empty()) sections.push_back({uint8_t(SectionId::kAttributes), attrs.bytes});
   extras.add_to(sections);
-  std::vector<uint8_t> out = write_container(sections, 5, extras.minor(attrs.minor));
+  const uint32_t major = options.format == 3 ? 5 : 6;
+  std::vector<uint8_t> out = write_container(sections, major, extras.minor(attrs.minor));
   if (report) {
     *report = std::move(inner);
     attrs.report(report);
@@ -302,7 +306,8 @@ Result<std::vector<uint8_t>> encode_repaired(const Mesh& mesh, const EncodeOptio
     report->bytes_total = out.size();
     report->bytes_metadata = extras.metadata.size(), report->bytes_colors = extras.colors.size();
     report->bytes_container = out.size() - report->bytes_connectivity - report->bytes_geometry - attrs.bytes.size();
-    report->format = 5;
+    report->format = major;
+    report->repaired = true;
     report->repair_merges = edits.merges.size(), report->repair_flips = edits.flips.size();
     report->repair_stored_faces = pieces.kept_out.size(), report->repair_detached_faces = pieces.detached_faces;
     report->repair_reason = why.message;
@@ -326,7 +331,7 @@ Result<std::vector<uint8_t>> encode(const Mesh& mesh, const EncodeOptions& optio
     if (planar.ok() || planar.status().code != Error::kTooLarge || !options.allow_fallback) return planar;
     EncodeOptions polygon = options;
     polygon.method = Method::kPolygon;
-    polygon.format = 3;
+    polygon.format = 6;
     return encode_polygon(mesh, polygon, report, "delaunay2d: " + planar.status().message);
   }
   auto strict = encode_polygon(mesh, options, report, {});
@@ -334,9 +339,9 @@ Result<std::vector<uint8_t>> encode(const Mesh& mesh, const EncodeOptions& optio
   const bool messy = code == Error::kNonManifoldEdge || code == Error::kInconsistentOrientation ||
                      code == Error::kNonManifoldVertex || code == Error::kDegenerateFace;
   if (strict.ok() || !messy || !options.repair) return strict;
-  if (options.format != 3) {
+  if (options.format < 3) {
     Status s = strict.status();
-    s.message += " (formats 1 and 2 take clean manifolds only; the default format 3 codes such input exactly, as format 5)";
+    s.message += " (formats 1 and 2 take clean manifolds only; the default format 6 codes such input exactly)";
     return s;
   }
   return encode_repaired(mesh, options, report, strict.status());
@@ -346,13 +351,14 @@ namespace {
 
 Result<std::vector<uint8_t>> encode_polygon(const Mesh& mesh, const EncodeOptions& options,
                                             EncodeReport* report, std::string fallback, uint32_t free_from) {
-  if (options.format < 1 || options.format > 3)
+  if (options.format < 1 || (options.format > 3 && options.format != 6))
     return make_error(Error::kInvalidArgument,
-                      "format " + std::to_string(options.format) + " does not exist (1, 2 or 3)");
+                      "format " + std::to_string(options.format) +
+                          " cannot be asked for (1, 2, 3 or 6; 4 is Method::kDelaunay2D, 5 is written for messy input asked as 3)");
   if (options.quantization_bits > 30)
     return make_error(Error::kInvalidArgument, "quantization bits must be 1..30 (0: lossless)");
   if (options.quantization_bits && options.format < 3)
-    return make_error(Error::kInvalidArgument, "quantization needs format 3");
+    return make_error(Error::kInvalidArgument, "quantization needs format 3 or 6");
   QZ_TRY_ASSIGN(table, conn::build_edge_table(mesh));
   if (table.polygon_count() && options.format == 1) {
     const uint32_t f = table.input_face(conn::FaceId(table.quad_count()));
@@ -367,12 +373,12 @@ Result<std::vector<uint8_t>> encode_polygon(const Mesh& mesh, const EncodeOption
   uint32_t format = options.format;
   conn::ForwardCost cost;
   if (format >= 2) {
-    auto v2 = conn::encode_connectivity_v2(table, &order, report ? &cost : nullptr);
+    auto v2 = conn::encode_connectivity_v2(table, &order, report ? &cost : nullptr, /*format6=*/format == 6);
     if (v2.ok()) {
       conn_bytes.bytes(v2.value());
     } else if (options.quantization_bits || table.polygon_count()) {
       return make_error(Error::kInvalidArgument,
-                        "this mesh cannot be coded by format 2 or 3: " + v2.status().message);
+                        "this mesh cannot be coded by format " + std::to_string(format) + ": " + v2.status().message);
     } else {
       fallback = v2.status().message;  // the forward hypothesis failed: keep the thesis stream
       format = 1;
@@ -406,17 +412,17 @@ Result<std::vector<uint8_t>> encode_polygon(const Mesh& mesh, const EncodeOption
     std::vector<uint8_t> free(rank.size(), 0);
     bool any_free = false;
     for (uint32_t i = 0; i < free.size(); ++i) any_free |= (free[i] = order.vertex_order[i] >= free_from) != 0;
-    std::vector<uint8_t> g = geom::encode_geometry(positions, topo, options.quantization_bits, &choice);
+    std::vector<uint8_t> g = geom::encode_geometry(positions, topo, options.quantization_bits, &choice, {}, format == 6);
     if (any_free) {
       // Copies at their predictions cost nothing themselves but may predict their neighbours
       // worse than their true positions would: keep the smaller.
       geom::GeometryChoice c;
-      std::vector<uint8_t> h = geom::encode_geometry(positions, topo, options.quantization_bits, &c, free);
+      std::vector<uint8_t> h = geom::encode_geometry(positions, topo, options.quantization_bits, &c, free, format == 6);
       if (h.size() < g.size()) g = std::move(h), choice = c;
     }
     geom.bytes(g);
     if (attr::has_attributes(mesh) && options.quantization_bits) {
-      QZ_TRY_ASSIGN(decoded, geom::decode_geometry(geom.buffer(), topo, nullptr));
+      QZ_TRY_ASSIGN(decoded, geom::decode_geometry(geom.buffer(), topo, nullptr, format == 6));
       positions = std::move(decoded);
     }
   }
@@ -445,7 +451,7 @@ Result<std::vector<uint8_t>> encode_polygon(const Mesh& mesh, const EncodeOption
     report->geometry_mode = uint32_t(choice.mode);
     report->decimals = choice.decimals;
     report->max_error = choice.max_error;
-    if (format == 2) {
+    if (format != 1) {
       report->bytes_opcodes = cost.opcodes, report->bytes_holes = cost.holes;
       report->bytes_aux = cost.aux;
       report->bytes_headers = double(report->bytes_connectivity) - cost.opcodes - cost.holes - cost.aux;
@@ -481,7 +487,7 @@ Result<Mesh> decode(std::span<const uint8_t> data) {
       core::ByteReader g(p.geometry);
       for (float& x : m.positions) x = g.f32();
     } else {
-      QZ_TRY_ASSIGN(positions, geom::decode_geometry(p.geometry, topo, nullptr));
+      QZ_TRY_ASSIGN(positions, geom::decode_geometry(p.geometry, topo, nullptr, p.major >= 6));
       m.positions = std::move(positions);
     }
   }
@@ -492,7 +498,7 @@ Result<Mesh> decode(std::span<const uint8_t> data) {
     m.face_offsets.resize(m.face_indices.size() / 4 + 1);
     for (size_t f = 0; f < m.face_offsets.size(); ++f) m.face_offsets[f] = uint32_t(4 * f);
   }
-  if (p.major == 5)
+  if (p.repaired)
     if (auto s = repair::apply_edits(p.repair, m)) return *s;
   if (!p.attributes.empty())
     if (auto s = attr::decode_attributes(p.attributes, m)) return *s;
@@ -506,11 +512,12 @@ Result<Mesh> decode(std::span<const uint8_t> data) {
 Result<StreamInfo> inspect(std::span<const uint8_t> data) {
   QZ_TRY_ASSIGN(p, parse(data));
   StreamInfo s;
-  uint64_t final_vertices = 0, final_faces = 0;  // format 5: after the edits
-  if (!p.attributes.empty() || !p.metadata.empty() || !p.colors.empty() || p.major == 5) {
+  uint64_t final_vertices = 0, final_faces = 0;  // repaired: after the edits
+  s.repaired = p.repaired;
+  if (!p.attributes.empty() || !p.metadata.empty() || !p.colors.empty() || p.repaired) {
     // Decoding everything is the only full check of these sections.
     QZ_TRY_ASSIGN(full, decode(data));
-    if (p.major == 5) {
+    if (p.repaired) {
       final_vertices = full.vertex_count(), final_faces = full.face_count();
       core::ByteReader r(p.repair);
       s.repair_flips = r.varint();
@@ -557,11 +564,11 @@ Result<StreamInfo> inspect(std::span<const uint8_t> data) {
     if (auto bad = geom::check_manifold(topo))
       return make_error(Error::kCorrupt, "decoded mesh is not a manifold: " + *bad);
   }
-  if (p.major == 5) s.vertices = final_vertices, s.faces = final_faces;
+  if (p.repaired) s.vertices = final_vertices, s.faces = final_faces;
   if (p.major >= 3) {
     const geom::Topology topo(p.vertex_count, faces.corners, faces.offsets);
     geom::GeometryChoice g;
-    QZ_TRY_ASSIGN(positions, geom::decode_geometry(p.geometry, topo, &g));
+    QZ_TRY_ASSIGN(positions, geom::decode_geometry(p.geometry, topo, &g, p.major >= 6));
     s.geometry_mode = uint32_t(g.mode);
     s.quantization_bits = g.bits;
     s.decimals = g.decimals;
@@ -585,7 +592,7 @@ Result<StreamInfo> inspect(std::span<const uint8_t> data) {
                                    [](size_t a, uint32_t k) { return a + 2 * k - 3; }) + 7) / 8;
     s.bytes_holes = double(hole_bytes);
   } else {
-    QZ_TRY_ASSIGN(h, conn::read_header_v2(p.connectivity));
+    QZ_TRY_ASSIGN(h, conn::read_header_v2(p.connectivity, p.major >= 6));
     s.holes = h.hole_count;
     s.polygons = h.polygon_count;
     s.components = h.component_count;

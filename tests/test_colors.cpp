@@ -62,11 +62,11 @@ TEST(Colors, EveryMethodCarriesThem) {
       big.colors.push_back(float(std::floor(128 + 100 * std::sin(2 * M_PI * (v / 40) / 60 + a) * std::cos(2 * M_PI * (v % 40) / 40))));
   const EncodeReport rep = expect_exact(big, {}, "smooth");
   EXPECT_LT(double(rep.bytes_colors), 2.0 * double(big.vertex_count())) << rep.bytes_colors << " B for " << big.vertex_count();
-  // Format 5 (messy) and delaunay2d.
+  // Messy (a repair section) and delaunay2d.
   Mesh messy = qt::torus_grid(5, 4);
   messy.add_face(std::vector<uint32_t>(messy.face(0).begin(), messy.face(0).end()));  // a duplicate face
   paint(messy, true);
-  EXPECT_EQ(expect_exact(messy, {}, "messy").format, 5u);
+  EXPECT_EQ(expect_exact(messy, {}, "messy").format, 6u);
   gen2d::Planar p = gen2d::grid(rng, 6, 100, 20, true, gen2d::kAll);
   Mesh planar = gen2d::to_mesh(rng, p, false, gen2d::Coords::kIntegers);
   paint(planar, false);

@@ -18,7 +18,9 @@ std::vector<Mesh> samples() {
   std::mt19937 rng(9);
   return {qt::cube_grid(1), qt::torus_grid(3, 4),
           qt::delete_faces(rng, qt::torus_grid(6, 7), 0.15),  // holes + handles
-          qt::merge({qt::tube(3, 2), qt::cube_grid(2)})};
+          qt::merge({qt::tube(3, 2), qt::cube_grid(2)}),
+          // triangles with holes, shuffled: format 6's two-way split targets
+          qt::relabel(rng, qt::split_quads(rng, qt::delete_faces(rng, qt::torus_grid(7, 6), 0.1), 1.0))};
 }
 
 std::vector<uint8_t> encoded(const Mesh& m) {

@@ -11,6 +11,8 @@
 #include "geometry/predict.h"
 #include "geometry/topology.h"
 #include "obj.h"
+#include "container.h"
+#include "forge.h"
 #include "random_meshes.h"
 
 using namespace quadzip;
@@ -41,7 +43,7 @@ TEST(Geometry, AwkwardFloatsRoundTripBitForBit) {
       std::bit_cast<float>(0xffa00000u), 1e-45f, -1e-40f, 3.4028235e38f, -3.4028235e38f, 1.0f,
       std::nextafter(1.0f, 2.0f), 123456.789f};
   const EncodeReport rep = roundtrip_exact(with_positions(qt::torus_grid(7, 9), values));
-  EXPECT_EQ(rep.format, 3u);
+  EXPECT_EQ(rep.format, 6u);
 }
 
 TEST(Geometry, RandomBitPatternsRoundTripExactly) {
@@ -158,4 +160,84 @@ TEST(ManifoldCheck, AgreesWithTheEdgeTableChecks) {
     if (analyze(m).degenerate_faces) continue;
     EXPECT_TRUE(verdicts_agree(m)) << i;
   }
+}
+
+namespace {
+
+// A bumpy plate mirror-symmetric about x = 0 (its two halves exact reflections), shuffled, with
+// the mirror plane's vertices on it; positions on a 3-decimal grid.
+Mesh symmetric_plate(std::mt19937& rng, uint32_t m, uint32_t n) {
+  Mesh p = qt::plane_grid(m, n);
+  std::vector<float> height((m / 2 + 1) * (n + 1));
+  for (float& h : height) h = float(int(rng() % 2001) - 1000) / 1000.0f;
+  for (uint32_t v = 0; v < p.vertex_count(); ++v) {
+    const uint32_t i = v % (m + 1), j = v / (m + 1);  // plane_grid: row-major, (m + 1) per row
+    const uint32_t half = std::min(i, m - i);
+    p.positions[3 * v] = float(int(2 * i) - int(m)) / 4.0f;
+    p.positions[3 * v + 1] = float(j) / 2.0f;
+    p.positions[3 * v + 2] = height[j * (m / 2 + 1) + half];
+  }
+  return qt::relabel(rng, p);
+}
+
+}  // namespace
+
+TEST(Geometry, MirrorCopiesShrinkSymmetricMeshes) {
+  std::mt19937 rng(66);
+  for (uint32_t bits : {0u, 14u, 11u}) {
+    const Mesh m = symmetric_plate(rng, 24, 17);
+    EncodeOptions o6, o3;
+    o6.quantization_bits = o3.quantization_bits = bits;
+    o3.format = 3;
+    EncodeReport r6, r3;
+    auto e6 = encode(m, o6, &r6), e3 = encode(m, o3, &r3);
+    ASSERT_TRUE(e6.ok() && e3.ok());
+    auto d6 = decode(e6.value());
+    ASSERT_TRUE(d6.ok()) << d6.status().message;
+    const double tol = bits ? r6.max_error * 1.0001 + 1e-6 : 0;
+    EXPECT_FALSE(io::compare_roundtrip(m, d6.value(), r6, tol).has_value()) << bits;
+    // The second vertex of each mirror pair to be decoded next to decoded pairs is a copy
+    // (about a quarter less here: 764 vs 1,003 B lossless; spot 40 % less).
+    EXPECT_LT(double(r6.bytes_geometry), 0.85 * double(r3.bytes_geometry)) << bits << ": " << r6.bytes_geometry << " vs " << r3.bytes_geometry;
+  }
+  // A mesh without symmetry pays one byte for the mirror field, nothing more.
+  Mesh plain = qt::relabel(rng, qt::torus_grid(9, 7));
+  for (float& x : plain.positions) x += float(int(rng() % 1000)) / 997.0f;
+  EncodeOptions q6, q3;
+  q6.quantization_bits = q3.quantization_bits = 14;
+  q3.format = 3;
+  EncodeReport p6, p3;
+  ASSERT_TRUE(encode(plain, q6, &p6).ok() && encode(plain, q3, &p3).ok());
+  EXPECT_EQ(p6.bytes_geometry, p3.bytes_geometry + 1);
+}
+
+TEST(Geometry, ForgedMirrorFieldsAreRejectedOrValid) {
+  std::mt19937 rng(67);
+  const Mesh m = symmetric_plate(rng, 12, 9);
+  EncodeOptions o;
+  o.quantization_bits = 12;
+  auto e = encode(m, o);
+  ASSERT_TRUE(e.ok());
+  auto c = read_container(e.value());
+  ASSERT_TRUE(c.ok());
+  const std::vector<uint8_t> geo(c.value().sections[1].bytes.begin(), c.value().sections[1].bytes.end());
+  ASSERT_EQ(geo[0], 1);    // quantized
+  ASSERT_EQ(geo[18], 1);   // mirror about x: the field after mode, bits, box
+  auto with_geometry = [&](std::vector<uint8_t> g) {
+    std::vector<Section> s = c.value().sections;
+    s[1].bytes = g;
+    return decode(write_container(s, c.value().major, c.value().minor));
+  };
+  std::vector<uint8_t> bad = geo;
+  bad[18] = 4;  // no such axis
+  EXPECT_FALSE(with_geometry(bad).ok());
+  bad = geo;
+  bad[19] = 0xfe, bad.insert(bad.begin() + 20, {0xff, 0xff, 0x7f});  // a plane far off the grid
+  EXPECT_FALSE(with_geometry(bad).ok());
+  // Random forgeries of the section: an error, or a mesh with every index valid.
+  const int rejected = qt::forged_sweep(rng, e.value(), SectionId::kGeometry, 2000, [&](const Mesh& d, const auto&) {
+    ASSERT_EQ(d.vertex_count(), m.vertex_count());
+    for (float x : d.positions) ASSERT_TRUE(std::isfinite(x));
+  });
+  EXPECT_GT(rejected, 200);
 }

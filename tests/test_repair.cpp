@@ -22,7 +22,8 @@ void expect_exact(const Mesh& m, const std::string& what, uint32_t bits = 0) {
   EncodeReport rep;
   auto e = encode(m, opt, &rep);
   ASSERT_TRUE(e.ok()) << what << ": " << e.status().message;
-  EXPECT_EQ(rep.format, 5u) << what;
+  EXPECT_EQ(rep.format, 6u) << what;
+  EXPECT_TRUE(rep.repaired) << what;
   EXPECT_FALSE(rep.repair_reason.empty()) << what;
   auto d = decode(e.value());
   ASSERT_TRUE(d.ok()) << what << ": " << d.status().message;
@@ -31,7 +32,8 @@ void expect_exact(const Mesh& m, const std::string& what, uint32_t bits = 0) {
   EXPECT_EQ(d.value().vertex_count(), m.vertex_count()) << what;
   auto info = inspect(e.value());
   ASSERT_TRUE(info.ok()) << what;
-  EXPECT_EQ(info.value().format_major, 5u);
+  EXPECT_EQ(info.value().format_major, 6u);
+  EXPECT_TRUE(info.value().repaired);
   EXPECT_EQ(info.value().faces, m.face_count()) << what;
   EXPECT_EQ(info.value().vertices, m.vertex_count()) << what;
   EXPECT_EQ(info.value().repair_merges, rep.repair_merges);
@@ -144,7 +146,7 @@ TEST(Repair, StrictModeNamesTheFirstProblem) {
   ASSERT_FALSE(e.ok());
   EXPECT_EQ(e.status().code, Error::kInconsistentOrientation);
   EXPECT_EQ(e.status().face, 1);
-  // Format 1 and 2 never repair (format 5 extends format 3 only).
+  // Format 1 and 2 never repair (formats 5 and 6 carry repair sections).
   EncodeOptions two;
   two.format = 2;
   EXPECT_FALSE(encode(m, two).ok());
@@ -162,7 +164,7 @@ TEST(Repair, ForgedRepairSectionsNeverCrash) {
   ASSERT_TRUE(e.ok());
   auto c = read_container(e.value());
   ASSERT_TRUE(c.ok());
-  ASSERT_EQ(c.value().major, 5u);
+  ASSERT_EQ(c.value().major, 6u);
   ASSERT_EQ(c.value().sections.size(), 3u);
   const std::vector<uint8_t> conn(c.value().sections[0].bytes.begin(), c.value().sections[0].bytes.end());
   const std::vector<uint8_t> geo(c.value().sections[1].bytes.begin(), c.value().sections[1].bytes.end());
@@ -178,6 +180,18 @@ TEST(Repair, ForgedRepairSectionsNeverCrash) {
   const Section extra[] = {{uint8_t(SectionId::kConnectivity), conn}, {uint8_t(SectionId::kGeometry), geo},
                            {uint8_t(SectionId::kRepair), edits}};
   EXPECT_FALSE(decode(write_container(extra, 3, 0)).ok());
+  // Format 6: the repair section is optional (without it the stream is the manifold pieces),
+  // but at most one, right after the geometry.
+  EXPECT_TRUE(decode(write_container(extra, 6, 0)).ok());
+  const auto pieces = decode(write_container(missing, 6, 0));
+  ASSERT_TRUE(pieces.ok());
+  EXPECT_GT(pieces.value().vertex_count(), m.vertex_count());  // the copies, not merged back
+  const Section twice[] = {{uint8_t(SectionId::kConnectivity), conn}, {uint8_t(SectionId::kGeometry), geo},
+                           {uint8_t(SectionId::kRepair), edits}, {uint8_t(SectionId::kRepair), edits}};
+  EXPECT_FALSE(decode(write_container(twice, 6, 0)).ok());
+  const Section swapped[] = {{uint8_t(SectionId::kConnectivity), conn}, {uint8_t(SectionId::kRepair), edits},
+                             {uint8_t(SectionId::kGeometry), geo}};
+  EXPECT_FALSE(decode(write_container(swapped, 6, 0)).ok());
   // Every truncation of the whole file is rejected.
   for (size_t n = 0; n < e.value().size(); ++n)
     EXPECT_FALSE(decode(std::span<const uint8_t>(e.value().data(), n)).ok()) << n;

@@ -55,31 +55,39 @@ long long twice_genus(const Mesh& m) {
 struct Tally {
   int meshes = 0;
   long long vertices = 0, faces = 0, handles = 0, max_genus = 0;
-  size_t bytes_v1 = 0, bytes_v2 = 0;
+  size_t bytes_v1 = 0, bytes_v2 = 0, bytes_v6 = 0;
   void print(const char* name) const {
     std::printf("[campaign] %-24s meshes %5d  V %8lld  F %8lld  handles(v1) %5lld  max genus %2lld"
-                "  connectivity v1 %7zu B  v2 %7zu B\n",
-                name, meshes, vertices, faces, handles, max_genus, bytes_v1, bytes_v2);
+                "  connectivity v1 %7zu B  v2 %7zu B  v6 %7zu B\n",
+                name, meshes, vertices, faces, handles, max_genus, bytes_v1, bytes_v2, bytes_v6);
   }
 };
 
-// Polygon meshes: formats 3 (lossless and quantized) and 2 round-trip; format 1 refuses.
+// Polygon meshes: formats 6 (lossless and quantized), 3 and 2 round-trip; format 1 refuses.
+// Format 6 codes a mixed mesh both ways and keeps the smaller: never above format 3.
 void polygon_check(Tally& t, const Mesh& m, const std::string& what) {
   if (m.face_count() == 0) return;
-  expect_roundtrip(m, what, 3);
-  expect_roundtrip(m, what, 3, 1 + t.meshes % 30);
+  const StreamInfo v6 = expect_roundtrip(m, what, 6);
+  expect_roundtrip(m, what, 6, 1 + t.meshes % 30);
+  const StreamInfo v3 = expect_roundtrip(m, what, 3);
   const StreamInfo v2 = expect_roundtrip(m, what, 2);
+  EXPECT_LE(v6.bytes_connectivity, v3.bytes_connectivity + 1) << what;  // +1: the header flag's varint
   ++t.meshes, t.vertices += m.vertex_count(), t.faces += m.face_count();
-  t.bytes_v2 += v2.bytes_connectivity;
+  t.bytes_v2 += v2.bytes_connectivity, t.bytes_v6 += v6.bytes_connectivity;
 }
 
 // Every format must round-trip, lossless and quantized; format 1 must write exactly 2g handle
 // records.
 void campaign_check(Tally& t, const Mesh& m, const std::string& what) {
   if (m.face_count() == 0) return;
-  expect_roundtrip(m, what, 3);
-  expect_roundtrip(m, what, 3, 1 + t.meshes % 30);
+  const StreamInfo v6 = expect_roundtrip(m, what, 6);
+  expect_roundtrip(m, what, 6, 1 + t.meshes % 30);
+  const StreamInfo v3 = expect_roundtrip(m, what, 3);
   const StreamInfo v2 = expect_roundtrip(m, what, 2);
+  // Pure quads: format 6 is format 3 but for the header's flag bit.
+  EXPECT_LE(v6.bytes_connectivity, v3.bytes_connectivity + 1) << what;
+  EXPECT_GE(v6.bytes_connectivity, v3.bytes_connectivity) << what;
+  t.bytes_v6 += v6.bytes_connectivity;
   const StreamInfo v1 = expect_roundtrip(m, what, 1);
   EXPECT_EQ((long long)v1.handles, twice_genus(m)) << what << ": handle records != 2g";
   ++t.meshes, t.vertices += m.vertex_count(), t.faces += m.face_count(), t.handles += v1.handles;
@@ -192,6 +200,25 @@ TEST(RoundTrip, RandomPolygonMeshesWithTriangles) {
   t.print("triangles + quads");
 }
 
+TEST(RoundTrip, TwoWayTargetsPayOnTriangleMeshes) {
+  // All-triangle meshes with holes, shuffled: many splits, whose third vertex lies just behind
+  // the gate. Format 6's backward walk must win clearly over format 3's forward-only one.
+  std::mt19937 rng(61);
+  size_t v3_bytes = 0, v6_bytes = 0;
+  for (int i = 0; i < 30; ++i) {
+    const Mesh base = i % 2 ? qt::delete_faces(rng, qt::torus_grid(10 + i, 8 + i % 5), 0.05)
+                            : qt::cube_grid(3 + i % 6);
+    const Mesh m = qt::relabel(rng, qt::split_quads(rng, base, 1.0));
+    const std::string what = "triangles " + std::to_string(i);
+    const StreamInfo v6 = expect_roundtrip(m, what, 6);
+    const StreamInfo v3 = expect_roundtrip(m, what, 3);
+    EXPECT_LE(v6.bytes_connectivity, v3.bytes_connectivity) << what;
+    v3_bytes += v3.bytes_connectivity, v6_bytes += v6.bytes_connectivity;
+  }
+  std::printf("[two-way] triangle meshes: connectivity format 3 %zu B, format 6 %zu B\n", v3_bytes, v6_bytes);
+  EXPECT_LT(double(v6_bytes), 0.97 * double(v3_bytes));
+}
+
 TEST(RoundTrip, EveryManifoldCorpusMesh) {
   std::ifstream manifest(QZ_CORPUS_DIR "/MANIFEST.tsv");
   ASSERT_TRUE(manifest) << "corpus not found at " QZ_CORPUS_DIR;
@@ -212,8 +239,8 @@ TEST(RoundTrip, EveryManifoldCorpusMesh) {
     ASSERT_TRUE(obj.ok()) << obj.status().message;
     const Mesh& m = obj.value().mesh;
     if (!manifold) {
-      // Messy: refused with the element named in strict mode; coded exactly (format 5) by
-      // default, lossless and quantized.
+      // Messy: refused with the element named in strict mode; coded exactly by default (format
+      // 6 with a repair section), lossless and quantized, and as format 5 when 3 is asked.
       EncodeOptions strict;
       strict.repair = false;
       auto enc = encode(m, strict);
@@ -221,7 +248,10 @@ TEST(RoundTrip, EveryManifoldCorpusMesh) {
       if (!enc.ok()) EXPECT_GE(enc.status().face, 0) << col[0] << ": " << enc.status().message;
       const int before = failures();
       const StreamInfo v5 = expect_roundtrip(m, col[0], 5);
-      expect_roundtrip(m, col[0], 5, 14);
+      const StreamInfo v6 = expect_roundtrip(m, col[0], 6);
+      expect_roundtrip(m, col[0], 6, 14);
+      EXPECT_TRUE(v5.repaired && v6.repaired) << col[0];
+      EXPECT_EQ(v6.repair_merges, v5.repair_merges) << col[0];
       EXPECT_GT(v5.repair_merges + v5.repair_flips + v5.repair_stored_faces, 0u) << col[0];
       std::printf("[corpus] %-40s V %6zu  F %6zu  messy: %llu vertex copies merged, %llu faces turned, %llu stored\n",
                   col[0].c_str(), m.vertex_count(), m.face_count(), (unsigned long long)v5.repair_merges,
@@ -230,11 +260,16 @@ TEST(RoundTrip, EveryManifoldCorpusMesh) {
       continue;
     }
     const int before = failures();
+    const StreamInfo v6 = expect_roundtrip(m, col[0], 6);
+    expect_roundtrip(m, col[0], 6, 14);
+    expect_roundtrip(m, col[0], 6, 11);
     const StreamInfo v3 = expect_roundtrip(m, col[0], 3);
-    expect_roundtrip(m, col[0], 3, 14);
-    expect_roundtrip(m, col[0], 3, 11);
     const StreamInfo v2 = expect_roundtrip(m, col[0], 2);
-    EXPECT_LE(v3.bytes_geometry, 12 * m.vertex_count() + 1) << col[0];
+    EXPECT_LE(v6.bytes_geometry, 12 * m.vertex_count() + 1) << col[0];
+    EXPECT_FALSE(v6.repaired) << col[0];
+    // Format 6 changes only the split targets' tokens: a direction bit per target buys short
+    // backward distances. Never more than a byte or 1 % worse than format 3.
+    EXPECT_LE(double(v6.bytes_connectivity), 1.01 * double(v3.bytes_connectivity) + 1) << col[0];
     if (pure_quad) {
       const StreamInfo v1 = expect_roundtrip(m, col[0], 1);
       EXPECT_EQ((long long)v1.handles, twice_genus(m)) << col[0];
@@ -246,10 +281,10 @@ TEST(RoundTrip, EveryManifoldCorpusMesh) {
       EncodeOptions one;
       one.format = 1;
       EXPECT_EQ(encode(m, one).status().code, Error::kNotQuad) << col[0];
-      std::printf("[corpus] %-40s V %6zu  F %6zu  polygons %6llu  connectivity v2 %6zu B (%.3f bpv)\n",
+      std::printf("[corpus] %-40s V %6zu  F %6zu  polygons %6llu  connectivity v3 %6zu B  v6 %6zu B (%.3f bpv)\n",
                   col[0].c_str(), m.vertex_count(), m.face_count(),
-                  (unsigned long long)v3.polygons, v2.bytes_connectivity,
-                  8.0 * double(v2.bytes_connectivity) / double(m.vertex_count()));
+                  (unsigned long long)v6.polygons, v3.bytes_connectivity, v6.bytes_connectivity,
+                  8.0 * double(v6.bytes_connectivity) / double(m.vertex_count()));
       ++polygons, polygons_ok += failures() == before;
     }
   }

@@ -111,7 +111,7 @@ inline constexpr uint32_t kNoAttribute = 0xffffffffu;
 
 // ---- codec ---------------------------------------------------------------------------------
 
-// How the connectivity is coded. kPolygon: the quad-dominant conquest codec (formats 1-3).
+// How the connectivity is coded. kPolygon: the quad-dominant conquest codec (formats 1-3, 5, 6).
 // kDelaunay2D (format 4): planar or 2.5D triangle meshes by constrained-Delaunay flips
 // (thesis chapter 5): x and y on an integer grid, z carried along; see docs/ALGORITHM.md.
 enum class Method : uint8_t { kPolygon = 0, kDelaunay2D = 1 };
@@ -122,11 +122,13 @@ struct EncodeOptions {
   // beyond the format's cap), write the default format instead and say why in
   // EncodeReport::fallback_reason. Invalid planar input is an error either way.
   bool allow_fallback = true;
-  // 3 (default): forward-decoded, entropy-coded connectivity and predicted, entropy-coded
-  // positions. 2: the same connectivity with raw float32 positions. 1: the thesis-faithful
-  // stream (4-bit opcodes, handle records, lazy Wrap&Zip decoding, raw positions).
-  uint32_t format = 3;
-  // 0 (default): lossless positions, bit for bit. 1..30 (format 3 only): uniform quantization
+  // 6 (default): forward-decoded, entropy-coded connectivity and predicted, entropy-coded
+  // positions (plus a repair section for messy input). 3: the same with the older split-target
+  // tokens (forward only along the loop; messy input then writes format 5). 2: format 3's
+  // connectivity with raw float32 positions. 1: the thesis-faithful stream (4-bit opcodes,
+  // handle records, lazy Wrap&Zip decoding, raw positions).
+  uint32_t format = 6;
+  // 0 (default): lossless positions, bit for bit. 1..30 (formats 3 and 6): uniform quantization
   // on the bounding box with this many bits on its largest side; the error of every
   // coordinate is at most half a step (EncodeReport::max_error).
   uint32_t quantization_bits = 0;
@@ -136,7 +138,8 @@ struct EncodeOptions {
   uint32_t texcoord_bits = 0, normal_bits = 0;
   // Messy input (non-manifold edges or vertices, inconsistent orientation, faces repeating a
   // vertex): true (default) codes it exactly anyway, as manifold pieces plus the edits that
-  // restore it (format 5, format 3 asked); false refuses it, naming the first offending element.
+  // restore it (format 6 with a repair section, or 5 if format 3 was asked); false refuses it,
+  // naming the first offending element.
   bool repair = true;
 };
 
@@ -166,17 +169,18 @@ struct EncodeReport {
   std::string fallback_reason;   // why the format or method asked for was not possible
   uint64_t flips = 0;            // format 4: Lawson flips coded
   uint32_t rounds = 0;           // format 4: flip rounds
-  // Format 5 (repaired messy input): vertex copies merged back, faces turned back, faces
+  bool repaired = false;          // messy input coded as manifold pieces + edits (format 5, or 6)
+  // Repaired messy input: vertex copies merged back, faces turned back, faces
   // stored as they are (a vertex twice, under three corners), faces cut loose entirely; and
   // the first problem the cuts solved, as the strict codec would have named it.
   uint64_t repair_merges = 0, repair_flips = 0, repair_stored_faces = 0, repair_detached_faces = 0;
   std::string repair_reason;
-  // Format 2: estimated split of the connectivity bytes (sum of -log2 p of what was coded).
+  // Formats 2, 3, 5, 6: estimated split of the connectivity bytes (sum of -log2 p of what was coded).
   double bytes_opcodes = 0, bytes_holes = 0, bytes_aux = 0, bytes_headers = 0;
 };
 
 // Compresses a manifold, consistently oriented polygon mesh (isolated vertices allowed). Quads
-// are the cheap common case; faces of other degrees need format 2 or 3.
+// are the cheap common case; faces of other degrees need format 2 or later.
 // Options out of range are an Error::kInvalidArgument.
 Result<std::vector<uint8_t>> encode(const Mesh& mesh, const EncodeOptions& options = {},
                                     EncodeReport* report = nullptr);
@@ -191,7 +195,7 @@ struct StreamInfo {
   uint32_t format_minor = 0;
   uint64_t vertices = 0;
   uint64_t faces = 0;             // all real faces
-  uint64_t polygons = 0;          // of which not quads (formats 2 and 3)
+  uint64_t polygons = 0;          // of which not quads (formats 2 and later)
   uint64_t holes = 0;
   uint64_t components = 0;
   uint64_t opcodes = 0;
@@ -208,7 +212,8 @@ struct StreamInfo {
   uint64_t texcoords = 0, normals = 0;  // attribute table sizes
   size_t bytes_metadata = 0;      // OBJ metadata (minor version 3), counted in bytes_container
   uint64_t face_tags = 0, material_libraries = 0;
-  uint64_t repair_merges = 0, repair_flips = 0, repair_stored_faces = 0;  // format 5
+  bool repaired = false;          // format 5, or 6 with a repair section
+  uint64_t repair_merges = 0, repair_flips = 0, repair_stored_faces = 0;  // if repaired
   size_t bytes_colors = 0;        // vertex colours (minor version 4), counted in bytes_container
   bool colors = false;
   // Split of bytes_connectivity: opcodes, HOLE records, aux tokens (format 2: pins and
@@ -255,9 +260,10 @@ TopologyReport analyze(const Mesh& mesh);
 // use, then face centres) and sum(deg) quads oriented like their faces.
 Result<Mesh> quadify(const Mesh& mesh);
 
-// Format versions: decode() reads every major from 1 to kFormatMajor. encode() writes 3 by
-// default, 4 for Method::kDelaunay2D, 5 for messy input coded as manifold pieces + edits.
-inline constexpr uint32_t kFormatMajor = 5;
+// Format versions: decode() reads every major from 1 to kFormatMajor. encode() writes 6 by
+// default (with a repair section for messy input coded as manifold pieces + edits), 4 for
+// Method::kDelaunay2D; asked for 3, it writes 3, or 5 for messy input.
+inline constexpr uint32_t kFormatMajor = 6;
 // Minor 1: the optional corner-attribute section (texture coordinates, normals); minor 2: its
 // predictors from the decoded positions; minor 3: the optional OBJ metadata section; minor 4:
 // the optional vertex colour section.

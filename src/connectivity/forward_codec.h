@@ -22,14 +22,18 @@ struct ForwardCost {
 
 // The whole v2 connectivity section. Fails (with a message) only if the forward hypothesis
 // does not hold for this mesh; the caller then falls back to format v1.
+// `format6`: format 6's layout, whose header flag may switch on two-way target tokens (a
+// direction bit; formats 2, 3 and 5 walk forward only); the decoder must be told the same.
 // `context_mask` (bench only) drops contexts to measure their worth: 1 d(w0), 2 d(w1),
 // 4 d(w2)/d(w3), 8 bits so far; streams written with a mask other than 15 do not decode.
 Result<std::vector<uint8_t>> encode_connectivity_v2(const EdgeTable& table, ConquestOrder* order,
-                                                    ForwardCost* cost, uint32_t context_mask = 15);
+                                                    ForwardCost* cost, bool format6,
+                                                    uint32_t context_mask = 15);
 
 struct ForwardDecoded {
   uint32_t vertex_count = 0;
   uint32_t quad_count = 0, polygon_count = 0, hole_count = 0, component_count = 0;
+  bool two_way_targets = false;  // format 6's header flag
   // Real faces in conquest order, each from its gate corner; offsets (face starts plus the end)
   // only when some face is not a quad.
   std::vector<uint32_t> corners, offsets;
@@ -37,9 +41,10 @@ struct ForwardDecoded {
 
 // Safe on untrusted input: memory grows with the faces actually decoded (a first reservation
 // from the counts is capped).
-Result<ForwardDecoded> decode_connectivity_v2(std::span<const uint8_t> section, ForwardCost* cost);
+Result<ForwardDecoded> decode_connectivity_v2(std::span<const uint8_t> section, ForwardCost* cost,
+                                              bool format6);
 
 // Only the header (counts), for inspect().
-Result<ForwardDecoded> read_header_v2(std::span<const uint8_t> section);
+Result<ForwardDecoded> read_header_v2(std::span<const uint8_t> section, bool format6);
 
 }  // namespace quadzip::conn

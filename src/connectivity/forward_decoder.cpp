@@ -14,16 +14,18 @@ namespace {
 
 struct Header {
   uint32_t nv = 0, nq = 0, np = 0, nh = 0;
+  bool two_way = false;
   uint64_t polygon_corners = 0;
   std::vector<std::pair<FaceKind, uint32_t>> roots;
   std::span<const uint8_t> coded;
 };
 
-Result<Header> parse_header(std::span<const uint8_t> section) {
+Result<Header> parse_header(std::span<const uint8_t> section, bool format6) {
   core::ByteReader in(section);
   Header h;
-  const uint64_t nv = in.varint(), nq_flag = in.varint(), nq = nq_flag >> 1;
+  const uint64_t nv = in.varint(), nq_flag = in.varint(), nq = nq_flag >> (format6 ? 2 : 1);
   const bool polygons = nq_flag & 1;
+  h.two_way = format6 && (nq_flag & 2);
   const uint64_t np = polygons ? in.varint() : 0, pc = polygons ? in.varint() : 0;
   const uint64_t nh = in.varint(), nc = in.varint();
   if (!in.ok()) return make_error(Error::kTruncated, "connectivity header truncated");
@@ -53,17 +55,19 @@ Result<Header> parse_header(std::span<const uint8_t> section) {
 
 }  // namespace
 
-Result<ForwardDecoded> read_header_v2(std::span<const uint8_t> section) {
-  QZ_TRY_ASSIGN(h, parse_header(section));
+Result<ForwardDecoded> read_header_v2(std::span<const uint8_t> section, bool format6) {
+  QZ_TRY_ASSIGN(h, parse_header(section, format6));
   ForwardDecoded d;
   d.vertex_count = h.nv, d.quad_count = h.nq, d.polygon_count = h.np, d.hole_count = h.nh;
   d.component_count = uint32_t(h.roots.size());
+  d.two_way_targets = h.two_way;
   return d;
 }
 
-Result<ForwardDecoded> decode_connectivity_v2(std::span<const uint8_t> section, ForwardCost* cost) {
+Result<ForwardDecoded> decode_connectivity_v2(std::span<const uint8_t> section, ForwardCost* cost,
+                                              bool format6) {
   constexpr uint32_t kN = ForwardState::kNone;
-  QZ_TRY_ASSIGN(h, parse_header(section));
+  QZ_TRY_ASSIGN(h, parse_header(section, format6));
   auto corrupt = [](const char* why) { return make_error(Error::kCorrupt, why); };
   ForwardState s;
   // A reservation from the counts is capped (format 3 does not back nv with 12 bytes per
@@ -76,9 +80,11 @@ Result<ForwardDecoded> decode_connectivity_v2(std::span<const uint8_t> section, 
   double costs[kCostKinds] = {};
   if (cost) io.meter.cost = costs;
   FaceCoder<DecodeIo> coder(io, s, *models);
+  coder.two_way_ = h.two_way;
   ForwardDecoded out;
   out.vertex_count = h.nv, out.quad_count = h.nq, out.polygon_count = h.np, out.hole_count = h.nh;
   out.component_count = uint32_t(h.roots.size());
+  out.two_way_targets = h.two_way;
   std::vector<std::pair<uint32_t, uint32_t>> faces;  // (first half-edge, degree) of real faces
   std::vector<uint32_t> stack, W;
   faces.reserve(faces_hint);

@@ -10,8 +10,11 @@
 
 namespace quadzip::conn {
 
-Result<std::vector<uint8_t>> encode_connectivity_v2(const EdgeTable& t, ConquestOrder* order,
-                                                    ForwardCost* cost, uint32_t context_mask) {
+namespace {
+
+// One coding of the whole section; `layout6`: format 6's header (with the two-way flag).
+Result<std::vector<uint8_t>> encode_pass(const EdgeTable& t, ConquestOrder* order, ForwardCost* cost,
+                                         bool layout6, bool two_way, uint32_t context_mask) {
   constexpr uint32_t kN = ForwardState::kNone;
   const std::vector<uint32_t> roots = conquest_roots(t);
   auto kind_of = [&](FaceId f) {
@@ -22,8 +25,10 @@ Result<std::vector<uint8_t>> encode_connectivity_v2(const EdgeTable& t, Conquest
     polygon_corners += t.face_degree(FaceId(t.quad_count() + p));
   core::ByteWriter header;
   header.varint(t.vertex_count());
-  // Pure-quad meshes pay nothing for polygons: a flag in the quad count's low bit.
-  header.varint(uint64_t{t.quad_count()} << 1 | (t.polygon_count() > 0));
+  // Pure-quad meshes pay nothing for polygons: a flag in the quad count's low bit; format 6
+  // adds the two-way target flag above it.
+  const uint64_t flags = layout6 ? uint64_t{two_way} << 1 | (t.polygon_count() > 0) : (t.polygon_count() > 0);
+  header.varint(uint64_t{t.quad_count()} << (layout6 ? 2 : 1) | flags);
   if (t.polygon_count()) {
     header.varint(t.polygon_count());
     header.varint(polygon_corners);
@@ -43,6 +48,7 @@ Result<std::vector<uint8_t>> encode_connectivity_v2(const EdgeTable& t, Conquest
   coder.max_hole_ = static_cast<uint32_t>(std::max<uint64_t>(3, 4ull * t.quad_count() + polygon_corners));
   coder.max_polygon_ = static_cast<uint32_t>(std::max<uint64_t>(3, polygon_corners));
   coder.mask_ = context_mask;
+  coder.two_way_ = two_way;
 
   std::vector<uint32_t> dec_of(t.half_edge_count(), kN), orig_of;  // half-edge maps
   orig_of.reserve(t.half_edge_count());
@@ -138,6 +144,28 @@ Result<std::vector<uint8_t>> encode_connectivity_v2(const EdgeTable& t, Conquest
     order->face_order = std::move(forder);
   }
   return std::move(out.buffer());
+}
+
+}  // namespace
+
+Result<std::vector<uint8_t>> encode_connectivity_v2(const EdgeTable& t, ConquestOrder* order, ForwardCost* cost,
+                                                    bool format6, uint32_t context_mask) {
+  if (!format6) return encode_pass(t, order, cost, false, false, context_mask);
+  // Two-way targets pay on triangles (a split's third vertex is nearly always just behind the
+  // gate) but cost a direction bit per target, which a pure-quad mesh does not win back: it is
+  // coded forward only, exactly as format 3 would. A mixed mesh of up to kTryBoth faces is
+  // coded both ways and the smaller kept; a larger one two-way.
+  constexpr uint32_t kTryBoth = 200000;
+  if (t.polygon_count() == 0) return encode_pass(t, order, cost, true, false, context_mask);
+  auto two = encode_pass(t, order, cost, true, true, context_mask);
+  if (!two.ok() || t.face_count() > kTryBoth) return two;
+  ConquestOrder one_order;
+  ForwardCost one_cost;
+  auto one = encode_pass(t, order ? &one_order : nullptr, cost ? &one_cost : nullptr, true, false, context_mask);
+  if (!one.ok() || one.value().size() >= two.value().size()) return two;
+  if (order) *order = std::move(one_order);
+  if (cost) *cost = one_cost;
+  return one;
 }
 
 }  // namespace quadzip::conn

@@ -45,8 +45,8 @@ struct ForwardModels {
     entropy::AdaptiveGamma degree;
     entropy::AdaptiveBit vbit[2], ebit[2][2];
   } side[2];                                       // [0] holes, [1] polygons
-  entropy::AdaptiveBit target_near[2];
-  entropy::AdaptiveGamma target_distance[2];
+  entropy::AdaptiveBit target_near[2], target_back[2];
+  entropy::AdaptiveGamma target_distance[4];       // [kind + 2 * backward]
   entropy::AdaptiveBit tri[8][kDeg][kDeg][kDegX];  // triangles: [node][d0][d1][d(w2) + 1 or 0]
   ForwardModels() : op(size_t(kNodes) * kDeg * kDeg * kDegX * kDegX) {}
 };
@@ -169,24 +169,37 @@ class FaceCoder {
   }
 
   // A boundary edge no chain reaches (kind 0) or a visited vertex touching no resolved edge
-  // (kind 1): distance along the loop from the gate, or a global index.
+  // (kind 1): distance along the loop from the gate, or a global index. From format 6 on the
+  // distance may also run backward (a direction bit): a triangle split's third vertex is
+  // nearly always two or three edges *behind* the gate (nefertiti: 4,672 of 5,018 splits), far
+  // forward around the loop.
   bool target(int kind, uint32_t truth, uint32_t& out) {
     io_.set_cost(kCostAux);
-    uint32_t dist = 0;
-    if (truth_) {
+    auto walk = [&](bool back) -> uint32_t {
       uint32_t x = g_;
       for (uint32_t d = 1; d <= kTargetWalk; ++d) {
-        x = s_.next_boundary(x);
+        x = back ? s_.prev_boundary(x) : s_.next_boundary(x);
         if (x == g_) break;
-        if (kind == 0 ? x == truth : s_.from(x) == truth) { dist = d; break; }
+        if (kind == 0 ? x == truth : s_.from(x) == truth) return d;
+      }
+      return 0;
+    };
+    uint32_t dist = 0;
+    bool back = false;
+    if (truth_) {
+      dist = walk(false);
+      if (two_way_) {
+        const uint32_t db = walk(true);
+        if (db != 0 && (dist == 0 || db < dist)) dist = db, back = true;
       }
     }
     const bool near = io_.bit(m_.target_near[kind], dist != 0);
     if (near) {
-      dist = entropy::code_gamma(io_, m_.target_distance[kind], dist - 1) + 1;
+      if (two_way_) back = io_.bit(m_.target_back[kind], back);
+      dist = entropy::code_gamma(io_, m_.target_distance[kind + 2 * back], dist - 1) + 1;
       if (dist > kTargetWalk) return bad("target distance too large");
       uint32_t x = g_;
-      for (uint32_t d = 0; d < dist; ++d) x = s_.next_boundary(x);
+      for (uint32_t d = 0; d < dist; ++d) x = back ? s_.prev_boundary(x) : s_.next_boundary(x);
       out = kind == 0 ? x : s_.from(x);
     } else {
       const uint32_t n = kind == 0 ? s_.half_edge_count() : s_.vertex_count();
@@ -364,6 +377,7 @@ class FaceCoder {
   uint32_t max_hole_ = 3;     // set by the caller: the largest hole degree still possible
   uint32_t max_polygon_ = 3;  // ... and polygon degree
   uint32_t mask_ = 15;     // contexts in use: 1 d(w0), 2 d(w1), 4 d(w2)/d(w3), 8 bits so far
+  bool two_way_ = false;   // format 6's header flag: targets also backward along the loop
 
  private:
   Io& io_;

@@ -23,6 +23,7 @@
 #include "entropy/coder_io.h"
 #include "geometry/predict.h"
 #include "geometry/float_grid.h"
+#include "geometry/mirror.h"
 #include "geometry/residual_coder.h"
 
 namespace quadzip::geom {
@@ -48,6 +49,7 @@ bool find_decimals(std::span<const float> p, uint32_t& out) {
 struct ModeModels {
   ResidualModels residual;
   entropy::AdaptiveBit escape[3];
+  entropy::AdaptiveBit mirrored[4];  // format 6: [min(candidates, 4) - 1]
 };
 
 // Decoding grows the arrays as vertices arrive (the declared count is not backed by data in
@@ -73,13 +75,44 @@ bool room_for(Io& io, std::vector<T>& v, uint32_t r, size_t total) {
 // take their prediction, so their residual is zero.
 template <class Io>
 bool code_integers(Io& io, ModeModels& m, const Topology& t, std::vector<int64_t>& v, bool decimal,
-                   uint32_t d, std::vector<float>& raw, int64_t lo, int64_t hi, std::span<const uint8_t> free = {}) {
+                   uint32_t d, std::vector<float>& raw, int64_t lo, int64_t hi, std::span<const uint8_t> free = {},
+                   Mirror mirror = {}) {
   int64_t pred[3], e[3];
   const size_t total = 3 * size_t{t.vertex_count()};
   reserve_backed<Io>(v, t, total);
   if (decimal) reserve_backed<Io>(raw, t, total);
+  std::unique_ptr<MirrorIndex> index;
+  if (mirror.axis >= 0) index = std::make_unique<MirrorIndex>(mirror);
   for (uint32_t r = 0; r < t.vertex_count(); ++r) {
     if (!room_for(io, v, r, total) || (decimal && !room_for(io, raw, r, total))) return false;
+    if (index) {
+      // A mirror copy: a flag, then which candidate partner (no residual, no escapes).
+      const std::vector<uint32_t>& cands = index->candidates(t, v.data(), r);
+      if (!cands.empty()) {
+        uint32_t want = MirrorIndex::kNone;
+        if (Io::kEncoding && !(r < free.size() && free[r])) {
+          const uint32_t partner = index->mirror_of(&v[3 * size_t{r}]);
+          bool on = true;
+          for (int k = 0; k < 3 && decimal; ++k) on = on && on_grid(raw[3 * size_t{r} + k], d);
+          const auto at = std::find(cands.begin(), cands.end(), partner);
+          if (on && partner != MirrorIndex::kNone && at != cands.end()) want = uint32_t(at - cands.begin());
+        }
+        const size_t nc = std::min<size_t>(cands.size(), 4);
+        if (io.bit(m.mirrored[nc - 1], want != MirrorIndex::kNone)) {
+          const uint32_t i = io.uniform(uint32_t(cands.size()), want);
+          if (i >= cands.size()) return false;
+          int64_t q[3];
+          index->reflect(&v[3 * size_t{cands[i]}], q);
+          for (int k = 0; k < 3; ++k) {
+            if (q[k] < lo || q[k] > hi) return false;
+            v[3 * size_t{r} + k] = q[k];
+            if (decimal) raw[3 * size_t{r} + k] = decimal_to_float(q[k], d);
+          }
+          index->add(r, &v[3 * size_t{r}]);
+          continue;
+        }
+      }
+    }
     predict<IntDomain>(t, v.data(), r, pred);
     if (Io::kEncoding && r < free.size() && free[r])
       for (int k = 0; k < 3; ++k) {
@@ -107,6 +140,7 @@ bool code_integers(Io& io, ModeModels& m, const Topology& t, std::vector<int64_t
         if (!Io::kEncoding) v[3 * size_t{r} + k] = decimal_of(std::bit_cast<float>(bits), d);
       }
     }
+    if (index) index->add(r, &v[3 * size_t{r}]);
   }
   return true;
 }
@@ -175,8 +209,43 @@ void put_coded(core::ByteWriter& out, EncodeIo& io) {
 
 }  // namespace
 
+namespace {
+
+// Format 6's mirror field after an integer mode's header: u8 axis + 1 (0: off), then the
+// reflection sum as a zigzag varint.
+void put_mirror(core::ByteWriter& out, Mirror m) {
+  out.u8(uint8_t(m.axis + 1));
+  if (m.axis >= 0) out.varint(m.sum >= 0 ? uint64_t(m.sum) << 1 : ((uint64_t(-(m.sum + 1)) << 1) | 1));
+}
+
+// The integer modes' coded data, with the mirror copies of format 6 when they pay: the
+// encoder codes with and without them and keeps the smaller.
+template <class Header>
+std::vector<uint8_t> encode_integers(bool format6, Header header, const Topology& t, std::vector<int64_t>& v,
+                                     bool decimal, uint32_t d, std::span<const float> p, int64_t lo, int64_t hi,
+                                     std::span<const uint8_t> free) {
+  const Mirror mirror = format6 ? find_mirror(v) : Mirror{};
+  std::vector<uint8_t> best;
+  for (const Mirror m : {Mirror{}, mirror}) {
+    if (!best.empty() && m.axis < 0) break;
+    auto models = std::make_unique<ModeModels>();
+    std::vector<float> raw(decimal ? p.begin() : p.end(), p.end());
+    std::vector<int64_t> copy = v;
+    core::ByteWriter out;
+    header(out);
+    if (format6) put_mirror(out, m);
+    EncodeIo io;
+    code_integers(io, *models, t, copy, decimal, d, raw, lo, hi, free, m);
+    put_coded(out, io);
+    if (best.empty() || out.size() < best.size()) best = std::move(out.buffer());
+  }
+  return best;
+}
+
+}  // namespace
+
 std::vector<uint8_t> encode_geometry(std::span<const float> p, const Topology& t, uint32_t bits,
-                                     GeometryChoice* choice, std::span<const uint8_t> free) {
+                                     GeometryChoice* choice, std::span<const uint8_t> free, bool format6) {
   const size_t n = p.size();
   auto models = std::make_unique<ModeModels>();
   if (bits > 0) {
@@ -189,16 +258,14 @@ std::vector<uint8_t> encode_geometry(std::span<const float> p, const Topology& t
       const double x = std::isfinite(p[i]) ? (double(p[i]) - double(b.min[i % 3])) / step : 0.0;
       q[i] = std::clamp<int64_t>(int64_t(std::floor(x + 0.5)), 0, top);
     }
-    core::ByteWriter out;
-    out.u8(uint8_t(Mode::kQuantized));
-    out.u8(uint8_t(bits));
-    for (float m : b.min) out.f32(m);
-    out.f32(b.extent);
-    EncodeIo io;
-    code_integers(io, *models, t, q, false, 0, unused, 0, top, free);
-    put_coded(out, io);
+    auto header = [&](core::ByteWriter& out) {
+      out.u8(uint8_t(Mode::kQuantized));
+      out.u8(uint8_t(bits));
+      for (float m : b.min) out.f32(m);
+      out.f32(b.extent);
+    };
     if (choice) *choice = {Mode::kQuantized, bits, 0, step / 2};
-    return std::move(out.buffer());
+    return encode_integers(format6, header, t, q, false, 0, unused, 0, top, free);
   }
   // Lossless: keep the smallest of raw, float and (if the values sit on one) decimal grid.
   // Raw's size is known without writing it.
@@ -217,17 +284,14 @@ std::vector<uint8_t> encode_geometry(std::span<const float> p, const Topology& t
   }
   uint32_t d;
   if (find_decimals(p, d)) {
-    models = std::make_unique<ModeModels>();
-    std::vector<float> copy(p.begin(), p.end());
     std::vector<int64_t> v(n);
     for (size_t i = 0; i < n; ++i) v[i] = decimal_of(p[i], d);
-    core::ByteWriter out;
-    out.u8(uint8_t(Mode::kDecimal));
-    out.u8(uint8_t(d));
-    EncodeIo io;
-    code_integers(io, *models, t, v, true, d, copy, kDecimalMin, kDecimalMax, free);
-    put_coded(out, io);
-    if (better(out.size())) best = std::move(out.buffer()), best_choice = {Mode::kDecimal, 0, d, 0};
+    auto header = [&](core::ByteWriter& out) {
+      out.u8(uint8_t(Mode::kDecimal));
+      out.u8(uint8_t(d));
+    };
+    std::vector<uint8_t> out = encode_integers(format6, header, t, v, true, d, p, kDecimalMin, kDecimalMax, free);
+    if (better(out.size())) best = std::move(out), best_choice = {Mode::kDecimal, 0, d, 0};
   }
   if (best.empty()) {
     core::ByteWriter raw;
@@ -241,7 +305,7 @@ std::vector<uint8_t> encode_geometry(std::span<const float> p, const Topology& t
 }
 
 Result<std::vector<float>> decode_geometry(std::span<const uint8_t> section, const Topology& t,
-                                           GeometryChoice* choice) {
+                                           GeometryChoice* choice, bool format6) {
   core::ByteReader in(section);
   const uint8_t mode = in.u8();
   const size_t nv = t.vertex_count(), n = 3 * nv;
@@ -273,6 +337,21 @@ Result<std::vector<float>> decode_geometry(std::span<const uint8_t> section, con
   } else if (mode != uint8_t(Mode::kFloat)) {
     return corrupt("unknown geometry mode");
   }
+  Mirror mirror;
+  if (format6 && mode != uint8_t(Mode::kFloat)) {
+    const uint8_t axis = in.u8();
+    if (!in.ok()) return make_error(Error::kTruncated, "geometry header truncated");
+    if (axis > 3) return corrupt("bad mirror axis");
+    if (axis) {
+      const uint64_t z = in.varint();
+      if (!in.ok()) return make_error(Error::kTruncated, "geometry header truncated");
+      const int64_t sum = (z & 1) ? -int64_t(z >> 1) - 1 : int64_t(z >> 1);
+      const bool decimal = mode == uint8_t(Mode::kDecimal);
+      const int64_t lo = decimal ? kDecimalMin : 0, hi = decimal ? kDecimalMax : int64_t((uint64_t{1} << c.bits) - 1);
+      if (sum < 2 * lo || sum > 2 * hi) return corrupt("mirror plane outside the grid");
+      mirror = {axis - 1, sum};
+    }
+  }
   const uint64_t len = in.varint();
   if (!in.ok() || len != in.remaining()) return make_error(Error::kTruncated, "geometry data truncated");
   DecodeIo io(in.bytes(len));
@@ -285,7 +364,7 @@ Result<std::vector<float>> decode_geometry(std::span<const uint8_t> section, con
     std::vector<int64_t> v;
     const bool decimal = mode == uint8_t(Mode::kDecimal);
     const int64_t top = decimal ? kDecimalMax : int64_t((uint64_t{1} << c.bits) - 1);
-    ok = code_integers(io, *models, t, v, decimal, c.decimals, p, decimal ? kDecimalMin : 0, top);
+    ok = code_integers(io, *models, t, v, decimal, c.decimals, p, decimal ? kDecimalMin : 0, top, {}, mirror);
     if (ok && !decimal) {
       p.resize(n);
       const double step = quant_step(b, c.bits);

@@ -80,15 +80,15 @@ std::vector<uint8_t> encode_or_fail(const std::string& in, const io::ObjFile& ob
   else if (!rep.fallback_reason.empty())
     warn(in + ": wrote format 1 because format 2 could not code this mesh (" +
          rep.fallback_reason + "); please report it");
-  if (rep.format == 5) {
+  if (rep.repaired) {
     // Messy input, coded exactly anyway: say what the strict codec would have refused.
     std::string what = std::to_string(rep.repair_merges) + " vertex copies merged back, " +
                        std::to_string(rep.repair_flips) + " faces turned back, " +
                        std::to_string(rep.repair_stored_faces) + " faces stored as they are";
     if (rep.repair_detached_faces) what += ", " + std::to_string(rep.repair_detached_faces) + " faces cut loose";
     const std::string reason = rep.repair_reason.substr(0, rep.repair_reason.find("; "));  // not the strict advice
-    warn(in + ": not a clean manifold (" + reason + "); coded exactly as manifold pieces (format 5: " +
-         what + "); --strict refuses such input");
+    warn(in + ": not a clean manifold (" + reason + "); coded exactly as manifold pieces (format " +
+         std::to_string(rep.format) + ": " + what + "); --strict refuses such input");
   }
   return std::move(enc).value();
 }
@@ -298,7 +298,7 @@ void print_mesh_info(const std::string& path, bool json) {
     std::printf("  codec: %s: %s\n", fixable ? "messy" : "not ready",
                 mesh_failure(path, obj, enc.ok() ? Status{} : enc.status()).message.c_str());
     if (fixable)
-      std::printf("  (quadzip compress codes it exactly as manifold pieces plus edits, format 5; --strict refuses it)\n");
+      std::printf("  (quadzip compress codes it exactly as manifold pieces plus edits; --strict refuses it)\n");
   }
 }
 
@@ -317,7 +317,7 @@ void print_metadata_line(const StreamInfo& s) {
     std::printf("  OBJ metadata: %zu B (%llu object/group/material tags, %llu mtllib lines; in the container bytes)\n",
                 s.bytes_metadata, (unsigned long long)s.face_tags, (unsigned long long)s.material_libraries);
   if (s.colors) std::printf("  vertex colours: %zu B (in the container bytes)\n", s.bytes_colors);
-  if (s.format_major == 5)
+  if (s.repaired)
     std::printf("  messy input restored by %llu vertex merges, %llu face turns, %llu stored faces\n",
                 (unsigned long long)s.repair_merges, (unsigned long long)s.repair_flips,
                 (unsigned long long)s.repair_stored_faces);
@@ -466,10 +466,10 @@ int main(int argc, char** argv) {
       "included (the vt/vn tables in order of first use), and so do mtllib lines, each\n"
       "face's object, group, material and smoothing group (o, g, usemtl, s), and vertex\n"
       "colours (PLY red/green/blue, OBJ `v x y z r g b`).\n"
-      "Any polygon mesh: quads are the cheap case; triangles and n-gons need format 2 or 3.\n"
+      "Any polygon mesh: quads are the cheap case; triangles and n-gons need format 2 or later.\n"
       "Messy input (non-manifold edges or vertices, inconsistently oriented faces, faces that\n"
       "repeat a vertex) is coded exactly too, as manifold pieces plus the few edits that\n"
-      "restore it (format 5; a warning names the first problem); --strict refuses it instead,\n"
+      "restore it (a repair section; a warning names the first problem); --strict refuses it,\n"
       "naming the first offending face, edge or vertex.\n\n"
       "--method delaunay2d (format 4, thesis chapter 5) is for flat triangle meshes: a planar\n"
       "mesh (all z equal) or a 2.5D terrain / height field (TIN: triangulated in x,y, each\n"
@@ -491,9 +491,10 @@ int main(int argc, char** argv) {
   EncodeOptions opt;
   auto* c = app.add_subcommand("compress", "OBJ -> .qz");
   c->add_option("--format", opt.format,
-                "3 (default): entropy-coded connectivity and positions; 2: raw float32 positions; "
+                "6 (default): entropy-coded connectivity and positions; 3: the same with the older split tokens "
+                "(files for quadzip builds before format 6); 2: raw float32 positions; "
                 "1: the thesis's stream (4-bit opcodes, handle records, Wrap&Zip)")
-      ->check(CLI::Range(1, 3));
+      ->check(CLI::IsMember({1, 2, 3, 6}));
   unsigned threads = 0;
   c->add_option("input", in, "input OBJ or PLY (a quad-dominant polygon mesh), or a folder: every .obj and .ply "
                              "below it, in parallel, with a summary table")
@@ -518,7 +519,7 @@ int main(int argc, char** argv) {
   bool strict = false;
   c->add_flag("--strict", strict,
               "refuse messy input (non-manifold edges or vertices, inconsistent orientation, faces repeating a "
-              "vertex) naming the first offending element, instead of coding it exactly as manifold pieces (format 5)");
+              "vertex) naming the first offending element, instead of coding it exactly as manifold pieces (a repair section)");
   const std::map<std::string, Method> methods{{"polygon", Method::kPolygon}, {"delaunay2d", Method::kDelaunay2D}};
   c->add_option("--method", opt.method,
                 "polygon (default): any quad-dominant polygon mesh; delaunay2d: a planar or 2.5D "
@@ -533,7 +534,7 @@ int main(int argc, char** argv) {
   d->add_flag("-f,--force", force, "overwrite an existing output");
   auto* v = app.add_subcommand("verify", "compress and decompress in memory; exit 0 only if identical");
   v->add_option("input", in, "input OBJ")->required()->check(CLI::ExistingFile);
-  v->add_option("--format", opt.format, "format to round-trip through (1, 2 or 3)")->check(CLI::Range(1, 3));
+  v->add_option("--format", opt.format, "format to round-trip through (1, 2, 3 or 6)")->check(CLI::IsMember({1, 2, 3, 6}));
   v->add_flag("--strict", strict, "as for compress");
   v->add_option("--quantize-uv", opt.texcoord_bits, "as for compress")->check(CLI::Range(1, 30));
   v->add_option("--quantize-normal", opt.normal_bits, "as for compress")->check(CLI::Range(1, 30));

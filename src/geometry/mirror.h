@@ -1,0 +1,118 @@
+// Mirror copies (format 6; design/geometry.md, "mirror-copy mode"): on a mirror-symmetric model
+// (spot: 46 % of the vertices at 14 bits) many a vertex is the exact reflection, about a plane
+// normal to one axis, of a vertex already decoded. Such a vertex is coded as a flag and a small
+// index instead of a residual: its partner is found through the topology, as a neighbour of the
+// partners of its decoded neighbours (reflection maps edges to edges), so no global index is
+// spent. Integer domains only (quantized and decimal grids), where "exact" is exact.
+#pragma once
+
+#include <algorithm>
+#include <array>
+#include <cstdint>
+#include <unordered_map>
+#include <vector>
+
+#include "geometry/topology.h"
+
+namespace quadzip::geom {
+
+// The reflection v[axis] -> sum - v[axis]; axis < 0: off.
+struct Mirror {
+  int axis = -1;
+  int64_t sum = 0;
+};
+
+class MirrorIndex {
+ public:
+  static constexpr uint32_t kNone = 0xffffffffu;
+  // Work per vertex is bounded (a forged topology may have huge valences): at most kCorners
+  // corners of a vertex and of each partner are looked at, and at most kCandidates kept.
+  static constexpr uint32_t kCorners = 16, kCandidates = 32;
+
+  explicit MirrorIndex(Mirror m) : m_(m) {}
+
+  // Records decoded vertex r at position p (the first vertex at a position keeps it).
+  void add(uint32_t r, const int64_t* p) { ids_.emplace(Key{p[0], p[1], p[2]}, r); }
+
+  // The decoded vertex at the reflection of p, or kNone.
+  uint32_t mirror_of(const int64_t* p) const {
+    Key k{p[0], p[1], p[2]};
+    k[m_.axis] = m_.sum - k[m_.axis];
+    const auto it = ids_.find(k);
+    return it == ids_.end() ? kNone : it->second;
+  }
+
+  // Candidate partners of vertex r: decoded neighbours of the partners of r's decoded
+  // neighbours, in a fixed order without repeats.
+  const std::vector<uint32_t>& candidates(const Topology& t, const int64_t* v, uint32_t r) {
+    out_.clear();
+    const auto corners = t.corners_of(r);
+    for (uint32_t i = 0; i < corners.size() && i < kCorners; ++i) {
+      for (uint32_t nb : {t.at(t.next(corners[i])), t.at(t.prev(corners[i]))}) {
+        if (nb >= r) continue;
+        const uint32_t pn = mirror_of(v + 3 * size_t{nb});
+        if (pn == kNone) continue;
+        const auto pc = t.corners_of(pn);
+        for (uint32_t j = 0; j < pc.size() && j < kCorners; ++j) {
+          for (uint32_t m : {t.at(t.next(pc[j])), t.at(t.prev(pc[j]))}) {
+            if (m >= r || std::find(out_.begin(), out_.end(), m) != out_.end()) continue;
+            out_.push_back(m);
+            if (out_.size() == kCandidates) return out_;
+          }
+        }
+      }
+    }
+    return out_;
+  }
+
+  void reflect(const int64_t* from, int64_t* to) const {
+    for (int k = 0; k < 3; ++k) to[k] = from[k];
+    to[m_.axis] = m_.sum - from[m_.axis];
+  }
+
+ private:
+  using Key = std::array<int64_t, 3>;
+  struct Hash {
+    size_t operator()(const Key& k) const {
+      uint64_t h = uint64_t(k[0]) * 0x9E3779B97F4A7C15ull;
+      h ^= uint64_t(k[1]) + 0x632BE59BD9B4E019ull + (h << 6) + (h >> 2);
+      h ^= uint64_t(k[2]) * 0xC2B2AE3D27D4EB4Full + (h << 6) + (h >> 2);
+      return size_t(h ^ (h >> 29));
+    }
+  };
+  Mirror m_;
+  std::unordered_map<Key, uint32_t, Hash> ids_;
+  std::vector<uint32_t> out_;
+};
+
+// The encoder's choice: the bounding-box mid-plane of the axis with the most vertices whose
+// reflection is another vertex, if that is at least a tenth of them (judged on a sample of at
+// most 4096 vertices against all of them, so that the test stays cheap at scale).
+inline Mirror find_mirror(const std::vector<int64_t>& v) {
+  using Key = std::array<int64_t, 3>;
+  const size_t n = v.size() / 3;
+  Mirror best;
+  if (n < 16) return best;
+  std::vector<Key> keys(n);
+  for (size_t i = 0; i < n; ++i) keys[i] = {v[3 * i], v[3 * i + 1], v[3 * i + 2]};
+  std::sort(keys.begin(), keys.end());
+  const size_t stride = std::max<size_t>(1, n / 4096);
+  size_t samples = 0;
+  for (size_t i = 0; i < n; i += stride) ++samples;
+  size_t best_count = samples / 10;
+  for (int a = 0; a < 3; ++a) {
+    int64_t lo = v[a], hi = v[a];
+    for (size_t i = 0; i < n; ++i) lo = std::min(lo, v[3 * i + a]), hi = std::max(hi, v[3 * i + a]);
+    size_t count = 0;
+    for (size_t i = 0; i < n; i += stride) {
+      Key k{v[3 * i], v[3 * i + 1], v[3 * i + 2]};
+      if (2 * k[a] == lo + hi) continue;  // on the plane: its own reflection
+      k[a] = lo + hi - k[a];
+      count += std::binary_search(keys.begin(), keys.end(), k);
+    }
+    if (count > best_count) best_count = count, best = {a, lo + hi};
+  }
+  return best;
+}
+
+}  // namespace quadzip::geom
