@@ -44,7 +44,7 @@ int main(int argc, char** argv) {
       std::fprintf(stderr, "%s\n", obj.status().message.c_str());
       continue;
     }
-    const quadzip::Mesh& m = obj.value().mesh;
+    const quadzip::Mesh m = quadzip::bench::shape_only(obj.value().mesh);  // positions and faces only
     quadzip::EncodeReport r1, r2;
     quadzip::EncodeOptions o1, o2;
     o1.format = 1;

@@ -1,4 +1,4 @@
-// Geometry benchmark: quadzip format 3 at 14 and 11 bits and lossless, next to Draco 1.5.5 at
+// Geometry benchmark: quadzip format 6 (the default) at 14 and 11 bits and lossless, next to Draco 1.5.5 at
 // the same -qp (-cl 10, triangulated and -preserve_polygons) and xz -9 of the OBJ text; with
 // encode and decode times in-process for both codecs (best of several runs).
 // Usage: bench_geometry MESH.obj... > table.tsv
@@ -19,7 +19,7 @@ int main(int argc, char** argv) {
     const std::string path = argv[a];
     auto obj = quadzip::io::read_obj(path);
     if (!obj.ok()) continue;
-    const quadzip::Mesh& m = obj.value().mesh;
+    const quadzip::Mesh m = quadzip::bench::shape_only(obj.value().mesh);  // positions and faces only
     const std::string name = std::filesystem::path(path).stem().string();
     const double nv = double(m.vertex_count());
     for (int bits : {14, 11, 0}) {

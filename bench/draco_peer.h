@@ -83,9 +83,18 @@ inline DracoResult run_draco(const std::string& path, bool preserve_polygons, in
   return r;
 }
 
-// Draco on exactly what quadzip codes: positions and faces (no vt/vn, which Draco would code
-// as further attributes), written to a temporary OBJ.
-inline DracoResult run_draco(const quadzip::Mesh& m, bool preserve_polygons, int qp) {
+// The mesh's shape alone (positions and faces): what the connectivity and geometry benchmarks
+// compare, without texture coordinates, normals, names or colours, which both codecs would
+// code as further attributes.
+inline quadzip::Mesh shape_only(const quadzip::Mesh& m) {
+  quadzip::Mesh s;
+  s.positions = m.positions, s.face_indices = m.face_indices, s.face_offsets = m.face_offsets;
+  return s;
+}
+
+// Draco on exactly what quadzip codes: positions and faces, written to a temporary OBJ.
+inline DracoResult run_draco(const quadzip::Mesh& full, bool preserve_polygons, int qp) {
+  const quadzip::Mesh m = shape_only(full);
   const std::string tmp = (std::filesystem::temp_directory_path() / "qz_bench_positions.obj").string();
   const std::string text = quadzip::io::write_obj(m);
   if (FILE* f = std::fopen(tmp.c_str(), "wb")) {

@@ -87,11 +87,11 @@ bool code_integers(Io& io, ModeModels& m, const Topology& t, std::vector<int64_t
     if (!room_for(io, v, r, total) || (decimal && !room_for(io, raw, r, total))) return false;
     if (index) {
       // A mirror copy: a flag, then which candidate partner (no residual, no escapes).
-      const std::vector<uint32_t>& cands = index->candidates(t, v.data(), r);
+      const std::vector<uint32_t>& cands = index->candidates(t, r);
       if (!cands.empty()) {
         uint32_t want = MirrorIndex::kNone;
         if (Io::kEncoding && !(r < free.size() && free[r])) {
-          const uint32_t partner = index->mirror_of(&v[3 * size_t{r}]);
+          const uint32_t partner = index->mirror_of(v.data(), &v[3 * size_t{r}]);
           bool on = true;
           for (int k = 0; k < 3 && decimal; ++k) on = on && on_grid(raw[3 * size_t{r} + k], d);
           const auto at = std::find(cands.begin(), cands.end(), partner);
@@ -108,7 +108,7 @@ bool code_integers(Io& io, ModeModels& m, const Topology& t, std::vector<int64_t
             v[3 * size_t{r} + k] = q[k];
             if (decimal) raw[3 * size_t{r} + k] = decimal_to_float(q[k], d);
           }
-          index->add(r, &v[3 * size_t{r}]);
+          index->add(v.data(), r);
           continue;
         }
       }
@@ -140,7 +140,7 @@ bool code_integers(Io& io, ModeModels& m, const Topology& t, std::vector<int64_t
         if (!Io::kEncoding) v[3 * size_t{r} + k] = decimal_of(std::bit_cast<float>(bits), d);
       }
     }
-    if (index) index->add(r, &v[3 * size_t{r}]);
+    if (index) index->add(v.data(), r);
   }
   return true;
 }

@@ -9,7 +9,6 @@
 #include <algorithm>
 #include <array>
 #include <cstdint>
-#include <unordered_map>
 #include <vector>
 
 #include "geometry/topology.h"
@@ -29,28 +28,43 @@ class MirrorIndex {
   // corners of a vertex and of each partner are looked at, and at most kCandidates kept.
   static constexpr uint32_t kCorners = 16, kCandidates = 32;
 
-  explicit MirrorIndex(Mirror m) : m_(m) {}
+  explicit MirrorIndex(Mirror m) : m_(m), slots_(64, kNone) {}
 
-  // Records decoded vertex r at position p (the first vertex at a position keeps it).
-  void add(uint32_t r, const int64_t* p) { ids_.emplace(Key{p[0], p[1], p[2]}, r); }
+  // Records decoded vertex r (positions v, 3 per vertex; r's are set) in the position table
+  // (the first vertex at a position keeps it) and links r with the vertex at its reflection:
+  // one hash probe per vertex, so that candidates() reads partners from an array.
+  void add(const int64_t* v, uint32_t r) {
+    if (partner_.size() <= r) partner_.resize(size_t{r} + 1, kNone);
+    if (2 * (count_ + 1) > slots_.size()) grow(v);
+    const int64_t* p = v + 3 * size_t{r};
+    int64_t q[3];
+    reflect(p, q);
+    const uint32_t m = find(v, q);  // before r is in: on the plane, an earlier vertex at p
+    const bool first = insert(v, r);  // a duplicate position keeps its first vertex as owner
+    if (m != kNone) {
+      partner_[r] = m;
+      if (first) partner_[m] = r;  // r now owns m's reflection
+    } else if (q[m_.axis] == p[m_.axis]) {
+      partner_[r] = r;  // on the plane: its own reflection
+    }
+  }
 
-  // The decoded vertex at the reflection of p, or kNone.
-  uint32_t mirror_of(const int64_t* p) const {
-    Key k{p[0], p[1], p[2]};
-    k[m_.axis] = m_.sum - k[m_.axis];
-    const auto it = ids_.find(k);
-    return it == ids_.end() ? kNone : it->second;
+  // The decoded vertex at the reflection of p (the position of a vertex not yet added), or kNone.
+  uint32_t mirror_of(const int64_t* v, const int64_t* p) const {
+    int64_t q[3];
+    reflect(p, q);
+    return find(v, q);
   }
 
   // Candidate partners of vertex r: decoded neighbours of the partners of r's decoded
   // neighbours, in a fixed order without repeats.
-  const std::vector<uint32_t>& candidates(const Topology& t, const int64_t* v, uint32_t r) {
+  const std::vector<uint32_t>& candidates(const Topology& t, uint32_t r) {
     out_.clear();
     const auto corners = t.corners_of(r);
     for (uint32_t i = 0; i < corners.size() && i < kCorners; ++i) {
       for (uint32_t nb : {t.at(t.next(corners[i])), t.at(t.prev(corners[i]))}) {
         if (nb >= r) continue;
-        const uint32_t pn = mirror_of(v + 3 * size_t{nb});
+        const uint32_t pn = partner_[nb];
         if (pn == kNone) continue;
         const auto pc = t.corners_of(pn);
         for (uint32_t j = 0; j < pc.size() && j < kCorners; ++j) {
@@ -71,17 +85,47 @@ class MirrorIndex {
   }
 
  private:
-  using Key = std::array<int64_t, 3>;
-  struct Hash {
-    size_t operator()(const Key& k) const {
-      uint64_t h = uint64_t(k[0]) * 0x9E3779B97F4A7C15ull;
-      h ^= uint64_t(k[1]) + 0x632BE59BD9B4E019ull + (h << 6) + (h >> 2);
-      h ^= uint64_t(k[2]) * 0xC2B2AE3D27D4EB4Full + (h << 6) + (h >> 2);
-      return size_t(h ^ (h >> 29));
+  // Open addressing over vertex ids, compared by their positions (linear probing).
+  static uint64_t hash(const int64_t* p) {
+    uint64_t h = uint64_t(p[0]) * 0x9E3779B97F4A7C15ull;
+    h = (h ^ (h >> 31) ^ uint64_t(p[1])) * 0xC2B2AE3D27D4EB4Full;
+    h = (h ^ (h >> 29) ^ uint64_t(p[2])) * 0x165667B19E3779F9ull;
+    return h ^ (h >> 32);
+  }
+  uint32_t find(const int64_t* v, const int64_t* p) const {
+    const size_t mask = slots_.size() - 1;
+    for (size_t i = hash(p) & mask;; i = (i + 1) & mask) {
+      const uint32_t id = slots_[i];
+      if (id == kNone) return kNone;
+      const int64_t* x = v + 3 * size_t{id};
+      if (x[0] == p[0] && x[1] == p[1] && x[2] == p[2]) return id;
     }
-  };
+  }
+  bool insert(const int64_t* v, uint32_t r) {
+    const int64_t* p = v + 3 * size_t{r};
+    const size_t mask = slots_.size() - 1;
+    for (size_t i = hash(p) & mask;; i = (i + 1) & mask) {
+      const uint32_t id = slots_[i];
+      if (id == kNone) {
+        slots_[i] = r;
+        ++count_;
+        return true;
+      }
+      const int64_t* x = v + 3 * size_t{id};
+      if (x[0] == p[0] && x[1] == p[1] && x[2] == p[2]) return false;
+    }
+  }
+  void grow(const int64_t* v) {
+    std::vector<uint32_t> old(2 * slots_.size(), kNone);
+    old.swap(slots_);
+    count_ = 0;
+    for (uint32_t id : old)
+      if (id != kNone) insert(v, id);
+  }
+
   Mirror m_;
-  std::unordered_map<Key, uint32_t, Hash> ids_;
+  std::vector<uint32_t> slots_, partner_;
+  size_t count_ = 0;
   std::vector<uint32_t> out_;
 };
 
