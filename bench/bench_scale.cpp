@@ -1,0 +1,271 @@
+// Speed and memory at scale (issue 8): in-process encode and decode of large quad meshes by
+// quadzip (default format, 14-bit positions), Draco 1.5.5 (-cl 7 and -cl 10, 14 bits, on the
+// fan-triangulated mesh built in memory) and meshoptimizer 0.18 (vertex cache and fetch
+// optimisation, 16-bit quantized positions at 14 bits, index + vertex codecs, and the same
+// followed by zstd -19), side by side in one run. Peak memory is the heap's high-water mark
+// above its level at the start of the operation, from a counting operator new (what Draco,
+// meshoptimizer and quadzip allocate; zstd's malloc is not counted).
+//
+// Usage: bench_scale [--runs N] [--peers-up-to F] SPEC...
+//   SPEC: irrtorus:M:N (6MN quads, made in process, shuffled), FILE.obj, quadify1:FILE.obj or
+//   quadify2:FILE.obj (the file quadified once or twice). Peers run only on meshes of at most F
+//   quads (default 5,000,000). Output: one TSV line per mesh and codec.
+//   --decode-loop K: encode each mesh once, then only decode it K times (for a profiler).
+#include <draco/compression/decode.h>
+#include <draco/compression/encode.h>
+#include <draco/mesh/mesh.h>
+#include <meshoptimizer.h>
+#include <zstd.h>
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <filesystem>
+#include <new>
+#include <string>
+#include <vector>
+
+#include "obj.h"
+#include "scale_meshes.h"
+
+// ---- a counting heap: current and peak bytes of everything allocated through operator new ----
+namespace {
+std::atomic<size_t> g_current{0}, g_peak{0};
+constexpr size_t kHeader = 16;  // keeps max_align_t alignment
+void* counted_alloc(size_t n) {
+  void* p = std::malloc(n + kHeader);
+  if (!p) throw std::bad_alloc();
+  *static_cast<size_t*>(p) = n;
+  const size_t now = g_current += n;
+  size_t peak = g_peak.load();
+  while (now > peak && !g_peak.compare_exchange_weak(peak, now)) {}
+  return static_cast<char*>(p) + kHeader;
+}
+void counted_free(void* q) {
+  if (!q) return;
+  void* p = static_cast<char*>(q) - kHeader;
+  g_current -= *static_cast<size_t*>(p);
+  std::free(p);
+}
+}  // namespace
+void* operator new(size_t n) { return counted_alloc(n); }
+void* operator new[](size_t n) { return counted_alloc(n); }
+void operator delete(void* p) noexcept { counted_free(p); }
+void operator delete[](void* p) noexcept { counted_free(p); }
+void operator delete(void* p, size_t) noexcept { counted_free(p); }
+void operator delete[](void* p, size_t) noexcept { counted_free(p); }
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+using quadzip::Mesh;
+
+struct Timing {
+  double min_ms = 0, median_ms = 0;
+  size_t peak_bytes = 0;  // the largest high-water mark over the runs
+};
+
+// Runs f `runs` times: min and median wall time, heap high-water mark above the start.
+template <class F>
+Timing measure(int runs, F&& f) {
+  std::vector<double> t;
+  size_t peak = 0;
+  for (int i = 0; i < runs; ++i) {
+    const size_t base = g_current.load();
+    g_peak = base;
+    const auto t0 = Clock::now();
+    f();
+    t.push_back(std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
+    peak = std::max(peak, g_peak.load() - base);
+  }
+  std::sort(t.begin(), t.end());
+  return {t.front(), t[t.size() / 2], peak};
+}
+
+struct Row {
+  std::string codec;
+  size_t bytes = 0;
+  Timing enc, dec;
+};
+
+Row run_quadzip(const Mesh& m, int runs) {
+  Row r{"quadzip -q14", 0, {}, {}};
+  quadzip::EncodeOptions opt;
+  opt.quantization_bits = 14;
+  std::vector<uint8_t> out;
+  r.enc = measure(runs, [&] {
+    auto e = quadzip::encode(m, opt);
+    if (!e.ok()) std::fprintf(stderr, "quadzip: %s\n", e.status().message.c_str()), std::exit(1);
+    out = std::move(e).value();
+  });
+  r.bytes = out.size();
+  r.dec = measure(runs, [&] {
+    auto d = quadzip::decode(out);
+    if (!d.ok() || d.value().face_count() != m.face_count()) std::fprintf(stderr, "quadzip decode failed\n"), std::exit(1);
+  });
+  return r;
+}
+
+// The mesh as Draco holds a loaded OBJ: one point per vertex, each quad as two triangles.
+std::unique_ptr<draco::Mesh> to_draco(const Mesh& m) {
+  auto d = std::make_unique<draco::Mesh>();
+  const uint32_t nv = uint32_t(m.vertex_count());
+  d->set_num_points(nv);
+  draco::GeometryAttribute ga;
+  ga.Init(draco::GeometryAttribute::POSITION, nullptr, 3, draco::DT_FLOAT32, false, 12, 0);
+  const int att = d->AddAttribute(ga, true, nv);
+  for (uint32_t v = 0; v < nv; ++v)
+    d->attribute(att)->SetAttributeValue(draco::AttributeValueIndex(v), &m.positions[3 * size_t{v}]);
+  for (size_t f = 0; f < m.face_count(); ++f) {
+    const auto c = m.face(f);
+    for (size_t k = 1; k + 1 < c.size(); ++k)
+      d->AddFace({draco::PointIndex(c[0]), draco::PointIndex(c[k]), draco::PointIndex(c[k + 1])});
+  }
+  return d;
+}
+
+Row run_draco(const draco::Mesh& dm, int level, int runs) {
+  Row r{"draco -cl " + std::to_string(level), 0, {}, {}};
+  draco::EncoderBuffer buf;
+  r.enc = measure(runs, [&] {
+    draco::Encoder enc;
+    enc.SetSpeedOptions(10 - level, 10 - level);
+    enc.SetAttributeQuantization(draco::GeometryAttribute::POSITION, 14);
+    buf.Clear();
+    if (!enc.EncodeMeshToBuffer(dm, &buf).ok()) std::fprintf(stderr, "draco encode failed\n"), std::exit(1);
+  });
+  r.bytes = buf.size();
+  r.dec = measure(runs, [&] {
+    draco::DecoderBuffer in;
+    in.Init(buf.data(), buf.size());
+    draco::Decoder dec;
+    auto out = dec.DecodeMeshFromBuffer(&in);
+    if (!out.ok()) std::fprintf(stderr, "draco decode failed\n"), std::exit(1);
+  });
+  return r;
+}
+
+// meshoptimizer's recommended pipeline for compression: reorder for the vertex cache and
+// fetch, quantize positions to 14 bits in 16-bit lanes (8-byte vertices), then the index and
+// vertex codecs; "+zstd" compresses both with zstd -19 as well.
+std::vector<Row> run_meshopt(const Mesh& m, int runs) {
+  const size_t nv = m.vertex_count();
+  std::vector<uint32_t> tri;
+  tri.reserve(6 * m.face_count());
+  for (size_t f = 0; f < m.face_count(); ++f) {
+    const auto c = m.face(f);
+    for (size_t k = 1; k + 1 < c.size(); ++k) tri.insert(tri.end(), {c[0], c[k], c[k + 1]});
+  }
+  float lo[3] = {1e30f, 1e30f, 1e30f}, hi[3] = {-1e30f, -1e30f, -1e30f};
+  for (size_t i = 0; i < 3 * nv; ++i) lo[i % 3] = std::min(lo[i % 3], m.positions[i]), hi[i % 3] = std::max(hi[i % 3], m.positions[i]);
+  const float extent = std::max({hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2], 1e-30f});
+  std::vector<uint8_t> vbuf, ibuf, zv, zi;
+  size_t out_vertices = 0;
+  Row plain{"meshopt", 0, {}, {}}, packed{"meshopt+zstd", 0, {}, {}};
+  plain.enc = measure(runs, [&] {
+    std::vector<uint32_t> idx(tri.size());
+    meshopt_optimizeVertexCache(idx.data(), tri.data(), tri.size(), nv);
+    std::vector<uint32_t> remap(nv);
+    out_vertices = meshopt_optimizeVertexFetchRemap(remap.data(), idx.data(), idx.size(), nv);
+    meshopt_remapIndexBuffer(idx.data(), idx.data(), idx.size(), remap.data());
+    std::vector<uint16_t> q(4 * out_vertices, 0);
+    for (size_t v = 0; v < nv; ++v)
+      if (remap[v] != ~0u)
+        for (int k = 0; k < 3; ++k)
+          q[4 * size_t{remap[v]} + k] = uint16_t((m.positions[3 * v + k] - lo[k]) / extent * 16383.0f + 0.5f);
+    vbuf.resize(meshopt_encodeVertexBufferBound(out_vertices, 8));
+    vbuf.resize(meshopt_encodeVertexBuffer(vbuf.data(), vbuf.size(), q.data(), out_vertices, 8));
+    ibuf.resize(meshopt_encodeIndexBufferBound(idx.size(), out_vertices));
+    ibuf.resize(meshopt_encodeIndexBuffer(ibuf.data(), ibuf.size(), idx.data(), idx.size()));
+  });
+  plain.bytes = vbuf.size() + ibuf.size();
+  auto zstd = [](const std::vector<uint8_t>& in, std::vector<uint8_t>& out) {
+    out.resize(ZSTD_compressBound(in.size()));
+    out.resize(ZSTD_compress(out.data(), out.size(), in.data(), in.size(), 19));
+  };
+  packed.enc = plain.enc;
+  const auto zt = measure(1, [&] { zstd(vbuf, zv), zstd(ibuf, zi); });
+  packed.enc.min_ms += zt.min_ms, packed.enc.median_ms += zt.min_ms;
+  packed.bytes = zv.size() + zi.size();
+  auto decode = [&](const uint8_t* v, size_t vn, const uint8_t* i, size_t in) {
+    std::vector<uint16_t> q(4 * out_vertices);
+    std::vector<uint32_t> idx(tri.size());
+    if (meshopt_decodeVertexBuffer(q.data(), out_vertices, 8, v, vn) != 0 ||
+        meshopt_decodeIndexBuffer(idx.data(), idx.size(), i, in) != 0)
+      std::fprintf(stderr, "meshopt decode failed\n"), std::exit(1);
+  };
+  plain.dec = measure(runs, [&] { decode(vbuf.data(), vbuf.size(), ibuf.data(), ibuf.size()); });
+  packed.dec = measure(runs, [&] {
+    std::vector<uint8_t> v(vbuf.size()), i(ibuf.size());
+    ZSTD_decompress(v.data(), v.size(), zv.data(), zv.size());
+    ZSTD_decompress(i.data(), i.size(), zi.data(), zi.size());
+    decode(v.data(), v.size(), i.data(), i.size());
+  });
+  return {plain, packed};
+}
+
+Mesh load(const std::string& spec, std::string& name) {
+  if (spec.rfind("irrtorus:", 0) == 0) {
+    unsigned M = 0, N = 0;
+    std::sscanf(spec.c_str() + 9, "%u:%u", &M, &N);
+    name = "irrtorus_" + std::to_string(M) + "x" + std::to_string(N);
+    return quadzip::bench::irregular_torus(M, N);
+  }
+  int times = 0;
+  std::string path = spec;
+  if (spec.rfind("quadify1:", 0) == 0) times = 1, path = spec.substr(9);
+  if (spec.rfind("quadify2:", 0) == 0) times = 2, path = spec.substr(9);
+  auto obj = quadzip::io::read_obj(path);
+  if (!obj.ok()) std::fprintf(stderr, "%s\n", obj.status().message.c_str()), std::exit(1);
+  Mesh m;
+  m.positions = obj.value().mesh.positions, m.face_indices = obj.value().mesh.face_indices;
+  m.face_offsets = obj.value().mesh.face_offsets;
+  for (int i = 0; i < times; ++i) m = quadzip::quadify(m).value();
+  name = std::filesystem::path(path).stem().string() + (times ? "_quadified" + std::to_string(times) : "");
+  return m;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  int runs = 3, decode_loop = 0;
+  size_t peers_up_to = 5000000;
+  std::vector<std::string> specs;
+  for (int a = 1; a < argc; ++a) {
+    const std::string s = argv[a];
+    if (s == "--runs" && a + 1 < argc) runs = std::atoi(argv[++a]);
+    else if (s == "--peers-up-to" && a + 1 < argc) peers_up_to = std::strtoull(argv[++a], nullptr, 10);
+    else if (s == "--decode-loop" && a + 1 < argc) decode_loop = std::atoi(argv[++a]);
+    else specs.push_back(s);
+  }
+  std::printf("mesh\tV\tF\tcodec\tbytes\tencode_ms_min\tencode_ms_median\tdecode_ms_min\tdecode_ms_median\t"
+              "decode_Mfaces_s\tencode_peak_MB\tdecode_peak_MB\tmesh_arrays_MB\n");
+  for (const std::string& spec : specs) {
+    std::string name;
+    const Mesh m = load(spec, name);
+    if (decode_loop) {
+      quadzip::EncodeOptions opt;
+      opt.quantization_bits = 14;
+      const std::vector<uint8_t> qz = quadzip::encode(m, opt).value();
+      for (int i = 0; i < decode_loop; ++i) (void)quadzip::decode(qz);
+      continue;
+    }
+    const double arrays = double(m.positions.size() * 4 + m.face_indices.size() * 4);
+    std::vector<Row> rows = {run_quadzip(m, runs)};
+    if (m.face_count() <= peers_up_to) {
+      const auto dm = to_draco(m);
+      rows.push_back(run_draco(*dm, 7, runs));
+      rows.push_back(run_draco(*dm, 10, runs));
+      for (Row& r : run_meshopt(m, runs)) rows.push_back(r);
+    }
+    for (const Row& r : rows)
+      std::printf("%s\t%zu\t%zu\t%s\t%zu\t%.1f\t%.1f\t%.1f\t%.1f\t%.2f\t%.1f\t%.1f\t%.1f\n", name.c_str(),
+                  m.vertex_count(), m.face_count(), r.codec.c_str(), r.bytes, r.enc.min_ms, r.enc.median_ms,
+                  r.dec.min_ms, r.dec.median_ms, double(m.face_count()) / (r.dec.min_ms * 1e3),
+                  double(r.enc.peak_bytes) / 1e6, double(r.dec.peak_bytes) / 1e6, arrays / 1e6);
+    std::fflush(stdout);
+  }
+}
