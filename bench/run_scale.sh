@@ -15,19 +15,24 @@ if ! dpkg -s libdraco-dev libmeshoptimizer-dev libzstd-dev >/dev/null 2>&1; then
 fi
 cmake -S . -B build-bench -DCMAKE_BUILD_TYPE=Release -DQZ_BUILD_BENCH=ON -DQZ_BUILD_TESTS=OFF >/dev/null
 cmake --build build-bench -j"$(nproc)" --target bench_scale >/dev/null
+# SCALE_TSV=FILE: format an earlier run's output instead of running again.
+tsv=${SCALE_TSV:-}
+if [ -z "$tsv" ]; then
 tsv=$(mktemp)
 ./build-bench/bench/bench_scale --runs 5 --peers-up-to "$peers" irrtorus:40:40 irrtorus:130:130 \
   "quadify1:$corpus/igl_face.obj" "quadify1:$corpus/alec_nefertiti.obj" "quadify2:$corpus/igl_face.obj" > "$tsv"
 ./build-bench/bench/bench_scale --runs 3 --peers-up-to "$peers" irrtorus:408:408 \
   "quadify2:$corpus/alec_nefertiti.obj" | tail -n +2 >> "$tsv"
 ./build-bench/bench/bench_scale --runs 1 --peers-up-to "$peers" irrtorus:913:913 "irrtorus:$big" | tail -n +2 >> "$tsv"
-python3 - "$tsv" "$0 $*" > docs/BENCHMARKS_SCALE.md <<'PY'
+fi
+mem=$(free -g | awk '/Mem:/ {print $2}')
+python3 - "$tsv" "$0 $*" "$mem" > docs/BENCHMARKS_SCALE.md <<'PY'
 import sys, subprocess, statistics
 rows = [l.rstrip("\n").split("\t") for l in open(sys.argv[1])][1:]
 cpu = next((l.split(":", 1)[1].strip() for l in open("/proc/cpuinfo") if l.startswith("model name")), "?")
 print("# Benchmarks: speed and memory at scale\n")
 print(f"Made by `bash {sys.argv[2].strip()}` on {cpu}, {subprocess.getoutput('nproc')} cores, "
-      f"{subprocess.getoutput('free -g | awk \"/Mem:/ {print \\$2}\"')} GiB (a shared machine: timings are noisy; "
+      f"{sys.argv[3]} GiB (a shared machine: timings are noisy; "
       "compare ratios within one run). All in process (`bench/bench_scale.cpp`), 14-bit positions, "
       "no OBJ text: quadzip's default format; Draco 1.5.5 on the fan-triangulated mesh (its OBJ "
       "loader's triangles; `-preserve_polygons` only adds bytes); meshoptimizer 0.18 after vertex "

@@ -197,8 +197,8 @@ TEST(Geometry, MirrorCopiesShrinkSymmetricMeshes) {
     const double tol = bits ? r6.max_error * 1.0001 + 1e-6 : 0;
     EXPECT_FALSE(io::compare_roundtrip(m, d6.value(), r6, tol).has_value()) << bits;
     // The second vertex of each mirror pair to be decoded next to decoded pairs is a copy
-    // (about a quarter less here: 764 vs 1,003 B lossless; spot 40 % less).
-    EXPECT_LT(double(r6.bytes_geometry), 0.85 * double(r3.bytes_geometry)) << bits << ": " << r6.bytes_geometry << " vs " << r3.bytes_geometry;
+    // (a sixth to a quarter less here; spot 41 % less).
+    EXPECT_LT(double(r6.bytes_geometry), 0.90 * double(r3.bytes_geometry)) << bits << ": " << r6.bytes_geometry << " vs " << r3.bytes_geometry;
   }
   // A mesh without symmetry pays one byte for the mirror field, nothing more.
   Mesh plain = qt::relabel(rng, qt::torus_grid(9, 7));

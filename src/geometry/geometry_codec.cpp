@@ -219,7 +219,7 @@ void put_mirror(core::ByteWriter& out, Mirror m) {
 }
 
 // The integer modes' coded data, with the mirror copies of format 6 when they pay: the
-// encoder codes with and without them and keeps the smaller.
+// encoder codes with and without them and keeps the copies if at least 1 % smaller.
 template <class Header>
 std::vector<uint8_t> encode_integers(bool format6, Header header, const Topology& t, std::vector<int64_t>& v,
                                      bool decimal, uint32_t d, std::span<const float> p, int64_t lo, int64_t hi,
@@ -237,7 +237,8 @@ std::vector<uint8_t> encode_integers(bool format6, Header header, const Topology
     EncodeIo io;
     code_integers(io, *models, t, copy, decimal, d, raw, lo, hi, free, m);
     put_coded(out, io);
-    if (best.empty() || out.size() < best.size()) best = std::move(out.buffer());
+    // Copies cost decode time (a hash probe or two per vertex): kept only when 1 % smaller.
+    if (best.empty() || 100 * out.size() < 99 * best.size()) best = std::move(out.buffer());
   }
   return best;
 }

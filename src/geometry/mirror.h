@@ -2,8 +2,7 @@
 // (spot: 46 % of the vertices at 14 bits) many a vertex is the exact reflection, about a plane
 // normal to one axis, of a vertex already decoded. Such a vertex is coded as a flag and a small
 // index instead of a residual: its partner is found through the topology, as a neighbour of the
-// partners of its decoded neighbours (reflection maps edges to edges), so no global index is
-// spent. Integer domains only (quantized and decimal grids), where "exact" is exact.
+// partner of a decoded neighbour (reflection maps edges to edges), so no global index is spent. Integer domains only (quantized and decimal grids), where "exact" is exact.
 #pragma once
 
 #include <algorithm>
@@ -30,23 +29,21 @@ class MirrorIndex {
 
   explicit MirrorIndex(Mirror m) : m_(m), slots_(64, kNone) {}
 
-  // Records decoded vertex r (positions v, 3 per vertex; r's are set) in the position table
-  // (the first vertex at a position keeps it) and links r with the vertex at its reflection:
-  // one hash probe per vertex, so that candidates() reads partners from an array.
+  // Records decoded vertex r (positions v, 3 per vertex; r's are set): the first vertex at a
+  // position owns it; r is linked with the owner at its reflection (two hash probes per vertex,
+  // so that candidates() reads partners from arrays).
   void add(const int64_t* v, uint32_t r) {
-    if (partner_.size() <= r) partner_.resize(size_t{r} + 1, kNone);
+    if (partner_.size() <= r) partner_.resize(size_t{r} + 1, kNone), owner_.resize(size_t{r} + 1, kNone);
     if (2 * (count_ + 1) > slots_.size()) grow(v);
-    const int64_t* p = v + 3 * size_t{r};
+    const uint32_t owner = insert(v, r);
+    owner_[r] = owner;
+    if (owner != r) return;  // a repeated position shares its owner's partner
     int64_t q[3];
-    reflect(p, q);
-    const uint32_t m = find(v, q);  // before r is in: on the plane, an earlier vertex at p
-    const bool first = insert(v, r);  // a duplicate position keeps its first vertex as owner
-    if (m != kNone) {
-      partner_[r] = m;
-      if (first) partner_[m] = r;  // r now owns m's reflection
-    } else if (q[m_.axis] == p[m_.axis]) {
-      partner_[r] = r;  // on the plane: its own reflection
-    }
+    reflect(v + 3 * size_t{r}, q);
+    const uint32_t m = find(v, q);  // r itself when r lies on the plane
+    if (m == kNone) return;
+    partner_[r] = m;
+    partner_[m] = r;  // r is the first vertex at m's reflection
   }
 
   // The decoded vertex at the reflection of p (the position of a vertex not yet added), or kNone.
@@ -56,15 +53,19 @@ class MirrorIndex {
     return find(v, q);
   }
 
-  // Candidate partners of vertex r: decoded neighbours of the partners of r's decoded
-  // neighbours, in a fixed order without repeats.
+  // Candidate partners of vertex r: the decoded neighbours, in a fixed order without repeats,
+  // of the partner of r's first decoded neighbour (in corner order) whose partner has any.
+  // One neighbourhood holds the true partner wherever the connectivity is symmetric too, in
+  // fewer candidates: spot 4,662 B instead of 4,712 with every neighbour's partner, beast
+  // 44,819 instead of 45,027 (a shuffled synthetic plate loses: 966 instead of 894 B, since
+  // the count, the flag's context, says less there); decoding is about 4 % faster.
   const std::vector<uint32_t>& candidates(const Topology& t, uint32_t r) {
     out_.clear();
     const auto corners = t.corners_of(r);
     for (uint32_t i = 0; i < corners.size() && i < kCorners; ++i) {
       for (uint32_t nb : {t.at(t.next(corners[i])), t.at(t.prev(corners[i]))}) {
         if (nb >= r) continue;
-        const uint32_t pn = partner_[nb];
+        const uint32_t pn = partner_[owner_[nb]];
         if (pn == kNone) continue;
         const auto pc = t.corners_of(pn);
         for (uint32_t j = 0; j < pc.size() && j < kCorners; ++j) {
@@ -74,6 +75,7 @@ class MirrorIndex {
             if (out_.size() == kCandidates) return out_;
           }
         }
+        if (!out_.empty()) return out_;  // one partner's neighbourhood suffices
       }
     }
     return out_;
@@ -101,7 +103,8 @@ class MirrorIndex {
       if (x[0] == p[0] && x[1] == p[1] && x[2] == p[2]) return id;
     }
   }
-  bool insert(const int64_t* v, uint32_t r) {
+  // Inserts r unless its position is taken; returns the position's owner.
+  uint32_t insert(const int64_t* v, uint32_t r) {
     const int64_t* p = v + 3 * size_t{r};
     const size_t mask = slots_.size() - 1;
     for (size_t i = hash(p) & mask;; i = (i + 1) & mask) {
@@ -109,10 +112,10 @@ class MirrorIndex {
       if (id == kNone) {
         slots_[i] = r;
         ++count_;
-        return true;
+        return r;
       }
       const int64_t* x = v + 3 * size_t{id};
-      if (x[0] == p[0] && x[1] == p[1] && x[2] == p[2]) return false;
+      if (x[0] == p[0] && x[1] == p[1] && x[2] == p[2]) return id;
     }
   }
   void grow(const int64_t* v) {
@@ -124,7 +127,7 @@ class MirrorIndex {
   }
 
   Mirror m_;
-  std::vector<uint32_t> slots_, partner_;
+  std::vector<uint32_t> slots_, partner_, owner_;
   size_t count_ = 0;
   std::vector<uint32_t> out_;
 };
