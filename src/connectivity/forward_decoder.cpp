@@ -70,11 +70,18 @@ Result<ForwardDecoded> decode_connectivity_v2(std::span<const uint8_t> section, 
   QZ_TRY_ASSIGN(h, parse_header(section, format6));
   auto corrupt = [](const char* why) { return make_error(Error::kCorrupt, why); };
   ForwardState s;
-  // A reservation from the counts is capped (format 3 does not back nv with 12 bytes per
-  // vertex); beyond it, vectors grow with what is really decoded.
-  const uint64_t faces_hint =
-      std::min<uint64_t>({uint64_t{h.nq} + h.np + h.nh, 2ull * h.nv + 64, uint64_t{1} << 20});
-  s.reserve(4 * faces_hint, std::min<uint64_t>(h.nv, 4 * faces_hint + 64), faces_hint);
+  // Reservations from the counts, which a forged header may inflate: at most what 2^20 faces,
+  // or 16 faces per coded byte, would need (regular meshes code more per byte; their vectors
+  // then grow with what is really decoded). Real half-edges are 4Q + PC; hole half-edges twin
+  // some of them, a few percent on scans (1/64 is allowed for).
+  const uint64_t evidence = std::max<uint64_t>(uint64_t{1} << 20, 16ull * h.coded.size());
+  const uint64_t all_faces = uint64_t{h.nq} + h.np + h.nh;
+  const uint64_t faces_hint = std::min<uint64_t>({all_faces, 2ull * h.nv + 64, evidence});
+  const uint64_t real_edges_declared = 4ull * h.nq + h.polygon_corners;
+  const uint64_t edges_hint =
+      faces_hint == all_faces ? std::min(real_edges_declared + real_edges_declared / 64 + 64, 4 * evidence)
+                              : 4 * faces_hint;
+  s.reserve(edges_hint, std::min<uint64_t>(h.nv, edges_hint + 64), faces_hint);
   auto models = std::make_unique<ForwardModels>();
   DecodeIo io(h.coded);
   double costs[kCostKinds] = {};
