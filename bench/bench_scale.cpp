@@ -4,7 +4,8 @@
 // optimisation, 16-bit quantized positions at 14 bits, index + vertex codecs, and the same
 // followed by zstd -19), side by side in one run. Peak memory is the heap's high-water mark
 // above its level at the start of the operation, from a counting operator new (what Draco,
-// meshoptimizer and quadzip allocate; zstd's malloc is not counted).
+// meshoptimizer and quadzip allocate; zstd's malloc is not counted). Like the CLI, the process
+// asks glibc for transparent huge pages (QUADZIP_NO_HUGE_PAGES=1: not), for every codec alike.
 //
 // Usage: bench_scale [--runs N] [--peers-up-to F] SPEC...
 //   SPEC: irrtorus:M:N (6MN quads, made in process, shuffled), FILE.obj, quadify1:FILE.obj or
@@ -28,6 +29,7 @@
 #include <string>
 #include <vector>
 
+#include "../tools/quadzip/huge_pages.h"
 #include "obj.h"
 #include "scale_meshes.h"
 
@@ -231,6 +233,7 @@ Mesh load(const std::string& spec, std::string& name) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  quadzip::cli::use_huge_pages(argv);  // as the CLI does; every codec here shares the allocator
   int runs = 3, decode_loop = 0;
   size_t peers_up_to = 5000000;
   std::vector<std::string> specs;

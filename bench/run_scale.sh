@@ -37,7 +37,7 @@ print(f"Made by `bash {sys.argv[2].strip()}` on {cpu}, {subprocess.getoutput('np
       "no OBJ text: quadzip's default format; Draco 1.5.5 on the fan-triangulated mesh (its OBJ "
       "loader's triangles; `-preserve_polygons` only adds bytes); meshoptimizer 0.18 after vertex "
       "cache and fetch optimisation, positions in 16-bit lanes, index + vertex codecs, and the same "
-      "under zstd -19. Times: min and median over the runs (5 below 1M quads, 3 at 1M, 1 above). "
+      "under zstd -19. The process asks glibc for transparent huge pages, as the CLI does (all codecs share it). Times: min and median over the runs (5 below 1M quads, 3 at 1M, 1 above). "
       "Peak: heap high-water mark above the level before the call (counting operator new; zstd's "
       "own malloc is not counted), and the mesh's own arrays (float positions + uint32 corners). "
       "Tori: `irrtorus M N` of `gen_quads.py` rebuilt in process (random diagonals, 3 quads per "
@@ -58,4 +58,43 @@ for name, c in by.items():
           f"{f(q[4], mz[4] if mz else None)} | {f(q[7], mo[7] if mo else None)} | {f(q[11], q[12])} | {f(q[10], q[12])} | "
           f"{1e6 * float(q[7]) / float(q[2]):.0f} |")
 PY
+# Whole process, OBJ in and out: a 1M-quad irregular torus from gen_quads.py, 14-bit positions.
+obj=$(mktemp --suffix=.obj)
+python3 "$corpus/../tools/gen_quads.py" irrtorus 408 408 --jitter 0.2 --shuffle -o "$obj" 2>/dev/null
+qz=./build/quadzip
+[ -x "$qz" ] || { cmake -S . -B build -DCMAKE_BUILD_TYPE=Release >/dev/null && cmake --build build -j"$(nproc)" --target quadzip_cli >/dev/null; }
+wall() { /usr/bin/time -f "%e %S" "$@" 2>&1 >/dev/null | tail -1; }
+{
+  echo
+  echo "## Whole process: OBJ in, OBJ out (1M quads)"
+  echo
+  echo "\`gen_quads.py irrtorus 408 408 --jitter 0.2 --shuffle\` ($(du -m "$obj" | cut -f1) MB of OBJ, 998,784 quads); quadzip"
+  echo "\`compress -q 14\` / \`decompress\` against \`draco_encoder -qp 14 -cl 7\` / \`draco_decoder\`, wall and"
+  echo "system seconds of 3 runs each (min / median). The quadzip CLI asks glibc for transparent huge"
+  echo "pages (\`tools/quadzip/huge_pages.h\`); \`QUADZIP_NO_HUGE_PAGES=1\` is the row without."
+  echo
+  echo "| command | wall s min / median | system s median |"
+  echo "|---|---|---|"
+  for cmd in "qz_c" "qz_c_nohp" "draco_c" "qz_d" "qz_d_nohp" "draco_d"; do
+    out=()
+    for i in 1 2 3; do
+      case $cmd in
+        qz_c) out+=("$(wall $qz -q compress -f -q 14 "$obj" -o /tmp/qz_scale.qz)") ;;
+        qz_c_nohp) out+=("$(QUADZIP_NO_HUGE_PAGES=1 wall $qz -q compress -f -q 14 "$obj" -o /tmp/qz_scale.qz)") ;;
+        draco_c) out+=("$(wall draco_encoder -i "$obj" -o /tmp/qz_scale.drc -qp 14 -cl 7)") ;;
+        qz_d) out+=("$(wall $qz -q decompress -f /tmp/qz_scale.qz -o /tmp/qz_scale_back.obj)") ;;
+        qz_d_nohp) out+=("$(QUADZIP_NO_HUGE_PAGES=1 wall $qz -q decompress -f /tmp/qz_scale.qz -o /tmp/qz_scale_back.obj)") ;;
+        draco_d) out+=("$(wall draco_decoder -i /tmp/qz_scale.drc -o /tmp/qz_scale_back_d.obj)") ;;
+      esac
+    done
+    printf '%s\n' "${out[@]}" | sort -n | awk -v name="$cmd" '{w[NR]=$1; s[NR]=$2} END {
+      label["qz_c"]="quadzip compress -q 14"; label["qz_c_nohp"]="quadzip compress -q 14, QUADZIP_NO_HUGE_PAGES=1";
+      label["draco_c"]="draco_encoder -qp 14 -cl 7"; label["qz_d"]="quadzip decompress";
+      label["qz_d_nohp"]="quadzip decompress, QUADZIP_NO_HUGE_PAGES=1"; label["draco_d"]="draco_decoder";
+      printf "| %s | %.2f / %.2f | %.2f |\n", label[name], w[1], w[2], s[2] }'
+  done
+  echo
+  echo "Sizes: quadzip $(stat -c %s /tmp/qz_scale.qz) B, Draco $(stat -c %s /tmp/qz_scale.drc) B."
+} >> docs/BENCHMARKS_SCALE.md
+rm -f "$obj" /tmp/qz_scale.qz /tmp/qz_scale.drc /tmp/qz_scale_back.obj /tmp/qz_scale_back_d.obj
 echo "wrote docs/BENCHMARKS_SCALE.md"

@@ -120,6 +120,9 @@ check "info --json keys" bash -c "'$QZ' info --json '$W/ex.qz' | python3 -c 'imp
 gen cube 1 -o "$W/c1.obj"
 check "export-thesis cube codes" bash -c "'$QZ' -q export-thesis '$W/c1.obj' '$W/th' && test \"\$(cat '$W/th/codes')\" = 'Q13 Q12 Q12 Q6 Q1' && test \$(wc -l < '$W/th/vertices') = 8 && test ! -s '$W/th/handles'"
 check "compress --format 1" bash -c "'$QZ' -q compress --format 1 '$W/torus.obj' -o '$W/t1.qz' && '$QZ' info --json '$W/t1.qz' | grep -q '\"format_version\": \"1.0\"' && '$QZ' -q decompress '$W/t1.qz' -o '$W/t1.obj' && python3 '$TOOLS/mesh_compare.py' '$W/torus.obj' '$W/t1.obj' --all-vertices"
+# The CLI re-executes itself once with glibc's huge-page tunable; both ways out of it work.
+check "huge pages off" bash -c "QUADZIP_NO_HUGE_PAGES=1 '$QZ' -q compress -f '$W/torus.obj' -o '$W/thp0.qz' && QUADZIP_NO_HUGE_PAGES=1 '$QZ' -q decompress -f '$W/thp0.qz' -o '$W/thp0.obj' && python3 '$TOOLS/mesh_compare.py' '$W/torus.obj' '$W/thp0.obj' --all-vertices"
+check "user's GLIBC_TUNABLES kept" bash -c "GLIBC_TUNABLES=glibc.malloc.hugetlb=0 '$QZ' -q compress -f '$W/torus.obj' -o '$W/thp1.qz' && cmp '$W/thp0.qz' '$W/thp1.qz'"
 check "default is format 6" bash -c "'$QZ' info --json '$W/ex.qz' | grep -q '\"format_version\": \"6.0\"'"
 check "compress --format 3 still written" bash -c "'$QZ' -q compress --format 3 '$W/torus.obj' -o '$W/t3.qz' && '$QZ' info --json '$W/t3.qz' | grep -q '\"format_version\": \"3.0\"' && '$QZ' -q decompress '$W/t3.qz' -o '$W/t3.obj' && python3 '$TOOLS/mesh_compare.py' '$W/torus.obj' '$W/t3.obj' --all-vertices"
 check "--format 5 is not asked for" expect_exit 2 "--format: 5 not in" "$QZ" compress --format 5 "$W/torus.obj" -o "$W/t5.qz"

@@ -13,6 +13,7 @@
 #include <unistd.h>
 
 #include "batch.h"
+#include "huge_pages.h"
 #include "obj.h"
 #include "quadzip/quadzip.h"
 
@@ -444,6 +445,7 @@ int cmd_export_thesis(const std::string& in, const std::string& dir, bool force)
 }  // namespace
 
 int main(int argc, char** argv) {
+  quadzip::cli::use_huge_pages(argv);
   CLI::App app{
       "quadzip: lossless compression of quad meshes (thesis chapter 4: Edge Table, quad\n"
       "conquest with opcodes Q1..Q13). Format 3 (default) decodes the connectivity forward and\n"

@@ -1,0 +1,15 @@
+// Transparent huge pages for the CLI's big arrays. Decoding a 1M-quad mesh touches ~140 MB of
+// fresh memory; with 4 KB pages the page faults cost about as much as the decoding (on this VM
+// 0.6 s of system time in a 1.4 s decompress). Where the kernel gives huge pages on request
+// only (/sys/kernel/mm/transparent_hugepage/enabled = madvise), glibc's malloc asks for them
+// when the tunable glibc.malloc.hugetlb=1 is set, which can only be done before the process
+// starts: so the CLI re-executes itself once with it. QUADZIP_NO_HUGE_PAGES=1 turns this off;
+// a GLIBC_TUNABLES that already names the tunable is respected.
+#pragma once
+
+namespace quadzip::cli {
+
+// Returns only if nothing was to be done or the re-exec failed (then everything works as before).
+void use_huge_pages(char** argv);
+
+}  // namespace quadzip::cli
