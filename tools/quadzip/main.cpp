@@ -448,10 +448,10 @@ int main(int argc, char** argv) {
   quadzip::cli::use_huge_pages(argv);
   CLI::App app{
       "quadzip: lossless compression of quad meshes (thesis chapter 4: Edge Table, quad\n"
-      "conquest with opcodes Q1..Q13). Format 3 (default) decodes the connectivity forward and\n"
+      "conquest with opcodes Q1..Q13). Format 6 (default) decodes the connectivity forward and\n"
       "range-codes the opcodes by the degrees of the face's vertices, and predicts positions\n"
-      "from the quads around them; --format 1 writes the thesis's own stream (4-bit opcodes,\n"
-      "handle records, Wrap&Zip decoding).\n\n"
+      "from the quads around them (mirror-symmetric halves as copies); --format 1 writes the\n"
+      "thesis's own stream (4-bit opcodes, handle records, Wrap&Zip decoding).\n\n"
       "  quadzip compress mesh.obj -o mesh.qz      compress an OBJ mesh (lossless)\n"
       "  quadzip compress -q 14 mesh.obj           quantize positions to 14 bits (lossy)\n"
       "  quadzip decompress mesh.qz -o back.obj    restore it\n"
@@ -484,7 +484,10 @@ int main(int argc, char** argv) {
       "duplicate (x,y) points, zero-area (vertical) faces, folds and overhangs (mixed\n"
       "orientation), overlaps, non-manifold edges or vertices. Renumbered: vertices come back\n"
       "as border loops, then interior vertices in a space-filling-curve order, then unused\n"
-      "ones; triangles in the decoder's order, each the same oriented cycle."};
+      "ones; triangles in the decoder's order, each the same oriented cycle.\n\n"
+      "Environment: QUADZIP_NO_HUGE_PAGES=1 stops the CLI from re-executing itself with glibc's\n"
+      "huge-page tunable (which halves the time of large jobs where the kernel's transparent\n"
+      "huge pages are set to madvise)."};
   app.require_subcommand(1);
   app.add_flag("-q,--quiet", g_quiet, "print nothing but errors");
   std::string in, out, dir;
