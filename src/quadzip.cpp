@@ -572,6 +572,7 @@ Result<StreamInfo> inspect(std::span<const uint8_t> data) {
     s.geometry_mode = uint32_t(g.mode);
     s.quantization_bits = g.bits;
     s.decimals = g.decimals;
+    s.mirror_axis = uint32_t(g.mirror_axis + 1);
   }
   if (p.major == 1) {
     s.holes = v1.hole_count;

@@ -124,6 +124,7 @@ check "compress --format 1" bash -c "'$QZ' -q compress --format 1 '$W/torus.obj'
 check "huge pages off" bash -c "QUADZIP_NO_HUGE_PAGES=1 '$QZ' -q compress -f '$W/torus.obj' -o '$W/thp0.qz' && QUADZIP_NO_HUGE_PAGES=1 '$QZ' -q decompress -f '$W/thp0.qz' -o '$W/thp0.obj' && python3 '$TOOLS/mesh_compare.py' '$W/torus.obj' '$W/thp0.obj' --all-vertices"
 check "user's GLIBC_TUNABLES kept" bash -c "GLIBC_TUNABLES=glibc.malloc.hugetlb=0 '$QZ' -q compress -f '$W/torus.obj' -o '$W/thp1.qz' && cmp '$W/thp0.qz' '$W/thp1.qz'"
 check "default is format 6" bash -c "'$QZ' info --json '$W/ex.qz' | grep -q '\"format_version\": \"6.0\"'"
+check "info names mirror copies" bash -c "'$QZ' -q compress -f -q 14 '$TOOLS/../corpus/vcl_spot_quadrangulated.obj' -o '$W/spot14.qz' && '$QZ' info '$W/spot14.qz' | grep -q 'mirror copies about x' && '$QZ' info --json '$W/spot14.qz' | python3 -c 'import json,sys; d=json.load(sys.stdin); assert d[\"mirror_axis\"]==\"x\" and d[\"geometry_mode\"]==\"quantized to 14 bits\", d'"
 check "compress --format 3 still written" bash -c "'$QZ' -q compress --format 3 '$W/torus.obj' -o '$W/t3.qz' && '$QZ' info --json '$W/t3.qz' | grep -q '\"format_version\": \"3.0\"' && '$QZ' -q decompress '$W/t3.qz' -o '$W/t3.obj' && python3 '$TOOLS/mesh_compare.py' '$W/torus.obj' '$W/t3.obj' --all-vertices"
 check "--format 5 is not asked for" expect_exit 2 "--format: 5 not in" "$QZ" compress --format 5 "$W/torus.obj" -o "$W/t5.qz"
 check "verify --format 1" "$QZ" -q verify --format 1 "$W/holes.obj"

@@ -204,6 +204,7 @@ struct StreamInfo {
   Method method = Method::kPolygon;
   uint64_t flips = 0, rounds = 0;  // format 4 (kDelaunay2D); its border loops are in `holes`
   uint32_t quantization_bits = 0, decimals = 0;
+  uint32_t mirror_axis = 0;       // format 6: mirror copies about x, y or z (1..3), 0 none
   size_t bytes_total = 0;         // = container + connectivity + geometry + attributes
   size_t bytes_container = 0;
   size_t bytes_connectivity = 0;

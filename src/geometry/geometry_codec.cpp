@@ -207,10 +207,6 @@ void put_coded(core::ByteWriter& out, EncodeIo& io) {
   out.bytes(coded);
 }
 
-}  // namespace
-
-namespace {
-
 // Format 6's mirror field after an integer mode's header: u8 axis + 1 (0: off), then the
 // reflection sum as a zigzag varint.
 void put_mirror(core::ByteWriter& out, Mirror m) {
@@ -353,6 +349,7 @@ Result<std::vector<float>> decode_geometry(std::span<const uint8_t> section, con
       mirror = {axis - 1, sum};
     }
   }
+  c.mirror_axis = mirror.axis;
   const uint64_t len = in.varint();
   if (!in.ok() || len != in.remaining()) return make_error(Error::kTruncated, "geometry data truncated");
   DecodeIo io(in.bytes(len));

@@ -18,6 +18,7 @@ struct GeometryChoice {
   uint32_t bits = 0;      // quantized
   uint32_t decimals = 0;  // decimal grid
   double max_error = 0;   // quantized: the guaranteed bound, step / 2
+  int mirror_axis = -1;   // format 6: the mirror copies' axis, -1 none
 };
 
 // positions: 3 floats per vertex in decoder order. quantization_bits = 0: lossless (the

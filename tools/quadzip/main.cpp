@@ -303,11 +303,14 @@ void print_mesh_info(const std::string& path, bool json) {
   }
 }
 
-std::string geometry_mode_name(const StreamInfo& s) {
+// with_mirror: the text report's suffix (JSON has its own "mirror_axis" key).
+std::string geometry_mode_name(const StreamInfo& s, bool with_mirror = false) {
+  const std::string mirror =
+      with_mirror && s.mirror_axis ? std::string(", mirror copies about ") + "xyz"[s.mirror_axis - 1] : "";
   switch (s.geometry_mode) {
-    case 1: return "quantized to " + std::to_string(s.quantization_bits) + " bits";
+    case 1: return "quantized to " + std::to_string(s.quantization_bits) + " bits" + mirror;
     case 2: return "lossless float32 (predicted)";
-    case 3: return "lossless decimal grid, " + std::to_string(s.decimals) + " decimals";
+    case 3: return "lossless decimal grid, " + std::to_string(s.decimals) + " decimals" + mirror;
     case 4: return "lossless binary grid";
     default: return "raw float32";
   }
@@ -365,7 +368,7 @@ void print_stream_info(const std::string& path, const std::vector<uint8_t>& byte
                 "\"opcodes\": %llu, \"handles\": %llu, \"bytes_total\": %zu, \"bytes_container\": %zu, "
                 "\"bytes_connectivity\": %zu, \"bytes_geometry\": %zu, \"bpv_connectivity\": %.4f, "
                 "\"connectivity_split\": {\"opcodes\": %.1f, \"holes\": %.1f, \"%s\": %.1f, "
-                "\"headers\": %.1f}, \"geometry_mode\": \"%s\", \"quantization_bits\": %u, "
+                "\"headers\": %.1f}, \"geometry_mode\": \"%s\", \"quantization_bits\": %u, \"mirror_axis\": \"%s\", "
                 "\"bytes_attributes\": %zu, \"texcoords\": %llu, \"normals\": %llu, \"bytes_metadata\": %zu, "
                 "\"face_tags\": %llu, \"material_libraries\": %llu}\n",
                 path.c_str(), s.format_major, s.format_minor, (unsigned long long)s.vertices,
@@ -374,7 +377,8 @@ void print_stream_info(const std::string& path, const std::vector<uint8_t>& byte
                 (unsigned long long)s.handles, s.bytes_total, s.bytes_container,
                 s.bytes_connectivity, s.bytes_geometry, bpv(s.bytes_connectivity, s.vertices),
                 s.bytes_opcodes, s.bytes_holes, v1 ? "handles" : "aux_tokens", s.bytes_aux,
-                s.bytes_headers, geometry_mode_name(s).c_str(), s.quantization_bits, s.bytes_attributes,
+                s.bytes_headers, geometry_mode_name(s).c_str(), s.quantization_bits,
+                s.mirror_axis ? std::string(1, "xyz"[s.mirror_axis - 1]).c_str() : "none", s.bytes_attributes,
                 (unsigned long long)s.texcoords, (unsigned long long)s.normals, s.bytes_metadata,
                 (unsigned long long)s.face_tags, (unsigned long long)s.material_libraries);
     return;
@@ -389,7 +393,7 @@ void print_stream_info(const std::string& path, const std::vector<uint8_t>& byte
               s.bytes_container, s.bytes_connectivity, bpv(s.bytes_connectivity, s.vertices),
               s.bytes_geometry, s.bytes_opcodes, s.bytes_holes, v1 ? "handles" : "pin/target tokens",
               s.bytes_aux, s.bytes_headers, v1 ? "" : " (estimated from the model's probabilities)");
-  std::printf("  geometry: %s\n", geometry_mode_name(s).c_str());
+  std::printf("  geometry: %s\n", geometry_mode_name(s, true).c_str());
   if (s.bytes_attributes)
     std::printf("  corner attributes: %zu B (%llu texture coordinates, %llu normals)\n", s.bytes_attributes,
                 (unsigned long long)s.texcoords, (unsigned long long)s.normals);
