@@ -3,6 +3,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -22,7 +23,9 @@ struct ObjFile {
 // Parses OBJ text: `v x y z [w]`, `f` with corners a, a/b, a//c, a/b/c (1-based or negative
 // relative indices), '\' line continuations. Coordinates are rounded once to the nearest
 // float, as strtof does (std::from_chars). Errors name `name:line`.
-Result<ObjFile> parse_obj(std::string_view text, const std::string& name);
+// `progress` (optional) hears the fraction of the text read, every 4 MB.
+Result<ObjFile> parse_obj(std::string_view text, const std::string& name,
+                          const std::function<void(double)>& progress = {});
 Result<ObjFile> read_obj(const std::string& path);
 
 // Shortest decimal text that reads back to the same float32 bits (std::to_chars).
@@ -39,7 +42,7 @@ Result<ObjFile> parse_ply(std::string_view text, const std::string& name);
 // *dropped (empty if nothing).
 std::string write_ply(const Mesh& mesh, std::string* dropped = nullptr);
 // Reads OBJ or PLY, told apart by the file's first line.
-Result<ObjFile> read_mesh(const std::string& path);
+Result<ObjFile> read_mesh(const std::string& path, const std::function<void(double)>& progress = {});
 
 Result<std::vector<uint8_t>> read_file(const std::string& path);
 

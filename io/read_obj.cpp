@@ -43,7 +43,8 @@ bool parse_int(std::string_view t, long long& out) {
 
 }  // namespace
 
-Result<ObjFile> parse_obj(std::string_view text, const std::string& name) {
+Result<ObjFile> parse_obj(std::string_view text, const std::string& name,
+                          const std::function<void(double)>& progress) {
   ObjFile obj;
   Mesh& m = obj.mesh;
   m.face_offsets.push_back(0);
@@ -58,8 +59,9 @@ Result<ObjFile> parse_obj(std::string_view text, const std::string& name) {
   bool tagged = false;  // some `o`, `g`, `usemtl` or `s` line was seen
   std::vector<uint32_t> face_tag;
   std::map<std::tuple<std::string, std::string, std::string, std::string>, uint32_t> tag_ids;
-  size_t pos = 0;
+  size_t pos = 0, next_report = 0;
   while (pos < text.size()) {
+    if (progress && pos >= next_report) progress(double(pos) / double(text.size())), next_report = pos + (4u << 20);
     size_t end = text.find('\n', pos);
     if (end == std::string_view::npos) end = text.size();
     std::string_view line = text.substr(pos, end - pos);
@@ -252,12 +254,12 @@ Result<ObjFile> read_obj(const std::string& path) {
   return parse_obj(std::string_view(reinterpret_cast<const char*>(d.data()), d.size()), path);
 }
 
-Result<ObjFile> read_mesh(const std::string& path) {
+Result<ObjFile> read_mesh(const std::string& path, const std::function<void(double)>& progress) {
   auto data = read_file(path);
   if (!data.ok()) return data.status();
   const auto& d = data.value();
   const std::string_view text(reinterpret_cast<const char*>(d.data()), d.size());
-  return looks_like_ply(text) ? parse_ply(text, path) : parse_obj(text, path);
+  return looks_like_ply(text) ? parse_ply(text, path) : parse_obj(text, path, progress);
 }
 
 }  // namespace quadzip::io

@@ -14,6 +14,7 @@
 
 #include "batch.h"
 #include "huge_pages.h"
+#include "progress.h"
 #include "obj.h"
 #include "quadzip/quadzip.h"
 
@@ -33,8 +34,9 @@ void warn(const std::string& msg) {
 }
 
 // Reads an OBJ or PLY file or fails with its problems named; warns about what is dropped.
-io::ObjFile load_obj(const std::string& path) {
-  auto obj = io::read_mesh(path);
+io::ObjFile load_obj(const std::string& path, cli::Progress* progress = nullptr) {
+  auto obj = progress && progress->on() ? io::read_mesh(path, [&](double f) { progress->set_fraction(f); })
+                                        : io::read_mesh(path);
   if (!obj.ok()) throw Failure{obj.status().message};
   for (const std::string& w : obj.value().warnings) warn(path + ": " + w);
   return std::move(obj).value();
@@ -94,19 +96,13 @@ std::vector<uint8_t> encode_or_fail(const std::string& in, const io::ObjFile& ob
   return std::move(enc).value();
 }
 
-// A stage note on stderr for long jobs ("reading", "encoding", ...), only on a terminal.
-struct Stage {
-  bool on;
-  explicit Stage(bool enabled) : on(enabled && !g_quiet && isatty(fileno(stderr))) {}
-  void operator()(const std::string& what) const {
-    if (on) std::fprintf(stderr, "\r\033[K%s...", what.c_str()), std::fflush(stderr);
-  }
-  ~Stage() {
-    if (on) std::fprintf(stderr, "\r\033[K"), std::fflush(stderr);
-  }
-};
+constexpr uintmax_t kLongJobBytes = 32u << 20;  // inputs from which the progress line is shown
+bool g_progress = false;                         // --progress: show it for every job, anywhere
 
-constexpr uintmax_t kLongJobBytes = 32u << 20;  // inputs from which the stages are shown
+// The progress line for a single-file job (progress.h): for long jobs on a terminal, or asked.
+bool show_progress(bool single_file, uintmax_t input_bytes, uintmax_t long_job) {
+  return single_file && !g_quiet && (g_progress || (input_bytes >= long_job && isatty(fileno(stderr))));
+}
 
 uintmax_t file_size_or_0(const std::string& path) {
   std::error_code ec;
@@ -119,14 +115,15 @@ cli::BatchResult compress_file(const std::string& in, std::string out, bool forc
   if (out.empty()) out = default_output(in, ".qz");
   cli::BatchResult r;
   r.in_bytes = file_size_or_0(in);
-  const Stage stage(show_stages && r.in_bytes >= kLongJobBytes);
-  stage("reading " + in);
-  io::ObjFile obj = load_obj(in);
-  stage("compressing " + std::to_string(obj.mesh.face_count()) + " faces");
+  cli::Progress progress(show_progress(show_stages, r.in_bytes, kLongJobBytes));
+  progress.stage("reading " + in, 0);
+  io::ObjFile obj = load_obj(in, &progress);
+  progress.stage("compressing " + std::to_string(obj.mesh.face_count()) + " faces");
   EncodeReport rep;
   std::vector<uint8_t> enc = encode_or_fail(in, obj, opt, rep);
-  stage("writing " + out);
+  progress.stage("writing " + out);
   write_out(out, as_text(enc), force);
+  progress.done();
   r.ok = true, r.out_bytes = enc.size(), r.vertices = obj.mesh.vertex_count(), r.faces = obj.mesh.face_count();
   if (!g_quiet && show_stages)
     std::printf("%s -> %s: %zu vertices, %zu faces, %zu bytes (format %u; connectivity %zu B = "
@@ -142,19 +139,20 @@ cli::BatchResult decompress_file(const std::string& in, std::string out, bool fo
   if (out.empty()) out = default_output(in, ".obj");
   cli::BatchResult r;
   r.in_bytes = file_size_or_0(in);
-  const Stage stage(show_stages && r.in_bytes >= kLongJobBytes / 16);
-  stage("decompressing " + in);
+  cli::Progress progress(show_progress(show_stages, r.in_bytes, kLongJobBytes / 16));
+  progress.stage("decompressing " + in);
   auto mesh = decode(load_bytes(in));
   if (!mesh.ok()) throw Failure{in + ": " + mesh.status().message};
   const bool ply = fs::path(out).extension() == ".ply";
   if (ply)
     for (size_t f = 0; f < mesh.value().face_count(); ++f)
       if (mesh.value().face_degree(f) > 255) throw Failure{out + ": a face has more than 255 corners; write OBJ"};
-  stage("writing " + out);
+  progress.stage("writing " + out);
   std::string dropped;
   const std::string text = ply ? io::write_ply(mesh.value(), &dropped) : io::write_obj(mesh.value());
   if (!dropped.empty()) warn(out + ": PLY cannot hold these " + dropped + "; they are left out (write .obj to keep them)");
   write_out(out, text, force);
+  progress.done();
   r.ok = true, r.out_bytes = text.size(), r.vertices = mesh.value().vertex_count(), r.faces = mesh.value().face_count();
   if (!g_quiet && show_stages)
     std::printf("%s -> %s: %zu vertices, %zu faces\n", in.c_str(), out.c_str(),
@@ -494,6 +492,9 @@ int main(int argc, char** argv) {
       "huge pages are set to madvise)."};
   app.require_subcommand(1);
   app.add_flag("-q,--quiet", g_quiet, "print nothing but errors");
+  app.add_flag("--progress", g_progress,
+               "show the progress line (stage, bar, seconds) on stderr for every single-file job; by "
+               "default it is shown for inputs over 32 MB (compress) or 2 MB (decompress) on a terminal");
   std::string in, out, dir;
   bool force = false, json = false;
 
