@@ -215,6 +215,9 @@ Result<ObjFile> parse_ply(std::string_view text, const std::string& name) {
     if (vertex) m.positions.reserve(3 * std::min<uint64_t>(e.count, text.size()));
     std::vector<uint32_t> corners;
     std::vector<double> list_values;
+    // An element without properties holds no data: its rows are not read (a forged count of
+    // billions would otherwise spin without consuming a byte; found by fuzz_obj).
+    if (e.props.empty()) continue;
     for (uint64_t r = 0; r < e.count; ++r) {
       float xyz[3] = {0, 0, 0}, extra[5] = {0, 0, 0, 0, 0}, color[3] = {0, 0, 0};
       for (int i = 0; i < int(e.props.size()); ++i) {

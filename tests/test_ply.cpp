@@ -89,3 +89,21 @@ TEST(Ply, ErrorsNameTheProblem) {
   bin.resize(bin.size() - 3);
   EXPECT_FALSE(io::parse_ply(bin, "e.ply").ok());
 }
+
+TEST(Ply, ElementWithoutPropertiesAndAHugeCountIsNotLoopedOver) {
+  // Found by fuzz_obj: an element of 23 billion rows and no properties consumed no bytes per
+  // row and spun for minutes. Such rows hold nothing; they are skipped at once.
+  std::string text = "ply\nformat binary_little_endian 1.0\nelement blob 23333333333\n"
+                     "element vertex 3\nproperty float x\nproperty float y\nproperty float z\n"
+                     "element face 1\nproperty list uchar int vertex_indices\nend_header\n";
+  const float xyz[9] = {0, 0, 0, 1, 0, 0, 0, 1, 0};
+  text.append(reinterpret_cast<const char*>(xyz), sizeof xyz);
+  const unsigned char face[13] = {3, 0, 0, 0, 0, 1, 0, 0, 0, 2, 0, 0, 0};
+  text.append(reinterpret_cast<const char*>(face), sizeof face);
+  auto r = io::parse_ply(text, "blob.ply");
+  ASSERT_TRUE(r.ok()) << r.status().message;
+  EXPECT_EQ(r.value().mesh.vertex_count(), 3u);
+  EXPECT_EQ(r.value().mesh.face_count(), 1u);
+  ASSERT_FALSE(r.value().warnings.empty());  // the element is named as dropped
+  EXPECT_NE(r.value().warnings[0].find("blob"), std::string::npos);
+}
