@@ -33,7 +33,6 @@ Result<std::vector<uint8_t>> encode_connectivity_v2(const EdgeTable& table, Conq
 struct ForwardDecoded {
   uint32_t vertex_count = 0;
   uint32_t quad_count = 0, polygon_count = 0, hole_count = 0, component_count = 0;
-  bool two_way_targets = false;  // format 6's header flag
   // Real faces in conquest order, each from its gate corner; offsets (face starts plus the end)
   // only when some face is not a quad.
   std::vector<uint32_t> corners, offsets;

@@ -60,7 +60,6 @@ Result<ForwardDecoded> read_header_v2(std::span<const uint8_t> section, bool for
   ForwardDecoded d;
   d.vertex_count = h.nv, d.quad_count = h.nq, d.polygon_count = h.np, d.hole_count = h.nh;
   d.component_count = uint32_t(h.roots.size());
-  d.two_way_targets = h.two_way;
   return d;
 }
 
@@ -91,7 +90,6 @@ Result<ForwardDecoded> decode_connectivity_v2(std::span<const uint8_t> section, 
   ForwardDecoded out;
   out.vertex_count = h.nv, out.quad_count = h.nq, out.polygon_count = h.np, out.hole_count = h.nh;
   out.component_count = uint32_t(h.roots.size());
-  out.two_way_targets = h.two_way;
   std::vector<std::pair<uint32_t, uint32_t>> faces;  // (first half-edge, degree) of real faces
   std::vector<uint32_t> stack, W;
   faces.reserve(faces_hint);

@@ -159,11 +159,10 @@ Result<std::vector<uint8_t>> encode_connectivity_v2(const EdgeTable& t, Conquest
   if (t.polygon_count() == 0) return encode_pass(t, order, cost, true, false, context_mask);
   auto two = encode_pass(t, order, cost, true, true, context_mask);
   if (!two.ok() || t.face_count() > kTryBoth) return two;
-  ConquestOrder one_order;
+  // The conquest order does not depend on how targets are coded: only the bytes and costs differ.
   ForwardCost one_cost;
-  auto one = encode_pass(t, order ? &one_order : nullptr, cost ? &one_cost : nullptr, true, false, context_mask);
+  auto one = encode_pass(t, nullptr, cost ? &one_cost : nullptr, true, false, context_mask);
   if (!one.ok() || one.value().size() >= two.value().size()) return two;
-  if (order) *order = std::move(one_order);
   if (cost) *cost = one_cost;
   return one;
 }

@@ -2,7 +2,8 @@
 // (spot: 46 % of the vertices at 14 bits) many a vertex is the exact reflection, about a plane
 // normal to one axis, of a vertex already decoded. Such a vertex is coded as a flag and a small
 // index instead of a residual: its partner is found through the topology, as a neighbour of the
-// partner of a decoded neighbour (reflection maps edges to edges), so no global index is spent. Integer domains only (quantized and decimal grids), where "exact" is exact.
+// partner of a decoded neighbour (reflection maps edges to edges), so no global index is spent.
+// Integer domains only (quantized and decimal grids), where "exact" is exact.
 #pragma once
 
 #include <algorithm>
@@ -94,29 +95,22 @@ class MirrorIndex {
     h = (h ^ (h >> 29) ^ uint64_t(p[2])) * 0x165667B19E3779F9ull;
     return h ^ (h >> 32);
   }
-  uint32_t find(const int64_t* v, const int64_t* p) const {
+  // The slot holding position p, or the empty slot where it would go (linear probing).
+  size_t slot_of(const int64_t* v, const int64_t* p) const {
     const size_t mask = slots_.size() - 1;
     for (size_t i = hash(p) & mask;; i = (i + 1) & mask) {
       const uint32_t id = slots_[i];
-      if (id == kNone) return kNone;
+      if (id == kNone) return i;
       const int64_t* x = v + 3 * size_t{id};
-      if (x[0] == p[0] && x[1] == p[1] && x[2] == p[2]) return id;
+      if (x[0] == p[0] && x[1] == p[1] && x[2] == p[2]) return i;
     }
   }
+  uint32_t find(const int64_t* v, const int64_t* p) const { return slots_[slot_of(v, p)]; }
   // Inserts r unless its position is taken; returns the position's owner.
   uint32_t insert(const int64_t* v, uint32_t r) {
-    const int64_t* p = v + 3 * size_t{r};
-    const size_t mask = slots_.size() - 1;
-    for (size_t i = hash(p) & mask;; i = (i + 1) & mask) {
-      const uint32_t id = slots_[i];
-      if (id == kNone) {
-        slots_[i] = r;
-        ++count_;
-        return r;
-      }
-      const int64_t* x = v + 3 * size_t{id};
-      if (x[0] == p[0] && x[1] == p[1] && x[2] == p[2]) return id;
-    }
+    uint32_t& id = slots_[slot_of(v, v + 3 * size_t{r})];
+    if (id == kNone) id = r, ++count_;
+    return id;
   }
   void grow(const int64_t* v) {
     std::vector<uint32_t> old(2 * slots_.size(), kNone);
