@@ -12,6 +12,7 @@
 //   quadify2:FILE.obj (the file quadified once or twice). Peers run only on meshes of at most F
 //   quads (default 5,000,000). Output: one TSV line per mesh and codec.
 //   --decode-loop K: encode each mesh once, then only decode it K times (for a profiler).
+//   --format N: write format N (default: the newest), to compare majors in one build.
 #include <draco/compression/decode.h>
 #include <draco/compression/encode.h>
 #include <draco/mesh/mesh.h>
@@ -93,10 +94,13 @@ struct Row {
   Timing enc, dec;
 };
 
+uint32_t g_format = quadzip::kFormatMajor;  // --format N: an older major, for comparisons
+
 Row run_quadzip(const Mesh& m, int runs) {
   Row r{"quadzip -q14", 0, {}, {}};
   quadzip::EncodeOptions opt;
   opt.quantization_bits = 14;
+  opt.format = g_format;
   std::vector<uint8_t> out;
   r.enc = measure(runs, [&] {
     auto e = quadzip::encode(m, opt);
@@ -242,6 +246,7 @@ int main(int argc, char** argv) {
     if (s == "--runs" && a + 1 < argc) runs = std::atoi(argv[++a]);
     else if (s == "--peers-up-to" && a + 1 < argc) peers_up_to = std::strtoull(argv[++a], nullptr, 10);
     else if (s == "--decode-loop" && a + 1 < argc) decode_loop = std::atoi(argv[++a]);
+    else if (s == "--format" && a + 1 < argc) g_format = uint32_t(std::atoi(argv[++a]));
     else specs.push_back(s);
   }
   std::printf("mesh\tV\tF\tcodec\tbytes\tencode_ms_min\tencode_ms_median\tdecode_ms_min\tdecode_ms_median\t"
@@ -252,6 +257,7 @@ int main(int argc, char** argv) {
     if (decode_loop) {
       quadzip::EncodeOptions opt;
       opt.quantization_bits = 14;
+      opt.format = g_format;
       const std::vector<uint8_t> qz = quadzip::encode(m, opt).value();
       for (int i = 0; i < decode_loop; ++i) (void)quadzip::decode(qz);
       continue;

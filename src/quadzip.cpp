@@ -88,12 +88,12 @@ Result<Parsed> parse(std::span<const uint8_t> data) {
                   c.find(SectionId::kColors)};
   }
   // Format 5 always has a repair section after the geometry, format 6 when the input was messy.
-  const bool repaired = c.major == 5 || (c.major == 6 && c.sections.size() == 3);
+  const bool repaired = c.major == 5 || (c.major >= 6 && c.sections.size() == 3);
   if (c.sections.size() != 2u + repaired || c.sections[0].id != uint8_t(SectionId::kConnectivity) ||
       c.sections[1].id != uint8_t(SectionId::kGeometry) ||
       (repaired && c.sections[2].id != uint8_t(SectionId::kRepair)))
     return make_error(Error::kCorrupt, c.major == 5   ? "expected connectivity, geometry and repair sections"
-                                       : c.major == 6 ? "expected connectivity and geometry sections, then at most a repair section"
+                                       : c.major >= 6 ? "expected connectivity and geometry sections, then at most a repair section"
                                                       : "expected a connectivity and a geometry section");
   Parsed p{c.major, c.minor, c.sections[0].bytes, c.sections[1].bytes, 0, c.find(SectionId::kAttributes),
            c.find(SectionId::kMetadata), repaired ? c.sections[2].bytes : std::span<const uint8_t>{},
@@ -242,7 +242,7 @@ Result<std::vector<uint8_t>> encode_polygon(const Mesh& mesh, const EncodeOption
                                             EncodeReport* report, std::string fallback,
                                             uint32_t free_from = 0xffffffffu);
 
-// Messy input (format 6 with a repair section, or 5): the manifold pieces coded as usual, then the edits that
+// Messy input (format 6 or 7 with a repair section, or 5): the manifold pieces coded as usual, then the edits that
 // restore the input, then attributes and metadata on the restored mesh.
 Result<std::vector<uint8_t>> encode_repaired(const Mesh& mesh, const EncodeOptions& options, EncodeReport* report,
                                              const Status& why) {
@@ -296,7 +296,7 @@ Result<std::vector<uint8_t>> encode_repaired(const Mesh& mesh, const EncodeOptio
                                    {uint8_t(SectionId::kRepair), repair_bytes}};
   if (!attrs.bytes.empty()) sections.push_back({uint8_t(SectionId::kAttributes), attrs.bytes});
   extras.add_to(sections);
-  const uint32_t major = options.format == 3 ? 5 : 6;
+  const uint32_t major = options.format == 3 ? 5 : options.format;
   std::vector<uint8_t> out = write_container(sections, major, extras.minor(attrs.minor));
   if (report) {
     *report = std::move(inner);
@@ -331,7 +331,7 @@ Result<std::vector<uint8_t>> encode(const Mesh& mesh, const EncodeOptions& optio
     if (planar.ok() || planar.status().code != Error::kTooLarge || !options.allow_fallback) return planar;
     EncodeOptions polygon = options;
     polygon.method = Method::kPolygon;
-    polygon.format = 6;
+    polygon.format = kFormatMajor;
     return encode_polygon(mesh, polygon, report, "delaunay2d: " + planar.status().message);
   }
   auto strict = encode_polygon(mesh, options, report, {});
@@ -341,7 +341,7 @@ Result<std::vector<uint8_t>> encode(const Mesh& mesh, const EncodeOptions& optio
   if (strict.ok() || !messy || !options.repair) return strict;
   if (options.format < 3) {
     Status s = strict.status();
-    s.message += " (formats 1 and 2 take clean manifolds only; the default format 6 codes such input exactly)";
+    s.message += " (formats 1 and 2 take clean manifolds only; the default format 7 codes such input exactly)";
     return s;
   }
   return encode_repaired(mesh, options, report, strict.status());
@@ -351,14 +351,14 @@ namespace {
 
 Result<std::vector<uint8_t>> encode_polygon(const Mesh& mesh, const EncodeOptions& options,
                                             EncodeReport* report, std::string fallback, uint32_t free_from) {
-  if (options.format < 1 || (options.format > 3 && options.format != 6))
+  if (options.format < 1 || (options.format > 3 && options.format != 6 && options.format != 7))
     return make_error(Error::kInvalidArgument,
                       "format " + std::to_string(options.format) +
-                          " cannot be asked for (1, 2, 3 or 6; 4 is Method::kDelaunay2D, 5 is written for messy input asked as 3)");
+                          " cannot be asked for (1, 2, 3, 6 or 7; 4 is Method::kDelaunay2D, 5 is written for messy input asked as 3)");
   if (options.quantization_bits > 30)
     return make_error(Error::kInvalidArgument, "quantization bits must be 1..30 (0: lossless)");
   if (options.quantization_bits && options.format < 3)
-    return make_error(Error::kInvalidArgument, "quantization needs format 3 or 6");
+    return make_error(Error::kInvalidArgument, "quantization needs format 3, 6 or 7");
   QZ_TRY_ASSIGN(table, conn::build_edge_table(mesh));
   if (table.polygon_count() && options.format == 1) {
     const uint32_t f = table.input_face(conn::FaceId(table.quad_count()));
@@ -373,7 +373,7 @@ Result<std::vector<uint8_t>> encode_polygon(const Mesh& mesh, const EncodeOption
   uint32_t format = options.format;
   conn::ForwardCost cost;
   if (format >= 2) {
-    auto v2 = conn::encode_connectivity_v2(table, &order, report ? &cost : nullptr, /*format6=*/format == 6);
+    auto v2 = conn::encode_connectivity_v2(table, &order, report ? &cost : nullptr, /*format6=*/format >= 6);
     if (v2.ok()) {
       conn_bytes.bytes(v2.value());
     } else if (options.quantization_bits || table.polygon_count()) {
@@ -412,17 +412,17 @@ Result<std::vector<uint8_t>> encode_polygon(const Mesh& mesh, const EncodeOption
     std::vector<uint8_t> free(rank.size(), 0);
     bool any_free = false;
     for (uint32_t i = 0; i < free.size(); ++i) any_free |= (free[i] = order.vertex_order[i] >= free_from) != 0;
-    std::vector<uint8_t> g = geom::encode_geometry(positions, topo, options.quantization_bits, &choice, {}, format == 6);
+    std::vector<uint8_t> g = geom::encode_geometry(positions, topo, options.quantization_bits, &choice, {}, format);
     if (any_free) {
       // Copies at their predictions cost nothing themselves but may predict their neighbours
       // worse than their true positions would: keep the smaller.
       geom::GeometryChoice c;
-      std::vector<uint8_t> h = geom::encode_geometry(positions, topo, options.quantization_bits, &c, free, format == 6);
+      std::vector<uint8_t> h = geom::encode_geometry(positions, topo, options.quantization_bits, &c, free, format);
       if (h.size() < g.size()) g = std::move(h), choice = c;
     }
     geom.bytes(g);
     if (attr::has_attributes(mesh) && options.quantization_bits) {
-      QZ_TRY_ASSIGN(decoded, geom::decode_geometry(geom.buffer(), topo, nullptr, format == 6));
+      QZ_TRY_ASSIGN(decoded, geom::decode_geometry(geom.buffer(), topo, nullptr, format));
       positions = std::move(decoded);
     }
   }
@@ -487,7 +487,7 @@ Result<Mesh> decode(std::span<const uint8_t> data) {
       core::ByteReader g(p.geometry);
       for (float& x : m.positions) x = g.f32();
     } else {
-      QZ_TRY_ASSIGN(positions, geom::decode_geometry(p.geometry, topo, nullptr, p.major >= 6));
+      QZ_TRY_ASSIGN(positions, geom::decode_geometry(p.geometry, topo, nullptr, p.major));
       m.positions = std::move(positions);
     }
   }
@@ -568,7 +568,7 @@ Result<StreamInfo> inspect(std::span<const uint8_t> data) {
   if (p.major >= 3) {
     const geom::Topology topo(p.vertex_count, faces.corners, faces.offsets);
     geom::GeometryChoice g;
-    QZ_TRY_ASSIGN(positions, geom::decode_geometry(p.geometry, topo, &g, p.major >= 6));
+    QZ_TRY_ASSIGN(positions, geom::decode_geometry(p.geometry, topo, &g, p.major));
     s.geometry_mode = uint32_t(g.mode);
     s.quantization_bits = g.bits;
     s.decimals = g.decimals;

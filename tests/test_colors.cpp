@@ -66,7 +66,7 @@ TEST(Colors, EveryMethodCarriesThem) {
   Mesh messy = qt::torus_grid(5, 4);
   messy.add_face(std::vector<uint32_t>(messy.face(0).begin(), messy.face(0).end()));  // a duplicate face
   paint(messy, true);
-  EXPECT_EQ(expect_exact(messy, {}, "messy").format, 6u);
+  EXPECT_EQ(expect_exact(messy, {}, "messy").format, kFormatMajor);
   gen2d::Planar p = gen2d::grid(rng, 6, 100, 20, true, gen2d::kAll);
   Mesh planar = gen2d::to_mesh(rng, p, false, gen2d::Coords::kIntegers);
   paint(planar, false);

@@ -317,7 +317,7 @@ TEST(Delaunay2D, LosslessFallsBackOffGridAndRefusesWhenAskedNotTo) {
   EncodeReport rep;
   auto enc = encode(mesh, lenient, &rep);
   ASSERT_TRUE(enc.ok());
-  EXPECT_EQ(rep.format, 6u);
+  EXPECT_EQ(rep.format, kFormatMajor);
   EXPECT_NE(rep.fallback_reason.find("delaunay2d"), std::string::npos);
   auto dec = decode(enc.value());
   ASSERT_TRUE(dec.ok());
@@ -355,7 +355,7 @@ TEST(Delaunay2D, QuadraticFlipsAreCappedWithFallback) {
   EncodeReport rep;
   auto enc = encode(big, lenient, &rep);
   ASSERT_TRUE(enc.ok());
-  EXPECT_EQ(rep.format, 6u);
+  EXPECT_EQ(rep.format, kFormatMajor);
   auto dec = decode(enc.value());
   ASSERT_TRUE(dec.ok());
   EXPECT_FALSE(io::compare_roundtrip(big, dec.value(), rep).has_value());

@@ -7,6 +7,7 @@
 #include <cstring>
 #include <random>
 
+#include "entropy/bypass_bits.h"
 #include "geometry/manifold_check.h"
 #include "geometry/predict.h"
 #include "geometry/topology.h"
@@ -43,7 +44,7 @@ TEST(Geometry, AwkwardFloatsRoundTripBitForBit) {
       std::bit_cast<float>(0xffa00000u), 1e-45f, -1e-40f, 3.4028235e38f, -3.4028235e38f, 1.0f,
       std::nextafter(1.0f, 2.0f), 123456.789f};
   const EncodeReport rep = roundtrip_exact(with_positions(qt::torus_grid(7, 9), values));
-  EXPECT_EQ(rep.format, 6u);
+  EXPECT_EQ(rep.format, kFormatMajor);
 }
 
 TEST(Geometry, RandomBitPatternsRoundTripExactly) {
@@ -200,12 +201,13 @@ TEST(Geometry, MirrorCopiesShrinkSymmetricMeshes) {
     // (a sixth to a quarter less here; spot 41 % less).
     EXPECT_LT(double(r6.bytes_geometry), 0.90 * double(r3.bytes_geometry)) << bits << ": " << r6.bytes_geometry << " vs " << r3.bytes_geometry;
   }
-  // A mesh without symmetry pays one byte for the mirror field, nothing more.
+  // A mesh without symmetry pays one byte for the mirror field, nothing more (format 6 codes
+  // residuals as format 3 does).
   Mesh plain = qt::relabel(rng, qt::torus_grid(9, 7));
   for (float& x : plain.positions) x += float(int(rng() % 1000)) / 997.0f;
   EncodeOptions q6, q3;
   q6.quantization_bits = q3.quantization_bits = 14;
-  q3.format = 3;
+  q6.format = 6, q3.format = 3;
   EncodeReport p6, p3;
   ASSERT_TRUE(encode(plain, q6, &p6).ok() && encode(plain, q3, &p3).ok());
   EXPECT_EQ(p6.bytes_geometry, p3.bytes_geometry + 1);
@@ -240,4 +242,105 @@ TEST(Geometry, ForgedMirrorFieldsAreRejectedOrValid) {
     for (float x : d.positions) ASSERT_TRUE(std::isfinite(x));
   });
   EXPECT_GT(rejected, 200);
+}
+
+// Format 7's bypass bit stream: fields of 0..32 bits come back as written; past the end the
+// reader yields zeros and counts every invented bit.
+TEST(Geometry, BypassBitsComeBackAndCountOverruns) {
+  std::mt19937 rng(71);
+  std::vector<std::pair<uint32_t, int>> fields;
+  entropy::BitWriter w;
+  for (int i = 0; i < 5000; ++i) {
+    const int n = int(rng() % 33);
+    const uint32_t v = uint32_t(rng()) & entropy::BitWriter::mask(n);
+    fields.emplace_back(v, n);
+    w.put(v | (n < 32 ? uint32_t(rng()) << n : 0), n);  // bits above n are ignored
+  }
+  const std::vector<uint8_t> bytes = w.finish();
+  entropy::BitReader r(bytes);
+  uint64_t total = 0;
+  for (auto [v, n] : fields) {
+    ASSERT_EQ(r.get(n), v) << n;
+    total += n;
+  }
+  EXPECT_EQ(r.bits_read(), total);
+  EXPECT_EQ((total + 7) / 8, bytes.size());
+  EXPECT_EQ(r.overrun_bits(), 0u);
+  const uint32_t pad = uint32_t(8 * bytes.size() - total);
+  EXPECT_EQ(r.get(int(pad)), 0u);  // the padding of the last byte is zero and not an overrun
+  EXPECT_EQ(r.overrun_bits(), 0u);
+  EXPECT_EQ(r.get(13), 0u);
+  EXPECT_EQ(r.overrun_bits(), 13u);
+}
+
+// Format 7 codes the same residual distributions as format 6 with the class binarised around
+// its context (2-3 decisions instead of 6) and signs / low bits in the bypass stream: exact in
+// every mode, the same size within a few percent.
+TEST(Geometry, Format7ResidualsRoundTripAtFormat6Size) {
+  std::mt19937 rng(72);
+  struct Case { const char* what; Mesh m; uint32_t bits; };
+  std::vector<Case> cases;
+  Mesh decimal = qt::relabel(rng, qt::torus_grid(30, 40));
+  for (float& x : decimal.positions) x = float(int(std::lround(x * 1000)) + int(rng() % 7)) / 1000.0f;
+  Mesh floats = qt::relabel(rng, qt::torus_grid(25, 30));
+  for (float& x : floats.positions) x += float(rng() % 100000) * 1e-7f;
+  cases.push_back({"decimal", decimal, 0});
+  cases.push_back({"float", floats, 0});
+  cases.push_back({"q14", floats, 14});
+  cases.push_back({"q11", decimal, 11});
+  cases.push_back({"q24", floats, 24});
+  for (const Case& c : cases) {
+    EncodeOptions o7, o6;
+    o7.quantization_bits = o6.quantization_bits = c.bits;
+    o6.format = 6;
+    EncodeReport r7, r6;
+    auto e7 = encode(c.m, o7, &r7), e6 = encode(c.m, o6, &r6);
+    ASSERT_TRUE(e7.ok() && e6.ok()) << c.what;
+    EXPECT_EQ(r7.format, 7u);
+    EXPECT_EQ(r7.geometry_mode, r6.geometry_mode) << c.what;
+    auto d7 = decode(e7.value());
+    ASSERT_TRUE(d7.ok()) << c.what << ": " << d7.status().message;
+    const double tol = c.bits ? r7.max_error * 1.0001 + 1e-6 : 0;
+    const auto bad = io::compare_roundtrip(c.m, d7.value(), r7, tol);
+    EXPECT_FALSE(bad.has_value()) << c.what << ": " << bad.value_or("");
+    EXPECT_LT(double(r7.bytes_geometry), 1.03 * double(r6.bytes_geometry) + 4) << c.what;
+    EXPECT_GT(double(r7.bytes_geometry), 0.90 * double(r6.bytes_geometry)) << c.what;
+  }
+}
+
+TEST(Geometry, Format7BypassStreamIsCheckedToTheByte) {
+  std::mt19937 rng(73);
+  Mesh m = qt::relabel(rng, qt::torus_grid(12, 10));
+  for (float& x : m.positions) x += float(rng() % 1000) * 1e-4f;
+  for (uint32_t bits : {0u, 14u}) {
+    EncodeOptions o;
+    o.quantization_bits = bits;
+    auto e = encode(m, o);
+    ASSERT_TRUE(e.ok());
+    auto c = read_container(e.value());
+    ASSERT_TRUE(c.ok());
+    ASSERT_EQ(c.value().major, 7u);
+    const std::vector<uint8_t> geo(c.value().sections[1].bytes.begin(), c.value().sections[1].bytes.end());
+    auto with_geometry = [&](std::vector<uint8_t> g) {
+      std::vector<Section> s = c.value().sections;
+      s[1].bytes = g;
+      return decode(write_container(s, c.value().major, c.value().minor));
+    };
+    ASSERT_TRUE(with_geometry(geo).ok());
+    std::vector<uint8_t> cut(geo.begin(), geo.end() - 1);  // the bypass stream's last byte gone
+    auto d = with_geometry(cut);
+    ASSERT_FALSE(d.ok()) << bits;
+    EXPECT_EQ(d.status().code, Error::kTruncated) << d.status().message;
+    std::vector<uint8_t> longer = geo;
+    longer.push_back(0);  // a byte nobody reads
+    EXPECT_FALSE(with_geometry(longer).ok()) << bits;
+    // Random forgeries: an error, or a mesh of finite (quantized) or any (lossless) floats with
+    // every vertex there.
+    const int rejected = qt::forged_sweep(rng, e.value(), SectionId::kGeometry, 1000, [&](const Mesh& dm, const auto&) {
+      ASSERT_EQ(dm.vertex_count(), m.vertex_count());
+      if (bits)
+        for (float x : dm.positions) ASSERT_TRUE(std::isfinite(x));
+    });
+    EXPECT_GT(rejected, 100) << bits;
+  }
 }

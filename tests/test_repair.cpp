@@ -22,7 +22,7 @@ void expect_exact(const Mesh& m, const std::string& what, uint32_t bits = 0) {
   EncodeReport rep;
   auto e = encode(m, opt, &rep);
   ASSERT_TRUE(e.ok()) << what << ": " << e.status().message;
-  EXPECT_EQ(rep.format, 6u) << what;
+  EXPECT_EQ(rep.format, kFormatMajor) << what;
   EXPECT_TRUE(rep.repaired) << what;
   EXPECT_FALSE(rep.repair_reason.empty()) << what;
   auto d = decode(e.value());
@@ -32,7 +32,7 @@ void expect_exact(const Mesh& m, const std::string& what, uint32_t bits = 0) {
   EXPECT_EQ(d.value().vertex_count(), m.vertex_count()) << what;
   auto info = inspect(e.value());
   ASSERT_TRUE(info.ok()) << what;
-  EXPECT_EQ(info.value().format_major, 6u);
+  EXPECT_EQ(info.value().format_major, kFormatMajor);
   EXPECT_TRUE(info.value().repaired);
   EXPECT_EQ(info.value().faces, m.face_count()) << what;
   EXPECT_EQ(info.value().vertices, m.vertex_count()) << what;
@@ -164,7 +164,7 @@ TEST(Repair, ForgedRepairSectionsNeverCrash) {
   ASSERT_TRUE(e.ok());
   auto c = read_container(e.value());
   ASSERT_TRUE(c.ok());
-  ASSERT_EQ(c.value().major, 6u);
+  ASSERT_EQ(c.value().major, kFormatMajor);
   ASSERT_EQ(c.value().sections.size(), 3u);
   const std::vector<uint8_t> conn(c.value().sections[0].bytes.begin(), c.value().sections[0].bytes.end());
   const std::vector<uint8_t> geo(c.value().sections[1].bytes.begin(), c.value().sections[1].bytes.end());
@@ -182,16 +182,16 @@ TEST(Repair, ForgedRepairSectionsNeverCrash) {
   EXPECT_FALSE(decode(write_container(extra, 3, 0)).ok());
   // Format 6: the repair section is optional (without it the stream is the manifold pieces),
   // but at most one, right after the geometry.
-  EXPECT_TRUE(decode(write_container(extra, 6, 0)).ok());
-  const auto pieces = decode(write_container(missing, 6, 0));
+  EXPECT_TRUE(decode(write_container(extra, kFormatMajor, 0)).ok());
+  const auto pieces = decode(write_container(missing, kFormatMajor, 0));
   ASSERT_TRUE(pieces.ok());
   EXPECT_GT(pieces.value().vertex_count(), m.vertex_count());  // the copies, not merged back
   const Section twice[] = {{uint8_t(SectionId::kConnectivity), conn}, {uint8_t(SectionId::kGeometry), geo},
                            {uint8_t(SectionId::kRepair), edits}, {uint8_t(SectionId::kRepair), edits}};
-  EXPECT_FALSE(decode(write_container(twice, 6, 0)).ok());
+  EXPECT_FALSE(decode(write_container(twice, kFormatMajor, 0)).ok());
   const Section swapped[] = {{uint8_t(SectionId::kConnectivity), conn}, {uint8_t(SectionId::kRepair), edits},
                              {uint8_t(SectionId::kGeometry), geo}};
-  EXPECT_FALSE(decode(write_container(swapped, 6, 0)).ok());
+  EXPECT_FALSE(decode(write_container(swapped, kFormatMajor, 0)).ok());
   // Every truncation of the whole file is rejected.
   for (size_t n = 0; n < e.value().size(); ++n)
     EXPECT_FALSE(decode(std::span<const uint8_t>(e.value().data(), n)).ok()) << n;

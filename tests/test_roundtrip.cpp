@@ -63,15 +63,17 @@ struct Tally {
   }
 };
 
-// Polygon meshes: formats 6 (lossless and quantized), 3 and 2 round-trip; format 1 refuses.
+// Polygon meshes: formats 7 (lossless and quantized), 6, 3 and 2 round-trip; format 1 refuses.
 // Format 6 codes a mixed mesh both ways and keeps the smaller: never above format 3.
 void polygon_check(Tally& t, const Mesh& m, const std::string& what) {
   if (m.face_count() == 0) return;
+  const StreamInfo v7 = expect_roundtrip(m, what, 7);
+  expect_roundtrip(m, what, 7, 1 + t.meshes % 30);
   const StreamInfo v6 = expect_roundtrip(m, what, 6);
-  expect_roundtrip(m, what, 6, 1 + t.meshes % 30);
   const StreamInfo v3 = expect_roundtrip(m, what, 3);
   const StreamInfo v2 = expect_roundtrip(m, what, 2);
   EXPECT_LE(v6.bytes_connectivity, v3.bytes_connectivity + 1) << what;  // +1: the header flag's varint
+  EXPECT_EQ(v7.bytes_connectivity, v6.bytes_connectivity) << what;
   ++t.meshes, t.vertices += m.vertex_count(), t.faces += m.face_count();
   t.bytes_v2 += v2.bytes_connectivity, t.bytes_v6 += v6.bytes_connectivity;
 }
@@ -80,8 +82,10 @@ void polygon_check(Tally& t, const Mesh& m, const std::string& what) {
 // records.
 void campaign_check(Tally& t, const Mesh& m, const std::string& what) {
   if (m.face_count() == 0) return;
+  expect_roundtrip(m, what, 7);
+  expect_roundtrip(m, what, 7, 1 + t.meshes % 30);
   const StreamInfo v6 = expect_roundtrip(m, what, 6);
-  expect_roundtrip(m, what, 6, 1 + t.meshes % 30);
+  expect_roundtrip(m, what, 6, 1 + (t.meshes + 7) % 30);
   const StreamInfo v3 = expect_roundtrip(m, what, 3);
   const StreamInfo v2 = expect_roundtrip(m, what, 2);
   // Pure quads: format 6 is format 3 but for the header's flag bit.
@@ -240,7 +244,7 @@ TEST(RoundTrip, EveryManifoldCorpusMesh) {
     const Mesh& m = obj.value().mesh;
     if (!manifold) {
       // Messy: refused with the element named in strict mode; coded exactly by default (format
-      // 6 with a repair section), lossless and quantized, and as format 5 when 3 is asked.
+      // 7 with a repair section), lossless and quantized, and as format 5 when 3 is asked.
       EncodeOptions strict;
       strict.repair = false;
       auto enc = encode(m, strict);
@@ -249,8 +253,9 @@ TEST(RoundTrip, EveryManifoldCorpusMesh) {
       const int before = failures();
       const StreamInfo v5 = expect_roundtrip(m, col[0], 5);
       const StreamInfo v6 = expect_roundtrip(m, col[0], 6);
-      expect_roundtrip(m, col[0], 6, 14);
-      EXPECT_TRUE(v5.repaired && v6.repaired) << col[0];
+      const StreamInfo v7 = expect_roundtrip(m, col[0], 7);
+      expect_roundtrip(m, col[0], 7, 14);
+      EXPECT_TRUE(v5.repaired && v6.repaired && v7.repaired) << col[0];
       EXPECT_EQ(v6.repair_merges, v5.repair_merges) << col[0];
       EXPECT_GT(v5.repair_merges + v5.repair_flips + v5.repair_stored_faces, 0u) << col[0];
       std::printf("[corpus] %-40s V %6zu  F %6zu  messy: %llu vertex copies merged, %llu faces turned, %llu stored\n",
@@ -260,9 +265,11 @@ TEST(RoundTrip, EveryManifoldCorpusMesh) {
       continue;
     }
     const int before = failures();
+    const StreamInfo v7 = expect_roundtrip(m, col[0], 7);
+    const StreamInfo v7q = expect_roundtrip(m, col[0], 7, 14);
+    expect_roundtrip(m, col[0], 7, 11);
     const StreamInfo v6 = expect_roundtrip(m, col[0], 6);
-    expect_roundtrip(m, col[0], 6, 14);
-    expect_roundtrip(m, col[0], 6, 11);
+    const StreamInfo v6q = expect_roundtrip(m, col[0], 6, 14);
     const StreamInfo v3 = expect_roundtrip(m, col[0], 3);
     const StreamInfo v2 = expect_roundtrip(m, col[0], 2);
     EXPECT_LE(v6.bytes_geometry, 12 * m.vertex_count() + 1) << col[0];
@@ -270,6 +277,11 @@ TEST(RoundTrip, EveryManifoldCorpusMesh) {
     // Format 6 changes only the split targets' tokens: a direction bit per target buys short
     // backward distances. Never more than a byte or 1 % worse than format 3.
     EXPECT_LE(double(v6.bytes_connectivity), 1.01 * double(v3.bytes_connectivity) + 1) << col[0];
+    // Format 7 changes only how residuals are binarised (faster to decode): the same
+    // connectivity, and geometry within a few percent of format 6 (corpus total: 1.0000x).
+    EXPECT_EQ(v7.bytes_connectivity, v6.bytes_connectivity) << col[0];
+    EXPECT_LE(double(v7.bytes_geometry), 1.04 * double(v6.bytes_geometry) + 16) << col[0];
+    EXPECT_LE(double(v7q.bytes_geometry), 1.04 * double(v6q.bytes_geometry) + 16) << col[0];
     if (pure_quad) {
       const StreamInfo v1 = expect_roundtrip(m, col[0], 1);
       EXPECT_EQ((long long)v1.handles, twice_genus(m)) << col[0];

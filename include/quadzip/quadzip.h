@@ -111,7 +111,7 @@ inline constexpr uint32_t kNoAttribute = 0xffffffffu;
 
 // ---- codec ---------------------------------------------------------------------------------
 
-// How the connectivity is coded. kPolygon: the quad-dominant conquest codec (formats 1-3, 5, 6).
+// How the connectivity is coded. kPolygon: the quad-dominant conquest codec (formats 1-3, 5-7).
 // kDelaunay2D (format 4): planar or 2.5D triangle meshes by constrained-Delaunay flips
 // (thesis chapter 5): x and y on an integer grid, z carried along; see docs/ALGORITHM.md.
 enum class Method : uint8_t { kPolygon = 0, kDelaunay2D = 1 };
@@ -122,15 +122,16 @@ struct EncodeOptions {
   // beyond the format's cap), write the default format instead and say why in
   // EncodeReport::fallback_reason. Invalid planar input is an error either way.
   bool allow_fallback = true;
-  // 6 (default): forward-decoded, entropy-coded connectivity and predicted, entropy-coded
-  // positions (plus a repair section for messy input). 3: the same with the older split-target
+  // 7 (default): forward-decoded, entropy-coded connectivity and predicted, entropy-coded
+  // positions (plus a repair section for messy input). 6: the same with format 6's slower
+  // residual coding (files for builds before format 7). 3: the same with the older split-target
   // tokens (forward only along the loop; messy input then writes format 5). 2: format 3's
   // connectivity with raw float32 positions. 1: the thesis-faithful stream (4-bit opcodes,
   // handle records, lazy Wrap&Zip decoding, raw positions).
-  uint32_t format = 6;
-  // 0 (default): lossless positions, bit for bit. 1..30 (formats 3 and 6): uniform quantization
+  uint32_t format = 7;
+  // 0 (default): lossless positions, bit for bit. 1..30 (formats 3, 6 and 7): uniform quantization
   // on the bounding box with this many bits on its largest side; the error of every
-  // coordinate is at most half a step (EncodeReport::max_error).
+  // coordinate is at most half a step, plus the rounding to float32 (EncodeReport::max_error).
   uint32_t quantization_bits = 0;
   // 0 (default): texture coordinates / normals bit for bit. 1..30: texture coordinates on a
   // grid of that many bits on their bounding box's largest side; normals on the octahedral
@@ -138,7 +139,7 @@ struct EncodeOptions {
   uint32_t texcoord_bits = 0, normal_bits = 0;
   // Messy input (non-manifold edges or vertices, inconsistent orientation, faces repeating a
   // vertex): true (default) codes it exactly anyway, as manifold pieces plus the edits that
-  // restore it (format 6 with a repair section, or 5 if format 3 was asked); false refuses it,
+  // restore it (format 6 or 7 with a repair section, or 5 if format 3 was asked); false refuses it,
   // naming the first offending element.
   bool repair = true;
 };
@@ -165,11 +166,12 @@ struct EncodeReport {
   uint32_t format = 0;           // the format actually written
   uint32_t geometry_mode = 0;    // format 3: 0 raw, 1 quantized, 2 float, 3 decimal grid; format 4 also 4: binary grid
   uint32_t decimals = 0;         // decimal-grid mode: digits after the point
-  double max_error = 0;          // quantized: the guaranteed bound on each coordinate's error
+  double max_error = 0;          // quantized: the guaranteed bound on each coordinate's error (half a
+                                 // step, plus half a float32 ulp of the box's largest coordinate)
   std::string fallback_reason;   // why the format or method asked for was not possible
   uint64_t flips = 0;            // format 4: Lawson flips coded
   uint32_t rounds = 0;           // format 4: flip rounds
-  bool repaired = false;          // messy input coded as manifold pieces + edits (format 5, or 6)
+  bool repaired = false;          // messy input coded as manifold pieces + edits (format 5, or 6 and 7)
   // Repaired messy input: vertex copies merged back, faces turned back, faces
   // stored as they are (a vertex twice, under three corners), faces cut loose entirely; and
   // the first problem the cuts solved, as the strict codec would have named it.
@@ -204,7 +206,7 @@ struct StreamInfo {
   Method method = Method::kPolygon;
   uint64_t flips = 0, rounds = 0;  // format 4 (kDelaunay2D); its border loops are in `holes`
   uint32_t quantization_bits = 0, decimals = 0;
-  uint32_t mirror_axis = 0;       // format 6: mirror copies about x, y or z (1..3), 0 none
+  uint32_t mirror_axis = 0;       // formats 6 and 7: mirror copies about x, y or z (1..3), 0 none
   size_t bytes_total = 0;         // = container + connectivity + geometry + attributes
   size_t bytes_container = 0;
   size_t bytes_connectivity = 0;
@@ -213,7 +215,7 @@ struct StreamInfo {
   uint64_t texcoords = 0, normals = 0;  // attribute table sizes
   size_t bytes_metadata = 0;      // OBJ metadata (minor version 3), counted in bytes_container
   uint64_t face_tags = 0, material_libraries = 0;
-  bool repaired = false;          // format 5, or 6 with a repair section
+  bool repaired = false;          // format 5, or 6 or 7 with a repair section
   uint64_t repair_merges = 0, repair_flips = 0, repair_stored_faces = 0;  // if repaired
   size_t bytes_colors = 0;        // vertex colours (minor version 4), counted in bytes_container
   bool colors = false;
@@ -261,10 +263,10 @@ TopologyReport analyze(const Mesh& mesh);
 // use, then face centres) and sum(deg) quads oriented like their faces.
 Result<Mesh> quadify(const Mesh& mesh);
 
-// Format versions: decode() reads every major from 1 to kFormatMajor. encode() writes 6 by
+// Format versions: decode() reads every major from 1 to kFormatMajor. encode() writes 7 by
 // default (with a repair section for messy input coded as manifold pieces + edits), 4 for
 // Method::kDelaunay2D; asked for 3, it writes 3, or 5 for messy input.
-inline constexpr uint32_t kFormatMajor = 6;
+inline constexpr uint32_t kFormatMajor = 7;
 // Minor 1: the optional corner-attribute section (texture coordinates, normals); minor 2: its
 // predictors from the decoded positions; minor 3: the optional OBJ metadata section; minor 4:
 // the optional vertex colour section.

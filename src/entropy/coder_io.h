@@ -8,6 +8,7 @@
 #include <cstdint>
 #include <span>
 
+#include "entropy/bypass_bits.h"
 #include "entropy/range_coder.h"
 
 namespace quadzip::entropy {
@@ -27,6 +28,7 @@ struct EncodeIo {
   static constexpr bool kEncoding = true;
   RangeEncoder rc;
   CostMeter meter;
+  BitWriter* bypass = nullptr;  // when set, raw bits go there instead of through rc
   bool bit(AdaptiveBit& m, bool v) {
     meter.add_bit(m.p(), v);
     rc.encode(v, m);
@@ -39,7 +41,8 @@ struct EncodeIo {
   }
   uint32_t raw(int n, uint32_t v) {
     if (meter.cost) meter.cost[meter.kind] += n;
-    rc.encode_direct(v, n);
+    if (bypass) bypass->put(v, n);
+    else rc.encode_direct(v, n);
     return v;
   }
   void set_cost(int kind) { meter.kind = kind; }
@@ -51,6 +54,7 @@ struct DecodeIo {
   explicit DecodeIo(std::span<const uint8_t> in) : rc(in) {}
   RangeDecoder rc;
   CostMeter meter;
+  BitReader* bypass = nullptr;  // as EncodeIo::bypass
   bool failed = false;
   bool bit(AdaptiveBit& m, bool) {
     const uint32_t p = m.p();
@@ -64,7 +68,7 @@ struct DecodeIo {
   }
   uint32_t raw(int n, uint32_t) {
     if (meter.cost) meter.cost[meter.kind] += n;
-    return rc.decode_direct(n);
+    return bypass ? bypass->get(n) : rc.decode_direct(n);
   }
   void set_cost(int kind) { meter.kind = kind; }
   void fail() { failed = true; }

@@ -47,10 +47,17 @@ bool find_decimals(std::span<const float> p, uint32_t& out) {
 // Shared loop: predicts every vertex in decoder order from the values before it and codes the
 // residual. `value` maps the stored domain; for the float mode the domain is double.
 struct ModeModels {
+  bool pivot = false;  // format 7: pivot-binarised classes (the bypass is on the Io)
   ResidualModels residual;
+  PivotResidualModels pivot_residual;
   entropy::AdaptiveBit escape[3];
   entropy::AdaptiveBit mirrored[4];  // format 6: [min(candidates, 4) - 1]
 };
+
+template <class Io>
+bool code_position_residual(Io& io, ModeModels& m, int64_t e[3]) {
+  return m.pivot ? code_pivot_residual(io, m.pivot_residual, e) : code_residual(io, m.residual, e);
+}
 
 // Decoding grows the arrays as vertices arrive (the declared count is not backed by data in
 // these modes) and stops once the coded data has run out; encoding gets them full.
@@ -63,7 +70,7 @@ void reserve_backed(std::vector<T>& v, const Topology& t, size_t total) {
 template <class Io, class T>
 bool room_for(Io& io, std::vector<T>& v, uint32_t r, size_t total) {
   if constexpr (!Io::kEncoding) {
-    if ((r & 1023) == 0 && io.rc.overrun() > 8) return false;
+    if ((r & 1023) == 0 && (io.rc.overrun() > 8 || (io.bypass && io.bypass->overrun_bits() > 0))) return false;
     if (3 * size_t{r} + 3 > v.size())
       v.resize(std::min(total, std::max<size_t>(3 * size_t{r} + 3, 2 * v.size())));
   }
@@ -126,7 +133,7 @@ bool code_integers(Io& io, ModeModels& m, const Topology& t, std::vector<int64_t
         esc[k] = io.bit(m.escape[k], want);
       }
     for (int k = 0; k < 3; ++k) e[k] = Io::kEncoding ? v[3 * size_t{r} + k] - pred[k] : 0;
-    if (!code_residual(io, m.residual, e)) return false;
+    if (!code_position_residual(io, m, e)) return false;
     for (int k = 0; k < 3; ++k) {
       if (!Io::kEncoding) {
         v[3 * size_t{r} + k] = pred[k] + e[k];
@@ -165,7 +172,7 @@ bool code_floats(Io& io, ModeModels& m, const Topology& t, std::vector<float>& p
       }
     for (int k = 0; k < 3; ++k)
       e[k] = Io::kEncoding ? int64_t{ord(p[3 * size_t{r} + k])} - int64_t{ord(float(pred[k]))} : 0;
-    if (!code_residual(io, m.residual, e)) return false;
+    if (!code_position_residual(io, m, e)) return false;
     if (!Io::kEncoding)
       for (int k = 0; k < 3; ++k) {
         const int64_t o = int64_t{ord(float(pred[k]))} + e[k];
@@ -201,11 +208,29 @@ double quant_step(const Box& b, uint32_t bits) {
   return b.extent > 0 ? double(b.extent) / double((uint64_t{1} << bits) - 1) : 1.0;
 }
 
-void put_coded(core::ByteWriter& out, EncodeIo& io) {
-  std::vector<uint8_t> coded = io.rc.finish();
-  out.varint(coded.size());
-  out.bytes(coded);
+// The guaranteed error of a quantized coordinate: half a step, plus half a float32 ulp of the
+// largest magnitude in the box, since the decoded value is rounded to a float (it shows from
+// about 20 bits on: 24 bits on a box reaching 200 would otherwise claim 6e-6 and deliver 1.4e-5).
+double quantized_bound(const Box& b, double step) {
+  double big = 0;
+  for (float m : b.min) big = std::max({big, std::fabs(double(m)), std::fabs(double(m) + double(b.extent))});
+  const float f = float(big);
+  return step / 2 + (double(std::nextafter(f, INFINITY)) - double(f)) / 2;
 }
+
+// The coder's output: a varint length and the range-coded bytes; from format 7 on the bypass
+// bits follow to the end of the section.
+struct Coder {
+  explicit Coder(uint32_t major) { if (major >= 7) io.bypass = &bits; }
+  entropy::EncodeIo io;
+  entropy::BitWriter bits;
+  void put(core::ByteWriter& out) {
+    std::vector<uint8_t> coded = io.rc.finish();
+    out.varint(coded.size());
+    out.bytes(coded);
+    if (io.bypass) out.bytes(bits.finish());
+  }
+};
 
 // Format 6's mirror field after an integer mode's header: u8 axis + 1 (0: off), then the
 // reflection sum as a zigzag varint.
@@ -217,22 +242,23 @@ void put_mirror(core::ByteWriter& out, Mirror m) {
 // The integer modes' coded data, with the mirror copies of format 6 when they pay: the
 // encoder codes with and without them and keeps the copies if at least 1 % smaller.
 template <class Header>
-std::vector<uint8_t> encode_integers(bool format6, Header header, const Topology& t, std::vector<int64_t>& v,
+std::vector<uint8_t> encode_integers(uint32_t major, Header header, const Topology& t, std::vector<int64_t>& v,
                                      bool decimal, uint32_t d, std::span<const float> p, int64_t lo, int64_t hi,
                                      std::span<const uint8_t> free) {
-  const Mirror mirror = format6 ? find_mirror(v) : Mirror{};
+  const Mirror mirror = major >= 6 ? find_mirror(v) : Mirror{};
   std::vector<uint8_t> best;
   for (const Mirror m : {Mirror{}, mirror}) {
     if (!best.empty() && m.axis < 0) break;
     auto models = std::make_unique<ModeModels>();
+    models->pivot = major >= 7;
     std::vector<float> raw(decimal ? p.begin() : p.end(), p.end());
     std::vector<int64_t> copy = v;
     core::ByteWriter out;
     header(out);
-    if (format6) put_mirror(out, m);
-    EncodeIo io;
-    code_integers(io, *models, t, copy, decimal, d, raw, lo, hi, free, m);
-    put_coded(out, io);
+    if (major >= 6) put_mirror(out, m);
+    Coder coder(major);
+    code_integers(coder.io, *models, t, copy, decimal, d, raw, lo, hi, free, m);
+    coder.put(out);
     // Copies cost decode time (a hash probe or two per vertex): kept only when 1 % smaller.
     if (best.empty() || 100 * out.size() < 99 * best.size()) best = std::move(out.buffer());
   }
@@ -242,9 +268,10 @@ std::vector<uint8_t> encode_integers(bool format6, Header header, const Topology
 }  // namespace
 
 std::vector<uint8_t> encode_geometry(std::span<const float> p, const Topology& t, uint32_t bits,
-                                     GeometryChoice* choice, std::span<const uint8_t> free, bool format6) {
+                                     GeometryChoice* choice, std::span<const uint8_t> free, uint32_t major) {
   const size_t n = p.size();
   auto models = std::make_unique<ModeModels>();
+  models->pivot = major >= 7;
   if (bits > 0) {
     const Box b = bounding_box(p);
     const double step = quant_step(b, bits);
@@ -261,8 +288,8 @@ std::vector<uint8_t> encode_geometry(std::span<const float> p, const Topology& t
       for (float m : b.min) out.f32(m);
       out.f32(b.extent);
     };
-    if (choice) *choice = {Mode::kQuantized, bits, 0, step / 2};
-    return encode_integers(format6, header, t, q, false, 0, unused, 0, top, free);
+    if (choice) *choice = {Mode::kQuantized, bits, 0, quantized_bound(b, step)};
+    return encode_integers(major, header, t, q, false, 0, unused, 0, top, free);
   }
   // Lossless: keep the smallest of raw, float and (if the values sit on one) decimal grid.
   // Raw's size is known without writing it.
@@ -274,9 +301,9 @@ std::vector<uint8_t> encode_geometry(std::span<const float> p, const Topology& t
     std::vector<float> copy(p.begin(), p.end());
     core::ByteWriter out;
     out.u8(uint8_t(Mode::kFloat));
-    EncodeIo io;
-    code_floats(io, *models, t, copy, free);
-    put_coded(out, io);
+    Coder coder(major);
+    code_floats(coder.io, *models, t, copy, free);
+    coder.put(out);
     if (better(out.size())) best = std::move(out.buffer()), best_choice = {Mode::kFloat, 0, 0, 0};
   }
   uint32_t d;
@@ -287,7 +314,7 @@ std::vector<uint8_t> encode_geometry(std::span<const float> p, const Topology& t
       out.u8(uint8_t(Mode::kDecimal));
       out.u8(uint8_t(d));
     };
-    std::vector<uint8_t> out = encode_integers(format6, header, t, v, true, d, p, kDecimalMin, kDecimalMax, free);
+    std::vector<uint8_t> out = encode_integers(major, header, t, v, true, d, p, kDecimalMin, kDecimalMax, free);
     if (better(out.size())) best = std::move(out), best_choice = {Mode::kDecimal, 0, d, 0};
   }
   if (best.empty()) {
@@ -302,7 +329,7 @@ std::vector<uint8_t> encode_geometry(std::span<const float> p, const Topology& t
 }
 
 Result<std::vector<float>> decode_geometry(std::span<const uint8_t> section, const Topology& t,
-                                           GeometryChoice* choice, bool format6) {
+                                           GeometryChoice* choice, uint32_t major) {
   core::ByteReader in(section);
   const uint8_t mode = in.u8();
   const size_t nv = t.vertex_count(), n = 3 * nv;
@@ -335,7 +362,7 @@ Result<std::vector<float>> decode_geometry(std::span<const uint8_t> section, con
     return corrupt("unknown geometry mode");
   }
   Mirror mirror;
-  if (format6 && mode != uint8_t(Mode::kFloat)) {
+  if (major >= 6 && mode != uint8_t(Mode::kFloat)) {
     const uint8_t axis = in.u8();
     if (!in.ok()) return make_error(Error::kTruncated, "geometry header truncated");
     if (axis > 3) return corrupt("bad mirror axis");
@@ -351,9 +378,13 @@ Result<std::vector<float>> decode_geometry(std::span<const uint8_t> section, con
   }
   c.mirror_axis = mirror.axis;
   const uint64_t len = in.varint();
-  if (!in.ok() || len != in.remaining()) return make_error(Error::kTruncated, "geometry data truncated");
+  if (!in.ok() || (major >= 7 ? len > in.remaining() : len != in.remaining()))
+    return make_error(Error::kTruncated, "geometry data truncated");
   DecodeIo io(in.bytes(len));
+  entropy::BitReader bypass(in.bytes(in.remaining()));
+  if (major >= 7) io.bypass = &bypass;
   auto models = std::make_unique<ModeModels>();
+  models->pivot = major >= 7;
   // Arrays grow as vertices are decoded (room_for): the declared count is not trusted.
   bool ok;
   if (mode == uint8_t(Mode::kFloat)) {
@@ -366,12 +397,18 @@ Result<std::vector<float>> decode_geometry(std::span<const uint8_t> section, con
     if (ok && !decimal) {
       p.resize(n);
       const double step = quant_step(b, c.bits);
-      c.max_error = step / 2;
+      c.max_error = quantized_bound(b, step);
       for (size_t i = 0; i < n; ++i) p[i] = float(double(b.min[i % 3]) + double(v[i]) * step);
     }
   }
-  if (io.rc.overrun() > 8) return make_error(Error::kTruncated, "geometry data ends early");
+  if (io.rc.overrun() > 8 || bypass.overrun_bits() > 0)
+    return make_error(Error::kTruncated, "geometry data ends early");
   if (!ok) return corrupt("bad geometry residual");
+  // Format 7's bypass stream is exactly what the residuals read (to the byte).
+  if (major >= 7) {
+    if ((bypass.bits_read() + 7) / 8 != bypass.size()) return corrupt("geometry bypass bits left over");
+    if (bypass.get(int(8 * bypass.size() - bypass.bits_read())) != 0) return corrupt("geometry bypass padding not zero");
+  }
   p.resize(n);  // nv == 0 leaves it empty
   if (choice) *choice = c;
   return p;

@@ -25,13 +25,15 @@ struct GeometryChoice {
 // smallest of raw, float and decimal-grid coding); else 1..30 bits on the bounding box.
 // free (may be empty): per vertex, 1 if the decoder will drop its position (format 5's vertex
 // copies); such a vertex takes its prediction, costing almost nothing.
-// format6: format 6's layout, whose integer modes may code mirror copies (FORMAT.md 6.4).
+// major: the container's format major (3, 5, 6, 7). From 6 on the integer modes may code
+// mirror copies (FORMAT.md 6.4); from 7 on residuals are pivot-binarised with a bypass bit
+// stream (6.5).
 std::vector<uint8_t> encode_geometry(std::span<const float> positions, const Topology& topo,
                                      uint32_t quantization_bits, GeometryChoice* choice,
-                                     std::span<const uint8_t> free, bool format6);
+                                     std::span<const uint8_t> free, uint32_t major);
 
 // Decodes into `positions` (resized to 3 * vertex_count). Safe on untrusted input.
 Result<std::vector<float>> decode_geometry(std::span<const uint8_t> section, const Topology& topo,
-                                           GeometryChoice* choice, bool format6);
+                                           GeometryChoice* choice, uint32_t major);
 
 }  // namespace quadzip::geom

@@ -62,3 +62,67 @@ bool code_residual(Io& io, ResidualModels& m, int64_t e[3]) {
 }
 
 }  // namespace quadzip::geom
+
+namespace quadzip::geom {
+
+// Format 7's residuals (FORMAT.md 6.5): the same classes, contexts and refine bit as above, but
+// the class is binarised around a pivot, the previous class in the context (uncapped): "same",
+// then "up", then the distance beyond one in unary, each step an adaptive bit. Any adaptive
+// binarisation models the same distributions; this one takes 2-3 decisions for a typical class
+// instead of the tree's 6. Signs and the bits below the refine bit go to the bypass stream
+// (Io::raw with a bypass attached), one read per value.
+inline constexpr int kPivotSteps = 16;
+
+struct PivotResidualModels {
+  entropy::AdaptiveBit same[3][kClassContexts];
+  entropy::AdaptiveBit up[3][kClassContexts];
+  entropy::AdaptiveBit step[3][kClassContexts][2][kPivotSteps];
+  entropy::AdaptiveBit refine[3][kMaxClass + 1];
+  int prev[3] = {0, 0, 0};
+};
+
+template <class Io>
+int code_pivot_value(Io& io, PivotResidualModels& m, int c, int pivot, int64_t& e) {
+  const int ctx = std::min(pivot, kClassContexts - 1);
+  const uint64_t mag = Io::kEncoding ? (e < 0 ? 0 - uint64_t(e) : uint64_t(e)) : 0;
+  const int want = Io::kEncoding ? static_cast<int>(std::bit_width(mag)) : 0;
+  int k = pivot;
+  if (!io.bit(m.same[c][ctx], want == pivot)) {
+    const bool up = pivot == 0 || (pivot < kMaxClass && io.bit(m.up[c][ctx], want > pivot));
+    const int limit = up ? kMaxClass - pivot - 1 : pivot - 1;  // the largest distance - 1
+    const int dist = Io::kEncoding ? (up ? want - pivot : pivot - want) - 1 : 0;
+    entropy::AdaptiveBit* steps = m.step[c][ctx][up];
+    int d = 0;
+    while (d < limit && io.bit(steps[std::min(d, kPivotSteps - 1)], dist > d)) ++d;
+    k = up ? pivot + 1 + d : pivot - 1 - d;
+  }
+  if (k == 0) {
+    e = 0;
+    return 0;
+  }
+  uint64_t v = uint64_t{1} << (k - 1);
+  if (k >= 2) v |= uint64_t{io.bit(m.refine[c][k], (mag >> (k - 2)) & 1)} << (k - 2);
+  // Sign and the k - 2 low bits in one bypass field when they fit.
+  const int rest = k >= 2 ? k - 2 : 0;
+  const uint64_t low = mag & ((uint64_t{1} << rest) - 1);
+  bool neg;
+  if (rest < 32) {
+    const uint32_t f = uint32_t(io.raw(rest + 1, Io::kEncoding ? uint32_t((low << 1) | (e < 0)) : 0));
+    neg = f & 1;
+    v |= f >> 1;
+  } else {
+    neg = io.raw(1, Io::kEncoding && e < 0) != 0;
+    v |= io.raw(32, uint32_t(low));
+    v |= uint64_t{io.raw(rest - 32, uint32_t(low >> 32))} << 32;
+  }
+  e = neg ? -int64_t(v) : int64_t(v);
+  return k;
+}
+
+template <class Io>
+bool code_pivot_residual(Io& io, PivotResidualModels& m, int64_t e[3]) {
+  for (int c = 0; c < 3; ++c) m.prev[c] = code_pivot_value(io, m, c, c == 0 ? m.prev[0] : m.prev[c - 1], e[c]);
+  return true;
+}
+
+}  // namespace quadzip::geom

@@ -501,10 +501,11 @@ int main(int argc, char** argv) {
   EncodeOptions opt;
   auto* c = app.add_subcommand("compress", "OBJ -> .qz");
   c->add_option("--format", opt.format,
-                "6 (default): entropy-coded connectivity and positions; 3: the same with the older split tokens "
-                "(files for quadzip builds before format 6); 2: raw float32 positions; "
+                "7 (default): entropy-coded connectivity and positions; 6: the same with format 6's slower "
+                "residual coding (files for quadzip builds before format 7); 3: also the older split tokens "
+                "(builds before format 6); 2: raw float32 positions; "
                 "1: the thesis's stream (4-bit opcodes, handle records, Wrap&Zip)")
-      ->check(CLI::IsMember({1, 2, 3, 6}));
+      ->check(CLI::IsMember({1, 2, 3, 6, 7}));
   unsigned threads = 0;
   c->add_option("input", in, "input OBJ or PLY (a quad-dominant polygon mesh), or a folder: every .obj and .ply "
                              "below it, in parallel, with a summary table")
@@ -544,7 +545,7 @@ int main(int argc, char** argv) {
   d->add_flag("-f,--force", force, "overwrite an existing output");
   auto* v = app.add_subcommand("verify", "compress and decompress in memory; exit 0 only if identical");
   v->add_option("input", in, "input OBJ")->required()->check(CLI::ExistingFile);
-  v->add_option("--format", opt.format, "format to round-trip through (1, 2, 3 or 6)")->check(CLI::IsMember({1, 2, 3, 6}));
+  v->add_option("--format", opt.format, "format to round-trip through (1, 2, 3, 6 or 7)")->check(CLI::IsMember({1, 2, 3, 6, 7}));
   v->add_flag("--strict", strict, "as for compress");
   v->add_option("--quantize-uv", opt.texcoord_bits, "as for compress")->check(CLI::Range(1, 30));
   v->add_option("--quantize-normal", opt.normal_bits, "as for compress")->check(CLI::Range(1, 30));
