@@ -135,13 +135,15 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     const Mesh m = planar_mesh(data + 1, size - 1);
     check(m, 3, 0, Method::kDelaunay2D);
     check(m, 3, 1 + data[0] % 28, Method::kDelaunay2D);
-    check(m, 6, 0);
+    check(m, 7, 0);
     return 0;
   }
   const Mesh m = data[0] & 1 ? voxels(data + 1, size - 1) : soup(data + 1, size - 1);
   for (uint32_t f = 1; f <= 3; ++f) check(m, f, 0);  // format 1 refuses polygons cleanly
   check(m, 6, 0);                   // two-way targets; voxels are mirror-symmetric
   check(m, 6, 1 + data[0] % 30);
+  check(m, 7, 0);                   // pivot residuals, bypass bits
+  check(m, 7, 1 + (data[0] >> 2) % 30);
   check(m, 3, 0, Method::kDelaunay2D);  // almost always refused as not planar
   return 0;
 }

@@ -111,18 +111,27 @@ Result<Parsed> parse(std::span<const uint8_t> data) {
 // Decoded faces in conquest order: corners, and face offsets unless every face is a quad.
 struct Faces {
   std::vector<uint32_t> corners, offsets;
+  bool forward = false;  // from the forward decoder, whose checks leave only these edges open
+  std::vector<std::pair<uint32_t, uint32_t>> unverified_edges;
   size_t count() const { return offsets.empty() ? corners.size() / 4 : offsets.size() - 1; }
 };
+
+// The decoded faces must be an oriented 2-manifold with one fan per vertex
+// (design/connectivity.md 8): checked in full after Wrap&Zip (format 1); after the forward
+// decoder, which guarantees the rest itself, only where it created an edge between old vertices.
+std::optional<std::string> check_decoded(const Faces& f, const geom::Topology& topo) {
+  return f.forward ? geom::check_edges(topo, f.unverified_edges) : geom::check_manifold(topo);
+}
 
 Result<Faces> decode_faces(const Parsed& p, conn::ForwardCost* cost, conn::ConnectivityCode* v1_out) {
   if (p.major == 1) {
     QZ_TRY_ASSIGN(code, conn::read_connectivity_v1(p.connectivity));
     QZ_TRY_ASSIGN(quads, conn::decode_connectivity(code));
     if (v1_out) *v1_out = std::move(code);
-    return Faces{std::move(quads), {}};
+    return Faces{std::move(quads), {}, false, {}};
   }
   QZ_TRY_ASSIGN(d, conn::decode_connectivity_v2(p.connectivity, cost, /*format6=*/p.major >= 6));
-  return Faces{std::move(d.corners), std::move(d.offsets)};
+  return Faces{std::move(d.corners), std::move(d.offsets), true, std::move(d.unverified_edges)};
 }
 
 }  // namespace
@@ -478,9 +487,7 @@ Result<Mesh> decode(std::span<const uint8_t> data) {
   Mesh m;
   {
     const geom::Topology topo(p.vertex_count, faces.corners, faces.offsets);
-    // The decoders' structural checks make the result a closed-up surface; this makes it
-    // provably an oriented 2-manifold with one fan per vertex (design/connectivity.md 8).
-    if (auto bad = geom::check_manifold(topo))
+    if (auto bad = check_decoded(faces, topo))
       return make_error(Error::kCorrupt, "decoded mesh is not a manifold: " + *bad);
     if (p.major < 3) {
       m.positions.resize(3ull * p.vertex_count);
@@ -561,7 +568,7 @@ Result<StreamInfo> inspect(std::span<const uint8_t> data) {
   {
     // The same final check as decode(): inspect() accepts exactly the streams decode() does.
     const geom::Topology topo(p.vertex_count, faces.corners, faces.offsets);
-    if (auto bad = geom::check_manifold(topo))
+    if (auto bad = check_decoded(faces, topo))
       return make_error(Error::kCorrupt, "decoded mesh is not a manifold: " + *bad);
   }
   if (p.repaired) s.vertices = final_vertices, s.faces = final_faces;

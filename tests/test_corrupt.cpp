@@ -5,6 +5,11 @@
 #include <random>
 
 #include "connectivity/edge_table.h"
+#include "connectivity/forward_codec.h"
+#include "container.h"
+#include "forge.h"
+#include "geometry/manifold_check.h"
+#include "geometry/topology.h"
 #include "core/byte_io.h"
 #include "core/crc32.h"
 #include "random_meshes.h"
@@ -115,6 +120,98 @@ TEST(Corrupt, ForgedConnectivityWithValidChecksumNeverCrashes) {
   }
   std::printf("[forged] %d rejected, %d decoded to valid manifolds\n", errors, valid);
   EXPECT_GT(errors, valid);
+}
+
+// The forward decoder (formats 2 and later) checks fans and hole corners as it attaches faces
+// and leaves only edges between old vertices to a final pass; the full manifold check is the
+// oracle: every forged connectivity section that decodes must pass it.
+TEST(Corrupt, ForwardDecoderChecksAreAsStrictAsTheFullManifoldCheck) {
+  std::mt19937 rng(61);
+  std::vector<Mesh> meshes = samples();
+  meshes.push_back(qt::relabel(rng, qt::split_quads(rng, qt::delete_faces(rng, qt::torus_grid(9, 8), 0.2), 0.5)));
+  meshes.push_back(qt::relabel(rng, qt::random_growth(rng, 6, 60)));
+  meshes.push_back(qt::relabel(rng, qt::random_voxels(rng, 4, 0.5)));
+  int decoded = 0, rejected = 0, two_fans = 0, two_holes = 0, repeated = 0;
+  for (const Mesh& m : meshes) {
+    for (uint32_t format : {6u, 7u}) {
+      EncodeOptions o;
+      o.format = format;
+      auto e = encode(m, o);
+      ASSERT_TRUE(e.ok());
+      auto c = read_container(e.value());
+      ASSERT_TRUE(c.ok());
+      std::vector<Section> sections = c.value().sections;
+      const std::vector<uint8_t> conn(sections[0].bytes.begin(), sections[0].bytes.end());
+      for (int i = 0; i < 1500; ++i) {
+        const std::vector<uint8_t> t = qt::forge(rng, conn, i);
+        sections[0].bytes = t;
+        auto d = decode(write_container(sections, c.value().major, c.value().minor));
+        if (!d.ok()) {
+          ++rejected;
+          const std::string& why = d.status().message;
+          two_fans += why.find("two fans") != std::string::npos;
+          two_holes += why.find("two holes") != std::string::npos;
+          repeated += why.find("occurs twice") != std::string::npos;
+          continue;
+        }
+        ++decoded;
+        const Mesh& dm = d.value();
+        const bool quads = dm.face_count() * 4 == dm.face_indices.size();
+        const geom::Topology topo(uint32_t(dm.vertex_count()), dm.face_indices,
+                                  quads ? std::span<const uint32_t>{} : std::span<const uint32_t>(dm.face_offsets));
+        const auto bad = geom::check_manifold(topo);
+        EXPECT_FALSE(bad.has_value()) << bad.value_or("");
+        EXPECT_TRUE(analyze(dm).codec_ready);
+      }
+    }
+  }
+  std::printf("[forged] forward checks: %d rejected (%d two fans, %d two holes, %d repeated edges), %d decoded, all manifold\n",
+              rejected, two_fans, two_holes, repeated, decoded);
+  EXPECT_GT(rejected, 10000);
+  EXPECT_GT(decoded, 0);
+}
+
+// A pinched torus (a tube whose two ends are fans around one apex vertex) is a closed surface
+// whose apex has two fans. With the Edge Table's fan check skipped, the forward coder still
+// cannot code it: nothing non-manifold gets through.
+TEST(Corrupt, APinchedTorusCannotGetThroughTheForwardCoder) {
+  // The conquest closes one fan before it reaches the other, and the second fan's first face
+  // then needs the apex where it is no longer on the boundary (a target or a pin): the
+  // encoder refuses, as a decoder would. Were both fans open at once, the fan count would tell.
+  int streams = 0, refused = 0;
+  for (uint32_t k = 3; k <= 12; ++k)
+    for (uint32_t rings = 2; rings <= 8; ++rings) {
+      auto ring = [&](uint32_t i, uint32_t j) { return 1 + i * k + j % k; };
+      Mesh m;
+      m.positions.resize(3 * (1 + size_t{k} * rings));
+      for (size_t i = 0; i < m.positions.size(); ++i) m.positions[i] = float(i % 7);
+      m.face_offsets = {0};
+      auto face = [&](std::initializer_list<uint32_t> f) {
+        m.face_indices.insert(m.face_indices.end(), f);
+        m.face_offsets.push_back(uint32_t(m.face_indices.size()));
+      };
+      for (uint32_t i = 0; i + 1 < rings; ++i)
+        for (uint32_t j = 0; j < k; ++j) face({ring(i, j), ring(i, j + 1), ring(i + 1, j + 1), ring(i + 1, j)});
+      for (uint32_t j = 0; j < k; ++j) face({0, ring(0, j + 1), ring(0, j)});
+      for (uint32_t j = 0; j < k; ++j) face({0, ring(rings - 1, j), ring(rings - 1, j + 1)});
+      ASSERT_EQ(conn::build_edge_table(m).status().code, Error::kNonManifoldVertex);
+      auto table = conn::build_edge_table(m, /*check_fans=*/false);
+      ASSERT_TRUE(table.ok()) << table.status().message;
+      for (bool format6 : {false, true}) {
+        auto coded = conn::encode_connectivity_v2(table.value(), nullptr, nullptr, format6);
+        if (!coded.ok()) {
+          ++refused;
+          EXPECT_FALSE(coded.status().message.empty());
+          continue;
+        }
+        ++streams;
+        auto d = conn::decode_connectivity_v2(coded.value(), nullptr, format6);
+        ASSERT_FALSE(d.ok()) << k << " x " << rings;
+        EXPECT_NE(d.status().message.find("two fans"), std::string::npos) << d.status().message;
+      }
+    }
+  std::printf("[two fans] pinched tori: %d refused by the encoder, %d streams refused by the decoder\n", refused, streams);
+  EXPECT_EQ(refused + streams, 2 * 10 * 7);
 }
 
 TEST(Corrupt, HugeForgedCountsAreRejectedWithoutAllocating) {

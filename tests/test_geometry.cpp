@@ -7,6 +7,8 @@
 #include <cstring>
 #include <random>
 
+#include "connectivity/edge_table.h"
+#include "connectivity/forward_codec.h"
 #include "entropy/bypass_bits.h"
 #include "geometry/manifold_check.h"
 #include "geometry/predict.h"
@@ -121,6 +123,38 @@ TEST(Geometry, PredictionsReadOnlyDecodedVertices) {
     geom::predict<geom::IntDomain>(topo, w.data(), r, b);
     EXPECT_EQ(std::vector<int64_t>(a, a + 3), std::vector<int64_t>(b, b + 3)) << r;
   }
+}
+
+// After the forward decoder only listed vertex pairs are checked for a repeated edge, both
+// ways; the decoder lists every new edge between vertices older than its face.
+TEST(ManifoldCheck, ListedPairsCatchRepeatedEdgesBothWays) {
+  Mesh dup = qt::cube_grid(1);
+  dup.add_face(dup.face(0));  // every edge of face 0 now occurs twice
+  const geom::Topology t(uint32_t(dup.vertex_count()), dup.face_indices);
+  const uint32_t a = dup.face_indices[0], b = dup.face_indices[1];
+  const std::pair<uint32_t, uint32_t> forward[] = {{a, b}}, backward[] = {{b, a}};
+  EXPECT_TRUE(geom::check_edges(t, forward).has_value());
+  EXPECT_TRUE(geom::check_edges(t, backward).has_value());
+  const Mesh cube = qt::cube_grid(1);
+  const geom::Topology ok(uint32_t(cube.vertex_count()), cube.face_indices);
+  EXPECT_FALSE(geom::check_edges(ok, forward).has_value());
+  // On real streams the list holds edges of the decoded mesh between existing vertices.
+  std::mt19937 rng(74);
+  const Mesh m = qt::relabel(rng, qt::split_quads(rng, qt::delete_faces(rng, qt::torus_grid(12, 10), 0.1), 0.5));
+  auto table = conn::build_edge_table(m);
+  ASSERT_TRUE(table.ok());
+  auto coded = conn::encode_connectivity_v2(table.value(), nullptr, nullptr, true);
+  ASSERT_TRUE(coded.ok());
+  auto d = conn::decode_connectivity_v2(coded.value(), nullptr, true);
+  ASSERT_TRUE(d.ok()) << d.status().message;
+  const geom::Topology dt(d.value().vertex_count, d.value().corners, d.value().offsets);
+  EXPECT_GT(d.value().unverified_edges.size(), 0u);
+  EXPECT_LT(d.value().unverified_edges.size(), m.face_count());
+  for (auto [x, y] : d.value().unverified_edges) {
+    uint32_t c;
+    EXPECT_TRUE(dt.find_edge(x, y, c) || dt.find_edge(y, x, c)) << x << " " << y;
+  }
+  EXPECT_FALSE(geom::check_edges(dt, d.value().unverified_edges).has_value());
 }
 
 TEST(ManifoldCheck, AgreesWithTheEdgeTableChecks) {

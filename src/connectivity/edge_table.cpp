@@ -27,7 +27,7 @@ Status face_error(Error code, uint32_t face, std::string msg) {
 
 }  // namespace
 
-Result<EdgeTable> build_edge_table(const Mesh& mesh) {
+Result<EdgeTable> build_edge_table(const Mesh& mesh, bool check_fans) {
   const size_t nv = mesh.vertex_count();
   const size_t nf = mesh.face_count();
   if (nv >= kNone || mesh.face_indices.size() >= kNone / 4)
@@ -176,6 +176,7 @@ Result<EdgeTable> build_edge_table(const Mesh& mesh) {
   // One corner fan per vertex on the capped surface: the rotation x -> twin(prev(x)) around
   // each vertex must be a single cycle.
   const uint32_t nall = t.half_edge_count();
+  if (!check_fans) return t;
   std::vector<uint8_t> seen(nall, 0);
   std::vector<uint8_t> fans(nv, 0);
   for (uint32_t h = 0; h < nall; ++h) {

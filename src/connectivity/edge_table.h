@@ -67,7 +67,7 @@ class EdgeTable {
   }
 
  private:
-  friend Result<EdgeTable> build_edge_table(const Mesh& mesh);
+  friend Result<EdgeTable> build_edge_table(const Mesh& mesh, bool check_fans);
   uint32_t nv_ = 0, nq_ = 0, np_ = 0;
   std::vector<uint32_t> E_, O_;
   std::vector<uint32_t> side_start_{0};  // absolute half-edge offsets of polygons then holes
@@ -79,8 +79,9 @@ class EdgeTable {
 // three corners, indices in range, no repeated vertex in a face, every directed edge at most once (so no
 // non-manifold or inconsistently oriented edge), border loops that do not pinch, and one
 // corner fan per vertex. The first failure is returned with the face, edge or vertex named
-// (1-based, as in OBJ); Status::message says what the user can do.
-Result<EdgeTable> build_edge_table(const Mesh& mesh);
+// (1-based, as in OBJ); Status::message says what the user can do. check_fans = false skips
+// only the last check (tests use it to make streams the decoder must reject).
+Result<EdgeTable> build_edge_table(const Mesh& mesh, bool check_fans = true);
 
 // One root face per connected component (hole faces included), components ordered by their
 // smallest face: the first hole face of a component with a border, else its first quad.

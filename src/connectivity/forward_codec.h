@@ -36,6 +36,10 @@ struct ForwardDecoded {
   // Real faces in conquest order, each from its gate corner; offsets (face starts plus the end)
   // only when some face is not a quad.
   std::vector<uint32_t> corners, offsets;
+  // The decoder's checks make every vertex one fan and every face's vertices distinct; what it
+  // cannot see is a repeated edge. A repeat needs a new edge between two vertices that already
+  // existed, and these are listed here (both directions are to be checked on the final faces).
+  std::vector<std::pair<uint32_t, uint32_t>> unverified_edges;
 };
 
 // Safe on untrusted input: memory grows with the faces actually decoded (a first reservation

@@ -92,6 +92,14 @@ Result<ForwardDecoded> decode_connectivity_v2(std::span<const uint8_t> section, 
   out.component_count = uint32_t(h.roots.size());
   std::vector<std::pair<uint32_t, uint32_t>> faces;  // (first half-edge, degree) of real faces
   std::vector<uint32_t> stack, W;
+  // A vertex on two hole faces would be two fans once the holes are removed.
+  std::vector<uint8_t> on_hole;
+  auto mark_hole = [&](uint32_t b, uint32_t k) {
+    if (on_hole.size() < s.vertex_count()) on_hole.resize(std::max<size_t>(s.vertex_count(), 2 * on_hole.size()), 0);
+    for (uint32_t i = 0; i < k; ++i)
+      if (on_hole[s.from(b + i)]++) return false;
+    return true;
+  };
   faces.reserve(faces_hint);
   const uint64_t real_edges = 4ull * h.nq + h.polygon_corners;
   uint64_t quads_left = h.nq, polygons_left = h.np, holes_left = h.nh, hole_edges = 0,
@@ -108,6 +116,7 @@ Result<ForwardDecoded> decode_connectivity_v2(std::span<const uint8_t> section, 
     for (uint32_t i = 0; i < k; ++i) W.push_back(s.add_vertex());
     const uint32_t b = s.add_root(W.data(), k);
     if (kind != FaceKind::kHole) faces.emplace_back(b, k);
+    else if (!mark_hole(b, k)) return corrupt("a vertex on two holes");
     stack.push_back(b);
     while (!stack.empty()) {
       const uint32_t g = stack.back();
@@ -123,6 +132,7 @@ Result<ForwardDecoded> decode_connectivity_v2(std::span<const uint8_t> section, 
       if (s.vertex_count() > h.nv) return corrupt("more vertices than declared");
       if (r.kind == FaceKind::kHole) {
         --holes_left, hole_edges += r.k;
+        if (!mark_hole(r.base, r.k)) return corrupt("a vertex on two holes");
       } else {
         if (r.kind == FaceKind::kQuad) --quads_left;
         else --polygons_left, polygon_corners_left -= r.k;  // r.k <= max_polygon_
@@ -134,6 +144,7 @@ Result<ForwardDecoded> decode_connectivity_v2(std::span<const uint8_t> section, 
   }
   if (quads_left || polygons_left || holes_left || polygon_corners_left)
     return corrupt("fewer faces than declared");
+  out.unverified_edges = std::move(coder.unverified_edges);
   out.corners.reserve(4ull * h.nq + h.polygon_corners);
   if (h.np) out.offsets.reserve(faces.size() + 1), out.offsets.push_back(0);
   for (auto [b, k] : faces) {

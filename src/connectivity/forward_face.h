@@ -70,12 +70,15 @@ class FaceCoder {
   FaceCoder(Io& io, ForwardState& s, ForwardModels& m) : io_(io), s_(s), m_(m) {}
 
   std::vector<uint8_t> hole_vis, hole_bnd;  // the last side face's bits (for the run rule)
+  // Decoding: new edges between vertices that existed before their face (ForwardDecoded).
+  std::vector<std::pair<uint32_t, uint32_t>> unverified_edges;
 
   // The caller guarantees that at least one kind is left.
   FaceResult code(uint32_t g, bool quads_left, bool polygons_left, bool holes_left,
                   const FaceTruth* truth) {
     truth_ = truth;
     g_ = g;
+    vertices_before_ = s_.vertex_count();
     FaceResult r;
     const uint32_t w0 = s_.to(g), w1 = s_.from(g);
     d0_ = deg(w0), d1_ = deg(w1);
@@ -369,7 +372,14 @@ class FaceCoder {
         if (tw[j] == x) return bad("one edge twinned twice");
     }
     r.base = s_.attach(g_, W, tw, k);
-    if (r.base == ForwardState::kNone) return bad("face does not fit the boundary");
+    if (r.base == ForwardState::kNone)
+      return bad(s_.two_fans() ? "a vertex gets two fans" : "face does not fit the boundary");
+    if constexpr (!Io::kEncoding)
+      for (uint32_t i = 1; i < k; ++i) {
+        const uint32_t a = W[i], b = W[i + 1 == k ? 0 : i + 1];
+        if (tw[i] == ForwardState::kNone && a < vertices_before_ && b < vertices_before_)
+          unverified_edges.emplace_back(a, b);
+      }
     return true;
   }
 
@@ -385,7 +395,7 @@ class FaceCoder {
   ForwardModels& m_;
   const FaceTruth* truth_ = nullptr;
   const char* error_ = nullptr;
-  uint32_t g_ = 0, d0_ = 0, d1_ = 0;
+  uint32_t g_ = 0, d0_ = 0, d1_ = 0, vertices_before_ = 0;
   std::vector<uint32_t> W_, tw_;
 };
 

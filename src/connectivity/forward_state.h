@@ -22,6 +22,7 @@ class ForwardState {
   void reserve(size_t half_edges, size_t vertices, size_t faces) {
     for (auto* v : {&from_, &to_, &twin_, &bnext_, &bprev_, &vnext_}) v->reserve(half_edges);
     for (auto* v : {&vhead_, &bcount_, &degree_, &vmark_}) v->reserve(vertices);
+    closed_.reserve(vertices);
     face_base_.reserve(faces + 1);
   }
 
@@ -46,6 +47,7 @@ class ForwardState {
     bcount_.push_back(0);
     degree_.push_back(0);
     vmark_.push_back(0);
+    closed_.push_back(0);
     return static_cast<uint32_t>(degree_.size() - 1);
   }
 
@@ -73,7 +75,8 @@ class ForwardState {
   // is the boundary edge twinned with the face's edge i, or kNone for a new boundary edge.
   // The caller has checked that every tw[i] is a distinct boundary edge other than g running
   // W[i+1] -> W[i]. Returns the face's first half-edge, or kNone if the boundary pointers are
-  // inconsistent with the face (possible only for forged input).
+  // inconsistent with the face, or if a vertex would close a second fan (possible only for
+  // forged input; two_fans() tells which).
   uint32_t attach(uint32_t g, const uint32_t* w, const uint32_t* tw, uint32_t k) {
     auto consumed = [&](uint32_t i) { return i == 0 ? g : tw[i]; };
     const uint32_t b = push_face(w, k);
@@ -91,8 +94,12 @@ class ForwardState {
       const uint32_t right = jres ? bnext_[consumed(j)] : b + j;
       const bool lc = left < b && twin_[left] != kNone, rc = right < b && twin_[right] != kNone;
       if (lc || rc) {
-        // The corner closes a gap completely: the two consumed edges were neighbours.
-        if (pres && jres && left == consumed(j) && right == consumed(pj)) continue;
+        // The corner closes a gap completely: the two consumed edges were neighbours, and the
+        // fan of w[j] is complete. A vertex whose fan closes twice has two: not a manifold.
+        if (pres && jres && left == consumed(j) && right == consumed(pj)) {
+          if (closed_[w[j]]++ == 0) continue;
+          two_fans_ = true;
+        }
         return kNone;  // forged input; the caller stops decoding
       }
       links_.push_back({left, right});
@@ -104,6 +111,8 @@ class ForwardState {
     for (auto [l, r] : links_) link(l, r);
     return b;
   }
+
+  bool two_fans() const { return two_fans_; }
 
  private:
   uint32_t push_face(const uint32_t* w, uint32_t k) {
@@ -140,6 +149,8 @@ class ForwardState {
   std::vector<uint32_t> from_, to_, twin_, bnext_, bprev_, vnext_;
   std::vector<uint32_t> vhead_, bcount_, degree_, vmark_;
   std::vector<uint32_t> face_base_;
+  std::vector<uint8_t> closed_;  // per vertex: its fan was closed (at most once)
+  bool two_fans_ = false;
   std::vector<std::pair<uint32_t, uint32_t>> links_;
   uint32_t stamp_ = 0;
   uint64_t boundary_ = 0;

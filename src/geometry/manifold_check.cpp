@@ -79,4 +79,14 @@ std::optional<std::string> check_manifold(const Topology& t) {
   return std::nullopt;
 }
 
+std::optional<std::string> check_edges(const Topology& t, std::span<const std::pair<uint32_t, uint32_t>> pairs) {
+  for (auto [a, b] : pairs) {
+    uint32_t out = 0, in = 0;
+    for (uint32_t c : t.corners_of(a)) out += t.at(t.next(c)) == b, in += t.at(t.prev(c)) == b;
+    if (out > 1) return "edge (" + std::to_string(a + 1) + ", " + std::to_string(b + 1) + ") occurs twice";
+    if (in > 1) return "edge (" + std::to_string(b + 1) + ", " + std::to_string(a + 1) + ") occurs twice";
+  }
+  return std::nullopt;
+}
+
 }  // namespace quadzip::geom
