@@ -65,7 +65,6 @@ Result<ForwardDecoded> read_header_v2(std::span<const uint8_t> section, bool for
 
 Result<ForwardDecoded> decode_connectivity_v2(std::span<const uint8_t> section, ForwardCost* cost,
                                               bool format6) {
-  constexpr uint32_t kN = ForwardState::kNone;
   QZ_TRY_ASSIGN(h, parse_header(section, format6));
   auto corrupt = [](const char* why) { return make_error(Error::kCorrupt, why); };
   ForwardState s;
@@ -90,7 +89,7 @@ Result<ForwardDecoded> decode_connectivity_v2(std::span<const uint8_t> section, 
   ForwardDecoded out;
   out.vertex_count = h.nv, out.quad_count = h.nq, out.polygon_count = h.np, out.hole_count = h.nh;
   out.component_count = uint32_t(h.roots.size());
-  std::vector<std::pair<uint32_t, uint32_t>> faces;  // (first half-edge, degree) of real faces
+  std::vector<uint32_t> hole_bases;  // first half-edge of each hole face, increasing
   std::vector<uint32_t> stack, W;
   // A vertex on two hole faces would be two fans once the holes are removed.
   std::vector<uint8_t> on_hole;
@@ -100,7 +99,6 @@ Result<ForwardDecoded> decode_connectivity_v2(std::span<const uint8_t> section, 
       if (on_hole[s.from(b + i)]++) return false;
     return true;
   };
-  faces.reserve(faces_hint);
   const uint64_t real_edges = 4ull * h.nq + h.polygon_corners;
   uint64_t quads_left = h.nq, polygons_left = h.np, holes_left = h.nh, hole_edges = 0,
            polygon_corners_left = h.polygon_corners;
@@ -115,13 +113,15 @@ Result<ForwardDecoded> decode_connectivity_v2(std::span<const uint8_t> section, 
     W.clear();
     for (uint32_t i = 0; i < k; ++i) W.push_back(s.add_vertex());
     const uint32_t b = s.add_root(W.data(), k);
-    if (kind != FaceKind::kHole) faces.emplace_back(b, k);
-    else if (!mark_hole(b, k)) return corrupt("a vertex on two holes");
+    if (kind == FaceKind::kHole) {
+      hole_bases.push_back(b);
+      if (!mark_hole(b, k)) return corrupt("a vertex on two holes");
+    }
     stack.push_back(b);
     while (!stack.empty()) {
       const uint32_t g = stack.back();
       stack.pop_back();
-      if (s.twin(g) != kN) continue;
+      if (s.paired(g)) continue;
       if (quads_left + polygons_left + holes_left == 0) return corrupt("more faces than declared");
       coder.max_hole_ = static_cast<uint32_t>(std::min<uint64_t>(real_edges - std::min(real_edges, hole_edges), 0xffffffffu));
       coder.max_polygon_ = static_cast<uint32_t>(std::min<uint64_t>(polygon_corners_left, 0xffffffffu));
@@ -132,11 +132,11 @@ Result<ForwardDecoded> decode_connectivity_v2(std::span<const uint8_t> section, 
       if (s.vertex_count() > h.nv) return corrupt("more vertices than declared");
       if (r.kind == FaceKind::kHole) {
         --holes_left, hole_edges += r.k;
+        hole_bases.push_back(r.base);
         if (!mark_hole(r.base, r.k)) return corrupt("a vertex on two holes");
       } else {
         if (r.kind == FaceKind::kQuad) --quads_left;
         else --polygons_left, polygon_corners_left -= r.k;  // r.k <= max_polygon_
-        faces.emplace_back(r.base, r.k);
       }
       push_run_gates(stack, r, coder.hole_vis, coder.hole_bnd);
     }
@@ -145,12 +145,26 @@ Result<ForwardDecoded> decode_connectivity_v2(std::span<const uint8_t> section, 
   if (quads_left || polygons_left || holes_left || polygon_corners_left)
     return corrupt("fewer faces than declared");
   out.unverified_edges = std::move(coder.unverified_edges);
-  out.corners.reserve(4ull * h.nq + h.polygon_corners);
-  if (h.np) out.offsets.reserve(faces.size() + 1), out.offsets.push_back(0);
-  for (auto [b, k] : faces) {
-    for (uint32_t i = 0; i < k; ++i) out.corners.push_back(s.from(b + i));
-    if (h.np) out.offsets.push_back(uint32_t(out.corners.size()));
+  // The corners are the half-edges' start vertices in order, the hole faces' left out: the
+  // state's array becomes the output (compacted in place where there are holes), no copy.
+  const uint32_t half_edges = s.half_edge_count(), face_total = s.face_count();
+  std::vector<uint32_t> corners = s.take_from();
+  if (!hole_bases.empty() || h.np) {
+    if (h.np) out.offsets.reserve(size_t{face_total} - hole_bases.size() + 1), out.offsets.push_back(0);
+    size_t w = 0, next_hole = 0;
+    for (uint32_t f = 0; f < face_total; ++f) {
+      const uint32_t b = s.face_base(f), e = f + 1 < face_total ? s.face_base(f + 1) : half_edges;
+      if (next_hole < hole_bases.size() && hole_bases[next_hole] == b) {
+        ++next_hole;
+        continue;
+      }
+      if (w != b) std::copy(corners.begin() + b, corners.begin() + e, corners.begin() + long(w));  // w < b
+      w += e - b;
+      if (h.np) out.offsets.push_back(uint32_t(w));
+    }
+    corners.resize(w);
   }
+  out.corners = std::move(corners);
   if (cost) {
     cost->opcodes = costs[kCostOps] / 8, cost->holes = costs[kCostHoles] / 8;
     cost->aux = costs[kCostAux] / 8;

@@ -85,7 +85,7 @@ Result<std::vector<uint8_t>> encode_pass(const EdgeTable& t, ConquestOrder* orde
     while (!stack.empty()) {
       const uint32_t g = stack.back();
       stack.pop_back();
-      if (s.twin(g) != kN) continue;  // its face was reached another way
+      if (s.paired(g)) continue;  // its face was reached another way
       const HalfEdgeId gate = t.twin(HalfEdgeId(orig_of[g]));
       const FaceId f = t.face(gate);
       const uint32_t deg = t.face_degree(f);

@@ -208,7 +208,7 @@ class FaceCoder {
       const uint32_t n = kind == 0 ? s_.half_edge_count() : s_.vertex_count();
       out = io_.uniform(n, truth_ ? truth : 0);
     }
-    if (kind == 0 && (out == g_ || s_.twin(out) != ForwardState::kNone))
+    if (kind == 0 && (out == g_ || s_.paired(out)))
       return bad("edge target not on the boundary");
     if (kind == 1 && s_.boundary_out(out) == 0) return bad("vertex target not on the boundary");
     return true;
@@ -365,7 +365,7 @@ class FaceCoder {
     for (uint32_t i = 1; i < k; ++i) {
       const uint32_t x = tw[i];
       if (x == ForwardState::kNone) continue;
-      if (x >= s_.half_edge_count() || x == g_ || s_.twin(x) != ForwardState::kNone ||
+      if (x >= s_.half_edge_count() || x == g_ || s_.paired(x) ||
           s_.from(x) != W[i + 1 == k ? 0 : i + 1] || s_.to(x) != W[i])
         return bad("twin does not match the face");
       for (uint32_t j = 1; j < i; ++j)

@@ -20,7 +20,8 @@ class ForwardState {
   static constexpr uint32_t kNone = 0xffffffffu;
 
   void reserve(size_t half_edges, size_t vertices, size_t faces) {
-    for (auto* v : {&from_, &to_, &twin_, &bnext_, &bprev_, &vnext_}) v->reserve(half_edges);
+    for (auto* v : {&from_, &to_, &bnext_, &bprev_, &vnext_}) v->reserve(half_edges);
+    paired_.reserve(half_edges);
     for (auto* v : {&vhead_, &bcount_, &degree_, &vmark_}) v->reserve(vertices);
     closed_.reserve(vertices);
     face_base_.reserve(faces + 1);
@@ -33,7 +34,9 @@ class ForwardState {
 
   uint32_t from(uint32_t h) const { return from_[h]; }
   uint32_t to(uint32_t h) const { return to_[h]; }
-  uint32_t twin(uint32_t h) const { return twin_[h]; }
+  // Whether h has its twin: interior. Twins themselves are never needed again (the boundary
+  // is what the coder reads), so one byte per half-edge instead of an index.
+  bool paired(uint32_t h) const { return paired_[h] != 0; }
   uint32_t next_boundary(uint32_t h) const { return bnext_[h]; }
   uint32_t prev_boundary(uint32_t h) const { return bprev_[h]; }
   uint32_t degree(uint32_t v) const { return degree_[v]; }                 // faces so far
@@ -83,7 +86,7 @@ class ForwardState {
     // Twin the consumed (old boundary) edges first: an old edge with a twin is then exactly a
     // consumed one, since every other old edge in a boundary loop has none.
     for (uint32_t i = 0; i < k; ++i)
-      if (i == 0 || tw[i] != kNone) twin_[consumed(i)] = b + i, twin_[b + i] = consumed(i);
+      if (i == 0 || tw[i] != kNone) paired_[consumed(i)] = 1, paired_[b + i] = 1;
     // Links are computed from the old pointers (read only from consumed edges, written only to
     // surviving ones, so the order does not matter).
     links_.clear();
@@ -92,7 +95,7 @@ class ForwardState {
       const bool pres = pj == 0 || tw[pj] != kNone, jres = j == 0 || tw[j] != kNone;
       const uint32_t left = pres ? bprev_[consumed(pj)] : b + pj;
       const uint32_t right = jres ? bnext_[consumed(j)] : b + j;
-      const bool lc = left < b && twin_[left] != kNone, rc = right < b && twin_[right] != kNone;
+      const bool lc = left < b && paired_[left], rc = right < b && paired_[right];
       if (lc || rc) {
         // The corner closes a gap completely: the two consumed edges were neighbours, and the
         // fan of w[j] is complete. A vertex whose fan closes twice has two: not a manifold.
@@ -114,6 +117,10 @@ class ForwardState {
 
   bool two_fans() const { return two_fans_; }
 
+  // The decoder's output, moved out at the end: every half-edge's start vertex, in order, which
+  // is the faces' corners (hole faces' ones removed by the caller).
+  std::vector<uint32_t> take_from() { return std::move(from_); }
+
  private:
   uint32_t push_face(const uint32_t* w, uint32_t k) {
     const uint32_t b = half_edge_count();
@@ -121,7 +128,8 @@ class ForwardState {
     for (uint32_t i = 0; i < k; ++i) {
       from_.push_back(w[i]);
       to_.push_back(w[i + 1 == k ? 0 : i + 1]);
-      for (auto* v : {&twin_, &bnext_, &bprev_, &vnext_}) v->push_back(kNone);
+      for (auto* v : {&bnext_, &bprev_, &vnext_}) v->push_back(kNone);
+      paired_.push_back(0);
       ++degree_[w[i]];
     }
     return b;
@@ -146,7 +154,8 @@ class ForwardState {
     --boundary_;
   }
 
-  std::vector<uint32_t> from_, to_, twin_, bnext_, bprev_, vnext_;
+  std::vector<uint32_t> from_, to_, bnext_, bprev_, vnext_;
+  std::vector<uint8_t> paired_;
   std::vector<uint32_t> vhead_, bcount_, degree_, vmark_;
   std::vector<uint32_t> face_base_;
   std::vector<uint8_t> closed_;  // per vertex: its fan was closed (at most once)
