@@ -6,11 +6,13 @@
 // Boundary half-edges form exact loops through explicit next/prev pointers, updated in O(k)
 // per attached face: at each corner of the new face, the boundary edge arriving there is linked
 // to the one leaving it (new edges of the face, or the neighbours of the edges it consumed).
-// A vertex with more than one boundary out-edge is *pinched*; its out-edges are kept in a small
-// intrusive list so that pins can be enumerated. Every step must match on both sides.
+// A vertex with more than one boundary out-edge is *pinched*; its out-edges are kept in a list
+// (head per vertex, further links in a hash map) so that pins can be enumerated, newest first.
+// Every step must match on both sides.
 #pragma once
 
 #include <cstdint>
+#include <unordered_map>
 #include <vector>
 
 namespace quadzip::conn {
@@ -20,7 +22,7 @@ class ForwardState {
   static constexpr uint32_t kNone = 0xffffffffu;
 
   void reserve(size_t half_edges, size_t vertices, size_t faces) {
-    for (auto* v : {&from_, &to_, &bnext_, &bprev_, &vnext_}) v->reserve(half_edges);
+    for (auto* v : {&from_, &bnext_, &bprev_}) v->reserve(half_edges);
     paired_.reserve(half_edges);
     for (auto* v : {&vhead_, &bcount_, &degree_, &vmark_}) v->reserve(vertices);
     closed_.reserve(vertices);
@@ -33,7 +35,8 @@ class ForwardState {
   uint64_t boundary_edges() const { return boundary_; }
 
   uint32_t from(uint32_t h) const { return from_[h]; }
-  uint32_t to(uint32_t h) const { return to_[h]; }
+  // For a boundary edge only (the coder asks for no other): where the next boundary edge starts.
+  uint32_t to(uint32_t h) const { return from_[bnext_[h]]; }
   // Whether h has its twin: interior. Twins themselves are never needed again (the boundary
   // is what the coder reads), so one byte per half-edge instead of an index.
   bool paired(uint32_t h) const { return paired_[h] != 0; }
@@ -42,7 +45,11 @@ class ForwardState {
   uint32_t degree(uint32_t v) const { return degree_[v]; }                 // faces so far
   uint32_t boundary_out(uint32_t v) const { return bcount_[v]; }           // > 1: pinched
   uint32_t first_out(uint32_t v) const { return vhead_[v]; }               // boundary out-edges
-  uint32_t next_out(uint32_t h) const { return vnext_[h]; }
+  uint32_t next_out(uint32_t h) const {
+    if (pinch_next_.empty()) return kNone;
+    const auto it = pinch_next_.find(h);
+    return it == pinch_next_.end() ? kNone : it->second;
+  }
   uint32_t face_base(uint32_t f) const { return face_base_[f]; }
 
   uint32_t add_vertex() {
@@ -107,10 +114,10 @@ class ForwardState {
       }
       links_.push_back({left, right});
     }
-    for (uint32_t i = 0; i < k; ++i) {
+    for (uint32_t i = 0; i < k; ++i)
       if (i == 0 || tw[i] != kNone) remove_out(consumed(i));
-      else add_out(b + i);
-    }
+    for (uint32_t i = 1; i < k; ++i)
+      if (tw[i] == kNone) add_out(b + i);
     for (auto [l, r] : links_) link(l, r);
     return b;
   }
@@ -127,8 +134,7 @@ class ForwardState {
     face_base_.push_back(b);
     for (uint32_t i = 0; i < k; ++i) {
       from_.push_back(w[i]);
-      to_.push_back(w[i + 1 == k ? 0 : i + 1]);
-      for (auto* v : {&bnext_, &bprev_, &vnext_}) v->push_back(kNone);
+      for (auto* v : {&bnext_, &bprev_}) v->push_back(kNone);
       paired_.push_back(0);
       ++degree_[w[i]];
     }
@@ -137,24 +143,51 @@ class ForwardState {
   void link(uint32_t a, uint32_t b) { bnext_[a] = b, bprev_[b] = a; }
   // A vertex's boundary out-edges: a singly linked list, newest first. Lists hold one edge
   // except at pinched vertices, so removal by scanning is O(1) in practice.
+  // The links beyond a list's head live in a hash map: only pinched vertices have them, so no
+  // array per half-edge is needed (attach removes before it adds, so a vertex that swaps its
+  // out-edge never holds two).
   void add_out(uint32_t h) {
     const uint32_t v = from_[h];
-    vnext_[h] = vhead_[v];
+    if (vhead_[v] != kNone) pinch_next_[h] = vhead_[v];
     vhead_[v] = h;
     ++bcount_[v];
     ++boundary_;
   }
+  // Unlinks h's successor link, returning it.
+  uint32_t take_next(uint32_t h) {
+    if (pinch_next_.empty()) return kNone;
+    const auto it = pinch_next_.find(h);
+    if (it == pinch_next_.end()) return kNone;
+    const uint32_t n = it->second;
+    pinch_next_.erase(it);
+    return n;
+  }
   void remove_out(uint32_t h) {
     const uint32_t v = from_[h];
-    uint32_t* at = &vhead_[v];
-    while (*at != h && *at != kNone) at = &vnext_[*at];  // h is there: it was on the boundary
-    if (*at == kNone) return;
-    *at = vnext_[h];
+    if (vhead_[v] == h) {
+      vhead_[v] = take_next(h);
+    } else {
+      // h is further down the list: it was on the boundary. Find its predecessor.
+      uint32_t x = vhead_[v];
+      while (true) {
+        if (x == kNone) return;
+        const auto it = pinch_next_.find(x);
+        if (it == pinch_next_.end()) return;
+        if (it->second == h) {
+          const uint32_t n = take_next(h);
+          if (n == kNone) pinch_next_.erase(it);
+          else it->second = n;
+          break;
+        }
+        x = it->second;
+      }
+    }
     --bcount_[v];
     --boundary_;
   }
 
-  std::vector<uint32_t> from_, to_, bnext_, bprev_, vnext_;
+  std::vector<uint32_t> from_, bnext_, bprev_;
+  std::unordered_map<uint32_t, uint32_t> pinch_next_;  // boundary out-edge -> the next at its vertex
   std::vector<uint8_t> paired_;
   std::vector<uint32_t> vhead_, bcount_, degree_, vmark_;
   std::vector<uint32_t> face_base_;
