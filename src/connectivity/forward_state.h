@@ -73,6 +73,14 @@ class ForwardState {
 
   // True when the k vertices are distinct and existing (a forged stream may repeat one).
   bool distinct(const uint32_t* w, uint32_t k) {
+    if (k <= 4) {  // quads and triangles: six comparisons, no table
+      bool ok = true;
+      for (uint32_t i = 0; i < k; ++i) {
+        ok &= w[i] < vertex_count();
+        for (uint32_t j = i + 1; j < k; ++j) ok &= w[i] != w[j];
+      }
+      return ok;
+    }
     ++stamp_;
     for (uint32_t i = 0; i < k; ++i) {
       if (w[i] >= vertex_count() || vmark_[w[i]] == stamp_) return false;
@@ -96,7 +104,11 @@ class ForwardState {
       if (i == 0 || tw[i] != kNone) paired_[consumed(i)] = 1, paired_[b + i] = 1;
     // Links are computed from the old pointers (read only from consumed edges, written only to
     // surviving ones, so the order does not matter).
-    links_.clear();
+    // Links to make, one per corner that does not close: on the stack for small faces.
+    std::pair<uint32_t, uint32_t> small[8];
+    std::pair<uint32_t, uint32_t>* links = small;
+    if (k > 8) links_.resize(k), links = links_.data();
+    uint32_t nlinks = 0;
     for (uint32_t j = 0; j < k; ++j) {
       const uint32_t pj = j == 0 ? k - 1 : j - 1;
       const bool pres = pj == 0 || tw[pj] != kNone, jres = j == 0 || tw[j] != kNone;
@@ -112,13 +124,13 @@ class ForwardState {
         }
         return kNone;  // forged input; the caller stops decoding
       }
-      links_.push_back({left, right});
+      links[nlinks++] = {left, right};
     }
     for (uint32_t i = 0; i < k; ++i)
       if (i == 0 || tw[i] != kNone) remove_out(consumed(i));
     for (uint32_t i = 1; i < k; ++i)
       if (tw[i] == kNone) add_out(b + i);
-    for (auto [l, r] : links_) link(l, r);
+    for (uint32_t i = 0; i < nlinks; ++i) link(links[i].first, links[i].second);
     return b;
   }
 
@@ -132,12 +144,11 @@ class ForwardState {
   uint32_t push_face(const uint32_t* w, uint32_t k) {
     const uint32_t b = half_edge_count();
     face_base_.push_back(b);
-    for (uint32_t i = 0; i < k; ++i) {
-      from_.push_back(w[i]);
-      for (auto* v : {&bnext_, &bprev_}) v->push_back(kNone);
-      paired_.push_back(0);
-      ++degree_[w[i]];
-    }
+    from_.insert(from_.end(), w, w + k);
+    bnext_.resize(b + k, kNone);
+    bprev_.resize(b + k, kNone);
+    paired_.resize(b + k, 0);
+    for (uint32_t i = 0; i < k; ++i) ++degree_[w[i]];
     return b;
   }
   void link(uint32_t a, uint32_t b) { bnext_[a] = b, bprev_[b] = a; }
