@@ -209,8 +209,8 @@ double quant_step(const Box& b, uint32_t bits) {
 }
 
 // The guaranteed error of a quantized coordinate: half a step, plus half a float32 ulp of the
-// largest magnitude in the box, since the decoded value is rounded to a float (it shows from
-// about 20 bits on: 24 bits on a box reaching 200 would otherwise claim 6e-6 and deliver 1.4e-5).
+// largest magnitude in the box, since the decoded value is rounded to a float (from about 20
+// bits on that rounding is as large as the half step itself).
 double quantized_bound(const Box& b, double step) {
   double big = 0;
   for (float m : b.min) big = std::max({big, std::fabs(double(m)), std::fabs(double(m) + double(b.extent))});
@@ -222,6 +222,8 @@ double quantized_bound(const Box& b, double step) {
 // bits follow to the end of the section.
 struct Coder {
   explicit Coder(uint32_t major) { if (major >= 7) io.bypass = &bits; }
+  Coder(const Coder&) = delete;  // io points into *this
+  Coder& operator=(const Coder&) = delete;
   entropy::EncodeIo io;
   entropy::BitWriter bits;
   void put(core::ByteWriter& out) {
