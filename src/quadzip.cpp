@@ -397,6 +397,9 @@ Result<std::vector<uint8_t>> encode_polygon(const Mesh& mesh, const EncodeOption
     const conn::ConnectivityCode code = conn::encode_connectivity(table, &order);
     conn::write_connectivity_v1(code, conn_bytes);
   }
+  // The Edge Table is done with; the geometry below is the encoder's memory peak without it.
+  const bool has_polygons = table.polygon_count() > 0;
+  table = conn::EdgeTable();
   // Positions in decoder order.
   std::vector<float> positions(mesh.positions.size());
   for (size_t i = 0; i < order.vertex_order.size(); ++i)
@@ -411,11 +414,11 @@ Result<std::vector<uint8_t>> encode_polygon(const Mesh& mesh, const EncodeOption
     std::vector<uint32_t> rank(order.vertex_order.size()), corners, offsets;
     for (uint32_t i = 0; i < rank.size(); ++i) rank[order.vertex_order[i]] = i;
     corners.reserve(mesh.face_indices.size());
-    if (table.polygon_count()) offsets.reserve(mesh.face_count() + 1), offsets.push_back(0);
+    if (has_polygons) offsets.reserve(mesh.face_count() + 1), offsets.push_back(0);
     for (auto [of, rot] : order.face_order) {
       auto c = mesh.face(of);
       for (size_t i = 0; i < c.size(); ++i) corners.push_back(rank[c[(rot + i) % c.size()]]);
-      if (table.polygon_count()) offsets.push_back(uint32_t(corners.size()));
+      if (has_polygons) offsets.push_back(uint32_t(corners.size()));
     }
     const geom::Topology topo(uint32_t(rank.size()), corners, offsets);
     std::vector<uint8_t> free(rank.size(), 0);

@@ -50,8 +50,9 @@ Result<std::vector<uint8_t>> encode_pass(const EdgeTable& t, ConquestOrder* orde
   coder.mask_ = context_mask;
   coder.two_way_ = two_way;
 
-  std::vector<uint32_t> dec_of(t.half_edge_count(), kN), orig_of;  // half-edge maps
-  orig_of.reserve(t.half_edge_count());
+  // Table half-edge -> decoder half-edge. The way back is needed only for gates, so it rides on
+  // the stack next to each gate (table_stack) instead of filling an array per half-edge.
+  std::vector<uint32_t> dec_of(t.half_edge_count(), kN), table_stack;
   std::vector<uint32_t> dec_vertex(t.vertex_count(), kN);
   std::vector<uint8_t> done(t.face_count(), 0);
   std::vector<uint32_t> vorder, stack, local, W;
@@ -75,18 +76,18 @@ Result<std::vector<uint8_t>> encode_pass(const EdgeTable& t, ConquestOrder* orde
     HalfEdgeId h = t.face_start(rf);
     for (uint32_t i = 0; i < k; ++i, h = t.next(h)) {
       dec_of[h.v] = b + i;
-      orig_of.push_back(h.v);
       dec_vertex[t.start(h).v] = W[i];
       vorder.push_back(t.start(h).v);
     }
     done[root] = 1;
     if (!t.is_hole(rf)) forder.emplace_back(t.input_face(rf), 0);
     stack.push_back(b);
+    table_stack.push_back(t.face_start(rf).v);
     while (!stack.empty()) {
-      const uint32_t g = stack.back();
-      stack.pop_back();
+      const uint32_t g = stack.back(), g_table = table_stack.back();
+      stack.pop_back(), table_stack.pop_back();
       if (s.paired(g)) continue;  // its face was reached another way
-      const HalfEdgeId gate = t.twin(HalfEdgeId(orig_of[g]));
+      const HalfEdgeId gate = t.twin(HalfEdgeId(g_table));
       const FaceId f = t.face(gate);
       const uint32_t deg = t.face_degree(f);
       local.clear();
@@ -115,7 +116,6 @@ Result<std::vector<uint8_t>> encode_pass(const EdgeTable& t, ConquestOrder* orde
           vorder.push_back(v);
         }
         dec_of[local[i]] = r.base + i;
-        orig_of.push_back(local[i]);
       }
       done[f.v] = 1;
       if (truth.kind == FaceKind::kHole) {
@@ -124,7 +124,9 @@ Result<std::vector<uint8_t>> encode_pass(const EdgeTable& t, ConquestOrder* orde
         truth.kind == FaceKind::kQuad ? --quads_left : --polygons_left;
         forder.emplace_back(t.input_face(f), gate.v - t.face_start(f).v);
       }
+      const size_t pushed = stack.size();
       push_run_gates(stack, r, coder.hole_vis, coder.hole_bnd);
+      for (size_t j = pushed; j < stack.size(); ++j) table_stack.push_back(local[stack[j] - r.base]);
     }
   }
   for (uint32_t v = 0; v < t.vertex_count(); ++v)

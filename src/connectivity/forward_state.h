@@ -24,7 +24,7 @@ class ForwardState {
   void reserve(size_t half_edges, size_t vertices, size_t faces) {
     for (auto* v : {&from_, &bnext_, &bprev_}) v->reserve(half_edges);
     paired_.reserve(half_edges);
-    for (auto* v : {&vhead_, &bcount_, &degree_, &vmark_}) v->reserve(vertices);
+    for (auto* v : {&vhead_, &bcount_, &degree_}) v->reserve(vertices);
     closed_.reserve(vertices);
     face_base_.reserve(faces + 1);
   }
@@ -56,7 +56,6 @@ class ForwardState {
     vhead_.push_back(kNone);
     bcount_.push_back(0);
     degree_.push_back(0);
-    vmark_.push_back(0);
     closed_.push_back(0);
     return static_cast<uint32_t>(degree_.size() - 1);
   }
@@ -81,6 +80,7 @@ class ForwardState {
       }
       return ok;
     }
+    if (vmark_.size() < vertex_count()) vmark_.resize(vertex_count(), 0);  // only big faces need it
     ++stamp_;
     for (uint32_t i = 0; i < k; ++i) {
       if (w[i] >= vertex_count() || vmark_[w[i]] == stamp_) return false;

@@ -254,12 +254,15 @@ std::vector<uint8_t> encode_integers(uint32_t major, Header header, const Topolo
     auto models = std::make_unique<ModeModels>();
     models->pivot = major >= 7;
     std::vector<float> raw(decimal ? p.begin() : p.end(), p.end());
-    std::vector<int64_t> copy = v;
+    // Encoding changes the values only of free vertices (to their predictions): without any,
+    // the pass codes v itself instead of a copy (24 bytes per vertex less at the peak).
+    std::vector<int64_t> copy;
+    if (!free.empty()) copy = v;
     core::ByteWriter out;
     header(out);
     if (major >= 6) put_mirror(out, m);
     Coder coder(major);
-    code_integers(coder.io, *models, t, copy, decimal, d, raw, lo, hi, free, m);
+    code_integers(coder.io, *models, t, free.empty() ? v : copy, decimal, d, raw, lo, hi, free, m);
     coder.put(out);
     // Copies cost decode time (a hash probe or two per vertex): kept only when 1 % smaller.
     if (best.empty() || 100 * out.size() < 99 * best.size()) best = std::move(out.buffer());
