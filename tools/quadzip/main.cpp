@@ -227,7 +227,7 @@ int cmd_verify(const std::string& in, const EncodeOptions& opt) {
   auto ms = [](auto a, auto b) { return std::chrono::duration<double, std::milli>(b - a).count(); };
   if (opt.quantization_bits)
     std::printf("%s: same faces after round trip, positions quantized to %u bits (%zu vertices, "
-                "%zu faces)\n  max error %.6g (bound %.6g = half a step; %.3g of the largest side)\n",
+                "%zu faces)\n  max error %.6g (bound %.6g: half a step, plus the rounding to float32; %.3g of the largest side)\n",
                 in.c_str(), opt.quantization_bits, nv, obj.mesh.face_count(), measured,
                 rep.max_error, rep.max_error * 2 * double((1u << opt.quantization_bits) - 1) > 0
                     ? measured / (rep.max_error * 2 * double((1u << opt.quantization_bits) - 1)) : 0.0);
