@@ -72,6 +72,8 @@ struct DecodeIo {
   }
   void set_cost(int kind) { meter.kind = kind; }
   void fail() { failed = true; }
+  // The input ran out: more than the range decoder's look-ahead invented, or any bypass bit.
+  bool ran_out() const { return rc.overrun() > 8 || (bypass && bypass->overrun_bits() > 0); }
 };
 
 // Raw bits (n <= 32), most significant first, without division.

@@ -70,7 +70,7 @@ void reserve_backed(std::vector<T>& v, const Topology& t, size_t total) {
 template <class Io, class T>
 bool room_for(Io& io, std::vector<T>& v, uint32_t r, size_t total) {
   if constexpr (!Io::kEncoding) {
-    if ((r & 1023) == 0 && (io.rc.overrun() > 8 || (io.bypass && io.bypass->overrun_bits() > 0))) return false;
+    if ((r & 1023) == 0 && io.ran_out()) return false;
     if (3 * size_t{r} + 3 > v.size())
       v.resize(std::min(total, std::max<size_t>(3 * size_t{r} + 3, 2 * v.size())));
   }
@@ -406,8 +406,7 @@ Result<std::vector<float>> decode_geometry(std::span<const uint8_t> section, con
       for (size_t i = 0; i < n; ++i) p[i] = float(double(b.min[i % 3]) + double(v[i]) * step);
     }
   }
-  if (io.rc.overrun() > 8 || bypass.overrun_bits() > 0)
-    return make_error(Error::kTruncated, "geometry data ends early");
+  if (io.ran_out()) return make_error(Error::kTruncated, "geometry data ends early");
   if (!ok) return corrupt("bad geometry residual");
   // Format 7's bypass stream is exactly what the residuals read (to the byte).
   if (major >= 7) {
