@@ -13,6 +13,8 @@
 //   quads (default 5,000,000). Output: one TSV line per mesh and codec.
 //   --decode-loop K: encode each mesh once, then only decode it K times (for a profiler).
 //   --format N: write format N (default: the newest), to compare majors in one build.
+//   --peak-blocks: for quadzip only, print (stderr) the blocks of at least 64 KiB alive at the
+//   encode's and the decode's heap peak, largest first: what the peak is made of.
 #include <draco/compression/decode.h>
 #include <draco/compression/encode.h>
 #include <draco/mesh/mesh.h>
@@ -38,6 +40,27 @@
 namespace {
 std::atomic<size_t> g_current{0}, g_peak{0};
 constexpr size_t kHeader = 16;  // keeps max_align_t alignment
+
+// --peak-blocks (single-threaded use only): the large live blocks, and a copy of them taken
+// whenever the heap reaches a new peak.
+constexpr size_t kLargeBlock = 64 * 1024, kMaxBlocks = 256;
+bool g_track = false, g_track_requested = false;
+struct Blocks {
+  void* ptr[kMaxBlocks];
+  size_t size[kMaxBlocks];
+  size_t count = 0;
+} g_live, g_at_peak;
+void track_add(void* p, size_t n) {
+  if (g_live.count < kMaxBlocks) g_live.ptr[g_live.count] = p, g_live.size[g_live.count++] = n;
+}
+void track_remove(void* p) {
+  for (size_t i = 0; i < g_live.count; ++i)
+    if (g_live.ptr[i] == p) {
+      --g_live.count, g_live.ptr[i] = g_live.ptr[g_live.count], g_live.size[i] = g_live.size[g_live.count];
+      return;
+    }
+}
+
 void* counted_alloc(size_t n) {
   void* p = std::malloc(n + kHeader);
   if (!p) throw std::bad_alloc();
@@ -45,12 +68,18 @@ void* counted_alloc(size_t n) {
   const size_t now = g_current += n;
   size_t peak = g_peak.load();
   while (now > peak && !g_peak.compare_exchange_weak(peak, now)) {}
+  if (g_track && n >= kLargeBlock) {
+    track_add(p, n);
+    if (now >= g_peak.load()) g_at_peak = g_live;
+  }
   return static_cast<char*>(p) + kHeader;
 }
 void counted_free(void* q) {
   if (!q) return;
   void* p = static_cast<char*>(q) - kHeader;
-  g_current -= *static_cast<size_t*>(p);
+  const size_t n = *static_cast<size_t*>(p);
+  g_current -= n;
+  if (g_track && n >= kLargeBlock) track_remove(p);
   std::free(p);
 }
 }  // namespace
@@ -72,17 +101,31 @@ struct Timing {
 };
 
 // Runs f `runs` times: min and median wall time, heap high-water mark above the start.
+// `what` names the operation for --peak-blocks (null: not tracked).
 template <class F>
-Timing measure(int runs, F&& f) {
+Timing measure(int runs, F&& f, const char* what = nullptr) {
   std::vector<double> t;
   size_t peak = 0;
   for (int i = 0; i < runs; ++i) {
     const size_t base = g_current.load();
     g_peak = base;
+    g_live.count = g_at_peak.count = 0;
+    g_track = what && g_track_requested;
     const auto t0 = Clock::now();
     f();
     t.push_back(std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
+    g_track = false;
     peak = std::max(peak, g_peak.load() - base);
+    if (what && g_track_requested && i == 0) {
+      std::vector<size_t> sizes(g_at_peak.size, g_at_peak.size + g_at_peak.count);
+      std::sort(sizes.rbegin(), sizes.rend());
+      size_t listed = 0;
+      for (size_t s : sizes) listed += s;
+      std::fprintf(stderr, "%s: peak %.2f MB above the start, blocks >= 64 KiB alive then (%.2f MB):", what,
+                   double(g_peak.load() - base) / 1e6, double(listed) / 1e6);
+      for (size_t s : sizes) std::fprintf(stderr, " %.2f", double(s) / 1e6);
+      std::fprintf(stderr, "\n");
+    }
   }
   std::sort(t.begin(), t.end());
   return {t.front(), t[t.size() / 2], peak};
@@ -106,12 +149,12 @@ Row run_quadzip(const Mesh& m, int runs) {
     auto e = quadzip::encode(m, opt);
     if (!e.ok()) std::fprintf(stderr, "quadzip: %s\n", e.status().message.c_str()), std::exit(1);
     out = std::move(e).value();
-  });
+  }, "quadzip encode");
   r.bytes = out.size();
   r.dec = measure(runs, [&] {
     auto d = quadzip::decode(out);
     if (!d.ok() || d.value().face_count() != m.face_count()) std::fprintf(stderr, "quadzip decode failed\n"), std::exit(1);
-  });
+  }, "quadzip decode");
   return r;
 }
 
@@ -247,6 +290,7 @@ int main(int argc, char** argv) {
     else if (s == "--peers-up-to" && a + 1 < argc) peers_up_to = std::strtoull(argv[++a], nullptr, 10);
     else if (s == "--decode-loop" && a + 1 < argc) decode_loop = std::atoi(argv[++a]);
     else if (s == "--format" && a + 1 < argc) g_format = uint32_t(std::atoi(argv[++a]));
+    else if (s == "--peak-blocks") g_track_requested = true;
     else specs.push_back(s);
   }
   std::printf("mesh\tV\tF\tcodec\tbytes\tencode_ms_min\tencode_ms_median\tdecode_ms_min\tdecode_ms_median\t"

@@ -368,7 +368,8 @@ Result<std::vector<uint8_t>> encode_polygon(const Mesh& mesh, const EncodeOption
     return make_error(Error::kInvalidArgument, "quantization bits must be 1..30 (0: lossless)");
   if (options.quantization_bits && options.format < 3)
     return make_error(Error::kInvalidArgument, "quantization needs format 3, 6 or 7");
-  QZ_TRY_ASSIGN(table, conn::build_edge_table(mesh));
+  // The table reads the mesh's index array in place where it can (the mesh outlives it).
+  QZ_TRY_ASSIGN(table, conn::build_edge_table(mesh, /*check_fans=*/true, /*borrow=*/true));
   if (table.polygon_count() && options.format == 1) {
     const uint32_t f = table.input_face(conn::FaceId(table.quad_count()));
     Status s = make_error(Error::kNotQuad, "face " + std::to_string(f + 1) + " has " +
@@ -411,17 +412,21 @@ Result<std::vector<uint8_t>> encode_polygon(const Mesh& mesh, const EncodeOption
     for (float x : positions) geom.f32(x);
   } else {
     // The decoder's topology: faces in conquest order over decoder vertex ids.
-    std::vector<uint32_t> rank(order.vertex_order.size()), corners, offsets;
-    for (uint32_t i = 0; i < rank.size(); ++i) rank[order.vertex_order[i]] = i;
-    corners.reserve(mesh.face_indices.size());
-    if (has_polygons) offsets.reserve(mesh.face_count() + 1), offsets.push_back(0);
-    for (auto [of, rot] : order.face_order) {
-      auto c = mesh.face(of);
-      for (size_t i = 0; i < c.size(); ++i) corners.push_back(rank[c[(rot + i) % c.size()]]);
-      if (has_polygons) offsets.push_back(uint32_t(corners.size()));
+    std::vector<uint32_t> corners, offsets;
+    const uint32_t nv = uint32_t(order.vertex_order.size());
+    {
+      std::vector<uint32_t> rank(nv);
+      for (uint32_t i = 0; i < nv; ++i) rank[order.vertex_order[i]] = i;
+      corners.reserve(mesh.face_indices.size());
+      if (has_polygons) offsets.reserve(mesh.face_count() + 1), offsets.push_back(0);
+      for (auto [of, rot] : order.face_order) {
+        auto c = mesh.face(of);
+        for (size_t i = 0; i < c.size(); ++i) corners.push_back(rank[c[(rot + i) % c.size()]]);
+        if (has_polygons) offsets.push_back(uint32_t(corners.size()));
+      }
     }
-    const geom::Topology topo(uint32_t(rank.size()), corners, offsets);
-    std::vector<uint8_t> free(rank.size(), 0);
+    const geom::Topology topo(nv, corners, offsets);
+    std::vector<uint8_t> free(nv, 0);
     bool any_free = false;
     for (uint32_t i = 0; i < free.size(); ++i) any_free |= (free[i] = order.vertex_order[i] >= free_from) != 0;
     std::vector<uint8_t> g = geom::encode_geometry(positions, topo, options.quantization_bits, &choice, {}, format);
@@ -492,6 +497,7 @@ Result<Mesh> decode(std::span<const uint8_t> data) {
     const geom::Topology topo(p.vertex_count, faces.corners, faces.offsets);
     if (auto bad = check_decoded(faces, topo))
       return make_error(Error::kCorrupt, "decoded mesh is not a manifold: " + *bad);
+    std::vector<std::pair<uint32_t, uint32_t>>().swap(faces.unverified_edges);  // checked: freed
     if (p.major < 3) {
       m.positions.resize(3ull * p.vertex_count);
       core::ByteReader g(p.geometry);

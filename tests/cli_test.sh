@@ -135,6 +135,7 @@ check "verify --format 1" "$QZ" -q verify --format 1 "$W/holes.obj"
 check "export-thesis torus handles" bash -c "'$QZ' -q export-thesis '$W/torus.obj' '$W/tt' && test \$(wc -l < '$W/tt/handles') = 2"
 check "decompress to PLY, compress from PLY" bash -c "'$QZ' -q decompress '$W/holes.qz' -o '$W/holes.ply' && head -c 4 '$W/holes.ply' | grep -q ply && '$QZ' -q compress '$W/holes.ply' -o '$W/holes2.qz' && '$QZ' -q decompress '$W/holes2.qz' -o '$W/holes2.obj' && python3 '$TOOLS/mesh_compare.py' '$W/holes.obj' '$W/holes2.obj' --all-vertices"
 check "--help teaches" bash -c "'$QZ' --help | grep -q 'vertex order'"
+check "--help names the default format (the one compress writes)" bash -c "'$QZ' -q compress -f '$W/torus.obj' -o '$W/tdef.qz' && v=\$('$QZ' info --json '$W/tdef.qz' | grep -o '\"format_version\": \"[0-9]*' | grep -o '[0-9]*\$') && '$QZ' --help | grep -q \"Format \$v (default)\""
 
 # --method delaunay2d (format 4): planar and 2.5D triangle meshes, checked by mesh_compare.py.
 planar() { python3 "$SRC/tests/planar_obj.py" "$@"; }

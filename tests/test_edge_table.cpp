@@ -139,3 +139,36 @@ TEST(EdgeTable, RejectsPinchedBorderVertex) {
   EXPECT_EQ(t.status().code, Error::kNonManifoldVertex);
   EXPECT_NE(t.status().message.find("vertex 3"), std::string::npos) << t.status().message;
 }
+
+// The encoder's table reads the mesh's own index array when the quads come first; otherwise it
+// copies them into table order. Either way it must be the same table as the copying build.
+TEST(EdgeTable, ABorrowedIndexArrayGivesTheSameTable) {
+  gen::Faces quads_first = kCube, polygons_first = kCube;
+  quads_first[3] = {2, 3, 7};
+  quads_first.push_back({2, 7, 6});
+  polygons_first[0] = {0, 3, 2};
+  polygons_first.push_back({0, 2, 1});
+  std::swap(polygons_first[1], polygons_first.back());  // a triangle before a quad
+  gen::Faces open = kCube;
+  open.pop_back();  // a hole: hole half-edges follow the real ones
+  for (const gen::Faces& f : {kCube, quads_first, polygons_first, open}) {
+    const Mesh m = make_mesh(8, f);
+    auto copied = build_edge_table(m), borrowed = build_edge_table(m, true, /*borrow=*/true);
+    ASSERT_TRUE(copied.ok() && borrowed.ok());
+    const EdgeTable &a = copied.value(), &b = borrowed.value();
+    ASSERT_EQ(a.half_edge_count(), b.half_edge_count());
+    ASSERT_EQ(a.face_count(), b.face_count());
+    for (uint32_t h = 0; h < a.half_edge_count(); ++h) {
+      EXPECT_EQ(a.start(HalfEdgeId(h)).v, b.start(HalfEdgeId(h)).v) << h;
+      EXPECT_EQ(a.twin(HalfEdgeId(h)).v, b.twin(HalfEdgeId(h)).v) << h;
+      EXPECT_EQ(a.face(HalfEdgeId(h)).v, b.face(HalfEdgeId(h)).v) << h;
+    }
+    for (uint32_t q = 0; q < a.quad_count() + a.polygon_count(); ++q)
+      EXPECT_EQ(a.input_face(FaceId(q)), b.input_face(FaceId(q)));
+  }
+  // The table of the mesh whose triangle comes first names input faces out of order.
+  auto t = build_edge_table(make_mesh(8, polygons_first), true, true);
+  ASSERT_TRUE(t.ok());
+  EXPECT_EQ(t.value().input_face(FaceId(0)), 2u);  // input faces 0 and 1 are triangles
+  EXPECT_EQ(t.value().input_face(FaceId(t.value().quad_count())), 0u);
+}

@@ -2,6 +2,8 @@
 // escapes, the quantization bound, and that predictions never read a vertex not yet decoded.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <array>
 #include <bit>
 #include <cmath>
 #include <cstring>
@@ -11,6 +13,7 @@
 #include "connectivity/forward_codec.h"
 #include "entropy/bypass_bits.h"
 #include "geometry/manifold_check.h"
+#include "geometry/mirror.h"
 #include "geometry/predict.h"
 #include "geometry/topology.h"
 #include "obj.h"
@@ -245,6 +248,74 @@ TEST(Geometry, MirrorCopiesShrinkSymmetricMeshes) {
   EncodeReport p6, p3;
   ASSERT_TRUE(encode(plain, q6, &p6).ok() && encode(plain, q3, &p3).ok());
   EXPECT_EQ(p6.bytes_geometry, p3.bytes_geometry + 1);
+}
+
+namespace {
+
+// find_mirror as first written: every vertex's key sorted, each sample's reflection searched.
+geom::Mirror mirror_by_sorting_all(const std::vector<int64_t>& v) {
+  using Key = std::array<int64_t, 3>;
+  const size_t n = v.size() / 3;
+  geom::Mirror best;
+  if (n < 16) return best;
+  std::vector<Key> keys(n);
+  for (size_t i = 0; i < n; ++i) keys[i] = {v[3 * i], v[3 * i + 1], v[3 * i + 2]};
+  std::sort(keys.begin(), keys.end());
+  const size_t stride = std::max<size_t>(1, n / 4096);
+  size_t samples = 0;
+  for (size_t i = 0; i < n; i += stride) ++samples;
+  size_t best_count = samples / 10;
+  for (int a = 0; a < 3; ++a) {
+    int64_t lo = v[a], hi = v[a];
+    for (size_t i = 0; i < n; ++i) lo = std::min(lo, v[3 * i + a]), hi = std::max(hi, v[3 * i + a]);
+    size_t count = 0;
+    for (size_t i = 0; i < n; i += stride) {
+      Key k{v[3 * i], v[3 * i + 1], v[3 * i + 2]};
+      if (2 * k[a] == lo + hi) continue;
+      k[a] = lo + hi - k[a];
+      count += std::binary_search(keys.begin(), keys.end(), k);
+    }
+    if (count > best_count) best_count = count, best = {a, lo + hi};
+  }
+  return best;
+}
+
+}  // namespace
+
+// The encoder's mirror search looks the sample's reflections up instead of sorting every
+// vertex: the same choice, on symmetric, partly symmetric and asymmetric point sets, sampled
+// (more than 4096 points) or not, in both integer widths.
+TEST(Geometry, MirrorSearchChoosesAsTheFullSortDoes) {
+  std::mt19937 rng(71);
+  int chosen = 0;
+  for (int trial = 0; trial < 60; ++trial) {
+    const size_t n = trial % 3 == 0 ? 9000 + rng() % 4000 : 20 + rng() % 600;
+    const int axis = int(rng() % 3);
+    const int share = int(rng() % 5);  // 0: none mirrored ... 4: all
+    const int64_t range = trial % 2 ? 16 : 1 << 20;  // small grids: collisions and repeats
+    std::vector<int64_t> v;
+    while (v.size() < 3 * n) {
+      int64_t p[3];
+      for (int64_t& x : p) x = int64_t(rng() % uint64_t(range));
+      v.insert(v.end(), p, p + 3);
+      if (v.size() < 3 * n && int(rng() % 4) < share) {
+        p[axis] = range - 1 - p[axis];  // the box is [0, range - 1] once both ends occur
+        v.insert(v.end(), p, p + 3);
+      }
+    }
+    for (int a = 0; a < 3; ++a) v[a] = 0, v[3 + a] = range - 1;
+    const geom::Mirror want = mirror_by_sorting_all(v);
+    const geom::Mirror got = geom::find_mirror(v);
+    EXPECT_EQ(got.axis, want.axis) << trial;
+    EXPECT_EQ(got.sum, want.sum) << trial;
+    const std::vector<int32_t> narrow(v.begin(), v.end());
+    const geom::Mirror got32 = geom::find_mirror(narrow);
+    EXPECT_EQ(got32.axis, want.axis) << trial;
+    EXPECT_EQ(got32.sum, want.sum) << trial;
+    chosen += want.axis >= 0;
+  }
+  EXPECT_GT(chosen, 10);  // the sets do exercise both outcomes
+  EXPECT_LT(chosen, 55);
 }
 
 TEST(Geometry, ForgedMirrorFieldsAreRejectedOrValid) {

@@ -27,7 +27,7 @@ Status face_error(Error code, uint32_t face, std::string msg) {
 
 }  // namespace
 
-Result<EdgeTable> build_edge_table(const Mesh& mesh, bool check_fans) {
+Result<EdgeTable> build_edge_table(const Mesh& mesh, bool check_fans, bool borrow) {
   const size_t nv = mesh.vertex_count();
   const size_t nf = mesh.face_count();
   if (nv >= kNone || mesh.face_indices.size() >= kNone / 4)
@@ -50,17 +50,30 @@ Result<EdgeTable> build_edge_table(const Mesh& mesh, bool check_fans) {
   }
   t.nq_ = static_cast<uint32_t>(t.quad_input_.size());
   t.np_ = static_cast<uint32_t>(t.poly_input_.size());
-  t.E_.reserve(mesh.face_indices.size());
+  // Quads first in the input: the table's faces are in input order, E is the index array.
+  const bool in_order = t.nq_ == 0 || t.quad_input_.back() == t.nq_ - 1;
+  if (in_order) t.quad_input_ = {};
+  t.nreal_ = static_cast<uint32_t>(mesh.face_indices.size());
   t.side_start_.assign(1, 4 * t.nq_);  // absolute: side faces follow the quads
-  for (uint32_t f : t.quad_input_) {
-    auto c = mesh.face(f);
-    t.E_.insert(t.E_.end(), c.begin(), c.end());
+  if (in_order && borrow) {
+    t.real_E_ = mesh.face_indices.data();
+  } else {
+    t.own_E_.reserve(mesh.face_indices.size());
+    for (uint32_t q = 0; q < t.nq_; ++q) {
+      auto c = mesh.face(t.input_face(FaceId(q)));
+      t.own_E_.insert(t.own_E_.end(), c.begin(), c.end());
+    }
+    for (uint32_t p = 0; p < t.np_; ++p) {
+      auto c = mesh.face(t.poly_input_[p]);
+      t.own_E_.insert(t.own_E_.end(), c.begin(), c.end());
+    }
+    t.real_E_ = t.own_E_.data();
   }
+  uint32_t side_end = 4 * t.nq_;
   for (uint32_t p = 0; p < t.np_; ++p) {
-    auto c = mesh.face(t.poly_input_[p]);
-    t.E_.insert(t.E_.end(), c.begin(), c.end());
-    t.side_of_.insert(t.side_of_.end(), c.size(), p);
-    t.side_start_.push_back(static_cast<uint32_t>(t.E_.size()));
+    const uint32_t k = static_cast<uint32_t>(mesh.face(t.poly_input_[p]).size());
+    t.side_of_.insert(t.side_of_.end(), k, p);
+    t.side_start_.push_back(side_end += k);
   }
   // Repeated vertices, in input face order so the first offender is named.
   {
@@ -80,18 +93,19 @@ Result<EdgeTable> build_edge_table(const Mesh& mesh, bool check_fans) {
   // Outgoing half-edges of every vertex, grouped by start vertex, each with its end vertex next
   // to it: a twin search then reads one contiguous bucket instead of chasing E for every entry
   // (on shuffled input those were cache misses, 4x slower).
-  const uint32_t nh = static_cast<uint32_t>(t.E_.size());
+  const uint32_t nh = t.nreal_;
+  const uint32_t* E = t.real_E_;
   std::vector<uint32_t> out_start(nv + 1, 0);
   struct Out {
     uint32_t end, half_edge;
   };
   std::vector<Out> out(nh);
-  for (uint32_t h = 0; h < nh; ++h) ++out_start[t.E_[h] + 1];
+  for (uint32_t h = 0; h < nh; ++h) ++out_start[E[h] + 1];
   for (size_t v = 0; v < nv; ++v) out_start[v + 1] += out_start[v];
-  auto end_of = [&](uint32_t h) { return t.E_[t.next(HalfEdgeId(h)).v]; };
+  auto end_of = [&](uint32_t h) { return E[t.next(HalfEdgeId(h)).v]; };  // real half-edges
   {
     std::vector<uint32_t> fill(out_start.begin(), out_start.end() - 1);
-    for (uint32_t h = 0; h < nh; ++h) out[fill[t.E_[h]]++] = {end_of(h), h};
+    for (uint32_t h = 0; h < nh; ++h) out[fill[E[h]]++] = {end_of(h), h};
   }
   // Each bucket sorted by end vertex: the searches below are O(log valence), so a vertex of a
   // hundred thousand faces (a fan) costs no more per edge than any other.
@@ -108,7 +122,7 @@ Result<EdgeTable> build_edge_table(const Mesh& mesh, bool check_fans) {
   for (uint32_t h = 0; h < nh; ++h) {
     // Paired already from its twin's side, whose counts were the mirror image of ours.
     if (t.O_[h] != kNone) continue;
-    const uint32_t u = t.E_[h], v = end_of(h);
+    const uint32_t u = E[h], v = end_of(h);
     const auto forward = run(u, v), backward = run(v, u);
     const uint32_t same = uint32_t(forward.second - forward.first), opposite = uint32_t(backward.second - backward.first);
     const uint32_t twin = opposite ? (backward.second - 1)->half_edge : kNone;
@@ -132,6 +146,10 @@ Result<EdgeTable> build_edge_table(const Mesh& mesh, bool check_fans) {
     if (twin != kNone) t.O_[twin] = h;
   }
 
+  // The buckets are done with: free them before the border pass (they are the build's peak).
+  std::vector<Out>().swap(out);
+  std::vector<uint32_t>().swap(out_start);
+
   // Border loops -> virtual hole faces. Each border half-edge u->v contributes hole half-edge
   // v->u; the next border half-edge of the loop is the one ending at u.
   std::vector<uint32_t> border_ending_at(nv, kNone);
@@ -149,7 +167,7 @@ Result<EdgeTable> build_edge_table(const Mesh& mesh, bool check_fans) {
   // Hole half-edges are appended: one per border half-edge. Reserve so nothing is copied.
   size_t border = 0;
   for (uint32_t h = 0; h < nh; ++h) border += t.O_[h] == kNone;
-  t.E_.reserve(nh + border);
+  t.hole_E_.reserve(border);
   t.O_.reserve(nh + border);
   t.side_of_.reserve(t.side_of_.size() + border);
   for (uint32_t h = 0; h < nh; ++h) {
@@ -158,19 +176,19 @@ Result<EdgeTable> build_edge_table(const Mesh& mesh, bool check_fans) {
     uint32_t b = h;
     do {
       in_hole[b] = 1;
-      const uint32_t hh = static_cast<uint32_t>(t.E_.size());
-      t.E_.push_back(end_of(b));
+      const uint32_t hh = t.half_edge_count();
+      t.hole_E_.push_back(end_of(b));
       t.O_.push_back(b);
       t.O_[b] = hh;
       t.side_of_.push_back(side);
-      b = border_ending_at[t.E_[b]];
+      b = border_ending_at[E[b]];
       // b == kNone cannot happen: at every vertex of an edge-manifold oriented surface the
       // border half-edges in and out are equally many.
     } while (b != h && b != kNone && !in_hole[b]);
     if (b != h)
       return face_error(Error::kNonManifoldVertex, input_of(h),
                         "the border through face " + fc(input_of(h)) + " does not close into a loop");
-    t.side_start_.push_back(static_cast<uint32_t>(t.E_.size()));
+    t.side_start_.push_back(t.half_edge_count());
   }
 
   // One corner fan per vertex on the capped surface: the rotation x -> twin(prev(x)) around
@@ -186,7 +204,7 @@ Result<EdgeTable> build_edge_table(const Mesh& mesh, bool check_fans) {
       seen[x] = 1;
       x = t.O_[t.prev(HalfEdgeId(x)).v];
     } while (!seen[x]);
-    const uint32_t v = t.E_[h];
+    const uint32_t v = t.start(HalfEdgeId(h)).v;
     if (++fans[v] > 1) {
       const uint32_t f = input_of(t.face(HalfEdgeId(h)).v >= t.nq_ + t.np_ ? t.O_[h] : h);
       return face_error(Error::kNonManifoldVertex, f,

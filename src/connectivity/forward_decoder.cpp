@@ -69,17 +69,19 @@ Result<ForwardDecoded> decode_connectivity_v2(std::span<const uint8_t> section, 
   auto corrupt = [](const char* why) { return make_error(Error::kCorrupt, why); };
   ForwardState s;
   // Reservations from the counts, which a forged header may inflate: at most what 2^20 faces,
-  // or 16 faces per coded byte, would need (regular meshes code more per byte; their vectors
-  // then grow with what is really decoded). Real half-edges are 4Q + PC; hole half-edges twin
-  // some of them, a few percent on scans (1/64 is allowed for).
-  const uint64_t evidence = std::max<uint64_t>(uint64_t{1} << 20, 16ull * h.coded.size());
+  // or 64 faces per coded byte, would need (scans code 1-2 bytes per face, remeshed and
+  // quadified ones up to ~20 faces per byte: nefertiti quadified twice 17; only very regular
+  // meshes grow past it, with what is really decoded). Real half-edges are 4Q + PC; hole
+  // half-edges twin some of them, a few percent on scans (1/64 is allowed for).
+  const uint64_t evidence = std::max<uint64_t>(uint64_t{1} << 20, 64ull * h.coded.size());
   const uint64_t all_faces = uint64_t{h.nq} + h.np + h.nh;
   const uint64_t faces_hint = std::min<uint64_t>({all_faces, 2ull * h.nv + 64, evidence});
   const uint64_t real_edges_declared = 4ull * h.nq + h.polygon_corners;
   const uint64_t edges_hint =
       faces_hint == all_faces ? std::min(real_edges_declared + real_edges_declared / 64 + 64, 4 * evidence)
                               : 4 * faces_hint;
-  s.reserve(edges_hint, std::min<uint64_t>(h.nv, edges_hint + 64), faces_hint);
+  s.reserve(edges_hint, std::min<uint64_t>(h.nv, edges_hint + 64));
+  s.grow_up_to(real_edges_declared + real_edges_declared / 64 + 64, h.nv);
   auto models = std::make_unique<ForwardModels>();
   DecodeIo io(h.coded);
   double costs[kCostKinds] = {};
@@ -89,7 +91,13 @@ Result<ForwardDecoded> decode_connectivity_v2(std::span<const uint8_t> section, 
   ForwardDecoded out;
   out.vertex_count = h.nv, out.quad_count = h.nq, out.polygon_count = h.np, out.hole_count = h.nh;
   out.component_count = uint32_t(h.roots.size());
-  std::vector<uint32_t> hole_bases;  // first half-edge of each hole face, increasing
+  // The faces other than quads, in order (first half-edge, degree, hole?): all the output's
+  // compaction and offsets need, since every other face has four half-edges.
+  struct SideFace {
+    uint32_t base, k;
+    bool hole;
+  };
+  std::vector<SideFace> side_faces;
   std::vector<uint32_t> stack, W;
   // A vertex on two hole faces would be two fans once the holes are removed.
   std::vector<uint8_t> on_hole;
@@ -113,10 +121,8 @@ Result<ForwardDecoded> decode_connectivity_v2(std::span<const uint8_t> section, 
     W.clear();
     for (uint32_t i = 0; i < k; ++i) W.push_back(s.add_vertex());
     const uint32_t b = s.add_root(W.data(), k);
-    if (kind == FaceKind::kHole) {
-      hole_bases.push_back(b);
-      if (!mark_hole(b, k)) return corrupt("a vertex on two holes");
-    }
+    if (kind != FaceKind::kQuad) side_faces.push_back({b, k, kind == FaceKind::kHole});
+    if (kind == FaceKind::kHole && !mark_hole(b, k)) return corrupt("a vertex on two holes");
     stack.push_back(b);
     while (!stack.empty()) {
       const uint32_t g = stack.back();
@@ -130,9 +136,9 @@ Result<ForwardDecoded> decode_connectivity_v2(std::span<const uint8_t> section, 
       if (!r.ok) return corrupt(r.error);
       if (io.rc.overrun() > 8) return make_error(Error::kTruncated, "coded connectivity ends early");
       if (s.vertex_count() > h.nv) return corrupt("more vertices than declared");
+      if (r.kind != FaceKind::kQuad) side_faces.push_back({r.base, r.k, r.hole});
       if (r.kind == FaceKind::kHole) {
         --holes_left, hole_edges += r.k;
-        hole_bases.push_back(r.base);
         if (!mark_hole(r.base, r.k)) return corrupt("a vertex on two holes");
       } else {
         if (r.kind == FaceKind::kQuad) --quads_left;
@@ -147,20 +153,28 @@ Result<ForwardDecoded> decode_connectivity_v2(std::span<const uint8_t> section, 
   out.unverified_edges = std::move(coder.unverified_edges);
   // The corners are the half-edges' start vertices in order, the hole faces' left out: the
   // state's array becomes the output (compacted in place where there are holes), no copy.
-  const uint32_t half_edges = s.half_edge_count(), face_total = s.face_count();
+  const uint32_t half_edges = s.half_edge_count();
   std::vector<uint32_t> corners = s.take_from();
-  if (!hole_bases.empty() || h.np) {
-    if (h.np) out.offsets.reserve(size_t{face_total} - hole_bases.size() + 1), out.offsets.push_back(0);
-    size_t w = 0, next_hole = 0;
-    for (uint32_t f = 0; f < face_total; ++f) {
-      const uint32_t b = s.face_base(f), e = f + 1 < face_total ? s.face_base(f + 1) : half_edges;
-      if (next_hole < hole_bases.size() && hole_bases[next_hole] == b) {
-        ++next_hole;
-        continue;
-      }
-      if (w != b) std::copy(corners.begin() + b, corners.begin() + e, corners.begin() + long(w));  // w < b
-      w += e - b;
+  if (!side_faces.empty()) {
+    if (h.np) out.offsets.reserve(size_t{h.nq} + h.np + 1), out.offsets.push_back(0);
+    size_t w = 0;  // corners kept so far (w <= b: hole faces are dropped)
+    uint32_t b = 0;
+    auto keep = [&](uint32_t k) {
+      if (w != b) std::copy(corners.begin() + b, corners.begin() + b + k, corners.begin() + long(w));
+      w += k, b += k;
       if (h.np) out.offsets.push_back(uint32_t(w));
+    };
+    for (size_t i = 0; i <= side_faces.size(); ++i) {
+      const uint32_t quads_end = i < side_faces.size() ? side_faces[i].base : half_edges;
+      if (!h.np) {  // a run of quads in one move
+        if (w != b) std::copy(corners.begin() + b, corners.begin() + quads_end, corners.begin() + long(w));
+        w += quads_end - b, b = quads_end;
+      } else {
+        while (b < quads_end) keep(4);
+      }
+      if (i == side_faces.size()) break;
+      if (side_faces[i].hole) b += side_faces[i].k;
+      else keep(side_faces[i].k);
     }
     corners.resize(w);
   }

@@ -39,7 +39,7 @@ Result<std::vector<uint8_t>> encode_pass(const EdgeTable& t, ConquestOrder* orde
     header.varint(uint64_t{t.face_degree(FaceId(r))} << 2 | uint64_t(kind_of(FaceId(r))));
 
   ForwardState s;
-  s.reserve(t.half_edge_count(), t.vertex_count(), t.face_count());
+  s.reserve(t.half_edge_count(), t.vertex_count());
   auto models = std::make_unique<ForwardModels>();
   EncodeIo io;
   double costs[kCostKinds] = {};
@@ -50,11 +50,27 @@ Result<std::vector<uint8_t>> encode_pass(const EdgeTable& t, ConquestOrder* orde
   coder.mask_ = context_mask;
   coder.two_way_ = two_way;
 
-  // Table half-edge -> decoder half-edge. The way back is needed only for gates, so it rides on
-  // the stack next to each gate (table_stack) instead of filling an array per half-edge.
-  std::vector<uint32_t> dec_of(t.half_edge_count(), kN), table_stack;
+  // Table half-edge -> decoder half-edge, from where each conquered face starts in the decoder
+  // (dec_base, kN while not conquered) and which of its corners was the gate (the decoder's
+  // corner 0): 5 bytes per quad instead of an array per half-edge. The way back is needed only
+  // for gates, so it rides on the stack next to each gate (table_stack).
+  const uint32_t nq = t.quad_count();
+  std::vector<uint32_t> dec_base(t.face_count(), kN), side_gate(t.face_count() - nq), table_stack;
+  std::vector<uint8_t> quad_gate(nq);
+  auto conquered = [&](FaceId f, uint32_t base, uint32_t gate_pos) {
+    dec_base[f.v] = base;
+    if (f.v < nq) quad_gate[f.v] = uint8_t(gate_pos);
+    else side_gate[f.v - nq] = gate_pos;
+  };
+  auto done = [&](FaceId f) { return dec_base[f.v] != kN; };
+  auto dec_of = [&](HalfEdgeId h) {
+    const FaceId f = t.face(h);
+    const uint32_t pos = h.v - t.face_start(f).v;
+    if (f.v < nq) return dec_base[f.v] + ((pos - quad_gate[f.v]) & 3u);
+    const uint32_t deg = t.face_degree(f);
+    return dec_base[f.v] + (pos + deg - side_gate[f.v - nq]) % deg;
+  };
   std::vector<uint32_t> dec_vertex(t.vertex_count(), kN);
-  std::vector<uint8_t> done(t.face_count(), 0);
   std::vector<uint32_t> vorder, stack, local, W;
   std::vector<std::pair<uint32_t, uint32_t>> forder;
   vorder.reserve(t.vertex_count());
@@ -75,11 +91,10 @@ Result<std::vector<uint8_t>> encode_pass(const EdgeTable& t, ConquestOrder* orde
     const uint32_t b = s.add_root(W.data(), k);
     HalfEdgeId h = t.face_start(rf);
     for (uint32_t i = 0; i < k; ++i, h = t.next(h)) {
-      dec_of[h.v] = b + i;
       dec_vertex[t.start(h).v] = W[i];
       vorder.push_back(t.start(h).v);
     }
-    done[root] = 1;
+    conquered(rf, b, 0);
     if (!t.is_hole(rf)) forder.emplace_back(t.input_face(rf), 0);
     stack.push_back(b);
     table_stack.push_back(t.face_start(rf).v);
@@ -103,7 +118,7 @@ Result<std::vector<uint8_t>> encode_pass(const EdgeTable& t, ConquestOrder* orde
         truth.vert[i] = dec_vertex[v];
         truth.vis[i] = dec_vertex[v] != kN;
         const uint32_t o = t.twin(HalfEdgeId(local[i])).v;
-        if (i > 0 && done[t.face(HalfEdgeId(o)).v]) truth.bnd[i] = 1, truth.twin[i] = dec_of[o];
+        if (i > 0 && done(t.face(HalfEdgeId(o)))) truth.bnd[i] = 1, truth.twin[i] = dec_of(HalfEdgeId(o));
       }
       const FaceResult r = coder.code(g, quads_left > 0, polygons_left > 0, holes_left > 0, &truth);
       if (!r.ok) return make_error(Error::kCorrupt, std::string("forward coder: ") + r.error);
@@ -115,9 +130,8 @@ Result<std::vector<uint8_t>> encode_pass(const EdgeTable& t, ConquestOrder* orde
           dec_vertex[v] = s.from(r.base + i);
           vorder.push_back(v);
         }
-        dec_of[local[i]] = r.base + i;
       }
-      done[f.v] = 1;
+      conquered(f, r.base, gate.v - t.face_start(f).v);
       if (truth.kind == FaceKind::kHole) {
         --holes_left;
       } else {

@@ -126,7 +126,7 @@ class FaceCoder {
   // The twin of a new edge that ends at v (its twin ends at v): the local candidate, or a pin
   // among the other boundary corners of a pinched v. `truth` is the encoder's answer.
   bool resolve_end(uint32_t v, uint32_t cand, uint32_t truth, uint32_t& out) {
-    if (s_.boundary_out(v) <= 1) {
+    if (!s_.pinched(v)) {
       if (truth_ && truth != cand) return bad("pin hypothesis violated (end)");
       out = cand;
       return true;
@@ -137,7 +137,7 @@ class FaceCoder {
                 /*end=*/true);
   }
   bool resolve_start(uint32_t v, uint32_t cand, uint32_t truth, uint32_t& out) {
-    if (s_.boundary_out(v) <= 1) {
+    if (!s_.pinched(v)) {
       if (truth_ && truth != cand) return bad("pin hypothesis violated (start)");
       out = cand;
       return true;
@@ -210,7 +210,7 @@ class FaceCoder {
     }
     if (kind == 0 && (out == g_ || s_.paired(out)))
       return bad("edge target not on the boundary");
-    if (kind == 1 && s_.boundary_out(out) == 0) return bad("vertex target not on the boundary");
+    if (kind == 1 && !s_.on_boundary(out)) return bad("vertex target not on the boundary");
     return true;
   }
 

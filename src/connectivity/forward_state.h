@@ -7,12 +7,17 @@
 // per attached face: at each corner of the new face, the boundary edge arriving there is linked
 // to the one leaving it (new edges of the face, or the neighbours of the edges it consumed).
 // A vertex with more than one boundary out-edge is *pinched*; its out-edges are kept in a list
-// (head per vertex, further links in a hash map) so that pins can be enumerated, newest first.
+// (head per vertex, each edge linking the next) so that pins can be enumerated, newest first.
 // Every step must match on both sides.
+//
+// Memory: the conquest keeps the boundary short (a few thousand edges on a million quads), so
+// the links live in a pool of boundary slots, reused as edges pair up, and each half-edge
+// holds only its start vertex (which becomes the decoded corner) and its slot: 8 bytes per
+// half-edge instead of 13, and 6 per vertex (list head, degree so far, fan closed).
 #pragma once
 
+#include <algorithm>
 #include <cstdint>
-#include <unordered_map>
 #include <vector>
 
 namespace quadzip::conn {
@@ -21,40 +26,51 @@ class ForwardState {
  public:
   static constexpr uint32_t kNone = 0xffffffffu;
 
-  void reserve(size_t half_edges, size_t vertices, size_t faces) {
-    for (auto* v : {&from_, &bnext_, &bprev_}) v->reserve(half_edges);
-    paired_.reserve(half_edges);
-    for (auto* v : {&vhead_, &bcount_, &degree_}) v->reserve(vertices);
-    closed_.reserve(vertices);
-    face_base_.reserve(faces + 1);
+  void reserve(size_t half_edges, size_t vertices) {
+    from_.reserve(half_edges), slot_.reserve(half_edges);
+    vhead_.reserve(vertices), degree_.reserve(vertices), closed_.reserve(vertices);
   }
+  // Where growth beyond the reservation stops doubling: the counts the header declares. The
+  // decoder's first reservation is capped (a forged header may inflate the counts), so a mesh
+  // that codes very few bytes per face grows; doubling past the true size would leave up to
+  // twice the memory reserved, so the last step goes to the declared size instead (each step
+  // is still at most twice what was really decoded).
+  void grow_up_to(size_t half_edges, size_t vertices) { half_edge_limit_ = half_edges, vertex_limit_ = vertices; }
 
   uint32_t vertex_count() const { return static_cast<uint32_t>(degree_.size()); }
   uint32_t half_edge_count() const { return static_cast<uint32_t>(from_.size()); }
-  uint32_t face_count() const { return static_cast<uint32_t>(face_base_.size()); }
   uint64_t boundary_edges() const { return boundary_; }
+  size_t boundary_slots() const { return pool_.size() - 1; }  // the pool's high-water mark
 
   uint32_t from(uint32_t h) const { return from_[h]; }
   // For a boundary edge only (the coder asks for no other): where the next boundary edge starts.
-  uint32_t to(uint32_t h) const { return from_[bnext_[h]]; }
+  uint32_t to(uint32_t h) const { return from_[next_boundary(h)]; }
   // Whether h has its twin: interior. Twins themselves are never needed again (the boundary
-  // is what the coder reads), so one byte per half-edge instead of an index.
-  bool paired(uint32_t h) const { return paired_[h] != 0; }
-  uint32_t next_boundary(uint32_t h) const { return bnext_[h]; }
-  uint32_t prev_boundary(uint32_t h) const { return bprev_[h]; }
-  uint32_t degree(uint32_t v) const { return degree_[v]; }                 // faces so far
-  uint32_t boundary_out(uint32_t v) const { return bcount_[v]; }           // > 1: pinched
-  uint32_t first_out(uint32_t v) const { return vhead_[v]; }               // boundary out-edges
-  uint32_t next_out(uint32_t h) const {
-    if (pinch_next_.empty()) return kNone;
-    const auto it = pinch_next_.find(h);
-    return it == pinch_next_.end() ? kNone : it->second;
+  // is what the coder reads), so a paired edge just gives its slot back.
+  bool paired(uint32_t h) const { return slot_[h] == kPairedSlot; }
+  // Boundary links. Asked of a paired edge (which a consistent coder never does) they read the
+  // sentinel slot, which points at half-edge 0: wrong but in range, and refused later.
+  uint32_t next_boundary(uint32_t h) const { return pool_[slot_[h]].next; }
+  uint32_t prev_boundary(uint32_t h) const { return pool_[slot_[h]].prev; }
+  uint32_t degree(uint32_t v) const { return degree_[v]; }  // faces so far, saturating at 255
+  bool on_boundary(uint32_t v) const { return vhead_[v] != kNone; }
+  bool pinched(uint32_t v) const {  // more than one boundary out-edge
+    return vhead_[v] != kNone && next_out(vhead_[v]) != kNone;
   }
-  uint32_t face_base(uint32_t f) const { return face_base_[f]; }
+  uint32_t boundary_out(uint32_t v) const {  // walks the list: for pinched vertices
+    uint32_t n = 0;
+    for (uint32_t e = vhead_[v]; e != kNone; e = next_out(e)) ++n;
+    return n;
+  }
+  uint32_t first_out(uint32_t v) const { return vhead_[v]; }  // boundary out-edges, newest first
+  uint32_t next_out(uint32_t h) const { return pool_[slot_[h]].next_out; }
 
   uint32_t add_vertex() {
+    if (degree_.size() == degree_.capacity()) {
+      const size_t n = next_capacity(degree_.size(), 1, vertex_limit_);
+      vhead_.reserve(n), degree_.reserve(n), closed_.reserve(n);
+    }
     vhead_.push_back(kNone);
-    bcount_.push_back(0);
     degree_.push_back(0);
     closed_.push_back(0);
     return static_cast<uint32_t>(degree_.size() - 1);
@@ -63,6 +79,7 @@ class ForwardState {
   // A component's root: k new vertices W, all its edges on the boundary, one loop.
   uint32_t add_root(const uint32_t* w, uint32_t k) {
     const uint32_t b = push_face(w, k);
+    for (uint32_t i = 0; i < k; ++i) slot_[b + i] = take_slot();
     for (uint32_t i = 0; i < k; ++i) {
       link(b + i, b + (i + 1 == k ? 0 : i + 1));
       add_out(b + i);
@@ -94,27 +111,35 @@ class ForwardState {
   // The caller has checked that every tw[i] is a distinct boundary edge other than g running
   // W[i+1] -> W[i]. Returns the face's first half-edge, or kNone if the boundary pointers are
   // inconsistent with the face, or if a vertex would close a second fan (possible only for
-  // forged input; two_fans() tells which).
+  // forged input; two_fans() tells which). After a failure the state is not to be used again.
   uint32_t attach(uint32_t g, const uint32_t* w, const uint32_t* tw, uint32_t k) {
     auto consumed = [&](uint32_t i) { return i == 0 ? g : tw[i]; };
-    const uint32_t b = push_face(w, k);
-    // Twin the consumed (old boundary) edges first: an old edge with a twin is then exactly a
-    // consumed one, since every other old edge in a boundary loop has none.
-    for (uint32_t i = 0; i < k; ++i)
-      if (i == 0 || tw[i] != kNone) paired_[consumed(i)] = 1, paired_[b + i] = 1;
+    auto is_consumed = [&](uint32_t i) { return i == 0 || tw[i] != kNone; };
+    // Per corner: the consumed edges' slots (their links are read after they are paired).
+    uint32_t small[8];
+    uint32_t* cslot = small;
+    if (k > 8) cslots_.resize(k), cslot = cslots_.data();
+    for (uint32_t i = 0; i < k; ++i) {
+      if (!is_consumed(i)) continue;
+      remove_out(consumed(i));  // while its list neighbours still have their slots
+      cslot[i] = slot_[consumed(i)];
+      slot_[consumed(i)] = kPairedSlot;
+    }
+    const uint32_t b = push_face(w, k);  // its edges start paired; new boundary ones get slots
     // Links are computed from the old pointers (read only from consumed edges, written only to
-    // surviving ones, so the order does not matter).
+    // surviving ones, so the order does not matter). An old edge that is paired now is exactly
+    // a consumed one, since every other old edge in a boundary loop has no twin.
     // Links to make, one per corner that does not close: on the stack for small faces.
-    std::pair<uint32_t, uint32_t> small[8];
-    std::pair<uint32_t, uint32_t>* links = small;
+    std::pair<uint32_t, uint32_t> small_links[8];
+    std::pair<uint32_t, uint32_t>* links = small_links;
     if (k > 8) links_.resize(k), links = links_.data();
     uint32_t nlinks = 0;
     for (uint32_t j = 0; j < k; ++j) {
       const uint32_t pj = j == 0 ? k - 1 : j - 1;
-      const bool pres = pj == 0 || tw[pj] != kNone, jres = j == 0 || tw[j] != kNone;
-      const uint32_t left = pres ? bprev_[consumed(pj)] : b + pj;
-      const uint32_t right = jres ? bnext_[consumed(j)] : b + j;
-      const bool lc = left < b && paired_[left], rc = right < b && paired_[right];
+      const bool pres = is_consumed(pj), jres = is_consumed(j);
+      const uint32_t left = pres ? pool_[cslot[pj]].prev : b + pj;
+      const uint32_t right = jres ? pool_[cslot[j]].next : b + j;
+      const bool lc = left < b && paired(left), rc = right < b && paired(right);
       if (lc || rc) {
         // The corner closes a gap completely: the two consumed edges were neighbours, and the
         // fan of w[j] is complete. A vertex whose fan closes twice has two: not a manifold.
@@ -127,9 +152,9 @@ class ForwardState {
       links[nlinks++] = {left, right};
     }
     for (uint32_t i = 0; i < k; ++i)
-      if (i == 0 || tw[i] != kNone) remove_out(consumed(i));
+      if (is_consumed(i)) give_slot(cslot[i]);
     for (uint32_t i = 1; i < k; ++i)
-      if (tw[i] == kNone) add_out(b + i);
+      if (tw[i] == kNone) slot_[b + i] = take_slot(), add_out(b + i);
     for (uint32_t i = 0; i < nlinks; ++i) link(links[i].first, links[i].second);
     return b;
   }
@@ -141,72 +166,78 @@ class ForwardState {
   std::vector<uint32_t> take_from() { return std::move(from_); }
 
  private:
+  // Slot 0 is the sentinel of paired edges; free slots are chained through `next`.
+  static constexpr uint32_t kPairedSlot = 0;
+  struct Slot {
+    uint32_t next = 0, prev = 0;  // boundary loop neighbours (half-edges)
+    uint32_t next_out = kNone;    // the next boundary out-edge at the same vertex
+  };
+
+  uint32_t take_slot() {
+    if (free_slot_ != kNone) {
+      const uint32_t s = free_slot_;
+      free_slot_ = pool_[s].next;
+      pool_[s] = Slot{};
+      return s;
+    }
+    pool_.push_back(Slot{});
+    return static_cast<uint32_t>(pool_.size() - 1);
+  }
+  void give_slot(uint32_t s) {
+    pool_[s].next = free_slot_;
+    free_slot_ = s;
+  }
+  static size_t next_capacity(size_t size, size_t more, size_t limit) {
+    const size_t need = size + more, doubled = std::max(2 * size, need);
+    return need > limit ? doubled : std::min(doubled, limit);
+  }
   uint32_t push_face(const uint32_t* w, uint32_t k) {
     const uint32_t b = half_edge_count();
-    face_base_.push_back(b);
+    if (b + size_t{k} > from_.capacity()) {
+      const size_t n = next_capacity(b, k, half_edge_limit_);
+      from_.reserve(n), slot_.reserve(n);
+    }
     from_.insert(from_.end(), w, w + k);
-    bnext_.resize(b + k, kNone);
-    bprev_.resize(b + k, kNone);
-    paired_.resize(b + k, 0);
-    for (uint32_t i = 0; i < k; ++i) ++degree_[w[i]];
+    slot_.resize(b + k, kPairedSlot);
+    for (uint32_t i = 0; i < k; ++i) degree_[w[i]] += degree_[w[i]] != 255;
     return b;
   }
-  void link(uint32_t a, uint32_t b) { bnext_[a] = b, bprev_[b] = a; }
+  void link(uint32_t a, uint32_t b) { pool_[slot_[a]].next = b, pool_[slot_[b]].prev = a; }
   // A vertex's boundary out-edges: a singly linked list, newest first. Lists hold one edge
-  // except at pinched vertices, so removal by scanning is O(1) in practice.
-  // The links beyond a list's head live in a hash map: only pinched vertices have them, so no
-  // array per half-edge is needed (attach removes before it adds, so a vertex that swaps its
-  // out-edge never holds two).
+  // except at pinched vertices, so removal by scanning is O(1) in practice (attach removes
+  // before it adds, so a vertex that swaps its out-edge never holds two).
   void add_out(uint32_t h) {
     const uint32_t v = from_[h];
-    if (vhead_[v] != kNone) pinch_next_[h] = vhead_[v];
+    pool_[slot_[h]].next_out = vhead_[v];
     vhead_[v] = h;
-    ++bcount_[v];
     ++boundary_;
-  }
-  // Unlinks h's successor link, returning it.
-  uint32_t take_next(uint32_t h) {
-    if (pinch_next_.empty()) return kNone;
-    const auto it = pinch_next_.find(h);
-    if (it == pinch_next_.end()) return kNone;
-    const uint32_t n = it->second;
-    pinch_next_.erase(it);
-    return n;
   }
   void remove_out(uint32_t h) {
     const uint32_t v = from_[h];
+    const uint32_t after = pool_[slot_[h]].next_out;
     if (vhead_[v] == h) {
-      vhead_[v] = take_next(h);
+      vhead_[v] = after;
     } else {
-      // h is further down the list: it was on the boundary. Find its predecessor.
+      // h is further down the list: find its predecessor.
       uint32_t x = vhead_[v];
-      while (true) {
-        if (x == kNone) return;
-        const auto it = pinch_next_.find(x);
-        if (it == pinch_next_.end()) return;
-        if (it->second == h) {
-          const uint32_t n = take_next(h);
-          if (n == kNone) pinch_next_.erase(it);
-          else it->second = n;
-          break;
-        }
-        x = it->second;
-      }
+      while (x != kNone && pool_[slot_[x]].next_out != h) x = pool_[slot_[x]].next_out;
+      if (x == kNone) return;  // not listed (cannot happen for a boundary edge)
+      pool_[slot_[x]].next_out = after;
     }
-    --bcount_[v];
     --boundary_;
   }
 
-  std::vector<uint32_t> from_, bnext_, bprev_;
-  std::unordered_map<uint32_t, uint32_t> pinch_next_;  // boundary out-edge -> the next at its vertex
-  std::vector<uint8_t> paired_;
-  std::vector<uint32_t> vhead_, bcount_, degree_, vmark_;
-  std::vector<uint32_t> face_base_;
-  std::vector<uint8_t> closed_;  // per vertex: its fan was closed (at most once)
+  std::vector<uint32_t> from_, slot_;  // per half-edge
+  std::vector<Slot> pool_{Slot{}};     // [0]: the paired sentinel
+  uint32_t free_slot_ = kNone;
+  std::vector<uint32_t> vhead_, vmark_;  // per vertex: first boundary out-edge; big-face marks
+  std::vector<uint8_t> degree_, closed_;  // per vertex: faces so far; fan closed (at most once)
   bool two_fans_ = false;
   std::vector<std::pair<uint32_t, uint32_t>> links_;
+  std::vector<uint32_t> cslots_;
   uint32_t stamp_ = 0;
   uint64_t boundary_ = 0;
+  size_t half_edge_limit_ = 0, vertex_limit_ = 0;
 };
 
 }  // namespace quadzip::conn

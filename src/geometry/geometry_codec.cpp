@@ -24,6 +24,7 @@
 #include "geometry/predict.h"
 #include "geometry/float_grid.h"
 #include "geometry/mirror.h"
+#include "geometry/position_store.h"
 #include "geometry/residual_coder.h"
 
 namespace quadzip::geom {
@@ -62,13 +63,13 @@ bool code_position_residual(Io& io, ModeModels& m, int64_t e[3]) {
 // Decoding grows the arrays as vertices arrive (the declared count is not backed by data in
 // these modes) and stops once the coded data has run out; encoding gets them full.
 // The first reservation: vertices the decoded faces reference are backed by data.
-template <class Io, class T>
-void reserve_backed(std::vector<T>& v, const Topology& t, size_t total) {
+template <class Io, class Store>
+void reserve_backed(Store& v, const Topology& t, size_t total) {
   if constexpr (!Io::kEncoding) v.reserve(std::min(total, 3 * (size_t{t.referenced_count()} + 65536)));
 }
 
-template <class Io, class T>
-bool room_for(Io& io, std::vector<T>& v, uint32_t r, size_t total) {
+template <class Io, class Store>
+bool room_for(Io& io, Store& v, uint32_t r, size_t total) {
   if constexpr (!Io::kEncoding) {
     if ((r & 1023) == 0 && io.ran_out()) return false;
     if (3 * size_t{r} + 3 > v.size())
@@ -79,9 +80,9 @@ bool room_for(Io& io, std::vector<T>& v, uint32_t r, size_t total) {
 
 // Decoded values must lie in [lo, hi] (checked at once, so predictor sums cannot overflow).
 // free (encoder only, may be empty): vertices whose position the decoder will discard; they
-// take their prediction, so their residual is zero.
-template <class Io>
-bool code_integers(Io& io, ModeModels& m, const Topology& t, std::vector<int64_t>& v, bool decimal,
+// take their prediction, so their residual is zero. v: a position_store.h integer store.
+template <class Io, class Store>
+bool code_integers(Io& io, ModeModels& m, const Topology& t, Store& v, bool decimal,
                    uint32_t d, std::vector<float>& raw, int64_t lo, int64_t hi, std::span<const uint8_t> free = {},
                    Mirror mirror = {}) {
   int64_t pred[3], e[3];
@@ -89,7 +90,7 @@ bool code_integers(Io& io, ModeModels& m, const Topology& t, std::vector<int64_t
   reserve_backed<Io>(v, t, total);
   if (decimal) reserve_backed<Io>(raw, t, total);
   std::unique_ptr<MirrorIndex> index;
-  if (mirror.axis >= 0) index = std::make_unique<MirrorIndex>(mirror);
+  if (mirror.axis >= 0) index = std::make_unique<MirrorIndex>(mirror, t.referenced_count());
   for (uint32_t r = 0; r < t.vertex_count(); ++r) {
     if (!room_for(io, v, r, total) || (decimal && !room_for(io, raw, r, total))) return false;
     if (index) {
@@ -98,7 +99,7 @@ bool code_integers(Io& io, ModeModels& m, const Topology& t, std::vector<int64_t
       if (!cands.empty()) {
         uint32_t want = MirrorIndex::kNone;
         if (Io::kEncoding && !(r < free.size() && free[r])) {
-          const uint32_t partner = index->mirror_of(v.data(), &v[3 * size_t{r}]);
+          const uint32_t partner = index->mirror_of(v, r);
           bool on = true;
           for (int k = 0; k < 3 && decimal; ++k) on = on && on_grid(raw[3 * size_t{r} + k], d);
           const auto at = std::find(cands.begin(), cands.end(), partner);
@@ -109,21 +110,21 @@ bool code_integers(Io& io, ModeModels& m, const Topology& t, std::vector<int64_t
           const uint32_t i = io.uniform(uint32_t(cands.size()), want);
           if (i >= cands.size()) return false;
           int64_t q[3];
-          index->reflect(&v[3 * size_t{cands[i]}], q);
+          index->reflect(v, cands[i], q);
           for (int k = 0; k < 3; ++k) {
             if (q[k] < lo || q[k] > hi) return false;
-            v[3 * size_t{r} + k] = q[k];
+            v.set(3 * size_t{r} + k, q[k]);
             if (decimal) raw[3 * size_t{r} + k] = decimal_to_float(q[k], d);
           }
-          index->add(v.data(), r);
+          index->add(v, r);
           continue;
         }
       }
     }
-    predict<IntDomain>(t, v.data(), r, pred);
+    predict<IntDomain>(t, v, r, pred);
     if (Io::kEncoding && r < free.size() && free[r])
       for (int k = 0; k < 3; ++k) {
-        v[3 * size_t{r} + k] = std::clamp(pred[k], lo, hi);
+        v.set(3 * size_t{r} + k, std::clamp(pred[k], lo, hi));
         if (decimal) raw[3 * size_t{r} + k] = decimal_to_float(v[3 * size_t{r} + k], d);
       }
     bool esc[3] = {false, false, false};
@@ -136,18 +137,20 @@ bool code_integers(Io& io, ModeModels& m, const Topology& t, std::vector<int64_t
     if (!code_position_residual(io, m, e)) return false;
     for (int k = 0; k < 3; ++k) {
       if (!Io::kEncoding) {
-        v[3 * size_t{r} + k] = pred[k] + e[k];
-        if (v[3 * size_t{r} + k] < lo || v[3 * size_t{r} + k] > hi) return false;
-        if (decimal && !esc[k]) raw[3 * size_t{r} + k] = decimal_to_float(v[3 * size_t{r} + k], d);
+        // pred is within [lo, hi] and |e| < 2^62 (the residual coder's bound): no overflow.
+        const int64_t x = pred[k] + e[k];
+        if (x < lo || x > hi) return false;
+        v.set(3 * size_t{r} + k, x);
+        if (decimal && !esc[k]) raw[3 * size_t{r} + k] = decimal_to_float(x, d);
       }
       if (esc[k]) {
         // An off-grid value: its float bits raw; its grid integer stays a prediction input.
         const uint32_t bits = uint32_t(entropy::code_raw(io, 32, float_bits(raw[3 * size_t{r} + k])));
         raw[3 * size_t{r} + k] = std::bit_cast<float>(bits);
-        if (!Io::kEncoding) v[3 * size_t{r} + k] = decimal_of(std::bit_cast<float>(bits), d);
+        if (!Io::kEncoding) v.set(3 * size_t{r} + k, decimal_of(std::bit_cast<float>(bits), d));
       }
     }
-    if (index) index->add(v.data(), r);
+    if (index) index->add(v, r);
   }
   return true;
 }
@@ -155,21 +158,15 @@ bool code_integers(Io& io, ModeModels& m, const Topology& t, std::vector<int64_t
 template <class Io>
 bool code_floats(Io& io, ModeModels& m, const Topology& t, std::vector<float>& p, std::span<const uint8_t> free = {}) {
   const size_t total = 3 * size_t{t.vertex_count()};
-  std::vector<double> v(Io::kEncoding ? total : 0);
-  if (Io::kEncoding)
-    for (size_t i = 0; i < v.size(); ++i) v[i] = std::isfinite(p[i]) ? double(p[i]) : 0.0;
   double pred[3];
   int64_t e[3];
-  reserve_backed<Io>(v, t, total);
   reserve_backed<Io>(p, t, total);
   for (uint32_t r = 0; r < t.vertex_count(); ++r) {
-    if (!room_for(io, v, r, total) || !room_for(io, p, r, total)) return false;
-    predict<FloatDomain>(t, v.data(), r, pred);
+    if (!room_for(io, p, r, total)) return false;
+    // The prediction reads the floats themselves as doubles (non-finite ones as 0).
+    predict<FloatDomain>(t, FloatsAsDoubles(p), r, pred);
     if (Io::kEncoding && r < free.size() && free[r])
-      for (int k = 0; k < 3; ++k) {
-        const float f = float(pred[k]);
-        p[3 * size_t{r} + k] = f, v[3 * size_t{r} + k] = std::isfinite(f) ? double(f) : 0.0;
-      }
+      for (int k = 0; k < 3; ++k) p[3 * size_t{r} + k] = float(pred[k]);
     for (int k = 0; k < 3; ++k)
       e[k] = Io::kEncoding ? int64_t{ord(p[3 * size_t{r} + k])} - int64_t{ord(float(pred[k]))} : 0;
     if (!code_position_residual(io, m, e)) return false;
@@ -177,9 +174,7 @@ bool code_floats(Io& io, ModeModels& m, const Topology& t, std::vector<float>& p
       for (int k = 0; k < 3; ++k) {
         const int64_t o = int64_t{ord(float(pred[k]))} + e[k];
         if (o < 0 || o > 0xffffffffll) return false;
-        const float f = unord(uint32_t(o));
-        p[3 * size_t{r} + k] = f;
-        v[3 * size_t{r} + k] = std::isfinite(f) ? double(f) : 0.0;
+        p[3 * size_t{r} + k] = unord(uint32_t(o));
       }
   }
   return true;
@@ -243,8 +238,9 @@ void put_mirror(core::ByteWriter& out, Mirror m) {
 
 // The integer modes' coded data, with the mirror copies of format 6 when they pay: the
 // encoder codes with and without them and keeps the copies if at least 1 % smaller.
-template <class Header>
-std::vector<uint8_t> encode_integers(uint32_t major, Header header, const Topology& t, std::vector<int64_t>& v,
+// v: int32 for quantized grids, int64 for decimal ones.
+template <class Header, class E>
+std::vector<uint8_t> encode_integers(uint32_t major, Header header, const Topology& t, std::vector<E>& v,
                                      bool decimal, uint32_t d, std::span<const float> p, int64_t lo, int64_t hi,
                                      std::span<const uint8_t> free) {
   const Mirror mirror = major >= 6 ? find_mirror(v) : Mirror{};
@@ -255,14 +251,15 @@ std::vector<uint8_t> encode_integers(uint32_t major, Header header, const Topolo
     models->pivot = major >= 7;
     std::vector<float> raw(decimal ? p.begin() : p.end(), p.end());
     // Encoding changes the values only of free vertices (to their predictions): without any,
-    // the pass codes v itself instead of a copy (24 bytes per vertex less at the peak).
-    std::vector<int64_t> copy;
+    // the pass codes v itself instead of a copy (a second array less at the peak).
+    std::vector<E> copy;
     if (!free.empty()) copy = v;
+    IntVector<E> store(free.empty() ? v : copy);
     core::ByteWriter out;
     header(out);
     if (major >= 6) put_mirror(out, m);
     Coder coder(major);
-    code_integers(coder.io, *models, t, free.empty() ? v : copy, decimal, d, raw, lo, hi, free, m);
+    code_integers(coder.io, *models, t, store, decimal, d, raw, lo, hi, free, m);
     coder.put(out);
     // Copies cost decode time (a hash probe or two per vertex): kept only when 1 % smaller.
     if (best.empty() || 100 * out.size() < 99 * best.size()) best = std::move(out.buffer());
@@ -281,11 +278,11 @@ std::vector<uint8_t> encode_geometry(std::span<const float> p, const Topology& t
     const Box b = bounding_box(p);
     const double step = quant_step(b, bits);
     const int64_t top = int64_t((uint64_t{1} << bits) - 1);
-    std::vector<int64_t> q(n);
+    std::vector<int32_t> q(n);  // at most 30 bits
     std::vector<float> unused;
     for (size_t i = 0; i < n; ++i) {
       const double x = std::isfinite(p[i]) ? (double(p[i]) - double(b.min[i % 3])) / step : 0.0;
-      q[i] = std::clamp<int64_t>(int64_t(std::floor(x + 0.5)), 0, top);
+      q[i] = int32_t(std::clamp<int64_t>(int64_t(std::floor(x + 0.5)), 0, top));
     }
     auto header = [&](core::ByteWriter& out) {
       out.u8(uint8_t(Mode::kQuantized));
@@ -395,15 +392,21 @@ Result<std::vector<float>> decode_geometry(std::span<const uint8_t> section, con
   if (mode == uint8_t(Mode::kFloat)) {
     ok = code_floats(io, *models, t, p);
   } else {
-    std::vector<int64_t> v;
-    const bool decimal = mode == uint8_t(Mode::kDecimal);
-    const int64_t top = decimal ? kDecimalMax : int64_t((uint64_t{1} << c.bits) - 1);
-    ok = code_integers(io, *models, t, v, decimal, c.decimals, p, decimal ? kDecimalMin : 0, top, {}, mirror);
-    if (ok && !decimal) {
-      p.resize(n);
-      const double step = quant_step(b, c.bits);
-      c.max_error = quantized_bound(b, step);
-      for (size_t i = 0; i < n; ++i) p[i] = float(double(b.min[i % 3]) + double(v[i]) * step);
+    if (mode == uint8_t(Mode::kDecimal)) {
+      std::vector<int64_t> v;
+      IntVector<int64_t> store(v);
+      ok = code_integers(io, *models, t, store, true, c.decimals, p, kDecimalMin, kDecimalMax, {}, mirror);
+    } else {
+      // The grid integers live in the output floats until they are converted in place.
+      IntsInFloats store(p);
+      std::vector<float> unused;
+      ok = code_integers(io, *models, t, store, false, 0, unused, 0, int64_t((uint64_t{1} << c.bits) - 1), {}, mirror);
+      if (ok) {
+        store.resize(n);
+        const double step = quant_step(b, c.bits);
+        c.max_error = quantized_bound(b, step);
+        store.dequantize(b.min, step);
+      }
     }
   }
   if (io.ran_out()) return make_error(Error::kTruncated, "geometry data ends early");

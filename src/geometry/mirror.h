@@ -28,29 +28,39 @@ class MirrorIndex {
   // corners of a vertex and of each partner are looked at, and at most kCandidates kept.
   static constexpr uint32_t kCorners = 16, kCandidates = 32;
 
-  explicit MirrorIndex(Mirror m) : m_(m), slots_(64, kNone) {}
+  // vertices: how many are expected (arrays are reserved for them; more may come).
+  // The table is sized once for them at a load of at most 3/4 (no rehash, no second table).
+  MirrorIndex(Mirror m, size_t vertices) : m_(m) {
+    size_t n = 64;
+    while (3 * n < 4 * vertices + 4) n *= 2;
+    slots_.assign(n, kNone);
+    partner_.reserve(vertices), owner_.reserve(vertices);
+  }
 
-  // Records decoded vertex r (positions v, 3 per vertex; r's are set): the first vertex at a
+  // Positions `v` are read as v[3 * vertex + axis] (a pointer or a position_store.h view).
+  // Records decoded vertex r (r's position is set): the first vertex at a
   // position owns it; r is linked with the owner at its reflection (two hash probes per vertex,
   // so that candidates() reads partners from arrays).
-  void add(const int64_t* v, uint32_t r) {
+  template <class V>
+  void add(const V& v, uint32_t r) {
     if (partner_.size() <= r) partner_.resize(size_t{r} + 1, kNone), owner_.resize(size_t{r} + 1, kNone);
-    if (2 * (count_ + 1) > slots_.size()) grow(v);
+    if (4 * (count_ + 1) > 3 * slots_.size()) grow(v);
     const uint32_t owner = insert(v, r);
     owner_[r] = owner;
     if (owner != r) return;  // a repeated position shares its owner's partner
     int64_t q[3];
-    reflect(v + 3 * size_t{r}, q);
+    reflect(v, r, q);
     const uint32_t m = find(v, q);  // r itself when r lies on the plane
     if (m == kNone) return;
     partner_[r] = m;
     partner_[m] = r;  // r is the first vertex at m's reflection
   }
 
-  // The decoded vertex at the reflection of p (the position of a vertex not yet added), or kNone.
-  uint32_t mirror_of(const int64_t* v, const int64_t* p) const {
+  // The decoded vertex at the reflection of vertex r (not yet added), or kNone.
+  template <class V>
+  uint32_t mirror_of(const V& v, uint32_t r) const {
     int64_t q[3];
-    reflect(p, q);
+    reflect(v, r, q);
     return find(v, q);
   }
 
@@ -82,9 +92,11 @@ class MirrorIndex {
     return out_;
   }
 
-  void reflect(const int64_t* from, int64_t* to) const {
-    for (int k = 0; k < 3; ++k) to[k] = from[k];
-    to[m_.axis] = m_.sum - from[m_.axis];
+  // The reflection of vertex r's position.
+  template <class V>
+  void reflect(const V& v, uint32_t r, int64_t to[3]) const {
+    for (int k = 0; k < 3; ++k) to[k] = v[3 * size_t{r} + k];
+    to[m_.axis] = m_.sum - to[m_.axis];
   }
 
  private:
@@ -96,23 +108,28 @@ class MirrorIndex {
     return h ^ (h >> 32);
   }
   // The slot holding position p, or the empty slot where it would go (linear probing).
-  size_t slot_of(const int64_t* v, const int64_t* p) const {
+  template <class V>
+  size_t slot_of(const V& v, const int64_t* p) const {
     const size_t mask = slots_.size() - 1;
     for (size_t i = hash(p) & mask;; i = (i + 1) & mask) {
       const uint32_t id = slots_[i];
       if (id == kNone) return i;
-      const int64_t* x = v + 3 * size_t{id};
-      if (x[0] == p[0] && x[1] == p[1] && x[2] == p[2]) return i;
+      const size_t x = 3 * size_t{id};
+      if (v[x] == p[0] && v[x + 1] == p[1] && v[x + 2] == p[2]) return i;
     }
   }
-  uint32_t find(const int64_t* v, const int64_t* p) const { return slots_[slot_of(v, p)]; }
+  template <class V>
+  uint32_t find(const V& v, const int64_t* p) const { return slots_[slot_of(v, p)]; }
   // Inserts r unless its position is taken; returns the position's owner.
-  uint32_t insert(const int64_t* v, uint32_t r) {
-    uint32_t& id = slots_[slot_of(v, v + 3 * size_t{r})];
+  template <class V>
+  uint32_t insert(const V& v, uint32_t r) {
+    const int64_t p[3] = {v[3 * size_t{r}], v[3 * size_t{r} + 1], v[3 * size_t{r} + 2]};
+    uint32_t& id = slots_[slot_of(v, p)];
     if (id == kNone) id = r, ++count_;
     return id;
   }
-  void grow(const int64_t* v) {
+  template <class V>
+  void grow(const V& v) {
     std::vector<uint32_t> old(2 * slots_.size(), kNone);
     old.swap(slots_);
     count_ = 0;
@@ -128,31 +145,46 @@ class MirrorIndex {
 
 // The encoder's choice: the bounding-box mid-plane of the axis with the most vertices whose
 // reflection is another vertex, if that is at least a tenth of them (judged on a sample of at
-// most 4096 vertices against all of them, so that the test stays cheap at scale).
-inline Mirror find_mirror(const std::vector<int64_t>& v) {
+// most 4096 vertices against all of them, so that the test stays cheap at scale). The sample's
+// reflections are sorted and every vertex looked up among them: memory for the sample only.
+template <class E>
+Mirror find_mirror(const std::vector<E>& v) {
   using Key = std::array<int64_t, 3>;
   const size_t n = v.size() / 3;
   Mirror best;
   if (n < 16) return best;
-  std::vector<Key> keys(n);
-  for (size_t i = 0; i < n; ++i) keys[i] = {v[3 * i], v[3 * i + 1], v[3 * i + 2]};
-  std::sort(keys.begin(), keys.end());
   const size_t stride = std::max<size_t>(1, n / 4096);
   size_t samples = 0;
   for (size_t i = 0; i < n; i += stride) ++samples;
-  size_t best_count = samples / 10;
+  int64_t lo[3], hi[3];
   for (int a = 0; a < 3; ++a) {
-    int64_t lo = v[a], hi = v[a];
-    for (size_t i = 0; i < n; ++i) lo = std::min(lo, v[3 * i + a]), hi = std::max(hi, v[3 * i + a]);
-    size_t count = 0;
+    lo[a] = hi[a] = v[a];
+    for (size_t i = 0; i < n; ++i) lo[a] = std::min<int64_t>(lo[a], v[3 * i + a]), hi[a] = std::max<int64_t>(hi[a], v[3 * i + a]);
+  }
+  struct Probe {
+    Key key;
+    int axis;
+    bool found;
+  };
+  std::vector<Probe> probes;
+  probes.reserve(3 * samples);
+  for (int a = 0; a < 3; ++a)
     for (size_t i = 0; i < n; i += stride) {
       Key k{v[3 * i], v[3 * i + 1], v[3 * i + 2]};
-      if (2 * k[a] == lo + hi) continue;  // on the plane: its own reflection
-      k[a] = lo + hi - k[a];
-      count += std::binary_search(keys.begin(), keys.end(), k);
+      if (2 * k[a] == lo[a] + hi[a]) continue;  // on the plane: its own reflection
+      k[a] = lo[a] + hi[a] - k[a];
+      probes.push_back({k, a, false});
     }
-    if (count > best_count) best_count = count, best = {a, lo + hi};
+  const auto by_key = [](const Probe& x, const Probe& y) { return x.key < y.key; };
+  std::sort(probes.begin(), probes.end(), by_key);
+  for (size_t i = 0; i < n; ++i) {
+    const Probe p{{v[3 * i], v[3 * i + 1], v[3 * i + 2]}, 0, false};
+    for (auto [at, end] = std::equal_range(probes.begin(), probes.end(), p, by_key); at != end; ++at) at->found = true;
   }
+  size_t count[3] = {0, 0, 0}, best_count = samples / 10;
+  for (const Probe& p : probes) count[p.axis] += p.found;
+  for (int a = 0; a < 3; ++a)
+    if (count[a] > best_count) best_count = count[a], best = {a, lo[a] + hi[a]};
   return best;
 }
 

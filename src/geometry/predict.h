@@ -31,8 +31,9 @@ struct FloatDomain {
   }
 };
 
-template <class D>
-void predict(const Topology& t, const typename D::T* v, uint32_t r, typename D::T out[3]) {
+// Positions v are read as v[3 * vertex + axis]: a pointer, or a position_store.h view.
+template <class D, class V>
+void predict(const Topology& t, const V& v, uint32_t r, typename D::T out[3]) {
   using T = typename D::T;
   T sum[3] = {0, 0, 0};
   int64_t n = 0;

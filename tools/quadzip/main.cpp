@@ -450,7 +450,7 @@ int main(int argc, char** argv) {
   quadzip::cli::use_huge_pages(argv);
   CLI::App app{
       "quadzip: lossless compression of quad meshes (thesis chapter 4: Edge Table, quad\n"
-      "conquest with opcodes Q1..Q13). Format 6 (default) decodes the connectivity forward and\n"
+      "conquest with opcodes Q1..Q13). Format 7 (default) decodes the connectivity forward and\n"
       "range-codes the opcodes by the degrees of the face's vertices, and predicts positions\n"
       "from the quads around them (mirror-symmetric halves as copies); --format 1 writes the\n"
       "thesis's own stream (4-bit opcodes, handle records, Wrap&Zip decoding).\n\n"
