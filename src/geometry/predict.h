@@ -31,17 +31,19 @@ struct FloatDomain {
   }
 };
 
+#define QZ_LAMBDA_INLINE __attribute__((always_inline))
+
 // Positions v are read as v[3 * vertex + axis]: a pointer, or a position_store.h view.
 template <class D, class V>
 void predict(const Topology& t, const V& v, uint32_t r, typename D::T out[3]) {
   using T = typename D::T;
   T sum[3] = {0, 0, 0};
   int64_t n = 0;
-  auto add = [&](uint32_t a, uint32_t b, uint32_t o) {  // a + b - o
+  auto add = [&](uint32_t a, uint32_t b, uint32_t o) QZ_LAMBDA_INLINE {  // a + b - o
     for (int k = 0; k < 3; ++k) sum[k] += v[3 * size_t{a} + k] + v[3 * size_t{b} + k] - v[3 * size_t{o} + k];
     ++n;
   };
-  auto finish = [&] {
+  auto finish = [&]() QZ_LAMBDA_INLINE {
     for (int k = 0; k < 3; ++k) out[k] = D::mean(sum[k], n);
   };
   const auto corners = t.corners_of(r);

@@ -10,6 +10,10 @@
 
 namespace quadzip::geom {
 
+// The predictor's inner loops call these per corner: always inlined (GCC otherwise gives up on
+// some of them inside the templated predictor, 15 % more instructions per vertex).
+#define QZ_HOT_INLINE [[gnu::always_inline]] inline
+
 class Topology {
  public:
   // corners: all faces' vertex ids in decoder order; offsets: face starts plus the end (empty
@@ -40,24 +44,24 @@ class Topology {
     return quads_ ? uint32_t(corners_.size() / 4) : uint32_t(offsets_.size() - 1);
   }
   // The corners at vertex v, in face order.
-  std::span<const uint32_t> corners_of(uint32_t v) const {
+  QZ_HOT_INLINE std::span<const uint32_t> corners_of(uint32_t v) const {
     if (v >= referenced_count()) return {};
     return {at_vertex_.data() + start_[v], start_[v + 1] - start_[v]};
   }
-  uint32_t at(uint32_t corner) const { return corners_[corner]; }
-  uint32_t face_begin(uint32_t f) const { return quads_ ? 4 * f : offsets_[f]; }
-  uint32_t face_end(uint32_t f) const { return quads_ ? 4 * f + 4 : offsets_[f + 1]; }
-  uint32_t face(uint32_t corner) const { return quads_ ? corner >> 2 : face_of_[corner]; }
-  uint32_t degree(uint32_t corner) const {
+  QZ_HOT_INLINE uint32_t at(uint32_t corner) const { return corners_[corner]; }
+  QZ_HOT_INLINE uint32_t face_begin(uint32_t f) const { return quads_ ? 4 * f : offsets_[f]; }
+  QZ_HOT_INLINE uint32_t face_end(uint32_t f) const { return quads_ ? 4 * f + 4 : offsets_[f + 1]; }
+  QZ_HOT_INLINE uint32_t face(uint32_t corner) const { return quads_ ? corner >> 2 : face_of_[corner]; }
+  QZ_HOT_INLINE uint32_t degree(uint32_t corner) const {
     const uint32_t f = face(corner);
     return face_end(f) - face_begin(f);
   }
-  uint32_t next(uint32_t c) const {
+  QZ_HOT_INLINE uint32_t next(uint32_t c) const {
     if (quads_) return (c & ~3u) | ((c + 1) & 3u);
     const uint32_t f = face_of_[c];
     return c + 1 == offsets_[f + 1] ? offsets_[f] : c + 1;
   }
-  uint32_t prev(uint32_t c) const {
+  QZ_HOT_INLINE uint32_t prev(uint32_t c) const {
     if (quads_) return (c & ~3u) | ((c + 3) & 3u);
     const uint32_t f = face_of_[c];
     return c == offsets_[f] ? offsets_[f + 1] - 1 : c - 1;
