@@ -429,14 +429,18 @@ Result<std::vector<uint8_t>> encode_polygon(const Mesh& mesh, const EncodeOption
     std::vector<uint8_t> free(nv, 0);
     bool any_free = false;
     for (uint32_t i = 0; i < free.size(); ++i) any_free |= (free[i] = order.vertex_order[i] >= free_from) != 0;
-    std::vector<uint8_t> g = geom::encode_geometry(positions, topo, options.quantization_bits, &choice, {}, format);
+    // Quantized, the positions are not needed afterwards (attributes are predicted from the
+    // decoded ones, below): the last coding turns them into grid values in place.
+    std::vector<uint8_t> g = any_free ? geom::encode_geometry(positions, topo, options.quantization_bits, &choice, {}, format)
+                                      : geom::encode_geometry_in_place(positions, topo, options.quantization_bits, &choice, {}, format);
     if (any_free) {
       // Copies at their predictions cost nothing themselves but may predict their neighbours
       // worse than their true positions would: keep the smaller.
       geom::GeometryChoice c;
-      std::vector<uint8_t> h = geom::encode_geometry(positions, topo, options.quantization_bits, &c, free, format);
+      std::vector<uint8_t> h = geom::encode_geometry_in_place(positions, topo, options.quantization_bits, &c, free, format);
       if (h.size() < g.size()) g = std::move(h), choice = c;
     }
+    if (options.quantization_bits) positions.clear();  // grid values now, not positions
     geom.bytes(g);
     if (attr::has_attributes(mesh) && options.quantization_bits) {
       QZ_TRY_ASSIGN(decoded, geom::decode_geometry(geom.buffer(), topo, nullptr, format));

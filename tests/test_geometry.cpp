@@ -14,6 +14,7 @@
 #include "entropy/bypass_bits.h"
 #include "geometry/manifold_check.h"
 #include "geometry/mirror.h"
+#include "geometry/position_store.h"
 #include "geometry/predict.h"
 #include "geometry/topology.h"
 #include "obj.h"
@@ -305,11 +306,11 @@ TEST(Geometry, MirrorSearchChoosesAsTheFullSortDoes) {
     }
     for (int a = 0; a < 3; ++a) v[a] = 0, v[3 + a] = range - 1;
     const geom::Mirror want = mirror_by_sorting_all(v);
-    const geom::Mirror got = geom::find_mirror(v);
+    const geom::Mirror got = geom::find_mirror(geom::IntVector<int64_t>(v));
     EXPECT_EQ(got.axis, want.axis) << trial;
     EXPECT_EQ(got.sum, want.sum) << trial;
-    const std::vector<int32_t> narrow(v.begin(), v.end());
-    const geom::Mirror got32 = geom::find_mirror(narrow);
+    std::vector<int32_t> narrow(v.begin(), v.end());
+    const geom::Mirror got32 = geom::find_mirror(geom::IntVector<int32_t>(narrow));
     EXPECT_EQ(got32.axis, want.axis) << trial;
     EXPECT_EQ(got32.sum, want.sum) << trial;
     chosen += want.axis >= 0;

@@ -238,12 +238,13 @@ void put_mirror(core::ByteWriter& out, Mirror m) {
 
 // The integer modes' coded data, with the mirror copies of format 6 when they pay: the
 // encoder codes with and without them and keeps the copies if at least 1 % smaller.
-// v: int32 for quantized grids, int64 for decimal ones.
+// v: int32 for quantized grids (or float: their int32 bits in a float array, IntsInFloats),
+// int64 for decimal ones.
 template <class Header, class E>
 std::vector<uint8_t> encode_integers(uint32_t major, Header header, const Topology& t, std::vector<E>& v,
                                      bool decimal, uint32_t d, std::span<const float> p, int64_t lo, int64_t hi,
                                      std::span<const uint8_t> free) {
-  const Mirror mirror = major >= 6 ? find_mirror(v) : Mirror{};
+  const Mirror mirror = major >= 6 ? find_mirror(IntStoreOf<E>(v)) : Mirror{};
   std::vector<uint8_t> best;
   for (const Mirror m : {Mirror{}, mirror}) {
     if (!best.empty() && m.axis < 0) break;
@@ -254,7 +255,7 @@ std::vector<uint8_t> encode_integers(uint32_t major, Header header, const Topolo
     // the pass codes v itself instead of a copy (a second array less at the peak).
     std::vector<E> copy;
     if (!free.empty()) copy = v;
-    IntVector<E> store(free.empty() ? v : copy);
+    IntStoreOf<E> store(free.empty() ? v : copy);
     core::ByteWriter out;
     header(out);
     if (major >= 6) put_mirror(out, m);
@@ -267,7 +268,38 @@ std::vector<uint8_t> encode_integers(uint32_t major, Header header, const Topolo
   return best;
 }
 
+
+// Quantized positions. q: where the grid integers go, n values of storage E (int32_t, or float
+// for q = p itself: each position becomes its grid value in place).
+template <class E>
+std::vector<uint8_t> encode_quantized(std::span<const float> p, std::vector<E>& q, const Topology& t, uint32_t bits,
+                                      GeometryChoice* choice, std::span<const uint8_t> free, uint32_t major) {
+  const Box b = bounding_box(p);
+  const double step = quant_step(b, bits);
+  const int64_t top = int64_t((uint64_t{1} << bits) - 1);
+  IntStoreOf<E> store(q);
+  for (size_t i = 0; i < p.size(); ++i) {
+    const double x = std::isfinite(p[i]) ? (double(p[i]) - double(b.min[i % 3])) / step : 0.0;
+    store.set(i, std::clamp<int64_t>(int64_t(std::floor(x + 0.5)), 0, top));  // read before written
+  }
+  auto header = [&](core::ByteWriter& out) {
+    out.u8(uint8_t(Mode::kQuantized));
+    out.u8(uint8_t(bits));
+    for (float m : b.min) out.f32(m);
+    out.f32(b.extent);
+  };
+  if (choice) *choice = {Mode::kQuantized, bits, 0, quantized_bound(b, step)};
+  std::vector<float> unused;
+  return encode_integers(major, header, t, q, false, 0, unused, 0, top, free);
+}
+
 }  // namespace
+
+std::vector<uint8_t> encode_geometry_in_place(std::vector<float>& positions, const Topology& t, uint32_t bits,
+                                              GeometryChoice* choice, std::span<const uint8_t> free, uint32_t major) {
+  if (bits == 0) return encode_geometry(positions, t, bits, choice, free, major);
+  return encode_quantized(positions, positions, t, bits, choice, free, major);
+}
 
 std::vector<uint8_t> encode_geometry(std::span<const float> p, const Topology& t, uint32_t bits,
                                      GeometryChoice* choice, std::span<const uint8_t> free, uint32_t major) {
@@ -275,23 +307,8 @@ std::vector<uint8_t> encode_geometry(std::span<const float> p, const Topology& t
   auto models = std::make_unique<ModeModels>();
   models->pivot = major >= 7;
   if (bits > 0) {
-    const Box b = bounding_box(p);
-    const double step = quant_step(b, bits);
-    const int64_t top = int64_t((uint64_t{1} << bits) - 1);
     std::vector<int32_t> q(n);  // at most 30 bits
-    std::vector<float> unused;
-    for (size_t i = 0; i < n; ++i) {
-      const double x = std::isfinite(p[i]) ? (double(p[i]) - double(b.min[i % 3])) / step : 0.0;
-      q[i] = int32_t(std::clamp<int64_t>(int64_t(std::floor(x + 0.5)), 0, top));
-    }
-    auto header = [&](core::ByteWriter& out) {
-      out.u8(uint8_t(Mode::kQuantized));
-      out.u8(uint8_t(bits));
-      for (float m : b.min) out.f32(m);
-      out.f32(b.extent);
-    };
-    if (choice) *choice = {Mode::kQuantized, bits, 0, quantized_bound(b, step)};
-    return encode_integers(major, header, t, q, false, 0, unused, 0, top, free);
+    return encode_quantized(p, q, t, bits, choice, free, major);
   }
   // Lossless: keep the smallest of raw, float and (if the values sit on one) decimal grid.
   // Raw's size is known without writing it.

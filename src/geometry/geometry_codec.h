@@ -31,6 +31,12 @@ struct GeometryChoice {
 std::vector<uint8_t> encode_geometry(std::span<const float> positions, const Topology& topo,
                                      uint32_t quantization_bits, GeometryChoice* choice,
                                      std::span<const uint8_t> free, uint32_t major);
+// The same, except that quantized coding (bits > 0) turns `positions` into their grid values in
+// place (the caller is done with them) instead of allocating a second array; lossless coding
+// leaves them as they are.
+std::vector<uint8_t> encode_geometry_in_place(std::vector<float>& positions, const Topology& topo,
+                                              uint32_t quantization_bits, GeometryChoice* choice,
+                                              std::span<const uint8_t> free, uint32_t major);
 
 // Decodes into `positions` (resized to 3 * vertex_count). Safe on untrusted input.
 Result<std::vector<float>> decode_geometry(std::span<const uint8_t> section, const Topology& topo,

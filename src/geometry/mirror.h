@@ -147,8 +147,9 @@ class MirrorIndex {
 // reflection is another vertex, if that is at least a tenth of them (judged on a sample of at
 // most 4096 vertices against all of them, so that the test stays cheap at scale). The sample's
 // reflections are sorted and every vertex looked up among them: memory for the sample only.
-template <class E>
-Mirror find_mirror(const std::vector<E>& v) {
+// v: a position_store.h integer store (v[3 * vertex + axis], size() values).
+template <class V>
+Mirror find_mirror(const V& v) {
   using Key = std::array<int64_t, 3>;
   const size_t n = v.size() / 3;
   Mirror best;

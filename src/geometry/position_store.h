@@ -14,6 +14,7 @@
 #include <cmath>
 #include <cstdint>
 #include <cstring>
+#include <type_traits>
 #include <vector>
 
 namespace quadzip::geom {
@@ -58,6 +59,10 @@ class IntsInFloats {
   std::vector<float>& v_;
   float* p_;
 };
+
+// The store over a std::vector<E>: E = float means IntsInFloats.
+template <class E>
+using IntStoreOf = std::conditional_t<std::is_same_v<E, float>, IntsInFloats, IntVector<E>>;
 
 class FloatsAsDoubles {
  public:
