@@ -13,6 +13,8 @@
 //   quads (default 5,000,000). Output: one TSV line per mesh and codec.
 //   --decode-loop K: encode each mesh once, then only decode it K times (for a profiler).
 //   --format N: write format N (default: the newest), to compare majors in one build.
+//   --quadzip-bits B: quadzip's position bits (default 14; 0: lossless, the CLI's default); the
+//   peers stay at 14 bits.
 //   --peak-blocks: for quadzip only, print (stderr) the blocks of at least 64 KiB alive at the
 //   encode's and the decode's heap peak, largest first: what the peak is made of.
 #include <draco/compression/decode.h>
@@ -138,11 +140,12 @@ struct Row {
 };
 
 uint32_t g_format = quadzip::kFormatMajor;  // --format N: an older major, for comparisons
+uint32_t g_bits = 14;                       // --quadzip-bits B
 
 Row run_quadzip(const Mesh& m, int runs) {
-  Row r{"quadzip -q14", 0, {}, {}};
+  Row r{g_bits ? "quadzip -q" + std::to_string(g_bits) : "quadzip lossless", 0, {}, {}};
   quadzip::EncodeOptions opt;
-  opt.quantization_bits = 14;
+  opt.quantization_bits = g_bits;
   opt.format = g_format;
   std::vector<uint8_t> out;
   r.enc = measure(runs, [&] {
@@ -291,6 +294,7 @@ int main(int argc, char** argv) {
     else if (s == "--decode-loop" && a + 1 < argc) decode_loop = std::atoi(argv[++a]);
     else if (s == "--format" && a + 1 < argc) g_format = uint32_t(std::atoi(argv[++a]));
     else if (s == "--peak-blocks") g_track_requested = true;
+    else if (s == "--quadzip-bits" && a + 1 < argc) g_bits = uint32_t(std::atoi(argv[++a]));
     else specs.push_back(s);
   }
   std::printf("mesh\tV\tF\tcodec\tbytes\tencode_ms_min\tencode_ms_median\tdecode_ms_min\tdecode_ms_median\t"
@@ -300,7 +304,7 @@ int main(int argc, char** argv) {
     const Mesh m = load(spec, name);
     if (decode_loop) {
       quadzip::EncodeOptions opt;
-      opt.quantization_bits = 14;
+      opt.quantization_bits = g_bits;
       opt.format = g_format;
       const std::vector<uint8_t> qz = quadzip::encode(m, opt).value();
       for (int i = 0; i < decode_loop; ++i) (void)quadzip::decode(qz);
