@@ -58,6 +58,22 @@ for name, c in by.items():
           f"{f(q[4], mz[4] if mz else None)} | {f(q[7], mo[7] if mo else None)} | {f(q[11], q[12])} | {f(q[10], q[12])} | "
           f"{1e6 * float(q[7]) / float(q[2]):.0f} |")
 PY
+# Lossless (the CLI's default), quadzip alone: its memory in the same terms.
+lossless=$(mktemp)
+./build-bench/bench/bench_scale --runs 1 --peers-up-to 0 --quadzip-bits 0 irrtorus:408:408 \
+  "quadify2:$corpus/alec_nefertiti.obj" "quadify2:$corpus/igl_face.obj" | tail -n +2 > "$lossless"
+{
+  echo
+  echo "## Lossless (quadzip alone, one run)"
+  echo
+  echo "\`bench_scale --quadzip-bits 0\`: float32 positions bit for bit (the float or decimal-grid mode, whichever is"
+  echo "smaller); the peers have no lossless mode to compare."
+  echo
+  echo "| mesh | quads | bytes | encode ms | decode ms | encode peak / arrays | decode peak / arrays |"
+  echo "|---|---|---|---|---|---|---|"
+  awk -F'\t' '{printf "| %s | %s | %s | %s | %s | %.2f | %.2f |\n", $1, $3, $5, $6, $8, $11 / $13, $12 / $13}' "$lossless"
+} >> docs/BENCHMARKS_SCALE.md
+rm -f "$lossless"
 # Whole process, OBJ in and out: a 1M-quad irregular torus from gen_quads.py, 14-bit positions.
 obj=$(mktemp --suffix=.obj)
 python3 "$corpus/../tools/gen_quads.py" irrtorus 408 408 --jitter 0.2 --shuffle -o "$obj" 2>/dev/null

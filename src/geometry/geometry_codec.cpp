@@ -14,6 +14,7 @@
 #include <algorithm>
 #include <bit>
 #include <charconv>
+#include <climits>
 #include <cmath>
 #include <cstring>
 #include <memory>
@@ -81,18 +82,23 @@ bool room_for(Io& io, Store& v, uint32_t r, size_t total) {
 // Decoded values must lie in [lo, hi] (checked at once, so predictor sums cannot overflow).
 // free (encoder only, may be empty): vertices whose position the decoder will discard; they
 // take their prediction, so their residual is zero. v: a position_store.h integer store.
-template <class Io, class Store>
+// raw (decimal grids): the float values; the decoder's output (std::vector<float>), for the
+// encoder the input itself (a span: it only reads it, a free vertex's own values are local).
+template <class Io, class Store, class Raw>
 bool code_integers(Io& io, ModeModels& m, const Topology& t, Store& v, bool decimal,
-                   uint32_t d, std::vector<float>& raw, int64_t lo, int64_t hi, std::span<const uint8_t> free = {},
+                   uint32_t d, Raw& raw, int64_t lo, int64_t hi, std::span<const uint8_t> free = {},
                    Mirror mirror = {}) {
   int64_t pred[3], e[3];
   const size_t total = 3 * size_t{t.vertex_count()};
   reserve_backed<Io>(v, t, total);
-  if (decimal) reserve_backed<Io>(raw, t, total);
+  if constexpr (!Io::kEncoding)
+    if (decimal) reserve_backed<Io>(raw, t, total);
   std::unique_ptr<MirrorIndex> index;
   if (mirror.axis >= 0) index = std::make_unique<MirrorIndex>(mirror, t.referenced_count());
   for (uint32_t r = 0; r < t.vertex_count(); ++r) {
-    if (!room_for(io, v, r, total) || (decimal && !room_for(io, raw, r, total))) return false;
+    if (!room_for(io, v, r, total)) return false;
+    if constexpr (!Io::kEncoding)
+      if (decimal && !room_for(io, raw, r, total)) return false;
     if (index) {
       // A mirror copy: a flag, then which candidate partner (no residual, no escapes).
       const std::vector<uint32_t>& cands = index->candidates(t, r);
@@ -114,7 +120,9 @@ bool code_integers(Io& io, ModeModels& m, const Topology& t, Store& v, bool deci
           for (int k = 0; k < 3; ++k) {
             if (q[k] < lo || q[k] > hi) return false;
             v.set(3 * size_t{r} + k, q[k]);
-            if (decimal) raw[3 * size_t{r} + k] = decimal_to_float(q[k], d);
+            // (The encoder's copy is exact, q is its own value and raw already its float.)
+            if constexpr (!Io::kEncoding)
+              if (decimal) raw[3 * size_t{r} + k] = decimal_to_float(q[k], d);
           }
           index->add(v, r);
           continue;
@@ -122,21 +130,25 @@ bool code_integers(Io& io, ModeModels& m, const Topology& t, Store& v, bool deci
       }
     }
     predict<IntDomain>(t, v, r, pred);
-    if (Io::kEncoding && r < free.size() && free[r])
+    // The encoder's float values of r: its input, or for a free vertex those of its prediction.
+    float raw_r[3] = {0, 0, 0};
+    if constexpr (Io::kEncoding) {
+      const bool is_free = r < free.size() && free[r];
       for (int k = 0; k < 3; ++k) {
-        v.set(3 * size_t{r} + k, std::clamp(pred[k], lo, hi));
-        if (decimal) raw[3 * size_t{r} + k] = decimal_to_float(v[3 * size_t{r} + k], d);
+        if (is_free) v.set(3 * size_t{r} + k, std::clamp(pred[k], lo, hi));
+        if (decimal) raw_r[k] = is_free ? decimal_to_float(v[3 * size_t{r} + k], d) : raw[3 * size_t{r} + k];
       }
+    }
     bool esc[3] = {false, false, false};
     if (decimal)
       for (int k = 0; k < 3; ++k) {
-        const bool want = Io::kEncoding && !on_grid(raw[3 * size_t{r} + k], d);
+        const bool want = Io::kEncoding && !on_grid(raw_r[k], d);
         esc[k] = io.bit(m.escape[k], want);
       }
     for (int k = 0; k < 3; ++k) e[k] = Io::kEncoding ? v[3 * size_t{r} + k] - pred[k] : 0;
     if (!code_position_residual(io, m, e)) return false;
     for (int k = 0; k < 3; ++k) {
-      if (!Io::kEncoding) {
+      if constexpr (!Io::kEncoding) {
         // pred is within [lo, hi] and |e| < 2^62 (the residual coder's bound): no overflow.
         const int64_t x = pred[k] + e[k];
         if (x < lo || x > hi) return false;
@@ -145,9 +157,11 @@ bool code_integers(Io& io, ModeModels& m, const Topology& t, Store& v, bool deci
       }
       if (esc[k]) {
         // An off-grid value: its float bits raw; its grid integer stays a prediction input.
-        const uint32_t bits = uint32_t(entropy::code_raw(io, 32, float_bits(raw[3 * size_t{r} + k])));
-        raw[3 * size_t{r} + k] = std::bit_cast<float>(bits);
-        if (!Io::kEncoding) v.set(3 * size_t{r} + k, decimal_of(std::bit_cast<float>(bits), d));
+        const uint32_t bits = uint32_t(entropy::code_raw(io, 32, float_bits(raw_r[k])));
+        if constexpr (!Io::kEncoding) {
+          raw[3 * size_t{r} + k] = std::bit_cast<float>(bits);
+          v.set(3 * size_t{r} + k, decimal_of(std::bit_cast<float>(bits), d));
+        }
       }
     }
     if (index) index->add(v, r);
@@ -250,7 +264,7 @@ std::vector<uint8_t> encode_integers(uint32_t major, Header header, const Topolo
     if (!best.empty() && m.axis < 0) break;
     auto models = std::make_unique<ModeModels>();
     models->pivot = major >= 7;
-    std::vector<float> raw(decimal ? p.begin() : p.end(), p.end());
+    const std::span<const float> raw = p;  // read only (a free vertex's values are local)
     // Encoding changes the values only of free vertices (to their predictions): without any,
     // the pass codes v itself instead of a copy (a second array less at the peak).
     std::vector<E> copy;
@@ -327,13 +341,32 @@ std::vector<uint8_t> encode_geometry(std::span<const float> p, const Topology& t
   }
   uint32_t d;
   if (find_decimals(p, d)) {
-    std::vector<int64_t> v(n);
-    for (size_t i = 0; i < n; ++i) v[i] = decimal_of(p[i], d);
     auto header = [&](core::ByteWriter& out) {
       out.u8(uint8_t(Mode::kDecimal));
       out.u8(uint8_t(d));
     };
-    std::vector<uint8_t> out = encode_integers(major, header, t, v, true, d, p, kDecimalMin, kDecimalMax, free);
+    // The grid values in int32 when they all fit (nearly every file: |x| < 2147 at 6 decimals):
+    // stored values, and so predictions, are the same as in int64. Not with free vertices,
+    // whose values are clamped predictions (any int64 in the grid's range).
+    std::vector<int32_t> narrow;
+    bool fits = free.empty();
+    if (fits) {
+      narrow.resize(n);
+      for (size_t i = 0; i < n && fits; ++i) {
+        const int64_t x = decimal_of(p[i], d);
+        fits = x >= INT32_MIN && x <= INT32_MAX;
+        narrow[i] = int32_t(x);
+      }
+    }
+    std::vector<uint8_t> out;
+    if (fits) {
+      out = encode_integers(major, header, t, narrow, true, d, p, kDecimalMin, kDecimalMax, free);
+    } else {
+      std::vector<int32_t>().swap(narrow);
+      std::vector<int64_t> v(n);
+      for (size_t i = 0; i < n; ++i) v[i] = decimal_of(p[i], d);
+      out = encode_integers(major, header, t, v, true, d, p, kDecimalMin, kDecimalMax, free);
+    }
     if (better(out.size())) best = std::move(out), best_choice = {Mode::kDecimal, 0, d, 0};
   }
   if (best.empty()) {
