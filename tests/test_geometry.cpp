@@ -12,6 +12,7 @@
 #include "connectivity/edge_table.h"
 #include "connectivity/forward_codec.h"
 #include "entropy/bypass_bits.h"
+#include "geometry/geometry_codec.h"
 #include "geometry/manifold_check.h"
 #include "geometry/mirror.h"
 #include "geometry/position_store.h"
@@ -448,5 +449,26 @@ TEST(Geometry, Format7BypassStreamIsCheckedToTheByte) {
         for (float x : dm.positions) ASSERT_TRUE(std::isfinite(x));
     });
     EXPECT_GT(rejected, 100) << bits;
+  }
+}
+
+// Decimal grids are decoded in int32 first and again in int64 only if a value does not fit:
+// a mesh on a 3-decimal grid with one or a few vertices at 3e6 (3e9 grid steps) comes back bit
+// for bit, as does one whose values all fit.
+TEST(Geometry, DecimalGridsBeyondInt32ComeBackExactly) {
+  std::mt19937 rng(73);
+  for (int big : {0, 1, 5}) {
+    Mesh m = qt::relabel(rng, qt::torus_grid(11, 9));
+    for (float& x : m.positions) x = float(double(rng() % 4000000) / 1000.0);  // on the grid
+    for (int i = 0; i < big; ++i)
+      for (int k = 0; k < 3; ++k) m.positions[3 * (7 * i + 3) + k] = 3000000.0f + float(i);
+    EncodeReport r;
+    auto e = encode(m, EncodeOptions{}, &r);
+    ASSERT_TRUE(e.ok()) << e.status().message;
+    EXPECT_EQ(r.geometry_mode, uint32_t(geom::Mode::kDecimal)) << big;
+    EXPECT_EQ(r.decimals, 3u) << big;
+    auto d = decode(e.value());
+    ASSERT_TRUE(d.ok()) << d.status().message;
+    EXPECT_FALSE(io::compare_roundtrip(m, d.value(), r, 0).has_value()) << big;
   }
 }

@@ -432,39 +432,57 @@ Result<std::vector<float>> decode_geometry(std::span<const uint8_t> section, con
   const uint64_t len = in.varint();
   if (!in.ok() || (major >= 7 ? len > in.remaining() : len != in.remaining()))
     return make_error(Error::kTruncated, "geometry data truncated");
-  DecodeIo io(in.bytes(len));
-  entropy::BitReader bypass(in.bytes(in.remaining()));
-  if (major >= 7) io.bypass = &bypass;
-  auto models = std::make_unique<ModeModels>();
-  models->pivot = major >= 7;
+  const std::span<const uint8_t> coded = in.bytes(len), bypass_bytes = in.bytes(in.remaining());
+  // One decoding pass from the start of the data (a decimal grid may need a second, below).
+  std::unique_ptr<DecodeIo> io;
+  std::unique_ptr<entropy::BitReader> bypass;
+  std::unique_ptr<ModeModels> models;
+  auto start = [&] {
+    io = std::make_unique<DecodeIo>(coded);
+    bypass = std::make_unique<entropy::BitReader>(bypass_bytes);
+    if (major >= 7) io->bypass = bypass.get();
+    models = std::make_unique<ModeModels>();
+    models->pivot = major >= 7;
+  };
+  start();
   // Arrays grow as vertices are decoded (room_for): the declared count is not trusted.
   bool ok;
   if (mode == uint8_t(Mode::kFloat)) {
-    ok = code_floats(io, *models, t, p);
-  } else {
-    if (mode == uint8_t(Mode::kDecimal)) {
+    ok = code_floats(*io, *models, t, p);
+  } else if (mode == uint8_t(Mode::kDecimal)) {
+    // The grid is first decoded in int32, refusing any value beyond it (nearly every file's
+    // values fit); only if one does not, or the data is bad, again in int64 over the grid's
+    // whole range. Values that fit decode alike either way, so the result is the same.
+    {
+      std::vector<int32_t> v;
+      IntVector<int32_t> store(v);
+      ok = code_integers(*io, *models, t, store, true, c.decimals, p, INT32_MIN, INT32_MAX, {}, mirror);
+    }
+    if (!ok) {
+      start();
+      p.clear();
       std::vector<int64_t> v;
       IntVector<int64_t> store(v);
-      ok = code_integers(io, *models, t, store, true, c.decimals, p, kDecimalMin, kDecimalMax, {}, mirror);
-    } else {
-      // The grid integers live in the output floats until they are converted in place.
-      IntsInFloats store(p);
-      std::vector<float> unused;
-      ok = code_integers(io, *models, t, store, false, 0, unused, 0, int64_t((uint64_t{1} << c.bits) - 1), {}, mirror);
-      if (ok) {
-        store.resize(n);
-        const double step = quant_step(b, c.bits);
-        c.max_error = quantized_bound(b, step);
-        store.dequantize(b.min, step);
-      }
+      ok = code_integers(*io, *models, t, store, true, c.decimals, p, kDecimalMin, kDecimalMax, {}, mirror);
+    }
+  } else {
+    // The grid integers live in the output floats until they are converted in place.
+    IntsInFloats store(p);
+    std::vector<float> unused;
+    ok = code_integers(*io, *models, t, store, false, 0, unused, 0, int64_t((uint64_t{1} << c.bits) - 1), {}, mirror);
+    if (ok) {
+      store.resize(n);
+      const double step = quant_step(b, c.bits);
+      c.max_error = quantized_bound(b, step);
+      store.dequantize(b.min, step);
     }
   }
-  if (io.ran_out()) return make_error(Error::kTruncated, "geometry data ends early");
+  if (io->ran_out()) return make_error(Error::kTruncated, "geometry data ends early");
   if (!ok) return corrupt("bad geometry residual");
   // Format 7's bypass stream is exactly what the residuals read (to the byte).
   if (major >= 7) {
-    if ((bypass.bits_read() + 7) / 8 != bypass.size()) return corrupt("geometry bypass bits left over");
-    if (bypass.get(int(8 * bypass.size() - bypass.bits_read())) != 0) return corrupt("geometry bypass padding not zero");
+    if ((bypass->bits_read() + 7) / 8 != bypass->size()) return corrupt("geometry bypass bits left over");
+    if (bypass->get(int(8 * bypass->size() - bypass->bits_read())) != 0) return corrupt("geometry bypass padding not zero");
   }
   p.resize(n);  // nv == 0 leaves it empty
   if (choice) *choice = c;
