@@ -18,6 +18,7 @@
 #include <cmath>
 #include <cstring>
 #include <memory>
+#include <type_traits>
 
 #include "core/byte_io.h"
 #include "core/status.h"
@@ -79,11 +80,25 @@ bool room_for(Io& io, Store& v, uint32_t r, size_t total) {
   return true;
 }
 
+// The decoder's float values of a decimal grid, when they are derived at the end from grid
+// integers decoded in place (IntsInFloats): only the escaped ones (off the grid) are kept.
+struct EscapedFloats {
+  std::vector<std::pair<size_t, uint32_t>> list;  // value index, float bits
+};
+
+// The decoder's float outputs of a decimal grid: written at once, or (EscapedFloats) derived
+// later from the grid values except for escapes.
+inline void put_derived(std::vector<float>& raw, size_t i, float f) { raw[i] = f; }
+inline void put_derived(EscapedFloats&, size_t, float) {}
+inline void put_escape(std::vector<float>& raw, size_t i, uint32_t bits) { raw[i] = std::bit_cast<float>(bits); }
+inline void put_escape(EscapedFloats& raw, size_t i, uint32_t bits) { raw.list.emplace_back(i, bits); }
+
 // Decoded values must lie in [lo, hi] (checked at once, so predictor sums cannot overflow).
 // free (encoder only, may be empty): vertices whose position the decoder will discard; they
 // take their prediction, so their residual is zero. v: a position_store.h integer store.
-// raw (decimal grids): the float values; the decoder's output (std::vector<float>), for the
-// encoder the input itself (a span: it only reads it, a free vertex's own values are local).
+// raw (decimal grids): the float values; the decoder's output (std::vector<float>, or
+// EscapedFloats), for the encoder the input itself (a span: it only reads it, a free vertex's
+// own values are local).
 template <class Io, class Store, class Raw>
 bool code_integers(Io& io, ModeModels& m, const Topology& t, Store& v, bool decimal,
                    uint32_t d, Raw& raw, int64_t lo, int64_t hi, std::span<const uint8_t> free = {},
@@ -91,25 +106,28 @@ bool code_integers(Io& io, ModeModels& m, const Topology& t, Store& v, bool deci
   int64_t pred[3], e[3];
   const size_t total = 3 * size_t{t.vertex_count()};
   reserve_backed<Io>(v, t, total);
-  if constexpr (!Io::kEncoding)
+  constexpr bool kRawArray = std::is_same_v<Raw, std::vector<float>>;
+  if constexpr (kRawArray)
     if (decimal) reserve_backed<Io>(raw, t, total);
   std::unique_ptr<MirrorIndex> index;
   if (mirror.axis >= 0) index = std::make_unique<MirrorIndex>(mirror, t.referenced_count());
   for (uint32_t r = 0; r < t.vertex_count(); ++r) {
     if (!room_for(io, v, r, total)) return false;
-    if constexpr (!Io::kEncoding)
+    if constexpr (kRawArray)
       if (decimal && !room_for(io, raw, r, total)) return false;
     if (index) {
       // A mirror copy: a flag, then which candidate partner (no residual, no escapes).
       const std::vector<uint32_t>& cands = index->candidates(t, r);
       if (!cands.empty()) {
         uint32_t want = MirrorIndex::kNone;
-        if (Io::kEncoding && !(r < free.size() && free[r])) {
-          const uint32_t partner = index->mirror_of(v, r);
-          bool on = true;
-          for (int k = 0; k < 3 && decimal; ++k) on = on && on_grid(raw[3 * size_t{r} + k], d);
-          const auto at = std::find(cands.begin(), cands.end(), partner);
-          if (on && partner != MirrorIndex::kNone && at != cands.end()) want = uint32_t(at - cands.begin());
+        if constexpr (Io::kEncoding) {
+          if (!(r < free.size() && free[r])) {
+            const uint32_t partner = index->mirror_of(v, r);
+            bool on = true;
+            for (int k = 0; k < 3 && decimal; ++k) on = on && on_grid(raw[3 * size_t{r} + k], d);
+            const auto at = std::find(cands.begin(), cands.end(), partner);
+            if (on && partner != MirrorIndex::kNone && at != cands.end()) want = uint32_t(at - cands.begin());
+          }
         }
         const size_t nc = std::min<size_t>(cands.size(), 4);
         if (io.bit(m.mirrored[nc - 1], want != MirrorIndex::kNone)) {
@@ -122,7 +140,7 @@ bool code_integers(Io& io, ModeModels& m, const Topology& t, Store& v, bool deci
             v.set(3 * size_t{r} + k, q[k]);
             // (The encoder's copy is exact, q is its own value and raw already its float.)
             if constexpr (!Io::kEncoding)
-              if (decimal) raw[3 * size_t{r} + k] = decimal_to_float(q[k], d);
+              if (decimal) put_derived(raw, 3 * size_t{r} + k, decimal_to_float(q[k], d));
           }
           index->add(v, r);
           continue;
@@ -153,13 +171,13 @@ bool code_integers(Io& io, ModeModels& m, const Topology& t, Store& v, bool deci
         const int64_t x = pred[k] + e[k];
         if (x < lo || x > hi) return false;
         v.set(3 * size_t{r} + k, x);
-        if (decimal && !esc[k]) raw[3 * size_t{r} + k] = decimal_to_float(x, d);
+        if (decimal && !esc[k]) put_derived(raw, 3 * size_t{r} + k, decimal_to_float(x, d));
       }
       if (esc[k]) {
         // An off-grid value: its float bits raw; its grid integer stays a prediction input.
         const uint32_t bits = uint32_t(entropy::code_raw(io, 32, float_bits(raw_r[k])));
         if constexpr (!Io::kEncoding) {
-          raw[3 * size_t{r} + k] = std::bit_cast<float>(bits);
+          put_escape(raw, 3 * size_t{r} + k, bits);
           v.set(3 * size_t{r} + k, decimal_of(std::bit_cast<float>(bits), d));
         }
       }
@@ -453,10 +471,17 @@ Result<std::vector<float>> decode_geometry(std::span<const uint8_t> section, con
     // The grid is first decoded in int32, refusing any value beyond it (nearly every file's
     // values fit); only if one does not, or the data is bad, again in int64 over the grid's
     // whole range. Values that fit decode alike either way, so the result is the same.
+    // The int32 pass decodes the grid in place in the output floats and derives them at the
+    // end (escaped values, off the grid, are kept aside): no second array.
     {
-      std::vector<int32_t> v;
-      IntVector<int32_t> store(v);
-      ok = code_integers(*io, *models, t, store, true, c.decimals, p, INT32_MIN, INT32_MAX, {}, mirror);
+      IntsInFloats store(p);
+      EscapedFloats escaped;
+      ok = code_integers(*io, *models, t, store, true, c.decimals, escaped, INT32_MIN, INT32_MAX, {}, mirror);
+      if (ok) {
+        store.resize(n);
+        for (size_t i = 0; i < n; ++i) p[i] = decimal_to_float(store[i], c.decimals);  // read, then written
+        for (auto [i, bits] : escaped.list) p[i] = std::bit_cast<float>(bits);
+      }
     }
     if (!ok) {
       start();
