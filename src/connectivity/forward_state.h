@@ -40,7 +40,6 @@ class ForwardState {
   uint32_t vertex_count() const { return static_cast<uint32_t>(degree_.size()); }
   uint32_t half_edge_count() const { return static_cast<uint32_t>(from_.size()); }
   uint64_t boundary_edges() const { return boundary_; }
-  size_t boundary_slots() const { return pool_.size() - 1; }  // the pool's high-water mark
 
   uint32_t from(uint32_t h) const { return from_[h]; }
   // For a boundary edge only (the coder asks for no other): where the next boundary edge starts.
