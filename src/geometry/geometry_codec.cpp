@@ -86,10 +86,7 @@ struct EscapedFloats {
   std::vector<std::pair<size_t, uint32_t>> list;  // value index, float bits
 };
 
-// The decoder's float outputs of a decimal grid: written at once, or (EscapedFloats) derived
-// later from the grid values except for escapes.
-inline void put_derived(std::vector<float>& raw, size_t i, float f) { raw[i] = f; }
-inline void put_derived(EscapedFloats&, size_t, float) {}
+// The decoder's escaped float outputs of a decimal grid: written at once, or kept aside.
 inline void put_escape(std::vector<float>& raw, size_t i, uint32_t bits) { raw[i] = std::bit_cast<float>(bits); }
 inline void put_escape(EscapedFloats& raw, size_t i, uint32_t bits) { raw.list.emplace_back(i, bits); }
 
@@ -140,7 +137,8 @@ bool code_integers(Io& io, ModeModels& m, const Topology& t, Store& v, bool deci
             v.set(3 * size_t{r} + k, q[k]);
             // (The encoder's copy is exact, q is its own value and raw already its float.)
             if constexpr (!Io::kEncoding)
-              if (decimal) put_derived(raw, 3 * size_t{r} + k, decimal_to_float(q[k], d));
+              if constexpr (kRawArray)  // (else derived at the end: the conversion is not cheap)
+                if (decimal) raw[3 * size_t{r} + k] = decimal_to_float(q[k], d);
           }
           index->add(v, r);
           continue;
@@ -171,7 +169,8 @@ bool code_integers(Io& io, ModeModels& m, const Topology& t, Store& v, bool deci
         const int64_t x = pred[k] + e[k];
         if (x < lo || x > hi) return false;
         v.set(3 * size_t{r} + k, x);
-        if (decimal && !esc[k]) put_derived(raw, 3 * size_t{r} + k, decimal_to_float(x, d));
+        if constexpr (kRawArray)
+          if (decimal && !esc[k]) raw[3 * size_t{r} + k] = decimal_to_float(x, d);
       }
       if (esc[k]) {
         // An off-grid value: its float bits raw; its grid integer stays a prediction input.
