@@ -3,8 +3,10 @@
 #include <gtest/gtest.h>
 
 #include <fstream>
+#include <random>
 #include <sstream>
 
+#include "core/twins.h"
 #include "obj.h"
 #include "random_meshes.h"
 
@@ -47,4 +49,28 @@ TEST(Topology, GenusPerComponentOfKnownShapes) {
   EXPECT_EQ(r.component_genus, (std::vector<double>{1, 0, 0}));
   EXPECT_EQ(r.boundary_loops, 2u);
   EXPECT_TRUE(r.codec_ready);
+}
+
+// Twins by buckets per start vertex give exactly what sorting every (from, to) key gives: the
+// lowest-numbered edge running back, and the same first repeated pair, on closed and open edge
+// sets, with repeats, with high-valence hubs, and with sparse (forged) vertex ids.
+TEST(Topology, TwinsByBucketsMatchTwinsBySorting) {
+  std::mt19937 rng(81);
+  for (int trial = 0; trial < 300; ++trial) {
+    const uint32_t nv = 2 + rng() % (trial % 4 == 0 ? 2000 : 40);
+    const uint32_t ne = rng() % 3000;
+    std::vector<uint32_t> from(ne), to(ne);
+    for (uint32_t e = 0; e < ne; ++e) {
+      from[e] = trial % 5 == 0 && e % 3 == 0 ? 0 : rng() % nv;  // a hub at vertex 0
+      to[e] = rng() % nv;
+      if (trial % 7 == 0 && e % 11 == 0) from[e] = 0xfffffff0u + rng() % 15;  // sparse ids
+      if (e > 0 && rng() % 4 == 0) from[e] = to[e - 1], to[e] = from[e - 1];  // a twin
+    }
+    auto f = [&](uint32_t e) { return from[e]; };
+    auto t = [&](uint32_t e) { return to[e]; };
+    const core::Twins a = core::match_twins(ne, f, t), b = core::match_twins_by_sorting(ne, f, t);
+    ASSERT_EQ(a.twin, b.twin) << trial;
+    EXPECT_EQ(a.repeated_a, b.repeated_a) << trial;
+    EXPECT_EQ(a.repeated_b, b.repeated_b) << trial;
+  }
 }
