@@ -12,6 +12,7 @@
 // global index past a bounded walk.
 #pragma once
 
+#include <cassert>
 #include <cstdint>
 #include <vector>
 
@@ -37,7 +38,10 @@ struct FaceTruth {
 enum CostKind { kCostOps, kCostHoles, kCostAux, kCostKinds };
 
 struct ForwardModels {
-  static constexpr int kNodes = 64, kDeg = 8, kDegX = 9;
+  // A quad's decisions P, N, V2, V3, F are at most five, so the decision-tree node that names
+  // the last one is below 32 (1, then 2-3, 4-7, 8-15, 16-31): 32 nodes, not 64, which halves
+  // the table that every coding zeroes first (0.66 MB; a small mesh's decode paid 4 % for it).
+  static constexpr int kNodes = 32, kDeg = 8, kDegX = 9;
   entropy::ZeroedArray<entropy::AdaptiveBit> op;  // [node][d0][d1][d2x][d3x]
   entropy::AdaptiveBit nonquad_flag[kDeg][kDeg];   // the face is not a quad
   entropy::AdaptiveBit hole_flag[kDeg][kDeg];      // ... and it is a hole, not a polygon
@@ -120,6 +124,7 @@ class FaceCoder {
     const uint32_t d0 = mask_ & 1 ? d0_ : 0, d1 = mask_ & 2 ? d1_ : 0;
     if (!(mask_ & 4)) d2x = d3x = 0;
     if (!(mask_ & 8)) node = 1;
+    assert(node < uint32_t(ForwardModels::kNodes));
     return m_.op[(((size_t(node) * 8 + d0) * 8 + d1) * 9 + d2x) * 9 + d3x];
   }
 
