@@ -166,11 +166,10 @@ Result<ForwardDecoded> decode_connectivity_v2(std::span<const uint8_t> section, 
     };
     for (size_t i = 0; i <= side_faces.size(); ++i) {
       const uint32_t quads_end = i < side_faces.size() ? side_faces[i].base : half_edges;
-      if (!h.np) {  // a run of quads in one move
-        if (w != b) std::copy(corners.begin() + b, corners.begin() + quads_end, corners.begin() + long(w));
-        w += quads_end - b, b = quads_end;
+      if (h.np) {
+        while (b < quads_end) keep(4);  // one offset per quad
       } else {
-        while (b < quads_end) keep(4);
+        keep(quads_end - b);  // a run of quads in one move
       }
       if (i == side_faces.size()) break;
       if (side_faces[i].hole) b += side_faces[i].k;

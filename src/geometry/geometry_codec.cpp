@@ -136,9 +136,9 @@ bool code_integers(Io& io, ModeModels& m, const Topology& t, Store& v, bool deci
             if (q[k] < lo || q[k] > hi) return false;
             v.set(3 * size_t{r} + k, q[k]);
             // (The encoder's copy is exact, q is its own value and raw already its float.)
-            if constexpr (!Io::kEncoding)
-              if constexpr (kRawArray)  // (else derived at the end: the conversion is not cheap)
-                if (decimal) raw[3 * size_t{r} + k] = decimal_to_float(q[k], d);
+            // Only a decoder's raw array is written (else derived at the end: not cheap).
+            if constexpr (kRawArray)
+              if (decimal) raw[3 * size_t{r} + k] = decimal_to_float(q[k], d);
           }
           index->add(v, r);
           continue;
@@ -299,7 +299,6 @@ std::vector<uint8_t> encode_integers(uint32_t major, Header header, const Topolo
   return best;
 }
 
-
 // Quantized positions. q: where the grid integers go, n values of storage E (int32_t, or float
 // for q = p itself: each position becomes its grid value in place).
 template <class E>
@@ -335,8 +334,6 @@ std::vector<uint8_t> encode_geometry_in_place(std::vector<float>& positions, con
 std::vector<uint8_t> encode_geometry(std::span<const float> p, const Topology& t, uint32_t bits,
                                      GeometryChoice* choice, std::span<const uint8_t> free, uint32_t major) {
   const size_t n = p.size();
-  auto models = std::make_unique<ModeModels>();
-  models->pivot = major >= 7;
   if (bits > 0) {
     std::vector<int32_t> q(n);  // at most 30 bits
     return encode_quantized(p, q, t, bits, choice, free, major);
@@ -349,6 +346,8 @@ std::vector<uint8_t> encode_geometry(std::span<const float> p, const Topology& t
   auto better = [&](size_t size) { return size < (best.empty() ? raw_size : best.size()); };
   {
     std::vector<float> copy(p.begin(), p.end());
+    auto models = std::make_unique<ModeModels>();
+    models->pivot = major >= 7;
     core::ByteWriter out;
     out.u8(uint8_t(Mode::kFloat));
     Coder coder(major);
