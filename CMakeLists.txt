@@ -42,6 +42,7 @@ add_library(quadzip
   src/connectivity/forward_decoder.cpp
   src/geometry/geometry_codec.cpp
   src/geometry/manifold_check.cpp
+  src/geometry/topology.cpp
   src/mesh/topology.cpp
   src/mesh/quadify.cpp
   src/attributes/corner_attributes.cpp

@@ -123,6 +123,20 @@ std::optional<std::string> check_decoded(const Faces& f, const geom::Topology& t
   return f.forward ? geom::check_edges(topo, f.unverified_edges) : geom::check_manifold(topo);
 }
 
+// The decoder's topology with only the corner lists its final check and the geometry section
+// read: the forward decoder's check needs complete lists at the first vertex of each listed
+// pair, the predictor its own (topology.h); Wrap&Zip's full check and mirror copies need all.
+geom::Topology decoder_topology(const Parsed& p, const Faces& f) {
+  if (!f.forward) return geom::Topology(p.vertex_count, f.corners, f.offsets);
+  const geom::CornerLists lists = p.major >= 3 ? geom::corner_lists_for(p.geometry, p.major) : geom::CornerLists::kPredictor;
+  std::vector<uint32_t> checked;
+  if (lists == geom::CornerLists::kPredictor) {
+    checked.reserve(f.unverified_edges.size());
+    for (auto [a, b] : f.unverified_edges) checked.push_back(a);
+  }
+  return geom::Topology(p.vertex_count, f.corners, f.offsets, lists, checked);
+}
+
 Result<Faces> decode_faces(const Parsed& p, conn::ForwardCost* cost, conn::ConnectivityCode* v1_out) {
   if (p.major == 1) {
     QZ_TRY_ASSIGN(code, conn::read_connectivity_v1(p.connectivity));
@@ -498,7 +512,7 @@ Result<Mesh> decode(std::span<const uint8_t> data) {
   QZ_TRY_ASSIGN(faces, decode_faces(p, nullptr, nullptr));
   Mesh m;
   {
-    const geom::Topology topo(p.vertex_count, faces.corners, faces.offsets);
+    const geom::Topology topo = decoder_topology(p, faces);
     if (auto bad = check_decoded(faces, topo))
       return make_error(Error::kCorrupt, "decoded mesh is not a manifold: " + *bad);
     std::vector<std::pair<uint32_t, uint32_t>>().swap(faces.unverified_edges);  // checked: freed
@@ -580,13 +594,13 @@ Result<StreamInfo> inspect(std::span<const uint8_t> data) {
   s.faces = faces.count();
   {
     // The same final check as decode(): inspect() accepts exactly the streams decode() does.
-    const geom::Topology topo(p.vertex_count, faces.corners, faces.offsets);
+    const geom::Topology topo = decoder_topology(p, faces);
     if (auto bad = check_decoded(faces, topo))
       return make_error(Error::kCorrupt, "decoded mesh is not a manifold: " + *bad);
   }
   if (p.repaired) s.vertices = final_vertices, s.faces = final_faces;
   if (p.major >= 3) {
-    const geom::Topology topo(p.vertex_count, faces.corners, faces.offsets);
+    const geom::Topology topo = decoder_topology(p, faces);
     geom::GeometryChoice g;
     QZ_TRY_ASSIGN(positions, geom::decode_geometry(p.geometry, topo, &g, p.major));
     s.geometry_mode = uint32_t(g.mode);

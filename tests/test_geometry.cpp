@@ -130,6 +130,65 @@ TEST(Geometry, PredictionsReadOnlyDecodedVertices) {
   }
 }
 
+namespace {
+
+// Every vertex's prediction, integer and float, from two topologies over the same faces.
+void expect_same_predictions(std::mt19937& rng, const geom::Topology& a_lists, const geom::Topology& b_lists, uint32_t nv) {
+  std::vector<int64_t> v(3 * size_t{nv});
+  for (auto& x : v) x = int64_t(rng() % 100000) - 50000;
+  std::vector<float> f(v.size());
+  for (auto& x : f) x = std::ldexp(float(rng() % 1000000), int(rng() % 40) - 20);
+  for (uint32_t r = 0; r < nv; ++r) {
+    int64_t a[3], b[3];
+    geom::predict<geom::IntDomain>(a_lists, v.data(), r, a);
+    geom::predict<geom::IntDomain>(b_lists, v.data(), r, b);
+    ASSERT_EQ(std::vector<int64_t>(a, a + 3), std::vector<int64_t>(b, b + 3)) << "vertex " << r;
+    double x[3], y[3];
+    geom::predict<geom::FloatDomain>(a_lists, geom::FloatsAsDoubles(f), r, x);
+    geom::predict<geom::FloatDomain>(b_lists, geom::FloatsAsDoubles(f), r, y);
+    ASSERT_EQ(std::vector<double>(x, x + 3), std::vector<double>(y, y + 3)) << "vertex " << r;
+  }
+}
+
+}  // namespace
+
+// The decoder predicts from the predictor's corner lists, the encoder from all of them: the
+// predictions must be the same for every vertex (integer and float domains), on decoded
+// topologies of quads, mixed polygons, holes, several components and shuffled ids; and on a
+// closed quad mesh the lists must be well under the full ones (their point).
+TEST(Topology, PredictorCornerListsPredictAsAllLists) {
+  std::mt19937 rng(75);
+  const std::vector<Mesh> meshes = {
+      qt::relabel(rng, qt::torus_grid(30, 20)),
+      qt::relabel(rng, qt::delete_faces(rng, qt::torus_grid(16, 12), 0.15)),
+      qt::relabel(rng, qt::split_quads(rng, qt::delete_faces(rng, qt::cube_grid(6), 0.1), 0.4)),
+      qt::relabel(rng, qt::split_quads(rng, qt::cube_grid(4), 1.0)),  // triangles only
+      qt::relabel(rng, qt::merge({qt::tube(7, 5), qt::cube_grid(3), qt::random_voxels(rng, 5, 0.4)})),
+      qt::random_growth(rng, 8, 120)};
+  for (size_t i = 0; i < meshes.size(); ++i) {
+    auto table = conn::build_edge_table(meshes[i]);
+    ASSERT_TRUE(table.ok()) << i;
+    auto coded = conn::encode_connectivity_v2(table.value(), nullptr, nullptr, true);
+    ASSERT_TRUE(coded.ok()) << i;
+    auto d = conn::decode_connectivity_v2(coded.value(), nullptr, true);
+    ASSERT_TRUE(d.ok()) << d.status().message;
+    const auto& dec = d.value();
+    const geom::Topology all(dec.vertex_count, dec.corners, dec.offsets);
+    const geom::Topology few(dec.vertex_count, dec.corners, dec.offsets, geom::CornerLists::kPredictor);
+    EXPECT_EQ(few.lists(), geom::CornerLists::kPredictor);
+    expect_same_predictions(rng, all, few, dec.vertex_count);
+    EXPECT_EQ(all.listed_corners(), dec.corners.size());
+    if (i == 0) EXPECT_LT(2 * few.listed_corners(), all.listed_corners());
+    // The lists are a function of the ids alone, decoder order or not: the mesh's own shuffled
+    // ids reach the fallbacks' rarer branches (gates decoded after the vertex, faces beyond a
+    // gate that predict nothing), through the face-offset path even for quads.
+    const Mesh& m = meshes[i];
+    const geom::Topology all_own(uint32_t(m.vertex_count()), m.face_indices, m.face_offsets);
+    const geom::Topology few_own(uint32_t(m.vertex_count()), m.face_indices, m.face_offsets, geom::CornerLists::kPredictor);
+    expect_same_predictions(rng, all_own, few_own, uint32_t(m.vertex_count()));
+  }
+}
+
 // After the forward decoder only listed vertex pairs are checked for a repeated edge, both
 // ways; the decoder lists every new edge between vertices older than its face.
 TEST(ManifoldCheck, ListedPairsCatchRepeatedEdgesBothWays) {
@@ -140,6 +199,13 @@ TEST(ManifoldCheck, ListedPairsCatchRepeatedEdgesBothWays) {
   const std::pair<uint32_t, uint32_t> forward[] = {{a, b}}, backward[] = {{b, a}};
   EXPECT_TRUE(geom::check_edges(t, forward).has_value());
   EXPECT_TRUE(geom::check_edges(t, backward).has_value());
+  // The decoder's lighter lists keep what the check reads: the listed pairs' first vertices.
+  const uint32_t firsts[] = {a}, seconds[] = {b};
+  const geom::Topology light_a(uint32_t(dup.vertex_count()), dup.face_indices, {}, geom::CornerLists::kPredictor, firsts);
+  const geom::Topology light_b(uint32_t(dup.vertex_count()), dup.face_indices, {}, geom::CornerLists::kPredictor, seconds);
+  EXPECT_TRUE(light_a.complete(a));
+  EXPECT_TRUE(geom::check_edges(light_a, forward).has_value());
+  EXPECT_TRUE(geom::check_edges(light_b, backward).has_value());
   const Mesh cube = qt::cube_grid(1);
   const geom::Topology ok(uint32_t(cube.vertex_count()), cube.face_indices);
   EXPECT_FALSE(geom::check_edges(ok, forward).has_value());

@@ -72,13 +72,14 @@ Result<ForwardDecoded> decode_connectivity_v2(std::span<const uint8_t> section, 
   // or 64 faces per coded byte, would need (scans code 1-2 bytes per face, remeshed and
   // quadified ones up to ~20 faces per byte: nefertiti quadified twice 17; only very regular
   // meshes grow past it, with what is really decoded). Real half-edges are 4Q + PC; hole
-  // half-edges twin some of them, a few percent on scans (1/64 is allowed for).
+  // half-edges twin some of them, a few percent on scans (1/64 is allowed for, if there are any).
   const uint64_t evidence = std::max<uint64_t>(uint64_t{1} << 20, 64ull * h.coded.size());
   const uint64_t all_faces = uint64_t{h.nq} + h.np + h.nh;
   const uint64_t faces_hint = std::min<uint64_t>({all_faces, 2ull * h.nv + 64, evidence});
   const uint64_t real_edges_declared = 4ull * h.nq + h.polygon_corners;
+  const uint64_t hole_allowance = h.nh ? real_edges_declared / 64 : 0;
   const uint64_t edges_hint =
-      faces_hint == all_faces ? std::min(real_edges_declared + real_edges_declared / 64 + 64, 4 * evidence)
+      faces_hint == all_faces ? std::min(real_edges_declared + hole_allowance + 64, 4 * evidence)
                               : 4 * faces_hint;
   s.reserve(edges_hint, std::min<uint64_t>(h.nv, edges_hint + 64));
   s.grow_up_to(real_edges_declared + real_edges_declared / 64 + 64, h.nv);

@@ -28,7 +28,7 @@ class ForwardState {
 
   void reserve(size_t half_edges, size_t vertices) {
     from_.reserve(half_edges), slot_.reserve(half_edges);
-    vhead_.reserve(vertices), degree_.reserve(vertices), closed_.reserve(vertices);
+    vhead_.reserve(vertices), fan_.reserve(vertices);
   }
   // Where growth beyond the reservation stops doubling: the counts the header declares. The
   // decoder's first reservation is capped (a forged header may inflate the counts), so a mesh
@@ -37,7 +37,7 @@ class ForwardState {
   // is still at most twice what was really decoded).
   void grow_up_to(size_t half_edges, size_t vertices) { half_edge_limit_ = half_edges, vertex_limit_ = vertices; }
 
-  uint32_t vertex_count() const { return static_cast<uint32_t>(degree_.size()); }
+  uint32_t vertex_count() const { return static_cast<uint32_t>(fan_.size()); }
   uint32_t half_edge_count() const { return static_cast<uint32_t>(from_.size()); }
   uint64_t boundary_edges() const { return boundary_; }
 
@@ -51,7 +51,7 @@ class ForwardState {
   // sentinel slot, which points at half-edge 0: wrong but in range, and refused later.
   uint32_t next_boundary(uint32_t h) const { return pool_[slot_[h]].next; }
   uint32_t prev_boundary(uint32_t h) const { return pool_[slot_[h]].prev; }
-  uint32_t degree(uint32_t v) const { return degree_[v]; }  // faces so far, saturating at 255
+  uint32_t degree(uint32_t v) const { return fan_[v] & kDegreeMask; }  // faces so far, saturating at 127
   bool on_boundary(uint32_t v) const { return vhead_[v] != kNone; }
   bool pinched(uint32_t v) const {  // more than one boundary out-edge
     return vhead_[v] != kNone && next_out(vhead_[v]) != kNone;
@@ -65,14 +65,13 @@ class ForwardState {
   uint32_t next_out(uint32_t h) const { return pool_[slot_[h]].next_out; }
 
   uint32_t add_vertex() {
-    if (degree_.size() == degree_.capacity()) {
-      const size_t n = next_capacity(degree_.size(), 1, vertex_limit_);
-      vhead_.reserve(n), degree_.reserve(n), closed_.reserve(n);
+    if (fan_.size() == fan_.capacity()) {
+      const size_t n = next_capacity(fan_.size(), 1, vertex_limit_);
+      vhead_.reserve(n), fan_.reserve(n);
     }
     vhead_.push_back(kNone);
-    degree_.push_back(0);
-    closed_.push_back(0);
-    return static_cast<uint32_t>(degree_.size() - 1);
+    fan_.push_back(0);
+    return static_cast<uint32_t>(fan_.size() - 1);
   }
 
   // A component's root: k new vertices W, all its edges on the boundary, one loop.
@@ -143,7 +142,10 @@ class ForwardState {
         // The corner closes a gap completely: the two consumed edges were neighbours, and the
         // fan of w[j] is complete. A vertex whose fan closes twice has two: not a manifold.
         if (pres && jres && left == consumed(j) && right == consumed(pj)) {
-          if (closed_[w[j]]++ == 0) continue;
+          if (!(fan_[w[j]] & kClosed)) {
+            fan_[w[j]] |= kClosed;
+            continue;
+          }
           two_fans_ = true;
         }
         return kNone;  // forged input; the caller stops decoding
@@ -198,7 +200,7 @@ class ForwardState {
     }
     from_.insert(from_.end(), w, w + k);
     slot_.resize(b + k, kPairedSlot);
-    for (uint32_t i = 0; i < k; ++i) degree_[w[i]] += degree_[w[i]] != 255;
+    for (uint32_t i = 0; i < k; ++i) fan_[w[i]] += (fan_[w[i]] & kDegreeMask) != kDegreeMask;
     return b;
   }
   void link(uint32_t a, uint32_t b) { pool_[slot_[a]].next = b, pool_[slot_[b]].prev = a; }
@@ -230,7 +232,10 @@ class ForwardState {
   std::vector<Slot> pool_{Slot{}};     // [0]: the paired sentinel
   uint32_t free_slot_ = kNone;
   std::vector<uint32_t> vhead_, vmark_;  // per vertex: first boundary out-edge; big-face marks
-  std::vector<uint8_t> degree_, closed_;  // per vertex: faces so far; fan closed (at most once)
+  // Per vertex: faces so far (low 7 bits, saturating; the coder reads at most 7) and whether
+  // its fan has closed (the top bit; at most once).
+  static constexpr uint8_t kDegreeMask = 0x7f, kClosed = 0x80;
+  std::vector<uint8_t> fan_;
   bool two_fans_ = false;
   std::vector<std::pair<uint32_t, uint32_t>> links_;
   std::vector<uint32_t> cslots_;

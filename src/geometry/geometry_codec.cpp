@@ -396,6 +396,15 @@ std::vector<uint8_t> encode_geometry(std::span<const float> p, const Topology& t
   return best;
 }
 
+CornerLists corner_lists_for(std::span<const uint8_t> section, uint32_t major) {
+  core::ByteReader in(section);
+  const uint8_t mode = in.u8();
+  if (major < 6 || (mode != uint8_t(Mode::kQuantized) && mode != uint8_t(Mode::kDecimal))) return CornerLists::kPredictor;
+  in.bytes(mode == uint8_t(Mode::kQuantized) ? 17 : 1);  // bits and box, or decimals
+  const uint8_t axis = in.u8();
+  return in.ok() && axis ? CornerLists::kAll : CornerLists::kPredictor;
+}
+
 Result<std::vector<float>> decode_geometry(std::span<const uint8_t> section, const Topology& t,
                                            GeometryChoice* choice, uint32_t major) {
   core::ByteReader in(section);
@@ -442,6 +451,7 @@ Result<std::vector<float>> decode_geometry(std::span<const uint8_t> section, con
       const int64_t lo = decimal ? kDecimalMin : 0, hi = decimal ? kDecimalMax : int64_t((uint64_t{1} << c.bits) - 1);
       if (sum < 2 * lo || sum > 2 * hi) return corrupt("mirror plane outside the grid");
       mirror = {axis - 1, sum};
+      if (t.lists() != CornerLists::kAll) return make_error(Error::kInvalidArgument, "mirror copies need every corner list");
     }
   }
   c.mirror_axis = mirror.axis;

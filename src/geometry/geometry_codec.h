@@ -38,7 +38,13 @@ std::vector<uint8_t> encode_geometry_in_place(std::vector<float>& positions, con
                                               uint32_t quantization_bits, GeometryChoice* choice,
                                               std::span<const uint8_t> free, uint32_t major);
 
+// The corner lists decode_geometry needs for this section (topology.h): all of them for mirror
+// copies, whose candidates are neighbours of any vertex; else only the predictor's, about half
+// the memory. Reads the header only; a bad one gives kPredictor (decode_geometry reports it).
+CornerLists corner_lists_for(std::span<const uint8_t> section, uint32_t major);
+
 // Decodes into `positions` (resized to 3 * vertex_count). Safe on untrusted input.
+// `topo` needs the corner lists corner_lists_for() names (or all).
 Result<std::vector<float>> decode_geometry(std::span<const uint8_t> section, const Topology& topo,
                                            GeometryChoice* choice, uint32_t major);
 

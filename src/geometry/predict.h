@@ -60,7 +60,7 @@ void predict(const Topology& t, const V& v, uint32_t r, typename D::T out[3]) {
     uint32_t gc;
     if (t.degree(c) == 4 && (pos == 2 || pos == 3)) {
       const uint32_t w0 = t.at(base), w1 = t.at(base + 1);
-      if (w0 < r && w1 < r && t.find_edge(w1, w0, gc)) {
+      if (w0 < r && w1 < r && t.gate_corner(r, w1, w0, gc)) {
         // gc sits at w1 in G; G's corners after it: w0, g2, g3 (G may be any polygon).
         const uint32_t after_w0 = t.next(t.next(gc));
         const uint32_t g2 = t.at(after_w0), g3 = t.at(t.next(after_w0));

@@ -5,6 +5,7 @@
 #pragma once
 
 #include <cstdint>
+#include <cstddef>
 #include <span>
 #include <vector>
 
@@ -14,39 +15,32 @@ namespace quadzip::geom {
 // some of them inside the templated predictor, 15 % more instructions per vertex).
 #define QZ_HOT_INLINE [[gnu::always_inline]] inline
 
+// Which corners corners_of() lists. kAll: every corner of every vertex. kPredictor: what the
+// position predictor (predict.h) reads, in well under half the memory. A vertex that is the
+// only largest vertex id of some quad keeps just those quads' corners: the only parallelograms
+// that predict it (its other quads contain a later vertex). Of the others, one whose
+// across-gate prediction succeeds keeps its first corner and the face beyond its first quad's
+// gate (gate_corner(); whether it succeeds depends on the topology alone); the rest keep all.
+enum class CornerLists : uint8_t { kAll, kPredictor };
+
 class Topology {
  public:
   // corners: all faces' vertex ids in decoder order; offsets: face starts plus the end (empty
-  // when every face is a quad).
-  Topology(uint32_t vertex_count, std::span<const uint32_t> corners,
-           std::span<const uint32_t> offsets = {})
-      : corners_(corners), offsets_(offsets), quads_(offsets.empty()) {
-    if (!quads_) {
-      face_of_.resize(corners.size());
-      for (uint32_t f = 0; f + 1 < offsets.size(); ++f)
-        for (uint32_t c = offsets[f]; c < offsets[f + 1]; ++c) face_of_[c] = f;
-    }
-    // Sized by the vertices the faces reference, not by the declared count: a forged stream's
-    // vertex count is not backed by data (vertices past the last referenced one are isolated).
-    nv_ = vertex_count;
-    uint32_t referenced = 0;
-    for (uint32_t v : corners) referenced = v + 1 > referenced ? v + 1 : referenced;
-    start_.assign(referenced + 1, 0);
-    for (uint32_t v : corners) ++start_[v + 1];
-    for (uint32_t v = 0; v < referenced; ++v) start_[v + 1] += start_[v];
-    at_vertex_.resize(corners.size());
-    std::vector<uint32_t> fill(start_.begin(), start_.end() - 1);
-    for (uint32_t c = 0; c < corners.size(); ++c) at_vertex_[fill[corners[c]]++] = c;
-  }
+  // when every face is a quad). complete_too (kPredictor): vertices whose corner lists must
+  // be complete besides the predictor's (those check_edges() looks at).
+  Topology(uint32_t vertex_count, std::span<const uint32_t> corners, std::span<const uint32_t> offsets = {},
+           CornerLists lists = CornerLists::kAll, std::span<const uint32_t> complete_too = {});
+  CornerLists lists() const { return complete_.empty() ? CornerLists::kAll : CornerLists::kPredictor; }
   uint32_t vertex_count() const { return nv_; }  // declared, isolated vertices included
   uint32_t referenced_count() const { return static_cast<uint32_t>(start_.size() - 1); }
   uint32_t face_count() const {
     return quads_ ? uint32_t(corners_.size() / 4) : uint32_t(offsets_.size() - 1);
   }
-  // The corners at vertex v, in face order.
+  // The corners at vertex v in face order: all of them, or the predictor's (see CornerLists).
   QZ_HOT_INLINE std::span<const uint32_t> corners_of(uint32_t v) const {
     if (v >= referenced_count()) return {};
-    return {at_vertex_.data() + start_[v], start_[v + 1] - start_[v]};
+    const uint32_t end = start_[v + 1] - (gated_.empty() ? 0 : has_bit(gated_, v));  // minus the gate corner
+    return {at_vertex_.data() + start_[v], end - start_[v]};
   }
   QZ_HOT_INLINE uint32_t at(uint32_t corner) const { return corners_[corner]; }
   QZ_HOT_INLINE uint32_t face_begin(uint32_t f) const { return quads_ ? 4 * f : offsets_[f]; }
@@ -66,7 +60,21 @@ class Topology {
     const uint32_t f = face_of_[c];
     return c == offsets_[f] ? offsets_[f + 1] - 1 : c - 1;
   }
-  // The corner of the face containing directed edge a -> b that sits at a, if any.
+  size_t listed_corners() const { return at_vertex_.size(); }  // the lists' total length
+  // Whether corners_of(v) lists every corner at v.
+  QZ_HOT_INLINE bool complete(uint32_t v) const {
+    return complete_.empty() || (v < referenced_count() && has_bit(complete_, v));
+  }
+  // For the predictor's fallback at vertex r whose first face is a quad (w0, w1, ...) with r at
+  // position 2 or 3: the corner at w1 of the face containing w1 -> w0. kPredictor answers only
+  // where that prediction succeeds (else r's list is complete for the next fallback).
+  bool gate_corner(uint32_t r, uint32_t w1, uint32_t w0, uint32_t& corner) const {
+    if (complete_.empty()) return find_edge(w1, w0, corner);
+    if (r >= referenced_count() || !has_bit(gated_, r)) return false;
+    return corner = at_vertex_[start_[r + 1] - 1], true;
+  }
+  // The corner of the face containing directed edge a -> b that sits at a, if any; a's corner
+  // list must be complete.
   bool find_edge(uint32_t a, uint32_t b, uint32_t& corner) const {
     for (uint32_t c : corners_of(a))
       if (at(next(c)) == b) return corner = c, true;
@@ -78,6 +86,10 @@ class Topology {
   bool quads_;
   uint32_t nv_ = 0;
   std::vector<uint32_t> face_of_, start_, at_vertex_;
+  static bool has_bit(const std::vector<uint64_t>& bits, uint32_t v) { return (bits[v >> 6] >> (v & 63)) & 1; }
+  // kPredictor, one bit per vertex (both empty for kAll): the list is complete; the list ends
+  // with the gate corner (not one of v's corners).
+  std::vector<uint64_t> complete_, gated_;
 };
 
 }  // namespace quadzip::geom
