@@ -7,6 +7,7 @@
 #include <bit>
 #include <cmath>
 #include <cstring>
+#include <map>
 #include <random>
 
 #include "connectivity/edge_table.h"
@@ -132,6 +133,41 @@ TEST(Geometry, PredictionsReadOnlyDecodedVertices) {
 
 namespace {
 
+// Joins random pairs of faces across a shared edge into one polygon (two quads: a hexagon),
+// each face at most once: meshes with faces of degree 5 to 10.
+Mesh join_faces(std::mt19937& rng, const Mesh& m, double p) {
+  std::map<std::pair<uint32_t, uint32_t>, uint32_t> face_of_edge;
+  for (uint32_t f = 0; f < m.face_count(); ++f) {
+    const auto c = m.face(f);
+    for (size_t i = 0; i < c.size(); ++i) face_of_edge[{c[i], c[(i + 1) % c.size()]}] = f;
+  }
+  std::vector<char> used(m.face_count(), 0);
+  qt::Faces out;
+  for (uint32_t f = 0; f < m.face_count(); ++f) {
+    if (used[f]) continue;
+    used[f] = 1;
+    const auto c = m.face(f);
+    std::vector<uint32_t> poly(c.begin(), c.end());
+    if (std::uniform_real_distribution<double>(0, 1)(rng) < p) {
+      for (size_t i = 0; i < c.size(); ++i) {
+        const uint32_t a = c[i], b = c[(i + 1) % c.size()];
+        auto it = face_of_edge.find({b, a});
+        if (it == face_of_edge.end() || used[it->second]) continue;
+        const auto g = m.face(it->second);
+        size_t j = 0;
+        while (g[j] != b) ++j;
+        poly.clear();
+        for (size_t k = 1; k <= c.size(); ++k) poly.push_back(c[(i + k) % c.size()]);  // b ... a
+        for (size_t k = 2; k < g.size(); ++k) poly.push_back(g[(j + k) % g.size()]);   // after a, before b
+        used[it->second] = 1;
+        break;
+      }
+    }
+    out.push_back(poly);
+  }
+  return qt::make_mesh(uint32_t(m.vertex_count()), out);
+}
+
 // Every vertex's prediction, integer and float, from two topologies over the same faces.
 void expect_same_predictions(std::mt19937& rng, const geom::Topology& a_lists, const geom::Topology& b_lists, uint32_t nv) {
   std::vector<int64_t> v(3 * size_t{nv});
@@ -164,7 +200,8 @@ TEST(Topology, PredictorCornerListsPredictAsAllLists) {
       qt::relabel(rng, qt::split_quads(rng, qt::delete_faces(rng, qt::cube_grid(6), 0.1), 0.4)),
       qt::relabel(rng, qt::split_quads(rng, qt::cube_grid(4), 1.0)),  // triangles only
       qt::relabel(rng, qt::merge({qt::tube(7, 5), qt::cube_grid(3), qt::random_voxels(rng, 5, 0.4)})),
-      qt::random_growth(rng, 8, 120)};
+      qt::random_growth(rng, 8, 120),
+      qt::relabel(rng, join_faces(rng, qt::split_quads(rng, qt::torus_grid(20, 14), 0.2), 0.4))};  // up to octagons
   for (size_t i = 0; i < meshes.size(); ++i) {
     auto table = conn::build_edge_table(meshes[i]);
     ASSERT_TRUE(table.ok()) << i;

@@ -113,15 +113,12 @@ class RangeDecoder {
   }
   bool decode(uint32_t p1) {
     const uint32_t bound = (range_ >> kProbBits) * p1;
-    bool bit;
-    if (code_ < bound) {
-      range_ = bound;
-      bit = true;
-    } else {
-      code_ -= bound;
-      range_ -= bound;
-      bit = false;
-    }
+    // Branch-free (conditional moves): the bit is data, a branch on it mispredicts often, and
+    // the caller branches on it anyway.
+    const bool bit = code_ < bound;
+    const uint32_t taken = bit ? 0 : bound;
+    code_ -= taken;
+    range_ = bit ? bound : range_ - bound;
     normalize();
     return bit;
   }

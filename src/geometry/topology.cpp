@@ -4,20 +4,14 @@
 #include "geometry/topology.h"
 
 #include <algorithm>
+#include <bit>
 
 namespace quadzip::geom {
 
 namespace {
 
-constexpr uint32_t kNone = UINT32_MAX;
 inline void set_bit(std::vector<uint64_t>& bits, uint32_t v) { bits[v >> 6] |= uint64_t{1} << (v & 63); }
-inline bool bit(const std::vector<uint64_t>& bits, uint32_t v) { return (bits[v >> 6] >> (v & 63)) & 1; }
-
-// A fallback vertex's across-gate question (predict.h): r at corner c of its first face, a quad
-// whose gate is w0 -> w1; gate: the answer, the corner at w1 of the face containing w1 -> w0.
-struct GateQuestion {
-  uint32_t r, c, w0, w1, gate = kNone;
-};
+constexpr uint32_t kNone = Topology::GateQuestion::kNone;
 
 }  // namespace
 
@@ -31,118 +25,165 @@ Topology::Topology(uint32_t vertex_count, std::span<const uint32_t> corners, std
   }
   // Sized by the vertices the faces reference, not by the declared count: a forged stream's
   // vertex count is not backed by data (vertices past the last referenced one are isolated).
-  uint32_t referenced = 0;
-  for (uint32_t v : corners) referenced = v + 1 > referenced ? v + 1 : referenced;
+  uint32_t largest = 0;
+  for (uint32_t v : corners) largest = std::max(largest, v);
+  const uint32_t referenced = corners.empty() ? 0 : largest + 1;
   const uint32_t faces = face_count();
 
-  // The corner of quad f at its only largest vertex id, if it has one.
-  auto top_corner = [&](uint32_t f) {
-    const uint32_t b = face_begin(f);
-    if (face_end(f) - b != 4) return kNone;
-    uint32_t best = b;
-    for (uint32_t c = b + 1; c < b + 4; ++c)
-      if (corners[c] > corners[best]) best = c;
-    for (uint32_t c = b; c < b + 4; ++c)
-      if (c != best && corners[c] == corners[best]) return kNone;
-    return best;
-  };
-  // CSR lists of the corners `listed(c, top)` accepts (top: the face's top_corner(), when
-  // `tops`), in face order; `extra(append)` may then append more per vertex if `extras(count)`
-  // counted them first. start_[v + 2] counts v's entries; then start_[v + 1] is v's fill
-  // cursor, and once filled holds v's end, which is v + 1's start.
-  auto build = [&](bool tops, auto&& listed, auto&& extras, auto&& extra) {
-    start_.assign(size_t{referenced} + 2, 0);
-    auto each_listed = [&](auto&& visit) {
-      for (uint32_t f = 0; f < faces; ++f) {
-        const uint32_t top = tops ? top_corner(f) : kNone;
-        for (uint32_t c = face_begin(f), e = face_end(f); c < e; ++c)
-          if (listed(c, top)) visit(corners[c], c);
+  // Every pass visits the corners in order as visit(c, f, pos, deg): c at position pos of face
+  // f of degree deg; written once, compiled apart for pure quads (c / 4, c % 4, 4).
+  auto each_corner = [&](auto&& visit) {
+    const uint32_t n = uint32_t(corners.size());
+    if (quads_) {
+      for (uint32_t c = 0; c < n; ++c) visit(c, c >> 2, c & 3u, 4u);
+    } else {
+      for (uint32_t c = 0; c < n; ++c) {
+        const uint32_t f = face_of_[c], b = offsets_[f];
+        visit(c, f, c - b, offsets_[f + 1] - b);
       }
-    };
-    each_listed([&](uint32_t v, uint32_t) { ++start_[size_t{v} + 2]; });
-    extras([&](uint32_t v) { ++start_[size_t{v} + 2]; });
+    }
+  };
+  start_.assign(size_t{referenced} + 2, 0);  // start_[v + 2]: how many entries v's list gets
+  // Fills the lists from the counts: start_[v + 1] becomes v's fill cursor, and once filled
+  // holds v's end, which is v + 1's start. `listed(c, f, pos)` (0 or 1) picks corners in face
+  // order, branch-free (which ones is random): an unlisted corner is stored to a scratch slot
+  // past the end and its cursor stays. `extra(append)` then appends what the counts also hold.
+  auto fill = [&](auto&& listed, auto&& extra) {
     for (size_t i = 2; i < start_.size(); ++i) start_[i] += start_[i - 1];
-    at_vertex_.assign(start_.back(), 0);
-    auto append = [&](uint32_t v, uint32_t entry) { at_vertex_[start_[size_t{v} + 1]++] = entry; };
-    each_listed(append);
-    extra(append);
+    const uint32_t total = start_.back();
+    at_vertex_.assign(size_t{total} + 1, 0);
+    each_corner([&](uint32_t c, uint32_t f, uint32_t pos, uint32_t) {
+      const uint32_t l = listed(c, f, pos);
+      uint32_t& cursor = start_[size_t{corners[c]} + 1];
+      at_vertex_[total + ((cursor - total) & (0u - l))] = c;
+      cursor += l;
+    });
+    extra([&](uint32_t v, uint32_t entry) { at_vertex_[start_[size_t{v} + 1]++] = entry; });
+    at_vertex_.pop_back();
     start_.pop_back();
   };
-  auto none = [](auto&&) {};
   if (lists == CornerLists::kAll) {
-    build(false, [](uint32_t, uint32_t) { return true; }, none, none);
+    for (uint32_t v : corners) ++start_[size_t{v} + 2];
+    fill([](uint32_t, uint32_t, uint32_t) { return 1u; }, [](auto&&) {});
     return;
   }
 
-  const size_t words = (size_t{referenced} + 63) / 64;
-  std::vector<uint64_t> seen(words, 0);  // first: predicted by a parallelogram
-  for (uint32_t f = 0; f < faces; ++f)
-    if (const uint32_t c = top_corner(f); c != kNone) set_bit(seen, corners[c]);
-  complete_.assign(words, 0), gated_.assign(words, 0);
+  // Per vertex while building: kTop, the only largest id of some quad (predicted by its
+  // parallelograms, which are listed); kSeen, its first corner passed; kComplete, every corner
+  // listed; kPending, an across-gate question asked (its corners counted in case it fails).
+  enum : uint8_t { kTop = 1, kSeen = 2, kComplete = 4, kPending = 8 };
+  std::vector<uint8_t> state(referenced, 0);
+  for (uint32_t v : complete_too)
+    if (v < referenced) state[v] |= kComplete;
+  // Per face, the position of the corner at its only largest vertex id if it is a quad and
+  // has one (its top), else -1, which no position equals. Branch-free: which corner is
+  // largest is random.
+  std::vector<int8_t> top(faces);
+  for (uint32_t f = 0; f < faces; ++f) {
+    const uint32_t b = face_begin(f);
+    int8_t t = -1;
+    if (face_end(f) - b == 4) {
+      const uint32_t* q = corners.data() + b;
+      const uint32_t m = std::max(std::max(q[0], q[1]), std::max(q[2], q[3]));
+      const unsigned eq = unsigned(q[0] == m) | unsigned(q[1] == m) << 1 | unsigned(q[2] == m) << 2 | unsigned(q[3] == m) << 3;
+      if (std::has_single_bit(eq)) {
+        t = int8_t(std::countr_zero(eq));
+        state[m] |= kTop;
+        start_[size_t{m} + 2] += (state[m] & kComplete) == 0;
+      }
+    }
+    top[f] = t;
+  }
   // Every other vertex falls back on its first face: across the gate where it can, else on
   // its decoded neighbours (every corner).
   std::vector<GateQuestion> questions;
-  for (uint32_t f = 0; f < faces; ++f) {
-    const uint32_t b = face_begin(f), e = face_end(f);
-    for (uint32_t c = b; c < e; ++c) {
-      const uint32_t v = corners[c];
-      if (bit(seen, v)) continue;
-      set_bit(seen, v);  // now: handled at its first corner
-      if (e - b == 4 && c - b >= 2 && corners[b] < v && corners[b + 1] < v)
+  each_corner([&](uint32_t c, uint32_t, uint32_t pos, uint32_t deg) {
+    const uint32_t v = corners[c];
+    uint8_t st = state[v];
+    if (!(st & (kTop | kSeen))) [[unlikely]] {  // v's first corner, v without a parallelogram
+      const uint32_t b = c - pos;
+      st |= kSeen;
+      if (deg == 4 && pos >= 2 && corners[b] < v && corners[b + 1] < v) {
         questions.push_back({v, c, corners[b], corners[b + 1]});
-      else
-        set_bit(complete_, v);
-    }
-  }
-  // The answers, from temporary complete lists of the gates' second vertices: each list is
-  // read once (a pole may be the w1 of many questions), against its questions sorted by w0.
-  {
-    std::vector<uint64_t> asked(words, 0);
-    for (const GateQuestion& q : questions) set_bit(asked, q.w1);
-    build(false, [&](uint32_t c, uint32_t) { return bit(asked, corners[c]); }, none, none);
-    auto by_edge = [](const GateQuestion& a, const GateQuestion& b) { return a.w1 != b.w1 ? a.w1 < b.w1 : a.w0 < b.w0; };
-    std::sort(questions.begin(), questions.end(), by_edge);
-    for (size_t i = 0; i < questions.size();) {
-      const uint32_t w1 = questions[i].w1;
-      size_t end = i;
-      while (end < questions.size() && questions[end].w1 == w1) ++end;
-      for (uint32_t gc : corners_of(w1)) {  // in face order: the first face with w1 -> w0 answers
-        GateQuestion key{0, 0, corners[next(gc)], w1};
-        for (auto q = std::lower_bound(questions.begin() + i, questions.begin() + end, key, by_edge);
-             q != questions.begin() + end && q->w0 == key.w0; ++q)
-          if (q->gate == kNone) q->gate = gc;
+        st |= kPending;
+      } else {
+        st |= kComplete;
       }
-      i = end;
+      state[v] = st;
     }
-    // The prediction needs g2 or g3 of G = (w1, w0, g2, g3, ...) decoded; else it falls through.
-    for (GateQuestion& q : questions) {
-      if (q.gate == kNone) continue;
-      const uint32_t after_w0 = next(next(q.gate));
-      const uint32_t g2 = corners[after_w0], g3 = corners[next(after_w0)];
-      if (!(g2 < q.r || (degree(q.gate) == 4 && g3 < q.r))) q.gate = kNone;
-    }
+    start_[size_t{v} + 2] += (st & (kComplete | kPending)) != 0;
+  });
+  answer_gate_questions(questions, referenced);
+  // An answered vertex keeps its first corner (unless complete) and the gate corner; an
+  // unanswered one all its corners, as counted.
+  for (const GateQuestion& q : questions) {
+    uint8_t& st = state[q.r];
+    if (q.gate == kNone) st |= kComplete;
+    else if (!(st & kComplete)) start_[size_t{q.r} + 2] = 2;
+    else ++start_[size_t{q.r} + 2];
   }
-  for (const GateQuestion& q : questions) set_bit(q.gate == kNone ? complete_ : gated_, q.r);
-  for (uint32_t v : complete_too)
-    if (v < referenced) set_bit(complete_, v);
-  // Parallelogram corners of incomplete vertices, every corner of complete ones, then for a
-  // gated vertex its first corner (unless complete) and the gate corner.
-  build(
-      true, [&](uint32_t c, uint32_t top) { return c == top || bit(complete_, corners[c]); },
-      [&](auto&& count) {
-        for (const GateQuestion& q : questions)
-          if (q.gate != kNone) {
-            if (!bit(complete_, q.r)) count(q.r);
-            count(q.r);
-          }
+  fill(
+      [&](uint32_t c, uint32_t f, uint32_t pos) {
+        const uint32_t complete = (state[corners[c]] & kComplete) != 0;
+        return complete | (uint32_t(pos == uint32_t(int32_t{top[f]})) & (complete ^ 1u));
       },
       [&](auto&& append) {
         for (const GateQuestion& q : questions)
           if (q.gate != kNone) {
-            if (!bit(complete_, q.r)) append(q.r, q.c);
+            if (!(state[q.r] & kComplete)) append(q.r, q.c);
             append(q.r, q.gate);
           }
       });
+  const size_t words = (size_t{referenced} + 63) / 64;
+  complete_.assign(words, 0), gated_.assign(words, 0);
+  for (uint32_t v = 0; v < referenced; ++v)
+    if (state[v] & kComplete) set_bit(complete_, v);
+  for (const GateQuestion& q : questions)
+    if (q.gate != kNone) set_bit(gated_, q.r);
+}
+
+// The first corner, in face order, of an edge w1 -> w0 for each question, in one pass over the
+// corners against the questions grouped by w1 (a counting sort: the groups' offsets are read in
+// about the corners' own order, unlike a hash); a large group (a forged pole) is sorted by w0 and
+// searched. Then the prediction needs g2, or g3 of a quad, of G = (w1, w0, g2, g3, ...)
+// decoded; else it falls through (no answer).
+void Topology::answer_gate_questions(std::vector<GateQuestion>& questions, uint32_t referenced) const {
+  if (questions.empty()) return;
+  constexpr uint32_t kScan = 8;  // groups up to this size are scanned
+  std::vector<uint32_t> group(size_t{referenced} + 2, 0);
+  for (const GateQuestion& q : questions) ++group[size_t{q.w1} + 2];
+  for (size_t i = 2; i < group.size(); ++i) group[i] += group[i - 1];
+  {
+    std::vector<GateQuestion> by_w1(questions.size());
+    for (const GateQuestion& q : questions) by_w1[group[size_t{q.w1} + 1]++] = q;
+    questions.swap(by_w1);
+  }
+  // group[v] .. group[v + 1]: v's questions.
+  auto by_w0 = [](const GateQuestion& a, const GateQuestion& b) { return a.w0 < b.w0; };
+  for (uint32_t v = 0; v < referenced; ++v)
+    if (group[v + 1] - group[v] > kScan)
+      std::sort(questions.begin() + group[v], questions.begin() + group[v + 1], by_w0);
+  for (uint32_t c = 0; c < corners_.size(); ++c) {
+    const uint32_t v = corners_[c], first = group[v], last = group[size_t{v} + 1];
+    if (first == last) continue;
+    const uint32_t w0 = corners_[next(c)];
+    auto q = questions.begin() + first, end = questions.begin() + last;
+    if (last - first <= kScan) {
+      for (; q != end; ++q)
+        if (q->w0 == w0 && q->gate == kNone) q->gate = c;
+    } else {
+      // The run of questions with this w0 is answered all at once, so a repeat costs a search.
+      q = std::lower_bound(q, end, GateQuestion{0, 0, w0, v}, by_w0);
+      if (q == end || q->w0 != w0 || q->gate != kNone) continue;
+      for (; q != end && q->w0 == w0; ++q) q->gate = c;
+    }
+  }
+  for (GateQuestion& q : questions) {
+    if (q.gate == kNone) continue;
+    const uint32_t after_w0 = next(next(q.gate));
+    const uint32_t g2 = corners_[after_w0], g3 = corners_[next(after_w0)];
+    if (!(g2 < q.r || (degree(q.gate) == 4 && g3 < q.r))) q.gate = kNone;
+  }
 }
 
 }  // namespace quadzip::geom

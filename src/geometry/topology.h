@@ -81,7 +81,15 @@ class Topology {
     return false;
   }
 
+ // A fallback vertex's across-gate question (predict.h): r at corner c of its first face, a
+  // quad whose gate is w0 -> w1; gate: the answer, the corner at w1 of the face with w1 -> w0.
+  struct GateQuestion {
+    static constexpr uint32_t kNone = UINT32_MAX;
+    uint32_t r, c, w0, w1, gate = kNone;
+  };
+
  private:
+  void answer_gate_questions(std::vector<GateQuestion>& questions, uint32_t referenced) const;
   std::span<const uint32_t> corners_, offsets_;
   bool quads_;
   uint32_t nv_ = 0;
