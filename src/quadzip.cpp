@@ -439,7 +439,8 @@ Result<std::vector<uint8_t>> encode_polygon(const Mesh& mesh, const EncodeOption
         if (has_polygons) offsets.push_back(uint32_t(corners.size()));
       }
     }
-    const geom::Topology topo(nv, corners, offsets);
+    // The predictor's corner lists only (a pass with mirror copies rebuilds it with all).
+    geom::Topology topo(nv, corners, offsets, geom::CornerLists::kPredictor);
     std::vector<uint8_t> free(nv, 0);
     bool any_free = false;
     for (uint32_t i = 0; i < free.size(); ++i) any_free |= (free[i] = order.vertex_order[i] >= free_from) != 0;

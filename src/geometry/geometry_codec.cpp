@@ -18,6 +18,7 @@
 #include <cmath>
 #include <cstring>
 #include <memory>
+#include <optional>
 #include <type_traits>
 
 #include "core/byte_io.h"
@@ -46,6 +47,19 @@ bool find_decimals(std::span<const float> p, uint32_t& out) {
   }
   return false;
 }
+
+// The topology a coding pass reads: the given one, or for mirror copies (whose candidates are
+// neighbours of any vertex) one with every corner list if the given one has only the
+// predictor's (topology.h).
+struct FullLists {
+  FullLists(const Topology& given, const Mirror& m) : own(full_if_needed(given, m)), topology(own ? *own : given) {}
+  static std::optional<Topology> full_if_needed(const Topology& given, const Mirror& m) {
+    if (m.axis < 0 || given.lists() == CornerLists::kAll) return std::nullopt;
+    return std::optional<Topology>(std::in_place, given.vertex_count(), given.face_corners(), given.face_offsets());
+  }
+  std::optional<Topology> own;  // declared before `topology`, so initialised first
+  const Topology& topology;
+};
 
 // Shared loop: predicts every vertex in decoder order from the values before it and codes the
 // residual. `value` maps the stored domain; for the float mode the domain is double.
@@ -272,7 +286,7 @@ void put_mirror(core::ByteWriter& out, Mirror m) {
 // v: int32 for quantized grids (or float: their int32 bits in a float array, IntsInFloats),
 // int64 for decimal ones.
 template <class Header, class E>
-std::vector<uint8_t> encode_integers(uint32_t major, Header header, const Topology& t, std::vector<E>& v,
+std::vector<uint8_t> encode_integers(uint32_t major, Header header, Topology& t, std::vector<E>& v,
                                      bool decimal, uint32_t d, std::span<const float> p, int64_t lo, int64_t hi,
                                      std::span<const uint8_t> free) {
   const Mirror mirror = major >= 6 ? find_mirror(IntStoreOf<E>(v)) : Mirror{};
@@ -291,6 +305,7 @@ std::vector<uint8_t> encode_integers(uint32_t major, Header header, const Topolo
     header(out);
     if (major >= 6) put_mirror(out, m);
     Coder coder(major);
+    if (m.axis >= 0) t.complete_all_lists();  // mirror candidates read any vertex's neighbours
     code_integers(coder.io, *models, t, store, decimal, d, raw, lo, hi, free, m);
     coder.put(out);
     // Copies cost decode time (a hash probe or two per vertex): kept only when 1 % smaller.
@@ -302,7 +317,7 @@ std::vector<uint8_t> encode_integers(uint32_t major, Header header, const Topolo
 // Quantized positions. q: where the grid integers go, n values of storage E (int32_t, or float
 // for q = p itself: each position becomes its grid value in place).
 template <class E>
-std::vector<uint8_t> encode_quantized(std::span<const float> p, std::vector<E>& q, const Topology& t, uint32_t bits,
+std::vector<uint8_t> encode_quantized(std::span<const float> p, std::vector<E>& q, Topology& t, uint32_t bits,
                                       GeometryChoice* choice, std::span<const uint8_t> free, uint32_t major) {
   const Box b = bounding_box(p);
   const double step = quant_step(b, bits);
@@ -325,13 +340,13 @@ std::vector<uint8_t> encode_quantized(std::span<const float> p, std::vector<E>& 
 
 }  // namespace
 
-std::vector<uint8_t> encode_geometry_in_place(std::vector<float>& positions, const Topology& t, uint32_t bits,
+std::vector<uint8_t> encode_geometry_in_place(std::vector<float>& positions, Topology& t, uint32_t bits,
                                               GeometryChoice* choice, std::span<const uint8_t> free, uint32_t major) {
   if (bits == 0) return encode_geometry(positions, t, bits, choice, free, major);
   return encode_quantized(positions, positions, t, bits, choice, free, major);
 }
 
-std::vector<uint8_t> encode_geometry(std::span<const float> p, const Topology& t, uint32_t bits,
+std::vector<uint8_t> encode_geometry(std::span<const float> p, Topology& t, uint32_t bits,
                                      GeometryChoice* choice, std::span<const uint8_t> free, uint32_t major) {
   const size_t n = p.size();
   if (bits > 0) {
@@ -405,11 +420,11 @@ CornerLists corner_lists_for(std::span<const uint8_t> section, uint32_t major) {
   return in.ok() && axis ? CornerLists::kAll : CornerLists::kPredictor;
 }
 
-Result<std::vector<float>> decode_geometry(std::span<const uint8_t> section, const Topology& t,
+Result<std::vector<float>> decode_geometry(std::span<const uint8_t> section, const Topology& given,
                                            GeometryChoice* choice, uint32_t major) {
   core::ByteReader in(section);
   const uint8_t mode = in.u8();
-  const size_t nv = t.vertex_count(), n = 3 * nv;
+  const size_t nv = given.vertex_count(), n = 3 * nv;
   auto corrupt = [](const char* why) { return make_error(Error::kCorrupt, why); };
   if (!in.ok()) return make_error(Error::kTruncated, "geometry section empty");
   std::vector<float> p;
@@ -451,10 +466,11 @@ Result<std::vector<float>> decode_geometry(std::span<const uint8_t> section, con
       const int64_t lo = decimal ? kDecimalMin : 0, hi = decimal ? kDecimalMax : int64_t((uint64_t{1} << c.bits) - 1);
       if (sum < 2 * lo || sum > 2 * hi) return corrupt("mirror plane outside the grid");
       mirror = {axis - 1, sum};
-      if (t.lists() != CornerLists::kAll) return make_error(Error::kInvalidArgument, "mirror copies need every corner list");
     }
   }
   c.mirror_axis = mirror.axis;
+  const FullLists all(given, mirror);
+  const Topology& t = all.topology;
   const uint64_t len = in.varint();
   if (!in.ok() || (major >= 7 ? len > in.remaining() : len != in.remaining()))
     return make_error(Error::kTruncated, "geometry data truncated");

@@ -28,23 +28,28 @@ struct GeometryChoice {
 // major: the container's format major (3, 5, 6, 7). From 6 on the integer modes may code
 // mirror copies (FORMAT.md 6.4); from 7 on residuals are pivot-binarised with a bypass bit
 // stream (6.5).
-std::vector<uint8_t> encode_geometry(std::span<const float> positions, const Topology& topo,
+std::vector<uint8_t> encode_geometry(std::span<const float> positions, Topology& topo,
                                      uint32_t quantization_bits, GeometryChoice* choice,
                                      std::span<const uint8_t> free, uint32_t major);
 // The same, except that quantized coding (bits > 0) turns `positions` into their grid values in
 // place (the caller is done with them) instead of allocating a second array; lossless coding
 // leaves them as they are.
-std::vector<uint8_t> encode_geometry_in_place(std::vector<float>& positions, const Topology& topo,
+std::vector<uint8_t> encode_geometry_in_place(std::vector<float>& positions, Topology& topo,
                                               uint32_t quantization_bits, GeometryChoice* choice,
                                               std::span<const uint8_t> free, uint32_t major);
 
-// The corner lists decode_geometry needs for this section (topology.h): all of them for mirror
-// copies, whose candidates are neighbours of any vertex; else only the predictor's, about half
-// the memory. Reads the header only; a bad one gives kPredictor (decode_geometry reports it).
+// The corner lists a decoder should build for this section (topology.h): all of them for
+// mirror copies, whose candidates are neighbours of any vertex; else only the predictor's,
+// well under half the memory. Reads the header only; a bad one gives kPredictor
+// (decode_geometry reports it).
 CornerLists corner_lists_for(std::span<const uint8_t> section, uint32_t major);
 
 // Decodes into `positions` (resized to 3 * vertex_count). Safe on untrusted input.
-// `topo` needs the corner lists corner_lists_for() names (or all).
+// The coders take a topology with either kind of corner lists (topology.h). Encoding may find
+// that mirror copies pay, whose candidates read any vertex's neighbours: it then rebuilds
+// `topo` with all lists (complete_all_lists(), the old ones freed first). Decoding a mirror
+// section from only the predictor's lists builds all of them beside (corner_lists_for() lets a
+// decoder build the right ones at once).
 Result<std::vector<float>> decode_geometry(std::span<const uint8_t> section, const Topology& topo,
                                            GeometryChoice* choice, uint32_t major);
 

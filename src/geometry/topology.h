@@ -30,6 +30,16 @@ class Topology {
   // be complete besides the predictor's (those check_edges() looks at).
   Topology(uint32_t vertex_count, std::span<const uint32_t> corners, std::span<const uint32_t> offsets = {},
            CornerLists lists = CornerLists::kAll, std::span<const uint32_t> complete_too = {});
+  // Rebuilds a kPredictor topology with every corner list, freeing the predictor's first (so
+  // the two never coexist); for the encoder's mirror pass, which decides late.
+  void complete_all_lists() {
+    if (lists() == CornerLists::kAll) return;
+    const uint32_t nv = nv_;
+    const auto corners = corners_, offsets = offsets_;
+    std::vector<uint32_t>().swap(face_of_), std::vector<uint32_t>().swap(start_), std::vector<uint32_t>().swap(at_vertex_);
+    std::vector<uint64_t>().swap(complete_), std::vector<uint64_t>().swap(gated_);
+    *this = Topology(nv, corners, offsets);
+  }
   CornerLists lists() const { return complete_.empty() ? CornerLists::kAll : CornerLists::kPredictor; }
   uint32_t vertex_count() const { return nv_; }  // declared, isolated vertices included
   uint32_t referenced_count() const { return static_cast<uint32_t>(start_.size() - 1); }
@@ -61,6 +71,8 @@ class Topology {
     return c == offsets_[f] ? offsets_[f + 1] - 1 : c - 1;
   }
   size_t listed_corners() const { return at_vertex_.size(); }  // the lists' total length
+  std::span<const uint32_t> face_corners() const { return corners_; }  // as constructed
+  std::span<const uint32_t> face_offsets() const { return offsets_; }
   // Whether corners_of(v) lists every corner at v.
   QZ_HOT_INLINE bool complete(uint32_t v) const {
     return complete_.empty() || (v < referenced_count() && has_bit(complete_, v));
