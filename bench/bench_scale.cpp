@@ -319,7 +319,7 @@ int main(int argc, char** argv) {
       for (Row& r : run_meshopt(m, runs)) rows.push_back(r);
     }
     for (const Row& r : rows)
-      std::printf("%s\t%zu\t%zu\t%s\t%zu\t%.1f\t%.1f\t%.1f\t%.1f\t%.2f\t%.1f\t%.1f\t%.1f\n", name.c_str(),
+      std::printf("%s\t%zu\t%zu\t%s\t%zu\t%.1f\t%.1f\t%.1f\t%.1f\t%.2f\t%.2f\t%.2f\t%.2f\n", name.c_str(),
                   m.vertex_count(), m.face_count(), r.codec.c_str(), r.bytes, r.enc.min_ms, r.enc.median_ms,
                   r.dec.min_ms, r.dec.median_ms, double(m.face_count()) / (r.dec.min_ms * 1e3),
                   double(r.enc.peak_bytes) / 1e6, double(r.dec.peak_bytes) / 1e6, arrays / 1e6);

@@ -63,17 +63,23 @@ struct FullLists {
 
 // Shared loop: predicts every vertex in decoder order from the values before it and codes the
 // residual. `value` maps the stored domain; for the float mode the domain is double.
+// Only the residual models of the format's binarisation exist (14 KB for the class trees: a
+// few percent of a small mesh's decode).
 struct ModeModels {
-  bool pivot = false;  // format 7: pivot-binarised classes (the bypass is on the Io)
-  ResidualModels residual;
-  PivotResidualModels pivot_residual;
+  explicit ModeModels(uint32_t major) : pivot(major >= 7) {
+    if (pivot) pivot_residual = std::make_unique<PivotResidualModels>();
+    else residual = std::make_unique<ResidualModels>();
+  }
+  bool pivot;  // format 7: pivot-binarised classes (the bypass is on the Io)
+  std::unique_ptr<ResidualModels> residual;
+  std::unique_ptr<PivotResidualModels> pivot_residual;
   entropy::AdaptiveBit escape[3];
   entropy::AdaptiveBit mirrored[4];  // format 6: [min(candidates, 4) - 1]
 };
 
 template <class Io>
 bool code_position_residual(Io& io, ModeModels& m, int64_t e[3]) {
-  return m.pivot ? code_pivot_residual(io, m.pivot_residual, e) : code_residual(io, m.residual, e);
+  return m.pivot ? code_pivot_residual(io, *m.pivot_residual, e) : code_residual(io, *m.residual, e);
 }
 
 // Decoding grows the arrays as vertices arrive (the declared count is not backed by data in
@@ -293,8 +299,7 @@ std::vector<uint8_t> encode_integers(uint32_t major, Header header, Topology& t,
   std::vector<uint8_t> best;
   for (const Mirror m : {Mirror{}, mirror}) {
     if (!best.empty() && m.axis < 0) break;
-    auto models = std::make_unique<ModeModels>();
-    models->pivot = major >= 7;
+    auto models = std::make_unique<ModeModels>(major);
     const std::span<const float> raw = p;  // read only (a free vertex's values are local)
     // Encoding changes the values only of free vertices (to their predictions): without any,
     // the pass codes v itself instead of a copy (a second array less at the peak).
@@ -361,8 +366,7 @@ std::vector<uint8_t> encode_geometry(std::span<const float> p, Topology& t, uint
   auto better = [&](size_t size) { return size < (best.empty() ? raw_size : best.size()); };
   {
     std::vector<float> copy(p.begin(), p.end());
-    auto models = std::make_unique<ModeModels>();
-    models->pivot = major >= 7;
+    auto models = std::make_unique<ModeModels>(major);
     core::ByteWriter out;
     out.u8(uint8_t(Mode::kFloat));
     Coder coder(major);
@@ -483,8 +487,7 @@ Result<std::vector<float>> decode_geometry(std::span<const uint8_t> section, con
     io = std::make_unique<DecodeIo>(coded);
     bypass = std::make_unique<entropy::BitReader>(bypass_bytes);
     if (major >= 7) io->bypass = bypass.get();
-    models = std::make_unique<ModeModels>();
-    models->pivot = major >= 7;
+    models = std::make_unique<ModeModels>(major);
   };
   start();
   // Arrays grow as vertices are decoded (room_for): the declared count is not trusted.
