@@ -123,12 +123,14 @@ std::optional<std::string> check_decoded(const Faces& f, const geom::Topology& t
   return f.forward ? geom::check_edges(topo, f.unverified_edges) : geom::check_manifold(topo);
 }
 
-// The decoder's topology with only the corner lists its final check and the geometry section
-// read: the forward decoder's check needs complete lists at the first vertex of each listed
-// pair, the predictor its own (topology.h); Wrap&Zip's full check and mirror copies need all.
+// The decoder's topology; on large meshes with only the corner lists its final check and the
+// geometry section read: the forward decoder's check needs complete lists at the first vertex
+// of each listed pair, the predictor its own (topology.h); Wrap&Zip's full check and mirror
+// copies need all.
 geom::Topology decoder_topology(const Parsed& p, const Faces& f) {
   if (!f.forward) return geom::Topology(p.vertex_count, f.corners, f.offsets);
-  const geom::CornerLists lists = p.major >= 3 ? geom::corner_lists_for(p.geometry, p.major) : geom::CornerLists::kPredictor;
+  geom::CornerLists lists = geom::corner_lists_for_size(f.corners.size());
+  if (p.major >= 3 && geom::corner_lists_for(p.geometry, p.major) == geom::CornerLists::kAll) lists = geom::CornerLists::kAll;
   std::vector<uint32_t> checked;
   if (lists == geom::CornerLists::kPredictor) {
     checked.reserve(f.unverified_edges.size());
@@ -439,8 +441,9 @@ Result<std::vector<uint8_t>> encode_polygon(const Mesh& mesh, const EncodeOption
         if (has_polygons) offsets.push_back(uint32_t(corners.size()));
       }
     }
-    // The predictor's corner lists only (a pass with mirror copies rebuilds it with all).
-    geom::Topology topo(nv, corners, offsets, geom::CornerLists::kPredictor);
+    // On large meshes the predictor's corner lists only (a pass with mirror copies rebuilds it
+    // with all).
+    geom::Topology topo(nv, corners, offsets, geom::corner_lists_for_size(corners.size()));
     std::vector<uint8_t> free(nv, 0);
     bool any_free = false;
     for (uint32_t i = 0; i < free.size(); ++i) any_free |= (free[i] = order.vertex_order[i] >= free_from) != 0;

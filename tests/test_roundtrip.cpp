@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "obj.h"
+#include "geometry/topology.h"
 #include "random_meshes.h"
 
 using namespace quadzip;
@@ -306,4 +307,28 @@ TEST(RoundTrip, EveryManifoldCorpusMesh) {
   EXPECT_EQ(polygons, 16);
   EXPECT_EQ(messy, 10);
   EXPECT_EQ(messy_ok, messy);
+}
+
+// From 65,536 quads the coders predict from the predictor's corner lists only
+// (geometry/topology.h); below, from all of them. Large meshes must come back exactly too:
+// holes, triangles and shuffled ids, lossless and quantized; and a mirror-symmetric one, whose
+// mirror pass rebuilds the encoder's lists complete and whose decoder builds them so at once.
+TEST(RoundTrip, LargeMeshesPredictFromThePredictorsCornerLists) {
+  std::mt19937 rng(76);
+  const Mesh m = qt::relabel(rng, qt::split_quads(rng, qt::delete_faces(rng, qt::torus_grid(262, 262), 0.02), 0.05));
+  ASSERT_EQ(geom::corner_lists_for_size(m.face_indices.size()), geom::CornerLists::kPredictor);
+  ASSERT_EQ(geom::corner_lists_for_size(4 * 9600), geom::CornerLists::kAll);
+  expect_roundtrip(m, "large torus", 7);
+  expect_roundtrip(m, "large torus", 7, 14);
+  // A torus of 260 x 260 quads on a 3-decimal grid, symmetric about z = 0 (and x, y).
+  Mesh sym = qt::torus_grid(260, 260);
+  const double kTau = 6.283185307179586;
+  for (uint32_t i = 0; i < 260; ++i)
+    for (uint32_t j = 0; j < 260; ++j) {
+      const double u = kTau * i / 260, v = kTau * j / 260, ring = 3 + std::cos(v);
+      const double p[3] = {ring * std::cos(u), ring * std::sin(u), std::sin(v)};
+      for (int k = 0; k < 3; ++k) sym.positions[3 * (size_t{i} * 260 + j) + k] = float(std::round(p[k] * 1000) / 1000);
+    }
+  const StreamInfo info = expect_roundtrip(sym, "large mirror-symmetric torus", 7);
+  EXPECT_NE(info.mirror_axis, 0u);
 }

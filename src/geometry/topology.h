@@ -23,6 +23,14 @@ namespace quadzip::geom {
 // gate (gate_corner(); whether it succeeds depends on the topology alone); the rest keep all.
 enum class CornerLists : uint8_t { kAll, kPredictor };
 
+// The coders' choice for `corners` corners (either gives the same predictions): the predictor's
+// lists from 2^18 corners (65,536 quads, 2.3 MB of mesh arrays) up, where memory counts; all of
+// them below, where they are built in half the passes (a decode runs about 8 % more
+// instructions with the predictor's) and take under 3 MB.
+inline CornerLists corner_lists_for_size(size_t corners) {
+  return corners >= (size_t{1} << 18) ? CornerLists::kPredictor : CornerLists::kAll;
+}
+
 class Topology {
  public:
   // corners: all faces' vertex ids in decoder order; offsets: face starts plus the end (empty
