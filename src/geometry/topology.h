@@ -27,8 +27,15 @@ enum class CornerLists : uint8_t { kAll, kPredictor };
 // lists from 2^18 corners (65,536 quads, 2.3 MB of mesh arrays) up, where memory counts; all of
 // them below, where they are built in half the passes (a decode runs about 8 % more
 // instructions with the predictor's) and take under 3 MB.
+// Fuzzing builds take the predictor's lists always: the intricate path is the one to put under
+// hostile input (their equivalence is Topology.PredictorCornerListsPredictAsAllLists's job).
 inline CornerLists corner_lists_for_size(size_t corners) {
+#ifdef FUZZING_BUILD_MODE_UNSAFE_FOR_PRODUCTION
+  (void)corners;
+  return CornerLists::kPredictor;
+#else
   return corners >= (size_t{1} << 18) ? CornerLists::kPredictor : CornerLists::kAll;
+#endif
 }
 
 class Topology {
