@@ -48,19 +48,6 @@ bool find_decimals(std::span<const float> p, uint32_t& out) {
   return false;
 }
 
-// The topology a coding pass reads: the given one, or for mirror copies (whose candidates are
-// neighbours of any vertex) one with every corner list if the given one has only the
-// predictor's (topology.h).
-struct FullLists {
-  FullLists(const Topology& given, const Mirror& m) : own(full_if_needed(given, m)), topology(own ? *own : given) {}
-  static std::optional<Topology> full_if_needed(const Topology& given, const Mirror& m) {
-    if (m.axis < 0 || given.lists() == CornerLists::kAll) return std::nullopt;
-    return std::optional<Topology>(std::in_place, given.vertex_count(), given.face_corners(), given.face_offsets());
-  }
-  std::optional<Topology> own;  // declared before `topology`, so initialised first
-  const Topology& topology;
-};
-
 // Shared loop: predicts every vertex in decoder order from the values before it and codes the
 // residual. `value` maps the stored domain; for the float mode the domain is double.
 // Only the residual models of the format's binarisation exist (14 KB for the class trees: a
@@ -473,8 +460,11 @@ Result<std::vector<float>> decode_geometry(std::span<const uint8_t> section, con
     }
   }
   c.mirror_axis = mirror.axis;
-  const FullLists all(given, mirror);
-  const Topology& t = all.topology;
+  // Mirror candidates read any vertex's neighbours: all corner lists, if not given.
+  std::optional<Topology> all_lists;
+  if (mirror.axis >= 0 && given.lists() != CornerLists::kAll)
+    all_lists.emplace(given.vertex_count(), given.face_corners(), given.face_offsets());
+  const Topology& t = all_lists ? *all_lists : given;
   const uint64_t len = in.varint();
   if (!in.ok() || (major >= 7 ? len > in.remaining() : len != in.remaining()))
     return make_error(Error::kTruncated, "geometry data truncated");

@@ -11,7 +11,6 @@ namespace quadzip::geom {
 namespace {
 
 inline void set_bit(std::vector<uint64_t>& bits, uint32_t v) { bits[v >> 6] |= uint64_t{1} << (v & 63); }
-constexpr uint32_t kNone = Topology::GateQuestion::kNone;
 
 }  // namespace
 
@@ -118,7 +117,7 @@ Topology::Topology(uint32_t vertex_count, std::span<const uint32_t> corners, std
   // unanswered one all its corners, as counted.
   for (const GateQuestion& q : questions) {
     uint8_t& st = state[q.r];
-    if (q.gate == kNone) st |= kComplete;
+    if (q.gate == kNoGate) st |= kComplete;
     else if (!(st & kComplete)) start_[size_t{q.r} + 2] = 2;
     else ++start_[size_t{q.r} + 2];
   }
@@ -129,7 +128,7 @@ Topology::Topology(uint32_t vertex_count, std::span<const uint32_t> corners, std
       },
       [&](auto&& append) {
         for (const GateQuestion& q : questions)
-          if (q.gate != kNone) {
+          if (q.gate != kNoGate) {
             if (!(state[q.r] & kComplete)) append(q.r, q.c);
             append(q.r, q.gate);
           }
@@ -139,7 +138,7 @@ Topology::Topology(uint32_t vertex_count, std::span<const uint32_t> corners, std
   for (uint32_t v = 0; v < referenced; ++v)
     if (state[v] & kComplete) set_bit(complete_, v);
   for (const GateQuestion& q : questions)
-    if (q.gate != kNone) set_bit(gated_, q.r);
+    if (q.gate != kNoGate) set_bit(gated_, q.r);
 }
 
 // The first corner, in face order, of an edge w1 -> w0 for each question, in one pass over the
@@ -170,19 +169,19 @@ void Topology::answer_gate_questions(std::vector<GateQuestion>& questions, uint3
     auto q = questions.begin() + first, end = questions.begin() + last;
     if (last - first <= kScan) {
       for (; q != end; ++q)
-        if (q->w0 == w0 && q->gate == kNone) q->gate = c;
+        if (q->w0 == w0 && q->gate == kNoGate) q->gate = c;
     } else {
       // The run of questions with this w0 is answered all at once, so a repeat costs a search.
       q = std::lower_bound(q, end, GateQuestion{0, 0, w0, v}, by_w0);
-      if (q == end || q->w0 != w0 || q->gate != kNone) continue;
+      if (q == end || q->w0 != w0 || q->gate != kNoGate) continue;
       for (; q != end && q->w0 == w0; ++q) q->gate = c;
     }
   }
   for (GateQuestion& q : questions) {
-    if (q.gate == kNone) continue;
+    if (q.gate == kNoGate) continue;
     const uint32_t after_w0 = next(next(q.gate));
     const uint32_t g2 = corners_[after_w0], g3 = corners_[next(after_w0)];
-    if (!(g2 < q.r || (degree(q.gate) == 4 && g3 < q.r))) q.gate = kNone;
+    if (!(g2 < q.r || (degree(q.gate) == 4 && g3 < q.r))) q.gate = kNoGate;
   }
 }
 

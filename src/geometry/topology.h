@@ -51,8 +51,7 @@ class Topology {
     if (lists() == CornerLists::kAll) return;
     const uint32_t nv = nv_;
     const auto corners = corners_, offsets = offsets_;
-    std::vector<uint32_t>().swap(face_of_), std::vector<uint32_t>().swap(start_), std::vector<uint32_t>().swap(at_vertex_);
-    std::vector<uint64_t>().swap(complete_), std::vector<uint64_t>().swap(gated_);
+    *this = Topology(nv, {});  // an empty one: every array freed
     *this = Topology(nv, corners, offsets);
   }
   CornerLists lists() const { return complete_.empty() ? CornerLists::kAll : CornerLists::kPredictor; }
@@ -108,14 +107,13 @@ class Topology {
     return false;
   }
 
- // A fallback vertex's across-gate question (predict.h): r at corner c of its first face, a
-  // quad whose gate is w0 -> w1; gate: the answer, the corner at w1 of the face with w1 -> w0.
-  struct GateQuestion {
-    static constexpr uint32_t kNone = UINT32_MAX;
-    uint32_t r, c, w0, w1, gate = kNone;
-  };
-
  private:
+  // A fallback vertex's across-gate question (predict.h): r at corner c of its first face, a
+  // quad whose gate is w0 -> w1; gate: the answer, the corner at w1 of the face with w1 -> w0.
+  static constexpr uint32_t kNoGate = UINT32_MAX;
+  struct GateQuestion {
+    uint32_t r, c, w0, w1, gate = kNoGate;
+  };
   void answer_gate_questions(std::vector<GateQuestion>& questions, uint32_t referenced) const;
   std::span<const uint32_t> corners_, offsets_;
   bool quads_;
