@@ -40,7 +40,9 @@ add_library(quadzip
   src/connectivity/stream_v1.cpp
   src/connectivity/forward_encoder.cpp
   src/connectivity/forward_decoder.cpp
+  src/entropy/rans.cpp
   src/geometry/geometry_codec.cpp
+  src/geometry/table_residuals.cpp
   src/geometry/manifold_check.cpp
   src/geometry/topology.cpp
   src/mesh/topology.cpp

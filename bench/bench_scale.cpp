@@ -12,6 +12,7 @@
 //   quadify2:FILE.obj (the file quadified once or twice). Peers run only on meshes of at most F
 //   quads (default 5,000,000). Output: one TSV line per mesh and codec.
 //   --decode-loop K: encode each mesh once, then only decode it K times (for a profiler).
+//   --encode-loop K: only encode each mesh K times (for a profiler).
 //   --format N: write format N (default: the newest), to compare majors in one build.
 //   --quadzip-bits B: quadzip's position bits (default 14; 0: lossless, the CLI's default); the
 //   peers stay at 14 bits.
@@ -284,7 +285,7 @@ Mesh load(const std::string& spec, std::string& name) {
 
 int main(int argc, char** argv) {
   quadzip::cli::use_huge_pages(argv);  // as the CLI does; every codec here shares the allocator
-  int runs = 3, decode_loop = 0;
+  int runs = 3, decode_loop = 0, encode_loop = 0;
   size_t peers_up_to = 5000000;
   std::vector<std::string> specs;
   for (int a = 1; a < argc; ++a) {
@@ -292,6 +293,7 @@ int main(int argc, char** argv) {
     if (s == "--runs" && a + 1 < argc) runs = std::atoi(argv[++a]);
     else if (s == "--peers-up-to" && a + 1 < argc) peers_up_to = std::strtoull(argv[++a], nullptr, 10);
     else if (s == "--decode-loop" && a + 1 < argc) decode_loop = std::atoi(argv[++a]);
+    else if (s == "--encode-loop" && a + 1 < argc) encode_loop = std::atoi(argv[++a]);
     else if (s == "--format" && a + 1 < argc) g_format = uint32_t(std::atoi(argv[++a]));
     else if (s == "--peak-blocks") g_track_requested = true;
     else if (s == "--quadzip-bits" && a + 1 < argc) g_bits = uint32_t(std::atoi(argv[++a]));
@@ -302,10 +304,11 @@ int main(int argc, char** argv) {
   for (const std::string& spec : specs) {
     std::string name;
     const Mesh m = load(spec, name);
-    if (decode_loop) {
+    if (decode_loop || encode_loop) {
       quadzip::EncodeOptions opt;
       opt.quantization_bits = g_bits;
       opt.format = g_format;
+      for (int i = 1; i < encode_loop; ++i) (void)quadzip::encode(m, opt);
       const std::vector<uint8_t> qz = quadzip::encode(m, opt).value();
       for (int i = 0; i < decode_loop; ++i) (void)quadzip::decode(qz);
       continue;

@@ -366,7 +366,7 @@ Result<std::vector<uint8_t>> encode(const Mesh& mesh, const EncodeOptions& optio
   if (strict.ok() || !messy || !options.repair) return strict;
   if (options.format < 3) {
     Status s = strict.status();
-    s.message += " (formats 1 and 2 take clean manifolds only; the default format 7 codes such input exactly)";
+    s.message += " (formats 1 and 2 take clean manifolds only; the default format 8 codes such input exactly)";
     return s;
   }
   return encode_repaired(mesh, options, report, strict.status());
@@ -376,14 +376,14 @@ namespace {
 
 Result<std::vector<uint8_t>> encode_polygon(const Mesh& mesh, const EncodeOptions& options,
                                             EncodeReport* report, std::string fallback, uint32_t free_from) {
-  if (options.format < 1 || (options.format > 3 && options.format != 6 && options.format != 7))
+  if (options.format < 1 || (options.format > 3 && options.format < 6) || options.format > kFormatMajor)
     return make_error(Error::kInvalidArgument,
                       "format " + std::to_string(options.format) +
-                          " cannot be asked for (1, 2, 3, 6 or 7; 4 is Method::kDelaunay2D, 5 is written for messy input asked as 3)");
+                          " cannot be asked for (1, 2, 3, 6, 7 or 8; 4 is Method::kDelaunay2D, 5 is written for messy input asked as 3)");
   if (options.quantization_bits > 30)
     return make_error(Error::kInvalidArgument, "quantization bits must be 1..30 (0: lossless)");
   if (options.quantization_bits && options.format < 3)
-    return make_error(Error::kInvalidArgument, "quantization needs format 3, 6 or 7");
+    return make_error(Error::kInvalidArgument, "quantization needs format 3, 6, 7 or 8");
   // The table reads the mesh's index array in place where it can (the mesh outlives it).
   QZ_TRY_ASSIGN(table, conn::build_edge_table(mesh, /*check_fans=*/true, /*borrow=*/true));
   if (table.polygon_count() && options.format == 1) {
@@ -449,13 +449,17 @@ Result<std::vector<uint8_t>> encode_polygon(const Mesh& mesh, const EncodeOption
     for (uint32_t i = 0; i < free.size(); ++i) any_free |= (free[i] = order.vertex_order[i] >= free_from) != 0;
     // Quantized, the positions are not needed afterwards (attributes are predicted from the
     // decoded ones, below): the last coding turns them into grid values in place.
-    std::vector<uint8_t> g = any_free ? geom::encode_geometry(positions, topo, options.quantization_bits, &choice, {}, format)
-                                      : geom::encode_geometry_in_place(positions, topo, options.quantization_bits, &choice, {}, format);
+    // Static residual tables where their bytes are negligible (format 8): docs/ALGORITHM.md 18.
+    constexpr uint32_t kTablesFrom = 65536;
+    const bool tables = format >= 8 && (options.residual_coding == ResidualCoding::kTables ||
+                                         (options.residual_coding == ResidualCoding::kAuto && nv >= kTablesFrom));
+    std::vector<uint8_t> g = any_free ? geom::encode_geometry(positions, topo, options.quantization_bits, &choice, {}, format, tables)
+                                      : geom::encode_geometry_in_place(positions, topo, options.quantization_bits, &choice, {}, format, tables);
     if (any_free) {
       // Copies at their predictions cost nothing themselves but may predict their neighbours
       // worse than their true positions would: keep the smaller.
       geom::GeometryChoice c;
-      std::vector<uint8_t> h = geom::encode_geometry_in_place(positions, topo, options.quantization_bits, &c, free, format);
+      std::vector<uint8_t> h = geom::encode_geometry_in_place(positions, topo, options.quantization_bits, &c, free, format, tables);
       if (h.size() < g.size()) g = std::move(h), choice = c;
     }
     if (options.quantization_bits) positions.clear();  // grid values now, not positions
@@ -611,6 +615,7 @@ Result<StreamInfo> inspect(std::span<const uint8_t> data) {
     s.quantization_bits = g.bits;
     s.decimals = g.decimals;
     s.mirror_axis = uint32_t(g.mirror_axis + 1);
+    s.residual_tables = g.tables;
   }
   if (p.major == 1) {
     s.holes = v1.hole_count;

@@ -12,6 +12,7 @@ add_executable(quadzip_tests
   test_obj.cpp
   test_topology.cpp
   test_geometry.cpp
+  test_table_residuals.cpp
   test_quadify.cpp
   test_ply.cpp
   test_delaunay2d.cpp

@@ -502,6 +502,7 @@ TEST(Geometry, Format7ResidualsRoundTripAtFormat6Size) {
   for (const Case& c : cases) {
     EncodeOptions o7, o6;
     o7.quantization_bits = o6.quantization_bits = c.bits;
+    o7.format = 7;
     o6.format = 6;
     EncodeReport r7, r6;
     auto e7 = encode(c.m, o7, &r7), e6 = encode(c.m, o6, &r6);
@@ -518,18 +519,31 @@ TEST(Geometry, Format7ResidualsRoundTripAtFormat6Size) {
   }
 }
 
+// Formats 7 and 8 (adaptive or table residuals): the bypass stream, and format 8's table stream,
+// must be exactly what the residuals read.
 TEST(Geometry, Format7BypassStreamIsCheckedToTheByte) {
   std::mt19937 rng(73);
-  Mesh m = qt::relabel(rng, qt::torus_grid(12, 10));
+  // Large enough for coded lossless positions, tables and all, to beat raw ones.
+  Mesh m = qt::relabel(rng, qt::torus_grid(36, 30));
   for (float& x : m.positions) x += float(rng() % 1000) * 1e-4f;
+  struct Coding { uint32_t format; ResidualCoding residuals; };
+  for (const Coding coding : {Coding{7, ResidualCoding::kAdaptive}, Coding{8, ResidualCoding::kAdaptive}, Coding{8, ResidualCoding::kTables}})
   for (uint32_t bits : {0u, 14u}) {
+    SCOPED_TRACE("format " + std::to_string(coding.format) + (coding.residuals == ResidualCoding::kTables ? " tables" : ""));
     EncodeOptions o;
     o.quantization_bits = bits;
-    auto e = encode(m, o);
+    o.format = coding.format;
+    o.residual_coding = coding.residuals;
+    EncodeReport rep;
+    auto e = encode(m, o, &rep);
     ASSERT_TRUE(e.ok());
+    ASSERT_NE(rep.geometry_mode, uint32_t(geom::Mode::kRaw));
+    auto info = inspect(e.value());
+    ASSERT_TRUE(info.ok());
+    EXPECT_EQ(info.value().residual_tables, coding.residuals == ResidualCoding::kTables);
     auto c = read_container(e.value());
     ASSERT_TRUE(c.ok());
-    ASSERT_EQ(c.value().major, 7u);
+    ASSERT_EQ(c.value().major, coding.format);
     const std::vector<uint8_t> geo(c.value().sections[1].bytes.begin(), c.value().sections[1].bytes.end());
     auto with_geometry = [&](std::vector<uint8_t> g) {
       std::vector<Section> s = c.value().sections;

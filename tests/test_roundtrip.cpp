@@ -320,6 +320,9 @@ TEST(RoundTrip, LargeMeshesPredictFromThePredictorsCornerLists) {
   ASSERT_EQ(geom::corner_lists_for_size(4 * 9600), geom::CornerLists::kAll);
   expect_roundtrip(m, "large torus", 7);
   expect_roundtrip(m, "large torus", 7, 14);
+  // Format 8 takes residual tables at this size (more than 65,536 vertices).
+  EXPECT_TRUE(expect_roundtrip(m, "large torus", 8).residual_tables);
+  EXPECT_TRUE(expect_roundtrip(m, "large torus", 8, 14).residual_tables);
   // A torus of 260 x 260 quads on a 3-decimal grid, symmetric about z = 0 (and x, y).
   Mesh sym = qt::torus_grid(260, 260);
   const double kTau = 6.283185307179586;
@@ -331,4 +334,7 @@ TEST(RoundTrip, LargeMeshesPredictFromThePredictorsCornerLists) {
     }
   const StreamInfo info = expect_roundtrip(sym, "large mirror-symmetric torus", 7);
   EXPECT_NE(info.mirror_axis, 0u);
+  const StreamInfo info8 = expect_roundtrip(sym, "large mirror-symmetric torus", 8);
+  EXPECT_NE(info8.mirror_axis, 0u);
+  EXPECT_TRUE(info8.residual_tables);
 }

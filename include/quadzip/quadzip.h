@@ -116,19 +116,29 @@ inline constexpr uint32_t kNoAttribute = 0xffffffffu;
 // (thesis chapter 5): x and y on an integer grid, z carried along; see docs/ALGORITHM.md.
 enum class Method : uint8_t { kPolygon = 0, kDelaunay2D = 1 };
 
+// How format 8 codes position residuals: static tables written with the file (fast to decode,
+// a little larger on small meshes) or format 7's adaptive models.
+enum class ResidualCoding : uint8_t {
+  kAuto,      // tables from 65,536 vertices up, adaptive below
+  kAdaptive,  // adaptive models (the smallest files; format 7's decoding speed)
+  kTables,    // static tables
+};
+
 struct EncodeOptions {
   Method method = Method::kPolygon;
   // kDelaunay2D: if the method's limits are exceeded (positions off a 28-bit grid, flips
   // beyond the format's cap), write the default format instead and say why in
   // EncodeReport::fallback_reason. Invalid planar input is an error either way.
   bool allow_fallback = true;
-  // 7 (default): forward-decoded, entropy-coded connectivity and predicted, entropy-coded
-  // positions (plus a repair section for messy input). 6: the same with format 6's slower
-  // residual coding (files for builds before format 7). 3: the same with the older split-target
+  // 8 (default): forward-decoded, entropy-coded connectivity and predicted, entropy-coded
+  // positions (plus a repair section for messy input), residuals as `residual_coding` says.
+  // 7: the same with adaptive residual models only (files for builds before format 8). 6: the
+  // same with format 6's slower residual coding (files for builds before format 7). 3: the same with the older split-target
   // tokens (forward only along the loop; messy input then writes format 5). 2: format 3's
   // connectivity with raw float32 positions. 1: the thesis-faithful stream (4-bit opcodes,
   // handle records, lazy Wrap&Zip decoding, raw positions).
-  uint32_t format = 7;
+  uint32_t format = 8;
+  ResidualCoding residual_coding = ResidualCoding::kAuto;  // format 8
   // 0 (default): lossless positions, bit for bit. 1..30 (formats 3, 6 and 7): uniform quantization
   // on the bounding box with this many bits on its largest side; the error of every
   // coordinate is at most half a step, plus the rounding to float32 (EncodeReport::max_error).
@@ -139,7 +149,7 @@ struct EncodeOptions {
   uint32_t texcoord_bits = 0, normal_bits = 0;
   // Messy input (non-manifold edges or vertices, inconsistent orientation, faces repeating a
   // vertex): true (default) codes it exactly anyway, as manifold pieces plus the edits that
-  // restore it (format 6 or 7 with a repair section, or 5 if format 3 was asked); false refuses it,
+  // restore it (format 6, 7 or 8 with a repair section, or 5 if format 3 was asked); false refuses it,
   // naming the first offending element.
   bool repair = true;
 };
@@ -206,7 +216,8 @@ struct StreamInfo {
   Method method = Method::kPolygon;
   uint64_t flips = 0, rounds = 0;  // format 4 (kDelaunay2D); its border loops are in `holes`
   uint32_t quantization_bits = 0, decimals = 0;
-  uint32_t mirror_axis = 0;       // formats 6 and 7: mirror copies about x, y or z (1..3), 0 none
+  uint32_t mirror_axis = 0;       // formats 6 to 8: mirror copies about x, y or z (1..3), 0 none
+  bool residual_tables = false;   // format 8: position residuals from static tables
   size_t bytes_total = 0;         // = container + connectivity + geometry + attributes
   size_t bytes_container = 0;
   size_t bytes_connectivity = 0;
@@ -263,10 +274,10 @@ TopologyReport analyze(const Mesh& mesh);
 // use, then face centres) and sum(deg) quads oriented like their faces.
 Result<Mesh> quadify(const Mesh& mesh);
 
-// Format versions: decode() reads every major from 1 to kFormatMajor. encode() writes 7 by
+// Format versions: decode() reads every major from 1 to kFormatMajor. encode() writes 8 by
 // default (with a repair section for messy input coded as manifold pieces + edits), 4 for
 // Method::kDelaunay2D; asked for 3, it writes 3, or 5 for messy input.
-inline constexpr uint32_t kFormatMajor = 7;
+inline constexpr uint32_t kFormatMajor = 8;
 // Minor 1: the optional corner-attribute section (texture coordinates, normals); minor 2: its
 // predictors from the decoded positions; minor 3: the optional OBJ metadata section; minor 4:
 // the optional vertex colour section.

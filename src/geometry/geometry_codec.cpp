@@ -29,6 +29,7 @@
 #include "geometry/mirror.h"
 #include "geometry/position_store.h"
 #include "geometry/residual_coder.h"
+#include "geometry/table_residuals.h"
 
 namespace quadzip::geom {
 namespace {
@@ -52,20 +53,24 @@ bool find_decimals(std::span<const float> p, uint32_t& out) {
 // residual. `value` maps the stored domain; for the float mode the domain is double.
 // Only the residual models of the format's binarisation exist (14 KB for the class trees: a
 // few percent of a small mesh's decode).
+// use_tables (format 8): the residual classes from static tables (table_residuals.h) instead.
 struct ModeModels {
-  explicit ModeModels(uint32_t major) : pivot(major >= 7) {
-    if (pivot) pivot_residual = std::make_unique<PivotResidualModels>();
+  ModeModels(uint32_t major, bool use_tables) : pivot(major >= 7) {
+    if (use_tables) tables = std::make_unique<TableResiduals>();
+    else if (pivot) pivot_residual = std::make_unique<PivotResidualModels>();
     else residual = std::make_unique<ResidualModels>();
   }
   bool pivot;  // format 7: pivot-binarised classes (the bypass is on the Io)
   std::unique_ptr<ResidualModels> residual;
   std::unique_ptr<PivotResidualModels> pivot_residual;
+  std::unique_ptr<TableResiduals> tables;
   entropy::AdaptiveBit escape[3];
   entropy::AdaptiveBit mirrored[4];  // format 6: [min(candidates, 4) - 1]
 };
 
 template <class Io>
 bool code_position_residual(Io& io, ModeModels& m, int64_t e[3]) {
+  if (m.tables) return code_table_residual(io, *m.tables, e);
   return m.pivot ? code_pivot_residual(io, *m.pivot_residual, e) : code_residual(io, *m.residual, e);
 }
 
@@ -78,9 +83,9 @@ void reserve_backed(Store& v, const Topology& t, size_t total) {
 }
 
 template <class Io, class Store>
-bool room_for(Io& io, Store& v, uint32_t r, size_t total) {
+bool room_for(Io& io, const ModeModels& m, Store& v, uint32_t r, size_t total) {
   if constexpr (!Io::kEncoding) {
-    if ((r & 1023) == 0 && io.ran_out()) return false;
+    if ((r & 1023) == 0 && (io.ran_out() || (m.tables && m.tables->ran_out()))) return false;
     if (3 * size_t{r} + 3 > v.size())
       v.resize(std::min(total, std::max<size_t>(3 * size_t{r} + 3, 2 * v.size())));
   }
@@ -116,9 +121,9 @@ bool code_integers(Io& io, ModeModels& m, const Topology& t, Store& v, bool deci
   std::unique_ptr<MirrorIndex> index;
   if (mirror.axis >= 0) index = std::make_unique<MirrorIndex>(mirror, t.referenced_count());
   for (uint32_t r = 0; r < t.vertex_count(); ++r) {
-    if (!room_for(io, v, r, total)) return false;
+    if (!room_for(io, m, v, r, total)) return false;
     if constexpr (kRawArray)
-      if (decimal && !room_for(io, raw, r, total)) return false;
+      if (decimal && !room_for(io, m, raw, r, total)) return false;
     if (index) {
       // A mirror copy: a flag, then which candidate partner (no residual, no escapes).
       const std::vector<uint32_t>& cands = index->candidates(t, r);
@@ -200,7 +205,7 @@ bool code_floats(Io& io, ModeModels& m, const Topology& t, std::vector<float>& p
   int64_t e[3];
   reserve_backed<Io>(p, t, total);
   for (uint32_t r = 0; r < t.vertex_count(); ++r) {
-    if (!room_for(io, p, r, total)) return false;
+    if (!room_for(io, m, p, r, total)) return false;
     // The prediction reads the floats themselves as doubles (non-finite ones as 0).
     predict<FloatDomain>(t, FloatsAsDoubles(p), r, pred);
     if (Io::kEncoding && r < free.size() && free[r])
@@ -252,14 +257,20 @@ double quantized_bound(const Box& b, double step) {
 }
 
 // The coder's output: a varint length and the range-coded bytes; from format 7 on the bypass
-// bits follow to the end of the section.
+// bits follow to the end of the section; from format 8 on a residual-coding byte comes first
+// (1: the tables and their stream follow it).
 struct Coder {
-  explicit Coder(uint32_t major) { if (major >= 7) io.bypass = &bits; }
+  explicit Coder(uint32_t format_major) : major(format_major) { if (major >= 7) io.bypass = &bits; }
   Coder(const Coder&) = delete;  // io points into *this
   Coder& operator=(const Coder&) = delete;
+  uint32_t major;
   entropy::EncodeIo io;
   entropy::BitWriter bits;
-  void put(core::ByteWriter& out) {
+  void put(core::ByteWriter& out, const ModeModels& m) {
+    if (major >= 8) {
+      out.u8(m.tables ? 1 : 0);
+      if (m.tables) m.tables->write(out);
+    }
     std::vector<uint8_t> coded = io.rc.finish();
     out.varint(coded.size());
     out.bytes(coded);
@@ -279,14 +290,14 @@ void put_mirror(core::ByteWriter& out, Mirror m) {
 // v: int32 for quantized grids (or float: their int32 bits in a float array, IntsInFloats),
 // int64 for decimal ones.
 template <class Header, class E>
-std::vector<uint8_t> encode_integers(uint32_t major, Header header, Topology& t, std::vector<E>& v,
+std::vector<uint8_t> encode_integers(uint32_t major, bool tables, Header header, Topology& t, std::vector<E>& v,
                                      bool decimal, uint32_t d, std::span<const float> p, int64_t lo, int64_t hi,
                                      std::span<const uint8_t> free) {
   const Mirror mirror = major >= 6 ? find_mirror(IntStoreOf<E>(v)) : Mirror{};
   std::vector<uint8_t> best;
   for (const Mirror m : {Mirror{}, mirror}) {
     if (!best.empty() && m.axis < 0) break;
-    auto models = std::make_unique<ModeModels>(major);
+    auto models = std::make_unique<ModeModels>(major, tables);
     const std::span<const float> raw = p;  // read only (a free vertex's values are local)
     // Encoding changes the values only of free vertices (to their predictions): without any,
     // the pass codes v itself instead of a copy (a second array less at the peak).
@@ -299,7 +310,7 @@ std::vector<uint8_t> encode_integers(uint32_t major, Header header, Topology& t,
     Coder coder(major);
     if (m.axis >= 0) t.complete_all_lists();  // mirror candidates read any vertex's neighbours
     code_integers(coder.io, *models, t, store, decimal, d, raw, lo, hi, free, m);
-    coder.put(out);
+    coder.put(out, *models);
     // Copies cost decode time (a hash probe or two per vertex): kept only when 1 % smaller.
     if (best.empty() || 100 * out.size() < 99 * best.size()) best = std::move(out.buffer());
   }
@@ -310,7 +321,7 @@ std::vector<uint8_t> encode_integers(uint32_t major, Header header, Topology& t,
 // for q = p itself: each position becomes its grid value in place).
 template <class E>
 std::vector<uint8_t> encode_quantized(std::span<const float> p, std::vector<E>& q, Topology& t, uint32_t bits,
-                                      GeometryChoice* choice, std::span<const uint8_t> free, uint32_t major) {
+                                      GeometryChoice* choice, std::span<const uint8_t> free, uint32_t major, bool tables) {
   const Box b = bounding_box(p);
   const double step = quant_step(b, bits);
   const int64_t top = int64_t((uint64_t{1} << bits) - 1);
@@ -327,23 +338,23 @@ std::vector<uint8_t> encode_quantized(std::span<const float> p, std::vector<E>& 
   };
   if (choice) *choice = {Mode::kQuantized, bits, 0, quantized_bound(b, step)};
   std::vector<float> unused;
-  return encode_integers(major, header, t, q, false, 0, unused, 0, top, free);
+  return encode_integers(major, tables, header, t, q, false, 0, unused, 0, top, free);
 }
 
 }  // namespace
 
 std::vector<uint8_t> encode_geometry_in_place(std::vector<float>& positions, Topology& t, uint32_t bits,
-                                              GeometryChoice* choice, std::span<const uint8_t> free, uint32_t major) {
-  if (bits == 0) return encode_geometry(positions, t, bits, choice, free, major);
-  return encode_quantized(positions, positions, t, bits, choice, free, major);
+                                              GeometryChoice* choice, std::span<const uint8_t> free, uint32_t major, bool tables) {
+  if (bits == 0) return encode_geometry(positions, t, bits, choice, free, major, tables);
+  return encode_quantized(positions, positions, t, bits, choice, free, major, tables);
 }
 
 std::vector<uint8_t> encode_geometry(std::span<const float> p, Topology& t, uint32_t bits,
-                                     GeometryChoice* choice, std::span<const uint8_t> free, uint32_t major) {
+                                     GeometryChoice* choice, std::span<const uint8_t> free, uint32_t major, bool tables) {
   const size_t n = p.size();
   if (bits > 0) {
     std::vector<int32_t> q(n);  // at most 30 bits
-    return encode_quantized(p, q, t, bits, choice, free, major);
+    return encode_quantized(p, q, t, bits, choice, free, major, tables);
   }
   // Lossless: keep the smallest of raw, float and (if the values sit on one) decimal grid.
   // Raw's size is known without writing it.
@@ -353,12 +364,12 @@ std::vector<uint8_t> encode_geometry(std::span<const float> p, Topology& t, uint
   auto better = [&](size_t size) { return size < (best.empty() ? raw_size : best.size()); };
   {
     std::vector<float> copy(p.begin(), p.end());
-    auto models = std::make_unique<ModeModels>(major);
+    auto models = std::make_unique<ModeModels>(major, tables);
     core::ByteWriter out;
     out.u8(uint8_t(Mode::kFloat));
     Coder coder(major);
     code_floats(coder.io, *models, t, copy, free);
-    coder.put(out);
+    coder.put(out, *models);
     if (better(out.size())) best = std::move(out.buffer()), best_choice = {Mode::kFloat, 0, 0, 0};
   }
   uint32_t d;
@@ -382,12 +393,12 @@ std::vector<uint8_t> encode_geometry(std::span<const float> p, Topology& t, uint
     }
     std::vector<uint8_t> out;
     if (fits) {
-      out = encode_integers(major, header, t, narrow, true, d, p, kDecimalMin, kDecimalMax, free);
+      out = encode_integers(major, tables, header, t, narrow, true, d, p, kDecimalMin, kDecimalMax, free);
     } else {
       std::vector<int32_t>().swap(narrow);
       std::vector<int64_t> v(n);
       for (size_t i = 0; i < n; ++i) v[i] = decimal_of(p[i], d);
-      out = encode_integers(major, header, t, v, true, d, p, kDecimalMin, kDecimalMax, free);
+      out = encode_integers(major, tables, header, t, v, true, d, p, kDecimalMin, kDecimalMax, free);
     }
     if (better(out.size())) best = std::move(out), best_choice = {Mode::kDecimal, 0, d, 0};
   }
@@ -465,6 +476,21 @@ Result<std::vector<float>> decode_geometry(std::span<const uint8_t> section, con
   if (mirror.axis >= 0 && given.lists() != CornerLists::kAll)
     all_lists.emplace(given.vertex_count(), given.face_corners(), given.face_offsets());
   const Topology& t = all_lists ? *all_lists : given;
+  // Format 8: the residual coding; tables are read (again, for a second pass) from their span.
+  bool tables = false;
+  std::span<const uint8_t> table_bytes;
+  if (major >= 8) {
+    const uint8_t coding = in.u8();
+    if (!in.ok()) return make_error(Error::kTruncated, "geometry header truncated");
+    if (coding > 1) return corrupt("unknown residual coding");
+    tables = coding == 1;
+    if (tables) {
+      const size_t at = in.position();
+      TableResiduals probe;
+      if (auto bad = probe.read(in)) return *bad;
+      table_bytes = section.subspan(at, in.position() - at);
+    }
+  }
   const uint64_t len = in.varint();
   if (!in.ok() || (major >= 7 ? len > in.remaining() : len != in.remaining()))
     return make_error(Error::kTruncated, "geometry data truncated");
@@ -477,7 +503,11 @@ Result<std::vector<float>> decode_geometry(std::span<const uint8_t> section, con
     io = std::make_unique<DecodeIo>(coded);
     bypass = std::make_unique<entropy::BitReader>(bypass_bytes);
     if (major >= 7) io->bypass = bypass.get();
-    models = std::make_unique<ModeModels>(major);
+    models = std::make_unique<ModeModels>(major, tables);
+    if (tables) {
+      core::ByteReader again(table_bytes);
+      (void)models->tables->read(again);  // read once above
+    }
   };
   start();
   // Arrays grow as vertices are decoded (room_for): the declared count is not trusted.
@@ -519,8 +549,11 @@ Result<std::vector<float>> decode_geometry(std::span<const uint8_t> section, con
       store.dequantize(b.min, step);
     }
   }
-  if (io->ran_out()) return make_error(Error::kTruncated, "geometry data ends early");
+  if (io->ran_out() || (models->tables && models->tables->ran_out()))
+    return make_error(Error::kTruncated, "geometry data ends early");
   if (!ok) return corrupt("bad geometry residual");
+  if (tables && !models->tables->rans->finished()) return corrupt("geometry table stream not used up exactly");
+  c.tables = tables;
   // Format 7's bypass stream is exactly what the residuals read (to the byte).
   if (major >= 7) {
     if ((bypass->bits_read() + 7) / 8 != bypass->size()) return corrupt("geometry bypass bits left over");

@@ -19,6 +19,7 @@ struct GeometryChoice {
   uint32_t decimals = 0;  // decimal grid
   double max_error = 0;   // quantized: the guaranteed bound, step / 2
   int mirror_axis = -1;   // format 6: the mirror copies' axis, -1 none
+  bool tables = false;    // format 8: residual classes from static tables
 };
 
 // positions: 3 floats per vertex in decoder order. quantization_bits = 0: lossless (the
@@ -27,16 +28,16 @@ struct GeometryChoice {
 // copies); such a vertex takes its prediction, costing almost nothing.
 // major: the container's format major (3, 5, 6, 7). From 6 on the integer modes may code
 // mirror copies (FORMAT.md 6.4); from 7 on residuals are pivot-binarised with a bypass bit
-// stream (6.5).
+// stream (6.5). tables (major 8 on): residual classes from static tables (6.6), for speed.
 std::vector<uint8_t> encode_geometry(std::span<const float> positions, Topology& topo,
                                      uint32_t quantization_bits, GeometryChoice* choice,
-                                     std::span<const uint8_t> free, uint32_t major);
+                                     std::span<const uint8_t> free, uint32_t major, bool tables = false);
 // The same, except that quantized coding (bits > 0) turns `positions` into their grid values in
 // place (the caller is done with them) instead of allocating a second array; lossless coding
 // leaves them as they are.
 std::vector<uint8_t> encode_geometry_in_place(std::vector<float>& positions, Topology& topo,
                                               uint32_t quantization_bits, GeometryChoice* choice,
-                                              std::span<const uint8_t> free, uint32_t major);
+                                              std::span<const uint8_t> free, uint32_t major, bool tables = false);
 
 // The corner lists a decoder should build for this section (topology.h): all of them for
 // mirror copies, whose candidates are neighbours of any vertex; else only the predictor's,

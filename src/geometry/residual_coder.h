@@ -81,6 +81,28 @@ struct PivotResidualModels {
   int prev[3] = {0, 0, 0};
 };
 
+// A nonzero residual's class k and refine bit are known: its sign and the k - 2 bits below the
+// refine bit, from the bypass stream (Io::raw with a bypass attached), in one field when they
+// fit. Shared by format 7's adaptive classes and format 8's tables.
+template <class Io>
+void code_sign_and_low_bits(Io& io, int k, int refine, uint64_t mag, int64_t& e) {
+  uint64_t v = uint64_t{1} << (k - 1);
+  if (k >= 2) v |= uint64_t(refine) << (k - 2);
+  const int rest = k >= 2 ? k - 2 : 0;
+  const uint64_t low = mag & ((uint64_t{1} << rest) - 1);
+  bool neg;
+  if (rest < 32) {
+    const uint32_t f = uint32_t(io.raw(rest + 1, Io::kEncoding ? uint32_t((low << 1) | (e < 0)) : 0));
+    neg = f & 1;
+    v |= f >> 1;
+  } else {
+    neg = io.raw(1, Io::kEncoding && e < 0) != 0;
+    v |= io.raw(32, uint32_t(low));
+    v |= uint64_t{io.raw(rest - 32, uint32_t(low >> 32))} << 32;
+  }
+  e = neg ? -int64_t(v) : int64_t(v);
+}
+
 template <class Io>
 int code_pivot_value(Io& io, PivotResidualModels& m, int c, int pivot, int64_t& e) {
   const int ctx = std::min(pivot, kClassContexts - 1);
@@ -100,22 +122,8 @@ int code_pivot_value(Io& io, PivotResidualModels& m, int c, int pivot, int64_t& 
     e = 0;
     return 0;
   }
-  uint64_t v = uint64_t{1} << (k - 1);
-  if (k >= 2) v |= uint64_t{io.bit(m.refine[c][k], (mag >> (k - 2)) & 1)} << (k - 2);
-  // Sign and the k - 2 low bits in one bypass field when they fit.
-  const int rest = k >= 2 ? k - 2 : 0;
-  const uint64_t low = mag & ((uint64_t{1} << rest) - 1);
-  bool neg;
-  if (rest < 32) {
-    const uint32_t f = uint32_t(io.raw(rest + 1, Io::kEncoding ? uint32_t((low << 1) | (e < 0)) : 0));
-    neg = f & 1;
-    v |= f >> 1;
-  } else {
-    neg = io.raw(1, Io::kEncoding && e < 0) != 0;
-    v |= io.raw(32, uint32_t(low));
-    v |= uint64_t{io.raw(rest - 32, uint32_t(low >> 32))} << 32;
-  }
-  e = neg ? -int64_t(v) : int64_t(v);
+  const int refine = k >= 2 ? io.bit(m.refine[c][k], (mag >> (k - 2)) & 1) : 0;
+  code_sign_and_low_bits(io, k, refine, mag, e);
   return k;
 }
 

@@ -301,14 +301,15 @@ void print_mesh_info(const std::string& path, bool json) {
   }
 }
 
-// with_mirror: the text report's suffix (JSON has its own "mirror_axis" key).
+// with_mirror: the text report's suffixes (JSON has its own "mirror_axis" and "residuals" keys).
 std::string geometry_mode_name(const StreamInfo& s, bool with_mirror = false) {
   const std::string mirror =
       with_mirror && s.mirror_axis ? std::string(", mirror copies about ") + "xyz"[s.mirror_axis - 1] : "";
+  const std::string tables = with_mirror && s.residual_tables ? ", residual tables" : "";
   switch (s.geometry_mode) {
-    case 1: return "quantized to " + std::to_string(s.quantization_bits) + " bits" + mirror;
-    case 2: return "lossless float32 (predicted)";
-    case 3: return "lossless decimal grid, " + std::to_string(s.decimals) + " decimals" + mirror;
+    case 1: return "quantized to " + std::to_string(s.quantization_bits) + " bits" + mirror + tables;
+    case 2: return "lossless float32 (predicted)" + tables;
+    case 3: return "lossless decimal grid, " + std::to_string(s.decimals) + " decimals" + mirror + tables;
     case 4: return "lossless binary grid";
     default: return "raw float32";
   }
@@ -367,7 +368,7 @@ void print_stream_info(const std::string& path, const std::vector<uint8_t>& byte
                 "\"bytes_connectivity\": %zu, \"bytes_geometry\": %zu, \"bpv_connectivity\": %.4f, "
                 "\"connectivity_split\": {\"opcodes\": %.1f, \"holes\": %.1f, \"%s\": %.1f, "
                 "\"headers\": %.1f}, \"geometry_mode\": \"%s\", \"quantization_bits\": %u, \"mirror_axis\": \"%s\", "
-                "\"bytes_attributes\": %zu, \"texcoords\": %llu, \"normals\": %llu, \"bytes_metadata\": %zu, "
+                "\"residuals\": \"%s\", \"bytes_attributes\": %zu, \"texcoords\": %llu, \"normals\": %llu, \"bytes_metadata\": %zu, "
                 "\"face_tags\": %llu, \"material_libraries\": %llu}\n",
                 path.c_str(), s.format_major, s.format_minor, (unsigned long long)s.vertices,
                 (unsigned long long)s.faces, (unsigned long long)s.holes,
@@ -376,7 +377,8 @@ void print_stream_info(const std::string& path, const std::vector<uint8_t>& byte
                 s.bytes_connectivity, s.bytes_geometry, bpv(s.bytes_connectivity, s.vertices),
                 s.bytes_opcodes, s.bytes_holes, v1 ? "handles" : "aux_tokens", s.bytes_aux,
                 s.bytes_headers, geometry_mode_name(s).c_str(), s.quantization_bits,
-                s.mirror_axis ? std::string(1, "xyz"[s.mirror_axis - 1]).c_str() : "none", s.bytes_attributes,
+                s.mirror_axis ? std::string(1, "xyz"[s.mirror_axis - 1]).c_str() : "none",
+                s.residual_tables ? "tables" : "adaptive", s.bytes_attributes,
                 (unsigned long long)s.texcoords, (unsigned long long)s.normals, s.bytes_metadata,
                 (unsigned long long)s.face_tags, (unsigned long long)s.material_libraries);
     return;
@@ -450,9 +452,10 @@ int main(int argc, char** argv) {
   quadzip::cli::use_huge_pages(argv);
   CLI::App app{
       "quadzip: lossless compression of quad meshes (thesis chapter 4: Edge Table, quad\n"
-      "conquest with opcodes Q1..Q13). Format 7 (default) decodes the connectivity forward and\n"
+      "conquest with opcodes Q1..Q13). Format 8 (default) decodes the connectivity forward and\n"
       "range-codes the opcodes by the degrees of the face's vertices, and predicts positions\n"
-      "from the quads around them (mirror-symmetric halves as copies); --format 1 writes the\n"
+      "from the quads around them (mirror-symmetric halves as copies; on large meshes the\n"
+      "residuals from static tables, which decode faster); --format 1 writes the\n"
       "thesis's own stream (4-bit opcodes, handle records, Wrap&Zip decoding).\n\n"
       "  quadzip compress mesh.obj -o mesh.qz      compress an OBJ mesh (lossless)\n"
       "  quadzip compress -q 14 mesh.obj           quantize positions to 14 bits (lossy)\n"
@@ -501,11 +504,19 @@ int main(int argc, char** argv) {
   EncodeOptions opt;
   auto* c = app.add_subcommand("compress", "OBJ -> .qz");
   c->add_option("--format", opt.format,
-                "7 (default): entropy-coded connectivity and positions; 6: the same with format 6's slower "
-                "residual coding (files for quadzip builds before format 7); 3: also the older split tokens "
+                "8 (default): entropy-coded connectivity and positions; 7: the same without residual tables "
+                "(files for quadzip builds before format 8); 6: also format 6's slower "
+                "residual coding (builds before format 7); 3: also the older split tokens "
                 "(builds before format 6); 2: raw float32 positions; "
                 "1: the thesis's stream (4-bit opcodes, handle records, Wrap&Zip)")
-      ->check(CLI::IsMember({1, 2, 3, 6, 7}));
+      ->check(CLI::IsMember({1, 2, 3, 6, 7, 8}));
+  const std::map<std::string, ResidualCoding> residual_codings{
+      {"auto", ResidualCoding::kAuto}, {"adaptive", ResidualCoding::kAdaptive}, {"tables", ResidualCoding::kTables}};
+  c->add_option("--residuals", opt.residual_coding,
+                "how format 8 codes position residuals: auto (default): static tables from 65,536 vertices "
+                "up, adaptive models below; tables: always (positions decode about twice as fast, a few "
+                "hundred bytes of tables); adaptive: never (the smallest files)")
+      ->transform(CLI::CheckedTransformer(residual_codings, CLI::ignore_case));
   unsigned threads = 0;
   c->add_option("input", in, "input OBJ or PLY (a quad-dominant polygon mesh), or a folder: every .obj and .ply "
                              "below it, in parallel, with a summary table")
@@ -545,7 +556,9 @@ int main(int argc, char** argv) {
   d->add_flag("-f,--force", force, "overwrite an existing output");
   auto* v = app.add_subcommand("verify", "compress and decompress in memory; exit 0 only if identical");
   v->add_option("input", in, "input OBJ")->required()->check(CLI::ExistingFile);
-  v->add_option("--format", opt.format, "format to round-trip through (1, 2, 3, 6 or 7)")->check(CLI::IsMember({1, 2, 3, 6, 7}));
+  v->add_option("--format", opt.format, "format to round-trip through (1, 2, 3, 6, 7 or 8)")->check(CLI::IsMember({1, 2, 3, 6, 7, 8}));
+  v->add_option("--residuals", opt.residual_coding, "as for compress")
+      ->transform(CLI::CheckedTransformer(residual_codings, CLI::ignore_case));
   v->add_flag("--strict", strict, "as for compress");
   v->add_option("--quantize-uv", opt.texcoord_bits, "as for compress")->check(CLI::Range(1, 30));
   v->add_option("--quantize-normal", opt.normal_bits, "as for compress")->check(CLI::Range(1, 30));

@@ -1,0 +1,100 @@
+// Format 8's table residuals (FORMAT.md 6.6): format 7's classes, contexts, refine bit and
+// bypass fields, but the class and refine bit are one symbol of a static rANS table per context
+// (entropy/rans.h), written at the front of the section, instead of 3-4 adaptive decisions.
+// The adaptive models of format 7 settle near fixed frequencies after a few hundred values per
+// context (their rate is 1 / (hits + 1.5)); a large mesh loses little by fixing them up front
+// and decodes a class in one lookup. Small meshes keep format 7's coding (the tables' bytes
+// would cost more than the models learn).
+#pragma once
+
+#include <algorithm>
+#include <array>
+#include <bit>
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <span>
+#include <vector>
+
+#include "core/byte_io.h"
+#include "entropy/rans.h"
+#include "geometry/residual_coder.h"
+#include "quadzip/quadzip.h"
+
+namespace quadzip::geom {
+
+// Symbols: class 0, class 1, then (class k, refine bit) for k = 2..62 as 2k - 2 + refine.
+inline constexpr int kTableSymbols = 2 * kMaxClass;
+inline constexpr int kTableContexts = 3 * kClassContexts;  // (coordinate, capped pivot)
+
+constexpr int table_symbol(int k, int refine) { return k < 2 ? k : 2 * k - 2 + refine; }
+constexpr int symbol_class(int s) { return s < 2 ? s : (s + 2) >> 1; }
+constexpr int table_context(int c, int pivot) { return c * kClassContexts + std::min(pivot, kClassContexts - 1); }
+
+// Both sides' state. The encoder collects the symbols during its pass (their contexts follow
+// from the symbols themselves) and writes tables and stream after it; the decoder reads them
+// before its pass and decodes one symbol per value.
+struct TableResiduals {
+  int prev[3] = {0, 0, 0};  // last class per coordinate, as format 7's pivots
+
+  // Encoder.
+  std::vector<uint8_t> symbols;
+  // Tables (frequencies per context, a varint count of symbols each, 0 for an unused context),
+  // then a varint length and the rANS stream.
+  void write(core::ByteWriter& out) const;
+
+  // Decoder: one table per used context.
+  struct Table {
+    std::array<uint8_t, entropy::kRansTableTotal> symbol;  // by slot
+    std::array<uint32_t, kTableSymbols> start_freq;        // start << 16 | frequency
+  };
+  std::vector<std::unique_ptr<Table>> tables;
+  std::array<const Table*, kTableContexts> table_of{};  // null: a context no encoder used
+  std::optional<entropy::RansReader> rans;
+  int turn = 0;  // which of the two states codes the next symbol
+  // Reads tables and stream; the error of a bad or truncated table.
+  std::optional<Status> read(core::ByteReader& in);
+  bool ran_out() const { return rans && rans->overrun() > 0; }
+};
+
+// One residual value of coordinate c after class `pivot`; returns its class, or -1 for a
+// context no table covers (a corrupt stream).
+template <class Io>
+int code_table_value(Io& io, TableResiduals& m, int c, int pivot, int64_t& e) {
+  int k, refine;
+  uint64_t mag = 0;
+  if constexpr (Io::kEncoding) {
+    mag = e < 0 ? 0 - uint64_t(e) : uint64_t(e);
+    k = int(std::bit_width(mag));
+    refine = k >= 2 ? int((mag >> (k - 2)) & 1) : 0;
+    m.symbols.push_back(uint8_t(table_symbol(k, refine)));
+  } else {
+    const TableResiduals::Table* t = m.table_of[table_context(c, pivot)];
+    if (!t) return -1;
+    const int w = m.turn;
+    m.turn ^= 1;
+    const int s = t->symbol[m.rans->slot(w)];
+    const uint32_t sf = t->start_freq[s];
+    m.rans->advance(w, sf >> 16, sf & 0xffff);
+    k = symbol_class(s);
+    refine = s & 1;
+  }
+  if (k == 0) {
+    e = 0;
+    return 0;
+  }
+  code_sign_and_low_bits(io, k, refine, mag, e);
+  return k;
+}
+
+template <class Io>
+bool code_table_residual(Io& io, TableResiduals& m, int64_t e[3]) {
+  for (int c = 0; c < 3; ++c) {
+    const int k = code_table_value(io, m, c, c == 0 ? m.prev[0] : m.prev[c - 1], e[c]);
+    if (k < 0) return false;
+    m.prev[c] = k;
+  }
+  return true;
+}
+
+}  // namespace quadzip::geom
