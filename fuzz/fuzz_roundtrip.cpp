@@ -2,8 +2,8 @@
 // byte 0 picks the builder (a polygon soup, which the encoder mostly refuses, or a voxel
 // surface grown from the input's bits with faces deleted and quads split into triangles by
 // later bits, which is always a manifold, or a planar triangulation for --method delaunay2d:
-// a jittered grid with holes and random flips). Every format, delaunay2d and a quantized
-// variant must round-trip or be refused cleanly.
+// a jittered grid with holes and random flips). Every format (8 with and without residual
+// tables), delaunay2d and a quantized variant must round-trip or be refused cleanly.
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
@@ -107,9 +107,11 @@ Mesh planar_mesh(const uint8_t* d, size_t n) {
   return gen2d::to_mesh(rng, m, n > 1 && (d[1] & 16), gen2d::Coords::kIntegers, n > 2 ? d[2] % 3 : 0);
 }
 
-void check(const Mesh& m, uint32_t format, uint32_t bits, Method method = Method::kPolygon) {
+void check(const Mesh& m, uint32_t format, uint32_t bits, Method method = Method::kPolygon,
+           ResidualCoding residuals = ResidualCoding::kAuto) {
   EncodeOptions opt;
   opt.method = method;
+  opt.residual_coding = residuals;
   opt.allow_fallback = (bits & 1) != 0;
   opt.format = format;
   opt.quantization_bits = bits;
@@ -135,7 +137,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     const Mesh m = planar_mesh(data + 1, size - 1);
     check(m, 3, 0, Method::kDelaunay2D);
     check(m, 3, 1 + data[0] % 28, Method::kDelaunay2D);
-    check(m, 7, 0);
+    check(m, 8, 0);
     return 0;
   }
   const Mesh m = data[0] & 1 ? voxels(data + 1, size - 1) : soup(data + 1, size - 1);
@@ -144,6 +146,9 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   check(m, 6, 1 + data[0] % 30);
   check(m, 7, 0);                   // pivot residuals, bypass bits
   check(m, 7, 1 + (data[0] >> 2) % 30);
+  check(m, 8, 0, Method::kPolygon, ResidualCoding::kTables);  // table residuals (rANS)
+  check(m, 8, 1 + (data[0] >> 3) % 30, Method::kPolygon, ResidualCoding::kTables);
+  check(m, 8, 0);                   // adaptive at these sizes
   check(m, 3, 0, Method::kDelaunay2D);  // almost always refused as not planar
   return 0;
 }

@@ -25,6 +25,55 @@ Status face_error(Error code, uint32_t face, std::string msg) {
   return s;
 }
 
+// The twins of a manifold in one pass over buckets: each half-edge u -> v goes to the bucket of
+// min(u, v), so an edge's two halves meet in one small bucket, and the buckets are read in
+// order (the search from both end vertices below reads two random buckets per half-edge: 3-4x
+// slower on shuffled meshes). Returns false on anything but a manifold pairing (an edge with
+// more than two half-edges, or two running the same way), for the search below to find and name
+// the first offender; O is then undefined.
+template <class EndOf>
+bool pair_in_lower_buckets(const uint32_t* E, uint32_t nh, size_t nv, EndOf&& end_of, std::vector<uint32_t>& O) {
+  constexpr uint32_t kBackward = 0x80000000u;  // half-edge ids are below 2^30
+  struct Entry {
+    uint32_t hi, half;  // half: the half-edge, kBackward set if it runs from hi to the bucket's vertex
+  };
+  std::vector<uint32_t> start(nv + 1, 0);
+  for (uint32_t h = 0; h < nh; ++h) ++start[std::min(E[h], end_of(h)) + 1];
+  for (size_t v = 0; v < nv; ++v) start[v + 1] += start[v];
+  std::vector<Entry> bucket(nh);
+  {
+    std::vector<uint32_t> fill(start.begin(), start.end() - 1);
+    for (uint32_t h = 0; h < nh; ++h) {
+      const uint32_t u = E[h], v = end_of(h);
+      bucket[fill[std::min(u, v)]++] = u < v ? Entry{v, h} : Entry{u, h | kBackward};
+    }
+  }
+  O.assign(nh, kNone);
+  const auto by_hi = [](const Entry& a, const Entry& b) { return a.hi < b.hi; };
+  for (size_t v = 0; v < nv; ++v) {
+    Entry* first = bucket.data() + start[v];
+    Entry* last = bucket.data() + start[v + 1];
+    if (last - first > 16) {
+      std::sort(first, last, by_hi);
+    } else {
+      for (Entry* i = first + 1; i < last; ++i)  // insertion sort: a few entries
+        for (Entry* j = i; j > first && j->hi < (j - 1)->hi; --j) std::swap(*j, *(j - 1));
+    }
+    for (Entry* i = first; i < last;) {
+      Entry* j = i + 1;
+      while (j < last && j->hi == i->hi) ++j;
+      if (j - i > 2) return false;
+      if (j - i == 2) {
+        if ((i->half ^ (i + 1)->half) < kBackward) return false;  // both the same way
+        const uint32_t a = i->half & ~kBackward, b = (i + 1)->half & ~kBackward;
+        O[a] = b, O[b] = a;
+      }
+      i = j;
+    }
+  }
+  return true;
+}
+
 }  // namespace
 
 Result<EdgeTable> build_edge_table(const Mesh& mesh, bool check_fans, bool borrow) {
@@ -90,65 +139,64 @@ Result<EdgeTable> build_edge_table(const Mesh& mesh, bool check_fans, bool borro
   // The input face of a real half-edge, for messages.
   auto input_of = [&](uint32_t h) { return t.input_face(t.face(HalfEdgeId(h))); };
 
-  // Outgoing half-edges of every vertex, grouped by start vertex, each with its end vertex next
-  // to it: a twin search then reads one contiguous bucket instead of chasing E for every entry
-  // (on shuffled input those were cache misses, 4x slower).
   const uint32_t nh = t.nreal_;
   const uint32_t* E = t.real_E_;
-  std::vector<uint32_t> out_start(nv + 1, 0);
-  struct Out {
-    uint32_t end, half_edge;
-  };
-  std::vector<Out> out(nh);
-  for (uint32_t h = 0; h < nh; ++h) ++out_start[E[h] + 1];
-  for (size_t v = 0; v < nv; ++v) out_start[v + 1] += out_start[v];
   auto end_of = [&](uint32_t h) { return E[t.next(HalfEdgeId(h)).v]; };  // real half-edges
-  {
-    std::vector<uint32_t> fill(out_start.begin(), out_start.end() - 1);
-    for (uint32_t h = 0; h < nh; ++h) out[fill[E[h]]++] = {end_of(h), h};
-  }
-  // Each bucket sorted by end vertex: the searches below are O(log valence), so a vertex of a
-  // hundred thousand faces (a fan) costs no more per edge than any other.
-  const auto by_end = [](const Out& a, const Out& b) { return a.end < b.end || (a.end == b.end && a.half_edge < b.half_edge); };
-  for (size_t v = 0; v < nv; ++v)
-    if (out_start[v + 1] - out_start[v] > 1) std::sort(out.begin() + out_start[v], out.begin() + out_start[v + 1], by_end);
-  // The run of half-edges from u to w in u's bucket.
-  const auto run = [&](uint32_t u, uint32_t w) {
-    const auto first = out.begin() + out_start[u], last = out.begin() + out_start[u + 1];
-    return std::equal_range(first, last, Out{w, 0}, [](const Out& a, const Out& b) { return a.end < b.end; });
-  };
-
-  t.O_.assign(nh, kNone);
-  for (uint32_t h = 0; h < nh; ++h) {
-    // Paired already from its twin's side, whose counts were the mirror image of ours.
-    if (t.O_[h] != kNone) continue;
-    const uint32_t u = E[h], v = end_of(h);
-    const auto forward = run(u, v), backward = run(v, u);
-    const uint32_t same = uint32_t(forward.second - forward.first), opposite = uint32_t(backward.second - backward.first);
-    const uint32_t twin = opposite ? (backward.second - 1)->half_edge : kNone;
-    if (same + opposite > 2)
-      return face_error(Error::kNonManifoldEdge, input_of(h),
-                        "edge (" + vtx(u) + ", " + vtx(v) + ") of face " + fc(input_of(h)) + " has " +
-                            std::to_string(same + opposite) +
-                            " faces; the codec needs at most two per edge (non-manifold edge)");
-    if (same > 1) {
-      // Name both faces; point at the later one (it conflicts with what came before).
-      uint32_t other = h;
-      for (auto k = forward.first; k != forward.second; ++k)
-        if (k->half_edge != h) other = k->half_edge;
-      const uint32_t a = std::min(input_of(h), input_of(other)), b = std::max(input_of(h), input_of(other));
-      return face_error(Error::kInconsistentOrientation, b,
-                        "edge (" + vtx(u) + ", " + vtx(v) + ") is traversed in the same direction "
-                            "by faces " + fc(a) + " and " + fc(b) +
-                            " (inconsistent orientation); re-orient the faces consistently");
+  if (!pair_in_lower_buckets(E, nh, nv, end_of, t.O_)) {
+    // Not a manifold pairing: the exact search, which names the first offending half-edge.
+    // Outgoing half-edges of every vertex, grouped by start vertex, each with its end vertex next
+    // to it: a twin search then reads one contiguous bucket instead of chasing E for every entry
+    // (on shuffled input those were cache misses, 4x slower).
+    std::vector<uint32_t> out_start(nv + 1, 0);
+    struct Out {
+      uint32_t end, half_edge;
+    };
+    std::vector<Out> out(nh);
+    for (uint32_t h = 0; h < nh; ++h) ++out_start[E[h] + 1];
+    for (size_t v = 0; v < nv; ++v) out_start[v + 1] += out_start[v];
+    {
+      std::vector<uint32_t> fill(out_start.begin(), out_start.end() - 1);
+      for (uint32_t h = 0; h < nh; ++h) out[fill[E[h]]++] = {end_of(h), h};
     }
-    t.O_[h] = twin;
-    if (twin != kNone) t.O_[twin] = h;
-  }
+    // Each bucket sorted by end vertex: the searches below are O(log valence), so a vertex of a
+    // hundred thousand faces (a fan) costs no more per edge than any other.
+    const auto by_end = [](const Out& a, const Out& b) { return a.end < b.end || (a.end == b.end && a.half_edge < b.half_edge); };
+    for (size_t v = 0; v < nv; ++v)
+      if (out_start[v + 1] - out_start[v] > 1) std::sort(out.begin() + out_start[v], out.begin() + out_start[v + 1], by_end);
+    // The run of half-edges from u to w in u's bucket.
+    const auto run = [&](uint32_t u, uint32_t w) {
+      const auto first = out.begin() + out_start[u], last = out.begin() + out_start[u + 1];
+      return std::equal_range(first, last, Out{w, 0}, [](const Out& a, const Out& b) { return a.end < b.end; });
+    };
 
-  // The buckets are done with: free them before the border pass (they are the build's peak).
-  std::vector<Out>().swap(out);
-  std::vector<uint32_t>().swap(out_start);
+    t.O_.assign(nh, kNone);
+    for (uint32_t h = 0; h < nh; ++h) {
+      // Paired already from its twin's side, whose counts were the mirror image of ours.
+      if (t.O_[h] != kNone) continue;
+      const uint32_t u = E[h], v = end_of(h);
+      const auto forward = run(u, v), backward = run(v, u);
+      const uint32_t same = uint32_t(forward.second - forward.first), opposite = uint32_t(backward.second - backward.first);
+      const uint32_t twin = opposite ? (backward.second - 1)->half_edge : kNone;
+      if (same + opposite > 2)
+        return face_error(Error::kNonManifoldEdge, input_of(h),
+                          "edge (" + vtx(u) + ", " + vtx(v) + ") of face " + fc(input_of(h)) + " has " +
+                              std::to_string(same + opposite) +
+                              " faces; the codec needs at most two per edge (non-manifold edge)");
+      if (same > 1) {
+        // Name both faces; point at the later one (it conflicts with what came before).
+        uint32_t other = h;
+        for (auto k = forward.first; k != forward.second; ++k)
+          if (k->half_edge != h) other = k->half_edge;
+        const uint32_t a = std::min(input_of(h), input_of(other)), b = std::max(input_of(h), input_of(other));
+        return face_error(Error::kInconsistentOrientation, b,
+                          "edge (" + vtx(u) + ", " + vtx(v) + ") is traversed in the same direction "
+                              "by faces " + fc(a) + " and " + fc(b) +
+                              " (inconsistent orientation); re-orient the faces consistently");
+      }
+      t.O_[h] = twin;
+      if (twin != kNone) t.O_[twin] = h;
+    }
+  }  // the buckets are freed here, before the border pass (they are the build's peak)
 
   // Border loops -> virtual hole faces. Each border half-edge u->v contributes hole half-edge
   // v->u; the next border half-edge of the loop is the one ending at u.

@@ -66,7 +66,7 @@ struct DecodeIo {
     meter.add_uniform(n);
     return n <= 1 ? 0 : rc.decode_uniform(n);
   }
-  uint32_t raw(int n, uint32_t) {
+  [[gnu::always_inline]] uint32_t raw(int n, uint32_t) {
     if (meter.cost) meter.cost[meter.kind] += n;
     return bypass ? bypass->get(n) : rc.decode_direct(n);
   }

@@ -85,7 +85,7 @@ struct PivotResidualModels {
 // refine bit, from the bypass stream (Io::raw with a bypass attached), in one field when they
 // fit. Shared by format 7's adaptive classes and format 8's tables.
 template <class Io>
-void code_sign_and_low_bits(Io& io, int k, int refine, uint64_t mag, int64_t& e) {
+[[gnu::always_inline]] inline void code_sign_and_low_bits(Io& io, int k, int refine, uint64_t mag, int64_t& e) {
   uint64_t v = uint64_t{1} << (k - 1);
   if (k >= 2) v |= uint64_t(refine) << (k - 2);
   const int rest = k >= 2 ? k - 2 : 0;
