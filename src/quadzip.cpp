@@ -449,10 +449,13 @@ Result<std::vector<uint8_t>> encode_polygon(const Mesh& mesh, const EncodeOption
     for (uint32_t i = 0; i < free.size(); ++i) any_free |= (free[i] = order.vertex_order[i] >= free_from) != 0;
     // Quantized, the positions are not needed afterwards (attributes are predicted from the
     // decoded ones, below): the last coding turns them into grid values in place.
-    // Static residual tables where their bytes are negligible (format 8): docs/ALGORITHM.md 18.
+    // Static residual tables where their bytes are negligible and their fixed frequencies fit
+    // (format 8): docs/ALGORITHM.md 18.
     constexpr uint32_t kTablesFrom = 65536;
-    const bool tables = format >= 8 && (options.residual_coding == ResidualCoding::kTables ||
-                                         (options.residual_coding == ResidualCoding::kAuto && nv >= kTablesFrom));
+    geom::TableUse tables = geom::TableUse::kNo;
+    if (format >= 8 && options.residual_coding == ResidualCoding::kTables) tables = geom::TableUse::kYes;
+    if (format >= 8 && options.residual_coding == ResidualCoding::kAuto && nv >= kTablesFrom)
+      tables = geom::TableUse::kUnlessLarger;
     std::vector<uint8_t> g = any_free ? geom::encode_geometry(positions, topo, options.quantization_bits, &choice, {}, format, tables)
                                       : geom::encode_geometry_in_place(positions, topo, options.quantization_bits, &choice, {}, format, tables);
     if (any_free) {

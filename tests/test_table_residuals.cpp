@@ -235,6 +235,33 @@ TEST(TableResiduals, AutoTakesTablesFrom65536Vertices) {
   EXPECT_FALSE(inspect(e7.value()).value().residual_tables);
 }
 
+// Auto takes tables only where they cost at most 1 % of the section more than the adaptive
+// models: not on a regular subdivision surface (long runs of exactly predicted vertices, which
+// adaptive models follow and fixed frequencies do not: 40 % larger), but on a jittered torus.
+TEST(TableResiduals, AutoKeepsAdaptiveModelsWhereTablesCostMore) {
+  auto obj = io::read_obj(QZ_CORPUS_DIR "/osd_hbr_catmark_edgecorner_level4.obj");
+  ASSERT_TRUE(obj.ok()) << "corpus not found at " QZ_CORPUS_DIR;
+  auto regular = quadify(obj.value().mesh);
+  ASSERT_TRUE(regular.ok());
+  ASSERT_GE(regular.value().vertex_count(), 65536u);
+  std::mt19937 rng(86);
+  Mesh jittered = qt::relabel(rng, qt::torus_grid(260, 260));
+  for (float& x : jittered.positions) x += float(rng() % 1000) * 1e-4f;
+  struct Case { const char* what; const Mesh& m; bool tables; };
+  for (const Case& c : {Case{"regular subdivision", regular.value(), false}, Case{"jittered torus", jittered, true}})
+    for (uint32_t bits : {0u, 14u}) {
+      SCOPED_TRACE(std::string(c.what) + ", bits " + std::to_string(bits));
+      const Coded a = encode_with(c.m, bits, ResidualCoding::kAuto);
+      const Coded t = encode_with(c.m, bits, ResidualCoding::kTables);
+      const Coded m = encode_with(c.m, bits, ResidualCoding::kAdaptive);
+      EXPECT_EQ(inspect(a.bytes).value().residual_tables, c.tables);
+      EXPECT_EQ(a.bytes, c.tables ? t.bytes : m.bytes);
+      const double section = double(m.report.bytes_geometry), extra = double(t.report.bytes_geometry) - section;
+      if (c.tables) EXPECT_LE(extra, 0.01 * section + 64);
+      else EXPECT_GT(extra, 0.01 * section);
+    }
+}
+
 namespace {
 
 // Where the parts of a format 8 quantized geometry section (no mirror field) lie.

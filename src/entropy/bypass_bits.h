@@ -29,6 +29,7 @@ class BitWriter {
     return std::move(out_);
   }
   static uint32_t mask(int n) { return n >= 32 ? 0xffffffffu : (1u << n) - 1; }
+  size_t bytes() const { return out_.size(); }  // written so far
 
  private:
   std::vector<uint8_t> out_;

@@ -60,7 +60,7 @@ struct ModeModels {
     else if (pivot) pivot_residual = std::make_unique<PivotResidualModels>();
     else residual = std::make_unique<ResidualModels>();
   }
-  bool pivot;  // format 7: pivot-binarised classes (the bypass is on the Io)
+  bool pivot;  // format 7 on: pivot-binarised classes (the bypass is on the Io)
   std::unique_ptr<ResidualModels> residual;
   std::unique_ptr<PivotResidualModels> pivot_residual;
   std::unique_ptr<TableResiduals> tables;
@@ -290,27 +290,34 @@ void put_mirror(core::ByteWriter& out, Mirror m) {
 // v: int32 for quantized grids (or float: their int32 bits in a float array, IntsInFloats),
 // int64 for decimal ones.
 template <class Header, class E>
-std::vector<uint8_t> encode_integers(uint32_t major, bool tables, Header header, Topology& t, std::vector<E>& v,
+std::vector<uint8_t> encode_integers(uint32_t major, TableUse tables, Header header, Topology& t, std::vector<E>& v,
                                      bool decimal, uint32_t d, std::span<const float> p, int64_t lo, int64_t hi,
                                      std::span<const uint8_t> free) {
   const Mirror mirror = major >= 6 ? find_mirror(IntStoreOf<E>(v)) : Mirror{};
   std::vector<uint8_t> best;
   for (const Mirror m : {Mirror{}, mirror}) {
     if (!best.empty() && m.axis < 0) break;
-    auto models = std::make_unique<ModeModels>(major, tables);
-    const std::span<const float> raw = p;  // read only (a free vertex's values are local)
-    // Encoding changes the values only of free vertices (to their predictions): without any,
-    // the pass codes v itself instead of a copy (a second array less at the peak).
-    std::vector<E> copy;
-    if (!free.empty()) copy = v;
-    IntStoreOf<E> store(free.empty() ? v : copy);
-    core::ByteWriter out;
-    header(out);
-    if (major >= 6) put_mirror(out, m);
-    Coder coder(major);
     if (m.axis >= 0) t.complete_all_lists();  // mirror candidates read any vertex's neighbours
-    code_integers(coder.io, *models, t, store, decimal, d, raw, lo, hi, free, m);
-    coder.put(out, *models);
+    auto pass = [&](bool with_tables) {
+      auto models = std::make_unique<ModeModels>(major, with_tables);
+      const std::span<const float> raw = p;  // read only (a free vertex's values are local)
+      // Encoding changes the values only of free vertices (to their predictions): without any,
+      // the pass codes v itself instead of a copy (a second array less at the peak).
+      std::vector<E> copy;
+      if (!free.empty()) copy = v;
+      IntStoreOf<E> store(free.empty() ? v : copy);
+      core::ByteWriter out;
+      header(out);
+      if (major >= 6) put_mirror(out, m);
+      Coder coder(major);
+      code_integers(coder.io, *models, t, store, decimal, d, raw, lo, hi, free, m);
+      const bool again =
+          tables == TableUse::kUnlessLarger && with_tables && !models->tables->near_adaptive(coder.bits.bytes() + out.size());
+      if (!again) coder.put(out, *models);
+      return std::pair(std::move(out), again);
+    };
+    auto [out, again] = pass(tables != TableUse::kNo);
+    if (again) out = pass(false).first;
     // Copies cost decode time (a hash probe or two per vertex): kept only when 1 % smaller.
     if (best.empty() || 100 * out.size() < 99 * best.size()) best = std::move(out.buffer());
   }
@@ -321,7 +328,7 @@ std::vector<uint8_t> encode_integers(uint32_t major, bool tables, Header header,
 // for q = p itself: each position becomes its grid value in place).
 template <class E>
 std::vector<uint8_t> encode_quantized(std::span<const float> p, std::vector<E>& q, Topology& t, uint32_t bits,
-                                      GeometryChoice* choice, std::span<const uint8_t> free, uint32_t major, bool tables) {
+                                      GeometryChoice* choice, std::span<const uint8_t> free, uint32_t major, TableUse tables) {
   const Box b = bounding_box(p);
   const double step = quant_step(b, bits);
   const int64_t top = int64_t((uint64_t{1} << bits) - 1);
@@ -344,13 +351,13 @@ std::vector<uint8_t> encode_quantized(std::span<const float> p, std::vector<E>& 
 }  // namespace
 
 std::vector<uint8_t> encode_geometry_in_place(std::vector<float>& positions, Topology& t, uint32_t bits,
-                                              GeometryChoice* choice, std::span<const uint8_t> free, uint32_t major, bool tables) {
+                                              GeometryChoice* choice, std::span<const uint8_t> free, uint32_t major, TableUse tables) {
   if (bits == 0) return encode_geometry(positions, t, bits, choice, free, major, tables);
   return encode_quantized(positions, positions, t, bits, choice, free, major, tables);
 }
 
 std::vector<uint8_t> encode_geometry(std::span<const float> p, Topology& t, uint32_t bits,
-                                     GeometryChoice* choice, std::span<const uint8_t> free, uint32_t major, bool tables) {
+                                     GeometryChoice* choice, std::span<const uint8_t> free, uint32_t major, TableUse tables) {
   const size_t n = p.size();
   if (bits > 0) {
     std::vector<int32_t> q(n);  // at most 30 bits
@@ -362,15 +369,17 @@ std::vector<uint8_t> encode_geometry(std::span<const float> p, Topology& t, uint
   std::vector<uint8_t> best;
   GeometryChoice best_choice{Mode::kRaw, 0, 0, 0};
   auto better = [&](size_t size) { return size < (best.empty() ? raw_size : best.size()); };
-  {
+  for (bool with_tables : {tables != TableUse::kNo, false}) {
     std::vector<float> copy(p.begin(), p.end());
-    auto models = std::make_unique<ModeModels>(major, tables);
+    auto models = std::make_unique<ModeModels>(major, with_tables);
     core::ByteWriter out;
     out.u8(uint8_t(Mode::kFloat));
     Coder coder(major);
     code_floats(coder.io, *models, t, copy, free);
+    if (tables == TableUse::kUnlessLarger && with_tables && !models->tables->near_adaptive(coder.bits.bytes())) continue;
     coder.put(out, *models);
     if (better(out.size())) best = std::move(out.buffer()), best_choice = {Mode::kFloat, 0, 0, 0};
+    break;
   }
   uint32_t d;
   if (find_decimals(p, d)) {

@@ -1,6 +1,9 @@
 #include "geometry/table_residuals.h"
 
+#include <algorithm>
 #include <bit>
+#include <cmath>
+#include <memory>
 
 #include "core/status.h"
 #include "entropy/coder_io.h"
@@ -28,6 +31,8 @@ struct TableModels {
   entropy::AdaptiveGamma freq[entropy::kRansTableBits + 2];
 };
 
+constexpr double kRansBits = entropy::kRansTableBits;
+
 template <class Io>
 uint32_t code_frequency(Io& io, TableModels& m, uint32_t before, uint32_t f) {
   return entropy::code_gamma(io, m.freq[std::bit_width(before)], f);
@@ -35,13 +40,23 @@ uint32_t code_frequency(Io& io, TableModels& m, uint32_t before, uint32_t f) {
 
 }  // namespace
 
-void TableResiduals::write(core::ByteWriter& out) const {
+namespace {
+
+// What write() puts down, before the stream.
+struct BuiltTables {
+  std::vector<std::vector<uint16_t>> freq, start;  // per context (empty: unused)
+  std::vector<uint8_t> bytes;                       // range-coded
+  double stream_bits = 0;                           // the symbols' cost under the tables
+};
+
+BuiltTables build_tables(std::span<const uint8_t> symbols) {
   std::vector<std::array<uint64_t, kTableSymbols>> counts(kTableContexts);
   for (auto& c : counts) c.fill(0);
   for (size_t i = 0; i < symbols.size(); ++i) ++counts[context_at(symbols, i)][symbols[i]];
-  // The tables, range-coded: per context its symbol count (0: unused) and every frequency but
-  // the last, which is what the others leave of 4096.
-  std::vector<std::vector<uint16_t>> freq(kTableContexts), start(kTableContexts);
+  // Per context its symbol count (0: unused) and every frequency but the last, which is what
+  // the others leave of 4096.
+  BuiltTables b;
+  b.freq.resize(kTableContexts), b.start.resize(kTableContexts);
   entropy::EncodeIo io;
   TableModels models;
   for (int ctx = 0; ctx < kTableContexts; ++ctx) {
@@ -49,23 +64,73 @@ void TableResiduals::write(core::ByteWriter& out) const {
     while (used > 0 && counts[ctx][used - 1] == 0) --used;
     entropy::code_gamma(io, models.used, uint32_t(used));
     if (!used) continue;
-    freq[ctx] = entropy::normalize_counts(std::span(counts[ctx]).first(size_t(used)));
-    start[ctx] = entropy::starts_of(freq[ctx]);
-    for (int s = 0; s + 1 < used; ++s) code_frequency(io, models, s ? freq[ctx][s - 1] : 0, freq[ctx][s]);
+    std::vector<uint16_t>& f = b.freq[ctx];
+    f = entropy::normalize_counts(std::span(counts[ctx]).first(size_t(used)));
+    b.start[ctx] = entropy::starts_of(f);
+    for (int s = 0; s + 1 < used; ++s) code_frequency(io, models, s ? f[s - 1] : 0, f[s]);
+    for (int s = 0; s < used; ++s)
+      if (counts[ctx][s]) b.stream_bits += double(counts[ctx][s]) * (kRansBits - std::log2(double(f[s])));
   }
-  const std::vector<uint8_t> table_bytes = io.rc.finish();
-  out.varint(table_bytes.size());
-  out.bytes(table_bytes);
+  b.bytes = io.rc.finish();
+  return b;
+}
+
+// -log2 P(1) by P(1) in 1/4096 (the models' 16-bit probabilities, rounded), for estimates.
+const std::array<float, 4097>& one_cost() {
+  static const std::array<float, 4097> table = [] {
+    std::array<float, 4097> t{};
+    for (int i = 0; i <= 4096; ++i) t[size_t(i)] = float(-std::log2(std::clamp(i, 1, 4095) / 4096.0));
+    return t;
+  }();
+  return table;
+}
+
+// Format 7's adaptive models run over the symbols, counting bits instead of coding them.
+struct CostIo {
+  static constexpr bool kEncoding = true;
+  const std::array<float, 4097>& cost = one_cost();
+  double bits = 0;
+  bool bit(entropy::AdaptiveBit& m, bool v) {
+    const uint32_t p1 = (m.p() + 8) >> 4;
+    bits += cost[v ? p1 : 4096 - p1];
+    m.update(v);
+    return v;
+  }
+  uint32_t raw(int, uint32_t v) { return v; }  // the bypass bits: the same either way
+};
+
+}  // namespace
+
+void TableResiduals::write(core::ByteWriter& out) const {
+  const BuiltTables b = build_tables(symbols);
+  out.varint(b.bytes.size());
+  out.bytes(b.bytes);
   // Last symbol first: the decoder reads them first to last.
   entropy::RansWriter w;
   uint32_t x[2] = {entropy::kRansLow, entropy::kRansLow};
   for (size_t i = symbols.size(); i-- > 0;) {
     const int ctx = context_at(symbols, i), s = symbols[i];
-    w.put(x[i & 1], start[ctx][s], freq[ctx][s]);
+    w.put(x[i & 1], b.start[ctx][s], b.freq[ctx][s]);
   }
   const std::vector<uint8_t> stream = w.finish(x[0], x[1]);
   out.varint(stream.size());
   out.bytes(stream);
+}
+
+bool TableResiduals::near_adaptive(size_t other_bytes) const {
+  const BuiltTables b = build_tables(symbols);
+  const double table_cost = double(b.bytes.size()) + b.stream_bits / 8 + 8;
+  auto models = std::make_unique<PivotResidualModels>();
+  CostIo io;
+  int pivot[3] = {0, 0, 0};
+  for (size_t i = 0; i < symbols.size(); ++i) {
+    const int c = int(i % 3), k = symbol_class(symbols[i]);
+    // Any value of this class and refine bit: the models see only those.
+    int64_t e = k == 0 ? 0 : int64_t((uint64_t{1} << (k - 1)) | (k >= 2 ? uint64_t(symbols[i] & 1) << (k - 2) : 0));
+    pivot[c] = code_pivot_value(io, *models, c, c == 0 ? pivot[0] : pivot[c - 1], e);
+  }
+  const double adaptive = io.bits / 8;
+  return table_cost <= adaptive + 0.01 * (adaptive + double(other_bytes)) + 64;
 }
 
 std::optional<Status> TableResiduals::read(core::ByteReader& in) {

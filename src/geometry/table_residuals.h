@@ -39,9 +39,13 @@ struct TableResiduals {
 
   // Encoder.
   std::vector<uint8_t> symbols;
-  // Tables (frequencies per context, a varint count of symbols each, 0 for an unused context),
-  // then a varint length and the rANS stream.
+  // The tables (range-coded), then a varint length and the rANS stream.
   void write(core::ByteWriter& out) const;
+  // Whether tables and stream cost at most 1 % of the section (plus 64 bytes) more than format
+  // 7's adaptive models would for the same classes and refine bits (estimated by running the
+  // models over the symbols, to within a few bytes). other_bytes: the rest of the section
+  // (bypass bits, range-coded escapes and copies), the same either way.
+  bool near_adaptive(size_t other_bytes) const;
 
   // Decoder: one table per used context.
   struct Table {
