@@ -267,7 +267,7 @@ Result<std::vector<uint8_t>> encode_polygon(const Mesh& mesh, const EncodeOption
                                             EncodeReport* report, std::string fallback,
                                             uint32_t free_from = 0xffffffffu);
 
-// Messy input (format 6 or 7 with a repair section, or 5): the manifold pieces coded as usual, then the edits that
+// Messy input (format 6 to 8 with a repair section, or 5): the manifold pieces coded as usual, then the edits that
 // restore the input, then attributes and metadata on the restored mesh.
 Result<std::vector<uint8_t>> encode_repaired(const Mesh& mesh, const EncodeOptions& options, EncodeReport* report,
                                              const Status& why) {

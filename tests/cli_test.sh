@@ -133,7 +133,9 @@ check "compress --format 7 still written" bash -c "'$QZ' -q compress --format 7 
 # Format 8's residual tables: asked for on a small mesh (auto takes them from 65,536 vertices), named by info, exact.
 check "--residuals tables" bash -c "'$QZ' -q compress -f --residuals tables '$W/holes.obj' -o '$W/rt.qz' && '$QZ' info '$W/rt.qz' | grep -q 'residual tables' && '$QZ' info --json '$W/rt.qz' | grep -q '\"residuals\": \"tables\"' && '$QZ' -q decompress -f '$W/rt.qz' -o '$W/rt.obj' && python3 '$TOOLS/mesh_compare.py' '$W/holes.obj' '$W/rt.obj' --all-vertices && '$QZ' -q verify --residuals tables -q 11 '$W/holes.obj'"
 check "--residuals auto is adaptive on a small mesh" bash -c "'$QZ' -q compress -f '$W/holes.obj' -o '$W/ra.qz' && '$QZ' info --json '$W/ra.qz' | grep -q '\"residuals\": \"adaptive\"'"
-check "--residuals names the choices" expect_exit 2 "--residuals" "$QZ" compress --residuals fast "$W/torus.obj" -o "$W/rf.qz"
+check "--residuals names the choices" expect_exit 2 "--residuals: fast not in \\{adaptive,auto,tables\\}" "$QZ" compress --residuals fast "$W/torus.obj" -o "$W/rf.qz"
+check "--method names the choices" expect_exit 2 "--method: flat not in \\{delaunay2d,polygon\\}" "$QZ" compress --method flat "$W/torus.obj" -o "$W/mf.qz"
+check "--residuals and --method ignore case" bash -c "'$QZ' -q compress -f --residuals Tables --method POLYGON '$W/holes.obj' -o '$W/rc.qz' && '$QZ' info '$W/rc.qz' | grep -q 'residual tables'"
 check "compress --format 6 still written" bash -c "'$QZ' -q compress --format 6 -q 12 '$W/torus.obj' -o '$W/t6.qz' && '$QZ' info --json '$W/t6.qz' | grep -q '\"format_version\": \"6.0\"' && '$QZ' -q decompress '$W/t6.qz' -o '$W/t6.obj' && '$QZ' -q verify --format 6 '$W/torus.obj'"
 check "--format 5 is not asked for" expect_exit 2 "--format: 5 not in" "$QZ" compress --format 5 "$W/torus.obj" -o "$W/t5.qz"
 check "verify --format 1" "$QZ" -q verify --format 1 "$W/holes.obj"

@@ -116,10 +116,11 @@ inline constexpr uint32_t kNoAttribute = 0xffffffffu;
 // (thesis chapter 5): x and y on an integer grid, z carried along; see docs/ALGORITHM.md.
 enum class Method : uint8_t { kPolygon = 0, kDelaunay2D = 1 };
 
-// How format 8 codes position residuals: static tables written with the file (fast to decode,
-// a little larger on small meshes) or format 7's adaptive models.
+// How format 8 codes position residuals: static tables written with the file (positions decode
+// about twice as fast; a few hundred bytes of tables, and no adaptation) or format 7's
+// adaptive models.
 enum class ResidualCoding : uint8_t {
-  kAuto,      // tables from 65,536 vertices up, adaptive below
+  kAuto,      // tables from 65,536 vertices up where they cost at most 1 % more; else adaptive
   kAdaptive,  // adaptive models (the smallest files; format 7's decoding speed)
   kTables,    // static tables
 };
@@ -139,7 +140,7 @@ struct EncodeOptions {
   // handle records, lazy Wrap&Zip decoding, raw positions).
   uint32_t format = 8;
   ResidualCoding residual_coding = ResidualCoding::kAuto;  // format 8
-  // 0 (default): lossless positions, bit for bit. 1..30 (formats 3, 6 and 7): uniform quantization
+  // 0 (default): lossless positions, bit for bit. 1..30 (formats 3, 6 to 8): uniform quantization
   // on the bounding box with this many bits on its largest side; the error of every
   // coordinate is at most half a step, plus the rounding to float32 (EncodeReport::max_error).
   uint32_t quantization_bits = 0;
@@ -181,7 +182,7 @@ struct EncodeReport {
   std::string fallback_reason;   // why the format or method asked for was not possible
   uint64_t flips = 0;            // format 4: Lawson flips coded
   uint32_t rounds = 0;           // format 4: flip rounds
-  bool repaired = false;          // messy input coded as manifold pieces + edits (format 5, or 6 and 7)
+  bool repaired = false;          // messy input coded as manifold pieces + edits (format 5, or 6 to 8)
   // Repaired messy input: vertex copies merged back, faces turned back, faces
   // stored as they are (a vertex twice, under three corners), faces cut loose entirely; and
   // the first problem the cuts solved, as the strict codec would have named it.
@@ -226,7 +227,7 @@ struct StreamInfo {
   uint64_t texcoords = 0, normals = 0;  // attribute table sizes
   size_t bytes_metadata = 0;      // OBJ metadata (minor version 3), counted in bytes_container
   uint64_t face_tags = 0, material_libraries = 0;
-  bool repaired = false;          // format 5, or 6 or 7 with a repair section
+  bool repaired = false;          // format 5, or 6 to 8 with a repair section
   uint64_t repair_merges = 0, repair_flips = 0, repair_stored_faces = 0;  // if repaired
   size_t bytes_colors = 0;        // vertex colours (minor version 4), counted in bytes_container
   bool colors = false;

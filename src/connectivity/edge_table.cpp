@@ -51,21 +51,20 @@ bool pair_in_lower_buckets(const uint32_t* E, uint32_t nh, size_t nv, EndOf&& en
   O.assign(nh, kNone);
   const auto by_hi = [](const Entry& a, const Entry& b) { return a.hi < b.hi; };
   for (size_t v = 0; v < nv; ++v) {
-    Entry* first = bucket.data() + start[v];
-    Entry* last = bucket.data() + start[v + 1];
+    const uint32_t first = start[v], last = start[v + 1];  // indices: a bucket may be empty
     if (last - first > 16) {
-      std::sort(first, last, by_hi);
+      std::sort(bucket.begin() + first, bucket.begin() + last, by_hi);
     } else {
-      for (Entry* i = first + 1; i < last; ++i)  // insertion sort: a few entries
-        for (Entry* j = i; j > first && j->hi < (j - 1)->hi; --j) std::swap(*j, *(j - 1));
+      for (uint32_t i = first + 1; i < last; ++i)  // insertion sort: a few entries
+        for (uint32_t j = i; j > first && bucket[j].hi < bucket[j - 1].hi; --j) std::swap(bucket[j], bucket[j - 1]);
     }
-    for (Entry* i = first; i < last;) {
-      Entry* j = i + 1;
-      while (j < last && j->hi == i->hi) ++j;
+    for (uint32_t i = first; i < last;) {
+      uint32_t j = i + 1;
+      while (j < last && bucket[j].hi == bucket[i].hi) ++j;
       if (j - i > 2) return false;
       if (j - i == 2) {
-        if ((i->half ^ (i + 1)->half) < kBackward) return false;  // both the same way
-        const uint32_t a = i->half & ~kBackward, b = (i + 1)->half & ~kBackward;
+        if ((bucket[i].half ^ bucket[i + 1].half) < kBackward) return false;  // both the same way
+        const uint32_t a = bucket[i].half & ~kBackward, b = bucket[i + 1].half & ~kBackward;
         O[a] = b, O[b] = a;
       }
       i = j;

@@ -2,6 +2,7 @@
 // Errors are one line `quadzip: error: ...` on stderr and exit code 1 (2 for usage errors).
 #include <CLI/CLI.hpp>
 #include <algorithm>
+#include <cctype>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -510,13 +511,16 @@ int main(int argc, char** argv) {
                 "(builds before format 6); 2: raw float32 positions; "
                 "1: the thesis's stream (4-bit opcodes, handle records, Wrap&Zip)")
       ->check(CLI::IsMember({1, 2, 3, 6, 7, 8}));
+  // Enum options are read as names and mapped after parsing: CLI11 would print these one-byte
+  // enums' values as characters (a NUL cut its messages short).
+  std::string residual_name = "auto", method_name = "polygon";
   const std::map<std::string, ResidualCoding> residual_codings{
       {"auto", ResidualCoding::kAuto}, {"adaptive", ResidualCoding::kAdaptive}, {"tables", ResidualCoding::kTables}};
-  c->add_option("--residuals", opt.residual_coding,
+  c->add_option("--residuals", residual_name,
                 "how format 8 codes position residuals: auto (default): static tables from 65,536 vertices "
-                "up, adaptive models below; tables: always (positions decode about twice as fast, a few "
-                "hundred bytes of tables); adaptive: never (the smallest files)")
-      ->transform(CLI::CheckedTransformer(residual_codings, CLI::ignore_case));
+                "up where they cost at most 1 % more, adaptive models otherwise; tables: always (positions "
+                "decode about twice as fast, a few hundred bytes of tables); adaptive: never (the smallest files)")
+      ->check(CLI::IsMember(residual_codings, CLI::ignore_case));
   unsigned threads = 0;
   c->add_option("input", in, "input OBJ or PLY (a quad-dominant polygon mesh), or a folder: every .obj and .ply "
                              "below it, in parallel, with a summary table")
@@ -543,10 +547,10 @@ int main(int argc, char** argv) {
               "refuse messy input (non-manifold edges or vertices, inconsistent orientation, faces repeating a "
               "vertex) naming the first offending element, instead of coding it exactly as manifold pieces (a repair section)");
   const std::map<std::string, Method> methods{{"polygon", Method::kPolygon}, {"delaunay2d", Method::kDelaunay2D}};
-  c->add_option("--method", opt.method,
+  c->add_option("--method", method_name,
                 "polygon (default): any quad-dominant polygon mesh; delaunay2d: a planar or 2.5D "
                 "(terrain) triangle mesh by constrained-Delaunay flips (see below)")
-      ->transform(CLI::CheckedTransformer(methods, CLI::ignore_case));
+      ->check(CLI::IsMember(methods, CLI::ignore_case));
   auto* d = app.add_subcommand("decompress", ".qz -> OBJ");
   d->add_option("input", in, "input .qz, or a folder: every .qz below it, in parallel")->required()->check(CLI::ExistingPath);
   d->add_option("-o,--output", out, "output OBJ, or binary PLY if it ends in .ply (default: input with .obj); for a "
@@ -557,13 +561,12 @@ int main(int argc, char** argv) {
   auto* v = app.add_subcommand("verify", "compress and decompress in memory; exit 0 only if identical");
   v->add_option("input", in, "input OBJ")->required()->check(CLI::ExistingFile);
   v->add_option("--format", opt.format, "format to round-trip through (1, 2, 3, 6, 7 or 8)")->check(CLI::IsMember({1, 2, 3, 6, 7, 8}));
-  v->add_option("--residuals", opt.residual_coding, "as for compress")
-      ->transform(CLI::CheckedTransformer(residual_codings, CLI::ignore_case));
+  v->add_option("--residuals", residual_name, "as for compress")->check(CLI::IsMember(residual_codings, CLI::ignore_case));
   v->add_flag("--strict", strict, "as for compress");
   v->add_option("--quantize-uv", opt.texcoord_bits, "as for compress")->check(CLI::Range(1, 30));
   v->add_option("--quantize-normal", opt.normal_bits, "as for compress")->check(CLI::Range(1, 30));
-  v->add_option("--method", opt.method, "polygon (default) or delaunay2d, as for compress")
-      ->transform(CLI::CheckedTransformer(methods, CLI::ignore_case));
+  v->add_option("--method", method_name, "polygon (default) or delaunay2d, as for compress")
+      ->check(CLI::IsMember(methods, CLI::ignore_case));
   v->add_option("-q,--quantize", opt.quantization_bits,
                 "round-trip with positions quantized to BITS; prints the largest error measured")
       ->check(CLI::Range(1, 30));
@@ -590,6 +593,12 @@ int main(int argc, char** argv) {
     return 2;
   }
   opt.repair = !strict;
+  auto lower = [](std::string x) {
+    for (char& ch : x) ch = char(std::tolower(static_cast<unsigned char>(ch)));
+    return x;
+  };
+  opt.residual_coding = residual_codings.at(lower(residual_name));
+  opt.method = methods.at(lower(method_name));
   try {
     if (*c) return cmd_compress(in, out, force, opt, threads);
     if (*d) return cmd_decompress(in, out, force, threads);
