@@ -290,14 +290,16 @@ TableLayout layout_of(std::span<const uint8_t> g) {
   return l;
 }
 
-// Tables coded as FORMAT.md 6.6 says: per context (72) a gamma symbol count and gamma
-// frequencies (all but the last), by the models of the spec; `tables` lists the contexts' wants.
+// Tables coded as FORMAT.md 6.6 says: per context (360) a gamma symbol count and gamma
+// frequencies (all but the last; none for a shared table, 125 entries here), by the models of
+// the spec; `tables` lists the contexts' frequencies.
 std::vector<uint8_t> forged_tables(const std::vector<std::vector<uint32_t>>& tables) {
   entropy::EncodeIo io;
   entropy::AdaptiveGamma used, freq[entropy::kRansTableBits + 2];
   for (int ctx = 0; ctx < geom::kTableContexts; ++ctx) {
     const std::vector<uint32_t> t = size_t(ctx) < tables.size() ? tables[size_t(ctx)] : std::vector<uint32_t>{};
     entropy::code_gamma(io, used, uint32_t(t.size()));
+    if (t.size() == size_t{geom::kSharedTable}) continue;  // a shared table: no frequencies
     for (size_t s = 0; s + 1 < t.size(); ++s) entropy::code_gamma(io, freq[std::bit_width(s ? t[s - 1] : 0u)], t[s]);
   }
   return io.rc.finish();
@@ -358,10 +360,27 @@ TEST(TableResiduals, ForgedTablesAndStreamsAreRejected) {
     ASSERT_EQ(d.value().vertex_count(), m.vertex_count());
     for (size_t i = 3; i < d.value().positions.size(); ++i) ASSERT_EQ(d.value().positions[i], d.value().positions[i % 3]);
   }
-  expect_error(with_tables(forged_tables({std::vector<uint32_t>(geom::kTableSymbols + 1, 1)})), Error::kCorrupt,
+  expect_error(with_tables(forged_tables({std::vector<uint32_t>(geom::kTableSymbols + 2, 1)})), Error::kCorrupt,
                "a table longer than the symbols");
   expect_error(with_tables(forged_tables({{4000, 200, 1}})), Error::kCorrupt, "frequencies beyond 4096");
   expect_error(with_tables(forged_tables({{4000, 96, 0}})), Error::kCorrupt, "a last frequency of zero");
+  {
+    // A shared table (symbol count 125): only for the later kinds, and only of a table there.
+    std::vector<std::vector<uint32_t>> shared(geom::kTableContexts);
+    shared[0] = std::vector<uint32_t>(geom::kTableSymbols + 1, 0);  // the marker in the first kind
+    auto d = with_geometry(with_tables(forged_tables(shared)));
+    ASSERT_FALSE(d.ok());
+    EXPECT_EQ(d.status().message, "geometry table shares no table");
+    shared[0].clear();
+    shared[geom::kTableBase + 5] = std::vector<uint32_t>(geom::kTableSymbols + 1, 0);  // context 5 has no table
+    d = with_geometry(with_tables(forged_tables(shared)));
+    ASSERT_FALSE(d.ok());
+    EXPECT_EQ(d.status().message, "geometry table shares no table");
+    // Sharing an existing one is fine as far as the tables go.
+    shared[5] = {1};
+    auto e = with_geometry(with_tables(forged_tables(shared)));
+    if (!e.ok()) EXPECT_NE(e.status().message, "geometry table shares no table");
+  }
   expect_error(std::vector<uint8_t>(geo.begin(), geo.begin() + long(l.tables + l.tables_size / 2)), Error::kTruncated,
                "cut in the tables");
   {

@@ -21,8 +21,8 @@ inline constexpr uint32_t kRansTableTotal = 1u << kRansTableBits;
 inline constexpr uint32_t kRansLow = 1u << 16;  // states live in [2^16, 2^32)
 
 // Frequencies summing to kRansTableTotal from counts, every counted symbol at least 1 (so it
-// stays codable), the rest as close to proportional as the rounding allows. counts may not be
-// all zero and may have at most kRansTableTotal nonzero entries.
+// stays codable), the rest as close to proportional as the rounding allows. At most
+// kRansTableTotal counts may be nonzero; if none is, every frequency is 0 (no table).
 std::vector<uint16_t> normalize_counts(std::span<const uint64_t> counts);
 
 // The cumulative start of every symbol: start[s] = sum of freq[t] for t < s.

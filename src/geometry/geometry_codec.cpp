@@ -69,8 +69,8 @@ struct ModeModels {
 };
 
 template <class Io>
-bool code_position_residual(Io& io, ModeModels& m, int64_t e[3]) {
-  if (m.tables) return code_table_residual(io, *m.tables, e);
+bool code_position_residual(Io& io, ModeModels& m, int64_t e[3], PredictionKind kind) {
+  if (m.tables) return code_table_residual(io, *m.tables, e, kind);
   return m.pivot ? code_pivot_residual(io, *m.pivot_residual, e) : code_residual(io, *m.residual, e);
 }
 
@@ -157,7 +157,7 @@ bool code_integers(Io& io, ModeModels& m, const Topology& t, Store& v, bool deci
         }
       }
     }
-    predict<IntDomain>(t, v, r, pred);
+    const PredictionKind kind = predict<IntDomain>(t, v, r, pred);
     // The encoder's float values of r: its input, or for a free vertex those of its prediction.
     float raw_r[3] = {0, 0, 0};
     if constexpr (Io::kEncoding) {
@@ -174,7 +174,7 @@ bool code_integers(Io& io, ModeModels& m, const Topology& t, Store& v, bool deci
         esc[k] = io.bit(m.escape[k], want);
       }
     for (int k = 0; k < 3; ++k) e[k] = Io::kEncoding ? v[3 * size_t{r} + k] - pred[k] : 0;
-    if (!code_position_residual(io, m, e)) return false;
+    if (!code_position_residual(io, m, e, kind)) return false;
     for (int k = 0; k < 3; ++k) {
       if constexpr (!Io::kEncoding) {
         // pred is within [lo, hi] and |e| < 2^62 (the residual coder's bound): no overflow.
@@ -207,12 +207,12 @@ bool code_floats(Io& io, ModeModels& m, const Topology& t, std::vector<float>& p
   for (uint32_t r = 0; r < t.vertex_count(); ++r) {
     if (!room_for(io, m, p, r, total)) return false;
     // The prediction reads the floats themselves as doubles (non-finite ones as 0).
-    predict<FloatDomain>(t, FloatsAsDoubles(p), r, pred);
+    const PredictionKind kind = predict<FloatDomain>(t, FloatsAsDoubles(p), r, pred);
     if (Io::kEncoding && r < free.size() && free[r])
       for (int k = 0; k < 3; ++k) p[3 * size_t{r} + k] = float(pred[k]);
     for (int k = 0; k < 3; ++k)
       e[k] = Io::kEncoding ? int64_t{ord(p[3 * size_t{r} + k])} - int64_t{ord(float(pred[k]))} : 0;
-    if (!code_position_residual(io, m, e)) return false;
+    if (!code_position_residual(io, m, e, kind)) return false;
     if (!Io::kEncoding)
       for (int k = 0; k < 3; ++k) {
         const int64_t o = int64_t{ord(float(pred[k]))} + e[k];

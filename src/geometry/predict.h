@@ -33,9 +33,16 @@ struct FloatDomain {
 
 #define QZ_LAMBDA_INLINE __attribute__((always_inline))
 
+// How a vertex was predicted (format 8's table residuals take it as context: a mean of more
+// parallelograms misses by less): from 1, 2, or 3 or more parallelograms, across the gate, or
+// from its neighbours or the previous vertex.
+inline constexpr int kPredictionKinds = 5;
+enum PredictionKind : uint8_t { kOneParallelogram, kTwoParallelograms, kMoreParallelograms, kAcrossGate, kNeighbours };
+
 // Positions v are read as v[3 * vertex + axis]: a pointer, or a position_store.h view.
+// Returns how the prediction was made.
 template <class D, class V>
-void predict(const Topology& t, const V& v, uint32_t r, typename D::T out[3]) {
+PredictionKind predict(const Topology& t, const V& v, uint32_t r, typename D::T out[3]) {
   using T = typename D::T;
   T sum[3] = {0, 0, 0};
   int64_t n = 0;
@@ -43,8 +50,9 @@ void predict(const Topology& t, const V& v, uint32_t r, typename D::T out[3]) {
     for (int k = 0; k < 3; ++k) sum[k] += v[3 * size_t{a} + k] + v[3 * size_t{b} + k] - v[3 * size_t{o} + k];
     ++n;
   };
-  auto finish = [&]() QZ_LAMBDA_INLINE {
+  auto finish = [&](PredictionKind kind) QZ_LAMBDA_INLINE {
     for (int k = 0; k < 3; ++k) out[k] = D::mean(sum[k], n);
+    return kind;
   };
   const auto corners = t.corners_of(r);
   for (uint32_t c : corners) {
@@ -52,7 +60,7 @@ void predict(const Topology& t, const V& v, uint32_t r, typename D::T out[3]) {
     const uint32_t n1 = t.at(t.next(c)), o = t.at(t.next(t.next(c))), n2 = t.at(t.prev(c));
     if (n1 < r && n2 < r && o < r) add(n1, n2, o);
   }
-  if (n) return finish();
+  if (n) return finish(n == 1 ? kOneParallelogram : n == 2 ? kTwoParallelograms : kMoreParallelograms);
   if (!corners.empty()) {
     // Across the gate of the introducing quad F = (w0, w1, w2, w3): the face G beyond w0 -> w1
     // is (w1, w0, g2, g3) with g2 next to w0.
@@ -72,7 +80,7 @@ void predict(const Topology& t, const V& v, uint32_t r, typename D::T out[3]) {
           if (quad_g && g3 < r) add(w0, w1, g3);
           if (g2 < r) add(w0, w0, g2);
         }
-        if (n) return finish();
+        if (n) return finish(kAcrossGate);
       }
     }
     for (uint32_t k : corners) {
@@ -82,9 +90,10 @@ void predict(const Topology& t, const V& v, uint32_t r, typename D::T out[3]) {
         ++n;
       }
     }
-    if (n) return finish();
+    if (n) return finish(kNeighbours);
   }
   for (int k = 0; k < 3; ++k) out[k] = r ? v[3 * size_t{r - 1} + k] : T(0);
+  return kNeighbours;
 }
 
 }  // namespace quadzip::geom

@@ -12,12 +12,12 @@
 namespace quadzip::geom {
 namespace {
 
-// The context of symbol i of the sequence: coordinate i mod 3, pivot the class of the symbol
-// before it (for x, the x of the vertex before).
-int context_at(std::span<const uint8_t> symbols, size_t i) {
+// The context of symbol i of the sequence: its vertex's prediction kind, coordinate i mod 3,
+// pivot the class of the symbol before it (for x, the x of the vertex before).
+int context_at(std::span<const uint8_t> symbols, std::span<const uint8_t> kinds, size_t i) {
   const int c = int(i % 3);
   const size_t before = c == 0 ? (i >= 3 ? i - 3 : SIZE_MAX) : i - 1;
-  return table_context(c, before == SIZE_MAX ? 0 : symbol_class(symbols[before]));
+  return table_context(kinds[i / 3], c, before == SIZE_MAX ? 0 : symbol_class(symbols[before]));
 }
 
 }  // namespace
@@ -49,28 +49,53 @@ struct BuiltTables {
   double stream_bits = 0;                           // the symbols' cost under the tables
 };
 
-BuiltTables build_tables(std::span<const uint8_t> symbols) {
-  std::vector<std::array<uint64_t, kTableSymbols>> counts(kTableContexts);
-  for (auto& c : counts) c.fill(0);
-  for (size_t i = 0; i < symbols.size(); ++i) ++counts[context_at(symbols, i)][symbols[i]];
-  // Per context its symbol count (0: unused) and every frequency but the last, which is what
-  // the others leave of 4096.
+BuiltTables build_tables(std::span<const uint8_t> symbols, std::span<const uint8_t> kinds) {
+  using Counts = std::array<uint64_t, kTableSymbols>;
+  std::vector<Counts> counts(kTableContexts);
+  for (Counts& c : counts) c.fill(0);
+  for (size_t i = 0; i < symbols.size(); ++i) ++counts[size_t(context_at(symbols, kinds, i))][symbols[i]];
+  // Per context its symbol count (0: unused; kSharedTable: the first kind's table of the same
+  // coordinate and pivot) and every frequency but the last, which is what the others leave of
+  // 4096. A context of another kind shares when that codes its values in fewer bits than its
+  // own table would, the table's own bits (about 7 per frequency) included.
   BuiltTables b;
   b.freq.resize(kTableContexts), b.start.resize(kTableContexts);
   entropy::EncodeIo io;
   TableModels models;
+  auto bits_under = [&](const Counts& c, const std::vector<uint16_t>& f) {
+    double bits = 0;
+    for (size_t s = 0; s < c.size(); ++s) {
+      if (!c[s]) continue;
+      if (s >= f.size() || !f[s]) return double(INFINITY);  // not codable with f
+      bits += double(c[s]) * (kRansBits - std::log2(double(f[s])));
+    }
+    return bits;
+  };
   for (int ctx = 0; ctx < kTableContexts; ++ctx) {
+    const Counts& c = counts[ctx];
     int used = kTableSymbols;
-    while (used > 0 && counts[ctx][used - 1] == 0) --used;
+    while (used > 0 && c[used - 1] == 0) --used;
+    if (!used) {
+      entropy::code_gamma(io, models.used, 0);
+      continue;
+    }
+    std::vector<uint16_t> f = entropy::normalize_counts(std::span(c).first(size_t(used)));
+    if (ctx >= kTableBase) {
+      const std::vector<uint16_t>& shared = b.freq[ctx % kTableBase];
+      if (bits_under(c, shared) < bits_under(c, f) + 7.0 * used) {
+        entropy::code_gamma(io, models.used, uint32_t(kSharedTable));
+        b.freq[ctx] = shared, b.start[ctx] = b.start[ctx % kTableBase];
+        continue;
+      }
+    }
     entropy::code_gamma(io, models.used, uint32_t(used));
-    if (!used) continue;
-    std::vector<uint16_t>& f = b.freq[ctx];
-    f = entropy::normalize_counts(std::span(counts[ctx]).first(size_t(used)));
-    b.start[ctx] = entropy::starts_of(f);
     for (int s = 0; s + 1 < used; ++s) code_frequency(io, models, s ? f[s - 1] : 0, f[s]);
-    for (int s = 0; s < used; ++s)
-      if (counts[ctx][s]) b.stream_bits += double(counts[ctx][s]) * (kRansBits - std::log2(double(f[s])));
+    b.start[ctx] = entropy::starts_of(f);
+    b.freq[ctx] = std::move(f);
   }
+  for (int ctx = 0; ctx < kTableContexts; ++ctx)
+    for (size_t s = 0; s < b.freq[ctx].size(); ++s)
+      if (counts[ctx][s]) b.stream_bits += double(counts[ctx][s]) * (kRansBits - std::log2(double(b.freq[ctx][s])));
   b.bytes = io.rc.finish();
   return b;
 }
@@ -102,14 +127,14 @@ struct CostIo {
 }  // namespace
 
 void TableResiduals::write(core::ByteWriter& out) const {
-  const BuiltTables b = build_tables(symbols);
+  const BuiltTables b = build_tables(symbols, kinds);
   out.varint(b.bytes.size());
   out.bytes(b.bytes);
   // Last symbol first: the decoder reads them first to last.
   entropy::RansWriter w;
   uint32_t x[2] = {entropy::kRansLow, entropy::kRansLow};
   for (size_t i = symbols.size(); i-- > 0;) {
-    const int ctx = context_at(symbols, i), s = symbols[i];
+    const int ctx = context_at(symbols, kinds, i), s = symbols[i];
     w.put(x[i & 1], b.start[ctx][s], b.freq[ctx][s]);
   }
   const std::vector<uint8_t> stream = w.finish(x[0], x[1]);
@@ -118,7 +143,7 @@ void TableResiduals::write(core::ByteWriter& out) const {
 }
 
 bool TableResiduals::near_adaptive(size_t other_bytes) const {
-  const BuiltTables b = build_tables(symbols);
+  const BuiltTables b = build_tables(symbols, kinds);
   const double table_cost = double(b.bytes.size()) + b.stream_bits / 8 + 8;
   auto models = std::make_unique<PivotResidualModels>();
   CostIo io;
@@ -142,6 +167,12 @@ std::optional<Status> TableResiduals::read(core::ByteReader& in) {
   TableModels models;
   for (int ctx = 0; ctx < kTableContexts; ++ctx) {
     const uint32_t used = entropy::code_gamma(io, models.used, 0);
+    if (!io.failed && used == uint32_t{kSharedTable}) {
+      // The first kind's table of the same coordinate and pivot, read before.
+      if (ctx < kTableBase || !table_of[size_t(ctx % kTableBase)]) return corrupt("geometry table shares no table");
+      table_of[size_t(ctx)] = table_of[size_t(ctx % kTableBase)];
+      continue;
+    }
     if (io.failed || used > uint32_t{kTableSymbols}) return corrupt("geometry table longer than the symbols");
     if (!used) continue;
     auto t = std::make_unique<Table>();

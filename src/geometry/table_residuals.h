@@ -18,6 +18,7 @@
 
 #include "core/byte_io.h"
 #include "entropy/rans.h"
+#include "geometry/predict.h"
 #include "geometry/residual_coder.h"
 #include "quadzip/quadzip.h"
 
@@ -25,11 +26,19 @@ namespace quadzip::geom {
 
 // Symbols: class 0, class 1, then (class k, refine bit) for k = 2..62 as 2k - 2 + refine.
 inline constexpr int kTableSymbols = 2 * kMaxClass;
-inline constexpr int kTableContexts = 3 * kClassContexts;  // (coordinate, capped pivot)
+// (prediction kind, coordinate, capped pivot); the first kind's contexts are the first
+// kTableBase, and a context of another kind may share the table of the first kind's context
+// of its coordinate and pivot (a symbol count of kSharedTable; FORMAT.md 6.6), which the
+// encoder does where that costs fewer bits than a table of its own.
+inline constexpr int kTableBase = 3 * kClassContexts;
+inline constexpr int kTableContexts = kPredictionKinds * kTableBase;
+inline constexpr int kSharedTable = kTableSymbols + 1;
 
 constexpr int table_symbol(int k, int refine) { return k < 2 ? k : 2 * k - 2 + refine; }
 constexpr int symbol_class(int s) { return s < 2 ? s : (s + 2) >> 1; }
-constexpr int table_context(int c, int pivot) { return c * kClassContexts + std::min(pivot, kClassContexts - 1); }
+constexpr int table_context(int kind, int c, int pivot) {
+  return (kind * 3 + c) * kClassContexts + std::min(pivot, kClassContexts - 1);
+}
 
 // Both sides' state. The encoder collects the symbols during its pass (their contexts follow
 // from the symbols themselves) and writes tables and stream after it; the decoder reads them
@@ -37,8 +46,8 @@ constexpr int table_context(int c, int pivot) { return c * kClassContexts + std:
 struct TableResiduals {
   int prev[3] = {0, 0, 0};  // last class per coordinate, as format 7's pivots
 
-  // Encoder.
-  std::vector<uint8_t> symbols;
+  // Encoder: per value its symbol, per vertex how it was predicted.
+  std::vector<uint8_t> symbols, kinds;
   // The tables (range-coded), then a varint length and the rANS stream.
   void write(core::ByteWriter& out) const;
   // Whether tables and stream cost at most 1 % of the section (plus 64 bytes) more than format
@@ -61,10 +70,10 @@ struct TableResiduals {
   bool ran_out() const { return rans && rans->overrun() > 0; }
 };
 
-// One residual value of coordinate c after class `pivot`; returns its class, or -1 for a
-// context no table covers (a corrupt stream).
+// One residual value of coordinate c after class `pivot`, of a vertex predicted as `kind`;
+// returns its class, or -1 for a context no table covers (a corrupt stream).
 template <class Io>
-int code_table_value(Io& io, TableResiduals& m, int c, int pivot, int64_t& e) {
+int code_table_value(Io& io, TableResiduals& m, int kind, int c, int pivot, int64_t& e) {
   int k, refine;
   uint64_t mag = 0;
   if constexpr (Io::kEncoding) {
@@ -73,7 +82,7 @@ int code_table_value(Io& io, TableResiduals& m, int c, int pivot, int64_t& e) {
     refine = k >= 2 ? int((mag >> (k - 2)) & 1) : 0;
     m.symbols.push_back(uint8_t(table_symbol(k, refine)));
   } else {
-    const TableResiduals::Table* t = m.table_of[table_context(c, pivot)];
+    const TableResiduals::Table* t = m.table_of[size_t(table_context(kind, c, pivot))];
     if (!t) return -1;
     const int w = m.turn;
     m.turn ^= 1;
@@ -92,9 +101,10 @@ int code_table_value(Io& io, TableResiduals& m, int c, int pivot, int64_t& e) {
 }
 
 template <class Io>
-bool code_table_residual(Io& io, TableResiduals& m, int64_t e[3]) {
+bool code_table_residual(Io& io, TableResiduals& m, int64_t e[3], PredictionKind kind) {
+  if constexpr (Io::kEncoding) m.kinds.push_back(kind);
   for (int c = 0; c < 3; ++c) {
-    const int k = code_table_value(io, m, c, c == 0 ? m.prev[0] : m.prev[c - 1], e[c]);
+    const int k = code_table_value(io, m, kind, c, c == 0 ? m.prev[0] : m.prev[c - 1], e[c]);
     if (k < 0) return false;
     m.prev[c] = k;
   }
