@@ -81,6 +81,13 @@ template <class Io, class Store>
 void reserve_backed(Store& v, const Topology& t, size_t total) {
   if constexpr (!Io::kEncoding) v.reserve(std::min(total, 3 * (size_t{t.referenced_count()} + 65536)));
 }
+// The encoder's table symbols, exactly (growing by doubling would hold up to twice that at
+// the geometry phase's peak).
+template <class Io>
+void reserve_symbols(ModeModels& m, const Topology& t) {
+  if constexpr (Io::kEncoding)
+    if (m.tables) m.tables->symbols.reserve(3 * size_t{t.vertex_count()}), m.tables->kinds.reserve(t.vertex_count());
+}
 
 template <class Io, class Store>
 bool room_for(Io& io, const ModeModels& m, Store& v, uint32_t r, size_t total) {
@@ -115,6 +122,7 @@ bool code_integers(Io& io, ModeModels& m, const Topology& t, Store& v, bool deci
   int64_t pred[3], e[3];
   const size_t total = 3 * size_t{t.vertex_count()};
   reserve_backed<Io>(v, t, total);
+  reserve_symbols<Io>(m, t);
   constexpr bool kRawArray = std::is_same_v<Raw, std::vector<float>>;
   if constexpr (kRawArray)
     if (decimal) reserve_backed<Io>(raw, t, total);
@@ -204,6 +212,7 @@ bool code_floats(Io& io, ModeModels& m, const Topology& t, std::vector<float>& p
   double pred[3];
   int64_t e[3];
   reserve_backed<Io>(p, t, total);
+  reserve_symbols<Io>(m, t);
   for (uint32_t r = 0; r < t.vertex_count(); ++r) {
     if (!room_for(io, m, p, r, total)) return false;
     // The prediction reads the floats themselves as doubles (non-finite ones as 0).
