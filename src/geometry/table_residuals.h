@@ -1,10 +1,12 @@
-// Format 8's table residuals (FORMAT.md 6.6): format 7's classes, contexts, refine bit and
-// bypass fields, but the class and refine bit are one symbol of a static rANS table per context
-// (entropy/rans.h), written at the front of the section, instead of 3-4 adaptive decisions.
+// Format 8's table residuals (FORMAT.md 6.6): format 7's classes, refine bit and bypass
+// fields, but the class and refine bit are one symbol of a static rANS table per context
+// (entropy/rans.h), written at the front of the section, instead of 3-4 adaptive decisions;
+// the contexts are format 7's plus how the vertex was predicted (predict.h's PredictionKind).
 // The adaptive models of format 7 settle near fixed frequencies after a few hundred values per
 // context (their rate is 1 / (hits + 1.5)); a large mesh loses little by fixing them up front
 // and decodes a class in one lookup. Small meshes keep format 7's coding (the tables' bytes
-// would cost more than the models learn).
+// would cost more than the models learn), and so do meshes whose residuals change regime along
+// the conquest, which only adaptive models follow (near_adaptive()).
 #pragma once
 
 #include <algorithm>
@@ -40,9 +42,9 @@ constexpr int table_context(int kind, int c, int pivot) {
   return (kind * 3 + c) * kClassContexts + std::min(pivot, kClassContexts - 1);
 }
 
-// Both sides' state. The encoder collects the symbols during its pass (their contexts follow
-// from the symbols themselves) and writes tables and stream after it; the decoder reads them
-// before its pass and decodes one symbol per value.
+// Both sides' state. The encoder collects the symbols and the vertices' prediction kinds during
+// its pass (the contexts follow from them) and writes tables and stream after it; the decoder
+// reads them before its pass and decodes one symbol per value.
 struct TableResiduals {
   int prev[3] = {0, 0, 0};  // last class per coordinate, as format 7's pivots
 
@@ -56,7 +58,7 @@ struct TableResiduals {
   // (bypass bits, range-coded escapes and copies), the same either way.
   bool near_adaptive(size_t other_bytes) const;
 
-  // Decoder: one table per used context.
+  // Decoder: a table per context that has its own; a sharing context points at its kind-0 one.
   struct Table {
     std::array<uint8_t, entropy::kRansTableTotal> symbol;  // by slot
     std::array<uint32_t, kTableSymbols> start_freq;        // start << 16 | frequency
