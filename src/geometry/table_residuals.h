@@ -54,8 +54,9 @@ struct TableResiduals {
   void write(core::ByteWriter& out) const;
   // Whether tables and stream cost at most 1 % of the section (plus 64 bytes) more than format
   // 7's adaptive models would for the same classes and refine bits (estimated by running the
-  // models over the symbols, to within a few bytes). other_bytes: the rest of the section
-  // (bypass bits, range-coded escapes and copies), the same either way.
+  // models over the symbols, to within a few bytes). other_bytes: what else the section holds
+  // the same either way (the caller passes the header and the bypass bits; the few range-coded
+  // escape and copy bytes are left out, which only makes the rule stricter).
   bool near_adaptive(size_t other_bytes) const;
 
   // Decoder: a table per context that has its own; a sharing context points at its kind-0 one.
