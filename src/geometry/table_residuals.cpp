@@ -176,7 +176,7 @@ std::optional<Status> TableResiduals::read(core::ByteReader& in) {
     if (io.failed || used > uint32_t{kTableSymbols}) return corrupt("geometry table longer than the symbols");
     if (!used) continue;
     auto t = std::make_unique<Table>();
-    t->start_freq.fill(0);
+    t->start_freq.fill(entropy::kRansTableTotal << 16);  // past the last symbol: start 4096
     uint32_t sum = 0, before = 0;
     for (uint32_t s = 0; s < used; ++s) {
       // The last frequency is the rest; it must not be zero (the table would be shorter).
@@ -185,8 +185,12 @@ std::optional<Status> TableResiduals::read(core::ByteReader& in) {
         return corrupt("geometry table frequencies do not sum to 4096");
       if (io.ran_out()) return truncated("geometry tables truncated");
       t->start_freq[s] = sum << 16 | f;
-      std::fill_n(t->symbol.begin() + sum, f, uint8_t(s));
       sum += f, before = f;
+    }
+    for (uint32_t b = 0, s = 0; b < t->bucket.size(); ++b) {
+      const uint32_t slot = b << kBucketBits;
+      while ((t->start_freq[s + 1] >> 16) <= slot) ++s;
+      t->bucket[b] = uint8_t(s);
     }
     table_of[size_t(ctx)] = t.get();
     tables.push_back(std::move(t));

@@ -60,9 +60,18 @@ struct TableResiduals {
   bool near_adaptive(size_t other_bytes) const;
 
   // Decoder: a table per context that has its own; a sharing context points at its kind-0 one.
+  // A slot's symbol is found from the symbol at the start of its 16-slot bucket and a short
+  // scan (rarely a step): 0.75 KB per table instead of 4.6 KB for a slot-indexed array, which
+  // for the 60-100 tables of a large mesh was 1.5x the decode peak of a 100k-quad mesh alone.
+  static constexpr int kBucketBits = 4;
   struct Table {
-    std::array<uint8_t, entropy::kRansTableTotal> symbol;  // by slot
-    std::array<uint32_t, kTableSymbols> start_freq;        // start << 16 | frequency
+    std::array<uint8_t, (entropy::kRansTableTotal >> kBucketBits)> bucket;  // symbol at slot 16 b
+    std::array<uint32_t, kTableSymbols + 1> start_freq;  // start << 16 | frequency; then start 4096
+    int symbol(uint32_t slot) const {
+      int s = bucket[slot >> kBucketBits];
+      while ((start_freq[size_t(s) + 1] >> 16) <= slot) ++s;
+      return s;
+    }
   };
   std::vector<std::unique_ptr<Table>> tables;
   std::array<const Table*, kTableContexts> table_of{};  // null: a context no encoder used
@@ -89,7 +98,7 @@ int code_table_value(Io& io, TableResiduals& m, int kind, int c, int pivot, int6
     if (!t) return -1;
     const int w = m.turn;
     m.turn ^= 1;
-    const int s = t->symbol[m.rans->slot(w)];
+    const int s = t->symbol(m.rans->slot(w));
     const uint32_t sf = t->start_freq[s];
     m.rans->advance(w, sf >> 16, sf & 0xffff);
     k = symbol_class(s);
