@@ -61,8 +61,8 @@ struct TableResiduals {
 
   // Decoder: a table per context that has its own; a sharing context points at its kind-0 one.
   // A slot's symbol is found from the symbol at the start of its 16-slot bucket and a short
-  // scan (rarely a step): 0.75 KB per table instead of 4.6 KB for a slot-indexed array, which
-  // for the 60-100 tables of a large mesh was 1.5x the decode peak of a 100k-quad mesh alone.
+  // scan (rarely a step): 0.75 KB per table instead of 4.6 KB for a slot-indexed array, whose
+  // 60-100 tables put a 100k-quad mesh's decode peak above 1.5x its arrays.
   static constexpr int kBucketBits = 4;
   struct Table {
     std::array<uint8_t, (entropy::kRansTableTotal >> kBucketBits)> bucket;  // symbol at slot 16 b
