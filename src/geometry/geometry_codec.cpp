@@ -68,6 +68,12 @@ struct ModeModels {
   entropy::AdaptiveBit mirrored[4];  // format 6: [min(candidates, 4) - 1]
 };
 
+// After a pass with tables under TableUse::kUnlessLarger: whether they lost to the adaptive
+// models, so that the pass is to be coded again without them. other_bytes: as near_adaptive().
+bool tables_lost(TableUse use, ModeModels& m, size_t other_bytes) {
+  return use == TableUse::kUnlessLarger && m.tables && !m.tables->near_adaptive(other_bytes);
+}
+
 template <class Io>
 bool code_position_residual(Io& io, ModeModels& m, int64_t e[3], PredictionKind kind) {
   if (m.tables) return code_table_residual(io, *m.tables, e, kind);
@@ -320,8 +326,7 @@ std::vector<uint8_t> encode_integers(uint32_t major, TableUse tables, Header hea
       if (major >= 6) put_mirror(out, m);
       Coder coder(major);
       code_integers(coder.io, *models, t, store, decimal, d, raw, lo, hi, free, m);
-      const bool again =
-          tables == TableUse::kUnlessLarger && with_tables && !models->tables->near_adaptive(coder.bits.bytes() + out.size());
+      const bool again = tables_lost(tables, *models, coder.bits.bytes() + out.size());
       if (!again) coder.put(out, *models);
       return std::pair(std::move(out), again);
     };
@@ -385,7 +390,7 @@ std::vector<uint8_t> encode_geometry(std::span<const float> p, Topology& t, uint
     out.u8(uint8_t(Mode::kFloat));
     Coder coder(major);
     code_floats(coder.io, *models, t, copy, free);
-    if (tables == TableUse::kUnlessLarger && with_tables && !models->tables->near_adaptive(coder.bits.bytes())) continue;
+    if (tables_lost(tables, *models, coder.bits.bytes())) continue;
     coder.put(out, *models);
     if (better(out.size())) best = std::move(out.buffer()), best_choice = {Mode::kFloat, 0, 0, 0};
     break;
@@ -494,9 +499,11 @@ Result<std::vector<float>> decode_geometry(std::span<const uint8_t> section, con
   if (mirror.axis >= 0 && given.lists() != CornerLists::kAll)
     all_lists.emplace(given.vertex_count(), given.face_corners(), given.face_offsets());
   const Topology& t = all_lists ? *all_lists : given;
-  // Format 8: the residual coding; tables are read (again, for a second pass) from their span.
+  // Format 8: the residual coding. The tables are read here (their end is where the coded
+  // bytes start) for the first pass, and again from their span for a second one.
   bool tables = false;
   std::span<const uint8_t> table_bytes;
+  std::unique_ptr<TableResiduals> first_tables;
   if (major >= 8) {
     const uint8_t coding = in.u8();
     if (!in.ok()) return make_error(Error::kTruncated, "geometry header truncated");
@@ -504,8 +511,8 @@ Result<std::vector<float>> decode_geometry(std::span<const uint8_t> section, con
     tables = coding == 1;
     if (tables) {
       const size_t at = in.position();
-      TableResiduals probe;
-      if (auto bad = probe.read(in)) return *bad;
+      first_tables = std::make_unique<TableResiduals>();
+      if (auto bad = first_tables->read(in)) return *bad;
       table_bytes = section.subspan(at, in.position() - at);
     }
   }
@@ -522,9 +529,11 @@ Result<std::vector<float>> decode_geometry(std::span<const uint8_t> section, con
     bypass = std::make_unique<entropy::BitReader>(bypass_bytes);
     if (major >= 7) io->bypass = bypass.get();
     models = std::make_unique<ModeModels>(major, tables);
-    if (tables) {
+    if (first_tables) {
+      models->tables = std::move(first_tables);
+    } else if (tables) {
       core::ByteReader again(table_bytes);
-      (void)models->tables->read(again);  // read once above
+      (void)models->tables->read(again);  // read without error above
     }
   };
   start();

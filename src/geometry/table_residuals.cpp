@@ -10,6 +10,17 @@
 #include "entropy/gamma.h"
 
 namespace quadzip::geom {
+
+// What write() puts down, before the stream.
+struct TableResiduals::Built {
+  std::vector<std::vector<uint16_t>> freq, start;  // per context (empty: unused)
+  std::vector<uint8_t> bytes;                       // range-coded
+  double stream_bits = 0;                           // the symbols' cost under the tables
+};
+
+TableResiduals::TableResiduals() = default;
+TableResiduals::~TableResiduals() = default;
+
 namespace {
 
 // The context of symbol i of the sequence: its vertex's prediction kind, coordinate i mod 3,
@@ -19,10 +30,6 @@ int context_at(std::span<const uint8_t> symbols, std::span<const uint8_t> kinds,
   const size_t before = c == 0 ? (i >= 3 ? i - 3 : SIZE_MAX) : i - 1;
   return table_context(kinds[i / 3], c, before == SIZE_MAX ? 0 : symbol_class(symbols[before]));
 }
-
-}  // namespace
-
-namespace {
 
 // The tables' models (FORMAT.md 6.6): a gamma for each table's symbol count, and one for
 // frequencies per bit length of the frequency before it in the table (0 for the first).
@@ -38,18 +45,7 @@ uint32_t code_frequency(Io& io, TableModels& m, uint32_t before, uint32_t f) {
   return entropy::code_gamma(io, m.freq[std::bit_width(before)], f);
 }
 
-}  // namespace
-
-namespace {
-
-// What write() puts down, before the stream.
-struct BuiltTables {
-  std::vector<std::vector<uint16_t>> freq, start;  // per context (empty: unused)
-  std::vector<uint8_t> bytes;                       // range-coded
-  double stream_bits = 0;                           // the symbols' cost under the tables
-};
-
-BuiltTables build_tables(std::span<const uint8_t> symbols, std::span<const uint8_t> kinds) {
+TableResiduals::Built build_tables(std::span<const uint8_t> symbols, std::span<const uint8_t> kinds) {
   using Counts = std::array<uint64_t, kTableSymbols>;
   std::vector<Counts> counts(kTableContexts);
   for (Counts& c : counts) c.fill(0);
@@ -58,7 +54,7 @@ BuiltTables build_tables(std::span<const uint8_t> symbols, std::span<const uint8
   // coordinate and pivot) and every frequency but the last, which is what the others leave of
   // 4096. A context of another kind shares when that codes its values in fewer bits than its
   // own table would, the table's own bits (about 7 per frequency) included.
-  BuiltTables b;
+  TableResiduals::Built b;
   b.freq.resize(kTableContexts), b.start.resize(kTableContexts);
   entropy::EncodeIo io;
   TableModels models;
@@ -126,8 +122,13 @@ struct CostIo {
 
 }  // namespace
 
-void TableResiduals::write(core::ByteWriter& out) const {
-  const BuiltTables b = build_tables(symbols, kinds);
+const TableResiduals::Built& TableResiduals::build() {
+  if (!built) built = std::make_unique<Built>(build_tables(symbols, kinds));
+  return *built;
+}
+
+void TableResiduals::write(core::ByteWriter& out) {
+  const Built& b = build();
   out.varint(b.bytes.size());
   out.bytes(b.bytes);
   // Last symbol first: the decoder reads them first to last.
@@ -142,8 +143,8 @@ void TableResiduals::write(core::ByteWriter& out) const {
   out.bytes(stream);
 }
 
-bool TableResiduals::near_adaptive(size_t other_bytes) const {
-  const BuiltTables b = build_tables(symbols, kinds);
+bool TableResiduals::near_adaptive(size_t other_bytes) {
+  const Built& b = build();
   const double table_cost = double(b.bytes.size()) + b.stream_bits / 8 + 8;
   auto models = std::make_unique<PivotResidualModels>();
   CostIo io;

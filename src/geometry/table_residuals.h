@@ -46,18 +46,25 @@ constexpr int table_context(int kind, int c, int pivot) {
 // its pass (the contexts follow from them) and writes tables and stream after it; the decoder
 // reads them before its pass and decodes one symbol per value.
 struct TableResiduals {
+  TableResiduals();
+  ~TableResiduals();  // (Built is complete only in the .cpp)
+
   int prev[3] = {0, 0, 0};  // last class per coordinate, as format 7's pivots
 
   // Encoder: per value its symbol, per vertex how it was predicted.
   std::vector<uint8_t> symbols, kinds;
   // The tables (range-coded), then a varint length and the rANS stream.
-  void write(core::ByteWriter& out) const;
+  void write(core::ByteWriter& out);
   // Whether tables and stream cost at most 1 % of the section (plus 64 bytes) more than format
   // 7's adaptive models would for the same classes and refine bits (estimated by running the
   // models over the symbols, to within a few bytes). other_bytes: what else the section holds
   // the same either way (the caller passes the header and the bypass bits; the few range-coded
   // escape and copy bytes are left out, which only makes the rule stricter).
-  bool near_adaptive(size_t other_bytes) const;
+  bool near_adaptive(size_t other_bytes);
+  // The tables built from the symbols, kept between near_adaptive() and write().
+  struct Built;
+  std::unique_ptr<Built> built;
+  const Built& build();
 
   // Decoder: a table per context that has its own; a sharing context points at its kind-0 one.
   // A slot's symbol is found from the symbol at the start of its 16-slot bucket and a short
