@@ -355,6 +355,59 @@ TEST(Geometry, MirrorCopiesShrinkSymmetricMeshes) {
   EXPECT_EQ(p6.bytes_geometry, p3.bytes_geometry + 1);
 }
 
+// The mirror index against a map from positions to their first vertex: partners (through
+// mirror_of, and the candidates they yield on a grid) agree with many repeated positions,
+// positions on the plane, and far more vertices than the index was sized for (its ids and
+// table grow: 40 expected, 3,000 added), so tags, growth and repeats are all exercised.
+TEST(Geometry, MirrorIndexMatchesAPlainMap) {
+  std::mt19937 rng(81);
+  const uint32_t m = 59, n = 49;  // a grid of (m + 1) x (n + 1) = 3,000 vertices
+  const Mesh grid = qt::relabel(rng, qt::plane_grid(m, n));
+  std::vector<uint32_t> corners;
+  for (uint32_t f = 0; f < grid.face_count(); ++f)
+    for (uint32_t c = grid.face_offsets[f]; c < grid.face_offsets[f + 1]; ++c) corners.push_back(grid.face_indices[c]);
+  const uint32_t nv = grid.vertex_count();
+  const geom::Topology t(nv, corners);
+  for (int round = 0; round < 3; ++round) {
+    // Few distinct values per axis: most positions repeat or mirror another (sum 10 on x).
+    std::vector<int64_t> pos(3 * size_t{nv});
+    for (auto& x : pos) x = int64_t(rng() % (round == 0 ? 11 : 4)) + (round == 2 ? 1000000007ll : 0);
+    const geom::Mirror mirror{0, 10 + (round == 2 ? 2 * 1000000007ll : 0)};
+    geom::IntVector<int64_t> v(pos);
+    geom::MirrorIndex index(mirror, 40);
+    std::map<std::array<int64_t, 3>, uint32_t> first;  // position -> its first vertex
+    std::vector<uint32_t> partner(nv, geom::MirrorIndex::kNone);
+    auto key = [&](uint32_t r, bool reflected) {
+      std::array<int64_t, 3> k{pos[3 * r], pos[3 * r + 1], pos[3 * r + 2]};
+      if (reflected) k[0] = mirror.sum - k[0];
+      return k;
+    };
+    auto partner_of = [&](uint32_t r) { return partner[first.at(key(r, false))]; };
+    for (uint32_t r = 0; r < nv; ++r) {
+      // Candidates by their definition (mirror.h), from the map's partners.
+      std::vector<uint32_t> want;
+      const auto cs = t.corners_of(r);
+      for (uint32_t i = 0; i < cs.size() && want.empty(); ++i)
+        for (uint32_t nb : {t.at(t.next(cs[i])), t.at(t.prev(cs[i]))}) {
+          if (nb >= r || !want.empty()) continue;
+          const uint32_t pn = partner_of(nb);
+          if (pn == geom::MirrorIndex::kNone) continue;
+          for (uint32_t c : t.corners_of(pn))
+            for (uint32_t x : {t.at(t.next(c)), t.at(t.prev(c))})
+              if (x < r && std::find(want.begin(), want.end(), x) == want.end()) want.push_back(x);
+        }
+      ASSERT_EQ(index.candidates(t, r), want) << round << " " << r;
+      const auto at = first.find(key(r, true));
+      ASSERT_EQ(index.mirror_of(v, r), at == first.end() ? geom::MirrorIndex::kNone : at->second) << round << " " << r;
+      if (first.emplace(key(r, false), r).second) {
+        const auto m = first.find(key(r, true));  // r itself on the plane
+        if (m != first.end()) partner[r] = m->second, partner[m->second] = r;
+      }
+      index.add(v, r);
+    }
+  }
+}
+
 namespace {
 
 // find_mirror as first written: every vertex's key sorted, each sample's reflection searched.

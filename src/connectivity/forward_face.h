@@ -271,7 +271,7 @@ class FaceCoder {
       if (vis[i] && W[i] == kN && !target(1, t ? t->vert[i] : kN, W[i])) return false;
     for (int i = 2; i < 4; ++i)
       if (!vis[i]) W[i] = s_.add_vertex();
-    if (!check_and_attach(r, W, tw, 4)) return false;
+    if (!check_and_attach<4>(r, W, tw, 4)) return false;
     r.k = 4;
     for (int i = 0; i < 4; ++i) r.vis[i] = vis[i];
     r.bnd[0] = 0, r.bnd[1] = N, r.bnd[2] = F, r.bnd[3] = P;
@@ -365,7 +365,10 @@ class FaceCoder {
 
   // Every resolved twin must be a distinct boundary edge W[i+1] -> W[i]; the vertices must be
   // distinct. Then attach. Checked on both sides; only forged input fails here.
-  bool check_and_attach(FaceResult& r, const uint32_t* W, const uint32_t* tw, uint32_t k) {
+  // K: the degree when fixed (quads: loops the compiler unrolls), 0 for any k.
+  template <uint32_t K = 0>
+  bool check_and_attach(FaceResult& r, const uint32_t* W, const uint32_t* tw, uint32_t k_any) {
+    const uint32_t k = K ? K : k_any;
     if (!s_.distinct(W, k)) return bad("face repeats a vertex");
     for (uint32_t i = 1; i < k; ++i) {
       const uint32_t x = tw[i];

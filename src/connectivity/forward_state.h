@@ -38,7 +38,7 @@ class ForwardState {
   void grow_up_to(size_t half_edges, size_t vertices) { half_edge_limit_ = half_edges, vertex_limit_ = vertices; }
 
   uint32_t vertex_count() const { return static_cast<uint32_t>(fan_.size()); }
-  uint32_t half_edge_count() const { return static_cast<uint32_t>(from_.size()); }
+  uint32_t half_edge_count() const { return half_edges_; }
   uint64_t boundary_edges() const { return boundary_; }
 
   uint32_t from(uint32_t h) const { return from_[h]; }
@@ -111,26 +111,45 @@ class ForwardState {
   // inconsistent with the face, or if a vertex would close a second fan (possible only for
   // forged input; two_fans() tells which). After a failure the state is not to be used again.
   uint32_t attach(uint32_t g, const uint32_t* w, const uint32_t* tw, uint32_t k) {
+    // Quads, nearly every face, get loops of a fixed length the compiler unrolls (a third
+    // fewer instructions per attach than the loops over k).
+    return k == 4 ? attach_k<4>(g, w, tw, 4) : attach_k<0>(g, w, tw, k);
+  }
+
+  bool two_fans() const { return two_fans_; }
+
+  // The decoder's output, moved out at the end: every half-edge's start vertex, in order, which
+  // is the faces' corners (hole faces' ones removed by the caller).
+  std::vector<uint32_t> take_from() {
+    from_.resize(half_edges_);
+    return std::move(from_);
+  }
+
+ private:
+  // attach() for faces of degree K, or of any degree k if K is 0.
+  template <uint32_t K>
+  uint32_t attach_k(uint32_t g, const uint32_t* w, const uint32_t* tw, uint32_t k_any) {
+    const uint32_t k = K ? K : k_any;
     auto consumed = [&](uint32_t i) { return i == 0 ? g : tw[i]; };
     auto is_consumed = [&](uint32_t i) { return i == 0 || tw[i] != kNone; };
     // Per corner: the consumed edges' slots (their links are read after they are paired).
     uint32_t small[8];
     uint32_t* cslot = small;
-    if (k > 8) cslots_.resize(k), cslot = cslots_.data();
+    if (!K && k > 8) cslots_.resize(k), cslot = cslots_.data();
     for (uint32_t i = 0; i < k; ++i) {
       if (!is_consumed(i)) continue;
       remove_out(consumed(i));  // while its list neighbours still have their slots
       cslot[i] = slot_[consumed(i)];
       slot_[consumed(i)] = kPairedSlot;
     }
-    const uint32_t b = push_face(w, k);  // its edges start paired; new boundary ones get slots
+    const uint32_t b = push_face<K>(w, k);  // its edges start paired; new boundary ones get slots
     // Links are computed from the old pointers (read only from consumed edges, written only to
     // surviving ones, so the order does not matter). An old edge that is paired now is exactly
     // a consumed one, since every other old edge in a boundary loop has no twin.
     // Links to make, one per corner that does not close: on the stack for small faces.
     std::pair<uint32_t, uint32_t> small_links[8];
     std::pair<uint32_t, uint32_t>* links = small_links;
-    if (k > 8) links_.resize(k), links = links_.data();
+    if (!K && k > 8) links_.resize(k), links = links_.data();
     uint32_t nlinks = 0;
     for (uint32_t j = 0; j < k; ++j) {
       const uint32_t pj = j == 0 ? k - 1 : j - 1;
@@ -160,13 +179,6 @@ class ForwardState {
     return b;
   }
 
-  bool two_fans() const { return two_fans_; }
-
-  // The decoder's output, moved out at the end: every half-edge's start vertex, in order, which
-  // is the faces' corners (hole faces' ones removed by the caller).
-  std::vector<uint32_t> take_from() { return std::move(from_); }
-
- private:
   // Slot 0 is the sentinel of paired edges; free slots are chained through `next`.
   static constexpr uint32_t kPairedSlot = 0;
   struct Slot {
@@ -192,15 +204,29 @@ class ForwardState {
     const size_t need = size + more, doubled = std::max(2 * size, need);
     return need > limit ? doubled : std::min(doubled, limit);
   }
-  uint32_t push_face(const uint32_t* w, uint32_t k) {
-    const uint32_t b = half_edge_count();
-    if (b + size_t{k} > from_.capacity()) {
-      const size_t n = next_capacity(b, k, half_edge_limit_);
-      from_.reserve(n), slot_.reserve(n);
+  // The arrays' sizes run ahead of the half-edges in use (half_edges_) in steps of kAhead:
+  // growing a std::vector per face (insert, resize) was a call per face that no compiler
+  // inlines; a step zeroes a few KB just before they are written anyway.
+  static constexpr size_t kAhead = 4096;
+  template <uint32_t K = 0>
+  uint32_t push_face(const uint32_t* w, uint32_t k_any) {
+    const uint32_t k = K ? K : k_any;
+    const uint32_t b = half_edges_;
+    if (b + size_t{k} > from_.size()) [[unlikely]] {
+      if (b + size_t{k} > from_.capacity()) {
+        const size_t n = next_capacity(b, k, half_edge_limit_);
+        from_.reserve(n), slot_.reserve(n);
+      }
+      const size_t n = std::min(from_.capacity(), std::max(b + size_t{k}, from_.size() + kAhead));
+      from_.resize(n), slot_.resize(n);
     }
-    from_.insert(from_.end(), w, w + k);
-    slot_.resize(b + k, kPairedSlot);
-    for (uint32_t i = 0; i < k; ++i) fan_[w[i]] += (fan_[w[i]] & kDegreeMask) != kDegreeMask;
+    uint32_t* from = from_.data() + b;
+    uint32_t* slot = slot_.data() + b;
+    for (uint32_t i = 0; i < k; ++i) {
+      from[i] = w[i], slot[i] = kPairedSlot;
+      fan_[w[i]] += (fan_[w[i]] & kDegreeMask) != kDegreeMask;
+    }
+    half_edges_ = b + k;
     return b;
   }
   void link(uint32_t a, uint32_t b) { pool_[slot_[a]].next = b, pool_[slot_[b]].prev = a; }
@@ -228,7 +254,8 @@ class ForwardState {
     --boundary_;
   }
 
-  std::vector<uint32_t> from_, slot_;  // per half-edge
+  std::vector<uint32_t> from_, slot_;  // per half-edge (sized ahead: half_edges_ in use)
+  uint32_t half_edges_ = 0;
   std::vector<Slot> pool_{Slot{}};     // [0]: the paired sentinel
   uint32_t free_slot_ = kNone;
   std::vector<uint32_t> vhead_, vmark_;  // per vertex: first boundary out-edge; big-face marks

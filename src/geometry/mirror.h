@@ -28,29 +28,43 @@ class MirrorIndex {
   // corners of a vertex and of each partner are looked at, and at most kCandidates kept.
   static constexpr uint32_t kCorners = 16, kCandidates = 32;
 
-  // vertices: how many are expected (arrays are reserved for them; more may come).
+  // vertices: how many are expected (the arrays are sized for them; more may come).
   // The table is sized once for them at a load of at most 3/4 (no rehash, no second table).
   MirrorIndex(Mirror m, size_t vertices) : m_(m) {
     size_t n = 64;
     while (3 * n < 4 * vertices + 4) n *= 2;
     slots_.assign(n, kNone);
-    partner_.reserve(vertices), owner_.reserve(vertices);
+    partner_.assign(vertices, kNone);
+    set_id_bits(vertices);
   }
 
   // Positions `v` are read as v[3 * vertex + axis] (a pointer or a position_store.h view).
-  // Records decoded vertex r (r's position is set): the first vertex at a
-  // position owns it; r is linked with the owner at its reflection (two hash probes per vertex,
-  // so that candidates() reads partners from arrays).
+  // Records decoded vertex r (r's position is set; vertices come in increasing order): the
+  // first vertex at a position owns it; r is linked with the owner at its reflection (two hash
+  // probes per vertex, so that candidates() reads partners from arrays).
   template <class V>
   void add(const V& v, uint32_t r) {
-    if (partner_.size() <= r) partner_.resize(size_t{r} + 1, kNone), owner_.resize(size_t{r} + 1, kNone);
-    if (4 * (count_ + 1) > 3 * slots_.size()) grow(v);
-    const uint32_t owner = insert(v, r);
-    owner_[r] = owner;
-    if (owner != r) return;  // a repeated position shares its owner's partner
+    if (partner_.size() <= r) {  // more than expected: grow by doubling
+      const size_t n = std::max<size_t>(size_t{r} + 1, 2 * partner_.size());
+      partner_.resize(n, kNone);
+    }
+    if (r >= max_id_ || 4 * (count_ + 1) > 3 * slots_.size()) grow(v, r);
+    const int64_t p[3] = {v[3 * size_t{r}], v[3 * size_t{r} + 1], v[3 * size_t{r} + 2]};
     int64_t q[3];
     reflect(v, r, q);
-    const uint32_t m = find(v, q);  // r itself when r lies on the plane
+    // Both probes start with a cache miss in a table far larger than the cache: ask for the
+    // second line before walking the first.
+    const uint64_t hp = hash(p), hq = hash(q);
+    __builtin_prefetch(&slots_[hq & (slots_.size() - 1)]);
+    const size_t at = slot_of(v, p, hp);
+    if (slots_[at] == kNone) slots_[at] = tagged(r, hp), ++count_;
+    const uint32_t owner = slots_[at] & id_mask_;
+    if (owner != r) {  // a repeated position shares its owner's partner
+      partner_[r] = kRepeat;
+      repeats_.emplace_back(r, owner);
+      return;
+    }
+    const uint32_t m = id_at(slot_of(v, q, hq));  // r itself when r lies on the plane
     if (m == kNone) return;
     partner_[r] = m;
     partner_[m] = r;  // r is the first vertex at m's reflection
@@ -76,7 +90,7 @@ class MirrorIndex {
     for (uint32_t i = 0; i < corners.size() && i < kCorners; ++i) {
       for (uint32_t nb : {t.at(t.next(corners[i])), t.at(t.prev(corners[i]))}) {
         if (nb >= r) continue;
-        const uint32_t pn = partner_[owner_[nb]];
+        const uint32_t pn = partner_of(nb);
         if (pn == kNone) continue;
         const auto pc = t.corners_of(pn);
         for (uint32_t j = 0; j < pc.size() && j < kCorners; ++j) {
@@ -100,46 +114,78 @@ class MirrorIndex {
   }
 
  private:
-  // Open addressing over vertex ids, compared by their positions (linear probing).
+  // Open addressing over vertex ids, compared by their positions (linear probing). A slot
+  // holds the id in its low id_bits_ bits and the top bits of the position's hash above them,
+  // so a probe past another position mostly ends at the slot itself: comparing positions reads
+  // a random vertex, a cache miss, and at a load of 3/8 to 3/4 an absent position passes 1.5 to
+  // 8 slots on average. Ids take as many bits as the expected vertices need (a 155k-vertex
+  // mesh keeps 14 tag bits; 2^32 - 2 vertices none).
   static uint64_t hash(const int64_t* p) {
     uint64_t h = uint64_t(p[0]) * 0x9E3779B97F4A7C15ull;
     h = (h ^ (h >> 31) ^ uint64_t(p[1])) * 0xC2B2AE3D27D4EB4Full;
     h = (h ^ (h >> 29) ^ uint64_t(p[2])) * 0x165667B19E3779F9ull;
     return h ^ (h >> 32);
   }
-  // The slot holding position p, or the empty slot where it would go (linear probing).
+  void set_id_bits(size_t vertices) {
+    // Ids up to 2^bits - 2: an all-ones id field never names a vertex, so kNone stays free.
+    id_bits_ = 1;
+    while (id_bits_ < 32 && (uint64_t{1} << id_bits_) - 1 <= vertices) ++id_bits_;
+    id_mask_ = id_bits_ == 32 ? kNone : (1u << id_bits_) - 1;
+    max_id_ = id_mask_;  // ids below it fit
+  }
+  uint32_t tag_of(uint64_t h) const { return id_bits_ == 32 ? 0 : uint32_t(h >> (32 + id_bits_)) << id_bits_; }
+  uint32_t tagged(uint32_t id, uint64_t h) const { return tag_of(h) | id; }
+  uint32_t id_at(size_t slot) const { return slots_[slot] == kNone ? kNone : slots_[slot] & id_mask_; }
+  // The slot holding position p (hash h), or the empty slot where it would go.
   template <class V>
-  size_t slot_of(const V& v, const int64_t* p) const {
+  size_t slot_of(const V& v, const int64_t* p, uint64_t h) const {
     const size_t mask = slots_.size() - 1;
-    for (size_t i = hash(p) & mask;; i = (i + 1) & mask) {
-      const uint32_t id = slots_[i];
-      if (id == kNone) return i;
-      const size_t x = 3 * size_t{id};
+    const uint32_t tag = tag_of(h);
+    for (size_t i = h & mask;; i = (i + 1) & mask) {
+      const uint32_t s = slots_[i];
+      if (s == kNone) return i;
+      if ((s & ~id_mask_) != tag) continue;
+      const size_t x = 3 * size_t{s & id_mask_};
       if (v[x] == p[0] && v[x + 1] == p[1] && v[x + 2] == p[2]) return i;
     }
   }
   template <class V>
-  uint32_t find(const V& v, const int64_t* p) const { return slots_[slot_of(v, p)]; }
-  // Inserts r unless its position is taken; returns the position's owner.
+  uint32_t find(const V& v, const int64_t* p) const { return id_at(slot_of(v, p, hash(p))); }
+  // A larger table (the load passed 3/4) or wider ids (vertex r does not fit): every id again.
   template <class V>
-  uint32_t insert(const V& v, uint32_t r) {
-    const int64_t p[3] = {v[3 * size_t{r}], v[3 * size_t{r} + 1], v[3 * size_t{r} + 2]};
-    uint32_t& id = slots_[slot_of(v, p)];
-    if (id == kNone) id = r, ++count_;
-    return id;
-  }
-  template <class V>
-  void grow(const V& v) {
-    std::vector<uint32_t> old(2 * slots_.size(), kNone);
-    old.swap(slots_);
-    count_ = 0;
-    for (uint32_t id : old)
-      if (id != kNone) insert(v, id);
+  void grow(const V& v, uint32_t r) {
+    std::vector<uint32_t> ids;
+    ids.reserve(count_);
+    for (uint32_t s : slots_)
+      if (s != kNone) ids.push_back(s & id_mask_);
+    if (r >= max_id_) set_id_bits(size_t{r} + 1);
+    size_t n = slots_.size();
+    while (4 * (count_ + 1) > 3 * n) n *= 2;
+    slots_.assign(n, kNone);
+    for (uint32_t id : ids) {
+      const int64_t p[3] = {v[3 * size_t{id}], v[3 * size_t{id} + 1], v[3 * size_t{id} + 2]};
+      const uint64_t h = hash(p);
+      slots_[slot_of(v, p, h)] = tagged(id, h);
+    }
   }
 
+  // Vertex v's partner: the first vertex at the reflection of v's position, or kNone. A vertex
+  // repeating an earlier one's position has the partner of that position's owner (found in
+  // repeats_, in the order added: a binary search; repeats are rare).
+  uint32_t partner_of(uint32_t v) const {
+    const uint32_t p = partner_[v];
+    if (p != kRepeat) [[likely]] return p;
+    const auto at = std::lower_bound(repeats_.begin(), repeats_.end(), std::pair(v, 0u));
+    return at != repeats_.end() && at->first == v ? partner_[at->second] : kNone;  // (added in order)
+  }
+
+  // No vertex id (at most 2^32 - 3): a repeated position, whose owner is in repeats_.
+  static constexpr uint32_t kRepeat = kNone - 1;
   Mirror m_;
-  std::vector<uint32_t> slots_, partner_, owner_;
+  std::vector<uint32_t> slots_, partner_;
+  std::vector<std::pair<uint32_t, uint32_t>> repeats_;  // (vertex, owner of its position)
   size_t count_ = 0;
+  uint32_t id_bits_ = 32, id_mask_ = kNone, max_id_ = kNone;
   std::vector<uint32_t> out_;
 };
 
