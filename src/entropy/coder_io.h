@@ -29,20 +29,29 @@ struct EncodeIo {
   RangeEncoder rc;
   CostMeter meter;
   BitWriter* bypass = nullptr;  // when set, raw bits go there instead of through rc
+  // When set, a second stream that gets every decision too, with the same probabilities (the
+  // model is updated once): one pass codes a geometry section two ways (geometry_codec.cpp).
+  RangeEncoder* twin = nullptr;
   bool bit(AdaptiveBit& m, bool v) {
     meter.add_bit(m.p(), v);
+    if (twin) twin->encode(v, m.p());
     rc.encode(v, m);
     return v;
   }
   uint32_t uniform(uint32_t n, uint32_t v) {
     meter.add_uniform(n);
+    if (twin) twin->encode_uniform(v, n);
     rc.encode_uniform(v, n);
     return v;
   }
   uint32_t raw(int n, uint32_t v) {
     if (meter.cost) meter.cost[meter.kind] += n;
-    if (bypass) bypass->put(v, n);
-    else rc.encode_direct(v, n);
+    if (bypass) {
+      bypass->put(v, n);
+    } else {
+      if (twin) twin->encode_direct(v, n);
+      rc.encode_direct(v, n);
+    }
     return v;
   }
   void set_cost(int kind) { meter.kind = kind; }

@@ -53,12 +53,16 @@ bool find_decimals(std::span<const float> p, uint32_t& out) {
 // residual. `value` maps the stored domain; for the float mode the domain is double.
 // Only the residual models of the format's binarisation exist (14 KB for the class trees: a
 // few percent of a small mesh's decode).
-// use_tables (format 8): the residual classes from static tables (table_residuals.h) instead.
+// use_tables (format 8): the residual classes from static tables (table_residuals.h) instead;
+// with adaptive_too, format 7's models as well, which code the same classes into the encoder's
+// twin stream (TableUse::kUnlessLarger: the smaller coding is kept, see Coder::put).
 struct ModeModels {
-  ModeModels(uint32_t major, bool use_tables) : pivot(major >= 7) {
+  ModeModels(uint32_t major, bool use_tables, bool adaptive_too = false) : pivot(major >= 7) {
     if (use_tables) tables = std::make_unique<TableResiduals>();
-    else if (pivot) pivot_residual = std::make_unique<PivotResidualModels>();
-    else residual = std::make_unique<ResidualModels>();
+    if (!use_tables || adaptive_too) {
+      if (pivot) pivot_residual = std::make_unique<PivotResidualModels>();
+      else residual = std::make_unique<ResidualModels>();
+    }
   }
   bool pivot;  // format 7 on: pivot-binarised classes (the bypass is on the Io)
   std::unique_ptr<ResidualModels> residual;
@@ -68,15 +72,29 @@ struct ModeModels {
   entropy::AdaptiveBit mirrored[4];  // format 6: [min(candidates, 4) - 1]
 };
 
-// After a pass with tables under TableUse::kUnlessLarger: whether they lost to the adaptive
-// models, so that the pass is to be coded again without them. other_bytes: as near_adaptive().
-bool tables_lost(TableUse use, ModeModels& m, size_t other_bytes) {
-  return use == TableUse::kUnlessLarger && m.tables && !m.tables->near_adaptive(other_bytes);
-}
+// The adaptive models' half of a twin pass: their decisions go to the twin stream only, and
+// the bypass bits, the same for both codings, were written once by the tables' half.
+struct TwinOnlyIo {
+  static constexpr bool kEncoding = true;
+  entropy::RangeEncoder& rc;
+  bool bit(entropy::AdaptiveBit& m, bool v) {
+    rc.encode(v, m);
+    return v;
+  }
+  uint32_t raw(int, uint32_t v) { return v; }
+};
 
 template <class Io>
 bool code_position_residual(Io& io, ModeModels& m, int64_t e[3], PredictionKind kind) {
-  if (m.tables) return code_table_residual(io, *m.tables, e, kind);
+  if (m.tables) {
+    if constexpr (Io::kEncoding)
+      if (m.pivot_residual) {
+        TwinOnlyIo twin{*io.twin};
+        int64_t same[3] = {e[0], e[1], e[2]};
+        code_pivot_residual(twin, *m.pivot_residual, same);
+      }
+    return code_table_residual(io, *m.tables, e, kind);
+  }
   return m.pivot ? code_pivot_residual(io, *m.pivot_residual, e) : code_residual(io, *m.residual, e);
 }
 
@@ -274,6 +292,10 @@ double quantized_bound(const Box& b, double step) {
 // The coder's output: a varint length and the range-coded bytes; from format 7 on the bypass
 // bits follow to the end of the section; from format 8 on a residual-coding byte comes first
 // (1: the tables and their stream follow it).
+// Under TableUse::kUnlessLarger the pass codes both ways at once (twin(): the adaptive
+// models' stream beside the tables'; everything else is the same either way) and put() keeps
+// the tables only if the section is at most 1 % (plus 64 bytes) larger with them: a second
+// pass with the models, as first written, cost a mirror-symmetric scan 40 % of its encode.
 struct Coder {
   explicit Coder(uint32_t format_major) : major(format_major) { if (major >= 7) io.bypass = &bits; }
   Coder(const Coder&) = delete;  // io points into *this
@@ -281,15 +303,34 @@ struct Coder {
   uint32_t major;
   entropy::EncodeIo io;
   entropy::BitWriter bits;
+  entropy::RangeEncoder adaptive;  // the twin stream
+  void twin() { io.twin = &adaptive; }
   void put(core::ByteWriter& out, const ModeModels& m) {
-    if (major >= 8) {
-      out.u8(m.tables ? 1 : 0);
-      if (m.tables) m.tables->write(out);
-    }
+    const std::vector<uint8_t> bypass = io.bypass ? bits.finish() : std::vector<uint8_t>{};
     std::vector<uint8_t> coded = io.rc.finish();
+    bool tables = m.tables != nullptr;
+    core::ByteWriter tabled;  // the tables and their stream
+    if (tables) m.tables->write(tabled);
+    if (io.twin && tables) {
+      std::vector<uint8_t> other = adaptive.finish();
+      const size_t with = tabled.size() + varint_size(coded.size()) + coded.size();
+      const size_t without = varint_size(other.size()) + other.size();
+      const size_t section = out.size() + 1 + without + bypass.size();  // without tables
+      tables = with <= without || 100 * (with - without) <= section + 6400;
+      if (!tables) coded.swap(other);
+    }
+    if (major >= 8) {
+      out.u8(tables ? 1 : 0);
+      if (tables) out.bytes(tabled.buffer());
+    }
     out.varint(coded.size());
     out.bytes(coded);
-    if (io.bypass) out.bytes(bits.finish());
+    out.bytes(bypass);
+  }
+  static size_t varint_size(uint64_t x) {
+    size_t n = 1;
+    for (; x >= 0x80; x >>= 7) ++n;
+    return n;
   }
 };
 
@@ -313,25 +354,20 @@ std::vector<uint8_t> encode_integers(uint32_t major, TableUse tables, Header hea
   for (const Mirror m : {Mirror{}, mirror}) {
     if (!best.empty() && m.axis < 0) break;
     if (m.axis >= 0) t.complete_all_lists();  // mirror candidates read any vertex's neighbours
-    auto pass = [&](bool with_tables) {
-      auto models = std::make_unique<ModeModels>(major, with_tables);
-      const std::span<const float> raw = p;  // read only (a free vertex's values are local)
-      // Encoding changes the values only of free vertices (to their predictions): without any,
-      // the pass codes v itself instead of a copy (a second array less at the peak).
-      std::vector<E> copy;
-      if (!free.empty()) copy = v;
-      IntStoreOf<E> store(free.empty() ? v : copy);
-      core::ByteWriter out;
-      header(out);
-      if (major >= 6) put_mirror(out, m);
-      Coder coder(major);
-      code_integers(coder.io, *models, t, store, decimal, d, raw, lo, hi, free, m);
-      const bool again = tables_lost(tables, *models, coder.bits.bytes() + out.size());
-      if (!again) coder.put(out, *models);
-      return std::pair(std::move(out), again);
-    };
-    auto [out, again] = pass(tables != TableUse::kNo);
-    if (again) out = pass(false).first;
+    auto models = std::make_unique<ModeModels>(major, tables != TableUse::kNo, tables == TableUse::kUnlessLarger);
+    const std::span<const float> raw = p;  // read only (a free vertex's values are local)
+    // Encoding changes the values only of free vertices (to their predictions): without any,
+    // the pass codes v itself instead of a copy (a second array less at the peak).
+    std::vector<E> copy;
+    if (!free.empty()) copy = v;
+    IntStoreOf<E> store(free.empty() ? v : copy);
+    core::ByteWriter out;
+    header(out);
+    if (major >= 6) put_mirror(out, m);
+    Coder coder(major);
+    if (tables == TableUse::kUnlessLarger) coder.twin();
+    code_integers(coder.io, *models, t, store, decimal, d, raw, lo, hi, free, m);
+    coder.put(out, *models);
     // Copies cost decode time (a hash probe or two per vertex): kept only when 1 % smaller.
     if (best.empty() || 100 * out.size() < 99 * best.size()) best = std::move(out.buffer());
   }
@@ -383,17 +419,16 @@ std::vector<uint8_t> encode_geometry(std::span<const float> p, Topology& t, uint
   std::vector<uint8_t> best;
   GeometryChoice best_choice{Mode::kRaw, 0, 0, 0};
   auto better = [&](size_t size) { return size < (best.empty() ? raw_size : best.size()); };
-  for (bool with_tables : {tables != TableUse::kNo, false}) {
+  {
     std::vector<float> copy(p.begin(), p.end());
-    auto models = std::make_unique<ModeModels>(major, with_tables);
+    auto models = std::make_unique<ModeModels>(major, tables != TableUse::kNo, tables == TableUse::kUnlessLarger);
     core::ByteWriter out;
     out.u8(uint8_t(Mode::kFloat));
     Coder coder(major);
+    if (tables == TableUse::kUnlessLarger) coder.twin();
     code_floats(coder.io, *models, t, copy, free);
-    if (tables_lost(tables, *models, coder.bits.bytes())) continue;
     coder.put(out, *models);
     if (better(out.size())) best = std::move(out.buffer()), best_choice = {Mode::kFloat, 0, 0, 0};
-    break;
   }
   uint32_t d;
   if (find_decimals(p, d)) {

@@ -15,7 +15,6 @@ namespace quadzip::geom {
 struct TableResiduals::Built {
   std::vector<std::vector<uint16_t>> freq, start;  // per context (empty: unused)
   std::vector<uint8_t> bytes;                       // range-coded
-  double stream_bits = 0;                           // the symbols' cost under the tables
 };
 
 TableResiduals::TableResiduals() = default;
@@ -89,36 +88,9 @@ TableResiduals::Built build_tables(std::span<const uint8_t> symbols, std::span<c
     b.start[ctx] = entropy::starts_of(f);
     b.freq[ctx] = std::move(f);
   }
-  for (int ctx = 0; ctx < kTableContexts; ++ctx)
-    for (size_t s = 0; s < b.freq[ctx].size(); ++s)
-      if (counts[ctx][s]) b.stream_bits += double(counts[ctx][s]) * (kRansBits - std::log2(double(b.freq[ctx][s])));
   b.bytes = io.rc.finish();
   return b;
 }
-
-// -log2 P(1) by P(1) in 1/4096 (the models' 16-bit probabilities, rounded), for estimates.
-const std::array<float, 4097>& one_cost() {
-  static const std::array<float, 4097> table = [] {
-    std::array<float, 4097> t{};
-    for (int i = 0; i <= 4096; ++i) t[size_t(i)] = float(-std::log2(std::clamp(i, 1, 4095) / 4096.0));
-    return t;
-  }();
-  return table;
-}
-
-// Format 7's adaptive models run over the symbols, counting bits instead of coding them.
-struct CostIo {
-  static constexpr bool kEncoding = true;
-  const std::array<float, 4097>& cost = one_cost();
-  double bits = 0;
-  bool bit(entropy::AdaptiveBit& m, bool v) {
-    const uint32_t p1 = (m.p() + 8) >> 4;
-    bits += cost[v ? p1 : 4096 - p1];
-    m.update(v);
-    return v;
-  }
-  uint32_t raw(int, uint32_t v) { return v; }  // the bypass bits: the same either way
-};
 
 }  // namespace
 
@@ -141,22 +113,6 @@ void TableResiduals::write(core::ByteWriter& out) {
   const std::vector<uint8_t> stream = w.finish(x[0], x[1]);
   out.varint(stream.size());
   out.bytes(stream);
-}
-
-bool TableResiduals::near_adaptive(size_t other_bytes) {
-  const Built& b = build();
-  const double table_cost = double(b.bytes.size()) + b.stream_bits / 8 + 8;
-  auto models = std::make_unique<PivotResidualModels>();
-  CostIo io;
-  int pivot[3] = {0, 0, 0};
-  for (size_t i = 0; i < symbols.size(); ++i) {
-    const int c = int(i % 3), k = symbol_class(symbols[i]);
-    // Any value of this class and refine bit: the models see only those.
-    int64_t e = k == 0 ? 0 : int64_t((uint64_t{1} << (k - 1)) | (k >= 2 ? uint64_t(symbols[i] & 1) << (k - 2) : 0));
-    pivot[c] = code_pivot_value(io, *models, c, c == 0 ? pivot[0] : pivot[c - 1], e);
-  }
-  const double adaptive = io.bits / 8;
-  return table_cost <= adaptive + 0.01 * (adaptive + double(other_bytes)) + 64;
 }
 
 std::optional<Status> TableResiduals::read(core::ByteReader& in) {

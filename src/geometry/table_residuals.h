@@ -6,7 +6,8 @@
 // context (their rate is 1 / (hits + 1.5)); a large mesh loses little by fixing them up front
 // and decodes a class in one lookup. Small meshes keep format 7's coding (the tables' bytes
 // would cost more than the models learn), and so do meshes whose residuals change regime along
-// the conquest, which only adaptive models follow (near_adaptive()).
+// the conquest, which only adaptive models follow (the encoder codes both ways in one pass and
+// keeps the smaller, geometry_codec.cpp).
 #pragma once
 
 #include <algorithm>
@@ -55,13 +56,7 @@ struct TableResiduals {
   std::vector<uint8_t> symbols, kinds;
   // The tables (range-coded), then a varint length and the rANS stream.
   void write(core::ByteWriter& out);
-  // Whether tables and stream cost at most 1 % of the section (plus 64 bytes) more than format
-  // 7's adaptive models would for the same classes and refine bits (estimated by running the
-  // models over the symbols, to within a few bytes). other_bytes: what else the section holds
-  // the same either way (the caller passes the header and the bypass bits; the few range-coded
-  // escape and copy bytes are left out, which only makes the rule stricter).
-  bool near_adaptive(size_t other_bytes);
-  // The tables built from the symbols, kept between near_adaptive() and write().
+  // The tables built from the symbols (by write()).
   struct Built;
   std::unique_ptr<Built> built;
   const Built& build();
