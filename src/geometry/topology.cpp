@@ -85,7 +85,7 @@ Topology::Topology(uint32_t vertex_count, std::span<const uint32_t> corners, std
       const uint32_t* q = corners.data() + b;
       const uint32_t m = std::max(std::max(q[0], q[1]), std::max(q[2], q[3]));
       const unsigned eq = unsigned(q[0] == m) | unsigned(q[1] == m) << 1 | unsigned(q[2] == m) << 2 | unsigned(q[3] == m) << 3;
-      if (std::has_single_bit(eq)) {
+      if ((eq & (eq - 1)) == 0) {  // one bit (eq > 0); has_single_bit is a libgcc call without -mpopcnt
         t = int8_t(std::countr_zero(eq));
         state[m] |= kTop;
         start_[size_t{m} + 2] += (state[m] & kComplete) == 0;
