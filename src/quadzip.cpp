@@ -451,7 +451,11 @@ Result<std::vector<uint8_t>> encode_polygon(const Mesh& mesh, const EncodeOption
     // decoded ones, below): the last coding turns them into grid values in place.
     // Static residual tables where their bytes are negligible and their fixed frequencies fit
     // (format 8): docs/ALGORITHM.md 18.
+#ifdef FUZZING_BUILD_MODE_UNSAFE_FOR_PRODUCTION
+    constexpr uint32_t kTablesFrom = 0;  // fuzzing puts the two-way pass under every input
+#else
     constexpr uint32_t kTablesFrom = 65536;
+#endif
     geom::TableUse tables = geom::TableUse::kNo;
     if (format >= 8 && options.residual_coding == ResidualCoding::kTables) tables = geom::TableUse::kYes;
     if (format >= 8 && options.residual_coding == ResidualCoding::kAuto && nv >= kTablesFrom)
