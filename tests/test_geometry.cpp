@@ -408,6 +408,39 @@ TEST(Geometry, MirrorIndexMatchesAPlainMap) {
   }
 }
 
+// The encoder skips its pass without mirror copies where an estimate says the copies win by
+// 6 % or more; its choice must be the one that coding both ways makes, byte for byte: on
+// symmetric plates (quantized and decimal grids), igl_face (a symmetric scan) and a
+// subdivision surface whose copies cost more than they save (1.76x larger with them).
+TEST(Geometry, MirrorEstimateChoosesAsCodingBothWays) {
+  std::mt19937 rng(67);
+  std::vector<std::pair<std::string, Mesh>> meshes;
+  meshes.emplace_back("plate", symmetric_plate(rng, 140, 101));
+  for (const char* name : {"igl_face", "osd_hbr_catmark_chaikin0_level4"}) {
+    auto obj = io::read_obj(std::string(QZ_CORPUS_DIR "/") + name + ".obj");
+    ASSERT_TRUE(obj.ok()) << "corpus not found at " QZ_CORPUS_DIR;
+    meshes.emplace_back(name, std::move(obj.value().mesh));
+  }
+  int skipped = 0;
+  for (const auto& [name, m] : meshes)
+    for (uint32_t bits : {14u, 11u, 0u})
+      for (geom::TableUse tables : {geom::TableUse::kNo, geom::TableUse::kUnlessLarger}) {
+        SCOPED_TRACE(name + ", bits " + std::to_string(bits) + (tables == geom::TableUse::kNo ? "" : ", tables"));
+        std::vector<uint8_t> coded[2];
+        geom::GeometryChoice choice[2];
+        for (int exact = 0; exact < 2; ++exact) {
+          geom::Topology t(uint32_t(m.vertex_count()), m.face_indices, m.face_offsets);
+          coded[exact] = geom::encode_geometry(m.positions, t, bits, &choice[exact], {}, 8, tables, exact == 1);
+        }
+        ASSERT_EQ(coded[0].size(), coded[1].size());
+        EXPECT_EQ(coded[0], coded[1]);
+        // The mirror field: after mode, bits and box (quantized) or mode and decimals.
+        const size_t at = bits ? 18 : 2;
+        skipped += coded[0][0] != uint8_t(geom::Mode::kFloat) && coded[0][at] != 0 && coded[0].size() >= 4096;
+      }
+  EXPECT_GE(skipped, 8);  // the estimate decided most of these (the plate's and the face's)
+}
+
 namespace {
 
 // find_mirror as first written: every vertex's key sorted, each sample's reflection searched.

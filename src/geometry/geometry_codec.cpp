@@ -133,6 +133,81 @@ struct EscapedFloats {
 inline void put_escape(std::vector<float>& raw, size_t i, uint32_t bits) { raw[i] = std::bit_cast<float>(bits); }
 inline void put_escape(EscapedFloats& raw, size_t i, uint32_t bits) { raw.list.emplace_back(i, bits); }
 
+// The encoder's estimate, during its pass with mirror copies, of the same section coded without
+// them (formats 7 and 8): every vertex's residual, the copies' too (from their predictions,
+// which are the same in both passes), runs through format 7's models counting bits instead of
+// coding, and the bypass bits the copies would add are counted exactly. Where the section may
+// take tables, their symbols are counted per context too: the counts' entropy is less than
+// any tables can cost (their bytes left out), so bytes() is what the section takes at least.
+struct NoCopyEstimate {
+  explicit NoCopyEstimate(bool tables) {
+    if (tables) counts.assign(size_t{kTableContexts} * kTableSymbols, 0);
+  }
+  PivotResidualModels models;
+  entropy::AdaptiveBit escape[3];
+  double bits = 0;             // range-coded decisions, estimated
+  double escape_bits = 0;      // the escape flags among them
+  uint64_t copy_raw_bits = 0;  // the copies' sign and low bits
+  std::vector<uint32_t> counts;  // [context][symbol] of the table coding, if any
+  int prev[3] = {0, 0, 0};       // the table coding's pivots
+  struct CostIo {
+    static constexpr bool kEncoding = true;
+    double& bits;
+    bool bit(entropy::AdaptiveBit& m, bool v) {
+      const uint32_t p1 = (m.p() + 8) >> 4;  // in 1/4096
+      bits += cost()[v ? p1 : 4096 - p1];
+      m.update(v);
+      return v;
+    }
+    uint32_t raw(int, uint32_t v) { return v; }
+  };
+  // -log2 of a probability in 1/4096: one lookup per decision (a log2 each was the cost).
+  static const std::array<float, 4097>& cost() {
+    static const std::array<float, 4097> table = [] {
+      std::array<float, 4097> t{};
+      for (int i = 0; i <= 4096; ++i) t[size_t(i)] = float(-std::log2(std::clamp(i, 1, 4095) / 4096.0));
+      return t;
+    }();
+    return table;
+  }
+  void add(const int64_t e[3], PredictionKind kind, bool copy, const bool* esc) {
+    if (esc) {
+      CostIo flags{escape_bits};
+      for (int k = 0; k < 3; ++k) flags.bit(escape[k], esc[k]);
+    }
+    CostIo io{bits};
+    int64_t same[3] = {e[0], e[1], e[2]};
+    code_pivot_residual(io, models, same);
+    for (int c = 0; c < 3; ++c) {
+      const uint64_t mag = e[c] < 0 ? 0 - uint64_t(e[c]) : uint64_t(e[c]);
+      const int k = int(std::bit_width(mag));
+      if (copy && k) copy_raw_bits += uint64_t(k >= 2 ? k - 1 : 1);
+      if (!counts.empty()) {
+        const int ctx = table_context(kind, c, c == 0 ? prev[0] : prev[c - 1]);
+        ++counts[size_t(ctx) * kTableSymbols + size_t(table_symbol(k, k >= 2 ? int((mag >> (k - 2)) & 1) : 0))];
+        prev[c] = k;
+      }
+    }
+  }
+  // At least what the section without copies takes beyond its header: bypass_bytes are the
+  // copy pass's own bypass bits (the other vertices' sign, low and escaped bits).
+  double bytes(size_t bypass_bytes, bool tables_only) const {
+    double classes = bits;
+    if (!counts.empty()) {
+      double entropy = 0;
+      for (size_t ctx = 0; ctx < size_t{kTableContexts}; ++ctx) {
+        const uint32_t* c = counts.data() + ctx * kTableSymbols;
+        double n = 0;
+        for (int s = 0; s < kTableSymbols; ++s) n += c[s];
+        for (int s = 0; s < kTableSymbols; ++s)
+          if (c[s]) entropy += double(c[s]) * std::log2(n / double(c[s]));
+      }
+      classes = tables_only ? entropy : std::min(classes, entropy);
+    }
+    return double(bypass_bytes) + double(copy_raw_bits) / 8 + (classes + escape_bits) / 8;
+  }
+};
+
 // Decoded values must lie in [lo, hi] (checked at once, so predictor sums cannot overflow).
 // free (encoder only, may be empty): vertices whose position the decoder will discard; they
 // take their prediction, so their residual is zero. v: a position_store.h integer store.
@@ -142,7 +217,7 @@ inline void put_escape(EscapedFloats& raw, size_t i, uint32_t bits) { raw.list.e
 template <class Io, class Store, class Raw>
 bool code_integers(Io& io, ModeModels& m, const Topology& t, Store& v, bool decimal,
                    uint32_t d, Raw& raw, int64_t lo, int64_t hi, std::span<const uint8_t> free = {},
-                   Mirror mirror = {}) {
+                   Mirror mirror = {}, NoCopyEstimate* estimate = nullptr) {
   int64_t pred[3], e[3];
   const size_t total = 3 * size_t{t.vertex_count()};
   reserve_backed<Io>(v, t, total);
@@ -185,6 +260,13 @@ bool code_integers(Io& io, ModeModels& m, const Topology& t, Store& v, bool deci
               if (decimal) raw[3 * size_t{r} + k] = decimal_to_float(q[k], d);
           }
           index->add(v, r);
+          if constexpr (Io::kEncoding)
+            if (estimate) {  // what this copy would cost as a residual (it is on the grid: no escapes)
+              const PredictionKind kind = predict<IntDomain>(t, v, r, pred);
+              for (int k = 0; k < 3; ++k) e[k] = v[3 * size_t{r} + k] - pred[k];
+              const bool none[3] = {false, false, false};
+              estimate->add(e, kind, true, decimal ? none : nullptr);
+            }
           continue;
         }
       }
@@ -206,6 +288,8 @@ bool code_integers(Io& io, ModeModels& m, const Topology& t, Store& v, bool deci
         esc[k] = io.bit(m.escape[k], want);
       }
     for (int k = 0; k < 3; ++k) e[k] = Io::kEncoding ? v[3 * size_t{r} + k] - pred[k] : 0;
+    if constexpr (Io::kEncoding)
+      if (estimate) estimate->add(e, kind, false, decimal ? esc : nullptr);
     if (!code_position_residual(io, m, e, kind)) return false;
     for (int k = 0; k < 3; ++k) {
       if constexpr (!Io::kEncoding) {
@@ -342,18 +426,18 @@ void put_mirror(core::ByteWriter& out, Mirror m) {
 }
 
 // The integer modes' coded data, with the mirror copies of format 6 when they pay: the
-// encoder codes with and without them and keeps the copies if at least 1 % smaller.
+// encoder codes with and without them and keeps the copies if at least 1 % smaller. The pass
+// with copies comes first and estimates the other (NoCopyEstimate); where the copies are at
+// least 6 % smaller than that estimate the other pass is skipped (half of a symmetric scan's
+// encode), else both are coded and compared exactly.
 // v: int32 for quantized grids (or float: their int32 bits in a float array, IntsInFloats),
 // int64 for decimal ones.
 template <class Header, class E>
 std::vector<uint8_t> encode_integers(uint32_t major, TableUse tables, Header header, Topology& t, std::vector<E>& v,
                                      bool decimal, uint32_t d, std::span<const float> p, int64_t lo, int64_t hi,
-                                     std::span<const uint8_t> free) {
+                                     std::span<const uint8_t> free, bool exact_mirror) {
   const Mirror mirror = major >= 6 ? find_mirror(IntStoreOf<E>(v)) : Mirror{};
-  std::vector<uint8_t> best;
-  for (const Mirror m : {Mirror{}, mirror}) {
-    if (!best.empty() && m.axis < 0) break;
-    if (m.axis >= 0) t.complete_all_lists();  // mirror candidates read any vertex's neighbours
+  auto pass = [&](Mirror m, NoCopyEstimate* estimate, size_t* bypass_bytes) {
     auto models = std::make_unique<ModeModels>(major, tables != TableUse::kNo, tables == TableUse::kUnlessLarger);
     const std::span<const float> raw = p;  // read only (a free vertex's values are local)
     // Encoding changes the values only of free vertices (to their predictions): without any,
@@ -366,19 +450,37 @@ std::vector<uint8_t> encode_integers(uint32_t major, TableUse tables, Header hea
     if (major >= 6) put_mirror(out, m);
     Coder coder(major);
     if (tables == TableUse::kUnlessLarger) coder.twin();
-    code_integers(coder.io, *models, t, store, decimal, d, raw, lo, hi, free, m);
+    code_integers(coder.io, *models, t, store, decimal, d, raw, lo, hi, free, m, estimate);
+    if (bypass_bytes) *bypass_bytes = coder.bits.bytes();
     coder.put(out, *models);
-    // Copies cost decode time (a hash probe or two per vertex): kept only when 1 % smaller.
-    if (best.empty() || 100 * out.size() < 99 * best.size()) best = std::move(out.buffer());
+    return std::move(out.buffer());
+  };
+  std::vector<uint8_t> copies;
+  if (mirror.axis >= 0) {
+    t.complete_all_lists();  // mirror candidates read any vertex's neighbours
+    auto estimate = major >= 7 ? std::make_unique<NoCopyEstimate>(tables != TableUse::kNo) : nullptr;
+    size_t bypass = 0;
+    copies = pass(mirror, estimate.get(), &bypass);
+    // With adaptive models the estimate (without the ~20 header bytes) is within 0.1 % of the
+    // real section on the corpus's symmetric meshes above 5 KB; small sections, whose second
+    // pass costs nothing, are compared exactly.
+    if (estimate && !exact_mirror && copies.size() >= 4096) {
+      const double without = estimate->bytes(bypass, tables == TableUse::kYes);
+      if (100 * double(copies.size()) <= 94 * without) return copies;
+    }
   }
-  return best;
+  std::vector<uint8_t> plain = pass(Mirror{}, nullptr, nullptr);
+  // Copies cost decode time (a hash probe or two per vertex): kept only when 1 % smaller.
+  if (!copies.empty() && 100 * copies.size() < 99 * plain.size()) return copies;
+  return plain;
 }
 
 // Quantized positions. q: where the grid integers go, n values of storage E (int32_t, or float
 // for q = p itself: each position becomes its grid value in place).
 template <class E>
 std::vector<uint8_t> encode_quantized(std::span<const float> p, std::vector<E>& q, Topology& t, uint32_t bits,
-                                      GeometryChoice* choice, std::span<const uint8_t> free, uint32_t major, TableUse tables) {
+                                      GeometryChoice* choice, std::span<const uint8_t> free, uint32_t major, TableUse tables,
+                                      bool exact_mirror) {
   const Box b = bounding_box(p);
   const double step = quant_step(b, bits);
   const int64_t top = int64_t((uint64_t{1} << bits) - 1);
@@ -395,23 +497,25 @@ std::vector<uint8_t> encode_quantized(std::span<const float> p, std::vector<E>& 
   };
   if (choice) *choice = {Mode::kQuantized, bits, 0, quantized_bound(b, step)};
   std::vector<float> unused;
-  return encode_integers(major, tables, header, t, q, false, 0, unused, 0, top, free);
+  return encode_integers(major, tables, header, t, q, false, 0, unused, 0, top, free, exact_mirror);
 }
 
 }  // namespace
 
 std::vector<uint8_t> encode_geometry_in_place(std::vector<float>& positions, Topology& t, uint32_t bits,
-                                              GeometryChoice* choice, std::span<const uint8_t> free, uint32_t major, TableUse tables) {
-  if (bits == 0) return encode_geometry(positions, t, bits, choice, free, major, tables);
-  return encode_quantized(positions, positions, t, bits, choice, free, major, tables);
+                                              GeometryChoice* choice, std::span<const uint8_t> free, uint32_t major, TableUse tables,
+                                              bool exact_mirror) {
+  if (bits == 0) return encode_geometry(positions, t, bits, choice, free, major, tables, exact_mirror);
+  return encode_quantized(positions, positions, t, bits, choice, free, major, tables, exact_mirror);
 }
 
 std::vector<uint8_t> encode_geometry(std::span<const float> p, Topology& t, uint32_t bits,
-                                     GeometryChoice* choice, std::span<const uint8_t> free, uint32_t major, TableUse tables) {
+                                     GeometryChoice* choice, std::span<const uint8_t> free, uint32_t major, TableUse tables,
+                                     bool exact_mirror) {
   const size_t n = p.size();
   if (bits > 0) {
     std::vector<int32_t> q(n);  // at most 30 bits
-    return encode_quantized(p, q, t, bits, choice, free, major, tables);
+    return encode_quantized(p, q, t, bits, choice, free, major, tables, exact_mirror);
   }
   // Lossless: keep the smallest of raw, float and (if the values sit on one) decimal grid.
   // Raw's size is known without writing it.
@@ -451,12 +555,12 @@ std::vector<uint8_t> encode_geometry(std::span<const float> p, Topology& t, uint
     }
     std::vector<uint8_t> out;
     if (fits) {
-      out = encode_integers(major, tables, header, t, narrow, true, d, p, kDecimalMin, kDecimalMax, free);
+      out = encode_integers(major, tables, header, t, narrow, true, d, p, kDecimalMin, kDecimalMax, free, exact_mirror);
     } else {
       std::vector<int32_t>().swap(narrow);
       std::vector<int64_t> v(n);
       for (size_t i = 0; i < n; ++i) v[i] = decimal_of(p[i], d);
-      out = encode_integers(major, tables, header, t, v, true, d, p, kDecimalMin, kDecimalMax, free);
+      out = encode_integers(major, tables, header, t, v, true, d, p, kDecimalMin, kDecimalMax, free, exact_mirror);
     }
     if (better(out.size())) best = std::move(out), best_choice = {Mode::kDecimal, 0, d, 0};
   }

@@ -14,8 +14,8 @@ namespace quadzip::geom {
 enum class Mode : uint8_t { kRaw = 0, kQuantized = 1, kFloat = 2, kDecimal = 3 };
 
 // Format 8's residual coding (FORMAT.md 6.6): adaptive models, static tables, or tables unless
-// they come out more than 1 % larger than the adaptive models would (estimated from the same
-// symbols; regular meshes with long runs of exact predictions favour the adaptive models).
+// they come out more than 1 % larger than the adaptive models (both are coded in one pass;
+// regular meshes with long runs of exact predictions favour the adaptive models).
 enum class TableUse : uint8_t { kNo, kYes, kUnlessLarger };
 
 struct GeometryChoice {
@@ -34,15 +34,19 @@ struct GeometryChoice {
 // major: the container's format major (3, 5, 6, 7). From 6 on the integer modes may code
 // mirror copies (FORMAT.md 6.4); from 7 on residuals are pivot-binarised with a bypass bit
 // stream (6.5). tables (major 8 on): residual classes from static tables (6.6), for speed.
+// exact_mirror: always code both with and without mirror copies to choose (the default skips
+// the second where an estimate says the copies win clearly; for tests of that estimate).
 std::vector<uint8_t> encode_geometry(std::span<const float> positions, Topology& topo,
                                      uint32_t quantization_bits, GeometryChoice* choice,
-                                     std::span<const uint8_t> free, uint32_t major, TableUse tables = TableUse::kNo);
+                                     std::span<const uint8_t> free, uint32_t major, TableUse tables = TableUse::kNo,
+                                     bool exact_mirror = false);
 // The same, except that quantized coding (bits > 0) turns `positions` into their grid values in
 // place (the caller is done with them) instead of allocating a second array; lossless coding
 // leaves them as they are.
 std::vector<uint8_t> encode_geometry_in_place(std::vector<float>& positions, Topology& topo,
                                               uint32_t quantization_bits, GeometryChoice* choice,
-                                              std::span<const uint8_t> free, uint32_t major, TableUse tables = TableUse::kNo);
+                                              std::span<const uint8_t> free, uint32_t major, TableUse tables = TableUse::kNo,
+                                              bool exact_mirror = false);
 
 // The corner lists a decoder should build for this section (topology.h): all of them for
 // mirror copies, whose candidates are neighbours of any vertex; else only the predictor's,
