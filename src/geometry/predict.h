@@ -17,7 +17,21 @@ namespace quadzip::geom {
 struct IntDomain {
   using T = int64_t;
   static T mean(T sum, int64_t n) {
-    return sum >= 0 ? (sum + n / 2) / n : -((-sum + n / 2) / n);
+    const uint64_t half = uint64_t(n) / 2;
+    return sum >= 0 ? T(divide(uint64_t(sum) + half, n)) : -T(divide(uint64_t(-sum) + half, n));
+  }
+  // The common counts by constants, which compile to a multiply: a 64-bit division was a fifth
+  // of the predictor's time (and n is 1 for most parallelogram predictions).
+  static uint64_t divide(uint64_t a, int64_t n) {
+    switch (n) {
+      case 1: return a;
+      case 2: return a / 2;
+      case 3: return a / 3;
+      case 4: return a / 4;
+      case 5: return a / 5;
+      case 6: return a / 6;
+      default: return a / uint64_t(n);
+    }
   }
 };
 
