@@ -111,20 +111,9 @@ class ForwardState {
   // inconsistent with the face, or if a vertex would close a second fan (possible only for
   // forged input; two_fans() tells which). After a failure the state is not to be used again.
   uint32_t attach(uint32_t g, const uint32_t* w, const uint32_t* tw, uint32_t k) {
-    if (k != 4) return attach_k<0, 0>(g, w, tw, k);
-    // Quads, nearly every face, get code of their own for each set of twinned edges (edge 0,
-    // the gate, always): loops of fixed length whose every test of "is edge i consumed" is a
-    // constant, which the compiler folds.
-    switch ((tw[1] != kNone) << 1 | (tw[2] != kNone) << 2 | (tw[3] != kNone) << 3) {
-      case 0: return attach_k<4, 1>(g, w, tw, 4);
-      case 2: return attach_k<4, 3>(g, w, tw, 4);
-      case 4: return attach_k<4, 5>(g, w, tw, 4);
-      case 6: return attach_k<4, 7>(g, w, tw, 4);
-      case 8: return attach_k<4, 9>(g, w, tw, 4);
-      case 10: return attach_k<4, 11>(g, w, tw, 4);
-      case 12: return attach_k<4, 13>(g, w, tw, 4);
-      default: return attach_k<4, 15>(g, w, tw, 4);
-    }
+    // Quads, nearly every face, get loops of a fixed length the compiler unrolls (a third
+    // fewer instructions per attach than the loops over k).
+    return k == 4 ? attach_k<4>(g, w, tw, 4) : attach_k<0>(g, w, tw, k);
   }
 
   bool two_fans() const { return two_fans_; }
@@ -137,13 +126,12 @@ class ForwardState {
   }
 
  private:
-  // attach() for faces of degree K, or of any degree k if K is 0; for K = 4 the edges i with
-  // bit i of kConsumed set are the twinned ones (bit 0, the gate, always).
-  template <uint32_t K, uint32_t kConsumed>
+  // attach() for faces of degree K, or of any degree k if K is 0.
+  template <uint32_t K>
   uint32_t attach_k(uint32_t g, const uint32_t* w, const uint32_t* tw, uint32_t k_any) {
     const uint32_t k = K ? K : k_any;
     auto consumed = [&](uint32_t i) { return i == 0 ? g : tw[i]; };
-    auto is_consumed = [&](uint32_t i) { return K ? ((kConsumed >> i) & 1) != 0 : i == 0 || tw[i] != kNone; };
+    auto is_consumed = [&](uint32_t i) { return i == 0 || tw[i] != kNone; };
     // Per corner: the consumed edges' slots (their links are read after they are paired).
     uint32_t small[8];
     uint32_t* cslot = small;
