@@ -1,21 +1,38 @@
 cmake_minimum_required(VERSION 3.20)
-project(quadzip VERSION 0.1.0 LANGUAGES CXX)
+# The version is written once, in include/quadzip/version.h.
+file(STRINGS "${CMAKE_CURRENT_SOURCE_DIR}/include/quadzip/version.h" _qz_version_lines
+     REGEX "^#define QUADZIP_VERSION_(MAJOR|MINOR|PATCH) ")
+foreach(_qz_line IN LISTS _qz_version_lines)
+  string(REGEX MATCH "QUADZIP_VERSION_([A-Z]+) ([0-9]+)" _ "${_qz_line}")
+  set(_qz_version_${CMAKE_MATCH_1} "${CMAKE_MATCH_2}")
+endforeach()
+project(quadzip VERSION ${_qz_version_MAJOR}.${_qz_version_MINOR}.${_qz_version_PATCH} LANGUAGES CXX)
 
 # Options ------------------------------------------------------------------------------------
-option(QZ_BUILD_TESTS "Build the GoogleTest suite" ON)
-option(QZ_BUILD_TOOLS "Build the quadzip command-line tool" ON)
+# Built into another project (add_subdirectory), quadzip builds only its libraries unless asked.
+if(CMAKE_CURRENT_SOURCE_DIR STREQUAL CMAKE_SOURCE_DIR)
+  set(QZ_TOP_LEVEL ON)
+else()
+  set(QZ_TOP_LEVEL OFF)
+endif()
+option(QZ_BUILD_TESTS "Build the GoogleTest suite" ${QZ_TOP_LEVEL})
+option(QZ_BUILD_TOOLS "Build the quadzip command-line tool" ${QZ_TOP_LEVEL})
+option(QZ_INSTALL "Install the libraries, headers, CMake package and tool" ${QZ_TOP_LEVEL})
 option(QZ_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(QZ_WERROR "Treat warnings in quadzip's own code as errors" OFF)
 option(QZ_BUILD_FUZZERS "Build libFuzzer targets (clang; implies AddressSanitizer + UBSan)" OFF)
-set(QZ_CORPUS_DIR "${CMAKE_SOURCE_DIR}/../shared/corpus" CACHE PATH "Real test meshes")
-set(QZ_TOOLS_DIR "${CMAKE_SOURCE_DIR}/../shared/tools" CACHE PATH "Independent checking scripts")
+set(QZ_CORPUS_DIR "${PROJECT_SOURCE_DIR}/../shared/corpus" CACHE PATH "Real test meshes")
+set(QZ_TOOLS_DIR "${PROJECT_SOURCE_DIR}/../shared/tools" CACHE PATH "Independent checking scripts")
 
-set(CMAKE_CXX_STANDARD 20)
-set(CMAKE_CXX_STANDARD_REQUIRED ON)
-set(CMAKE_CXX_EXTENSIONS OFF)
-if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
-  set(CMAKE_BUILD_TYPE Release)
+if(QZ_TOP_LEVEL)
+  set(CMAKE_CXX_STANDARD 20)
+  set(CMAKE_CXX_STANDARD_REQUIRED ON)
+  set(CMAKE_CXX_EXTENSIONS OFF)
+  if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+    set(CMAKE_BUILD_TYPE Release)
+  endif()
 endif()
+include(GNUInstallDirs)
 
 set(QZ_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion)
 if(QZ_WERROR)
@@ -57,31 +74,50 @@ add_library(quadzip
   src/quadzip.cpp)
 add_library(quadzip::quadzip ALIAS quadzip)
 target_include_directories(quadzip
-  PUBLIC $<BUILD_INTERFACE:${CMAKE_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>
-  PRIVATE ${CMAKE_SOURCE_DIR}/src)
+  PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
+  PRIVATE ${PROJECT_SOURCE_DIR}/src)
+target_compile_features(quadzip PUBLIC cxx_std_20)
 # Float predictions must round identically on every machine: no fused multiply-add.
 target_compile_options(quadzip PRIVATE ${QZ_WARNINGS} -ffp-contract=off)
 
-# File formats: consumes the public API only. ------------------------------------------------
-add_library(quadzip_io io/read_obj.cpp io/write_obj.cpp io/ply.cpp io/compare.cpp)
-target_include_directories(quadzip_io PUBLIC ${CMAKE_SOURCE_DIR}/io)
+# File formats (quadzip::io): consumes the public API only. ----------------------------------
+add_library(quadzip_io io/read_obj.cpp io/write_obj.cpp io/ply.cpp io/files.cpp io/compare.cpp)
+add_library(quadzip::io ALIAS quadzip_io)
+set_target_properties(quadzip_io PROPERTIES EXPORT_NAME io)
+target_include_directories(quadzip_io
+  PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/io/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(quadzip_io PUBLIC quadzip)
 target_compile_options(quadzip_io PRIVATE ${QZ_WARNINGS})
 
 if(QZ_BUILD_TOOLS)
   find_package(CLI11 REQUIRED)
-  add_executable(quadzip_cli tools/quadzip/main.cpp tools/quadzip/batch.cpp tools/quadzip/huge_pages.cpp tools/quadzip/progress.cpp)
+  add_executable(quadzip_cli tools/quadzip/main.cpp tools/quadzip/batch.cpp tools/quadzip/huge_pages.cpp tools/quadzip/progress.cpp tools/quadzip/json.cpp)
   find_package(Threads REQUIRED)
   set_target_properties(quadzip_cli PROPERTIES OUTPUT_NAME quadzip)
   target_link_libraries(quadzip_cli PRIVATE quadzip_io CLI11::CLI11 Threads::Threads)
   target_compile_options(quadzip_cli PRIVATE ${QZ_WARNINGS})
-  install(TARGETS quadzip_cli RUNTIME DESTINATION bin)
+  if(QZ_INSTALL)
+    install(TARGETS quadzip_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+  endif()
 endif()
 
-install(TARGETS quadzip EXPORT quadzipTargets ARCHIVE DESTINATION lib)
-install(DIRECTORY include/ DESTINATION include)
-install(EXPORT quadzipTargets NAMESPACE quadzip:: DESTINATION lib/cmake/quadzip
-        FILE quadzipConfig.cmake)
+# The CMake package: find_package(quadzip 1.0 REQUIRED), then quadzip::quadzip, quadzip::io.
+if(QZ_INSTALL)
+  include(CMakePackageConfigHelpers)
+  set(QZ_CMAKE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/quadzip)
+  install(TARGETS quadzip quadzip_io EXPORT quadzipTargets
+          ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
+          RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+  install(DIRECTORY include/ io/include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+  install(EXPORT quadzipTargets NAMESPACE quadzip:: DESTINATION ${QZ_CMAKE_DIR} FILE quadzipTargets.cmake)
+  configure_package_config_file(cmake/quadzipConfig.cmake.in ${PROJECT_BINARY_DIR}/quadzipConfig.cmake
+                                INSTALL_DESTINATION ${QZ_CMAKE_DIR})
+  # Within a major version the API only grows (and the format only changes before a release).
+  write_basic_package_version_file(${PROJECT_BINARY_DIR}/quadzipConfigVersion.cmake
+                                   COMPATIBILITY SameMajorVersion)
+  install(FILES ${PROJECT_BINARY_DIR}/quadzipConfig.cmake ${PROJECT_BINARY_DIR}/quadzipConfigVersion.cmake
+          DESTINATION ${QZ_CMAKE_DIR})
+endif()
 
 if(QZ_BUILD_TESTS)
   enable_testing()

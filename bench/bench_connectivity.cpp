@@ -12,7 +12,7 @@
 #include "draco_peer.h"
 #include "connectivity/edge_table.h"
 #include "connectivity/forward_codec.h"
-#include "obj.h"
+#include "quadzip/io.h"
 #include "quadzip/quadzip.h"
 
 namespace {

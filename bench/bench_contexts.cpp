@@ -6,7 +6,7 @@
 
 #include "connectivity/edge_table.h"
 #include "connectivity/forward_codec.h"
-#include "obj.h"
+#include "quadzip/io.h"
 
 int main(int argc, char** argv) {
   const struct { unsigned mask; const char* name; } variants[] = {

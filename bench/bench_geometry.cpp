@@ -7,7 +7,7 @@
 #include <string>
 
 #include "draco_peer.h"
-#include "obj.h"
+#include "quadzip/io.h"
 #include "quadzip/quadzip.h"
 
 int main(int argc, char** argv) {

@@ -36,7 +36,7 @@
 #include <vector>
 
 #include "../tools/quadzip/huge_pages.h"
-#include "obj.h"
+#include "quadzip/io.h"
 #include "scale_meshes.h"
 
 // ---- a counting heap: current and peak bytes of everything allocated through operator new ----

@@ -12,7 +12,7 @@
 #include <filesystem>
 #include <string>
 
-#include "obj.h"
+#include "quadzip/io.h"
 
 namespace quadzip::bench {
 

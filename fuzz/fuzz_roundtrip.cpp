@@ -11,7 +11,7 @@
 #include <random>
 #include <string>
 
-#include "obj.h"
+#include "quadzip/io.h"
 #include "planar_meshes.h"
 #include "random_meshes.h"
 

@@ -3,7 +3,7 @@
 #include <cmath>
 #include <cstring>
 
-#include "obj.h"
+#include "quadzip/io/compare.h"
 
 namespace quadzip::io {
 namespace {

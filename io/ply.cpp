@@ -8,7 +8,7 @@
 #include <cmath>
 #include <cstring>
 
-#include "obj.h"
+#include "quadzip/io/ply.h"
 
 namespace quadzip::io {
 namespace {
@@ -112,7 +112,7 @@ Status ply_error(const std::string& name, const std::string& msg) {
 
 bool looks_like_ply(std::string_view text) { return text.substr(0, 4) == "ply\n" || text.substr(0, 5) == "ply\r\n"; }
 
-Result<ObjFile> parse_ply(std::string_view text, const std::string& name) {
+Result<MeshFile> parse_ply(std::string_view text, const std::string& name) {
   size_t pos = 0, line_no = 0;
   auto next_line = [&](std::string_view& line) {
     if (pos >= text.size()) return false;
@@ -172,7 +172,7 @@ Result<ObjFile> parse_ply(std::string_view text, const std::string& name) {
   }
   if (format < 0) return ply_error(name, "no format line in the header");
 
-  ObjFile out;
+  MeshFile out;
   Mesh& m = out.mesh;
   Body body(text.substr(std::min(pos, text.size())), format);  // a header may end the file without a newline
   std::vector<float> vertex_uvs;

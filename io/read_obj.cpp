@@ -8,7 +8,8 @@
 #include <optional>
 #include <tuple>
 
-#include "obj.h"
+#include "quadzip/io/obj.h"
+#include "quadzip/io/files.h"
 
 namespace quadzip::io {
 namespace {
@@ -43,9 +44,9 @@ bool parse_int(std::string_view t, long long& out) {
 
 }  // namespace
 
-Result<ObjFile> parse_obj(std::string_view text, const std::string& name,
+Result<MeshFile> parse_obj(std::string_view text, const std::string& name,
                           const std::function<void(double)>& progress) {
-  ObjFile obj;
+  MeshFile obj;
   Mesh& m = obj.mesh;
   m.face_offsets.push_back(0);
   std::map<std::string, size_t> ignored;
@@ -234,32 +235,11 @@ Result<ObjFile> parse_obj(std::string_view text, const std::string& name,
   return obj;
 }
 
-Result<std::vector<uint8_t>> read_file(const std::string& path) {
-  std::FILE* f = std::fopen(path.c_str(), "rb");
-  if (!f) return Status{Error::kInvalidArgument, path + ": cannot open for reading"};
-  std::vector<uint8_t> data;
-  uint8_t buf[1 << 16];
-  size_t n;
-  while ((n = std::fread(buf, 1, sizeof buf, f)) > 0) data.insert(data.end(), buf, buf + n);
-  const bool err = std::ferror(f);
-  std::fclose(f);
-  if (err) return Status{Error::kInvalidArgument, path + ": read error"};
-  return data;
-}
-
-Result<ObjFile> read_obj(const std::string& path) {
+Result<MeshFile> read_obj(const std::string& path) {
   auto data = read_file(path);
   if (!data.ok()) return data.status();
   const auto& d = data.value();
   return parse_obj(std::string_view(reinterpret_cast<const char*>(d.data()), d.size()), path);
-}
-
-Result<ObjFile> read_mesh(const std::string& path, const std::function<void(double)>& progress) {
-  auto data = read_file(path);
-  if (!data.ok()) return data.status();
-  const auto& d = data.value();
-  const std::string_view text(reinterpret_cast<const char*>(d.data()), d.size());
-  return looks_like_ply(text) ? parse_ply(text, path) : parse_obj(text, path, progress);
 }
 
 }  // namespace quadzip::io

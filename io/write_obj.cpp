@@ -1,14 +1,12 @@
-// OBJ writer and atomic file output. Coordinates use std::to_chars's shortest round-trip form,
+// OBJ writer. Coordinates use std::to_chars's shortest round-trip form,
 // so every float32 reads back bit for bit.
 #include <algorithm>
 #include <charconv>
 #include <cstdio>
 #include <cstdlib>
 #include <string>
-#include <sys/stat.h>
-#include <unistd.h>
 
-#include "obj.h"
+#include "quadzip/io/obj.h"
 
 namespace quadzip::io {
 
@@ -79,28 +77,6 @@ std::string write_obj(const Mesh& m) {
     out += '\n';
   }
   return out;
-}
-
-std::optional<Status> write_file_atomic(const std::string& path, std::string_view bytes, bool force) {
-  struct stat st;
-  if (!force && ::stat(path.c_str(), &st) == 0)
-    return Status{Error::kInvalidArgument, path + ": exists; use --force to overwrite it"};
-  std::string tmp = path + ".tmp.XXXXXX";
-  const int fd = ::mkstemp(tmp.data());
-  if (fd < 0) return Status{Error::kInvalidArgument, path + ": cannot create a file here"};
-  size_t done = 0;
-  while (done < bytes.size()) {
-    const ssize_t n = ::write(fd, bytes.data() + done, bytes.size() - done);
-    if (n <= 0) break;
-    done += static_cast<size_t>(n);
-  }
-  const bool ok = done == bytes.size() && ::fsync(fd) == 0;
-  ::fchmod(fd, 0644);
-  if (::close(fd) != 0 || !ok || ::rename(tmp.c_str(), path.c_str()) != 0) {
-    ::unlink(tmp.c_str());
-    return Status{Error::kInvalidArgument, path + ": write failed (disk full?); nothing written"};
-  }
-  return std::nullopt;
 }
 
 }  // namespace quadzip::io

@@ -26,6 +26,9 @@
 
 namespace quadzip {
 
+const char* version() { return QUADZIP_VERSION_STRING; }
+uint32_t version_number() { return QUADZIP_VERSION_NUMBER; }
+
 const char* error_name(Error e) {
   switch (e) {
     case Error::kInvalidArgument: return "invalid-argument";
@@ -336,6 +339,7 @@ Result<std::vector<uint8_t>> encode_repaired(const Mesh& mesh, const EncodeOptio
     report->repair_merges = edits.merges.size(), report->repair_flips = edits.flips.size();
     report->repair_stored_faces = pieces.kept_out.size(), report->repair_detached_faces = pieces.detached_faces;
     report->repair_reason = why.message;
+    report->repair_face = why.face;
   }
   return out;
 }

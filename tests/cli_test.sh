@@ -171,5 +171,30 @@ check "batch compress: exit 1, failure named, others written" bash -c "'$QZ' com
 check "batch decompress round trip" bash -c "'$QZ' -q decompress '$W/batch/qz' -o '$W/batch/back' && python3 '$TOOLS/mesh_compare.py' '$W/holes.obj' '$W/batch/back/sub/holes.obj' --all-vertices"
 check "batch -o must be a folder" expect_exit 1 "must name a folder" "$QZ" compress "$W/batch/in" -o "$W/cube.obj"
 
+# Standard input and output as "-": a pipe through compress and decompress, the same bytes as
+# a file, messages on stderr only (stdout carries the data), info and verify from stdin.
+check "pipe compress - | decompress -" bash -c "cat '$W/holes.obj' | '$QZ' compress - | '$QZ' decompress - > '$W/pipe.obj' && python3 '$TOOLS/mesh_compare.py' '$W/holes.obj' '$W/pipe.obj' --all-vertices"
+check "compress -o - writes the file's bytes" bash -c "'$QZ' -q compress -f '$W/holes.obj' -o '$W/hf.qz' && '$QZ' compress '$W/holes.obj' -o - 2>'$W/pipe.err' | cmp - '$W/hf.qz' && grep -q '<stdout>' '$W/pipe.err'"
+check "decompress -o - is the file's OBJ" bash -c "'$QZ' -q decompress -f '$W/hf.qz' -o '$W/hf.obj' && '$QZ' decompress '$W/hf.qz' -o - 2>/dev/null | cmp - '$W/hf.obj'"
+check "info - reads a stream" bash -c "'$QZ' info --json - < '$W/hf.qz' | python3 -c 'import json,sys; d=json.load(sys.stdin); assert d[\"file\"]==\"<stdin>\" and d[\"kind\"]==\"qz\", d'"
+check "info - reads a mesh" bash -c "'$QZ' info --json - < '$W/holes.obj' | python3 -c 'import json,sys; d=json.load(sys.stdin); assert d[\"kind\"]==\"mesh\" and d[\"faces\"]>0, d'"
+check "verify -" bash -c "'$QZ' verify - < '$W/holes.obj' | grep -q '<stdin>: identical'"
+check "decompress - names <stdin> in errors" expect_exit 1 "<stdin>: .*magic" bash -c "printf garbage | '$QZ' decompress -"
+refuses_terminal() {  # under a pseudo-terminal (script), binary output to stdout is refused
+  local out; out=$(script -qec "'$QZ' compress '$W/holes.obj' -o -" /dev/null); local rc=$?
+  [ "$rc" = 1 ] && grep -q "terminal" <<<"$out"
+}
+check "compress -o - refuses a terminal" refuses_terminal
+# JSON strings are escaped (a file name with a quote and a backslash).
+odd_name() {
+  local f="$W/we\"ird\\name.obj"; cp "$W/holes.obj" "$f"
+  "$QZ" info --json "$f" | python3 -c 'import json,sys; d=json.load(sys.stdin); assert d["file"]==sys.argv[1], d' "$f"
+}
+check "info --json escapes the file name" odd_name
+# Messy input: info names the first problem with its line, from one encode.
+printf 'v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nv 0 0 1\nf 1 2 3 4\nf 1 2 5\n' > "$W/flip.obj"
+check "info names a messy mesh's line" bash -c "'$QZ' info '$W/flip.obj' | grep -q 'codec: messy: .*flip.obj:7'"
+check "--version" bash -c "'$QZ' --version | grep -Eq '^quadzip [0-9]+\.[0-9]+\.[0-9]+ '"
+
 echo "cli: $pass passed, $fail failed"
 [ "$fail" = 0 ]

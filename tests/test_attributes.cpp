@@ -9,7 +9,7 @@
 #include "attributes/corner_attributes.h"
 #include "container.h"
 #include "forge.h"
-#include "obj.h"
+#include "quadzip/io.h"
 #include "planar_meshes.h"
 #include "random_meshes.h"
 

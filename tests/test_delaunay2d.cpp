@@ -11,7 +11,7 @@
 #include <random>
 #include <set>
 
-#include "obj.h"
+#include "quadzip/io.h"
 #include "planar/cdt.h"
 #include "planar/predicates.h"
 #include "container.h"

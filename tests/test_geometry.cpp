@@ -19,7 +19,7 @@
 #include "geometry/position_store.h"
 #include "geometry/predict.h"
 #include "geometry/topology.h"
-#include "obj.h"
+#include "quadzip/io.h"
 #include "container.h"
 #include "forge.h"
 #include "random_meshes.h"

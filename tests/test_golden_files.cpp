@@ -6,7 +6,7 @@
 #include <fstream>
 #include <sstream>
 
-#include "obj.h"
+#include "quadzip/io.h"
 
 using namespace quadzip;
 namespace fs = std::filesystem;

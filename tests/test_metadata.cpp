@@ -7,7 +7,7 @@
 
 #include "container.h"
 #include "forge.h"
-#include "obj.h"
+#include "quadzip/io.h"
 #include "planar_meshes.h"
 #include "random_meshes.h"
 

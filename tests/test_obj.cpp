@@ -5,7 +5,7 @@
 #include <cstring>
 #include <random>
 
-#include "obj.h"
+#include "quadzip/io.h"
 
 using namespace quadzip;
 

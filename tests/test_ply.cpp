@@ -5,7 +5,7 @@
 #include <bit>
 #include <cstring>
 
-#include "obj.h"
+#include "quadzip/io.h"
 #include "random_meshes.h"
 
 using namespace quadzip;

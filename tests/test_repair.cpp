@@ -7,7 +7,7 @@
 
 #include "container.h"
 #include "forge.h"
-#include "obj.h"
+#include "quadzip/io.h"
 #include "random_meshes.h"
 #include "repair/make_manifold.h"
 

@@ -7,7 +7,7 @@
 #include <fstream>
 #include <sstream>
 
-#include "obj.h"
+#include "quadzip/io.h"
 #include "geometry/topology.h"
 #include "random_meshes.h"
 

@@ -15,7 +15,7 @@
 #include "forge.h"
 #include "geometry/geometry_codec.h"
 #include "geometry/table_residuals.h"
-#include "obj.h"
+#include "quadzip/io.h"
 #include "random_meshes.h"
 
 using namespace quadzip;

@@ -7,7 +7,7 @@
 #include <sstream>
 
 #include "core/twins.h"
-#include "obj.h"
+#include "quadzip/io.h"
 #include "random_meshes.h"
 
 using namespace quadzip;

@@ -19,7 +19,14 @@
 #include <variant>
 #include <vector>
 
+#include "quadzip/version.h"
+
 namespace quadzip {
+
+// The linked library's version: "1.0.0" and QUADZIP_VERSION_NUMBER's value (the macros give
+// the headers' version).
+const char* version();
+uint32_t version_number();
 
 // ---- errors --------------------------------------------------------------------------------
 
@@ -188,6 +195,7 @@ struct EncodeReport {
   // the first problem the cuts solved, as the strict codec would have named it.
   uint64_t repair_merges = 0, repair_flips = 0, repair_stored_faces = 0, repair_detached_faces = 0;
   std::string repair_reason;
+  int64_t repair_face = -1;  // the input face repair_reason names (Status::face), or -1
   // Formats 2, 3, 5, 6: estimated split of the connectivity bytes (sum of -log2 p of what was coded).
   double bytes_opcodes = 0, bytes_holes = 0, bytes_aux = 0, bytes_headers = 0;
 };

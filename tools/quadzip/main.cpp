@@ -14,9 +14,10 @@
 #include <unistd.h>
 
 #include "batch.h"
+#include "json.h"
 #include "huge_pages.h"
 #include "progress.h"
-#include "obj.h"
+#include "quadzip/io.h"
 #include "quadzip/quadzip.h"
 
 namespace fs = std::filesystem;
@@ -34,27 +35,55 @@ void warn(const std::string& msg) {
   if (!g_quiet) std::fprintf(stderr, "quadzip: warning: %s\n", msg.c_str());
 }
 
-// Reads an OBJ or PLY file or fails with its problems named; warns about what is dropped.
-io::ObjFile load_obj(const std::string& path, cli::Progress* progress = nullptr) {
-  auto obj = progress && progress->on() ? io::read_mesh(path, [&](double f) { progress->set_fraction(f); })
-                                        : io::read_mesh(path);
+// "-" names standard input or output wherever a file is read or written.
+bool is_stdio(const std::string& path) { return path == "-"; }
+// What messages call a file: "<stdin>" / "<stdout>" for "-".
+std::string display_name(const std::string& path, bool output = false) {
+  return is_stdio(path) ? (output ? "<stdout>" : "<stdin>") : path;
+}
+
+// Standard input, read once (binary-safe), for the commands that take "-".
+std::vector<uint8_t> read_stdin() {
+  std::vector<uint8_t> data;
+  uint8_t buf[1 << 16];
+  size_t n;
+  while ((n = std::fread(buf, 1, sizeof buf, stdin)) > 0) data.insert(data.end(), buf, buf + n);
+  if (std::ferror(stdin)) throw Failure{"<stdin>: read error"};
+  return data;
+}
+
+std::vector<uint8_t> load_bytes(const std::string& path) {
+  if (is_stdio(path)) return read_stdin();
+  auto d = io::read_file(path);
+  if (!d.ok()) throw Failure{d.status().message};
+  return std::move(d).value();
+}
+
+std::string_view as_text(const std::vector<uint8_t>& b) {
+  return {reinterpret_cast<const char*>(b.data()), b.size()};
+}
+
+// Parses OBJ or PLY bytes or fails with their problems named; warns about what is dropped.
+io::MeshFile parse_mesh_or_fail(const std::vector<uint8_t>& bytes, const std::string& name,
+                                cli::Progress* progress = nullptr) {
+  auto obj = progress && progress->on() ? io::parse_mesh(as_text(bytes), name, [&](double f) { progress->set_fraction(f); })
+                                        : io::parse_mesh(as_text(bytes), name);
   if (!obj.ok()) throw Failure{obj.status().message};
-  for (const std::string& w : obj.value().warnings) warn(path + ": " + w);
+  for (const std::string& w : obj.value().warnings) warn(name + ": " + w);
   return std::move(obj).value();
 }
 
+// Reads an OBJ or PLY file (or standard input for "-").
+io::MeshFile load_obj(const std::string& path, cli::Progress* progress = nullptr) {
+  return parse_mesh_or_fail(load_bytes(path), display_name(path), progress);
+}
+
 // An encoder error with the face's source line when it names a face.
-Failure mesh_failure(const std::string& path, const io::ObjFile& obj, const Status& s) {
+Failure mesh_failure(const std::string& path, const io::MeshFile& obj, const Status& s) {
   std::string where = path;
   if (s.face >= 0 && size_t(s.face) < obj.face_lines.size())
     where += ":" + std::to_string(obj.face_lines[s.face]);
   return Failure{where + ": " + s.message};
-}
-
-std::vector<uint8_t> load_bytes(const std::string& path) {
-  auto d = io::read_file(path);
-  if (!d.ok()) throw Failure{d.status().message};
-  return std::move(d).value();
 }
 
 double bpv(size_t bytes, size_t vertices) {
@@ -65,16 +94,28 @@ std::string default_output(const std::string& in, const char* ext) {
   return fs::path(in).replace_extension(ext).string();
 }
 
+// A file written whole or not at all; "-" is standard output (written once, at the end, so
+// a failure before it leaves nothing there either).
 void write_out(const std::string& path, std::string_view bytes, bool force) {
+  if (is_stdio(path)) {
+    if (std::fwrite(bytes.data(), 1, bytes.size(), stdout) != bytes.size() || std::fflush(stdout) != 0)
+      throw Failure{"<stdout>: write failed"};
+    return;
+  }
   if (auto s = io::write_file_atomic(path, bytes, force)) throw Failure{s->message};
 }
 
-std::string_view as_text(const std::vector<uint8_t>& b) {
-  return {reinterpret_cast<const char*>(b.data()), b.size()};
+// Binary data is not written to a terminal (as gzip and xz do).
+void refuse_binary_to_terminal(const std::string& out) {
+  if (is_stdio(out) && isatty(fileno(stdout)))
+    throw Failure{"<stdout> is a terminal: .qz data is binary; use -o FILE or a pipe"};
 }
 
+// Where a command's report goes: stdout, unless stdout carries the data.
+std::FILE* report_stream(const std::string& out) { return is_stdio(out) ? stderr : stdout; }
+
 // Encodes with the user's options; warns when the format or method asked for fell back.
-std::vector<uint8_t> encode_or_fail(const std::string& in, const io::ObjFile& obj,
+std::vector<uint8_t> encode_or_fail(const std::string& in, const io::MeshFile& obj,
                                     const EncodeOptions& opt, EncodeReport& rep) {
   auto enc = encode(obj.mesh, opt, &rep);
   if (!enc.ok()) throw mesh_failure(in, obj, enc.status());
@@ -113,23 +154,25 @@ uintmax_t file_size_or_0(const std::string& path) {
 
 cli::BatchResult compress_file(const std::string& in, std::string out, bool force, const EncodeOptions& opt,
                                bool show_stages) {
-  if (out.empty()) out = default_output(in, ".qz");
+  if (out.empty()) out = is_stdio(in) ? "-" : default_output(in, ".qz");
+  refuse_binary_to_terminal(out);
   cli::BatchResult r;
-  r.in_bytes = file_size_or_0(in);
+  r.in_bytes = is_stdio(in) ? 0 : file_size_or_0(in);
   cli::Progress progress(show_progress(show_stages, r.in_bytes, kLongJobBytes));
-  progress.stage("reading " + in, 0);
-  io::ObjFile obj = load_obj(in, &progress);
+  const std::string name = display_name(in), out_name = display_name(out, true);
+  progress.stage("reading " + name, 0);
+  io::MeshFile obj = load_obj(in, &progress);
   progress.stage("compressing " + std::to_string(obj.mesh.face_count()) + " faces");
   EncodeReport rep;
-  std::vector<uint8_t> enc = encode_or_fail(in, obj, opt, rep);
-  progress.stage("writing " + out);
+  std::vector<uint8_t> enc = encode_or_fail(name, obj, opt, rep);
+  progress.stage("writing " + out_name);
   write_out(out, as_text(enc), force);
   progress.done();
   r.ok = true, r.out_bytes = enc.size(), r.vertices = obj.mesh.vertex_count(), r.faces = obj.mesh.face_count();
   if (!g_quiet && show_stages)
-    std::printf("%s -> %s: %zu vertices, %zu faces, %zu bytes (format %u; connectivity %zu B = "
+    std::fprintf(report_stream(out), "%s -> %s: %zu vertices, %zu faces, %zu bytes (format %u; connectivity %zu B = "
                 "%.3f bpv, geometry %zu B)%s\n",
-                in.c_str(), out.c_str(), obj.mesh.vertex_count(), obj.mesh.face_count(),
+                name.c_str(), out_name.c_str(), obj.mesh.vertex_count(), obj.mesh.face_count(),
                 rep.bytes_total, rep.format, rep.bytes_connectivity,
                 bpv(rep.bytes_connectivity, obj.mesh.vertex_count()), rep.bytes_geometry,
                 rep.format == 4 ? (", " + std::to_string(rep.flips) + " flips").c_str() : "");
@@ -137,18 +180,19 @@ cli::BatchResult compress_file(const std::string& in, std::string out, bool forc
 }
 
 cli::BatchResult decompress_file(const std::string& in, std::string out, bool force, bool show_stages) {
-  if (out.empty()) out = default_output(in, ".obj");
+  if (out.empty()) out = is_stdio(in) ? "-" : default_output(in, ".obj");
+  const std::string name = display_name(in), out_name = display_name(out, true);
   cli::BatchResult r;
-  r.in_bytes = file_size_or_0(in);
+  r.in_bytes = is_stdio(in) ? 0 : file_size_or_0(in);
   cli::Progress progress(show_progress(show_stages, r.in_bytes, kLongJobBytes / 16));
-  progress.stage("decompressing " + in);
+  progress.stage("decompressing " + name);
   auto mesh = decode(load_bytes(in));
-  if (!mesh.ok()) throw Failure{in + ": " + mesh.status().message};
-  const bool ply = fs::path(out).extension() == ".ply";
+  if (!mesh.ok()) throw Failure{name + ": " + mesh.status().message};
+  const bool ply = fs::path(out).extension() == ".ply";  // standard output takes OBJ text
   if (ply)
     for (size_t f = 0; f < mesh.value().face_count(); ++f)
       if (mesh.value().face_degree(f) > 255) throw Failure{out + ": a face has more than 255 corners; write OBJ"};
-  progress.stage("writing " + out);
+  progress.stage("writing " + out_name);
   std::string dropped;
   const std::string text = ply ? io::write_ply(mesh.value(), &dropped) : io::write_obj(mesh.value());
   if (!dropped.empty()) warn(out + ": PLY cannot hold these " + dropped + "; they are left out (write .obj to keep them)");
@@ -156,7 +200,7 @@ cli::BatchResult decompress_file(const std::string& in, std::string out, bool fo
   progress.done();
   r.ok = true, r.out_bytes = text.size(), r.vertices = mesh.value().vertex_count(), r.faces = mesh.value().face_count();
   if (!g_quiet && show_stages)
-    std::printf("%s -> %s: %zu vertices, %zu faces\n", in.c_str(), out.c_str(),
+    std::fprintf(report_stream(out), "%s -> %s: %zu vertices, %zu faces\n", name.c_str(), out_name.c_str(),
                 mesh.value().vertex_count(), mesh.value().face_count());
   return r;
 }
@@ -206,9 +250,11 @@ int cmd_decompress(const std::string& in, const std::string& out, bool force, un
   return 0;
 }
 
-int cmd_verify(const std::string& in, const EncodeOptions& opt) {
-  io::ObjFile obj = load_obj(in);
-  const size_t obj_bytes = fs::file_size(in);
+int cmd_verify(const std::string& path, const EncodeOptions& opt) {
+  const std::vector<uint8_t> bytes = load_bytes(path);
+  const std::string in = display_name(path);
+  io::MeshFile obj = parse_mesh_or_fail(bytes, in);
+  const size_t obj_bytes = bytes.size();
   EncodeReport rep;
   auto t0 = std::chrono::steady_clock::now();
   std::vector<uint8_t> enc = encode_or_fail(in, obj, opt, rep);
@@ -251,26 +297,25 @@ int cmd_verify(const std::string& in, const EncodeOptions& opt) {
   return 0;
 }
 
-void print_mesh_info(const std::string& path, bool json) {
-  io::ObjFile obj = load_obj(path);
+// The topology report of a mesh file; for one that is not a clean manifold, one encode says
+// whether it is messy (coded as manifold pieces plus edits) or not codable, naming the problem.
+void print_mesh_info(const std::string& path, const std::vector<uint8_t>& bytes, bool json) {
+  io::MeshFile obj = parse_mesh_or_fail(bytes, path);
   const TopologyReport r = analyze(obj.mesh);
   if (json) {
-    std::string hist;
-    for (auto [d, n] : r.degree_histogram)
-      hist += (hist.empty() ? "" : ", ") + ("\"" + std::to_string(d) + "\": " + std::to_string(n));
+    cli::JsonObject degrees;
+    for (auto [d, n] : r.degree_histogram) degrees.add(std::to_string(d), uint64_t{n});
     std::string genus;
-    for (double g : r.component_genus) genus += (genus.empty() ? "" : ", ") + std::to_string(g);
-    std::printf(
-        "{\"file\": \"%s\", \"kind\": \"mesh\", \"vertices\": %zu, \"referenced_vertices\": %zu, "
-        "\"faces\": %zu, \"edges\": %zu, \"face_degrees\": {%s}, \"components\": %zu, "
-        "\"boundary_loops\": %zu, \"euler_characteristic\": %lld, \"genus\": %g, "
-        "\"component_genus\": [%s], \"non_manifold_edges\": %zu, \"non_manifold_vertices\": %zu, "
-        "\"inconsistent_edges\": %zu, \"degenerate_faces\": %zu, \"texcoords\": %zu, "
-        "\"normals\": %zu, \"codec_ready\": %s}\n",
-        path.c_str(), r.vertices, r.referenced_vertices, r.faces, r.edges, hist.c_str(),
-        r.components, r.boundary_loops, r.euler_characteristic, r.genus, genus.c_str(),
-        r.non_manifold_edges, r.non_manifold_vertices, r.inconsistent_edges, r.degenerate_faces,
-        obj.texcoords, obj.normals, r.codec_ready ? "true" : "false");
+    for (double g : r.component_genus) genus += (genus.empty() ? "" : ", ") + cli::json_number(g, 6);
+    cli::JsonObject o;
+    o.add("file", path).add("kind", "mesh").add("vertices", r.vertices).add("referenced_vertices", r.referenced_vertices);
+    o.add("faces", r.faces).add("edges", r.edges).add("face_degrees", degrees).add("components", r.components);
+    o.add("boundary_loops", r.boundary_loops).add("euler_characteristic", r.euler_characteristic);
+    o.add("genus", r.genus).raw("component_genus", "[" + genus + "]");
+    o.add("non_manifold_edges", r.non_manifold_edges).add("non_manifold_vertices", r.non_manifold_vertices);
+    o.add("inconsistent_edges", r.inconsistent_edges).add("degenerate_faces", r.degenerate_faces);
+    o.add("texcoords", obj.texcoords).add("normals", obj.normals).add("codec_ready", r.codec_ready);
+    std::printf("%s\n", o.str().c_str());
     return;
   }
   std::printf("%s\n  vertices %zu (%zu referenced), faces %zu, edges %zu\n", path.c_str(),
@@ -291,12 +336,11 @@ void print_mesh_info(const std::string& path, bool json) {
   if (r.codec_ready) {
     std::printf("  codec: ready (a clean manifold: quadzip compress codes it directly)\n");
   } else {
-    EncodeOptions strict;
-    strict.repair = false;
-    auto enc = encode(obj.mesh, strict);  // for the face's line number
-    const bool fixable = encode(obj.mesh).ok();
-    std::printf("  codec: %s: %s\n", fixable ? "messy" : "not ready",
-                mesh_failure(path, obj, enc.ok() ? Status{} : enc.status()).message.c_str());
+    EncodeReport rep;
+    auto enc = encode(obj.mesh, {}, &rep);
+    const bool fixable = enc.ok();
+    Status why = fixable ? Status{Error::kCorrupt, rep.repair_reason, rep.repair_face} : enc.status();
+    std::printf("  codec: %s: %s\n", fixable ? "messy" : "not ready", mesh_failure(path, obj, why).message.c_str());
     if (fixable)
       std::printf("  (quadzip compress codes it exactly as manifold pieces plus edits; --strict refuses it)\n");
   }
@@ -332,22 +376,28 @@ void print_stream_info(const std::string& path, const std::vector<uint8_t>& byte
   if (!info.ok()) throw Failure{path + ": " + info.status().message};
   const StreamInfo& s = info.value();
   const bool v1 = s.format_major == 1;
+  const std::string version_text = std::to_string(s.format_major) + "." + std::to_string(s.format_minor);
+  auto add_sizes = [&](cli::JsonObject& o) {
+    o.add("bytes_total", s.bytes_total).add("bytes_container", s.bytes_container);
+    o.add("bytes_connectivity", s.bytes_connectivity).add("bytes_geometry", s.bytes_geometry);
+    o.add("bpv_connectivity", bpv(s.bytes_connectivity, s.vertices), 4);
+  };
+  auto add_extras = [&](cli::JsonObject& o) {
+    o.add("bytes_attributes", s.bytes_attributes).add("texcoords", s.texcoords).add("normals", s.normals);
+    o.add("bytes_metadata", s.bytes_metadata).add("face_tags", s.face_tags);
+    o.add("material_libraries", s.material_libraries);
+  };
   if (s.method == Method::kDelaunay2D) {
-    if (json)
-      std::printf("{\"file\": \"%s\", \"kind\": \"qz\", \"format_version\": \"%u.%u\", "
-                  "\"method\": \"delaunay2d\", \"vertices\": %llu, \"faces\": %llu, \"border_loops\": %llu, "
-                  "\"flips\": %llu, \"rounds\": %llu, \"bytes_total\": %zu, \"bytes_container\": %zu, "
-                  "\"bytes_connectivity\": %zu, \"bytes_geometry\": %zu, \"bpv_connectivity\": %.4f, "
-                  "\"geometry_mode\": \"%s\", \"quantization_bits\": %u, \"bytes_attributes\": %zu, "
-                  "\"texcoords\": %llu, \"normals\": %llu, \"bytes_metadata\": %zu, \"face_tags\": %llu, "
-                  "\"material_libraries\": %llu}\n",
-                  path.c_str(), s.format_major, s.format_minor, (unsigned long long)s.vertices,
-                  (unsigned long long)s.faces, (unsigned long long)s.holes, (unsigned long long)s.flips,
-                  (unsigned long long)s.rounds, s.bytes_total, s.bytes_container, s.bytes_connectivity,
-                  s.bytes_geometry, bpv(s.bytes_connectivity, s.vertices), geometry_mode_name(s).c_str(),
-                  s.quantization_bits, s.bytes_attributes, (unsigned long long)s.texcoords,
-                  (unsigned long long)s.normals, s.bytes_metadata, (unsigned long long)s.face_tags,
-                  (unsigned long long)s.material_libraries);
+    if (json) {
+      cli::JsonObject o;
+      o.add("file", path).add("kind", "qz").add("format_version", version_text).add("method", "delaunay2d");
+      o.add("vertices", s.vertices).add("faces", s.faces).add("border_loops", s.holes).add("flips", s.flips);
+      o.add("rounds", s.rounds);
+      add_sizes(o);
+      o.add("geometry_mode", geometry_mode_name(s)).add("quantization_bits", s.quantization_bits);
+      add_extras(o);
+      std::printf("%s\n", o.str().c_str());
+    }
     else
       std::printf("%s: quadzip format %u.%u (delaunay2d)\n  vertices %llu, triangles %llu, border loops %llu, "
                   "flips %llu in %llu rounds\n  bytes: total %zu = container %zu + connectivity %zu (%.3f bpv) + "
@@ -363,25 +413,19 @@ void print_stream_info(const std::string& path, const std::vector<uint8_t>& byte
     return;
   }
   if (json) {
-    std::printf("{\"file\": \"%s\", \"kind\": \"qz\", \"format_version\": \"%u.%u\", "
-                "\"vertices\": %llu, \"faces\": %llu, \"holes\": %llu, \"components\": %llu, "
-                "\"opcodes\": %llu, \"handles\": %llu, \"bytes_total\": %zu, \"bytes_container\": %zu, "
-                "\"bytes_connectivity\": %zu, \"bytes_geometry\": %zu, \"bpv_connectivity\": %.4f, "
-                "\"connectivity_split\": {\"opcodes\": %.1f, \"holes\": %.1f, \"%s\": %.1f, "
-                "\"headers\": %.1f}, \"geometry_mode\": \"%s\", \"quantization_bits\": %u, \"mirror_axis\": \"%s\", "
-                "\"residuals\": \"%s\", \"bytes_attributes\": %zu, \"texcoords\": %llu, \"normals\": %llu, \"bytes_metadata\": %zu, "
-                "\"face_tags\": %llu, \"material_libraries\": %llu}\n",
-                path.c_str(), s.format_major, s.format_minor, (unsigned long long)s.vertices,
-                (unsigned long long)s.faces, (unsigned long long)s.holes,
-                (unsigned long long)s.components, (unsigned long long)s.opcodes,
-                (unsigned long long)s.handles, s.bytes_total, s.bytes_container,
-                s.bytes_connectivity, s.bytes_geometry, bpv(s.bytes_connectivity, s.vertices),
-                s.bytes_opcodes, s.bytes_holes, v1 ? "handles" : "aux_tokens", s.bytes_aux,
-                s.bytes_headers, geometry_mode_name(s).c_str(), s.quantization_bits,
-                s.mirror_axis ? std::string(1, "xyz"[s.mirror_axis - 1]).c_str() : "none",
-                s.residual_tables ? "tables" : "adaptive", s.bytes_attributes,
-                (unsigned long long)s.texcoords, (unsigned long long)s.normals, s.bytes_metadata,
-                (unsigned long long)s.face_tags, (unsigned long long)s.material_libraries);
+    cli::JsonObject o, split;
+    o.add("file", path).add("kind", "qz").add("format_version", version_text);
+    o.add("vertices", s.vertices).add("faces", s.faces).add("holes", s.holes).add("components", s.components);
+    o.add("opcodes", s.opcodes).add("handles", s.handles);
+    add_sizes(o);
+    split.add("opcodes", s.bytes_opcodes, 1).add("holes", s.bytes_holes, 1);
+    split.add(v1 ? "handles" : "aux_tokens", s.bytes_aux, 1).add("headers", s.bytes_headers, 1);
+    o.add("connectivity_split", split);
+    o.add("geometry_mode", geometry_mode_name(s)).add("quantization_bits", s.quantization_bits);
+    o.add("mirror_axis", s.mirror_axis ? std::string(1, "xyz"[s.mirror_axis - 1]) : std::string("none"));
+    o.add("residuals", s.residual_tables ? "tables" : "adaptive");
+    add_extras(o);
+    std::printf("%s\n", o.str().c_str());
     return;
   }
   std::printf("%s: quadzip format %u.%u\n  vertices %llu, quads %llu, holes %llu, components "
@@ -402,29 +446,31 @@ void print_stream_info(const std::string& path, const std::vector<uint8_t>& byte
 }
 
 int cmd_info(const std::string& path, bool json) {
-  std::vector<uint8_t> head = load_bytes(path);
-  if (head.size() >= 4 && head[0] == 'Q' && head[1] == 'Z' && head[2] == 'I' && head[3] == 'P')
-    print_stream_info(path, head, json);
+  const std::vector<uint8_t> bytes = load_bytes(path);
+  if (bytes.size() >= 4 && bytes[0] == 'Q' && bytes[1] == 'Z' && bytes[2] == 'I' && bytes[3] == 'P')
+    print_stream_info(display_name(path), bytes, json);
   else
-    print_mesh_info(path, json);
+    print_mesh_info(display_name(path), bytes, json);
   return 0;
 }
 
 int cmd_quadify(const std::string& in, std::string out, bool force) {
-  if (out.empty()) out = fs::path(in).replace_extension(".quad.obj").string();
-  io::ObjFile obj = load_obj(in);
+  if (out.empty()) out = is_stdio(in) ? "-" : fs::path(in).replace_extension(".quad.obj").string();
+  io::MeshFile obj = load_obj(in);
   auto q = quadify(obj.mesh);
-  if (!q.ok()) throw mesh_failure(in, obj, q.status());
+  if (!q.ok()) throw mesh_failure(display_name(in), obj, q.status());
   write_out(out, io::write_obj(q.value()), force);
   if (!g_quiet)
-    std::printf("%s -> %s: %zu faces -> %zu quads, %zu -> %zu vertices\n", in.c_str(), out.c_str(),
+    std::fprintf(report_stream(out), "%s -> %s: %zu faces -> %zu quads, %zu -> %zu vertices\n",
+                display_name(in).c_str(), display_name(out, true).c_str(),
                 obj.mesh.face_count(), q.value().face_count(), obj.mesh.vertex_count(),
                 q.value().vertex_count());
   return 0;
 }
 
-int cmd_export_thesis(const std::string& in, const std::string& dir, bool force) {
-  io::ObjFile obj = load_obj(in);
+int cmd_export_thesis(const std::string& path, const std::string& dir, bool force) {
+  io::MeshFile obj = load_obj(path);
+  const std::string in = display_name(path);
   EncodeReport rep;
   auto enc = encode(obj.mesh, {}, &rep);
   if (!enc.ok()) throw mesh_failure(in, obj, enc.status());
@@ -449,6 +495,12 @@ int cmd_export_thesis(const std::string& in, const std::string& dir, bool force)
 
 }  // namespace
 
+// A path check that also lets "-" (standard input) through.
+CLI::Validator kFileOrStdin(const CLI::Validator& exists) {
+  return CLI::Validator(
+      [exists](std::string& path) { return path == "-" ? std::string() : exists(path); }, exists.get_description());
+}
+
 int main(int argc, char** argv) {
   quadzip::cli::use_huge_pages(argv);
   CLI::App app{
@@ -461,6 +513,8 @@ int main(int argc, char** argv) {
       "  quadzip compress mesh.obj -o mesh.qz      compress an OBJ mesh (lossless)\n"
       "  quadzip compress -q 14 mesh.obj           quantize positions to 14 bits (lossy)\n"
       "  quadzip decompress mesh.qz -o back.obj    restore it\n"
+      "  cat m.obj | quadzip compress - | quadzip decompress - > back.obj\n"
+      "                                            - is standard input / output\n"
       "  quadzip compress scans/ -o packed/        every .obj/.ply of a folder, on all cores\n"
       "  quadzip verify mesh.obj                   round trip in memory, compare, print sizes\n"
       "  quadzip info mesh.obj | mesh.qz [--json]  topology report, or stream facts\n"
@@ -495,6 +549,8 @@ int main(int argc, char** argv) {
       "huge-page tunable (which halves the time of large jobs where the kernel's transparent\n"
       "huge pages are set to madvise)."};
   app.require_subcommand(1);
+  app.set_version_flag("--version", std::string("quadzip ") + quadzip::version() + " (writes format " +
+                                        std::to_string(kFormatMajor) + "." + std::to_string(kFormatMinor) + ")");
   app.add_flag("-q,--quiet", g_quiet, "print nothing but errors");
   app.add_flag("--progress", g_progress,
                "show the progress line (stage, bar, seconds) on stderr for every single-file job; by "
@@ -522,12 +578,12 @@ int main(int argc, char** argv) {
                 "decode about twice as fast, a few hundred bytes of tables); adaptive: never (the smallest files)")
       ->check(CLI::IsMember(residual_codings, CLI::ignore_case));
   unsigned threads = 0;
-  c->add_option("input", in, "input OBJ or PLY (a quad-dominant polygon mesh), or a folder: every .obj and .ply "
-                             "below it, in parallel, with a summary table")
+  c->add_option("input", in, "input OBJ or PLY (a quad-dominant polygon mesh; - for standard input), or a folder: "
+                             "every .obj and .ply below it, in parallel, with a summary table")
       ->required()
-      ->check(CLI::ExistingPath);
-  c->add_option("-o,--output", out, "output .qz (default: input with .qz); for a folder, the output folder "
-                                    "(default: next to each input)");
+      ->check(kFileOrStdin(CLI::ExistingPath));
+  c->add_option("-o,--output", out, "output .qz, - for standard output (default: input with .qz; standard output "
+                                    "when the input is -); for a folder, the output folder (default: next to each input)");
   c->add_option("--threads", threads, "files compressed at once in folder mode (default: all cores)")
       ->check(CLI::Range(1, 1024));
   c->add_option("-q,--quantize", opt.quantization_bits,
@@ -552,14 +608,17 @@ int main(int argc, char** argv) {
                 "(terrain) triangle mesh by constrained-Delaunay flips (see below)")
       ->check(CLI::IsMember(methods, CLI::ignore_case));
   auto* d = app.add_subcommand("decompress", ".qz -> OBJ");
-  d->add_option("input", in, "input .qz, or a folder: every .qz below it, in parallel")->required()->check(CLI::ExistingPath);
-  d->add_option("-o,--output", out, "output OBJ, or binary PLY if it ends in .ply (default: input with .obj); for a "
-                                    "folder, the output folder");
+  d->add_option("input", in, "input .qz (- for standard input), or a folder: every .qz below it, in parallel")
+      ->required()
+      ->check(kFileOrStdin(CLI::ExistingPath));
+  d->add_option("-o,--output", out, "output OBJ, or binary PLY if it ends in .ply, - for OBJ on standard output "
+                                    "(default: input with .obj; standard output when the input is -); for a folder, "
+                                    "the output folder");
   d->add_option("--threads", threads, "files decompressed at once in folder mode (default: all cores)")
       ->check(CLI::Range(1, 1024));
   d->add_flag("-f,--force", force, "overwrite an existing output");
   auto* v = app.add_subcommand("verify", "compress and decompress in memory; exit 0 only if identical");
-  v->add_option("input", in, "input OBJ")->required()->check(CLI::ExistingFile);
+  v->add_option("input", in, "input OBJ or PLY (- for standard input)")->required()->check(kFileOrStdin(CLI::ExistingFile));
   v->add_option("--format", opt.format, "format to round-trip through (1, 2, 3, 6, 7 or 8)")->check(CLI::IsMember({1, 2, 3, 6, 7, 8}));
   v->add_option("--residuals", residual_name, "as for compress")->check(CLI::IsMember(residual_codings, CLI::ignore_case));
   v->add_flag("--strict", strict, "as for compress");
@@ -571,17 +630,19 @@ int main(int argc, char** argv) {
                 "round-trip with positions quantized to BITS; prints the largest error measured")
       ->check(CLI::Range(1, 30));
   auto* i = app.add_subcommand("info", "topology report of a mesh, or the facts of a .qz");
-  i->add_option("file", in, "OBJ or .qz")->required()->check(CLI::ExistingFile);
+  i->add_option("file", in, "OBJ, PLY or .qz (- for standard input)")->required()->check(kFileOrStdin(CLI::ExistingFile));
   i->add_flag("--json", json, "one JSON object on stdout");
   auto* qf = app.add_subcommand(
       "quadify", "the thesis's 4.1.1 conversion: every face becomes quads joining its centre to its "
                  "edge midpoints (V+E+F vertices, sum of degrees quads)");
-  qf->add_option("input", in, "input OBJ (any polygons)")->required()->check(CLI::ExistingFile);
-  qf->add_option("-o,--output", out, "output OBJ (default: input with .quad.obj)");
+  qf->add_option("input", in, "input OBJ or PLY (any polygons; - for standard input)")
+      ->required()
+      ->check(kFileOrStdin(CLI::ExistingFile));
+  qf->add_option("-o,--output", out, "output OBJ (default: input with .quad.obj; - or standard input: standard output)");
   qf->add_flag("-f,--force", force, "overwrite an existing output");
   auto* t = app.add_subcommand("export-thesis",
                                "write the thesis's ASCII files (4.7.1): DIR/codes, DIR/handles, DIR/vertices");
-  t->add_option("input", in, "input OBJ")->required()->check(CLI::ExistingFile);
+  t->add_option("input", in, "input OBJ or PLY (- for standard input)")->required()->check(kFileOrStdin(CLI::ExistingFile));
   t->add_option("dir", dir, "output folder")->required();
   t->add_flag("-f,--force", force, "overwrite existing files");
 

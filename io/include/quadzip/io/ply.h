@@ -1,0 +1,23 @@
+// Stanford PLY: reading (ASCII and binary) and writing (binary little-endian).
+#pragma once
+
+#include <string>
+#include <string_view>
+
+#include "quadzip/io/mesh_file.h"
+
+namespace quadzip::io {
+
+// PLY: ascii and binary (little or big endian); vertex x, y, z of any scalar type, faces as
+// vertex_indices lists of any degree; vertex u, v (or s, t, texture_u, texture_v) and nx, ny,
+// nz, and face texcoord lists, as corner attributes. Other properties are dropped with a warning.
+bool looks_like_ply(std::string_view text);
+Result<MeshFile> parse_ply(std::string_view text, const std::string& name);
+
+// Binary little-endian PLY, float32 positions (exact), faces up to 255 corners. Attributes
+// that are one per vertex become vertex properties (u, v; nx, ny, nz); per-corner texture
+// coordinates a face `texcoord` list (MeshLab's). What PLY cannot hold is described in
+// *dropped (empty if nothing).
+std::string write_ply(const Mesh& mesh, std::string* dropped = nullptr);
+
+}  // namespace quadzip::io
