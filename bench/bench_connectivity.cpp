@@ -64,7 +64,7 @@ int main(int argc, char** argv) {
     const auto& bytes = s2.value();
     const size_t conn_at = 20 + 1 + (r2.bytes_connectivity < 128 ? 1 : r2.bytes_connectivity < 16384 ? 2 : 3);
     std::span<const uint8_t> section(bytes.data() + conn_at, r2.bytes_connectivity);
-    const double conn_ms = best_ms([&] { (void)quadzip::conn::decode_connectivity_v2(section, nullptr, /*format6=*/true); });
+    const double conn_ms = best_ms([&] { (void)quadzip::conn::decode_forward_connectivity(section, nullptr); });
     const DracoResult tri = run_draco(m, false, 11), pp = run_draco(m, true, 11);
     const std::string name = std::filesystem::path(path).stem().string();
     std::printf("%s\t%zu\t%zu\t%zu\t%zu\t%.3f\t%.1f\t%.1f\t%zu\t%zu\t%zu\t%.3f\t%.3f\t%.3f\t%.3f\t%.3f\t%.2f\t%.3f\t%.3f\t%.3f\n",

@@ -22,7 +22,7 @@ int main(int argc, char** argv) {
     if (!t.ok()) continue;
     std::printf("%s", std::filesystem::path(argv[a]).stem().c_str());
     for (auto& v : variants) {
-      auto s = quadzip::conn::encode_connectivity_v2(t.value(), nullptr, nullptr, /*format6=*/true, v.mask);
+      auto s = quadzip::conn::encode_forward_connectivity(t.value(), nullptr, nullptr, v.mask);
       std::printf("\t%zu", s.ok() ? s.value().size() : 0);
     }
     std::printf("\n");

@@ -1,5 +1,5 @@
 // Fuzz target: decode arbitrary bytes. Anything decode() accepts must be a valid oriented
-// 2-manifold polygon mesh (format 5: a mesh with valid indices); anything else an error with
+// 2-manifold polygon mesh (with a repair section: a mesh with valid indices); anything else an error with
 // a message. Never a crash or a hang.
 #include <cstdint>
 #include <cstdlib>
@@ -20,7 +20,7 @@ void decode_one(std::span<const uint8_t> in) {
     return;
   }
   const quadzip::TopologyReport r = quadzip::analyze(mesh.value());
-  // A repair section (format 5, or 6 with one) restores messy input, so only its indices must
+  // A repair section restores messy input, so only its indices must
   // be valid; every other stream decodes to a mesh the strict codec takes.
   const bool messy = info.value().repaired;
   if ((!messy && !r.codec_ready) || r.bad_indices || info.value().faces != mesh.value().face_count()) std::abort();

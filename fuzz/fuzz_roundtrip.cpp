@@ -60,7 +60,7 @@ void add_tags(Mesh& m, std::mt19937& rng) {
   m.material_libraries = {"x.mtl"};
 }
 
-// Messy input for format 5: some faces turned, duplicated, or repeating a vertex.
+// Messy input for the repair section: some faces turned, duplicated, or repeating a vertex.
 Mesh make_messy(const Mesh& m, std::mt19937& rng) {
   Mesh out;
   out.positions = m.positions;
@@ -135,20 +135,21 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   if (size == 0) return 0;
   if ((data[0] & 3) == 2) {
     const Mesh m = planar_mesh(data + 1, size - 1);
-    check(m, 3, 0, Method::kDelaunay2D);
-    check(m, 3, 1 + data[0] % 28, Method::kDelaunay2D);
-    check(m, 8, 0);
+    check(m, kFormatMajor, 0, Method::kDelaunay2D);
+    check(m, kFormatMajor, 1 + data[0] % 28, Method::kDelaunay2D);
+    check(m, kFormatMajor, 0);
     return 0;
   }
   const Mesh m = data[0] & 1 ? voxels(data + 1, size - 1) : soup(data + 1, size - 1);
-  for (uint32_t f = 1; f <= 3; ++f) check(m, f, 0);  // format 1 refuses polygons cleanly
-  check(m, 6, 0);                   // two-way targets; voxels are mirror-symmetric
-  check(m, 6, 1 + data[0] % 30);
-  check(m, 7, 0);                   // pivot residuals, bypass bits
-  check(m, 7, 1 + (data[0] >> 2) % 30);
-  check(m, 8, 0, Method::kPolygon, ResidualCoding::kTables);  // table residuals (rANS)
-  check(m, 8, 1 + (data[0] >> 3) % 30, Method::kPolygon, ResidualCoding::kTables);
-  check(m, 8, 0);                   // adaptive at these sizes
-  check(m, 3, 0, Method::kDelaunay2D);  // almost always refused as not planar
+  check(m, kThesisFormat, 0);  // refuses polygons and messy input cleanly
+  // Two-way targets, pivot residuals, bypass bits; voxels are mirror-symmetric. The default
+  // takes the two-way residual pass at every size in fuzzing builds.
+  check(m, kFormatMajor, 0);
+  check(m, kFormatMajor, 1 + data[0] % 30);
+  check(m, kFormatMajor, 0, Method::kPolygon, ResidualCoding::kAdaptive);
+  check(m, kFormatMajor, 1 + (data[0] >> 2) % 30, Method::kPolygon, ResidualCoding::kAdaptive);
+  check(m, kFormatMajor, 0, Method::kPolygon, ResidualCoding::kTables);  // table residuals (rANS)
+  check(m, kFormatMajor, 1 + (data[0] >> 3) % 30, Method::kPolygon, ResidualCoding::kTables);
+  check(m, kFormatMajor, 0, Method::kDelaunay2D);  // almost always refused as not planar
   return 0;
 }

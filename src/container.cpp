@@ -46,11 +46,19 @@ Result<Container> read_container(std::span<const uint8_t> data) {
   const uint16_t flags = in.u16();
   const uint64_t size = in.u64();
   const uint32_t crc = in.u32();
-  if (c.major < 1 || c.major > kFormatMajor)
-    return make_error(Error::kUnsupportedVersion,
-                      "format version " + std::to_string(c.major) + "." + std::to_string(c.minor) +
-                          " is not supported by this build (it reads 1.x to " +
-                          std::to_string(kFormatMajor) + ".x)");
+  const std::string version = std::to_string(c.major) + "." + std::to_string(c.minor);
+  switch (c.major) {
+    case kThesisFormat: c.kind = StreamKind::kThesis; break;
+    case kDelaunay2DFormat: c.kind = StreamKind::kDelaunay2D; break;
+    case kFormatMajor: c.kind = StreamKind::kPolygon; break;
+    default:
+      return make_error(Error::kUnsupportedVersion,
+                        c.major < kFormatMajor
+                            ? "format version " + version + " was a development version that this build no longer reads "
+                              "(it reads " + std::to_string(kFormatMajor) + ".x, and 1.x and 4.x); encode the mesh again"
+                            : "format version " + version + " is newer than this build (it reads up to " +
+                              std::to_string(kFormatMajor) + ".x)");
+  }
   if (flags != 0) return make_error(Error::kCorrupt, "unknown header flags");
   if (size > data.size() - kHeaderSize)
     return make_error(Error::kTruncated, "file truncated: payload of " + std::to_string(size) +

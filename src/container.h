@@ -17,8 +17,17 @@ struct Section {
   std::span<const uint8_t> bytes;
 };
 
+// What a stream's major version says about its layout: the one place that turns a header
+// into what the decoder applies (the optional sections are named by their ids instead).
+enum class StreamKind : uint8_t {
+  kThesis,      // major 1: the thesis's stream (4-bit opcodes, handle records), raw float32 positions
+  kDelaunay2D,  // major 4: one delaunay2d section
+  kPolygon,     // major kFormatMajor: forward connectivity, predicted geometry, an optional repair section
+};
+
 struct Container {
   uint32_t major = 0, minor = 0;
+  StreamKind kind = StreamKind::kPolygon;
   std::vector<Section> sections;  // mandatory ones, in stream order; views into the input
   std::vector<Section> optional;  // optional ones this build knows (kAttributes, kMetadata, kColors), each at most once
   // The bytes of the optional section `id`, or empty if the stream has none.
@@ -34,7 +43,7 @@ inline constexpr size_t kHeaderSize = 20;
 // minor: the minor version the optional sections need (streams without one are written x.0).
 std::vector<uint8_t> write_container(std::span<const Section> sections, uint32_t major, uint32_t minor = 1);
 
-// Checks magic, version (majors 1..kFormatMajor), sizes and checksum, and splits the payload into sections. Optional
+// Checks magic, version (majors 1, 4 and kFormatMajor), sizes and checksum, and splits the payload into sections. Optional
 // sections (id >= 128) this build does not know are skipped; known ones are in `optional`.
 Result<Container> read_container(std::span<const uint8_t> data);
 

@@ -77,27 +77,27 @@ struct Parsed {
   uint32_t vertex_count = 0;
   std::span<const uint8_t> attributes;  // empty if the stream has none
   std::span<const uint8_t> metadata;    // likewise
-  std::span<const uint8_t> repair;      // format 5, or 6 with a repair section
+  std::span<const uint8_t> repair;      // empty unless the input was messy
   std::span<const uint8_t> colors;      // empty if none
   bool repaired = false;                 // the repair section applies
 };
 
 Result<Parsed> parse(std::span<const uint8_t> data) {
   QZ_TRY_ASSIGN(c, read_container(data));
-  if (c.major == 4) {
+  if (c.kind == StreamKind::kDelaunay2D) {
     if (c.sections.size() != 1 || c.sections[0].id != uint8_t(SectionId::kDelaunay2D))
       return make_error(Error::kCorrupt, "expected one delaunay2d section");
     return Parsed{c.major, c.minor, c.sections[0].bytes, {}, 0, c.find(SectionId::kAttributes), c.find(SectionId::kMetadata), {},
                   c.find(SectionId::kColors)};
   }
-  // Format 5 always has a repair section after the geometry, format 6 when the input was messy.
-  const bool repaired = c.major == 5 || (c.major >= 6 && c.sections.size() == 3);
+  // A repair section follows the geometry when the input was messy (never in the thesis's stream).
+  const bool polygon = c.kind == StreamKind::kPolygon;
+  const bool repaired = polygon && c.sections.size() == 3;
   if (c.sections.size() != 2u + repaired || c.sections[0].id != uint8_t(SectionId::kConnectivity) ||
       c.sections[1].id != uint8_t(SectionId::kGeometry) ||
       (repaired && c.sections[2].id != uint8_t(SectionId::kRepair)))
-    return make_error(Error::kCorrupt, c.major == 5   ? "expected connectivity, geometry and repair sections"
-                                       : c.major >= 6 ? "expected connectivity and geometry sections, then at most a repair section"
-                                                      : "expected a connectivity and a geometry section");
+    return make_error(Error::kCorrupt, polygon ? "expected connectivity and geometry sections, then at most a repair section"
+                                               : "expected a connectivity and a geometry section");
   Parsed p{c.major, c.minor, c.sections[0].bytes, c.sections[1].bytes, 0, c.find(SectionId::kAttributes),
            c.find(SectionId::kMetadata), repaired ? c.sections[2].bytes : std::span<const uint8_t>{},
            c.find(SectionId::kColors), repaired};
@@ -106,7 +106,7 @@ Result<Parsed> parse(std::span<const uint8_t> data) {
   const uint64_t nv = r.varint();
   if (!r.ok() || nv > 0xfffffffeull) return make_error(Error::kTruncated, "connectivity header truncated");
   p.vertex_count = static_cast<uint32_t>(nv);
-  if (p.major < 3 && p.geometry.size() != 12ull * p.vertex_count)
+  if (c.kind == StreamKind::kThesis && p.geometry.size() != 12ull * p.vertex_count)
     return make_error(Error::kCorrupt, "geometry section size does not match the vertex count");
   return p;
 }
@@ -133,7 +133,7 @@ std::optional<std::string> check_decoded(const Faces& f, const geom::Topology& t
 geom::Topology decoder_topology(const Parsed& p, const Faces& f) {
   if (!f.forward) return geom::Topology(p.vertex_count, f.corners, f.offsets);
   geom::CornerLists lists = geom::corner_lists_for_size(f.corners.size());
-  if (p.major >= 3 && geom::corner_lists_for(p.geometry, p.major) == geom::CornerLists::kAll) lists = geom::CornerLists::kAll;
+  if (geom::corner_lists_for(p.geometry) == geom::CornerLists::kAll) lists = geom::CornerLists::kAll;
   std::vector<uint32_t> checked;
   if (lists == geom::CornerLists::kPredictor) {
     checked.reserve(f.unverified_edges.size());
@@ -143,13 +143,13 @@ geom::Topology decoder_topology(const Parsed& p, const Faces& f) {
 }
 
 Result<Faces> decode_faces(const Parsed& p, conn::ForwardCost* cost, conn::ConnectivityCode* v1_out) {
-  if (p.major == 1) {
+  if (p.major == kThesisFormat) {
     QZ_TRY_ASSIGN(code, conn::read_connectivity_v1(p.connectivity));
     QZ_TRY_ASSIGN(quads, conn::decode_connectivity(code));
     if (v1_out) *v1_out = std::move(code);
     return Faces{std::move(quads), {}, false, {}};
   }
-  QZ_TRY_ASSIGN(d, conn::decode_connectivity_v2(p.connectivity, cost, /*format6=*/p.major >= 6));
+  QZ_TRY_ASSIGN(d, conn::decode_forward_connectivity(p.connectivity, cost));
   return Faces{std::move(d.corners), std::move(d.offsets), true, std::move(d.unverified_edges)};
 }
 
@@ -244,7 +244,7 @@ Result<std::vector<uint8_t>> encode_delaunay2d(const Mesh& mesh, const EncodeOpt
   if (!attributes.empty()) sections.push_back({uint8_t(SectionId::kAttributes), attributes});
   const Extras extras = with_extras(mesh, pr.vertex_order, pr.face_order);
   extras.add_to(sections);
-  std::vector<uint8_t> out = write_container(sections, 4, extras.minor(attrs.minor));
+  std::vector<uint8_t> out = write_container(sections, kDelaunay2DFormat, extras.minor(attrs.minor));
   if (report) {
     *report = EncodeReport{};
     attrs.report(report);
@@ -255,7 +255,7 @@ Result<std::vector<uint8_t>> encode_delaunay2d(const Mesh& mesh, const EncodeOpt
     report->bytes_geometry = pr.bytes_geometry;
     report->bytes_container = out.size() - section.size() - attributes.size();
     report->bytes_metadata = extras.metadata.size(), report->bytes_colors = extras.colors.size();
-    report->format = 4;
+    report->format = kDelaunay2DFormat;
     report->geometry_mode = pr.grid == planar::Grid::kQuantized ? 1 : pr.grid == planar::Grid::kDecimal ? 3 : 4;
     report->decimals = pr.decimals;
     report->max_error = pr.max_error;
@@ -270,7 +270,7 @@ Result<std::vector<uint8_t>> encode_polygon(const Mesh& mesh, const EncodeOption
                                             EncodeReport* report, std::string fallback,
                                             uint32_t free_from = 0xffffffffu);
 
-// Messy input (format 6 to 8 with a repair section, or 5): the manifold pieces coded as usual, then the edits that
+// Messy input (a repair section): the manifold pieces coded as usual, then the edits that
 // restore the input, then attributes and metadata on the restored mesh.
 Result<std::vector<uint8_t>> encode_repaired(const Mesh& mesh, const EncodeOptions& options, EncodeReport* report,
                                              const Status& why) {
@@ -324,7 +324,7 @@ Result<std::vector<uint8_t>> encode_repaired(const Mesh& mesh, const EncodeOptio
                                    {uint8_t(SectionId::kRepair), repair_bytes}};
   if (!attrs.bytes.empty()) sections.push_back({uint8_t(SectionId::kAttributes), attrs.bytes});
   extras.add_to(sections);
-  const uint32_t major = options.format == 3 ? 5 : options.format;
+  const uint32_t major = kFormatMajor;  // the thesis's stream has no repair section
   std::vector<uint8_t> out = write_container(sections, major, extras.minor(attrs.minor));
   if (report) {
     *report = std::move(inner);
@@ -368,9 +368,9 @@ Result<std::vector<uint8_t>> encode(const Mesh& mesh, const EncodeOptions& optio
   const bool messy = code == Error::kNonManifoldEdge || code == Error::kInconsistentOrientation ||
                      code == Error::kNonManifoldVertex || code == Error::kDegenerateFace;
   if (strict.ok() || !messy || !options.repair) return strict;
-  if (options.format < 3) {
+  if (options.format == kThesisFormat) {
     Status s = strict.status();
-    s.message += " (formats 1 and 2 take clean manifolds only; the default format 8 codes such input exactly)";
+    s.message += " (format 1 takes clean manifolds only; the default format 8 codes such input exactly)";
     return s;
   }
   return encode_repaired(mesh, options, report, strict.status());
@@ -380,21 +380,21 @@ namespace {
 
 Result<std::vector<uint8_t>> encode_polygon(const Mesh& mesh, const EncodeOptions& options,
                                             EncodeReport* report, std::string fallback, uint32_t free_from) {
-  if (options.format < 1 || (options.format > 3 && options.format < 6) || options.format > kFormatMajor)
+  if (options.format != kFormatMajor && options.format != kThesisFormat)
     return make_error(Error::kInvalidArgument,
-                      "format " + std::to_string(options.format) +
-                          " cannot be asked for (1, 2, 3, 6, 7 or 8; 4 is Method::kDelaunay2D, 5 is written for messy input asked as 3)");
+                      "format " + std::to_string(options.format) + " cannot be asked for (8, the default, or 1: the "
+                          "thesis's stream; 4 is Method::kDelaunay2D)");
   if (options.quantization_bits > 30)
     return make_error(Error::kInvalidArgument, "quantization bits must be 1..30 (0: lossless)");
-  if (options.quantization_bits && options.format < 3)
-    return make_error(Error::kInvalidArgument, "quantization needs format 3, 6, 7 or 8");
+  if (options.quantization_bits && options.format == kThesisFormat)
+    return make_error(Error::kInvalidArgument, "quantization needs format 8 (format 1 stores raw float32 positions)");
   // The table reads the mesh's index array in place where it can (the mesh outlives it).
   QZ_TRY_ASSIGN(table, conn::build_edge_table(mesh, /*check_fans=*/true, /*borrow=*/true));
-  if (table.polygon_count() && options.format == 1) {
+  if (table.polygon_count() && options.format == kThesisFormat) {
     const uint32_t f = table.input_face(conn::FaceId(table.quad_count()));
     Status s = make_error(Error::kNotQuad, "face " + std::to_string(f + 1) + " has " +
                                                std::to_string(mesh.face_degree(f)) +
-                                               " corners; format 1 codes quads only (use format 2 or 3)");
+                                               " corners; format 1 codes quads only (use the default format 8)");
     s.face = f;
     return s;
   }
@@ -402,8 +402,8 @@ Result<std::vector<uint8_t>> encode_polygon(const Mesh& mesh, const EncodeOption
   core::ByteWriter conn_bytes;
   uint32_t format = options.format;
   conn::ForwardCost cost;
-  if (format >= 2) {
-    auto v2 = conn::encode_connectivity_v2(table, &order, report ? &cost : nullptr, /*format6=*/format >= 6);
+  if (format == kFormatMajor) {
+    auto v2 = conn::encode_forward_connectivity(table, &order, report ? &cost : nullptr);
     if (v2.ok()) {
       conn_bytes.bytes(v2.value());
     } else if (options.quantization_bits || table.polygon_count()) {
@@ -411,10 +411,10 @@ Result<std::vector<uint8_t>> encode_polygon(const Mesh& mesh, const EncodeOption
                         "this mesh cannot be coded by format " + std::to_string(format) + ": " + v2.status().message);
     } else {
       fallback = v2.status().message;  // the forward hypothesis failed: keep the thesis stream
-      format = 1;
+      format = kThesisFormat;
     }
   }
-  if (format == 1) {
+  if (format == kThesisFormat) {
     const conn::ConnectivityCode code = conn::encode_connectivity(table, &order);
     conn::write_connectivity_v1(code, conn_bytes);
   }
@@ -427,7 +427,7 @@ Result<std::vector<uint8_t>> encode_polygon(const Mesh& mesh, const EncodeOption
     for (int a = 0; a < 3; ++a) positions[3 * i + a] = mesh.positions[3 * size_t{order.vertex_order[i]} + a];
   core::ByteWriter geom;
   geom::GeometryChoice choice;
-  if (format < 3) {
+  if (format == kThesisFormat) {
     geom.reserve(4 * positions.size());
     for (float x : positions) geom.f32(x);
   } else {
@@ -454,29 +454,29 @@ Result<std::vector<uint8_t>> encode_polygon(const Mesh& mesh, const EncodeOption
     // Quantized, the positions are not needed afterwards (attributes are predicted from the
     // decoded ones, below): the last coding turns them into grid values in place.
     // Static residual tables where their bytes are negligible and their fixed frequencies fit
-    // (format 8): docs/ALGORITHM.md 18.
+    // (docs/ALGORITHM.md 18).
 #ifdef FUZZING_BUILD_MODE_UNSAFE_FOR_PRODUCTION
     constexpr uint32_t kTablesFrom = 0;  // fuzzing puts the two-way pass under every input
 #else
     constexpr uint32_t kTablesFrom = 65536;
 #endif
     geom::TableUse tables = geom::TableUse::kNo;
-    if (format >= 8 && options.residual_coding == ResidualCoding::kTables) tables = geom::TableUse::kYes;
-    if (format >= 8 && options.residual_coding == ResidualCoding::kAuto && nv >= kTablesFrom)
+    if (options.residual_coding == ResidualCoding::kTables) tables = geom::TableUse::kYes;
+    if (options.residual_coding == ResidualCoding::kAuto && nv >= kTablesFrom)
       tables = geom::TableUse::kUnlessLarger;
-    std::vector<uint8_t> g = any_free ? geom::encode_geometry(positions, topo, options.quantization_bits, &choice, {}, format, tables)
-                                      : geom::encode_geometry_in_place(positions, topo, options.quantization_bits, &choice, {}, format, tables);
+    std::vector<uint8_t> g = any_free ? geom::encode_geometry(positions, topo, options.quantization_bits, &choice, {}, tables)
+                                      : geom::encode_geometry_in_place(positions, topo, options.quantization_bits, &choice, {}, tables);
     if (any_free) {
       // Copies at their predictions cost nothing themselves but may predict their neighbours
       // worse than their true positions would: keep the smaller.
       geom::GeometryChoice c;
-      std::vector<uint8_t> h = geom::encode_geometry_in_place(positions, topo, options.quantization_bits, &c, free, format, tables);
+      std::vector<uint8_t> h = geom::encode_geometry_in_place(positions, topo, options.quantization_bits, &c, free, tables);
       if (h.size() < g.size()) g = std::move(h), choice = c;
     }
     if (options.quantization_bits) positions.clear();  // grid values now, not positions
     geom.bytes(g);
     if (attr::has_attributes(mesh) && options.quantization_bits) {
-      QZ_TRY_ASSIGN(decoded, geom::decode_geometry(geom.buffer(), topo, nullptr, format));
+      QZ_TRY_ASSIGN(decoded, geom::decode_geometry(geom.buffer(), topo, nullptr));
       positions = std::move(decoded);
     }
   }
@@ -505,7 +505,7 @@ Result<std::vector<uint8_t>> encode_polygon(const Mesh& mesh, const EncodeOption
     report->geometry_mode = uint32_t(choice.mode);
     report->decimals = choice.decimals;
     report->max_error = choice.max_error;
-    if (format != 1) {
+    if (format != kThesisFormat) {
       report->bytes_opcodes = cost.opcodes, report->bytes_holes = cost.holes;
       report->bytes_aux = cost.aux;
       report->bytes_headers = double(report->bytes_connectivity) - cost.opcodes - cost.holes - cost.aux;
@@ -518,7 +518,7 @@ Result<std::vector<uint8_t>> encode_polygon(const Mesh& mesh, const EncodeOption
 
 Result<Mesh> decode(std::span<const uint8_t> data) {
   QZ_TRY_ASSIGN(p, parse(data));
-  if (p.major == 4) {
+  if (p.major == kDelaunay2DFormat) {
     QZ_TRY_ASSIGN(planar, planar::decode_planar(p.connectivity, nullptr));
     if (!p.attributes.empty())
       if (auto s = attr::decode_attributes(p.attributes, planar)) return *s;
@@ -535,12 +535,12 @@ Result<Mesh> decode(std::span<const uint8_t> data) {
     if (auto bad = check_decoded(faces, topo))
       return make_error(Error::kCorrupt, "decoded mesh is not a manifold: " + *bad);
     std::vector<std::pair<uint32_t, uint32_t>>().swap(faces.unverified_edges);  // checked: freed
-    if (p.major < 3) {
+    if (p.major == kThesisFormat) {
       m.positions.resize(3ull * p.vertex_count);
       core::ByteReader g(p.geometry);
       for (float& x : m.positions) x = g.f32();
     } else {
-      QZ_TRY_ASSIGN(positions, geom::decode_geometry(p.geometry, topo, nullptr, p.major));
+      QZ_TRY_ASSIGN(positions, geom::decode_geometry(p.geometry, topo, nullptr));
       m.positions = std::move(positions);
     }
   }
@@ -585,7 +585,7 @@ Result<StreamInfo> inspect(std::span<const uint8_t> data) {
     s.face_tags = full.face_tags.size(), s.material_libraries = full.material_libraries.size();
     s.bytes_colors = p.colors.size(), s.colors = !full.colors.empty();
   }
-  if (p.major == 4) {
+  if (p.major == kDelaunay2DFormat) {
     planar::PlanarReport info;
     QZ_TRY_ASSIGN(mesh, planar::decode_planar(p.connectivity, &info));
     s.format_major = p.major, s.format_minor = p.minor;
@@ -618,17 +618,17 @@ Result<StreamInfo> inspect(std::span<const uint8_t> data) {
       return make_error(Error::kCorrupt, "decoded mesh is not a manifold: " + *bad);
   }
   if (p.repaired) s.vertices = final_vertices, s.faces = final_faces;
-  if (p.major >= 3) {
+  if (p.major == kFormatMajor) {
     const geom::Topology topo = decoder_topology(p, faces);
     geom::GeometryChoice g;
-    QZ_TRY_ASSIGN(positions, geom::decode_geometry(p.geometry, topo, &g, p.major));
+    QZ_TRY_ASSIGN(positions, geom::decode_geometry(p.geometry, topo, &g));
     s.geometry_mode = uint32_t(g.mode);
     s.quantization_bits = g.bits;
     s.decimals = g.decimals;
     s.mirror_axis = uint32_t(g.mirror_axis + 1);
     s.residual_tables = g.tables;
   }
-  if (p.major == 1) {
+  if (p.major == kThesisFormat) {
     s.holes = v1.hole_count;
     s.components = v1.roots.size();
     s.opcodes = v1.ops.size();
@@ -647,7 +647,7 @@ Result<StreamInfo> inspect(std::span<const uint8_t> data) {
                                    [](size_t a, uint32_t k) { return a + 2 * k - 3; }) + 7) / 8;
     s.bytes_holes = double(hole_bytes);
   } else {
-    QZ_TRY_ASSIGN(h, conn::read_header_v2(p.connectivity, p.major >= 6));
+    QZ_TRY_ASSIGN(h, conn::read_forward_header(p.connectivity));
     s.holes = h.hole_count;
     s.polygons = h.polygon_count;
     s.components = h.component_count;

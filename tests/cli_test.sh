@@ -44,7 +44,7 @@ check "messy input coded exactly" expect_exit 0 "tri.obj: not a clean manifold \
 check "messy decompress" "$QZ" -q decompress "$W/tri5.qz" -o "$W/tri5.obj"
 check "messy mesh_compare" python3 "$TOOLS/mesh_compare.py" "$W/tri.obj" "$W/tri5.obj" --all-vertices
 check "messy info format 8, repaired" bash -c "'$QZ' info '$W/tri5.qz' | grep -q 'format 8.0' && '$QZ' info '$W/tri5.qz' | grep -q 'messy input restored by'"
-check "messy --format 3 writes format 5" bash -c "'$QZ' -q compress --format 3 '$W/tri.obj' -o '$W/tri3.qz' && '$QZ' info '$W/tri3.qz' | grep -q 'format 5.0' && '$QZ' -q decompress '$W/tri3.qz' -o '$W/tri3.obj' && python3 '$TOOLS/mesh_compare.py' '$W/tri.obj' '$W/tri3.obj' --all-vertices"
+check "messy --format thesis is refused by name" expect_exit 1 "format 1 takes clean manifolds only" "$QZ" compress --format thesis "$W/tri.obj" -o "$W/tri1.qz"
 for m in osd_catmark_nonman_edge100 osd_catmark_nonman_quadpole360 igl_truck alec_teapot draco_non_manifold_wrap; do
   check "messy corpus $m" bash -c "'$QZ' -q compress '$TOOLS/../corpus/$m.obj' -o '$W/$m.qz' 2>/dev/null && '$QZ' -q decompress '$W/$m.qz' -o '$W/$m.back.obj' && python3 '$TOOLS/mesh_compare.py' '$TOOLS/../corpus/$m.obj' '$W/$m.back.obj' --all-vertices"
 done
@@ -128,15 +128,21 @@ check "default is format 8" bash -c "'$QZ' info --json '$W/ex.qz' | grep -q '\"f
 check "--progress shows the stages" bash -c "'$QZ' --progress compress -f '$W/torus.obj' -o '$W/prog.qz' 2>'$W/prog.err' >/dev/null && grep -q 'reading .*%' '$W/prog.err' && grep -q 'compressing 240 faces' '$W/prog.err' && '$QZ' --progress decompress -f '$W/prog.qz' -o '$W/prog.obj' 2>'$W/prog2.err' >/dev/null && grep -q 'decompressing' '$W/prog2.err' && python3 '$TOOLS/mesh_compare.py' '$W/torus.obj' '$W/prog.obj' --all-vertices"
 check "no progress line on a pipe" bash -c "'$QZ' compress -f '$W/torus.obj' -o '$W/prog3.qz' 2>'$W/prog3.err' >/dev/null && ! grep -q 'reading' '$W/prog3.err'"
 check "info names mirror copies" bash -c "'$QZ' -q compress -f -q 14 '$TOOLS/../corpus/vcl_spot_quadrangulated.obj' -o '$W/spot14.qz' && '$QZ' info '$W/spot14.qz' | grep -q 'mirror copies about x' && '$QZ' info --json '$W/spot14.qz' | python3 -c 'import json,sys; d=json.load(sys.stdin); assert d[\"mirror_axis\"]==\"x\" and d[\"geometry_mode\"]==\"quantized to 14 bits\", d'"
-check "compress --format 3 still written" bash -c "'$QZ' -q compress --format 3 '$W/torus.obj' -o '$W/t3.qz' && '$QZ' info --json '$W/t3.qz' | grep -q '\"format_version\": \"3.0\"' && '$QZ' -q decompress '$W/t3.qz' -o '$W/t3.obj' && python3 '$TOOLS/mesh_compare.py' '$W/torus.obj' '$W/t3.obj' --all-vertices"
-check "compress --format 7 still written" bash -c "'$QZ' -q compress --format 7 -q 12 '$W/torus.obj' -o '$W/t7.qz' && '$QZ' info --json '$W/t7.qz' | grep -q '\"format_version\": \"7.0\"' && '$QZ' -q decompress '$W/t7.qz' -o '$W/t7.obj' && '$QZ' -q verify --format 7 '$W/torus.obj'"
+check "compress --format thesis is format 1" bash -c "'$QZ' -q compress --format thesis '$W/torus.obj' -o '$W/tth.qz' && '$QZ' info --json '$W/tth.qz' | grep -q '\"format_version\": \"1.0\"' && '$QZ' -q decompress '$W/tth.qz' -o '$W/tth.obj' && python3 '$TOOLS/mesh_compare.py' '$W/torus.obj' '$W/tth.obj' --all-vertices"
+check "development formats are not written" expect_exit 2 "not in" "$QZ" compress --format 3 "$W/torus.obj" -o "$W/t3.qz"
+dev_stream() {  # a format-7 header on a format-8 stream: refused as a development version, by name
+  "$QZ" -q compress -f "$W/torus.obj" -o "$W/t7.qz" || return 1
+  printf '\x07' | dd of="$W/t7.qz" bs=1 seek=4 conv=notrunc status=none
+  "$QZ" decompress "$W/t7.qz" -o "$W/t7.obj" 2>"$W/t7.err"; local rc=$?
+  [ "$rc" = 1 ] && grep -q "development version" "$W/t7.err" && [ ! -e "$W/t7.obj" ]
+}
+check "development formats are refused by name" dev_stream
 # Format 8's residual tables: asked for on a small mesh (auto takes them from 65,536 vertices), named by info, exact.
 check "--residuals tables" bash -c "'$QZ' -q compress -f --residuals tables '$W/holes.obj' -o '$W/rt.qz' && '$QZ' info '$W/rt.qz' | grep -q 'residual tables' && '$QZ' info --json '$W/rt.qz' | grep -q '\"residuals\": \"tables\"' && '$QZ' -q decompress -f '$W/rt.qz' -o '$W/rt.obj' && python3 '$TOOLS/mesh_compare.py' '$W/holes.obj' '$W/rt.obj' --all-vertices && '$QZ' -q verify --residuals tables -q 11 '$W/holes.obj'"
 check "--residuals auto is adaptive on a small mesh" bash -c "'$QZ' -q compress -f '$W/holes.obj' -o '$W/ra.qz' && '$QZ' info --json '$W/ra.qz' | grep -q '\"residuals\": \"adaptive\"'"
 check "--residuals names the choices" expect_exit 2 "--residuals: fast not in \\{adaptive,auto,tables\\}" "$QZ" compress --residuals fast "$W/torus.obj" -o "$W/rf.qz"
 check "--method names the choices" expect_exit 2 "--method: flat not in \\{delaunay2d,polygon\\}" "$QZ" compress --method flat "$W/torus.obj" -o "$W/mf.qz"
 check "--residuals and --method ignore case" bash -c "'$QZ' -q compress -f --residuals Tables --method POLYGON '$W/holes.obj' -o '$W/rc.qz' && '$QZ' info '$W/rc.qz' | grep -q 'residual tables'"
-check "compress --format 6 still written" bash -c "'$QZ' -q compress --format 6 -q 12 '$W/torus.obj' -o '$W/t6.qz' && '$QZ' info --json '$W/t6.qz' | grep -q '\"format_version\": \"6.0\"' && '$QZ' -q decompress '$W/t6.qz' -o '$W/t6.obj' && '$QZ' -q verify --format 6 '$W/torus.obj'"
 check "--format 5 is not asked for" expect_exit 2 "--format: 5 not in" "$QZ" compress --format 5 "$W/torus.obj" -o "$W/t5.qz"
 check "verify --format 1" "$QZ" -q verify --format 1 "$W/holes.obj"
 check "export-thesis torus handles" bash -c "'$QZ' -q export-thesis '$W/torus.obj' '$W/tt' && test \$(wc -l < '$W/tt/handles') = 2"

@@ -75,7 +75,8 @@ TEST(Attributes, SeamsHolesSharedAndUnusedEntriesRoundTrip) {
     Mesh m = i % 3 == 0 ? qt::torus_grid(3 + i % 5, 4 + i % 3)
                         : qt::relabel(rng, qt::split_quads(rng, qt::delete_faces(rng, qt::cube_grid(2 + i % 3), 0.1), 0.3));
     add_attributes(rng, m, i % 4 * 0.1, i % 5 == 0 ? 0.2 : 0.0, i % 2 == 0);
-    for (uint32_t format : {2u, 3u}) {
+    for (uint32_t format : {kFormatMajor, kThesisFormat}) {
+      if (format == kThesisFormat && i % 3 != 0) continue;  // the thesis's stream: quads only
       EncodeOptions opt;
       opt.format = format;
       expect_round_trip(m, opt);

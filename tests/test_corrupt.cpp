@@ -24,7 +24,7 @@ std::vector<Mesh> samples() {
   return {qt::cube_grid(1), qt::torus_grid(3, 4),
           qt::delete_faces(rng, qt::torus_grid(6, 7), 0.15),  // holes + handles
           qt::merge({qt::tube(3, 2), qt::cube_grid(2)}),
-          // triangles with holes, shuffled: format 6's two-way split targets
+          // triangles with holes, shuffled: two-way split targets
           qt::relabel(rng, qt::split_quads(rng, qt::delete_faces(rng, qt::torus_grid(7, 6), 0.1), 1.0))};
 }
 
@@ -122,7 +122,7 @@ TEST(Corrupt, ForgedConnectivityWithValidChecksumNeverCrashes) {
   EXPECT_GT(errors, valid);
 }
 
-// The forward decoder (formats 2 and later) checks fans and hole corners as it attaches faces
+// The forward decoder checks fans and hole corners as it attaches faces
 // and leaves only edges between old vertices to a final pass; the full manifold check is the
 // oracle: every forged connectivity section that decodes must pass it.
 TEST(Corrupt, ForwardDecoderChecksAreAsStrictAsTheFullManifoldCheck) {
@@ -133,9 +133,9 @@ TEST(Corrupt, ForwardDecoderChecksAreAsStrictAsTheFullManifoldCheck) {
   meshes.push_back(qt::relabel(rng, qt::random_voxels(rng, 4, 0.5)));
   int decoded = 0, rejected = 0, two_fans = 0, two_holes = 0, repeated = 0;
   for (const Mesh& m : meshes) {
-    for (uint32_t format : {6u, 7u}) {
+    for (ResidualCoding residuals : {ResidualCoding::kAdaptive, ResidualCoding::kTables}) {
       EncodeOptions o;
-      o.format = format;
+      o.residual_coding = residuals;  // the same connectivity either way: forged twice as often
       auto e = encode(m, o);
       ASSERT_TRUE(e.ok());
       auto c = read_container(e.value());
@@ -197,21 +197,19 @@ TEST(Corrupt, APinchedTorusCannotGetThroughTheForwardCoder) {
       ASSERT_EQ(conn::build_edge_table(m).status().code, Error::kNonManifoldVertex);
       auto table = conn::build_edge_table(m, /*check_fans=*/false);
       ASSERT_TRUE(table.ok()) << table.status().message;
-      for (bool format6 : {false, true}) {
-        auto coded = conn::encode_connectivity_v2(table.value(), nullptr, nullptr, format6);
-        if (!coded.ok()) {
-          ++refused;
-          EXPECT_FALSE(coded.status().message.empty());
-          continue;
-        }
-        ++streams;
-        auto d = conn::decode_connectivity_v2(coded.value(), nullptr, format6);
-        ASSERT_FALSE(d.ok()) << k << " x " << rings;
-        EXPECT_NE(d.status().message.find("two fans"), std::string::npos) << d.status().message;
+      auto coded = conn::encode_forward_connectivity(table.value(), nullptr, nullptr);
+      if (!coded.ok()) {
+        ++refused;
+        EXPECT_FALSE(coded.status().message.empty());
+        continue;
       }
+      ++streams;
+      auto d = conn::decode_forward_connectivity(coded.value(), nullptr);
+      ASSERT_FALSE(d.ok()) << k << " x " << rings;
+      EXPECT_NE(d.status().message.find("two fans"), std::string::npos) << d.status().message;
     }
   std::printf("[two fans] pinched tori: %d refused by the encoder, %d streams refused by the decoder\n", refused, streams);
-  EXPECT_EQ(refused + streams, 2 * 10 * 7);
+  EXPECT_EQ(refused + streams, 10 * 7);
 }
 
 TEST(Corrupt, HugeForgedCountsAreRejectedWithoutAllocating) {
@@ -258,6 +256,12 @@ TEST(Corrupt, HeaderErrorsHaveTheirOwnCodes) {
   EXPECT_EQ(decode(t).status().code, Error::kUnsupportedVersion);
   t[4] = 0;
   EXPECT_EQ(decode(t).status().code, Error::kUnsupportedVersion);
+  for (uint8_t development : {2, 3, 5, 6, 7}) {  // never released: refused by name
+    t[4] = development;
+    const auto d = decode(t);
+    EXPECT_EQ(d.status().code, Error::kUnsupportedVersion);
+    EXPECT_NE(d.status().message.find("development version"), std::string::npos) << d.status().message;
+  }
   t = s;
   t.back() ^= 1;
   EXPECT_EQ(decode(t).status().code, Error::kChecksumMismatch);

@@ -103,8 +103,13 @@ TEST(Geometry, OptionsOutOfRangeAreRefused) {
   opt.quantization_bits = 31;
   EXPECT_EQ(encode(qt::cube_grid(1), opt).status().code, Error::kInvalidArgument);
   opt.quantization_bits = 12;
-  opt.format = 2;
+  opt.format = kThesisFormat;  // raw positions only
   EXPECT_EQ(encode(qt::cube_grid(1), opt).status().code, Error::kInvalidArgument);
+  opt.quantization_bits = 0;
+  for (uint32_t development : {2u, 3u, 5u, 6u, 7u, 9u}) {  // no longer written
+    opt.format = development;
+    EXPECT_EQ(encode(qt::cube_grid(1), opt).status().code, Error::kInvalidArgument) << development;
+  }
 }
 
 TEST(Geometry, PredictionsReadOnlyDecodedVertices) {
@@ -205,9 +210,9 @@ TEST(Topology, PredictorCornerListsPredictAsAllLists) {
   for (size_t i = 0; i < meshes.size(); ++i) {
     auto table = conn::build_edge_table(meshes[i]);
     ASSERT_TRUE(table.ok()) << i;
-    auto coded = conn::encode_connectivity_v2(table.value(), nullptr, nullptr, true);
+    auto coded = conn::encode_forward_connectivity(table.value(), nullptr, nullptr);
     ASSERT_TRUE(coded.ok()) << i;
-    auto d = conn::decode_connectivity_v2(coded.value(), nullptr, true);
+    auto d = conn::decode_forward_connectivity(coded.value(), nullptr);
     ASSERT_TRUE(d.ok()) << d.status().message;
     const auto& dec = d.value();
     const geom::Topology all(dec.vertex_count, dec.corners, dec.offsets);
@@ -251,9 +256,9 @@ TEST(ManifoldCheck, ListedPairsCatchRepeatedEdgesBothWays) {
   const Mesh m = qt::relabel(rng, qt::split_quads(rng, qt::delete_faces(rng, qt::torus_grid(12, 10), 0.1), 0.5));
   auto table = conn::build_edge_table(m);
   ASSERT_TRUE(table.ok());
-  auto coded = conn::encode_connectivity_v2(table.value(), nullptr, nullptr, true);
+  auto coded = conn::encode_forward_connectivity(table.value(), nullptr, nullptr);
   ASSERT_TRUE(coded.ok());
-  auto d = conn::decode_connectivity_v2(coded.value(), nullptr, true);
+  auto d = conn::decode_forward_connectivity(coded.value(), nullptr);
   ASSERT_TRUE(d.ok()) << d.status().message;
   const geom::Topology dt(d.value().vertex_count, d.value().corners, d.value().offsets);
   EXPECT_GT(d.value().unverified_edges.size(), 0u);
@@ -309,16 +314,18 @@ namespace {
 
 // A bumpy plate mirror-symmetric about x = 0 (its two halves exact reflections), shuffled, with
 // the mirror plane's vertices on it; positions on a 3-decimal grid.
-Mesh symmetric_plate(std::mt19937& rng, uint32_t m, uint32_t n) {
+// A height field on a grid, mirror-symmetric about x = 0 or (symmetric = false) with every
+// column's heights drawn alike but independently: the same statistics without the symmetry.
+Mesh symmetric_plate(std::mt19937& rng, uint32_t m, uint32_t n, bool symmetric = true) {
   Mesh p = qt::plane_grid(m, n);
-  std::vector<float> height((m / 2 + 1) * (n + 1));
+  std::vector<float> height((m + 1) * (n + 1));
   for (float& h : height) h = float(int(rng() % 2001) - 1000) / 1000.0f;
   for (uint32_t v = 0; v < p.vertex_count(); ++v) {
     const uint32_t i = v % (m + 1), j = v / (m + 1);  // plane_grid: row-major, (m + 1) per row
-    const uint32_t half = std::min(i, m - i);
+    const uint32_t column = symmetric ? std::min(i, m - i) : i;
     p.positions[3 * v] = float(int(2 * i) - int(m)) / 4.0f;
     p.positions[3 * v + 1] = float(j) / 2.0f;
-    p.positions[3 * v + 2] = height[j * (m / 2 + 1) + half];
+    p.positions[3 * v + 2] = height[j * (m + 1) + column];
   }
   return qt::relabel(rng, p);
 }
@@ -328,31 +335,30 @@ Mesh symmetric_plate(std::mt19937& rng, uint32_t m, uint32_t n) {
 TEST(Geometry, MirrorCopiesShrinkSymmetricMeshes) {
   std::mt19937 rng(66);
   for (uint32_t bits : {0u, 14u, 11u}) {
-    const Mesh m = symmetric_plate(rng, 24, 17);
+    const Mesh m = symmetric_plate(rng, 24, 17), other = symmetric_plate(rng, 24, 17, false);
     EncodeOptions o6, o3;
     o6.quantization_bits = o3.quantization_bits = bits;
-    o3.format = 3;
     EncodeReport r6, r3;
-    auto e6 = encode(m, o6, &r6), e3 = encode(m, o3, &r3);
+    auto e6 = encode(m, o6, &r6), e3 = encode(other, o3, &r3);
     ASSERT_TRUE(e6.ok() && e3.ok());
     auto d6 = decode(e6.value());
     ASSERT_TRUE(d6.ok()) << d6.status().message;
     const double tol = bits ? r6.max_error * 1.0001 + 1e-6 : 0;
     EXPECT_FALSE(io::compare_roundtrip(m, d6.value(), r6, tol).has_value()) << bits;
+    EXPECT_EQ(inspect(e6.value()).value().mirror_axis, 1u) << bits;
+    EXPECT_EQ(inspect(e3.value()).value().mirror_axis, 0u) << bits;
     // The second vertex of each mirror pair to be decoded next to decoded pairs is a copy
     // (a sixth to a quarter less here; spot 41 % less).
     EXPECT_LT(double(r6.bytes_geometry), 0.90 * double(r3.bytes_geometry)) << bits << ": " << r6.bytes_geometry << " vs " << r3.bytes_geometry;
   }
-  // A mesh without symmetry pays one byte for the mirror field, nothing more (format 6 codes
-  // residuals as format 3 does).
+  // A mesh without symmetry codes no copies.
   Mesh plain = qt::relabel(rng, qt::torus_grid(9, 7));
   for (float& x : plain.positions) x += float(int(rng() % 1000)) / 997.0f;
-  EncodeOptions q6, q3;
-  q6.quantization_bits = q3.quantization_bits = 14;
-  q6.format = 6, q3.format = 3;
-  EncodeReport p6, p3;
-  ASSERT_TRUE(encode(plain, q6, &p6).ok() && encode(plain, q3, &p3).ok());
-  EXPECT_EQ(p6.bytes_geometry, p3.bytes_geometry + 1);
+  EncodeOptions q;
+  q.quantization_bits = 14;
+  auto e = encode(plain, q);
+  ASSERT_TRUE(e.ok());
+  EXPECT_EQ(inspect(e.value()).value().mirror_axis, 0u);
 }
 
 // The mirror index against a map from positions to their first vertex: partners (through
@@ -430,7 +436,7 @@ TEST(Geometry, MirrorEstimateChoosesAsCodingBothWays) {
         geom::GeometryChoice choice[2];
         for (int exact = 0; exact < 2; ++exact) {
           geom::Topology t(uint32_t(m.vertex_count()), m.face_indices, m.face_offsets);
-          coded[exact] = geom::encode_geometry(m.positions, t, bits, &choice[exact], {}, 8, tables, exact == 1);
+          coded[exact] = geom::encode_geometry(m.positions, t, bits, &choice[exact], {}, tables, exact == 1);
         }
         ASSERT_EQ(coded[0].size(), coded[1].size());
         EXPECT_EQ(coded[0], coded[1]);
@@ -569,67 +575,29 @@ TEST(Geometry, BypassBitsComeBackAndCountOverruns) {
   EXPECT_EQ(r.overrun_bits(), 13u);
 }
 
-// Format 7 codes the same residual distributions as format 6 with the class binarised around
-// its context (2-3 decisions instead of 6) and signs / low bits in the bypass stream: exact in
-// every mode, the same size within a few percent.
-TEST(Geometry, Format7ResidualsRoundTripAtFormat6Size) {
-  std::mt19937 rng(72);
-  struct Case { const char* what; Mesh m; uint32_t bits; };
-  std::vector<Case> cases;
-  Mesh decimal = qt::relabel(rng, qt::torus_grid(30, 40));
-  for (float& x : decimal.positions) x = float(int(std::lround(x * 1000)) + int(rng() % 7)) / 1000.0f;
-  Mesh floats = qt::relabel(rng, qt::torus_grid(25, 30));
-  for (float& x : floats.positions) x += float(rng() % 100000) * 1e-7f;
-  cases.push_back({"decimal", decimal, 0});
-  cases.push_back({"float", floats, 0});
-  cases.push_back({"q14", floats, 14});
-  cases.push_back({"q11", decimal, 11});
-  cases.push_back({"q24", floats, 24});
-  for (const Case& c : cases) {
-    EncodeOptions o7, o6;
-    o7.quantization_bits = o6.quantization_bits = c.bits;
-    o7.format = 7;
-    o6.format = 6;
-    EncodeReport r7, r6;
-    auto e7 = encode(c.m, o7, &r7), e6 = encode(c.m, o6, &r6);
-    ASSERT_TRUE(e7.ok() && e6.ok()) << c.what;
-    EXPECT_EQ(r7.format, 7u);
-    EXPECT_EQ(r7.geometry_mode, r6.geometry_mode) << c.what;
-    auto d7 = decode(e7.value());
-    ASSERT_TRUE(d7.ok()) << c.what << ": " << d7.status().message;
-    const double tol = c.bits ? r7.max_error * 1.0001 + 1e-6 : 0;
-    const auto bad = io::compare_roundtrip(c.m, d7.value(), r7, tol);
-    EXPECT_FALSE(bad.has_value()) << c.what << ": " << bad.value_or("");
-    EXPECT_LT(double(r7.bytes_geometry), 1.03 * double(r6.bytes_geometry) + 4) << c.what;
-    EXPECT_GT(double(r7.bytes_geometry), 0.90 * double(r6.bytes_geometry)) << c.what;
-  }
-}
-
-// Formats 7 and 8 (adaptive or table residuals): the bypass stream, and format 8's table stream,
-// must be exactly what the residuals read.
-TEST(Geometry, Format7BypassStreamIsCheckedToTheByte) {
+// Adaptive or table residuals: the bypass stream, and the table stream, must be exactly what
+// the residuals read.
+TEST(Geometry, BypassStreamIsCheckedToTheByte) {
   std::mt19937 rng(73);
   // Large enough for coded lossless positions, tables and all, to beat raw ones.
   Mesh m = qt::relabel(rng, qt::torus_grid(36, 30));
   for (float& x : m.positions) x += float(rng() % 1000) * 1e-4f;
-  struct Coding { uint32_t format; ResidualCoding residuals; };
-  for (const Coding coding : {Coding{7, ResidualCoding::kAdaptive}, Coding{8, ResidualCoding::kAdaptive}, Coding{8, ResidualCoding::kTables}})
+  for (const ResidualCoding residuals : {ResidualCoding::kAdaptive, ResidualCoding::kTables})
   for (uint32_t bits : {0u, 14u}) {
-    SCOPED_TRACE("format " + std::to_string(coding.format) + (coding.residuals == ResidualCoding::kTables ? " tables" : ""));
+    SCOPED_TRACE(residuals == ResidualCoding::kTables ? "tables" : "adaptive");
     EncodeOptions o;
     o.quantization_bits = bits;
-    o.format = coding.format;
-    o.residual_coding = coding.residuals;
+    o.residual_coding = residuals;
     EncodeReport rep;
     auto e = encode(m, o, &rep);
     ASSERT_TRUE(e.ok());
     ASSERT_NE(rep.geometry_mode, uint32_t(geom::Mode::kRaw));
     auto info = inspect(e.value());
     ASSERT_TRUE(info.ok());
-    EXPECT_EQ(info.value().residual_tables, coding.residuals == ResidualCoding::kTables);
+    EXPECT_EQ(info.value().residual_tables, residuals == ResidualCoding::kTables);
     auto c = read_container(e.value());
     ASSERT_TRUE(c.ok());
-    ASSERT_EQ(c.value().major, coding.format);
+    ASSERT_EQ(c.value().major, kFormatMajor);
     const std::vector<uint8_t> geo(c.value().sections[1].bytes.begin(), c.value().sections[1].bytes.end());
     auto with_geometry = [&](std::vector<uint8_t> g) {
       std::vector<Section> s = c.value().sections;

@@ -91,7 +91,8 @@ TEST(Metadata, TagsSurviveEveryFormatAndMethod) {
     Mesh m = i % 2 ? qt::torus_grid(4 + i % 5, 3 + i % 4)
                    : qt::relabel(rng, qt::split_quads(rng, qt::delete_faces(rng, qt::cube_grid(2 + i % 3), 0.1), 0.3));
     add_tags(rng, m, 1 + i % 6);
-    for (uint32_t format : {2u, 3u}) {
+    for (uint32_t format : {kFormatMajor, kThesisFormat}) {
+      if (format == kThesisFormat && i % 2 == 0) continue;  // the thesis's stream: quads only
       EncodeOptions opt;
       opt.format = format;
       const Mesh d = round_trip(m, opt);

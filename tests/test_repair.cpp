@@ -1,4 +1,4 @@
-// Messy input coded exactly (format 5, docs/FORMAT.md section 11): non-manifold edges and
+// Messy input coded exactly (a repair section, docs/FORMAT.md): non-manifold edges and
 // vertices, faces turned the wrong way, Moebius bands, duplicate and degenerate faces, with
 // attributes and metadata; strict mode refuses; hostile repair sections never crash.
 #include <gtest/gtest.h>
@@ -146,10 +146,10 @@ TEST(Repair, StrictModeNamesTheFirstProblem) {
   ASSERT_FALSE(e.ok());
   EXPECT_EQ(e.status().code, Error::kInconsistentOrientation);
   EXPECT_EQ(e.status().face, 1);
-  // Format 1 and 2 never repair (formats 5 and 6 carry repair sections).
-  EncodeOptions two;
-  two.format = 2;
-  EXPECT_FALSE(encode(m, two).ok());
+  // The thesis's stream never repairs (only format 8 carries a repair section).
+  EncodeOptions thesis;
+  thesis.format = kThesisFormat;
+  EXPECT_FALSE(encode(m, thesis).ok());
   // A bad index is an error either way.
   m.add_face(std::vector<uint32_t>{0, 1, 9});
   auto bad = encode(m);
@@ -174,13 +174,12 @@ TEST(Repair, ForgedRepairSectionsNeverCrash) {
     for (uint32_t v : dm.face_indices) ASSERT_LT(v, dm.vertex_count());
   });
   EXPECT_GT(rejected, 1000);
-  // Format 5 without its repair section, or a format-3 stream with one, is corrupt.
+  // A thesis stream with a repair section is corrupt.
   const Section missing[] = {{uint8_t(SectionId::kConnectivity), conn}, {uint8_t(SectionId::kGeometry), geo}};
-  EXPECT_FALSE(decode(write_container(missing, 5, 0)).ok());
   const Section extra[] = {{uint8_t(SectionId::kConnectivity), conn}, {uint8_t(SectionId::kGeometry), geo},
                            {uint8_t(SectionId::kRepair), edits}};
-  EXPECT_FALSE(decode(write_container(extra, 3, 0)).ok());
-  // Format 6: the repair section is optional (without it the stream is the manifold pieces),
+  EXPECT_FALSE(decode(write_container(extra, kThesisFormat, 0)).ok());
+  // The repair section is optional (without it the stream is the manifold pieces),
   // but at most one, right after the geometry.
   EXPECT_TRUE(decode(write_container(extra, kFormatMajor, 0)).ok());
   const auto pieces = decode(write_container(missing, kFormatMajor, 0));

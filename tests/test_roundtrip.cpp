@@ -8,6 +8,8 @@
 #include <sstream>
 
 #include "quadzip/io.h"
+#include "container.h"
+#include "core/byte_io.h"
 #include "geometry/topology.h"
 #include "random_meshes.h"
 
@@ -17,12 +19,13 @@ namespace qt = quadzip::gen;
 namespace {
 
 // Encodes in `format`, decodes, compares exactly; returns the stream's facts.
-StreamInfo expect_roundtrip(const Mesh& m, const std::string& what, uint32_t format = 3,
-                            uint32_t bits = 0) {
+StreamInfo expect_roundtrip(const Mesh& m, const std::string& what, uint32_t format = kFormatMajor,
+                            uint32_t bits = 0, ResidualCoding residuals = ResidualCoding::kAuto) {
   EncodeReport rep;
   EncodeOptions opt;
-  opt.format = format == 5 ? 3 : format;  // 5: messy input, asked as 3, repaired
+  opt.format = format;
   opt.quantization_bits = bits;
+  opt.residual_coding = residuals;
   auto enc = encode(m, opt, &rep);
   EXPECT_TRUE(enc.ok()) << what << ": " << (enc.ok() ? "" : enc.status().message);
   if (!enc.ok()) return {};
@@ -56,47 +59,42 @@ long long twice_genus(const Mesh& m) {
 struct Tally {
   int meshes = 0;
   long long vertices = 0, faces = 0, handles = 0, max_genus = 0;
-  size_t bytes_v1 = 0, bytes_v2 = 0, bytes_v6 = 0;
+  size_t bytes_v1 = 0, bytes_v8 = 0;
   void print(const char* name) const {
     std::printf("[campaign] %-24s meshes %5d  V %8lld  F %8lld  handles(v1) %5lld  max genus %2lld"
-                "  connectivity v1 %7zu B  v2 %7zu B  v6 %7zu B\n",
-                name, meshes, vertices, faces, handles, max_genus, bytes_v1, bytes_v2, bytes_v6);
+                "  connectivity v1 %7zu B  v8 %7zu B\n",
+                name, meshes, vertices, faces, handles, max_genus, bytes_v1, bytes_v8);
   }
 };
 
-// Polygon meshes: formats 7 (lossless and quantized), 6, 3 and 2 round-trip; format 1 refuses.
-// Format 6 codes a mixed mesh both ways and keeps the smaller: never above format 3.
+// Polygon meshes: lossless and quantized, adaptive and table residuals round-trip, with the
+// same connectivity whatever the geometry; format 1 refuses them.
 void polygon_check(Tally& t, const Mesh& m, const std::string& what) {
   if (m.face_count() == 0) return;
-  const StreamInfo v7 = expect_roundtrip(m, what, 7);
-  expect_roundtrip(m, what, 7, 1 + t.meshes % 30);
-  const StreamInfo v6 = expect_roundtrip(m, what, 6);
-  const StreamInfo v3 = expect_roundtrip(m, what, 3);
-  const StreamInfo v2 = expect_roundtrip(m, what, 2);
-  EXPECT_LE(v6.bytes_connectivity, v3.bytes_connectivity + 1) << what;  // +1: the header flag's varint
-  EXPECT_EQ(v7.bytes_connectivity, v6.bytes_connectivity) << what;
+  const StreamInfo v8 = expect_roundtrip(m, what);
+  expect_roundtrip(m, what, kFormatMajor, 1 + t.meshes % 30);
+  const StreamInfo tables = expect_roundtrip(m, what, kFormatMajor, 0, ResidualCoding::kTables);
+  expect_roundtrip(m, what, kFormatMajor, 1 + (t.meshes + 7) % 30, ResidualCoding::kTables);
+  EXPECT_EQ(v8.bytes_connectivity, tables.bytes_connectivity) << what;
+  EncodeOptions thesis;
+  thesis.format = kThesisFormat;
+  if (v8.polygons) EXPECT_EQ(encode(m, thesis).status().code, Error::kNotQuad) << what;
   ++t.meshes, t.vertices += m.vertex_count(), t.faces += m.face_count();
-  t.bytes_v2 += v2.bytes_connectivity, t.bytes_v6 += v6.bytes_connectivity;
+  t.bytes_v8 += v8.bytes_connectivity;
 }
 
 // Every format must round-trip, lossless and quantized; format 1 must write exactly 2g handle
 // records.
 void campaign_check(Tally& t, const Mesh& m, const std::string& what) {
   if (m.face_count() == 0) return;
-  expect_roundtrip(m, what, 7);
-  expect_roundtrip(m, what, 7, 1 + t.meshes % 30);
-  const StreamInfo v6 = expect_roundtrip(m, what, 6);
-  expect_roundtrip(m, what, 6, 1 + (t.meshes + 7) % 30);
-  const StreamInfo v3 = expect_roundtrip(m, what, 3);
-  const StreamInfo v2 = expect_roundtrip(m, what, 2);
-  // Pure quads: format 6 is format 3 but for the header's flag bit.
-  EXPECT_LE(v6.bytes_connectivity, v3.bytes_connectivity + 1) << what;
-  EXPECT_GE(v6.bytes_connectivity, v3.bytes_connectivity) << what;
-  t.bytes_v6 += v6.bytes_connectivity;
-  const StreamInfo v1 = expect_roundtrip(m, what, 1);
+  const StreamInfo v8 = expect_roundtrip(m, what);
+  expect_roundtrip(m, what, kFormatMajor, 1 + t.meshes % 30);
+  expect_roundtrip(m, what, kFormatMajor, 0, ResidualCoding::kTables);
+  expect_roundtrip(m, what, kFormatMajor, 1 + (t.meshes + 7) % 30, ResidualCoding::kTables);
+  const StreamInfo v1 = expect_roundtrip(m, what, kThesisFormat);
   EXPECT_EQ((long long)v1.handles, twice_genus(m)) << what << ": handle records != 2g";
   ++t.meshes, t.vertices += m.vertex_count(), t.faces += m.face_count(), t.handles += v1.handles;
-  t.bytes_v1 += v1.bytes_connectivity, t.bytes_v2 += v2.bytes_connectivity;
+  t.bytes_v1 += v1.bytes_connectivity, t.bytes_v8 += v8.bytes_connectivity;
   for (double g : analyze(m).component_genus) t.max_genus = std::max(t.max_genus, (long long)g);
 }
 
@@ -120,8 +118,8 @@ TEST(RoundTrip, FixedShapes) {
 TEST(RoundTrip, IsolatedVerticesAndEmptyMeshes) {
   Mesh m = qt::cube_grid(1);
   for (int i = 0; i < 5; ++i) m.positions.insert(m.positions.end(), {1.5f, -2.0f, float(i)});
-  for (uint32_t f = 1; f <= 3; ++f) expect_roundtrip(m, "cube + 5 isolated", f);
-  expect_roundtrip(m, "cube + 5 isolated", 3, 12);
+  for (uint32_t f : {kThesisFormat, kFormatMajor}) expect_roundtrip(m, "cube + 5 isolated", f);
+  expect_roundtrip(m, "cube + 5 isolated", kFormatMajor, 12);
   Mesh cloud;
   cloud.positions = {1, 2, 3, 4, 5, 6};
   EncodeReport rep;
@@ -205,23 +203,30 @@ TEST(RoundTrip, RandomPolygonMeshesWithTriangles) {
   t.print("triangles + quads");
 }
 
+// All-triangle meshes with holes, shuffled: many splits, whose third vertex lies just behind
+// the gate. The encoder codes mixed meshes both ways and keeps the smaller: on these the
+// header's two-way flag must be set (its backward walk wins), on pure quads never.
 TEST(RoundTrip, TwoWayTargetsPayOnTriangleMeshes) {
-  // All-triangle meshes with holes, shuffled: many splits, whose third vertex lies just behind
-  // the gate. Format 6's backward walk must win clearly over format 3's forward-only one.
   std::mt19937 rng(61);
-  size_t v3_bytes = 0, v6_bytes = 0;
+  auto two_way = [](const std::vector<uint8_t>& stream) {
+    auto c = read_container(stream);
+    EXPECT_TRUE(c.ok());
+    core::ByteReader r(c.value().sections[0].bytes);
+    r.varint();  // vertices
+    return (r.varint() & 2) != 0;
+  };
+  int chosen = 0;
   for (int i = 0; i < 30; ++i) {
     const Mesh base = i % 2 ? qt::delete_faces(rng, qt::torus_grid(10 + i, 8 + i % 5), 0.05)
                             : qt::cube_grid(3 + i % 6);
     const Mesh m = qt::relabel(rng, qt::split_quads(rng, base, 1.0));
     const std::string what = "triangles " + std::to_string(i);
-    const StreamInfo v6 = expect_roundtrip(m, what, 6);
-    const StreamInfo v3 = expect_roundtrip(m, what, 3);
-    EXPECT_LE(v6.bytes_connectivity, v3.bytes_connectivity) << what;
-    v3_bytes += v3.bytes_connectivity, v6_bytes += v6.bytes_connectivity;
+    expect_roundtrip(m, what);
+    chosen += two_way(encode(m).value());
+    EXPECT_FALSE(two_way(encode(qt::relabel(rng, base)).value())) << what;
   }
-  std::printf("[two-way] triangle meshes: connectivity format 3 %zu B, format 6 %zu B\n", v3_bytes, v6_bytes);
-  EXPECT_LT(double(v6_bytes), 0.97 * double(v3_bytes));
+  std::printf("[two-way] triangle meshes: two-way targets on %d of 30\n", chosen);
+  EXPECT_GE(chosen, 27);
 }
 
 TEST(RoundTrip, EveryManifoldCorpusMesh) {
@@ -244,20 +249,19 @@ TEST(RoundTrip, EveryManifoldCorpusMesh) {
     ASSERT_TRUE(obj.ok()) << obj.status().message;
     const Mesh& m = obj.value().mesh;
     if (!manifold) {
-      // Messy: refused with the element named in strict mode; coded exactly by default (format
-      // 7 with a repair section), lossless and quantized, and as format 5 when 3 is asked.
+      // Messy: refused with the element named in strict mode; coded exactly by default (with a
+      // repair section), lossless and quantized, adaptive and table residuals alike.
       EncodeOptions strict;
       strict.repair = false;
       auto enc = encode(m, strict);
       EXPECT_FALSE(enc.ok()) << col[0];
       if (!enc.ok()) EXPECT_GE(enc.status().face, 0) << col[0] << ": " << enc.status().message;
       const int before = failures();
-      const StreamInfo v5 = expect_roundtrip(m, col[0], 5);
-      const StreamInfo v6 = expect_roundtrip(m, col[0], 6);
-      const StreamInfo v7 = expect_roundtrip(m, col[0], 7);
-      expect_roundtrip(m, col[0], 7, 14);
-      EXPECT_TRUE(v5.repaired && v6.repaired && v7.repaired) << col[0];
-      EXPECT_EQ(v6.repair_merges, v5.repair_merges) << col[0];
+      const StreamInfo v5 = expect_roundtrip(m, col[0]);
+      const StreamInfo tables = expect_roundtrip(m, col[0], kFormatMajor, 0, ResidualCoding::kTables);
+      const StreamInfo v7 = expect_roundtrip(m, col[0], kFormatMajor, 14);
+      EXPECT_TRUE(v5.repaired && tables.repaired && v7.repaired) << col[0];
+      EXPECT_EQ(tables.repair_merges, v5.repair_merges) << col[0];
       EXPECT_GT(v5.repair_merges + v5.repair_flips + v5.repair_stored_faces, 0u) << col[0];
       std::printf("[corpus] %-40s V %6zu  F %6zu  messy: %llu vertex copies merged, %llu faces turned, %llu stored\n",
                   col[0].c_str(), m.vertex_count(), m.face_count(), (unsigned long long)v5.repair_merges,
@@ -266,38 +270,32 @@ TEST(RoundTrip, EveryManifoldCorpusMesh) {
       continue;
     }
     const int before = failures();
-    const StreamInfo v7 = expect_roundtrip(m, col[0], 7);
-    const StreamInfo v7q = expect_roundtrip(m, col[0], 7, 14);
-    expect_roundtrip(m, col[0], 7, 11);
-    const StreamInfo v6 = expect_roundtrip(m, col[0], 6);
-    const StreamInfo v6q = expect_roundtrip(m, col[0], 6, 14);
-    const StreamInfo v3 = expect_roundtrip(m, col[0], 3);
-    const StreamInfo v2 = expect_roundtrip(m, col[0], 2);
-    EXPECT_LE(v6.bytes_geometry, 12 * m.vertex_count() + 1) << col[0];
-    EXPECT_FALSE(v6.repaired) << col[0];
-    // Format 6 changes only the split targets' tokens: a direction bit per target buys short
-    // backward distances. Never more than a byte or 1 % worse than format 3.
-    EXPECT_LE(double(v6.bytes_connectivity), 1.01 * double(v3.bytes_connectivity) + 1) << col[0];
-    // Format 7 changes only how residuals are binarised (faster to decode): the same
-    // connectivity, and geometry within a few percent of format 6 (corpus total: 1.0000x).
-    EXPECT_EQ(v7.bytes_connectivity, v6.bytes_connectivity) << col[0];
-    EXPECT_LE(double(v7.bytes_geometry), 1.04 * double(v6.bytes_geometry) + 16) << col[0];
-    EXPECT_LE(double(v7q.bytes_geometry), 1.04 * double(v6q.bytes_geometry) + 16) << col[0];
+    const StreamInfo v8 = expect_roundtrip(m, col[0]);
+    const StreamInfo v8q = expect_roundtrip(m, col[0], kFormatMajor, 14);
+    expect_roundtrip(m, col[0], kFormatMajor, 11);
+    const StreamInfo tables = expect_roundtrip(m, col[0], kFormatMajor, 0, ResidualCoding::kTables);
+    const StreamInfo tables_q = expect_roundtrip(m, col[0], kFormatMajor, 14, ResidualCoding::kTables);
+    EXPECT_LE(v8.bytes_geometry, 12 * m.vertex_count() + 1) << col[0];
+    EXPECT_FALSE(v8.repaired) << col[0];
+    // The residual coding changes only the geometry: the same connectivity, and tables (faster
+    // to decode) within their few hundred bytes plus a few percent of the adaptive models.
+    EXPECT_EQ(tables.bytes_connectivity, v8.bytes_connectivity) << col[0];
+    EXPECT_LE(double(tables.bytes_geometry), 1.10 * double(v8.bytes_geometry) + 1600) << col[0];
+    EXPECT_LE(double(tables_q.bytes_geometry), 1.10 * double(v8q.bytes_geometry) + 1600) << col[0];
     if (pure_quad) {
-      const StreamInfo v1 = expect_roundtrip(m, col[0], 1);
+      const StreamInfo v1 = expect_roundtrip(m, col[0], kThesisFormat);
       EXPECT_EQ((long long)v1.handles, twice_genus(m)) << col[0];
-      std::printf("[corpus] %-40s V %6zu  connectivity v1 %6zu B  v2 %5zu B  (%.3f bpv)\n",
-                  col[0].c_str(), m.vertex_count(), v1.bytes_connectivity, v2.bytes_connectivity,
-                  8.0 * double(v2.bytes_connectivity) / double(m.vertex_count()));
+      std::printf("[corpus] %-40s V %6zu  connectivity v1 %6zu B  v8 %5zu B  (%.3f bpv)\n",
+                  col[0].c_str(), m.vertex_count(), v1.bytes_connectivity, v8.bytes_connectivity,
+                  8.0 * double(v8.bytes_connectivity) / double(m.vertex_count()));
       ++quads, quads_ok += failures() == before;
     } else {
       EncodeOptions one;
-      one.format = 1;
+      one.format = kThesisFormat;
       EXPECT_EQ(encode(m, one).status().code, Error::kNotQuad) << col[0];
-      std::printf("[corpus] %-40s V %6zu  F %6zu  polygons %6llu  connectivity v3 %6zu B  v6 %6zu B (%.3f bpv)\n",
-                  col[0].c_str(), m.vertex_count(), m.face_count(),
-                  (unsigned long long)v6.polygons, v3.bytes_connectivity, v6.bytes_connectivity,
-                  8.0 * double(v6.bytes_connectivity) / double(m.vertex_count()));
+      std::printf("[corpus] %-40s V %6zu  F %6zu  polygons %6llu  connectivity v8 %6zu B (%.3f bpv)\n",
+                  col[0].c_str(), m.vertex_count(), m.face_count(), (unsigned long long)v8.polygons,
+                  v8.bytes_connectivity, 8.0 * double(v8.bytes_connectivity) / double(m.vertex_count()));
       ++polygons, polygons_ok += failures() == before;
     }
   }
@@ -318,11 +316,11 @@ TEST(RoundTrip, LargeMeshesPredictFromThePredictorsCornerLists) {
   const Mesh m = qt::relabel(rng, qt::split_quads(rng, qt::delete_faces(rng, qt::torus_grid(262, 262), 0.02), 0.05));
   ASSERT_EQ(geom::corner_lists_for_size(m.face_indices.size()), geom::CornerLists::kPredictor);
   ASSERT_EQ(geom::corner_lists_for_size(4 * 9600), geom::CornerLists::kAll);
-  expect_roundtrip(m, "large torus", 7);
-  expect_roundtrip(m, "large torus", 7, 14);
-  // Format 8 takes residual tables at this size (more than 65,536 vertices).
-  EXPECT_TRUE(expect_roundtrip(m, "large torus", 8).residual_tables);
-  EXPECT_TRUE(expect_roundtrip(m, "large torus", 8, 14).residual_tables);
+  EXPECT_FALSE(expect_roundtrip(m, "large torus", kFormatMajor, 0, ResidualCoding::kAdaptive).residual_tables);
+  EXPECT_FALSE(expect_roundtrip(m, "large torus", kFormatMajor, 14, ResidualCoding::kAdaptive).residual_tables);
+  // The default takes residual tables at this size (more than 65,536 vertices).
+  EXPECT_TRUE(expect_roundtrip(m, "large torus").residual_tables);
+  EXPECT_TRUE(expect_roundtrip(m, "large torus", kFormatMajor, 14).residual_tables);
   // A torus of 260 x 260 quads on a 3-decimal grid, symmetric about z = 0 (and x, y).
   Mesh sym = qt::torus_grid(260, 260);
   const double kTau = 6.283185307179586;
@@ -332,9 +330,9 @@ TEST(RoundTrip, LargeMeshesPredictFromThePredictorsCornerLists) {
       const double p[3] = {ring * std::cos(u), ring * std::sin(u), std::sin(v)};
       for (int k = 0; k < 3; ++k) sym.positions[3 * (size_t{i} * 260 + j) + k] = float(std::round(p[k] * 1000) / 1000);
     }
-  const StreamInfo info = expect_roundtrip(sym, "large mirror-symmetric torus", 7);
+  const StreamInfo info = expect_roundtrip(sym, "large mirror-symmetric torus", kFormatMajor, 0, ResidualCoding::kAdaptive);
   EXPECT_NE(info.mirror_axis, 0u);
-  const StreamInfo info8 = expect_roundtrip(sym, "large mirror-symmetric torus", 8);
+  const StreamInfo info8 = expect_roundtrip(sym, "large mirror-symmetric torus");
   EXPECT_NE(info8.mirror_axis, 0u);
   EXPECT_TRUE(info8.residual_tables);
 }

@@ -191,7 +191,7 @@ TEST(TableResiduals, EveryModeRoundTripsNearTheAdaptiveSize) {
     const Coded tables = encode_with(c.m, c.bits, ResidualCoding::kTables);
     const Coded adaptive = encode_with(c.m, c.bits, ResidualCoding::kAdaptive);
     ASSERT_FALSE(tables.bytes.empty() || adaptive.bytes.empty());
-    EXPECT_EQ(tables.report.format, 8u);
+    EXPECT_EQ(tables.report.format, kFormatMajor);
     EXPECT_EQ(tables.report.geometry_mode, uint32_t(c.mode));
     auto info = inspect(tables.bytes);
     ASSERT_TRUE(info.ok()) << info.status().message;
@@ -224,15 +224,6 @@ TEST(TableResiduals, AutoTakesTablesFrom65536Vertices) {
     ASSERT_TRUE(d.ok()) << d.status().message;
     EXPECT_FALSE(io::compare_roundtrip(at, d.value(), a.report, bits ? a.report.max_error * 1.0001 + 1e-6 : 0).has_value());
   }
-  // Format 7 has no tables, whatever was asked.
-  EncodeOptions o7;
-  o7.format = 7;
-  o7.quantization_bits = 12;
-  o7.residual_coding = ResidualCoding::kTables;
-  auto e7 = encode(at, o7);
-  ASSERT_TRUE(e7.ok());
-  EXPECT_EQ(inspect(e7.value()).value().format_major, 7u);
-  EXPECT_FALSE(inspect(e7.value()).value().residual_tables);
 }
 
 // Auto takes tables only where they cost at most 1 % of the section more than the adaptive

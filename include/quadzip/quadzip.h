@@ -118,17 +118,28 @@ inline constexpr uint32_t kNoAttribute = 0xffffffffu;
 
 // ---- codec ---------------------------------------------------------------------------------
 
-// How the connectivity is coded. kPolygon: the quad-dominant conquest codec (formats 1-3, 5-7).
-// kDelaunay2D (format 4): planar or 2.5D triangle meshes by constrained-Delaunay flips
+// Format versions (docs/FORMAT.md). encode() writes kFormatMajor by default (with a repair
+// section for messy input coded as manifold pieces + edits), kDelaunay2DFormat for
+// Method::kDelaunay2D, and kThesisFormat when asked (EncodeOptions::format); decode() reads
+// these three. Majors 2, 3, 5, 6 and 7 were development versions and are refused.
+inline constexpr uint32_t kFormatMajor = 8;
+inline constexpr uint32_t kThesisFormat = 1;
+inline constexpr uint32_t kDelaunay2DFormat = 4;
+// Minor 1: the optional corner-attribute section (texture coordinates, normals); minor 2: its
+// predictors from the decoded positions; minor 3: the optional OBJ metadata section; minor 4:
+// the optional vertex colour section.
+inline constexpr uint32_t kFormatMinor = 4;
+
+// How the connectivity is coded. kPolygon: the quad-dominant conquest codec (format 8, or the
+// thesis's format 1). kDelaunay2D (format 4): planar or 2.5D triangle meshes by constrained-Delaunay flips
 // (thesis chapter 5): x and y on an integer grid, z carried along; see docs/ALGORITHM.md.
 enum class Method : uint8_t { kPolygon = 0, kDelaunay2D = 1 };
 
-// How format 8 codes position residuals: static tables written with the file (positions decode
-// about twice as fast; a few hundred bytes of tables, and no adaptation) or format 7's
-// adaptive models.
+// How position residuals are coded: static tables written with the file (positions decode
+// about twice as fast; a few hundred bytes of tables, and no adaptation) or adaptive models.
 enum class ResidualCoding : uint8_t {
   kAuto,      // tables from 65,536 vertices up where they cost at most 1 % more; else adaptive
-  kAdaptive,  // adaptive models (the smallest files; format 7's decoding speed)
+  kAdaptive,  // adaptive models (the smallest files; slower to decode)
   kTables,    // static tables
 };
 
@@ -138,16 +149,13 @@ struct EncodeOptions {
   // beyond the format's cap), write the default format instead and say why in
   // EncodeReport::fallback_reason. Invalid planar input is an error either way.
   bool allow_fallback = true;
-  // 8 (default): forward-decoded, entropy-coded connectivity and predicted, entropy-coded
-  // positions (plus a repair section for messy input), residuals as `residual_coding` says.
-  // 7: the same with adaptive residual models only (files for builds before format 8). 6: the
-  // same with format 6's slower residual coding (files for builds before format 7). 3: the same with the older split-target
-  // tokens (forward only along the loop; messy input then writes format 5). 2: format 3's
-  // connectivity with raw float32 positions. 1: the thesis-faithful stream (4-bit opcodes,
-  // handle records, lazy Wrap&Zip decoding, raw positions).
-  uint32_t format = 8;
-  ResidualCoding residual_coding = ResidualCoding::kAuto;  // format 8
-  // 0 (default): lossless positions, bit for bit. 1..30 (formats 3, 6 to 8): uniform quantization
+  // kFormatMajor (8, the default): forward-decoded, entropy-coded connectivity and predicted,
+  // entropy-coded positions (plus a repair section for messy input), residuals as
+  // `residual_coding` says. kThesisFormat (1): the thesis-faithful stream (4-bit opcodes,
+  // handle records, lazy Wrap&Zip decoding, raw positions), for clean quad meshes only.
+  uint32_t format = kFormatMajor;
+  ResidualCoding residual_coding = ResidualCoding::kAuto;
+  // 0 (default): lossless positions, bit for bit. 1..30 (format 8): uniform quantization
   // on the bounding box with this many bits on its largest side; the error of every
   // coordinate is at most half a step, plus the rounding to float32 (EncodeReport::max_error).
   uint32_t quantization_bits = 0;
@@ -157,7 +165,7 @@ struct EncodeOptions {
   uint32_t texcoord_bits = 0, normal_bits = 0;
   // Messy input (non-manifold edges or vertices, inconsistent orientation, faces repeating a
   // vertex): true (default) codes it exactly anyway, as manifold pieces plus the edits that
-  // restore it (format 6, 7 or 8 with a repair section, or 5 if format 3 was asked); false refuses it,
+  // restore it (a repair section); false refuses it,
   // naming the first offending element.
   bool repair = true;
 };
@@ -182,26 +190,26 @@ struct EncodeReport {
   size_t bytes_connectivity = 0;  // opcodes, hole and handle records or tokens, roots, counts
   size_t bytes_geometry = 0;
   uint32_t format = 0;           // the format actually written
-  uint32_t geometry_mode = 0;    // format 3: 0 raw, 1 quantized, 2 float, 3 decimal grid; format 4 also 4: binary grid
+  uint32_t geometry_mode = 0;    // 0 raw, 1 quantized, 2 float, 3 decimal grid; format 4 also 4: binary grid
   uint32_t decimals = 0;         // decimal-grid mode: digits after the point
   double max_error = 0;          // quantized: the guaranteed bound on each coordinate's error (half a
                                  // step, plus half a float32 ulp of the box's largest coordinate)
   std::string fallback_reason;   // why the format or method asked for was not possible
   uint64_t flips = 0;            // format 4: Lawson flips coded
   uint32_t rounds = 0;           // format 4: flip rounds
-  bool repaired = false;          // messy input coded as manifold pieces + edits (format 5, or 6 to 8)
+  bool repaired = false;          // messy input coded as manifold pieces + edits (a repair section)
   // Repaired messy input: vertex copies merged back, faces turned back, faces
   // stored as they are (a vertex twice, under three corners), faces cut loose entirely; and
   // the first problem the cuts solved, as the strict codec would have named it.
   uint64_t repair_merges = 0, repair_flips = 0, repair_stored_faces = 0, repair_detached_faces = 0;
   std::string repair_reason;
   int64_t repair_face = -1;  // the input face repair_reason names (Status::face), or -1
-  // Formats 2, 3, 5, 6: estimated split of the connectivity bytes (sum of -log2 p of what was coded).
+  // Format 8: estimated split of the connectivity bytes (sum of -log2 p of what was coded).
   double bytes_opcodes = 0, bytes_holes = 0, bytes_aux = 0, bytes_headers = 0;
 };
 
-// Compresses a manifold, consistently oriented polygon mesh (isolated vertices allowed). Quads
-// are the cheap common case; faces of other degrees need format 2 or later.
+// Compresses any polygon mesh (isolated vertices allowed; messy ones as EncodeOptions::repair
+// says). Quads are the cheap common case; faces of other degrees need format 8.
 // Options out of range are an Error::kInvalidArgument.
 Result<std::vector<uint8_t>> encode(const Mesh& mesh, const EncodeOptions& options = {},
                                     EncodeReport* report = nullptr);
@@ -216,7 +224,7 @@ struct StreamInfo {
   uint32_t format_minor = 0;
   uint64_t vertices = 0;
   uint64_t faces = 0;             // all real faces
-  uint64_t polygons = 0;          // of which not quads (formats 2 and later)
+  uint64_t polygons = 0;          // of which not quads
   uint64_t holes = 0;
   uint64_t components = 0;
   uint64_t opcodes = 0;
@@ -225,8 +233,8 @@ struct StreamInfo {
   Method method = Method::kPolygon;
   uint64_t flips = 0, rounds = 0;  // format 4 (kDelaunay2D); its border loops are in `holes`
   uint32_t quantization_bits = 0, decimals = 0;
-  uint32_t mirror_axis = 0;       // formats 6 to 8: mirror copies about x, y or z (1..3), 0 none
-  bool residual_tables = false;   // format 8: position residuals from static tables
+  uint32_t mirror_axis = 0;       // mirror copies about x, y or z (1..3), 0 none
+  bool residual_tables = false;   // position residuals from static tables
   size_t bytes_total = 0;         // = container + connectivity + geometry + attributes
   size_t bytes_container = 0;
   size_t bytes_connectivity = 0;
@@ -235,13 +243,13 @@ struct StreamInfo {
   uint64_t texcoords = 0, normals = 0;  // attribute table sizes
   size_t bytes_metadata = 0;      // OBJ metadata (minor version 3), counted in bytes_container
   uint64_t face_tags = 0, material_libraries = 0;
-  bool repaired = false;          // format 5, or 6 to 8 with a repair section
+  bool repaired = false;          // a repair section restores messy input
   uint64_t repair_merges = 0, repair_flips = 0, repair_stored_faces = 0;  // if repaired
   size_t bytes_colors = 0;        // vertex colours (minor version 4), counted in bytes_container
   bool colors = false;
-  // Split of bytes_connectivity: opcodes, HOLE records, aux tokens (format 2: pins and
+  // Split of bytes_connectivity: opcodes, HOLE records, aux tokens (format 8: pins and
   // targets) or handle records (format 1), and headers (counts and component roots).
-  // Format 2 values are the decoder's sum of -log2 p, so they add up to the coded size
+  // Format 8 values are the decoder's sum of -log2 p, so they add up to the coded size
   // within the range coder's few bytes of flush, which are counted with the headers.
   double bytes_opcodes = 0, bytes_holes = 0, bytes_aux = 0, bytes_headers = 0;
 };
@@ -273,7 +281,7 @@ struct TopologyReport {
   size_t degenerate_faces = 0;        // faces repeating a vertex
   size_t bad_indices = 0;             // corners that reference no vertex
   bool codec_ready = false;           // a clean manifold: encode() takes it directly (else, if the
-                                      // indices are valid, as format 5 pieces + edits)
+                                      // indices are valid, as manifold pieces + edits)
   std::string codec_problem;          // why not, naming the first offending element
 };
 TopologyReport analyze(const Mesh& mesh);
@@ -282,14 +290,5 @@ TopologyReport analyze(const Mesh& mesh);
 // midpoints, giving V + E + F vertices (originals first, then edge midpoints in order of first
 // use, then face centres) and sum(deg) quads oriented like their faces.
 Result<Mesh> quadify(const Mesh& mesh);
-
-// Format versions: decode() reads every major from 1 to kFormatMajor. encode() writes 8 by
-// default (with a repair section for messy input coded as manifold pieces + edits), 4 for
-// Method::kDelaunay2D; asked for 3, it writes 3, or 5 for messy input.
-inline constexpr uint32_t kFormatMajor = 8;
-// Minor 1: the optional corner-attribute section (texture coordinates, normals); minor 2: its
-// predictors from the decoded positions; minor 3: the optional OBJ metadata section; minor 4:
-// the optional vertex colour section.
-inline constexpr uint32_t kFormatMinor = 4;
 
 }  // namespace quadzip

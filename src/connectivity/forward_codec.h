@@ -1,6 +1,6 @@
-// Format v2 connectivity: the thesis's opcodes conquered in the same order, decoded forward
-// with an exact boundary and entropy coded with degree contexts (design/entropy.md). Handle
-// records are replaced by pin and target tokens.
+// The forward connectivity section: the thesis's opcodes conquered in the same order, decoded
+// forward with an exact boundary and entropy coded with degree contexts (design/entropy.md).
+// Handle records are replaced by pin and target tokens.
 #pragma once
 
 #include <array>
@@ -20,15 +20,13 @@ struct ForwardCost {
   size_t header_bytes = 0;  // counts and component roots, exactly
 };
 
-// The whole v2 connectivity section. Fails (with a message) only if the forward hypothesis
-// does not hold for this mesh; the caller then falls back to format v1.
-// `format6`: format 6's layout, whose header flag may switch on two-way target tokens (a
-// direction bit; formats 2, 3 and 5 walk forward only); the decoder must be told the same.
+// The whole section. Fails (with a message) only if the forward hypothesis does not hold for
+// this mesh; the caller then falls back to the thesis's stream. A header flag may switch on
+// two-way target tokens (a direction bit), where they pay.
 // `context_mask` (bench only) drops contexts to measure their worth: 1 d(w0), 2 d(w1),
 // 4 d(w2)/d(w3), 8 bits so far; streams written with a mask other than 15 do not decode.
-Result<std::vector<uint8_t>> encode_connectivity_v2(const EdgeTable& table, ConquestOrder* order,
-                                                    ForwardCost* cost, bool format6,
-                                                    uint32_t context_mask = 15);
+Result<std::vector<uint8_t>> encode_forward_connectivity(const EdgeTable& table, ConquestOrder* order,
+                                                         ForwardCost* cost, uint32_t context_mask = 15);
 
 struct ForwardDecoded {
   uint32_t vertex_count = 0;
@@ -44,10 +42,9 @@ struct ForwardDecoded {
 
 // Safe on untrusted input: memory grows with the faces actually decoded (a first reservation
 // from the counts is capped).
-Result<ForwardDecoded> decode_connectivity_v2(std::span<const uint8_t> section, ForwardCost* cost,
-                                              bool format6);
+Result<ForwardDecoded> decode_forward_connectivity(std::span<const uint8_t> section, ForwardCost* cost);
 
 // Only the header (counts), for inspect().
-Result<ForwardDecoded> read_header_v2(std::span<const uint8_t> section, bool format6);
+Result<ForwardDecoded> read_forward_header(std::span<const uint8_t> section);
 
 }  // namespace quadzip::conn

@@ -20,12 +20,12 @@ struct Header {
   std::span<const uint8_t> coded;
 };
 
-Result<Header> parse_header(std::span<const uint8_t> section, bool format6) {
+Result<Header> parse_header(std::span<const uint8_t> section) {
   core::ByteReader in(section);
   Header h;
-  const uint64_t nv = in.varint(), nq_flag = in.varint(), nq = nq_flag >> (format6 ? 2 : 1);
+  const uint64_t nv = in.varint(), nq_flag = in.varint(), nq = nq_flag >> 2;
   const bool polygons = nq_flag & 1;
-  h.two_way = format6 && (nq_flag & 2);
+  h.two_way = (nq_flag & 2) != 0;
   const uint64_t np = polygons ? in.varint() : 0, pc = polygons ? in.varint() : 0;
   const uint64_t nh = in.varint(), nc = in.varint();
   if (!in.ok()) return make_error(Error::kTruncated, "connectivity header truncated");
@@ -55,17 +55,16 @@ Result<Header> parse_header(std::span<const uint8_t> section, bool format6) {
 
 }  // namespace
 
-Result<ForwardDecoded> read_header_v2(std::span<const uint8_t> section, bool format6) {
-  QZ_TRY_ASSIGN(h, parse_header(section, format6));
+Result<ForwardDecoded> read_forward_header(std::span<const uint8_t> section) {
+  QZ_TRY_ASSIGN(h, parse_header(section));
   ForwardDecoded d;
   d.vertex_count = h.nv, d.quad_count = h.nq, d.polygon_count = h.np, d.hole_count = h.nh;
   d.component_count = uint32_t(h.roots.size());
   return d;
 }
 
-Result<ForwardDecoded> decode_connectivity_v2(std::span<const uint8_t> section, ForwardCost* cost,
-                                              bool format6) {
-  QZ_TRY_ASSIGN(h, parse_header(section, format6));
+Result<ForwardDecoded> decode_forward_connectivity(std::span<const uint8_t> section, ForwardCost* cost) {
+  QZ_TRY_ASSIGN(h, parse_header(section));
   auto corrupt = [](const char* why) { return make_error(Error::kCorrupt, why); };
   ForwardState s;
   // Reservations from the counts, which a forged header may inflate: at most what 2^20 faces,

@@ -12,9 +12,9 @@ namespace quadzip::conn {
 
 namespace {
 
-// One coding of the whole section; `layout6`: format 6's header (with the two-way flag).
+// One coding of the whole section, targets along the loop one way or (two_way) both.
 Result<std::vector<uint8_t>> encode_pass(const EdgeTable& t, ConquestOrder* order, ForwardCost* cost,
-                                         bool layout6, bool two_way, uint32_t context_mask) {
+                                         bool two_way, uint32_t context_mask) {
   constexpr uint32_t kN = ForwardState::kNone;
   const std::vector<uint32_t> roots = conquest_roots(t);
   auto kind_of = [&](FaceId f) {
@@ -25,10 +25,10 @@ Result<std::vector<uint8_t>> encode_pass(const EdgeTable& t, ConquestOrder* orde
     polygon_corners += t.face_degree(FaceId(t.quad_count() + p));
   core::ByteWriter header;
   header.varint(t.vertex_count());
-  // Pure-quad meshes pay nothing for polygons: a flag in the quad count's low bit; format 6
-  // adds the two-way target flag above it.
-  const uint64_t flags = layout6 ? uint64_t{two_way} << 1 | (t.polygon_count() > 0) : (t.polygon_count() > 0);
-  header.varint(uint64_t{t.quad_count()} << (layout6 ? 2 : 1) | flags);
+  // Pure-quad meshes pay nothing for polygons: a flag in the quad count's low bit, and the
+  // two-way target flag above it.
+  const uint64_t flags = uint64_t{two_way} << 1 | (t.polygon_count() > 0);
+  header.varint(uint64_t{t.quad_count()} << 2 | flags);
   if (t.polygon_count()) {
     header.varint(t.polygon_count());
     header.varint(polygon_corners);
@@ -164,20 +164,19 @@ Result<std::vector<uint8_t>> encode_pass(const EdgeTable& t, ConquestOrder* orde
 
 }  // namespace
 
-Result<std::vector<uint8_t>> encode_connectivity_v2(const EdgeTable& t, ConquestOrder* order, ForwardCost* cost,
-                                                    bool format6, uint32_t context_mask) {
-  if (!format6) return encode_pass(t, order, cost, false, false, context_mask);
+Result<std::vector<uint8_t>> encode_forward_connectivity(const EdgeTable& t, ConquestOrder* order, ForwardCost* cost,
+                                                         uint32_t context_mask) {
   // Two-way targets pay on triangles (a split's third vertex is nearly always just behind the
   // gate) but cost a direction bit per target, which a pure-quad mesh does not win back: it is
-  // coded forward only, exactly as format 3 would. A mixed mesh of up to kTryBoth faces is
-  // coded both ways and the smaller kept; a larger one two-way.
+  // coded forward only. A mixed mesh of up to kTryBoth faces is coded both ways and the
+  // smaller kept; a larger one two-way.
   constexpr uint32_t kTryBoth = 200000;
-  if (t.polygon_count() == 0) return encode_pass(t, order, cost, true, false, context_mask);
-  auto two = encode_pass(t, order, cost, true, true, context_mask);
+  if (t.polygon_count() == 0) return encode_pass(t, order, cost, false, context_mask);
+  auto two = encode_pass(t, order, cost, true, context_mask);
   if (!two.ok() || t.face_count() > kTryBoth) return two;
   // The conquest order does not depend on how targets are coded: only the bytes and costs differ.
   ForwardCost one_cost;
-  auto one = encode_pass(t, nullptr, cost ? &one_cost : nullptr, true, false, context_mask);
+  auto one = encode_pass(t, nullptr, cost ? &one_cost : nullptr, false, context_mask);
   if (!one.ok() || one.value().size() >= two.value().size()) return two;
   if (cost) *cost = one_cost;
   return one;

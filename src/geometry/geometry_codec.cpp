@@ -51,25 +51,20 @@ bool find_decimals(std::span<const float> p, uint32_t& out) {
 
 // Shared loop: predicts every vertex in decoder order from the values before it and codes the
 // residual. `value` maps the stored domain; for the float mode the domain is double.
-// Only the residual models of the format's binarisation exist (14 KB for the class trees: a
-// few percent of a small mesh's decode).
-// use_tables (format 8): the residual classes from static tables (table_residuals.h) instead;
-// with adaptive_too, format 7's models as well, which code the same classes into the encoder's
-// twin stream (TableUse::kUnlessLarger: the smaller coding is kept, see Coder::put).
+// The residuals come from adaptive, pivot-binarised models (the bypass bits are on the Io), or
+// with use_tables from static tables (table_residuals.h); with adaptive_too both exist, and
+// the models code the same classes into the encoder's twin stream (TableUse::kUnlessLarger:
+// the smaller coding is kept, see Coder::put). Only the models in use are allocated (14 KB
+// for the class trees: a few percent of a small mesh's decode).
 struct ModeModels {
-  ModeModels(uint32_t major, bool use_tables, bool adaptive_too = false) : pivot(major >= 7) {
+  explicit ModeModels(bool use_tables, bool adaptive_too = false) {
     if (use_tables) tables = std::make_unique<TableResiduals>();
-    if (!use_tables || adaptive_too) {
-      if (pivot) pivot_residual = std::make_unique<PivotResidualModels>();
-      else residual = std::make_unique<ResidualModels>();
-    }
+    if (!use_tables || adaptive_too) pivot_residual = std::make_unique<PivotResidualModels>();
   }
-  bool pivot;  // format 7 on: pivot-binarised classes (the bypass is on the Io)
-  std::unique_ptr<ResidualModels> residual;
   std::unique_ptr<PivotResidualModels> pivot_residual;
   std::unique_ptr<TableResiduals> tables;
   entropy::AdaptiveBit escape[3];
-  entropy::AdaptiveBit mirrored[4];  // format 6: [min(candidates, 4) - 1]
+  entropy::AdaptiveBit mirrored[4];  // [min(candidates, 4) - 1]
 };
 
 // The adaptive models' half of a twin pass: their decisions go to the twin stream only, and
@@ -95,7 +90,7 @@ bool code_position_residual(Io& io, ModeModels& m, int64_t e[3], PredictionKind 
       }
     return code_table_residual(io, *m.tables, e, kind);
   }
-  return m.pivot ? code_pivot_residual(io, *m.pivot_residual, e) : code_residual(io, *m.residual, e);
+  return code_pivot_residual(io, *m.pivot_residual, e);
 }
 
 // Decoding grows the arrays as vertices arrive (the declared count is not backed by data in
@@ -373,24 +368,22 @@ double quantized_bound(const Box& b, double step) {
   return step / 2 + (double(std::nextafter(f, INFINITY)) - double(f)) / 2;
 }
 
-// The coder's output: a varint length and the range-coded bytes; from format 7 on the bypass
-// bits follow to the end of the section; from format 8 on a residual-coding byte comes first
-// (1: the tables and their stream follow it).
+// The coder's output: a residual-coding byte (1: the tables and their stream follow it), a
+// varint length and the range-coded bytes, then the bypass bits to the end of the section.
 // Under TableUse::kUnlessLarger the pass codes both ways at once (twin(): the adaptive
 // models' stream beside the tables'; everything else is the same either way) and put() keeps
 // the tables only if the section is at most 1 % (plus 64 bytes) larger with them: a second
 // pass with the models, as first written, cost a mirror-symmetric scan 40 % of its encode.
 struct Coder {
-  explicit Coder(uint32_t format_major) : major(format_major) { if (major >= 7) io.bypass = &bits; }
+  Coder() { io.bypass = &bits; }
   Coder(const Coder&) = delete;  // io points into *this
   Coder& operator=(const Coder&) = delete;
-  uint32_t major;
   entropy::EncodeIo io;
   entropy::BitWriter bits;
   entropy::RangeEncoder adaptive;  // the twin stream
   void twin() { io.twin = &adaptive; }
   void put(core::ByteWriter& out, const ModeModels& m) {
-    const std::vector<uint8_t> bypass = io.bypass ? bits.finish() : std::vector<uint8_t>{};
+    const std::vector<uint8_t> bypass = bits.finish();
     std::vector<uint8_t> coded = io.rc.finish();
     bool tables = m.tables != nullptr;
     core::ByteWriter tabled;  // the tables and their stream
@@ -403,10 +396,8 @@ struct Coder {
       tables = with <= without || 100 * (with - without) <= section + 6400;
       if (!tables) coded.swap(other);
     }
-    if (major >= 8) {
-      out.u8(tables ? 1 : 0);
-      if (tables) out.bytes(tabled.buffer());
-    }
+    out.u8(tables ? 1 : 0);
+    if (tables) out.bytes(tabled.buffer());
     out.varint(coded.size());
     out.bytes(coded);
     out.bytes(bypass);
@@ -418,14 +409,14 @@ struct Coder {
   }
 };
 
-// Format 6's mirror field after an integer mode's header: u8 axis + 1 (0: off), then the
+// The mirror field after an integer mode's header: u8 axis + 1 (0: off), then the
 // reflection sum as a zigzag varint.
 void put_mirror(core::ByteWriter& out, Mirror m) {
   out.u8(uint8_t(m.axis + 1));
   if (m.axis >= 0) out.varint(m.sum >= 0 ? uint64_t(m.sum) << 1 : ((uint64_t(-(m.sum + 1)) << 1) | 1));
 }
 
-// The integer modes' coded data, with the mirror copies of format 6 when they pay: the
+// The integer modes' coded data, with mirror copies when they pay: the
 // encoder codes with and without them and keeps the copies if at least 1 % smaller. The pass
 // with copies comes first and estimates the other (NoCopyEstimate); where the copies are at
 // least 6 % smaller than that estimate the other pass is skipped (half of a symmetric scan's
@@ -433,12 +424,12 @@ void put_mirror(core::ByteWriter& out, Mirror m) {
 // v: int32 for quantized grids (or float: their int32 bits in a float array, IntsInFloats),
 // int64 for decimal ones.
 template <class Header, class E>
-std::vector<uint8_t> encode_integers(uint32_t major, TableUse tables, Header header, Topology& t, std::vector<E>& v,
+std::vector<uint8_t> encode_integers(TableUse tables, Header header, Topology& t, std::vector<E>& v,
                                      bool decimal, uint32_t d, std::span<const float> p, int64_t lo, int64_t hi,
                                      std::span<const uint8_t> free, bool exact_mirror) {
-  const Mirror mirror = major >= 6 ? find_mirror(IntStoreOf<E>(v)) : Mirror{};
+  const Mirror mirror = find_mirror(IntStoreOf<E>(v));
   auto pass = [&](Mirror m, NoCopyEstimate* estimate, size_t* bypass_bytes) {
-    auto models = std::make_unique<ModeModels>(major, tables != TableUse::kNo, tables == TableUse::kUnlessLarger);
+    auto models = std::make_unique<ModeModels>(tables != TableUse::kNo, tables == TableUse::kUnlessLarger);
     const std::span<const float> raw = p;  // read only (a free vertex's values are local)
     // Encoding changes the values only of free vertices (to their predictions): without any,
     // the pass codes v itself instead of a copy (a second array less at the peak).
@@ -447,8 +438,8 @@ std::vector<uint8_t> encode_integers(uint32_t major, TableUse tables, Header hea
     IntStoreOf<E> store(free.empty() ? v : copy);
     core::ByteWriter out;
     header(out);
-    if (major >= 6) put_mirror(out, m);
-    Coder coder(major);
+    put_mirror(out, m);
+    Coder coder;
     if (tables == TableUse::kUnlessLarger) coder.twin();
     code_integers(coder.io, *models, t, store, decimal, d, raw, lo, hi, free, m, estimate);
     if (bypass_bytes) *bypass_bytes = coder.bits.bytes();
@@ -458,13 +449,13 @@ std::vector<uint8_t> encode_integers(uint32_t major, TableUse tables, Header hea
   std::vector<uint8_t> copies;
   if (mirror.axis >= 0) {
     t.complete_all_lists();  // mirror candidates read any vertex's neighbours
-    auto estimate = major >= 7 ? std::make_unique<NoCopyEstimate>(tables != TableUse::kNo) : nullptr;
+    auto estimate = std::make_unique<NoCopyEstimate>(tables != TableUse::kNo);
     size_t bypass = 0;
     copies = pass(mirror, estimate.get(), &bypass);
     // With adaptive models the estimate (without the ~20 header bytes) is within 0.1 % of the
     // real section on the corpus's symmetric meshes above 5 KB; small sections, whose second
     // pass costs nothing, are compared exactly.
-    if (estimate && !exact_mirror && copies.size() >= 4096) {
+    if (!exact_mirror && copies.size() >= 4096) {
       const double without = estimate->bytes(bypass, tables == TableUse::kYes);
       if (100 * double(copies.size()) <= 94 * without) return copies;
     }
@@ -479,7 +470,7 @@ std::vector<uint8_t> encode_integers(uint32_t major, TableUse tables, Header hea
 // for q = p itself: each position becomes its grid value in place).
 template <class E>
 std::vector<uint8_t> encode_quantized(std::span<const float> p, std::vector<E>& q, Topology& t, uint32_t bits,
-                                      GeometryChoice* choice, std::span<const uint8_t> free, uint32_t major, TableUse tables,
+                                      GeometryChoice* choice, std::span<const uint8_t> free, TableUse tables,
                                       bool exact_mirror) {
   const Box b = bounding_box(p);
   const double step = quant_step(b, bits);
@@ -497,25 +488,25 @@ std::vector<uint8_t> encode_quantized(std::span<const float> p, std::vector<E>& 
   };
   if (choice) *choice = {Mode::kQuantized, bits, 0, quantized_bound(b, step)};
   std::vector<float> unused;
-  return encode_integers(major, tables, header, t, q, false, 0, unused, 0, top, free, exact_mirror);
+  return encode_integers(tables, header, t, q, false, 0, unused, 0, top, free, exact_mirror);
 }
 
 }  // namespace
 
 std::vector<uint8_t> encode_geometry_in_place(std::vector<float>& positions, Topology& t, uint32_t bits,
-                                              GeometryChoice* choice, std::span<const uint8_t> free, uint32_t major, TableUse tables,
+                                              GeometryChoice* choice, std::span<const uint8_t> free, TableUse tables,
                                               bool exact_mirror) {
-  if (bits == 0) return encode_geometry(positions, t, bits, choice, free, major, tables, exact_mirror);
-  return encode_quantized(positions, positions, t, bits, choice, free, major, tables, exact_mirror);
+  if (bits == 0) return encode_geometry(positions, t, bits, choice, free, tables, exact_mirror);
+  return encode_quantized(positions, positions, t, bits, choice, free, tables, exact_mirror);
 }
 
 std::vector<uint8_t> encode_geometry(std::span<const float> p, Topology& t, uint32_t bits,
-                                     GeometryChoice* choice, std::span<const uint8_t> free, uint32_t major, TableUse tables,
+                                     GeometryChoice* choice, std::span<const uint8_t> free, TableUse tables,
                                      bool exact_mirror) {
   const size_t n = p.size();
   if (bits > 0) {
     std::vector<int32_t> q(n);  // at most 30 bits
-    return encode_quantized(p, q, t, bits, choice, free, major, tables, exact_mirror);
+    return encode_quantized(p, q, t, bits, choice, free, tables, exact_mirror);
   }
   // Lossless: keep the smallest of raw, float and (if the values sit on one) decimal grid.
   // Raw's size is known without writing it.
@@ -525,10 +516,10 @@ std::vector<uint8_t> encode_geometry(std::span<const float> p, Topology& t, uint
   auto better = [&](size_t size) { return size < (best.empty() ? raw_size : best.size()); };
   {
     std::vector<float> copy(p.begin(), p.end());
-    auto models = std::make_unique<ModeModels>(major, tables != TableUse::kNo, tables == TableUse::kUnlessLarger);
+    auto models = std::make_unique<ModeModels>(tables != TableUse::kNo, tables == TableUse::kUnlessLarger);
     core::ByteWriter out;
     out.u8(uint8_t(Mode::kFloat));
-    Coder coder(major);
+    Coder coder;
     if (tables == TableUse::kUnlessLarger) coder.twin();
     code_floats(coder.io, *models, t, copy, free);
     coder.put(out, *models);
@@ -555,12 +546,12 @@ std::vector<uint8_t> encode_geometry(std::span<const float> p, Topology& t, uint
     }
     std::vector<uint8_t> out;
     if (fits) {
-      out = encode_integers(major, tables, header, t, narrow, true, d, p, kDecimalMin, kDecimalMax, free, exact_mirror);
+      out = encode_integers(tables, header, t, narrow, true, d, p, kDecimalMin, kDecimalMax, free, exact_mirror);
     } else {
       std::vector<int32_t>().swap(narrow);
       std::vector<int64_t> v(n);
       for (size_t i = 0; i < n; ++i) v[i] = decimal_of(p[i], d);
-      out = encode_integers(major, tables, header, t, v, true, d, p, kDecimalMin, kDecimalMax, free, exact_mirror);
+      out = encode_integers(tables, header, t, v, true, d, p, kDecimalMin, kDecimalMax, free, exact_mirror);
     }
     if (better(out.size())) best = std::move(out), best_choice = {Mode::kDecimal, 0, d, 0};
   }
@@ -575,17 +566,17 @@ std::vector<uint8_t> encode_geometry(std::span<const float> p, Topology& t, uint
   return best;
 }
 
-CornerLists corner_lists_for(std::span<const uint8_t> section, uint32_t major) {
+CornerLists corner_lists_for(std::span<const uint8_t> section) {
   core::ByteReader in(section);
   const uint8_t mode = in.u8();
-  if (major < 6 || (mode != uint8_t(Mode::kQuantized) && mode != uint8_t(Mode::kDecimal))) return CornerLists::kPredictor;
+  if (mode != uint8_t(Mode::kQuantized) && mode != uint8_t(Mode::kDecimal)) return CornerLists::kPredictor;
   in.bytes(mode == uint8_t(Mode::kQuantized) ? 17 : 1);  // bits and box, or decimals
   const uint8_t axis = in.u8();
   return in.ok() && axis ? CornerLists::kAll : CornerLists::kPredictor;
 }
 
 Result<std::vector<float>> decode_geometry(std::span<const uint8_t> section, const Topology& given,
-                                           GeometryChoice* choice, uint32_t major) {
+                                           GeometryChoice* choice) {
   core::ByteReader in(section);
   const uint8_t mode = in.u8();
   const size_t nv = given.vertex_count(), n = 3 * nv;
@@ -618,7 +609,7 @@ Result<std::vector<float>> decode_geometry(std::span<const uint8_t> section, con
     return corrupt("unknown geometry mode");
   }
   Mirror mirror;
-  if (major >= 6 && mode != uint8_t(Mode::kFloat)) {
+  if (mode != uint8_t(Mode::kFloat)) {
     const uint8_t axis = in.u8();
     if (!in.ok()) return make_error(Error::kTruncated, "geometry header truncated");
     if (axis > 3) return corrupt("bad mirror axis");
@@ -638,25 +629,22 @@ Result<std::vector<float>> decode_geometry(std::span<const uint8_t> section, con
   if (mirror.axis >= 0 && given.lists() != CornerLists::kAll)
     all_lists.emplace(given.vertex_count(), given.face_corners(), given.face_offsets());
   const Topology& t = all_lists ? *all_lists : given;
-  // Format 8: the residual coding. The tables are read here (their end is where the coded
-  // bytes start) for the first pass, and again from their span for a second one.
-  bool tables = false;
+  // The residual coding. The tables are read here (their end is where the coded bytes start)
+  // for the first pass, and again from their span for a second one.
   std::span<const uint8_t> table_bytes;
   std::unique_ptr<TableResiduals> first_tables;
-  if (major >= 8) {
-    const uint8_t coding = in.u8();
-    if (!in.ok()) return make_error(Error::kTruncated, "geometry header truncated");
-    if (coding > 1) return corrupt("unknown residual coding");
-    tables = coding == 1;
-    if (tables) {
-      const size_t at = in.position();
-      first_tables = std::make_unique<TableResiduals>();
-      if (auto bad = first_tables->read(in)) return *bad;
-      table_bytes = section.subspan(at, in.position() - at);
-    }
+  const uint8_t coding = in.u8();
+  if (!in.ok()) return make_error(Error::kTruncated, "geometry header truncated");
+  if (coding > 1) return corrupt("unknown residual coding");
+  const bool tables = coding == 1;
+  if (tables) {
+    const size_t at = in.position();
+    first_tables = std::make_unique<TableResiduals>();
+    if (auto bad = first_tables->read(in)) return *bad;
+    table_bytes = section.subspan(at, in.position() - at);
   }
   const uint64_t len = in.varint();
-  if (!in.ok() || (major >= 7 ? len > in.remaining() : len != in.remaining()))
+  if (!in.ok() || len > in.remaining())
     return make_error(Error::kTruncated, "geometry data truncated");
   const std::span<const uint8_t> coded = in.bytes(len), bypass_bytes = in.bytes(in.remaining());
   // One decoding pass from the start of the data (a decimal grid may need a second, below).
@@ -666,8 +654,8 @@ Result<std::vector<float>> decode_geometry(std::span<const uint8_t> section, con
   auto start = [&] {
     io = std::make_unique<DecodeIo>(coded);
     bypass = std::make_unique<entropy::BitReader>(bypass_bytes);
-    if (major >= 7) io->bypass = bypass.get();
-    models = std::make_unique<ModeModels>(major, tables);
+    io->bypass = bypass.get();
+    models = std::make_unique<ModeModels>(tables);
     if (first_tables) {
       models->tables = std::move(first_tables);
     } else if (tables) {
@@ -720,11 +708,9 @@ Result<std::vector<float>> decode_geometry(std::span<const uint8_t> section, con
   if (!ok) return corrupt("bad geometry residual");
   if (tables && !models->tables->rans->finished()) return corrupt("geometry table stream not used up exactly");
   c.tables = tables;
-  // Format 7's bypass stream is exactly what the residuals read (to the byte).
-  if (major >= 7) {
-    if ((bypass->bits_read() + 7) / 8 != bypass->size()) return corrupt("geometry bypass bits left over");
-    if (bypass->get(int(8 * bypass->size() - bypass->bits_read())) != 0) return corrupt("geometry bypass padding not zero");
-  }
+  // The bypass stream is exactly what the residuals read (to the byte).
+  if ((bypass->bits_read() + 7) / 8 != bypass->size()) return corrupt("geometry bypass bits left over");
+  if (bypass->get(int(8 * bypass->size() - bypass->bits_read())) != 0) return corrupt("geometry bypass padding not zero");
   p.resize(n);  // nv == 0 leaves it empty
   if (choice) *choice = c;
   return p;

@@ -1,5 +1,5 @@
-// The geometry section of format 3 (docs/FORMAT.md section 6): positions in decoder order,
-// predicted from the decoded connectivity, in one of four modes.
+// The geometry section (docs/FORMAT.md, "Geometry"): positions in decoder order, predicted
+// from the decoded connectivity, in one of four modes.
 #pragma once
 
 #include <cstdint>
@@ -13,7 +13,7 @@ namespace quadzip::geom {
 
 enum class Mode : uint8_t { kRaw = 0, kQuantized = 1, kFloat = 2, kDecimal = 3 };
 
-// Format 8's residual coding (FORMAT.md 6.6): adaptive models, static tables, or tables unless
+// The residual coding: adaptive models, static tables, or tables unless
 // they come out more than 1 % larger than the adaptive models (both are coded in one pass;
 // regular meshes with long runs of exact predictions favour the adaptive models).
 enum class TableUse : uint8_t { kNo, kYes, kUnlessLarger };
@@ -23,36 +23,35 @@ struct GeometryChoice {
   uint32_t bits = 0;      // quantized
   uint32_t decimals = 0;  // decimal grid
   double max_error = 0;   // quantized: the guaranteed bound, step / 2
-  int mirror_axis = -1;   // format 6: the mirror copies' axis, -1 none
-  bool tables = false;    // format 8: residual classes from static tables
+  int mirror_axis = -1;   // the mirror copies' axis, -1 none
+  bool tables = false;    // residual classes from static tables
 };
 
 // positions: 3 floats per vertex in decoder order. quantization_bits = 0: lossless (the
 // smallest of raw, float and decimal-grid coding); else 1..30 bits on the bounding box.
-// free (may be empty): per vertex, 1 if the decoder will drop its position (format 5's vertex
-// copies); such a vertex takes its prediction, costing almost nothing.
-// major: the container's format major (3, 5, 6, 7). From 6 on the integer modes may code
-// mirror copies (FORMAT.md 6.4); from 7 on residuals are pivot-binarised with a bypass bit
-// stream (6.5). tables (major 8 on): residual classes from static tables (6.6), for speed.
+// free (may be empty): per vertex, 1 if the decoder will drop its position (a repaired mesh's
+// vertex copies); such a vertex takes its prediction, costing almost nothing.
+// The integer modes may code mirror copies; residuals are pivot-binarised with a bypass bit
+// stream, their classes from adaptive models or (tables) from static tables, for speed.
 // exact_mirror: always code both with and without mirror copies to choose (the default skips
 // the second where an estimate says the copies win clearly; for tests of that estimate).
 std::vector<uint8_t> encode_geometry(std::span<const float> positions, Topology& topo,
                                      uint32_t quantization_bits, GeometryChoice* choice,
-                                     std::span<const uint8_t> free, uint32_t major, TableUse tables = TableUse::kNo,
+                                     std::span<const uint8_t> free, TableUse tables = TableUse::kNo,
                                      bool exact_mirror = false);
 // The same, except that quantized coding (bits > 0) turns `positions` into their grid values in
 // place (the caller is done with them) instead of allocating a second array; lossless coding
 // leaves them as they are.
 std::vector<uint8_t> encode_geometry_in_place(std::vector<float>& positions, Topology& topo,
                                               uint32_t quantization_bits, GeometryChoice* choice,
-                                              std::span<const uint8_t> free, uint32_t major, TableUse tables = TableUse::kNo,
+                                              std::span<const uint8_t> free, TableUse tables = TableUse::kNo,
                                               bool exact_mirror = false);
 
 // The corner lists a decoder should build for this section (topology.h): all of them for
 // mirror copies, whose candidates are neighbours of any vertex; else only the predictor's,
 // well under half the memory. Reads the header only; a bad one gives kPredictor
 // (decode_geometry reports it).
-CornerLists corner_lists_for(std::span<const uint8_t> section, uint32_t major);
+CornerLists corner_lists_for(std::span<const uint8_t> section);
 
 // Decodes into `positions` (resized to 3 * vertex_count). Safe on untrusted input.
 // The coders take a topology with either kind of corner lists (topology.h). Encoding may find
@@ -61,6 +60,6 @@ CornerLists corner_lists_for(std::span<const uint8_t> section, uint32_t major);
 // section from only the predictor's lists builds all of them beside (corner_lists_for() lets a
 // decoder build the right ones at once).
 Result<std::vector<float>> decode_geometry(std::span<const uint8_t> section, const Topology& topo,
-                                           GeometryChoice* choice, uint32_t major);
+                                           GeometryChoice* choice);
 
 }  // namespace quadzip::geom

@@ -123,7 +123,7 @@ std::vector<uint8_t> encode_or_fail(const std::string& in, const io::MeshFile& o
     warn(in + ": wrote format " + std::to_string(rep.format) + " (the polygon coder) instead of delaunay2d: " +
          rep.fallback_reason.substr(rep.fallback_reason.find(": ") + 2));
   else if (!rep.fallback_reason.empty())
-    warn(in + ": wrote format 1 because format 2 could not code this mesh (" +
+    warn(in + ": wrote format 1 because format 8 could not code this mesh (" +
          rep.fallback_reason + "); please report it");
   if (rep.repaired) {
     // Messy input, coded exactly anyway: say what the strict codec would have refused.
@@ -528,7 +528,7 @@ int main(int argc, char** argv) {
       "included (the vt/vn tables in order of first use), and so do mtllib lines, each\n"
       "face's object, group, material and smoothing group (o, g, usemtl, s), and vertex\n"
       "colours (PLY red/green/blue, OBJ `v x y z r g b`).\n"
-      "Any polygon mesh: quads are the cheap case; triangles and n-gons need format 2 or later.\n"
+      "Any polygon mesh: quads are the cheap case; triangles and n-gons need format 8.\n"
       "Messy input (non-manifold edges or vertices, inconsistently oriented faces, faces that\n"
       "repeat a vertex) is coded exactly too, as manifold pieces plus the few edits that\n"
       "restore it (a repair section; a warning names the first problem); --strict refuses it,\n"
@@ -559,17 +559,15 @@ int main(int argc, char** argv) {
   bool force = false, json = false;
 
   EncodeOptions opt;
+  std::string residual_name = "auto", method_name = "polygon", format_name = "8";
+  const std::map<std::string, uint32_t> formats{{"8", kFormatMajor}, {"1", kThesisFormat}, {"thesis", kThesisFormat}};
   auto* c = app.add_subcommand("compress", "OBJ -> .qz");
-  c->add_option("--format", opt.format,
-                "8 (default): entropy-coded connectivity and positions; 7: the same without residual tables "
-                "(files for quadzip builds before format 8); 6: also format 6's slower "
-                "residual coding (builds before format 7); 3: also the older split tokens "
-                "(builds before format 6); 2: raw float32 positions; "
-                "1: the thesis's stream (4-bit opcodes, handle records, Wrap&Zip)")
-      ->check(CLI::IsMember({1, 2, 3, 6, 7, 8}));
+  c->add_option("--format", format_name,
+                "8 (default): entropy-coded connectivity and positions; 1 or thesis: the thesis's stream "
+                "(4-bit opcodes, handle records, Wrap&Zip decoding, raw float32 positions; clean quad meshes only)")
+      ->check(CLI::IsMember(formats, CLI::ignore_case));
   // Enum options are read as names and mapped after parsing: CLI11 would print these one-byte
   // enums' values as characters (a NUL cut its messages short).
-  std::string residual_name = "auto", method_name = "polygon";
   const std::map<std::string, ResidualCoding> residual_codings{
       {"auto", ResidualCoding::kAuto}, {"adaptive", ResidualCoding::kAdaptive}, {"tables", ResidualCoding::kTables}};
   c->add_option("--residuals", residual_name,
@@ -619,7 +617,8 @@ int main(int argc, char** argv) {
   d->add_flag("-f,--force", force, "overwrite an existing output");
   auto* v = app.add_subcommand("verify", "compress and decompress in memory; exit 0 only if identical");
   v->add_option("input", in, "input OBJ or PLY (- for standard input)")->required()->check(kFileOrStdin(CLI::ExistingFile));
-  v->add_option("--format", opt.format, "format to round-trip through (1, 2, 3, 6, 7 or 8)")->check(CLI::IsMember({1, 2, 3, 6, 7, 8}));
+  v->add_option("--format", format_name, "format to round-trip through (8, or 1 / thesis)")
+      ->check(CLI::IsMember(formats, CLI::ignore_case));
   v->add_option("--residuals", residual_name, "as for compress")->check(CLI::IsMember(residual_codings, CLI::ignore_case));
   v->add_flag("--strict", strict, "as for compress");
   v->add_option("--quantize-uv", opt.texcoord_bits, "as for compress")->check(CLI::Range(1, 30));
@@ -660,6 +659,7 @@ int main(int argc, char** argv) {
   };
   opt.residual_coding = residual_codings.at(lower(residual_name));
   opt.method = methods.at(lower(method_name));
+  opt.format = formats.at(lower(format_name));
   try {
     if (*c) return cmd_compress(in, out, force, opt, threads);
     if (*d) return cmd_decompress(in, out, force, threads);
