@@ -361,7 +361,7 @@ Result<std::vector<uint8_t>> encode(const Mesh& mesh, const EncodeOptions& optio
     EncodeOptions polygon = options;
     polygon.method = Method::kPolygon;
     polygon.format = kFormatMajor;
-    return encode_polygon(mesh, polygon, report, "delaunay2d: " + planar.status().message);
+    return encode_polygon(mesh, polygon, report, planar.status().message);
   }
   auto strict = encode_polygon(mesh, options, report, {});
   const Error code = strict.ok() ? Error::kCorrupt : strict.status().code;
@@ -454,7 +454,7 @@ Result<std::vector<uint8_t>> encode_polygon(const Mesh& mesh, const EncodeOption
     // Quantized, the positions are not needed afterwards (attributes are predicted from the
     // decoded ones, below): the last coding turns them into grid values in place.
     // Static residual tables where their bytes are negligible and their fixed frequencies fit
-    // (docs/ALGORITHM.md 18).
+    // (docs/ALGORITHM.md 14).
 #ifdef FUZZING_BUILD_MODE_UNSAFE_FOR_PRODUCTION
     constexpr uint32_t kTablesFrom = 0;  // fuzzing puts the two-way pass under every input
 #else

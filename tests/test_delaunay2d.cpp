@@ -318,7 +318,7 @@ TEST(Delaunay2D, LosslessFallsBackOffGridAndRefusesWhenAskedNotTo) {
   auto enc = encode(mesh, lenient, &rep);
   ASSERT_TRUE(enc.ok());
   EXPECT_EQ(rep.format, kFormatMajor);
-  EXPECT_NE(rep.fallback_reason.find("delaunay2d"), std::string::npos);
+  EXPECT_FALSE(rep.fallback_reason.empty());
   auto dec = decode(enc.value());
   ASSERT_TRUE(dec.ok());
   EXPECT_FALSE(io::compare_roundtrip(mesh, dec.value(), rep).has_value());

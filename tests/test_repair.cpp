@@ -146,6 +146,13 @@ TEST(Repair, StrictModeNamesTheFirstProblem) {
   ASSERT_FALSE(e.ok());
   EXPECT_EQ(e.status().code, Error::kInconsistentOrientation);
   EXPECT_EQ(e.status().face, 1);
+  // The advice is a field of its own (tools print it; repair_reason quotes the message alone).
+  EXPECT_EQ(e.status().hint, "re-orient the faces consistently");
+  EXPECT_EQ(e.status().message.find("re-orient"), std::string::npos);
+  EncodeReport messy;
+  ASSERT_TRUE(encode(m, {}, &messy).ok());
+  EXPECT_EQ(messy.repair_reason, e.status().message);
+  EXPECT_EQ(messy.repair_face, 1);
   // The thesis's stream never repairs (only format 8 carries a repair section).
   EncodeOptions thesis;
   thesis.format = kThesisFormat;

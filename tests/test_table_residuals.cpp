@@ -203,7 +203,7 @@ TEST(TableResiduals, EveryModeRoundTripsNearTheAdaptiveSize) {
     const auto bad = io::compare_roundtrip(c.m, d.value(), tables.report, tol);
     EXPECT_FALSE(bad.has_value()) << bad.value_or("");
     // 12,000 vertices: the tables' few hundred bytes and fixed frequencies cost a few percent
-    // (under 1 % from 100,000 vertices up: docs/ALGORITHM.md 18).
+    // (under 1 % from 100,000 vertices up: docs/JOURNAL.md 18).
     const double t = double(tables.report.bytes_geometry), a = double(adaptive.report.bytes_geometry);
     std::printf("  %s: tables %.0f B, adaptive %.0f B (%+.2f %%)\n", c.what, t, a, 100 * (t / a - 1));
     EXPECT_LT(t, 1.08 * a) << t << " vs " << a;

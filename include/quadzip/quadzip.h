@@ -50,11 +50,14 @@ enum class Error : uint8_t {
 // A short, stable name for an error code, e.g. "checksum-mismatch".
 const char* error_name(Error e);
 
-// An error code plus a human-readable message naming the offending element.
+// An error code plus a human-readable message naming the offending element. Fields, not text,
+// carry what a tool needs: the face (to name its file line) and the advice, apart from the
+// message, so that a message can be quoted without it (as EncodeReport::repair_reason is).
 struct Status {
   Error code;
   std::string message;
   int64_t face = -1;  // 0-based index of the offending input face, if any (tools map it to a line)
+  std::string hint = {};  // what to do about it, if the library can say (e.g. "re-orient the faces consistently")
 };
 
 // Either a value or a Status. Deliberately small: ok(), value(), status().

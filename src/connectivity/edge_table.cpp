@@ -19,9 +19,10 @@ constexpr uint32_t kNone = 0xffffffffu;
 std::string vtx(uint32_t v) { return std::to_string(v + 1); }
 std::string fc(uint32_t f) { return std::to_string(f + 1); }
 
-Status face_error(Error code, uint32_t face, std::string msg) {
+Status face_error(Error code, uint32_t face, std::string msg, std::string hint = {}) {
   Status s = make_error(code, std::move(msg));
   s.face = face;
+  s.hint = std::move(hint);
   return s;
 }
 
@@ -190,7 +191,8 @@ Result<EdgeTable> build_edge_table(const Mesh& mesh, bool check_fans, bool borro
         return face_error(Error::kInconsistentOrientation, b,
                           "edge (" + vtx(u) + ", " + vtx(v) + ") is traversed in the same direction "
                               "by faces " + fc(a) + " and " + fc(b) +
-                              " (inconsistent orientation); re-orient the faces consistently");
+                              " (inconsistent orientation)",
+                          "re-orient the faces consistently");
       }
       t.O_[h] = twin;
       if (twin != kNone) t.O_[twin] = h;
@@ -207,7 +209,8 @@ Result<EdgeTable> build_edge_table(const Mesh& mesh, bool check_fans, bool borro
       return face_error(Error::kNonManifoldVertex, input_of(h),
                         "vertex " + vtx(v) + " lies on the border twice (two holes or sheets "
                             "touch there, at face " + fc(input_of(h)) +
-                            "); split it into one vertex per fan");
+                            ")",
+                        "split it into one vertex per fan");
     border_ending_at[v] = h;
   }
   std::vector<uint8_t> in_hole(nh, 0);
@@ -257,7 +260,8 @@ Result<EdgeTable> build_edge_table(const Mesh& mesh, bool check_fans, bool borro
       return face_error(Error::kNonManifoldVertex, f,
                         "vertex " + vtx(v) + " is non-manifold: its faces form several fans "
                             "(e.g. two surfaces touch at this vertex, near face " + fc(f) +
-                            "); split it into one vertex per fan");
+                            ")",
+                        "split it into one vertex per fan");
     }
   }
   return t;

@@ -83,7 +83,7 @@ Failure mesh_failure(const std::string& path, const io::MeshFile& obj, const Sta
   std::string where = path;
   if (s.face >= 0 && size_t(s.face) < obj.face_lines.size())
     where += ":" + std::to_string(obj.face_lines[s.face]);
-  return Failure{where + ": " + s.message};
+  return Failure{where + ": " + s.message + (s.hint.empty() ? "" : "; " + s.hint)};
 }
 
 double bpv(size_t bytes, size_t vertices) {
@@ -121,7 +121,7 @@ std::vector<uint8_t> encode_or_fail(const std::string& in, const io::MeshFile& o
   if (!enc.ok()) throw mesh_failure(in, obj, enc.status());
   if (!rep.fallback_reason.empty() && opt.method == Method::kDelaunay2D)
     warn(in + ": wrote format " + std::to_string(rep.format) + " (the polygon coder) instead of delaunay2d: " +
-         rep.fallback_reason.substr(rep.fallback_reason.find(": ") + 2));
+         rep.fallback_reason);
   else if (!rep.fallback_reason.empty())
     warn(in + ": wrote format 1 because format 8 could not code this mesh (" +
          rep.fallback_reason + "); please report it");
@@ -131,8 +131,7 @@ std::vector<uint8_t> encode_or_fail(const std::string& in, const io::MeshFile& o
                        std::to_string(rep.repair_flips) + " faces turned back, " +
                        std::to_string(rep.repair_stored_faces) + " faces stored as they are";
     if (rep.repair_detached_faces) what += ", " + std::to_string(rep.repair_detached_faces) + " faces cut loose";
-    const std::string reason = rep.repair_reason.substr(0, rep.repair_reason.find("; "));  // not the strict advice
-    warn(in + ": not a clean manifold (" + reason + "); coded exactly as manifold pieces (format " +
+    warn(in + ": not a clean manifold (" + rep.repair_reason + "); coded exactly as manifold pieces (format " +
          std::to_string(rep.format) + ": " + what + "); --strict refuses such input");
   }
   return std::move(enc).value();
