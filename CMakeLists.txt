@@ -70,8 +70,15 @@ add_library(quadzip
   src/colors/vertex_colors.cpp
   src/planar/cdt.cpp
   src/planar/planar_codec.cpp
-  src/container.cpp
-  src/quadzip.cpp)
+  src/stream/container.cpp
+  src/stream/layout.cpp
+  src/stream/optional_sections.cpp
+  src/stream/mesh_decoder.cpp
+  src/core/public_types.cpp
+  src/encode.cpp
+  src/decode.cpp
+  src/inspect.cpp
+  src/thesis_export.cpp)
 add_library(quadzip::quadzip ALIAS quadzip)
 target_include_directories(quadzip
   PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>

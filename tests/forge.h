@@ -6,7 +6,7 @@
 #include <random>
 #include <vector>
 
-#include "container.h"
+#include "stream/container.h"
 #include "quadzip/quadzip.h"
 
 namespace quadzip::gen {

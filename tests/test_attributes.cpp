@@ -7,7 +7,7 @@
 #include <random>
 
 #include "attributes/corner_attributes.h"
-#include "container.h"
+#include "stream/container.h"
 #include "forge.h"
 #include "quadzip/io.h"
 #include "planar_meshes.h"

@@ -6,7 +6,7 @@
 #include <cmath>
 #include <random>
 
-#include "container.h"
+#include "stream/container.h"
 #include "forge.h"
 #include "quadzip/io.h"
 #include "planar_meshes.h"

@@ -6,7 +6,7 @@
 
 #include "connectivity/edge_table.h"
 #include "connectivity/forward_codec.h"
-#include "container.h"
+#include "stream/container.h"
 #include "forge.h"
 #include "geometry/manifold_check.h"
 #include "geometry/topology.h"

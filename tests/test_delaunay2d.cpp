@@ -14,7 +14,7 @@
 #include "quadzip/io.h"
 #include "planar/cdt.h"
 #include "planar/predicates.h"
-#include "container.h"
+#include "stream/container.h"
 #include "core/byte_io.h"
 #include "planar_meshes.h"
 #include "quadzip/quadzip.h"

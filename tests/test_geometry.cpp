@@ -20,7 +20,7 @@
 #include "geometry/predict.h"
 #include "geometry/topology.h"
 #include "quadzip/io.h"
-#include "container.h"
+#include "stream/container.h"
 #include "forge.h"
 #include "random_meshes.h"
 

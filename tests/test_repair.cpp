@@ -5,7 +5,7 @@
 
 #include <random>
 
-#include "container.h"
+#include "stream/container.h"
 #include "forge.h"
 #include "quadzip/io.h"
 #include "random_meshes.h"

@@ -8,7 +8,7 @@
 #include <sstream>
 
 #include "quadzip/io.h"
-#include "container.h"
+#include "stream/container.h"
 #include "core/byte_io.h"
 #include "geometry/topology.h"
 #include "random_meshes.h"

@@ -13,6 +13,7 @@
 
 #include <algorithm>
 #include <bit>
+#include <cassert>
 #include <charconv>
 #include <climits>
 #include <cmath>
@@ -564,6 +565,18 @@ std::vector<uint8_t> encode_geometry(std::span<const float> p, Topology& t, uint
   }
   if (choice) *choice = best_choice;
   return best;
+}
+
+void grid_to_decoded_positions(std::vector<float>& grid, std::span<const uint8_t> section) {
+  core::ByteReader in(section);
+  [[maybe_unused]] const uint8_t mode = in.u8();
+  assert(mode == uint8_t(Mode::kQuantized));
+  Box b;
+  const uint32_t bits = in.u8();
+  for (float& m : b.min) m = in.f32();
+  b.extent = in.f32();
+  IntsInFloats store(grid);
+  store.dequantize(b.min, quant_step(b, bits));  // as the decoder does
 }
 
 CornerLists corner_lists_for(std::span<const uint8_t> section) {

@@ -47,6 +47,11 @@ std::vector<uint8_t> encode_geometry_in_place(std::vector<float>& positions, Top
                                               std::span<const uint8_t> free, TableUse tables = TableUse::kNo,
                                               bool exact_mirror = false);
 
+// After encode_geometry_in_place() with quantization_bits > 0: turns `grid` (the positions
+// turned into their grid values) into the positions the decoder will produce from `section`,
+// read from its header only. Vertices the decoder drops (`free`) keep their input's grid value.
+void grid_to_decoded_positions(std::vector<float>& grid, std::span<const uint8_t> section);
+
 // The corner lists a decoder should build for this section (topology.h): all of them for
 // mirror copies, whose candidates are neighbours of any vertex; else only the predictor's,
 // well under half the memory. Reads the header only; a bad one gives kPredictor

@@ -1,6 +1,6 @@
 // Container framing. The CRC covers the whole payload so that corruption which would still
 // decode to *some* valid mesh (design/connectivity.md 8: 362 of 5,000 mutations) is caught.
-#include "container.h"
+#include "stream/container.h"
 
 #include <algorithm>
 #include <string>

@@ -1,0 +1,27 @@
+// A parsed stream: the container checked and its mandatory sections found by the stream's
+// kind (container.h's StreamKind), nothing decoded yet. decode() and inspect() start here.
+#pragma once
+
+#include <cstdint>
+#include <span>
+
+#include "quadzip/quadzip.h"
+#include "stream/container.h"
+
+namespace quadzip::stream {
+
+struct StreamLayout {
+  Container container;                    // the optional sections are read from here
+  StreamKind kind = StreamKind::kPolygon;
+  uint32_t major = 0, minor = 0;
+  // kPolygon and kThesis: connectivity and geometry; kDelaunay2D: `connectivity` is its one
+  // section (connectivity and positions together).
+  std::span<const uint8_t> connectivity, geometry;
+  std::span<const uint8_t> repair;        // empty unless the input was messy
+  bool repaired = false;                  // the repair section applies
+  uint32_t vertex_count = 0;              // kPolygon and kThesis: the count leading the connectivity
+};
+
+Result<StreamLayout> parse_layout(std::span<const uint8_t> data);
+
+}  // namespace quadzip::stream

@@ -1,0 +1,27 @@
+// Decodes a parsed stream into its mesh: connectivity, the decoder's manifold check, geometry,
+// the repair edits and the optional sections. decode() returns the mesh; inspect() the facts
+// gathered on the way (DecodeFacts), so that a stream is decoded once either way.
+#pragma once
+
+#include "connectivity/connectivity_code.h"
+#include "connectivity/forward_codec.h"
+#include "geometry/geometry_codec.h"
+#include "planar/planar_codec.h"
+#include "quadzip/quadzip.h"
+#include "repair/make_manifold.h"
+#include "stream/layout.h"
+
+namespace quadzip::stream {
+
+struct DecodeFacts {
+  conn::ForwardCost cost;          // kPolygon: the connectivity's cost split (sum of -log2 p)
+  conn::ConnectivityCode thesis;   // kThesis: the records as read
+  geom::GeometryChoice geometry;   // kPolygon
+  planar::PlanarReport planar;     // kDelaunay2D
+  repair::Edits edits;             // a repaired stream's edits
+};
+
+// facts may be null.
+Result<Mesh> decode_layout(const StreamLayout& layout, DecodeFacts* facts);
+
+}  // namespace quadzip::stream
