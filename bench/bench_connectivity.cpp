@@ -13,6 +13,7 @@
 #include "connectivity/edge_table.h"
 #include "connectivity/forward_codec.h"
 #include "quadzip/io.h"
+#include "quadzip/analysis.h"
 #include "quadzip/quadzip.h"
 
 namespace {

@@ -35,6 +35,7 @@
 #include <string>
 #include <vector>
 
+#include "quadzip/analysis.h"
 #include "../tools/quadzip/huge_pages.h"
 #include "quadzip/io.h"
 #include "scale_meshes.h"

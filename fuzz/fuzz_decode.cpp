@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "core/crc32.h"
+#include "quadzip/analysis.h"
 #include "quadzip/quadzip.h"
 
 namespace {

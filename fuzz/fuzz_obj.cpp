@@ -8,6 +8,7 @@
 #include <cstring>
 #include <string_view>
 
+#include "quadzip/analysis.h"
 #include "quadzip/io.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {

@@ -5,6 +5,7 @@
 #include "connectivity/encoder.h"
 #include "connectivity/opcodes.h"
 #include "core/status.h"
+#include "quadzip/analysis.h"
 #include "quadzip/quadzip.h"
 
 namespace quadzip {

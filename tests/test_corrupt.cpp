@@ -4,6 +4,7 @@
 
 #include <random>
 
+#include "quadzip/analysis.h"
 #include "connectivity/edge_table.h"
 #include "connectivity/forward_codec.h"
 #include "stream/container.h"

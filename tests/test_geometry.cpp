@@ -10,6 +10,7 @@
 #include <map>
 #include <random>
 
+#include "quadzip/analysis.h"
 #include "connectivity/edge_table.h"
 #include "connectivity/forward_codec.h"
 #include "entropy/bypass_bits.h"

@@ -5,6 +5,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "quadzip/analysis.h"
 #include "quadzip/io.h"
 #include "random_meshes.h"
 

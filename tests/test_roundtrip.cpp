@@ -7,6 +7,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "quadzip/analysis.h"
 #include "quadzip/io.h"
 #include "stream/container.h"
 #include "core/byte_io.h"

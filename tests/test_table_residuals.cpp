@@ -7,6 +7,7 @@
 #include <cmath>
 #include <random>
 
+#include "quadzip/analysis.h"
 #include "stream/container.h"
 #include "core/byte_io.h"
 #include "entropy/coder_io.h"

@@ -6,6 +6,7 @@
 #include <random>
 #include <sstream>
 
+#include "quadzip/analysis.h"
 #include "core/twins.h"
 #include "quadzip/io.h"
 #include "random_meshes.h"

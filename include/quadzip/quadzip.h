@@ -1,6 +1,7 @@
 // quadzip: lossless compression of quad-dominant polygon meshes.
 //
-// The public API. A Mesh is a plain polygon soup (positions + face corner lists); encode()
+// The codec's public API (the base types are in quadzip/types.h, included here; the research
+// helpers analyze(), quadify() and thesis_files() in quadzip/analysis.h). A Mesh is a plain polygon soup (positions + face corner lists); encode()
 // turns it into a self-describing .qz byte stream and decode() turns it back. decode() is
 // safe on untrusted input: a truncated, corrupted or forged stream yields an Error, never a
 // crash, a hang or an allocation larger than a small multiple of the input size.
@@ -16,9 +17,9 @@
 #include <span>
 #include <string>
 #include <utility>
-#include <variant>
 #include <vector>
 
+#include "quadzip/types.h"
 #include "quadzip/version.h"
 
 namespace quadzip {
@@ -27,97 +28,6 @@ namespace quadzip {
 // the headers' version).
 const char* version();
 uint32_t version_number();
-
-// ---- errors --------------------------------------------------------------------------------
-
-enum class Error : uint8_t {
-  kInvalidArgument = 1,   // options out of range
-  kNotQuad,               // a face has a degree the codec cannot take yet
-  kDegenerateFace,        // a face repeats a vertex
-  kBadIndex,              // a face references a vertex that does not exist
-  kNonManifoldEdge,       // an edge has more than two faces
-  kInconsistentOrientation,  // two faces traverse an edge in the same direction
-  kNonManifoldVertex,     // a vertex's corners form more than one fan
-  kTooLarge,              // counts beyond what the format can hold
-  kBadMagic,              // not a .qz stream
-  kUnsupportedVersion,    // a major version this build cannot read
-  kTruncated,             // the stream ends early
-  kChecksumMismatch,      // the payload CRC does not match
-  kCorrupt,               // the stream is structurally invalid
-  kNotPlanar,             // delaunay2d: not a valid planar (x,y) triangulation
-};
-
-// A short, stable name for an error code, e.g. "checksum-mismatch".
-const char* error_name(Error e);
-
-// An error code plus a human-readable message naming the offending element. Fields, not text,
-// carry what a tool needs: the face (to name its file line) and the advice, apart from the
-// message, so that a message can be quoted without it (as EncodeReport::repair_reason is).
-struct Status {
-  Error code;
-  std::string message;
-  int64_t face = -1;  // 0-based index of the offending input face, if any (tools map it to a line)
-  std::string hint = {};  // what to do about it, if the library can say (e.g. "re-orient the faces consistently")
-};
-
-// Either a value or a Status. Deliberately small: ok(), value(), status().
-template <class T>
-class Result {
- public:
-  Result(T value) : v_(std::move(value)) {}              // NOLINT: implicit by design
-  Result(Status status) : v_(std::move(status)) {}       // NOLINT
-  bool ok() const { return v_.index() == 0; }
-  T& value() & { return std::get<0>(v_); }
-  const T& value() const& { return std::get<0>(v_); }
-  T&& value() && { return std::get<0>(std::move(v_)); }
-  const Status& status() const { return std::get<1>(v_); }
-
- private:
-  std::variant<T, Status> v_;
-};
-
-// ---- meshes --------------------------------------------------------------------------------
-
-// What OBJ says about a run of faces: the object (`o`), group (`g`, all its names), material
-// (`usemtl`) and smoothing group (`s`, with `0` read as `off`) in effect; empty if none.
-struct FaceTag {
-  std::string object, group, material, smoothing;
-  friend bool operator==(const FaceTag&, const FaceTag&) = default;
-};
-
-// A polygon mesh. Face f has corners face_indices[face_offsets[f] .. face_offsets[f+1]).
-// face_offsets is empty or has face_count()+1 entries starting at 0.
-struct Mesh {
-  std::vector<float> positions;        // x, y, z per vertex
-  std::vector<uint32_t> face_indices;  // vertex index per corner
-  std::vector<uint32_t> face_offsets;  // prefix sums of face degrees
-  // Optional per-corner attributes, as OBJ's `vt` and `vn`: a table of values and, for every
-  // corner (parallel to face_indices), an index into it or kNoAttribute. An empty index array
-  // means the mesh has none. A vertex on a seam has several texture coordinates this way.
-  std::vector<float> texcoords;            // u, v per entry
-  std::vector<uint32_t> texcoord_indices;  // per corner, or empty
-  std::vector<float> normals;              // x, y, z per entry
-  std::vector<uint32_t> normal_indices;    // per corner, or empty
-  // Optional OBJ metadata: the `mtllib` lines, and per face an index into face_tags (or an
-  // empty face_tag_indices: the mesh has no tags).
-  std::vector<std::string> material_libraries;
-  std::vector<FaceTag> face_tags;
-  std::vector<uint32_t> face_tag_indices;
-  // Optional vertex colours, r, g, b per vertex as the file has them (PLY red/green/blue,
-  // usually bytes 0..255; OBJ `v x y z r g b`, usually 0..1), or empty.
-  std::vector<float> colors;
-
-  size_t vertex_count() const { return positions.size() / 3; }
-  size_t face_count() const { return face_offsets.empty() ? 0 : face_offsets.size() - 1; }
-  uint32_t face_degree(size_t f) const { return face_offsets[f + 1] - face_offsets[f]; }
-  std::span<const uint32_t> face(size_t f) const {
-    return {face_indices.data() + face_offsets[f], face_degree(f)};
-  }
-  // Appends a face; keeps face_offsets consistent.
-  void add_face(std::span<const uint32_t> corners);
-};
-
-inline constexpr uint32_t kNoAttribute = 0xffffffffu;
 
 // ---- codec ---------------------------------------------------------------------------------
 
@@ -257,41 +167,5 @@ struct StreamInfo {
   double bytes_opcodes = 0, bytes_holes = 0, bytes_aux = 0, bytes_headers = 0;
 };
 Result<StreamInfo> inspect(std::span<const uint8_t> data);
-
-// The thesis's ASCII view of a stream (section 4.7.1): opcode tokens (Q1..Q13, HOLE records),
-// and one handle record per line. Used by `quadzip export-thesis`.
-struct ThesisFiles {
-  std::string codes;
-  std::string handles;
-};
-Result<ThesisFiles> thesis_files(const Mesh& mesh);
-
-// Topology report of any polygon mesh (no codec restrictions). Definitions in docs/ALGORITHM.md.
-struct TopologyReport {
-  size_t vertices = 0;
-  size_t referenced_vertices = 0;
-  size_t faces = 0;
-  size_t edges = 0;
-  std::vector<std::pair<uint32_t, size_t>> degree_histogram;  // (degree, count), ascending
-  size_t components = 0;       // faces connected through shared vertices
-  size_t boundary_loops = 0;   // connected pieces of the graph of one-face edges
-  long long euler_characteristic = 0;  // V_referenced - E + F
-  double genus = 0;            // sum over components of (2 - chi - b) / 2
-  std::vector<double> component_genus;  // per component, in order of first face
-  size_t non_manifold_edges = 0;      // edges with more than two faces
-  size_t non_manifold_vertices = 0;   // vertices whose corners form several fans
-  size_t inconsistent_edges = 0;      // two-face edges traversed twice the same way
-  size_t degenerate_faces = 0;        // faces repeating a vertex
-  size_t bad_indices = 0;             // corners that reference no vertex
-  bool codec_ready = false;           // a clean manifold: encode() takes it directly (else, if the
-                                      // indices are valid, as manifold pieces + edits)
-  std::string codec_problem;          // why not, naming the first offending element
-};
-TopologyReport analyze(const Mesh& mesh);
-
-// The thesis's polygon-to-quad conversion (4.1.1): each face's centre joined to its edge
-// midpoints, giving V + E + F vertices (originals first, then edge midpoints in order of first
-// use, then face centres) and sum(deg) quads oriented like their faces.
-Result<Mesh> quadify(const Mesh& mesh);
 
 }  // namespace quadzip

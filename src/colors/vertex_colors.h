@@ -9,7 +9,7 @@
 #include <span>
 #include <vector>
 
-#include "quadzip/quadzip.h"
+#include "quadzip/types.h"
 
 namespace quadzip::color {
 

@@ -5,7 +5,7 @@
 #include <vector>
 
 #include "connectivity/connectivity_code.h"
-#include "quadzip/quadzip.h"
+#include "quadzip/types.h"
 
 namespace quadzip::conn {
 

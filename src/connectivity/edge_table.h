@@ -14,7 +14,7 @@
 #include <cstdint>
 #include <vector>
 
-#include "quadzip/quadzip.h"
+#include "quadzip/types.h"
 
 namespace quadzip::conn {
 

@@ -10,7 +10,7 @@
 
 #include "connectivity/edge_table.h"
 #include "connectivity/encoder.h"
-#include "quadzip/quadzip.h"
+#include "quadzip/types.h"
 
 namespace quadzip::conn {
 

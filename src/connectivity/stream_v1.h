@@ -6,7 +6,7 @@
 
 #include "connectivity/connectivity_code.h"
 #include "core/byte_io.h"
-#include "quadzip/quadzip.h"
+#include "quadzip/types.h"
 
 namespace quadzip::conn {
 

@@ -3,7 +3,7 @@
 
 #include <string>
 
-#include "quadzip/quadzip.h"
+#include "quadzip/types.h"
 
 namespace quadzip {
 

@@ -7,7 +7,7 @@
 #include <vector>
 
 #include "geometry/topology.h"
-#include "quadzip/quadzip.h"
+#include "quadzip/types.h"
 
 namespace quadzip::geom {
 

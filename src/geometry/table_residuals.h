@@ -23,7 +23,7 @@
 #include "entropy/rans.h"
 #include "geometry/predict.h"
 #include "geometry/residual_coder.h"
-#include "quadzip/quadzip.h"
+#include "quadzip/types.h"
 
 namespace quadzip::geom {
 

@@ -5,7 +5,7 @@
 #include <algorithm>
 
 #include "core/status.h"
-#include "quadzip/quadzip.h"
+#include "quadzip/analysis.h"
 
 namespace quadzip {
 

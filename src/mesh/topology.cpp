@@ -7,7 +7,7 @@
 #include <numeric>
 
 #include "connectivity/edge_table.h"
-#include "quadzip/quadzip.h"
+#include "quadzip/analysis.h"
 
 namespace quadzip {
 namespace {

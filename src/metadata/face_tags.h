@@ -10,7 +10,7 @@
 #include <utility>
 #include <vector>
 
-#include "quadzip/quadzip.h"
+#include "quadzip/types.h"
 
 namespace quadzip::meta {
 

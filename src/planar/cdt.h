@@ -10,7 +10,7 @@
 #include <vector>
 
 #include "planar/tri_table.h"
-#include "quadzip/quadzip.h"
+#include "quadzip/types.h"
 
 namespace quadzip::planar {
 

@@ -9,7 +9,7 @@
 #include <utility>
 #include <vector>
 
-#include "quadzip/quadzip.h"
+#include "quadzip/types.h"
 
 namespace quadzip::planar {
 

@@ -11,7 +11,7 @@
 #include <utility>
 #include <vector>
 
-#include "quadzip/quadzip.h"
+#include "quadzip/types.h"
 
 namespace quadzip::repair {
 

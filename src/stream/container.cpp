@@ -8,6 +8,7 @@
 #include "core/byte_io.h"
 #include "core/crc32.h"
 #include "core/status.h"
+#include "quadzip/quadzip.h"  // the format versions
 
 namespace quadzip {
 namespace {

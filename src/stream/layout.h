@@ -5,7 +5,7 @@
 #include <cstdint>
 #include <span>
 
-#include "quadzip/quadzip.h"
+#include "quadzip/types.h"
 #include "stream/container.h"
 
 namespace quadzip::stream {

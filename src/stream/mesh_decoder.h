@@ -7,7 +7,7 @@
 #include "connectivity/forward_codec.h"
 #include "geometry/geometry_codec.h"
 #include "planar/planar_codec.h"
-#include "quadzip/quadzip.h"
+#include "quadzip/types.h"
 #include "repair/make_manifold.h"
 #include "stream/layout.h"
 

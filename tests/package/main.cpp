@@ -3,6 +3,7 @@
 #include <cstdio>
 #include <cstring>
 
+#include <quadzip/analysis.h>
 #include <quadzip/io.h>
 #include <quadzip/quadzip.h>
 
@@ -18,6 +19,8 @@ int main() {
     for (int a = 0; a < 3; ++a) cube.positions.push_back(float((i >> a) & 1));
   const uint32_t faces[6][4] = {{0, 2, 3, 1}, {4, 5, 7, 6}, {0, 1, 5, 4}, {2, 6, 7, 3}, {0, 4, 6, 2}, {1, 3, 7, 5}};
   for (const auto& f : faces) cube.add_face(f);
+  if (quadzip::analyze(cube).faces != 6 || !quadzip::analyze(cube).codec_ready)
+    return std::printf("consumer: analyze\n"), 1;
   quadzip::EncodeReport report;
   auto bytes = quadzip::encode(cube, {}, &report);
   if (!bytes.ok()) return std::printf("consumer: encode: %s\n", bytes.status().message.c_str()), 1;

@@ -12,7 +12,7 @@ trap 'rm -rf "$work"' EXIT
 gen=(-DCMAKE_BUILD_TYPE=Debug "-DCMAKE_CXX_FLAGS=$flags" "-DCMAKE_EXE_LINKER_FLAGS=$flags")
 
 cmake --install "$build" --prefix "$work/prefix" >/dev/null
-for f in include/quadzip/quadzip.h include/quadzip/version.h include/quadzip/io.h include/quadzip/io/obj.h \
+for f in include/quadzip/quadzip.h include/quadzip/types.h include/quadzip/analysis.h include/quadzip/version.h include/quadzip/io.h include/quadzip/io/obj.h \
          lib/cmake/quadzip/quadzipConfig.cmake lib/cmake/quadzip/quadzipConfigVersion.cmake; do
   [ -f "$work/prefix/$f" ] || { echo "FAIL: install has no $f"; exit 1; }
 done

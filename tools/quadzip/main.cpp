@@ -18,6 +18,7 @@
 #include "huge_pages.h"
 #include "progress.h"
 #include "quadzip/io.h"
+#include "quadzip/analysis.h"
 #include "quadzip/quadzip.h"
 
 namespace fs = std::filesystem;

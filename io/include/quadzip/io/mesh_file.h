@@ -6,7 +6,7 @@
 #include <string>
 #include <vector>
 
-#include "quadzip/quadzip.h"
+#include "quadzip/types.h"
 
 namespace quadzip::io {
 
