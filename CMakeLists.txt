@@ -52,9 +52,9 @@ endif()
 add_library(quadzip
   src/core/crc32.cpp
   src/connectivity/edge_table.cpp
-  src/connectivity/encoder.cpp
-  src/connectivity/decoder.cpp
-  src/connectivity/stream_v1.cpp
+  src/connectivity/thesis_encoder.cpp
+  src/connectivity/wrap_and_zip.cpp
+  src/connectivity/thesis_stream.cpp
   src/connectivity/forward_encoder.cpp
   src/connectivity/forward_decoder.cpp
   src/entropy/rans.cpp
@@ -62,7 +62,7 @@ add_library(quadzip
   src/geometry/table_residuals.cpp
   src/geometry/manifold_check.cpp
   src/geometry/topology.cpp
-  src/mesh/topology.cpp
+  src/mesh/topology_report.cpp
   src/mesh/quadify.cpp
   src/attributes/corner_attributes.cpp
   src/metadata/face_tags.cpp

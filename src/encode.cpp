@@ -6,9 +6,9 @@
 #include <string>
 
 #include "connectivity/edge_table.h"
-#include "connectivity/encoder.h"
+#include "connectivity/thesis_encoder.h"
 #include "connectivity/forward_codec.h"
-#include "connectivity/stream_v1.h"
+#include "connectivity/thesis_stream.h"
 #include "core/byte_io.h"
 #include "core/status.h"
 #include "geometry/geometry_codec.h"
@@ -141,7 +141,7 @@ Result<PolygonCode> code_polygon(const Mesh& mesh, const EncodeOptions& options,
   }
   if (code.format == kThesisFormat) {
     core::ByteWriter thesis;
-    conn::write_connectivity_v1(conn::encode_connectivity(table, &code.order), thesis);
+    conn::write_thesis_stream(conn::encode_thesis_connectivity(table, &code.order), thesis);
     code.connectivity = std::move(thesis.buffer());
   }
   // The Edge Table is done with; the geometry below is the encoder's memory peak without it.

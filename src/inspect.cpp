@@ -2,7 +2,7 @@
 // accepts exactly the streams decode() does) and the sizes of its sections.
 #include <numeric>
 
-#include "connectivity/stream_v1.h"
+#include "connectivity/thesis_stream.h"
 #include "core/byte_io.h"
 #include "core/status.h"
 #include "quadzip/quadzip.h"
@@ -20,10 +20,10 @@ void thesis_split(const conn::ConnectivityCode& v1, StreamInfo& s) {
   s.handles = v1.handles.size();
   s.bytes_opcodes = double((v1.ops.size() + 1) / 2);
   core::ByteWriter with_handles, without_handles;
-  conn::write_connectivity_v1(v1, with_handles);
+  conn::write_thesis_stream(v1, with_handles);
   conn::ConnectivityCode no_handles = v1;
   no_handles.handles.clear();
-  conn::write_connectivity_v1(no_handles, without_handles);
+  conn::write_thesis_stream(no_handles, without_handles);
   s.bytes_aux = double(with_handles.size() - without_handles.size()) + 1;  // +1: nonzero count varint
   size_t hole_bytes = 0;
   for (uint32_t k : v1.hole_degrees) hole_bytes += k - 3 < 128 ? 1 : 2;

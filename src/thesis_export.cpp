@@ -2,7 +2,7 @@
 #include <string>
 
 #include "connectivity/edge_table.h"
-#include "connectivity/encoder.h"
+#include "connectivity/thesis_encoder.h"
 #include "connectivity/opcodes.h"
 #include "core/status.h"
 #include "quadzip/analysis.h"
@@ -19,7 +19,7 @@ Result<ThesisFiles> thesis_files(const Mesh& mesh) {
     s.face = f;
     return s;
   }
-  const conn::ConnectivityCode code = conn::encode_connectivity(table, nullptr);
+  const conn::ConnectivityCode code = conn::encode_thesis_connectivity(table, nullptr);
   ThesisFiles out;
   size_t hole = 0, bit = 0;
   for (size_t i = 0; i < code.ops.size(); ++i) {

@@ -8,7 +8,7 @@
 #include <sstream>
 
 #include "connectivity/edge_table.h"
-#include "connectivity/encoder.h"
+#include "connectivity/thesis_encoder.h"
 #include "connectivity/opcodes.h"
 #include "random_meshes.h"
 
@@ -105,7 +105,7 @@ TEST_P(GoldenVectors, EncoderReproducesTheReferenceExactly) {
   auto t = build_edge_table(faces_mesh(g));
   ASSERT_TRUE(t.ok()) << t.status().message;
   ConquestOrder order;
-  const ConnectivityCode code = encode_connectivity(t.value(), &order);
+  const ConnectivityCode code = encode_thesis_connectivity(t.value(), &order);
   EXPECT_EQ(op_names(code), g.kv.at("ops"));
   std::vector<long long> handles;
   for (auto h : code.handles) handles.insert(handles.end(), {h.face, h.local, h.gate_face, h.gate_local});
@@ -128,7 +128,7 @@ TEST(GoldenVectorsInCode, CubeAndThesisTorusSequences) {
                                {2, 3, 7, 6}, {1, 2, 6, 5}, {0, 4, 7, 3}};
   auto t = build_edge_table(gen::make_mesh(8, cube));
   ASSERT_TRUE(t.ok());
-  EXPECT_EQ(op_names(encode_connectivity(t.value(), nullptr)), "Q13 Q12 Q12 Q6 Q1");
+  EXPECT_EQ(op_names(encode_thesis_connectivity(t.value(), nullptr)), "Q13 Q12 Q12 Q6 Q1");
 
   gen::Faces torus;
   for (uint32_t i = 0; i < 3; ++i)
@@ -137,7 +137,7 @@ TEST(GoldenVectorsInCode, CubeAndThesisTorusSequences) {
                        4 * i + (j + 1) % 4});
   auto tt = build_edge_table(gen::make_mesh(12, torus));
   ASSERT_TRUE(tt.ok());
-  const ConnectivityCode code = encode_connectivity(tt.value(), nullptr);
+  const ConnectivityCode code = encode_thesis_connectivity(tt.value(), nullptr);
   EXPECT_EQ(op_names(code), "Q13 Q13 Q12 Q13 Q12 Q7 Q4 Q4 Q7 Q4 Q1");
   EXPECT_EQ(code.handles.size(), 2u);  // 2g for genus 1
 }

@@ -12,8 +12,8 @@
 #include "core/status.h"
 #include "core/corners.h"
 #include "entropy/coder_io.h"
-#include "geometry/float_grid.h"
-#include "geometry/residual_coder.h"
+#include "core/float_grid.h"
+#include "entropy/class_tree_residuals.h"
 
 namespace quadzip::attr {
 
@@ -129,14 +129,14 @@ bool code_entries(Io& io, const Corners& cs, std::vector<uint32_t>& ids, uint64_
 struct SpreadModels {
   static constexpr int kSpreads = 10;
   AdaptiveBit cls[3][kSpreads * 4][64];
-  AdaptiveBit refine[3][geom::kMaxClass + 1];
+  AdaptiveBit refine[3][entropy::kMaxClass + 1];
 };
 template <class Io>
 bool code_spread_residual(Io& io, SpreadModels& m, int spread, int64_t e[3]) {
   int first_class = 0;
   for (int c = 0; c < 3; ++c) {
     const int ctx = spread * 4 + (c == 0 ? 0 : 1 + std::min(first_class, 2));
-    const int k = geom::code_value(io, m.cls[c][ctx], m.refine[c], e[c]);
+    const int k = entropy::code_value(io, m.cls[c][ctx], m.refine[c], e[c]);
     if (k < 0) return false;
     if (c == 0) first_class = k;
   }
@@ -153,11 +153,11 @@ struct ValueSpace {
 
 Uv uv_of(std::span<const int64_t> ord, uint32_t id, const ValueSpace& s) {
   if (s.quantized) return {double(ord[2 * size_t{id}]), double(ord[2 * size_t{id} + 1])};
-  return {double(geom::unord(uint32_t(ord[2 * size_t{id}]))), double(geom::unord(uint32_t(ord[2 * size_t{id} + 1])))};
+  return {double(core::unord(uint32_t(ord[2 * size_t{id}]))), double(core::unord(uint32_t(ord[2 * size_t{id} + 1])))};
 }
 int64_t int_of(double x, const ValueSpace& s) {
   if (s.quantized) return int64_t(std::nearbyint(std::clamp(x, 0.0, double(s.levels))));
-  return geom::ord(float(x));
+  return core::ord(float(x));
 }
 
 // Octahedral map of a direction to [-1, 1]^2 and back (the decoded normal has unit length).
@@ -206,7 +206,7 @@ int predict_geometric(uint64_t i, std::span<const uint32_t> by_id, std::span<con
       octahedral(n, u, v);
       pred[0] = octahedral_level(u, s.levels), pred[1] = octahedral_level(v, s.levels);
     } else {
-      for (int a = 0; a < 3; ++a) pred[a] = std::clamp<int64_t>(geom::ord(n[a]), 0, hi);
+      for (int a = 0; a < 3; ++a) pred[a] = std::clamp<int64_t>(core::ord(n[a]), 0, hi);
     }
     return 1;
   }
@@ -261,7 +261,7 @@ int predict_geometric(uint64_t i, std::span<const uint32_t> by_id, std::span<con
 template <class Io>
 bool code_values(Io& io, std::vector<int64_t>& values, uint64_t table, int dim, int64_t hi, std::span<const uint32_t> ids,
                  const Corners& cs, const ValueSpace& space) {
-  auto models = std::make_unique<geom::ResidualModels>();
+  auto models = std::make_unique<entropy::ResidualModels>();
   auto spread_models = std::make_unique<SpreadModels>();
   std::span<const uint32_t> face_offsets = cs.offsets, corner_vertex = cs.vertex;
   const std::vector<uint32_t>& face_of = cs.face_of;
@@ -347,7 +347,7 @@ bool code_values(Io& io, std::vector<int64_t>& values, uint64_t table, int dim, 
     int64_t e[3] = {0, 0, 0};
     if constexpr (Io::kEncoding)
       for (int a = 0; a < dim; ++a) e[a] = values[dim * i + a] - pred[a];
-    if (geometric ? !code_spread_residual(io, *spread_models, candidates, e) : !geom::code_residual(io, *models, e))
+    if (geometric ? !code_spread_residual(io, *spread_models, candidates, e) : !entropy::code_residual(io, *models, e))
       return false;
     for (int a = 0; a < dim; ++a) {
       const int64_t o = pred[a] + e[a];
@@ -480,7 +480,7 @@ std::vector<uint8_t> encode_attributes(const Mesh& mesh, const DecodedOrder& ord
     for (uint32_t i = 0; i < entries; ++i) {
       const float* x = &(*at.values)[at.dim * size_t{table_order[i]}];
       if (!bits) {
-        for (int d = 0; d < at.dim; ++d) ints[at.dim * i + d] = geom::ord(x[d]);
+        for (int d = 0; d < at.dim; ++d) ints[at.dim * i + d] = core::ord(x[d]);
       } else if (a == 0) {
         for (int d = 0; d < 2; ++d) {
           const int64_t v = std::clamp<int64_t>(int64_t(std::nearbyint((double(x[d]) - lo[d]) / double(step))), 0, levels);
@@ -564,7 +564,7 @@ std::optional<Status> decode_attributes(std::span<const uint8_t> section, Mesh& 
     table.resize(size_t(entries) * dim);
     for (uint64_t i = 0; i < entries; ++i) {
       if (!bits) {
-        for (int d = 0; d < dim; ++d) table[dim * i + d] = geom::unord(uint32_t(ints[dim * i + d]));
+        for (int d = 0; d < dim; ++d) table[dim * i + d] = core::unord(uint32_t(ints[dim * i + d]));
       } else if (a == 0) {
         for (int d = 0; d < 2; ++d) table[2 * i + d] = float(double(lo[d]) + double(ints[2 * i + d]) * double(step));
       } else {

@@ -6,8 +6,8 @@
 #include "core/byte_io.h"
 #include "core/status.h"
 #include "entropy/coder_io.h"
-#include "geometry/float_grid.h"
-#include "geometry/residual_coder.h"
+#include "core/float_grid.h"
+#include "entropy/class_tree_residuals.h"
 
 namespace quadzip::color {
 
@@ -46,7 +46,7 @@ struct Adjacency {
 // vertex's, else 0; then the residual triple of geometry section 6.2.
 template <class Io>
 bool code_values(Io& io, std::vector<int64_t>& v, size_t vertices, const Adjacency& adj, int64_t hi) {
-  auto models = std::make_unique<geom::ResidualModels>();
+  auto models = std::make_unique<entropy::ResidualModels>();
   if constexpr (!Io::kEncoding) v.assign(3 * vertices, 0);
   for (uint32_t r = 0; r < vertices; ++r) {
     if constexpr (!Io::kEncoding)
@@ -61,7 +61,7 @@ bool code_values(Io& io, std::vector<int64_t>& v, size_t vertices, const Adjacen
     for (int a = 0; a < 3; ++a) pred[a] = count ? sum[a] / count : r > 0 ? v[3 * size_t{r - 1} + a] : 0;
     int64_t e[3];
     for (int a = 0; a < 3; ++a) e[a] = Io::kEncoding ? v[3 * size_t{r} + a] - pred[a] : 0;
-    if (!geom::code_residual(io, *models, e)) return false;
+    if (!entropy::code_residual(io, *models, e)) return false;
     for (int a = 0; a < 3; ++a) {
       const int64_t x = pred[a] + e[a];
       if (x < 0 || x > hi) return false;
@@ -88,7 +88,7 @@ std::vector<uint8_t> encode_colors(const Mesh& mesh, std::span<const uint32_t> v
   for (size_t i = 0; i < vertex_order.size(); ++i)
     for (int a = 0; a < 3; ++a) {
       const float x = mesh.colors[3 * size_t{vertex_order[i]} + a];
-      v[3 * i + a] = bytes ? int64_t(x) : int64_t{geom::ord(x)};
+      v[3 * i + a] = bytes ? int64_t(x) : int64_t{core::ord(x)};
     }
   const Adjacency adj(vertex_order.size(), corners, offsets);
   entropy::EncodeIo io;
@@ -115,7 +115,7 @@ std::optional<Status> decode_colors(std::span<const uint8_t> section, Mesh& mesh
   if (!code_values(io, v, vertices, adj, mode == kBytes ? 255 : 0xffffffffll) || io.failed || io.rc.overrun() > 8)
     return make_error(io.rc.overrun() > 8 ? Error::kTruncated : Error::kCorrupt, "colours corrupt or truncated");
   mesh.colors.resize(v.size());
-  for (size_t i = 0; i < v.size(); ++i) mesh.colors[i] = mode == kBytes ? float(v[i]) : geom::unord(uint32_t(v[i]));
+  for (size_t i = 0; i < v.size(); ++i) mesh.colors[i] = mode == kBytes ? float(v[i]) : core::unord(uint32_t(v[i]));
   return std::nullopt;
 }
 

@@ -9,7 +9,7 @@
 #include <vector>
 
 #include "connectivity/edge_table.h"
-#include "connectivity/encoder.h"
+#include "connectivity/thesis_encoder.h"
 #include "quadzip/types.h"
 
 namespace quadzip::conn {

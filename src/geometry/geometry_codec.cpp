@@ -26,13 +26,15 @@
 #include "core/status.h"
 #include "entropy/coder_io.h"
 #include "geometry/predict.h"
-#include "geometry/float_grid.h"
+#include "core/float_grid.h"
 #include "geometry/mirror.h"
 #include "geometry/position_store.h"
-#include "geometry/residual_coder.h"
+#include "geometry/pivot_residuals.h"
 #include "geometry/table_residuals.h"
 
 namespace quadzip::geom {
+
+using namespace core;  // the float grids (core/float_grid.h)
 namespace {
 
 using entropy::DecodeIo;

@@ -22,7 +22,7 @@
 #include "core/byte_io.h"
 #include "entropy/rans.h"
 #include "geometry/predict.h"
-#include "geometry/residual_coder.h"
+#include "geometry/pivot_residuals.h"
 #include "quadzip/types.h"
 
 namespace quadzip::geom {

@@ -19,8 +19,8 @@
 #include "core/status.h"
 #include "core/twins.h"
 #include "entropy/coder_io.h"
-#include "geometry/float_grid.h"
-#include "geometry/residual_coder.h"
+#include "core/float_grid.h"
+#include "entropy/class_tree_residuals.h"
 #include "planar/cdt.h"
 #include "planar/flip_rounds.h"
 
@@ -50,14 +50,14 @@ struct GridMap {
 
   float to_float_xy(int64_t v, int axis) const {
     switch (kind) {
-      case Grid::kDecimal: return geom::decimal_to_float(v + (axis ? oy : ox), decimals);
+      case Grid::kDecimal: return core::decimal_to_float(v + (axis ? oy : ox), decimals);
       case Grid::kBinary: return float(std::ldexp(double(v + (axis ? oy : ox)), exponent));
       case Grid::kQuantized: break;
     }
     return float(double(axis ? y0 : x0) + double(v) * double(step));
   }
   float to_float_z(int64_t v, bool quantized) const {
-    return quantized ? float(double(z0) + double(v) * double(step)) : geom::unord(uint32_t(v));
+    return quantized ? float(double(z0) + double(v) * double(step)) : core::unord(uint32_t(v));
   }
 };
 
@@ -95,12 +95,12 @@ bool lossless_grid(const Mesh& mesh, GridMap& g, std::vector<Point>& xy, std::st
     for (size_t i = 0; i < n; ++i) xy[i] = {to_int(p[3 * i]) - g.ox, to_int(p[3 * i + 1]) - g.oy};
     return true;
   };
-  for (uint32_t d = 0; d <= geom::kMaxDecimals; ++d) {
+  for (uint32_t d = 0; d <= core::kMaxDecimals; ++d) {
     bool all = true;
-    for (size_t i = 0; i < n && all; ++i) all = geom::on_grid(p[3 * i], d) && geom::on_grid(p[3 * i + 1], d);
+    for (size_t i = 0; i < n && all; ++i) all = core::on_grid(p[3 * i], d) && core::on_grid(p[3 * i + 1], d);
     if (!all) continue;
     g.kind = Grid::kDecimal, g.decimals = d;
-    if (span_ok([d](float x) { return geom::decimal_of(x, d); })) return true;
+    if (span_ok([d](float x) { return core::decimal_of(x, d); })) return true;
     break;  // a finer grid only spans more
   }
   int e = std::numeric_limits<int>::max();
@@ -313,7 +313,7 @@ std::array<uint32_t, 3> sorted_key(uint32_t a, uint32_t b, uint32_t c) {
 // two before it, which makes the constant steps of regular grids cost nothing).
 template <class Io>
 bool code_positions(Io& io, std::vector<int64_t>& v, uint64_t n, bool quantized_z, bool linear) {
-  auto models = std::make_unique<geom::ResidualModels>();
+  auto models = std::make_unique<entropy::ResidualModels>();
   int64_t prev[3] = {0, 0, 0}, step[3] = {0, 0, 0};
   if constexpr (!Io::kEncoding) v.clear(), v.reserve(3 * std::min<uint64_t>(n, 1u << 20));
   for (uint64_t i = 0; i < n; ++i) {
@@ -323,7 +323,7 @@ bool code_positions(Io& io, std::vector<int64_t>& v, uint64_t n, bool quantized_
     for (int a = 0; a < 3; ++a) pred[a] = prev[a] + (linear ? step[a] : 0);  // |pred| < 2^42
     if constexpr (Io::kEncoding)
       for (int a = 0; a < 3; ++a) e[a] = v[3 * i + a] - pred[a];
-    if (!geom::code_residual(io, *models, e)) return false;
+    if (!entropy::code_residual(io, *models, e)) return false;
     for (int a = 0; a < 3; ++a) {
       const int64_t x = pred[a] + e[a];  // |e| < 2^62: no overflow
       const bool ok = a < 2 ? (x >= 0 && x < kGridLimit)
@@ -363,7 +363,7 @@ Result<std::vector<uint8_t>> encode_planar(const Mesh& mesh, uint32_t bits, Plan
   // z: one value for all, or per vertex (order-preserving float bits, or the x,y step).
   const float* pos = mesh.positions.data();
   bool has_z = false;
-  for (uint32_t i = 1; i < n && !has_z; ++i) has_z = geom::float_bits(pos[3 * i + 2]) != geom::float_bits(pos[2]);
+  for (uint32_t i = 1; i < n && !has_z; ++i) has_z = core::float_bits(pos[3 * i + 2]) != core::float_bits(pos[2]);
 
   // Positions: interior vertices in Hilbert order or row by row (regular grids), each with the
   // previous-vertex or the linear predictor; the smallest of the four is kept. The decoder
@@ -379,7 +379,7 @@ Result<std::vector<uint8_t>> encode_planar(const Mesh& mesh, uint32_t bits, Plan
         if (!(std::fabs(q) < double(kZLimit))) return false;
         values[3 * i + 2] = int64_t(q);
       } else {
-        values[3 * i + 2] = geom::ord(pos[3 * s + 2]);
+        values[3 * i + 2] = core::ord(pos[3 * s + 2]);
       }
     }
     return true;
@@ -556,7 +556,7 @@ Result<Mesh> decode_planar(std::span<const uint8_t> section, PlanarReport* info)
       break;
     case Grid::kDecimal:
       g.decimals = r.u8(), g.ox = core::unzigzag(r.varint()), g.oy = core::unzigzag(r.varint());
-      if (g.decimals > geom::kMaxDecimals) return make_error(Error::kCorrupt, "bad decimal grid");
+      if (g.decimals > core::kMaxDecimals) return make_error(Error::kCorrupt, "bad decimal grid");
       break;
     case Grid::kBinary:
       g.exponent = int32_t(core::unzigzag(r.varint())), g.ox = core::unzigzag(r.varint()), g.oy = core::unzigzag(r.varint());

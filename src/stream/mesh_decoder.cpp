@@ -4,8 +4,8 @@
 #include <string>
 #include <utility>
 
-#include "connectivity/decoder.h"
-#include "connectivity/stream_v1.h"
+#include "connectivity/wrap_and_zip.h"
+#include "connectivity/thesis_stream.h"
 #include "core/byte_io.h"
 #include "core/status.h"
 #include "geometry/manifold_check.h"
@@ -25,8 +25,8 @@ struct Faces {
 
 Result<Faces> decode_faces(const StreamLayout& p, DecodeFacts* facts) {
   if (p.kind == StreamKind::kThesis) {
-    QZ_TRY_ASSIGN(code, conn::read_connectivity_v1(p.connectivity));
-    QZ_TRY_ASSIGN(quads, conn::decode_connectivity(code));
+    QZ_TRY_ASSIGN(code, conn::read_thesis_stream(p.connectivity));
+    QZ_TRY_ASSIGN(quads, conn::decode_wrap_and_zip(code));
     if (facts) facts->thesis = std::move(code);
     return Faces{std::move(quads), {}, false, {}};
   }

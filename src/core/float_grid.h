@@ -1,4 +1,4 @@
-// Lossless float <-> integer maps shared by the geometry coders: the order-preserving integer
+// Lossless float <-> integer maps shared by the geometry, attribute, colour and planar coders: the order-preserving integer
 // of a float's bits, and the decimal grid (x = n * 10^-d as an OBJ reader rounds it).
 #pragma once
 
@@ -7,7 +7,7 @@
 #include <cmath>
 #include <cstdint>
 
-namespace quadzip::geom {
+namespace quadzip::core {
 
 inline uint32_t float_bits(float f) { return std::bit_cast<uint32_t>(f); }
 inline uint32_t ord(float f) {
@@ -41,4 +41,4 @@ inline bool on_grid(float x, uint32_t d) {
   return std::isfinite(x) && float_bits(decimal_to_float(decimal_of(x, d), d)) == float_bits(x);
 }
 
-}  // namespace quadzip::geom
+}  // namespace quadzip::core

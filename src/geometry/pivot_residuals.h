@@ -1,71 +1,19 @@
-// Prediction residuals (design/geometry.md section 1): per coordinate, the class k = bit length
-// of |e| from an adaptive binary tree whose context is (coordinate, class of the previous
-// coordinate; for x, the previous vertex's x class), then a raw sign, one adaptive bit below the
-// leading one per (coordinate, k), and the remaining k - 2 bits raw. Both directions.
+// Pivot residuals of the geometry section (FORMAT.md 6.5).
 #pragma once
 
 #include <algorithm>
-#include <bit>
 #include <cstdint>
 
+#include "entropy/class_tree_residuals.h"
 #include "entropy/coder_io.h"
 
 namespace quadzip::geom {
 
-inline constexpr int kMaxClass = 62;    // |e| < 2^62
-inline constexpr int kClassContexts = 24;
+using entropy::kClassContexts;
+using entropy::kMaxClass;
 
-struct ResidualModels {
-  entropy::AdaptiveBit cls[3][kClassContexts][64];
-  entropy::AdaptiveBit refine[3][kMaxClass + 1];
-  int prev[3] = {0, 0, 0};  // last class per coordinate
-};
 
-// One residual: its class from the 64-node tree `tree`, then sign, refine bit (`refine`, indexed
-// by class) and raw bits. Returns the class, or -1 for a class no encoder writes. Shared by
-// every residual coder (positions, attributes, colours), which differ only in contexts.
-template <class Io>
-int code_value(Io& io, entropy::AdaptiveBit* tree, entropy::AdaptiveBit* refine, int64_t& e) {
-  const uint64_t mag = Io::kEncoding ? (e < 0 ? 0 - uint64_t(e) : uint64_t(e)) : 0;
-  const int want = Io::kEncoding ? static_cast<int>(std::bit_width(mag)) : 0;
-  uint32_t node = 1;
-  for (int level = 5; level >= 0; --level) node = 2 * node + io.bit(tree[node], (want >> level) & 1);
-  const int k = int(node - 64);
-  if (k > kMaxClass) return -1;
-  if (k == 0) {
-    e = 0;
-    return 0;
-  }
-  const bool neg = io.raw(1, Io::kEncoding && e < 0) != 0;
-  uint64_t v = uint64_t{1} << (k - 1);
-  if (k >= 2) {
-    v |= uint64_t{io.bit(refine[k], (mag >> (k - 2)) & 1)} << (k - 2);
-    const int rest = k - 2;
-    const uint64_t low = mag & ((uint64_t{1} << rest) - 1);
-    v |= entropy::code_raw(io, std::min(rest, 32), low & 0xffffffffu);
-    if (rest > 32) v |= entropy::code_raw(io, rest - 32, low >> 32) << 32;
-  }
-  e = neg ? -int64_t(v) : int64_t(v);
-  return k;
-}
-
-// Codes one vertex's residual (3 values). Returns false on a class no encoder writes.
-template <class Io>
-bool code_residual(Io& io, ResidualModels& m, int64_t e[3]) {
-  for (int c = 0; c < 3; ++c) {
-    const int ctx = std::min(c == 0 ? m.prev[0] : m.prev[c - 1], kClassContexts - 1);
-    const int k = code_value(io, m.cls[c][ctx], m.refine[c], e[c]);
-    if (k < 0) return false;
-    m.prev[c] = k;
-  }
-  return true;
-}
-
-}  // namespace quadzip::geom
-
-namespace quadzip::geom {
-
-// Format 7's residuals (FORMAT.md 6.5): the same classes, contexts and refine bit as above, but
+// The same classes, contexts and refine bit as the class tree (class_tree_residuals.h), but
 // the class is binarised around a pivot, the previous class in the context (uncapped): "same",
 // then "up", then the distance beyond one in unary, each step an adaptive bit. Any adaptive
 // binarisation models the same distributions; this one takes 2-3 decisions for a typical class

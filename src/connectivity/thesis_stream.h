@@ -10,10 +10,10 @@
 
 namespace quadzip::conn {
 
-void write_connectivity_v1(const ConnectivityCode& code, core::ByteWriter& out);
+void write_thesis_stream(const ConnectivityCode& code, core::ByteWriter& out);
 
 // Parses a section. Every count is checked against the bytes that must back it before any
 // allocation, so memory stays proportional to the section's size.
-Result<ConnectivityCode> read_connectivity_v1(std::span<const uint8_t> section);
+Result<ConnectivityCode> read_thesis_stream(std::span<const uint8_t> section);
 
 }  // namespace quadzip::conn

@@ -6,7 +6,7 @@
 // pointing away from their common vertex are copies of one mesh edge and are zipped at once.
 // Handle records glue an edge to a pending gate before any zip (section 5.3). Every step here
 // must match the encoder exactly.
-#include "connectivity/decoder.h"
+#include "connectivity/wrap_and_zip.h"
 
 #include <algorithm>
 #include <string>
@@ -282,7 +282,7 @@ Result<std::vector<uint32_t>> WrapZip::run() {
 
 }  // namespace
 
-Result<std::vector<uint32_t>> decode_connectivity(const ConnectivityCode& code) {
+Result<std::vector<uint32_t>> decode_wrap_and_zip(const ConnectivityCode& code) {
   return WrapZip(code).run();
 }
 

@@ -16,6 +16,6 @@ struct ConquestOrder {
 };
 
 // Linear time. Never fails on a table that build_edge_table accepted.
-ConnectivityCode encode_connectivity(const EdgeTable& table, ConquestOrder* order);
+ConnectivityCode encode_thesis_connectivity(const EdgeTable& table, ConquestOrder* order);
 
 }  // namespace quadzip::conn

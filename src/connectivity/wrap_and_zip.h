@@ -14,6 +14,6 @@ namespace quadzip::conn {
 // no recursion, allocation bounded by the sizes of `code`'s arrays. Every inconsistency of a
 // forged code is an Error::kCorrupt, never undefined behaviour. The result is not yet checked
 // for being a 2-manifold; the caller does that (decode() runs build_edge_table on it).
-Result<std::vector<uint32_t>> decode_connectivity(const ConnectivityCode& code);
+Result<std::vector<uint32_t>> decode_wrap_and_zip(const ConnectivityCode& code);
 
 }  // namespace quadzip::conn

@@ -1,7 +1,7 @@
 // Connectivity section, format v1 (docs/FORMAT.md). The thesis stores one ASCII byte per quad
 // and leaves the rest to bzip2; v1 stores the same symbols as plainly as possible (4 bits per
 // opcode), so that it stays a faithful, readable baseline. Entropy coding is format v2's job.
-#include "connectivity/stream_v1.h"
+#include "connectivity/thesis_stream.h"
 
 #include "connectivity/opcodes.h"
 #include "core/status.h"
@@ -32,7 +32,7 @@ class BitWriter {
 
 }  // namespace
 
-void write_connectivity_v1(const ConnectivityCode& c, core::ByteWriter& out) {
+void write_thesis_stream(const ConnectivityCode& c, core::ByteWriter& out) {
   out.varint(c.vertex_count);
   out.varint(c.quad_count);
   out.varint(c.hole_count);
@@ -64,7 +64,7 @@ void write_connectivity_v1(const ConnectivityCode& c, core::ByteWriter& out) {
   }
 }
 
-Result<ConnectivityCode> read_connectivity_v1(std::span<const uint8_t> section) {
+Result<ConnectivityCode> read_thesis_stream(std::span<const uint8_t> section) {
   core::ByteReader in(section);
   auto bad = [](const char* what) { return make_error(Error::kCorrupt, what); };
   ConnectivityCode c;

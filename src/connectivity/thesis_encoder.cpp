@@ -3,7 +3,7 @@
 // a gate stack; each conquered face writes one opcode (Q1..Q13 by Table 4.1, or a HOLE
 // record for a virtual hole face). A face whose edge faces a still-pending gate writes a
 // handle record (an S* quad, genus > 0): exactly 2g of them per closed capped component.
-#include "connectivity/encoder.h"
+#include "connectivity/thesis_encoder.h"
 
 #include "connectivity/opcodes.h"
 
@@ -12,7 +12,7 @@ namespace {
 constexpr uint32_t kNone = 0xffffffffu;
 }  // namespace
 
-ConnectivityCode encode_connectivity(const EdgeTable& t, ConquestOrder* order) {
+ConnectivityCode encode_thesis_connectivity(const EdgeTable& t, ConquestOrder* order) {
   ConnectivityCode code;
   code.vertex_count = t.vertex_count();
   code.quad_count = t.quad_count();
