@@ -5,7 +5,7 @@
 #include <filesystem>
 
 #include "connectivity/edge_table.h"
-#include "connectivity/forward_codec.h"
+#include "connectivity/forward_ablation.h"
 #include "quadzip/io.h"
 
 int main(int argc, char** argv) {
@@ -22,7 +22,7 @@ int main(int argc, char** argv) {
     if (!t.ok()) continue;
     std::printf("%s", std::filesystem::path(argv[a]).stem().c_str());
     for (auto& v : variants) {
-      auto s = quadzip::conn::encode_forward_connectivity(t.value(), nullptr, nullptr, v.mask);
+      auto s = quadzip::conn::encode_forward_connectivity_with_contexts(t.value(), nullptr, nullptr, v.mask);
       std::printf("\t%zu", s.ok() ? s.value().size() : 0);
     }
     std::printf("\n");

@@ -115,7 +115,7 @@ Result<PolygonCode> code_polygon(const Mesh& mesh, const EncodeOptions& options,
   if (options.quantization_bits && options.format == kThesisFormat)
     return make_error(Error::kInvalidArgument, "quantization needs format 8 (format 1 stores raw float32 positions)");
   // The table reads the mesh's index array in place where it can (the mesh outlives it).
-  QZ_TRY_ASSIGN(table, conn::build_edge_table(mesh, /*check_fans=*/true, /*borrow=*/true));
+  QZ_TRY_ASSIGN(table, conn::build_edge_table(mesh, /*borrow=*/true));
   if (table.polygon_count() && options.format == kThesisFormat) {
     const uint32_t f = table.input_face(conn::FaceId(table.quad_count()));
     Status s = make_error(Error::kNotQuad, "face " + std::to_string(f + 1) + " has " +

@@ -6,6 +6,7 @@
 
 #include "quadzip/analysis.h"
 #include "connectivity/edge_table.h"
+#include "connectivity/edge_table_testing.h"
 #include "connectivity/forward_codec.h"
 #include "stream/container.h"
 #include "forge.h"
@@ -196,7 +197,7 @@ TEST(Corrupt, APinchedTorusCannotGetThroughTheForwardCoder) {
       for (uint32_t j = 0; j < k; ++j) face({0, ring(0, j + 1), ring(0, j)});
       for (uint32_t j = 0; j < k; ++j) face({0, ring(rings - 1, j), ring(rings - 1, j + 1)});
       ASSERT_EQ(conn::build_edge_table(m).status().code, Error::kNonManifoldVertex);
-      auto table = conn::build_edge_table(m, /*check_fans=*/false);
+      auto table = conn::build_edge_table_without_fan_check(m);
       ASSERT_TRUE(table.ok()) << table.status().message;
       auto coded = conn::encode_forward_connectivity(table.value(), nullptr, nullptr);
       if (!coded.ok()) {

@@ -153,7 +153,7 @@ TEST(EdgeTable, ABorrowedIndexArrayGivesTheSameTable) {
   open.pop_back();  // a hole: hole half-edges follow the real ones
   for (const gen::Faces& f : {kCube, quads_first, polygons_first, open}) {
     const Mesh m = make_mesh(8, f);
-    auto copied = build_edge_table(m), borrowed = build_edge_table(m, true, /*borrow=*/true);
+    auto copied = build_edge_table(m), borrowed = build_edge_table(m, /*borrow=*/true);
     ASSERT_TRUE(copied.ok() && borrowed.ok());
     const EdgeTable &a = copied.value(), &b = borrowed.value();
     ASSERT_EQ(a.half_edge_count(), b.half_edge_count());
@@ -167,7 +167,7 @@ TEST(EdgeTable, ABorrowedIndexArrayGivesTheSameTable) {
       EXPECT_EQ(a.input_face(FaceId(q)), b.input_face(FaceId(q)));
   }
   // The table of the mesh whose triangle comes first names input faces out of order.
-  auto t = build_edge_table(make_mesh(8, polygons_first), true, true);
+  auto t = build_edge_table(make_mesh(8, polygons_first), /*borrow=*/true);
   ASSERT_TRUE(t.ok());
   EXPECT_EQ(t.value().input_face(FaceId(0)), 2u);  // input faces 0 and 1 are triangles
   EXPECT_EQ(t.value().input_face(FaceId(t.value().quad_count())), 0u);

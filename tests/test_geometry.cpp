@@ -15,6 +15,7 @@
 #include "connectivity/forward_codec.h"
 #include "entropy/bypass_bits.h"
 #include "geometry/geometry_codec.h"
+#include "geometry/geometry_codec_testing.h"
 #include "geometry/manifold_check.h"
 #include "geometry/mirror.h"
 #include "geometry/position_store.h"
@@ -437,7 +438,8 @@ TEST(Geometry, MirrorEstimateChoosesAsCodingBothWays) {
         geom::GeometryChoice choice[2];
         for (int exact = 0; exact < 2; ++exact) {
           geom::Topology t(uint32_t(m.vertex_count()), m.face_indices, m.face_offsets);
-          coded[exact] = geom::encode_geometry(m.positions, t, bits, &choice[exact], {}, tables, exact == 1);
+          coded[exact] = exact ? geom::encode_geometry_choosing_mirror_exactly(m.positions, t, bits, &choice[exact], tables)
+                               : geom::encode_geometry(m.positions, t, bits, &choice[exact], {}, tables);
         }
         ASSERT_EQ(coded[0].size(), coded[1].size());
         EXPECT_EQ(coded[0], coded[1]);

@@ -8,6 +8,7 @@
 #include <string>
 
 #include "core/status.h"
+#include "connectivity/edge_table_testing.h"  // build_table
 
 namespace quadzip::conn {
 namespace {
@@ -76,7 +77,9 @@ bool pair_in_lower_buckets(const uint32_t* E, uint32_t nh, size_t nv, EndOf&& en
 
 }  // namespace
 
-Result<EdgeTable> build_edge_table(const Mesh& mesh, bool check_fans, bool borrow) {
+Result<EdgeTable> build_edge_table(const Mesh& mesh, bool borrow) { return build_table(mesh, true, borrow); }
+
+Result<EdgeTable> build_table(const Mesh& mesh, bool check_fans, bool borrow) {
   const size_t nv = mesh.vertex_count();
   const size_t nf = mesh.face_count();
   if (nv >= kNone || mesh.face_indices.size() >= kNone / 4)

@@ -81,7 +81,7 @@ class EdgeTable {
   }
 
  private:
-  friend Result<EdgeTable> build_edge_table(const Mesh& mesh, bool check_fans, bool borrow);
+  friend Result<EdgeTable> build_table(const Mesh& mesh, bool check_fans, bool borrow);
   uint32_t nv_ = 0, nq_ = 0, np_ = 0, nreal_ = 0;
   const uint32_t* real_E_ = nullptr;  // E of the real faces: own_E_ or the mesh's face_indices
   std::vector<uint32_t> own_E_, hole_E_, O_;
@@ -94,11 +94,10 @@ class EdgeTable {
 // three corners, indices in range, no repeated vertex in a face, every directed edge at most once (so no
 // non-manifold or inconsistently oriented edge), border loops that do not pinch, and one
 // corner fan per vertex. The first failure is returned with the face, edge or vertex named
-// (1-based, as in OBJ); Status::message says what the user can do. check_fans = false skips
-// only the last check (tests use it to make streams the decoder must reject). borrow: the table
-// may read mesh.face_indices in place instead of copying them (16 bytes per quad less), so
-// the mesh must outlive it and stay unchanged.
-Result<EdgeTable> build_edge_table(const Mesh& mesh, bool check_fans = true, bool borrow = false);
+// (1-based, as in OBJ), with Status::hint saying what the user can do. borrow: the table may
+// read mesh.face_indices in place instead of copying them (16 bytes per quad less), so the mesh
+// must outlive it and stay unchanged.
+Result<EdgeTable> build_edge_table(const Mesh& mesh, bool borrow = false);
 
 // One root face per connected component (hole faces included), components ordered by their
 // smallest face: the first hole face of a component with a border, else its first quad.

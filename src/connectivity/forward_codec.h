@@ -23,10 +23,8 @@ struct ForwardCost {
 // The whole section. Fails (with a message) only if the forward hypothesis does not hold for
 // this mesh; the caller then falls back to the thesis's stream. A header flag may switch on
 // two-way target tokens (a direction bit), where they pay.
-// `context_mask` (bench only) drops contexts to measure their worth: 1 d(w0), 2 d(w1),
-// 4 d(w2)/d(w3), 8 bits so far; streams written with a mask other than 15 do not decode.
 Result<std::vector<uint8_t>> encode_forward_connectivity(const EdgeTable& table, ConquestOrder* order,
-                                                         ForwardCost* cost, uint32_t context_mask = 15);
+                                                         ForwardCost* cost);
 
 struct ForwardDecoded {
   uint32_t vertex_count = 0;

@@ -4,6 +4,7 @@
 #include <memory>
 
 #include "connectivity/forward_codec.h"
+#include "connectivity/forward_ablation.h"
 #include "connectivity/forward_io.h"
 #include "core/byte_io.h"
 #include "core/status.h"
@@ -164,8 +165,12 @@ Result<std::vector<uint8_t>> encode_pass(const EdgeTable& t, ConquestOrder* orde
 
 }  // namespace
 
-Result<std::vector<uint8_t>> encode_forward_connectivity(const EdgeTable& t, ConquestOrder* order, ForwardCost* cost,
-                                                         uint32_t context_mask) {
+Result<std::vector<uint8_t>> encode_forward_connectivity(const EdgeTable& t, ConquestOrder* order, ForwardCost* cost) {
+  return encode_forward_connectivity_with_contexts(t, order, cost, 15);
+}
+
+Result<std::vector<uint8_t>> encode_forward_connectivity_with_contexts(const EdgeTable& t, ConquestOrder* order,
+                                                                       ForwardCost* cost, uint32_t context_mask) {
   // Two-way targets pay on triangles (a split's third vertex is nearly always just behind the
   // gate) but cost a direction bit per target, which a pure-quad mesh does not win back: it is
   // coded forward only. A mixed mesh of up to kTryBoth faces is coded both ways and the

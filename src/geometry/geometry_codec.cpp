@@ -494,18 +494,10 @@ std::vector<uint8_t> encode_quantized(std::span<const float> p, std::vector<E>& 
   return encode_integers(tables, header, t, q, false, 0, unused, 0, top, free, exact_mirror);
 }
 
-}  // namespace
-
-std::vector<uint8_t> encode_geometry_in_place(std::vector<float>& positions, Topology& t, uint32_t bits,
-                                              GeometryChoice* choice, std::span<const uint8_t> free, TableUse tables,
-                                              bool exact_mirror) {
-  if (bits == 0) return encode_geometry(positions, t, bits, choice, free, tables, exact_mirror);
-  return encode_quantized(positions, positions, t, bits, choice, free, tables, exact_mirror);
-}
-
-std::vector<uint8_t> encode_geometry(std::span<const float> p, Topology& t, uint32_t bits,
-                                     GeometryChoice* choice, std::span<const uint8_t> free, TableUse tables,
-                                     bool exact_mirror) {
+// exact_mirror: always code both with and without mirror copies to choose (the default skips
+// the second where an estimate says the copies win clearly); the tests of that estimate ask.
+std::vector<uint8_t> encode_any(std::span<const float> p, Topology& t, uint32_t bits, GeometryChoice* choice,
+                                std::span<const uint8_t> free, TableUse tables, bool exact_mirror) {
   const size_t n = p.size();
   if (bits > 0) {
     std::vector<int32_t> q(n);  // at most 30 bits
@@ -567,6 +559,24 @@ std::vector<uint8_t> encode_geometry(std::span<const float> p, Topology& t, uint
   }
   if (choice) *choice = best_choice;
   return best;
+}
+
+}  // namespace
+
+std::vector<uint8_t> encode_geometry(std::span<const float> positions, Topology& t, uint32_t bits,
+                                     GeometryChoice* choice, std::span<const uint8_t> free, TableUse tables) {
+  return encode_any(positions, t, bits, choice, free, tables, false);
+}
+
+std::vector<uint8_t> encode_geometry_in_place(std::vector<float>& positions, Topology& t, uint32_t bits,
+                                              GeometryChoice* choice, std::span<const uint8_t> free, TableUse tables) {
+  if (bits == 0) return encode_any(positions, t, bits, choice, free, tables, false);
+  return encode_quantized(positions, positions, t, bits, choice, free, tables, false);
+}
+
+std::vector<uint8_t> encode_geometry_choosing_mirror_exactly(std::span<const float> positions, Topology& t,
+                                                             uint32_t bits, GeometryChoice* choice, TableUse tables) {
+  return encode_any(positions, t, bits, choice, {}, tables, true);
 }
 
 void grid_to_decoded_positions(std::vector<float>& grid, std::span<const uint8_t> section) {

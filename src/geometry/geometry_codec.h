@@ -33,19 +33,15 @@ struct GeometryChoice {
 // vertex copies); such a vertex takes its prediction, costing almost nothing.
 // The integer modes may code mirror copies; residuals are pivot-binarised with a bypass bit
 // stream, their classes from adaptive models or (tables) from static tables, for speed.
-// exact_mirror: always code both with and without mirror copies to choose (the default skips
-// the second where an estimate says the copies win clearly; for tests of that estimate).
 std::vector<uint8_t> encode_geometry(std::span<const float> positions, Topology& topo,
                                      uint32_t quantization_bits, GeometryChoice* choice,
-                                     std::span<const uint8_t> free, TableUse tables = TableUse::kNo,
-                                     bool exact_mirror = false);
+                                     std::span<const uint8_t> free, TableUse tables = TableUse::kNo);
 // The same, except that quantized coding (bits > 0) turns `positions` into their grid values in
 // place (the caller is done with them) instead of allocating a second array; lossless coding
 // leaves them as they are.
 std::vector<uint8_t> encode_geometry_in_place(std::vector<float>& positions, Topology& topo,
                                               uint32_t quantization_bits, GeometryChoice* choice,
-                                              std::span<const uint8_t> free, TableUse tables = TableUse::kNo,
-                                              bool exact_mirror = false);
+                                              std::span<const uint8_t> free, TableUse tables = TableUse::kNo);
 
 // After encode_geometry_in_place() with quantization_bits > 0: turns `grid` (the positions
 // turned into their grid values) into the positions the decoder will produce from `section`,
