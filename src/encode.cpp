@@ -65,16 +65,9 @@ std::vector<uint8_t> write_stream(const Mesh& mesh, const EncodeOptions& options
 Result<std::vector<uint8_t>> encode_delaunay2d(const Mesh& mesh, const EncodeOptions& options,
                                                EncodeReport* report) {
   planar::PlanarReport pr;
-  QZ_TRY_ASSIGN(section, planar::encode_planar(mesh, options.quantization_bits, &pr));
   std::vector<float> decoded;
-  if (stream::needs_decoded_positions(mesh)) {
-    if (options.quantization_bits) {
-      QZ_TRY_ASSIGN(m, planar::decode_planar(section, nullptr));  // the planar grid's positions
-      decoded = std::move(m.positions);
-    } else {
-      decoded = positions_in_order(mesh, pr.vertex_order);
-    }
-  }
+  QZ_TRY_ASSIGN(section, planar::encode_planar(mesh, options.quantization_bits, &pr,
+                                               stream::needs_decoded_positions(mesh) ? &decoded : nullptr));
   if (report) *report = EncodeReport{};
   std::vector<uint8_t> out = write_stream(mesh, options, kDelaunay2DFormat, {{uint8_t(SectionId::kDelaunay2D), section}},
                                           std::move(pr.vertex_order), std::move(pr.face_order), decoded, report);

@@ -109,6 +109,39 @@ TEST(Attributes, Delaunay2DCarriesThemToo) {
   expect_round_trip(m, opt);
 }
 
+// Quantized delaunay2d positions: the encoder predicts the attributes from the positions the
+// decoder will have (computed from the coded grid values, not by decoding its own section),
+// flat and 2.5D; any difference would make the decoded attributes wrong.
+TEST(Attributes, Delaunay2DQuantizedPredictsFromDecodedPositions) {
+  std::mt19937 rng(5);
+  gen2d::Planar p = gen2d::grid(rng, 12, 100, 30, true, gen2d::kAll);
+  std::vector<float> heights(97);
+  for (float& h : heights) h = float(int(rng() % 2000)) / 7.0f;
+  const std::vector<float>* const flat = nullptr;
+  for (const std::vector<float>* z : {flat, static_cast<const std::vector<float>*>(&heights)}) {
+    Mesh m = gen2d::to_mesh(rng, p, false, gen2d::Coords::kIntegers, 0, z);
+    add_attributes(rng, m, 0.2, 0.0, true);
+    for (uint32_t bits : {0u, 9u, 16u}) {
+      EncodeOptions opt;
+      opt.method = Method::kDelaunay2D;
+      opt.allow_fallback = false;
+      opt.quantization_bits = bits;
+      EncodeReport rep;
+      auto e = encode(m, opt, &rep);
+      ASSERT_TRUE(e.ok()) << e.status().message;
+      ASSERT_EQ(rep.format, kDelaunay2DFormat);
+      auto d = decode(e.value());
+      ASSERT_TRUE(d.ok()) << d.status().message;
+      std::vector<float> want(rep.texcoord_order.size() * 2);  // the table in order of first use, exact
+      for (size_t i = 0; i < rep.texcoord_order.size(); ++i)
+        want[2 * i] = m.texcoords[2 * rep.texcoord_order[i]], want[2 * i + 1] = m.texcoords[2 * rep.texcoord_order[i] + 1];
+      EXPECT_EQ(d.value().texcoords, want) << (z ? "2.5D, " : "flat, ") << bits << " bits";
+      const double tol = bits ? rep.max_error * 1.0001 + 1e-6 : 0;
+      EXPECT_FALSE(io::compare_roundtrip(m, d.value(), rep, tol).has_value()) << bits;
+    }
+  }
+}
+
 TEST(Attributes, BadIndicesAreNamed) {
   Mesh m = qt::cube_grid(1);
   m.texcoords = {0, 0, 1, 1};

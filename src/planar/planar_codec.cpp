@@ -339,7 +339,8 @@ bool code_positions(Io& io, std::vector<int64_t>& v, uint64_t n, bool quantized_
 
 }  // namespace
 
-Result<std::vector<uint8_t>> encode_planar(const Mesh& mesh, uint32_t bits, PlanarReport* report) {
+Result<std::vector<uint8_t>> encode_planar(const Mesh& mesh, uint32_t bits, PlanarReport* report,
+                                           std::vector<float>* decoded_positions) {
   if (bits > uint32_t(kCoordBits))
     return make_error(Error::kInvalidArgument, "--method delaunay2d quantizes x,y to at most 28 bits");
   const size_t n64 = mesh.vertex_count();
@@ -494,6 +495,17 @@ Result<std::vector<uint8_t>> encode_planar(const Mesh& mesh, uint32_t bits, Plan
   w.varint(flips.size());
   w.bytes(flip_bytes);
 
+  if (decoded_positions) {  // as decode_planar() computes them from the values coded above
+    decoded_positions->resize(3ull * n);
+    for (uint32_t i = 0; i < n; ++i) {
+      const uint32_t v = prep.order[i];
+      float* out = decoded_positions->data() + 3 * size_t{i};
+      out[0] = g.to_float_xy(xy[v].x, 0), out[1] = g.to_float_xy(xy[v].y, 1);
+      out[2] = !has_z ? pos[2]
+               : bits ? g.to_float_z(int64_t(std::nearbyint((double(pos[3 * v + 2]) - g.z0) / double(g.step))), true)
+                      : pos[3 * v + 2];
+    }
+  }
   if (report) {
     report->vertex_order = prep.order;
     report->face_order.assign(c.triangle_count(), {0, 0});

@@ -31,7 +31,9 @@ struct PlanarReport {
 // kNonManifold*) refuse the mesh naming the first offending element; Error::kTooLarge means
 // the method's limits are exceeded (positions off a 28-bit grid, too many flips or too much
 // triangulation work): the caller may fall back to the polygon coder.
-Result<std::vector<uint8_t>> encode_planar(const Mesh& mesh, uint32_t quantization_bits, PlanarReport* report);
+// decoded_positions (optional): the positions the decoder will produce, in its vertex order.
+Result<std::vector<uint8_t>> encode_planar(const Mesh& mesh, uint32_t quantization_bits, PlanarReport* report,
+                                           std::vector<float>* decoded_positions = nullptr);
 
 // Safe on untrusted input.
 Result<Mesh> decode_planar(std::span<const uint8_t> section, PlanarReport* info);
