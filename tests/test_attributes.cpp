@@ -1,4 +1,4 @@
-// Corner attributes (texture coordinates and normals, docs/FORMAT.md section 9): seams,
+// Corner attributes (texture coordinates and normals, docs/FORMAT.md section 8): seams,
 // corners without a value, unused and shared table entries, every format and method, OBJ
 // syntax, bad indices, and hostile attribute sections.
 #include <gtest/gtest.h>

@@ -1,4 +1,4 @@
-// Vertex colours (docs/FORMAT.md section 12): PLY red/green/blue (bytes or floats) and OBJ
+// Vertex colours (docs/FORMAT.md section 11): PLY red/green/blue (bytes or floats) and OBJ
 // `v x y z r g b` come back exactly through every method and format 5; hostile colour sections
 // never crash.
 #include <gtest/gtest.h>

@@ -1,4 +1,4 @@
-// OBJ metadata (docs/FORMAT.md section 10): `mtllib` lines and the object / group / material /
+// OBJ metadata (docs/FORMAT.md section 9): `mtllib` lines and the object / group / material /
 // smoothing group of every face survive the codec and the OBJ writer; bad tables are named;
 // forged sections never crash.
 #include <gtest/gtest.h>

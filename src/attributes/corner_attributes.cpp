@@ -179,7 +179,7 @@ constexpr uint32_t kMaxCorners = 16, kMaxEdges = 6;
 constexpr int kMaxCandidates = 16;
 constexpr double kQuadWeight = 4;  // an affine quad fit counts as four unfoldings (measured)
 
-// Entry i from the positions (docs/FORMAT.md 9.2): texture coordinates as the mean of one
+// Entry i from the positions (docs/FORMAT.md 8.2): texture coordinates as the mean of one
 // prediction per face that uses i and has two known corners next to it (affine quad, or the
 // triangle rule on the best known edge); normals as the direction of the sum of those faces'
 // Newell normals. False: no such face, use the minor-1 predictor.

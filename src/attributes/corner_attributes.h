@@ -1,4 +1,4 @@
-// The corner-attribute section (docs/FORMAT.md section 9): texture coordinates and normals
+// The corner-attribute section (docs/FORMAT.md section 8): texture coordinates and normals
 // per corner, with their seams, after any connectivity. Corners are visited in decoded face
 // order; each corner's entry is coded relative to the entries already used at its vertex
 // (usually "the same as before" or "a new entry"), and the table values in order of first use.

@@ -1,4 +1,4 @@
-// Attribute predictions that use the decoded positions (docs/FORMAT.md 9.2, minor version 2).
+// Attribute predictions that use the decoded positions (docs/FORMAT.md 8.2, minor version 2).
 // A texture map is locally close to a similarity of the surface, so the shape of the 3D face
 // says where an unknown corner lies relative to known ones in UV; a normal is close to the
 // mean of the geometric normals of the faces that share it. Both sides run this code on the

@@ -1,4 +1,4 @@
-// Vertex colours (docs/FORMAT.md section 12, minor version 4): PLY red/green/blue and OBJ
+// Vertex colours (docs/FORMAT.md section 11, minor version 4): PLY red/green/blue and OBJ
 // `v x y z r g b`, per vertex, exactly. Scanners write them as bytes, so a byte mode codes
 // 0..255 integers directly; anything else goes through the order-preserving float integers.
 // Each vertex is predicted by the mean of its already decoded neighbours.

@@ -1,4 +1,4 @@
-// The OBJ metadata section (docs/FORMAT.md section 10, minor version 3): `mtllib` lines and,
+// The OBJ metadata section (docs/FORMAT.md section 9, minor version 3): `mtllib` lines and,
 // per face, which object / group / material / smoothing group it belongs to. Faces come back
 // in the decoder's order, so the per-face tag is coded in that order: usually the tag of the
 // neighbour face it was reached from, else the previous face's, else an index.

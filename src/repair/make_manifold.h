@@ -1,4 +1,4 @@
-// Lossless coding of messy meshes (docs/ALGORITHM.md section 11, docs/FORMAT.md section 11):
+// Lossless coding of messy meshes (docs/ALGORITHM.md section 11, docs/FORMAT.md section 10):
 // cut the input into manifold, consistently oriented pieces that the codec takes, and keep the
 // short list of edits that restores the input exactly: vertex copies to merge back, faces to
 // turn back, and faces the codec cannot hold (a vertex twice, fewer than three corners) stored
