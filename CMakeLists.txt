@@ -18,6 +18,7 @@ endif()
 option(QZ_BUILD_TESTS "Build the GoogleTest suite" ${QZ_TOP_LEVEL})
 option(QZ_BUILD_TOOLS "Build the quadzip command-line tool" ${QZ_TOP_LEVEL})
 option(QZ_INSTALL "Install the libraries, headers, CMake package and tool" ${QZ_TOP_LEVEL})
+option(QZ_BUILD_PYTHON "Build the Python extension in python/ (needs pybind11-dev)" OFF)
 option(QZ_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(QZ_WERROR "Treat warnings in quadzip's own code as errors" OFF)
 option(QZ_BUILD_FUZZERS "Build libFuzzer targets (clang; implies AddressSanitizer + UBSan)" OFF)
@@ -87,6 +88,10 @@ target_compile_features(quadzip PUBLIC cxx_std_20)
 # Float predictions must round identically on every machine: no fused multiply-add.
 target_compile_options(quadzip PRIVATE ${QZ_WARNINGS} -ffp-contract=off)
 
+if(QZ_BUILD_PYTHON)
+  set_target_properties(quadzip PROPERTIES POSITION_INDEPENDENT_CODE ON)  # linked into a shared module
+endif()
+
 # File formats (quadzip::io): consumes the public API only. ----------------------------------
 add_library(quadzip_io io/read_obj.cpp io/write_obj.cpp io/ply.cpp io/files.cpp io/compare.cpp)
 add_library(quadzip::io ALIAS quadzip_io)
@@ -124,6 +129,11 @@ if(QZ_INSTALL)
                                    COMPATIBILITY SameMajorVersion)
   install(FILES ${PROJECT_BINARY_DIR}/quadzipConfig.cmake ${PROJECT_BINARY_DIR}/quadzipConfigVersion.cmake
           DESTINATION ${QZ_CMAKE_DIR})
+endif()
+
+if(QZ_BUILD_PYTHON)
+  set_target_properties(quadzip_io PROPERTIES POSITION_INDEPENDENT_CODE ON)
+  add_subdirectory(python)
 endif()
 
 if(QZ_BUILD_TESTS)

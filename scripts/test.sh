@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Builds and runs every test twice: an optimised build with -Werror, then the same suite under
-# AddressSanitizer + UndefinedBehaviorSanitizer; then runs each libFuzzer target for 20 s.
+# AddressSanitizer + UndefinedBehaviorSanitizer; between them the Python module's pytest suite;
+# then runs each libFuzzer target for 20 s.
 # Ends with one line "N passed, M failed" over all stages.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -18,6 +19,16 @@ cmake -S . -B build -DCMAKE_BUILD_TYPE=Release -DQZ_WERROR=ON -DQZ_BUILD_TESTS=O
 cmake --build build -j"$jobs"
 ctest --test-dir build -j"$jobs" --output-on-failure 2>&1 | tee "$log" || true
 count
+
+# Python: the module (scripts/build_python.sh) under Debian's /usr/bin/python3 and pytest,
+# including a pip install into a venv.
+QZ_CMAKE_FLAGS=-DQZ_WERROR=ON bash scripts/build_python.sh build-python
+if PYTHONPATH="$PWD/build-python" /usr/bin/python3 -m pytest -q -p no:cacheprovider python/tests 2>&1 | tee "$log"; then :; fi
+summary=$(tail -1 "$log")  # pytest's closing line, e.g. "1 failed, 18 passed in 3.4s"
+py_passed=$(grep -oE "[0-9]+ passed" <<<"$summary" | grep -oE "[0-9]+" || echo 0)
+py_failed=$(grep -oE "[0-9]+ (failed|errors?)" <<<"$summary" | awk '{n += $1} END {print n + 0}')
+[ "$py_passed" -gt 0 ] || py_failed=$((py_failed + 1))  # a stage that ran no test fails
+passed_all=$((passed_all + py_passed)); failed_all=$((failed_all + py_failed))
 
 cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DQZ_SANITIZE=ON -DQZ_WERROR=ON \
   -DQZ_BUILD_TESTS=ON >/dev/null

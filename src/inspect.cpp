@@ -1,6 +1,7 @@
 // inspect(): the facts of a stream, from one decoding (the same as decode()'s, so inspect()
 // accepts exactly the streams decode() does) and the sizes of its sections.
 #include <numeric>
+#include <string>
 
 #include "connectivity/thesis_stream.h"
 #include "core/byte_io.h"
@@ -33,6 +34,19 @@ void thesis_split(const conn::ConnectivityCode& v1, StreamInfo& s) {
 }
 
 }  // namespace
+
+std::string describe_geometry(const StreamInfo& s, bool details) {
+  const std::string mirror =
+      details && s.mirror_axis ? std::string(", mirror copies about ") + "xyz"[(s.mirror_axis - 1) % 3] : "";
+  const std::string tables = details && s.residual_tables ? ", residual tables" : "";
+  switch (s.geometry_mode) {
+    case 1: return "quantized to " + std::to_string(s.quantization_bits) + " bits" + mirror + tables;
+    case 2: return "lossless float32 (predicted)" + tables;
+    case 3: return "lossless decimal grid, " + std::to_string(s.decimals) + " decimals" + mirror + tables;
+    case 4: return "lossless binary grid";
+    default: return "raw float32";
+  }
+}
 
 Result<StreamInfo> inspect(std::span<const uint8_t> data) {
   QZ_TRY_ASSIGN(p, stream::parse_layout(data));

@@ -168,4 +168,9 @@ struct StreamInfo {
 };
 Result<StreamInfo> inspect(std::span<const uint8_t> data);
 
+// The geometry coding in words, as `quadzip info` names it ("quantized to 14 bits", "lossless
+// decimal grid, 6 decimals", "lossless float32 (predicted)", "raw float32", ...); with details,
+// also the mirror axis and residual tables (", mirror copies about x, residual tables").
+std::string describe_geometry(const StreamInfo& info, bool details = false);
+
 }  // namespace quadzip

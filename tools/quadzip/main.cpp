@@ -346,20 +346,6 @@ void print_mesh_info(const std::string& path, const std::vector<uint8_t>& bytes,
   }
 }
 
-// with_mirror: the text report's suffixes (JSON has its own "mirror_axis" and "residuals" keys).
-std::string geometry_mode_name(const StreamInfo& s, bool with_mirror = false) {
-  const std::string mirror =
-      with_mirror && s.mirror_axis ? std::string(", mirror copies about ") + "xyz"[s.mirror_axis - 1] : "";
-  const std::string tables = with_mirror && s.residual_tables ? ", residual tables" : "";
-  switch (s.geometry_mode) {
-    case 1: return "quantized to " + std::to_string(s.quantization_bits) + " bits" + mirror + tables;
-    case 2: return "lossless float32 (predicted)" + tables;
-    case 3: return "lossless decimal grid, " + std::to_string(s.decimals) + " decimals" + mirror + tables;
-    case 4: return "lossless binary grid";
-    default: return "raw float32";
-  }
-}
-
 void print_metadata_line(const StreamInfo& s) {
   if (s.bytes_metadata)
     std::printf("  OBJ metadata: %zu B (%llu object/group/material tags, %llu mtllib lines; in the container bytes)\n",
@@ -394,7 +380,7 @@ void print_stream_info(const std::string& path, const std::vector<uint8_t>& byte
       o.add("vertices", s.vertices).add("faces", s.faces).add("border_loops", s.holes).add("flips", s.flips);
       o.add("rounds", s.rounds);
       add_sizes(o);
-      o.add("geometry_mode", geometry_mode_name(s)).add("quantization_bits", s.quantization_bits);
+      o.add("geometry_mode", describe_geometry(s)).add("quantization_bits", s.quantization_bits);
       add_extras(o);
       std::printf("%s\n", o.str().c_str());
     }
@@ -405,7 +391,7 @@ void print_stream_info(const std::string& path, const std::vector<uint8_t>& byte
                   path.c_str(), s.format_major, s.format_minor, (unsigned long long)s.vertices,
                   (unsigned long long)s.faces, (unsigned long long)s.holes, (unsigned long long)s.flips,
                   (unsigned long long)s.rounds, s.bytes_total, s.bytes_container, s.bytes_connectivity,
-                  bpv(s.bytes_connectivity, s.vertices), s.bytes_geometry, geometry_mode_name(s).c_str());
+                  bpv(s.bytes_connectivity, s.vertices), s.bytes_geometry, describe_geometry(s).c_str());
     if (!json && s.bytes_attributes)
       std::printf("  corner attributes: %zu B (%llu texture coordinates, %llu normals)\n", s.bytes_attributes,
                   (unsigned long long)s.texcoords, (unsigned long long)s.normals);
@@ -421,7 +407,7 @@ void print_stream_info(const std::string& path, const std::vector<uint8_t>& byte
     split.add("opcodes", s.bytes_opcodes, 1).add("holes", s.bytes_holes, 1);
     split.add(v1 ? "handles" : "aux_tokens", s.bytes_aux, 1).add("headers", s.bytes_headers, 1);
     o.add("connectivity_split", split);
-    o.add("geometry_mode", geometry_mode_name(s)).add("quantization_bits", s.quantization_bits);
+    o.add("geometry_mode", describe_geometry(s)).add("quantization_bits", s.quantization_bits);
     o.add("mirror_axis", s.mirror_axis ? std::string(1, "xyz"[s.mirror_axis - 1]) : std::string("none"));
     o.add("residuals", s.residual_tables ? "tables" : "adaptive");
     add_extras(o);
@@ -438,7 +424,7 @@ void print_stream_info(const std::string& path, const std::vector<uint8_t>& byte
               s.bytes_container, s.bytes_connectivity, bpv(s.bytes_connectivity, s.vertices),
               s.bytes_geometry, s.bytes_opcodes, s.bytes_holes, v1 ? "handles" : "pin/target tokens",
               s.bytes_aux, s.bytes_headers, v1 ? "" : " (estimated from the model's probabilities)");
-  std::printf("  geometry: %s\n", geometry_mode_name(s, true).c_str());
+  std::printf("  geometry: %s\n", describe_geometry(s, true).c_str());
   if (s.bytes_attributes)
     std::printf("  corner attributes: %zu B (%llu texture coordinates, %llu normals)\n", s.bytes_attributes,
                 (unsigned long long)s.texcoords, (unsigned long long)s.normals);

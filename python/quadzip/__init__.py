@@ -1,0 +1,182 @@
+"""quadzip: lossless compression of quad-dominant polygon meshes, from Python.
+
+    >>> import numpy as np, quadzip
+    >>> data = quadzip.encode(vertices, faces)          # (V, 3) floats, (F, k) ints -> bytes
+    >>> mesh = quadzip.decode(data)
+    >>> mesh.vertices, mesh.faces                       # numpy arrays (decoder's order)
+
+Faces come back as the same oriented cycles of vertices, positions bit for bit (float32) unless
+``bits`` quantizes them; the order of vertices and faces is the codec's, and a face may start at
+another corner (see README: "What comes back"). Mixed face degrees travel as a pair
+``(face_sizes, corners)``. Texture coordinates and normals travel as ``(values,
+corner_indices)`` pairs, like OBJ's ``vt``/``vn`` (one index per corner; negative: none).
+
+Bad input of any kind raises :class:`quadzip.Error` (a ``ValueError``) with the library's
+message, never a crash. The GIL is released while a mesh is coded, so threads run in parallel.
+"""
+
+from __future__ import annotations
+
+import os
+from typing import Optional, Sequence, Tuple, Union
+
+import numpy as np
+
+from . import _quadzip
+
+Error = _quadzip.Error
+__version__: str = _quadzip.__version__
+#: The format version this build writes, e.g. "8.4".
+format_version: str = _quadzip.format_version
+
+__all__ = ["Error", "Mesh", "encode", "decode", "inspect", "read", "write", "__version__", "format_version"]
+
+ArrayPair = Tuple[np.ndarray, np.ndarray]
+
+
+class Mesh:
+    """A decoded polygon mesh.
+
+    Attributes:
+        vertices: (V, 3) float32 positions.
+        face_sizes: (F,) uint32 corner count of each face.
+        corners: (sum of face_sizes,) uint32 vertex index of each corner, face after face.
+        uv: ``(values (T, 2) float32, corner_indices (C,) uint32)`` or None; an index of
+            0xFFFFFFFF means the corner has none.
+        normals: ``(values (N, 3) float32, corner_indices (C,) uint32)`` or None.
+        colors: (V, 3) float32 vertex colours as the file had them, or None.
+    """
+
+    def __init__(self, vertices, face_sizes, corners, uv=None, normals=None, colors=None, *, source=None):
+        self.vertices = vertices
+        self.face_sizes = face_sizes
+        self.corners = corners
+        self.uv = uv
+        self.normals = normals
+        self.colors = colors
+        self._source = source  # the .qz bytes, for info
+        self._info = None
+
+    @property
+    def faces(self) -> np.ndarray:
+        """(F, k) array when every face has k corners; else a ValueError (use face_sizes/corners)."""
+        if len(self.face_sizes) == 0:
+            return np.zeros((0, 0), dtype=np.uint32)
+        k = int(self.face_sizes[0])
+        if not np.all(self.face_sizes == k):
+            degrees = sorted(set(int(d) for d in np.unique(self.face_sizes)))
+            raise ValueError(f"faces of several degrees {degrees}: use mesh.face_sizes and mesh.corners")
+        return self.corners.reshape(-1, k)
+
+    @property
+    def info(self) -> dict:
+        """The facts of the stream the mesh was decoded from, with `quadzip info --json`'s keys."""
+        if self._info is None:
+            if self._source is None:
+                raise ValueError("this mesh was not decoded from a .qz stream")
+            self._info = inspect(self._source)
+        return self._info
+
+    def __repr__(self) -> str:
+        return f"<quadzip.Mesh {len(self.vertices)} vertices, {len(self.face_sizes)} faces>"
+
+
+def _mesh(d: dict, source=None) -> Mesh:
+    return Mesh(d["vertices"], d["face_sizes"], d["corners"], d.get("uv"), d.get("normals"), d.get("colors"),
+                source=source)
+
+
+def _face_arrays(mesh: Mesh):
+    return (mesh.face_sizes, mesh.corners)
+
+
+def encode(vertices, faces, *, uv: Optional[ArrayPair] = None, normals: Optional[ArrayPair] = None,
+           bits: Optional[int] = None, uv_bits: Optional[int] = None, normal_bits: Optional[int] = None,
+           residuals: str = "auto", strict: bool = False) -> bytes:
+    """Compresses a polygon mesh into .qz bytes.
+
+    Args:
+        vertices: (V, 3) floats; float32 values are kept bit for bit when ``bits`` is None
+            (float64 input is rounded to float32 first).
+        faces: a (F, k) integer array (every face of degree k), or a pair
+            ``(face_sizes, corners)`` of 1-D integer arrays for mixed degrees.
+        uv, normals: ``(values, corner_indices)`` pairs: (T, 2) / (N, 3) floats and one index per
+            corner (negative: the corner has none), like OBJ's ``vt`` / ``vn``.
+        bits: quantize positions to this many bits (1..30) on the bounding box; None: lossless.
+        uv_bits, normal_bits: the same for texture coordinates and normals (octahedral).
+        residuals: "auto" (default), "adaptive" or "tables" (see ``quadzip compress --help``).
+        strict: refuse messy input (non-manifold, mis-oriented) instead of coding it exactly.
+
+    Raises:
+        quadzip.Error: the mesh or an option is invalid; the message names the element.
+    """
+    return _quadzip.encode(vertices, faces, uv=uv, normals=normals, bits=bits, uv_bits=uv_bits,
+                           normal_bits=normal_bits, residuals=residuals, strict=strict)
+
+
+def decode(data: Union[bytes, bytearray, memoryview]) -> Mesh:
+    """Decompresses .qz bytes. Safe on untrusted input: bad bytes raise quadzip.Error."""
+    data = bytes(data) if not isinstance(data, bytes) else data
+    return _mesh(_quadzip.decode(data), source=data)
+
+
+def inspect(data: Union[bytes, bytearray, memoryview]) -> dict:
+    """The facts of a .qz stream as a dict with `quadzip info --json`'s keys (without "file")."""
+    s = _quadzip.inspect(bytes(data))
+    planar = s["method"] == "delaunay2d"
+    out = {"kind": "qz", "format_version": f'{s["format_major"]}.{s["format_minor"]}'}
+    if planar:
+        out.update(method="delaunay2d", vertices=s["vertices"], faces=s["faces"], border_loops=s["holes"],
+                   flips=s["flips"], rounds=s["rounds"])
+    else:
+        out.update(vertices=s["vertices"], faces=s["faces"], holes=s["holes"], components=s["components"],
+                   opcodes=s["opcodes"], handles=s["handles"])
+    for k in ("bytes_total", "bytes_container", "bytes_connectivity", "bytes_geometry"):
+        out[k] = s[k]
+    out["bpv_connectivity"] = round(8 * s["bytes_connectivity"] / s["vertices"], 4) if s["vertices"] else 0.0
+    if not planar:
+        thesis = s["format_major"] == 1
+        out["connectivity_split"] = {"opcodes": round(s["bytes_opcodes"], 1), "holes": round(s["bytes_holes"], 1),
+                                     ("handles" if thesis else "aux_tokens"): round(s["bytes_aux"], 1),
+                                     "headers": round(s["bytes_headers"], 1)}
+    out["geometry_mode"] = s["geometry_mode"]
+    out["quantization_bits"] = s["quantization_bits"]
+    if not planar:
+        out["mirror_axis"] = s["mirror_axis"]
+        out["residuals"] = "tables" if s["residual_tables"] else "adaptive"
+    for k in ("bytes_attributes", "texcoords", "normals", "bytes_metadata", "face_tags", "material_libraries"):
+        out[k] = s[k]
+    return out
+
+
+def read(path: Union[str, os.PathLike]) -> Mesh:
+    """Reads an OBJ, PLY or .qz file (told apart by its first bytes) into a Mesh.
+
+    OBJ and PLY come back in the file's own order; .qz in the decoder's."""
+    path = os.fspath(path)
+    with open(path, "rb") as f:
+        data = f.read()
+    if data[:4] == b"QZIP":
+        try:
+            return decode(data)
+        except Error as e:
+            raise Error(f"{path}: {e}") from None
+    d = _quadzip.parse_mesh(data, path)
+    return _mesh(d)
+
+
+def write(path: Union[str, os.PathLike], mesh: Mesh, **options) -> None:
+    """Writes a Mesh as .qz (by ``encode``'s keyword options), .obj or .ply, by the extension.
+
+    The file is written whole or not at all (a temporary file renamed into place)."""
+    path = os.fspath(path)
+    ext = os.path.splitext(path)[1].lower()
+    if ext == ".qz":
+        data = encode(mesh.vertices, _face_arrays(mesh), uv=mesh.uv, normals=mesh.normals, **options)
+    elif ext in (".obj", ".ply"):
+        if options:
+            raise TypeError(f"write(): options {sorted(options)} apply to .qz only")
+        data = _quadzip.write_text(ext[1:], mesh.vertices, _face_arrays(mesh), mesh.uv, mesh.normals)
+    else:
+        raise ValueError(f"{path}: write .qz, .obj or .ply")
+    _quadzip.write_file(path, data)

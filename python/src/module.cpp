@@ -1,0 +1,287 @@
+// quadzip's Python extension (quadzip._quadzip), over the public C++ API only. The Python
+// package (python/quadzip/__init__.py) gives it its documented shape; this file converts
+// numpy arrays to a quadzip::Mesh and back, and releases the GIL while the codec runs.
+//
+// Decoded arrays reach numpy without a copy: each std::vector is moved into a capsule that
+// owns it, and the numpy array views its buffer.
+#include <pybind11/numpy.h>
+#include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
+
+#include <cstring>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "quadzip/analysis.h"
+#include "quadzip/io.h"
+#include "quadzip/quadzip.h"
+
+namespace py = pybind11;
+using namespace quadzip;
+
+namespace {
+
+// The library's errors, raised in Python as quadzip.Error (a ValueError) with its message.
+struct CodecError {
+  std::string message;
+};
+
+[[noreturn]] void fail(const Status& s) {
+  std::string m = s.message;
+  if (!s.hint.empty()) m += "; " + s.hint;
+  throw CodecError{m};
+}
+[[noreturn]] void fail(const std::string& m) { throw CodecError{m}; }
+
+// A std::vector handed to numpy without copying: the capsule owns it.
+template <class T>
+py::array_t<T> to_numpy(std::vector<T>&& v, std::vector<py::ssize_t> shape) {
+  auto* owned = new std::vector<T>(std::move(v));
+  py::capsule base(owned, [](void* p) { delete static_cast<std::vector<T>*>(p); });
+  return py::array_t<T>(shape, owned->data(), base);
+}
+
+// A C-contiguous array of T from any array-like, or an error naming the argument.
+template <class T>
+py::array_t<T, py::array::c_style | py::array::forcecast> as_array(const py::handle& h, const char* what) {
+  try {
+    return py::array_t<T, py::array::c_style | py::array::forcecast>::ensure(h);
+  } catch (const py::error_already_set&) {
+    fail(std::string(what) + ": not an array of numbers");
+  }
+}
+
+// Indices: integers, non-negative unless `none_allowed` (then negative means "no value").
+std::vector<uint32_t> indices(const py::handle& h, const char* what, bool none_allowed = false) {
+  auto a = py::array::ensure(h);
+  if (!a || (a.dtype().kind() != 'i' && a.dtype().kind() != 'u'))
+    fail(std::string(what) + ": an array of integers is needed");
+  auto v = as_array<int64_t>(h, what);
+  std::vector<uint32_t> out(size_t(v.size()));
+  const int64_t* p = v.data();
+  for (size_t i = 0; i < out.size(); ++i) {
+    if (p[i] < 0 && none_allowed) {
+      out[i] = kNoAttribute;
+    } else if (p[i] < 0 || p[i] >= int64_t(kNoAttribute)) {
+      fail(std::string(what) + "[" + std::to_string(i) + "] = " + std::to_string(p[i]) + " is out of range");
+    } else {
+      out[i] = uint32_t(p[i]);
+    }
+  }
+  return out;
+}
+
+// (N, dim) floats -> a flat float32 vector (float64 input is rounded once to float32).
+std::vector<float> table(const py::handle& h, int dim, const char* what) {
+  auto a = as_array<float>(h, what);
+  if (!(a.ndim() == 2 && a.shape(1) == dim) && !(a.ndim() == 1 && a.size() % dim == 0))
+    fail(std::string(what) + ": shape (N, " + std::to_string(dim) + ") is needed");
+  return std::vector<float>(a.data(), a.data() + a.size());
+}
+
+// faces: a (F, k) integer array, or a pair (face_sizes, corners).
+void set_faces(Mesh& m, const py::object& faces) {
+  if (py::isinstance<py::tuple>(faces) || py::isinstance<py::list>(faces)) {
+    auto pair = faces.cast<py::sequence>();
+    if (pair.size() != 2) fail("faces: a (F, k) array or a pair (face_sizes, corners) is needed");
+    const std::vector<uint32_t> sizes = indices(pair[0], "face_sizes");
+    m.face_indices = indices(pair[1], "corners");
+    m.face_offsets.assign(1, 0);
+    uint64_t total = 0;
+    for (uint32_t s : sizes) {
+      total += s;
+      if (total > m.face_indices.size()) break;
+      m.face_offsets.push_back(uint32_t(total));
+    }
+    if (total != m.face_indices.size())
+      fail("faces: face_sizes add up to " + std::to_string(total) + " corners, corners has " +
+           std::to_string(m.face_indices.size()));
+    if (sizes.empty()) m.face_offsets.clear();
+    return;
+  }
+  auto a = py::array::ensure(faces);
+  if (!a || a.ndim() != 2) fail("faces: a (F, k) integer array or a pair (face_sizes, corners) is needed");
+  const size_t nf = size_t(a.shape(0)), k = size_t(a.shape(1));
+  m.face_indices = indices(faces, "faces");
+  if (nf == 0) return;
+  m.face_offsets.resize(nf + 1);
+  for (size_t f = 0; f <= nf; ++f) m.face_offsets[f] = uint32_t(f * k);
+}
+
+// (values, corner_indices) like OBJ's vt / vn, or None.
+void set_attribute(const py::object& pair, int dim, const char* what, std::vector<float>& values,
+                   std::vector<uint32_t>& idx, size_t corners) {
+  if (pair.is_none()) return;
+  if (!(py::isinstance<py::tuple>(pair) || py::isinstance<py::list>(pair)) || py::len(pair) != 2)
+    fail(std::string(what) + ": a pair (values, corner_indices) is needed");
+  auto seq = pair.cast<py::sequence>();
+  values = table(seq[0], dim, what);
+  idx = indices(seq[1], (std::string(what) + " corner_indices").c_str(), true);
+  if (idx.size() != corners)
+    fail(std::string(what) + ": " + std::to_string(idx.size()) + " corner indices for " + std::to_string(corners) +
+         " corners");
+}
+
+py::bytes encode_py(const py::handle& vertices, const py::object& faces, const py::object& uv,
+                    const py::object& normals, std::optional<uint32_t> bits, std::optional<uint32_t> uv_bits,
+                    std::optional<uint32_t> normal_bits, const std::string& residuals, bool strict) {
+  Mesh m;
+  m.positions = table(vertices, 3, "vertices");
+  set_faces(m, faces);
+  set_attribute(uv, 2, "uv", m.texcoords, m.texcoord_indices, m.face_indices.size());
+  set_attribute(normals, 3, "normals", m.normals, m.normal_indices, m.face_indices.size());
+  EncodeOptions o;
+  o.quantization_bits = bits.value_or(0);
+  o.texcoord_bits = uv_bits.value_or(0), o.normal_bits = normal_bits.value_or(0);
+  if (residuals == "auto") o.residual_coding = ResidualCoding::kAuto;
+  else if (residuals == "adaptive") o.residual_coding = ResidualCoding::kAdaptive;
+  else if (residuals == "tables") o.residual_coding = ResidualCoding::kTables;
+  else fail("residuals: 'auto', 'adaptive' or 'tables'");
+  o.repair = !strict;
+  std::optional<Result<std::vector<uint8_t>>> r;
+  {
+    py::gil_scoped_release unlocked;
+    r.emplace(encode(m, o));
+  }
+  if (!r->ok()) fail(r->status());
+  const std::vector<uint8_t>& b = r->value();
+  return py::bytes(reinterpret_cast<const char*>(b.data()), b.size());
+}
+
+// The decoded mesh's arrays as numpy arrays (no copies), in a dict the package wraps.
+py::dict mesh_to_dict(Mesh&& m) {
+  py::dict d;
+  const size_t nv = m.vertex_count(), nf = m.face_count();
+  std::vector<uint32_t> sizes(nf);
+  for (size_t f = 0; f < nf; ++f) sizes[f] = m.face_degree(f);
+  const size_t nc = m.face_indices.size(), nt = m.texcoords.size() / 2, nn = m.normals.size() / 3;
+  d["vertices"] = to_numpy(std::move(m.positions), {py::ssize_t(nv), 3});
+  d["face_sizes"] = to_numpy(std::move(sizes), {py::ssize_t(nf)});
+  d["corners"] = to_numpy(std::move(m.face_indices), {py::ssize_t(nc)});
+  if (!m.texcoord_indices.empty())
+    d["uv"] = py::make_tuple(to_numpy(std::move(m.texcoords), {py::ssize_t(nt), 2}),
+                             to_numpy(std::move(m.texcoord_indices), {py::ssize_t(nc)}));
+  if (!m.normal_indices.empty())
+    d["normals"] = py::make_tuple(to_numpy(std::move(m.normals), {py::ssize_t(nn), 3}),
+                                  to_numpy(std::move(m.normal_indices), {py::ssize_t(nc)}));
+  if (!m.colors.empty()) d["colors"] = to_numpy(std::move(m.colors), {py::ssize_t(nv), 3});
+  return d;
+}
+
+std::span<const uint8_t> byte_view(const py::buffer_info& info) {
+  return {static_cast<const uint8_t*>(info.ptr), size_t(info.size * info.itemsize)};
+}
+
+py::dict decode_py(const py::buffer& data) {
+  const py::buffer_info info = data.request();
+  std::optional<Result<Mesh>> r;
+  {
+    py::gil_scoped_release unlocked;
+    r.emplace(decode(byte_view(info)));
+  }
+  if (!r->ok()) fail(r->status());
+  return mesh_to_dict(std::move(*r).value());
+}
+
+// Every StreamInfo field by its C++ name (the package turns them into `quadzip info --json`'s keys).
+py::dict inspect_py(const py::buffer& data) {
+  const py::buffer_info info = data.request();
+  std::optional<Result<StreamInfo>> r;
+  {
+    py::gil_scoped_release unlocked;
+    r.emplace(inspect(byte_view(info)));
+  }
+  if (!r->ok()) fail(r->status());
+  const StreamInfo& s = r->value();
+  py::dict d;
+  d["format_major"] = s.format_major, d["format_minor"] = s.format_minor;
+  d["method"] = s.method == Method::kDelaunay2D ? "delaunay2d" : "polygon";
+  d["vertices"] = s.vertices, d["faces"] = s.faces, d["polygons"] = s.polygons, d["holes"] = s.holes;
+  d["components"] = s.components, d["opcodes"] = s.opcodes, d["handles"] = s.handles;
+  d["flips"] = s.flips, d["rounds"] = s.rounds;
+  d["geometry_mode"] = describe_geometry(s), d["quantization_bits"] = s.quantization_bits;
+  d["mirror_axis"] = s.mirror_axis ? std::string(1, "xyz"[(s.mirror_axis - 1) % 3]) : std::string("none");
+  d["residual_tables"] = s.residual_tables;
+  d["bytes_total"] = s.bytes_total, d["bytes_container"] = s.bytes_container;
+  d["bytes_connectivity"] = s.bytes_connectivity, d["bytes_geometry"] = s.bytes_geometry;
+  d["bytes_attributes"] = s.bytes_attributes, d["texcoords"] = s.texcoords, d["normals"] = s.normals;
+  d["bytes_metadata"] = s.bytes_metadata, d["face_tags"] = s.face_tags, d["material_libraries"] = s.material_libraries;
+  d["bytes_colors"] = s.bytes_colors, d["colors"] = s.colors, d["repaired"] = s.repaired;
+  d["bytes_opcodes"] = s.bytes_opcodes, d["bytes_holes"] = s.bytes_holes, d["bytes_aux"] = s.bytes_aux;
+  d["bytes_headers"] = s.bytes_headers;
+  return d;
+}
+
+// OBJ or PLY text (told apart by its first line) -> the same dict as decode(), in file order.
+py::dict parse_mesh_py(const py::buffer& data, const std::string& name) {
+  const py::buffer_info info = data.request();
+  const auto bytes = byte_view(info);
+  std::optional<Result<io::MeshFile>> r;
+  {
+    py::gil_scoped_release unlocked;
+    r.emplace(io::parse_mesh(std::string_view(reinterpret_cast<const char*>(bytes.data()), bytes.size()), name));
+  }
+  if (!r->ok()) fail(r->status());
+  io::MeshFile f = std::move(*r).value();
+  py::dict d = mesh_to_dict(std::move(f.mesh));
+  d["warnings"] = f.warnings;
+  return d;
+}
+
+// A decoded-mesh dict back into a Mesh, for writing OBJ or PLY.
+Mesh mesh_from(const py::handle& vertices, const py::object& faces, const py::object& uv, const py::object& normals) {
+  Mesh m;
+  m.positions = table(vertices, 3, "vertices");
+  set_faces(m, faces);
+  set_attribute(uv, 2, "uv", m.texcoords, m.texcoord_indices, m.face_indices.size());
+  set_attribute(normals, 3, "normals", m.normals, m.normal_indices, m.face_indices.size());
+  return m;
+}
+
+py::bytes write_text_py(const std::string& kind, const py::handle& vertices, const py::object& faces,
+                        const py::object& uv, const py::object& normals) {
+  const Mesh m = mesh_from(vertices, faces, uv, normals);
+  std::string text;
+  if (kind == "obj") {
+    text = io::write_obj(m);
+  } else if (kind == "ply") {
+    for (size_t f = 0; f < m.face_count(); ++f)
+      if (m.face_degree(f) > 255) fail("PLY: face " + std::to_string(f) + " has more than 255 corners; write OBJ");
+    text = io::write_ply(m);
+  } else {
+    fail("unknown text format " + kind);
+  }
+  return py::bytes(text);
+}
+
+void write_file_py(const std::string& path, const py::bytes& bytes) {
+  const std::string_view view(bytes);
+  if (auto s = io::write_file_atomic(path, view, /*force=*/true)) fail(*s);
+}
+
+}  // namespace
+
+PYBIND11_MODULE(_quadzip, m) {
+  m.doc() = "quadzip's C++ extension; use the quadzip package.";
+  static py::exception<CodecError> error(m, "Error", PyExc_ValueError);
+  py::register_exception_translator([](std::exception_ptr p) {
+    try {
+      if (p) std::rethrow_exception(p);
+    } catch (const CodecError& e) {
+      error(e.message.c_str());
+    }
+  });
+  m.attr("__version__") = version();
+  m.attr("format_version") = std::to_string(kFormatMajor) + "." + std::to_string(kFormatMinor);
+  m.def("encode", &encode_py, py::arg("vertices"), py::arg("faces"), py::kw_only(), py::arg("uv") = py::none(),
+        py::arg("normals") = py::none(), py::arg("bits") = py::none(), py::arg("uv_bits") = py::none(),
+        py::arg("normal_bits") = py::none(), py::arg("residuals") = "auto", py::arg("strict") = false);
+  m.def("decode", &decode_py, py::arg("data"));
+  m.def("inspect", &inspect_py, py::arg("data"));
+  m.def("parse_mesh", &parse_mesh_py, py::arg("data"), py::arg("name"));
+  m.def("write_text", &write_text_py, py::arg("kind"), py::arg("vertices"), py::arg("faces"), py::arg("uv"),
+        py::arg("normals"));
+  m.def("write_file", &write_file_py, py::arg("path"), py::arg("data"));
+}

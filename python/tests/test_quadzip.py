@@ -1,0 +1,248 @@
+"""The Python module: exact round trips on the corpus, attributes, errors, file I/O, the
+GIL, and installing it with pip into a venv. Run by scripts/test.sh with Debian's pytest:
+    PYTHONPATH=OUT /usr/bin/python3 -m pytest python/tests   (OUT from scripts/build_python.sh)
+"""
+
+import os
+import subprocess
+import sys
+import threading
+import time
+from collections import Counter
+
+import numpy as np
+import pytest
+
+import quadzip
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+ROOT = os.path.dirname(os.path.dirname(HERE))
+CORPUS = os.environ.get("QZ_CORPUS_DIR", os.path.join(ROOT, "..", "shared", "corpus"))
+
+
+def corpus(name):
+    path = os.path.join(CORPUS, name)
+    if not os.path.exists(path):
+        pytest.fail(f"corpus not found at {CORPUS}")
+    return path
+
+
+def face_cycles(mesh):
+    """Faces as oriented cycles of exact positions, each rotated to its smallest position: a
+    multiset that ignores the codec's renumbering of vertices and faces and its choice of first
+    corner, and nothing else."""
+    pos = [tuple(p) for p in mesh.vertices.view(np.uint32).tolist()]  # bits, so -0.0 != 0.0
+    out = Counter()
+    start = 0
+    for k in mesh.face_sizes.tolist():
+        cyc = [pos[v] for v in mesh.corners[start:start + k].tolist()]
+        start += k
+        i = min(range(k), key=lambda j: cyc[j:] + cyc[:j])
+        out[tuple(cyc[i:] + cyc[:i])] += 1
+    return out
+
+
+def same_mesh(a, b):
+    assert len(a.vertices) == len(b.vertices)
+    assert Counter(map(tuple, a.vertices.view(np.uint32).tolist())) == \
+        Counter(map(tuple, b.vertices.view(np.uint32).tolist()))
+    assert face_cycles(a) == face_cycles(b)
+
+
+@pytest.mark.parametrize("name", ["pmp_fandisk_quads.obj", "osd_catmark_bishop.obj", "cino_lion_vase_poly.obj",
+                                  "igl_3holes.obj", "osd_catmark_nonquads.obj", "draco_bun_zipper.obj"])
+def test_corpus_round_trip_is_exact(name):
+    m = quadzip.read(corpus(name))
+    data = quadzip.encode(m.vertices, (m.face_sizes, m.corners))
+    d = quadzip.decode(data)
+    assert d.vertices.dtype == np.float32 and d.vertices.shape == m.vertices.shape
+    assert d.corners.dtype == np.uint32 and d.face_sizes.sum() == len(d.corners)
+    same_mesh(m, d)
+    info = d.info
+    assert info["format_version"].startswith(quadzip.format_version.split(".")[0] + ".")
+    assert info["vertices"] == len(m.vertices) and info["faces"] == len(m.face_sizes)
+    assert info["bytes_total"] == len(data)
+
+
+def test_quantized_positions_stay_within_half_a_step():
+    m = quadzip.read(corpus("pmp_fandisk_quads.obj"))
+    d = quadzip.decode(quadzip.encode(m.vertices, m.faces, bits=11))
+    assert d.info["quantization_bits"] == 11
+    extent = float((m.vertices.max(0) - m.vertices.min(0)).max())
+    step = extent / (2 ** 11 - 1)
+    # decoded vertex i has the input's position to within half a step: compare sorted per axis
+    for a in range(3):
+        assert np.max(np.abs(np.sort(d.vertices[:, a]) - np.sort(m.vertices[:, a]))) <= step / 2 * 1.001
+
+
+def test_faces_of_one_degree_or_a_clear_error():
+    quads = quadzip.decode(quadzip.encode(*cube()))
+    assert quads.faces.shape == (6, 4)
+    mixed = quadzip.read(corpus("osd_catmark_bishop.obj"))
+    with pytest.raises(ValueError, match="face_sizes"):
+        mixed.faces
+
+
+def cube():
+    v = np.array([[(i >> a) & 1 for a in range(3)] for i in range(8)], dtype=np.float32)
+    f = np.array([[0, 2, 3, 1], [4, 5, 7, 6], [0, 1, 5, 4], [2, 6, 7, 3], [0, 4, 6, 2], [1, 3, 7, 5]])
+    return v, f
+
+
+def test_uv_and_normals_come_back_exactly_per_corner():
+    v, f = cube()
+    rng = np.random.default_rng(1)
+    uv = rng.random((30, 2), dtype=np.float32)
+    uv_idx = rng.integers(0, 30, size=24)
+    uv_idx[5] = -1  # a corner without a texture coordinate
+    nrm = rng.standard_normal((8, 3)).astype(np.float32)
+    nrm_idx = f.reshape(-1)  # one normal per vertex
+    d = quadzip.decode(quadzip.encode(v, f, uv=(uv, uv_idx), normals=(nrm, nrm_idx)))
+    assert d.info["texcoords"] > 0 and d.info["normals"] == 8
+    # per decoded corner, the value it had: match corners through their exact positions
+    orig = {}
+    for c, vert in enumerate(f.reshape(-1)):
+        orig[(tuple(v[vert]), c % 4 == 0 and tuple(v[f.reshape(-1)[c + 1]]) or None)] = None
+    want = Counter()
+    for c, vert in enumerate(f.reshape(-1)):
+        u = tuple(uv[uv_idx[c]]) if uv_idx[c] >= 0 else None
+        want[(tuple(v[vert]), u, tuple(nrm[nrm_idx[c]]))] += 1
+    got = Counter()
+    duv, duv_idx = d.uv
+    dn, dn_idx = d.normals
+    for c, vert in enumerate(d.corners.tolist()):
+        u = tuple(duv[duv_idx[c]]) if duv_idx[c] != 0xFFFFFFFF else None
+        got[(tuple(d.vertices[vert]), u, tuple(dn[dn_idx[c]]))] += 1
+    assert got == want
+
+
+@pytest.mark.parametrize("data", [b"", b"QZIP", b"not a mesh at all", b"\x7fELF" + bytes(100)])
+def test_hostile_bytes_raise_the_library_error(data):
+    with pytest.raises(quadzip.Error):
+        quadzip.decode(data)
+
+
+def test_every_truncation_and_bit_flip_is_an_error_or_a_valid_mesh():
+    data = quadzip.encode(*cube())
+    for n in range(len(data)):
+        with pytest.raises(quadzip.Error):
+            quadzip.decode(data[:n])
+    original = quadzip.decode(data)
+    rejected = 0
+    for i in range(len(data)):
+        forged = bytearray(data)
+        forged[i] ^= 0x20
+        try:
+            d = quadzip.decode(bytes(forged))
+        except quadzip.Error:
+            rejected += 1
+            continue
+        same_mesh(original, d)  # e.g. a later minor version: the same mesh
+    assert rejected >= len(data) - 2
+
+
+def test_bad_meshes_are_named():
+    v, f = cube()
+    with pytest.raises(quadzip.Error, match="face 2 references vertex 9 but the mesh has 8"):
+        quadzip.encode(v, np.vstack([f[:1], f[1:2] + 4, f[2:]]))
+    with pytest.raises(quadzip.Error, match=r"shape \(N, 3\)"):
+        quadzip.encode(v[:, :2], f)
+    with pytest.raises(quadzip.Error, match="integers"):
+        quadzip.encode(v, f.astype(np.float64))
+    with pytest.raises(quadzip.Error, match="add up to"):
+        quadzip.encode(v, (np.array([4, 4]), np.arange(7)))
+    with pytest.raises(quadzip.Error, match="inconsistent orientation"):
+        flipped = f.copy()
+        flipped[0] = flipped[0][::-1]
+        quadzip.encode(v, flipped, strict=True)
+    assert isinstance(quadzip.Error("x"), ValueError)
+
+
+def test_read_write_files(tmp_path):
+    m = quadzip.read(corpus("pmp_hole_capsule.obj"))
+    for ext in ("qz", "obj", "ply"):
+        path = tmp_path / f"m.{ext}"
+        quadzip.write(path, m)
+        same_mesh(m, quadzip.read(path))
+    quadzip.write(tmp_path / "q.qz", m, bits=12)
+    assert quadzip.read(tmp_path / "q.qz").info["quantization_bits"] == 12
+    (tmp_path / "bad.qz").write_bytes(b"QZIP" + bytes(30))
+    with pytest.raises(quadzip.Error, match="bad.qz"):
+        quadzip.read(tmp_path / "bad.qz")
+    with pytest.raises(ValueError, match="write .qz, .obj or .ply"):
+        quadzip.write(tmp_path / "m.stl", m)
+
+
+def big_mesh():
+    # a torus of 400 x 400 quads, jittered
+    n = 400
+    i, j = np.meshgrid(np.arange(n), np.arange(n), indexing="ij")
+    u, w = 2 * np.pi * i / n, 2 * np.pi * j / n
+    ring = 3 + np.cos(w)
+    v = np.stack([ring * np.cos(u), ring * np.sin(u), np.sin(w)], -1).reshape(-1, 3).astype(np.float32)
+    v += np.random.default_rng(0).normal(0, 1e-3, v.shape).astype(np.float32)
+    a = (i * n + j).reshape(-1)
+    b = (((i + 1) % n) * n + j).reshape(-1)
+    c = (((i + 1) % n) * n + (j + 1) % n).reshape(-1)
+    d = (i * n + (j + 1) % n).reshape(-1)
+    return v, np.stack([a, b, c, d], -1)
+
+
+def test_the_gil_is_released_while_decoding():
+    """While one thread decodes a large mesh, another Python thread keeps running."""
+    data = quadzip.encode(*big_mesh(), bits=14)
+    ticks = 0
+    done = threading.Event()
+
+    def count():
+        nonlocal ticks
+        while not done.is_set():
+            ticks += 1
+            time.sleep(0)
+
+    t = threading.Thread(target=count)
+    t.start()
+    try:
+        before = ticks
+        for _ in range(3):
+            quadzip.decode(data)
+        during = ticks - before
+    finally:
+        done.set()
+        t.join()
+    assert during > 100, f"the other thread ran {during} times during three decodes"
+
+
+def test_threads_decode_in_parallel_and_agree():
+    data = quadzip.encode(*big_mesh())
+    results = [None] * 4
+
+    def work(k):
+        results[k] = quadzip.decode(data)
+
+    threads = [threading.Thread(target=work, args=(k,)) for k in range(4)]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
+    for r in results[1:]:
+        assert np.array_equal(r.vertices.view(np.uint32), results[0].vertices.view(np.uint32))
+        assert np.array_equal(r.corners, results[0].corners)
+
+
+def test_pip_installs_it_into_a_venv(tmp_path):
+    """The Python way: a venv over Debian's packages, pip with Debian's setuptools and pybind11."""
+    venv = tmp_path / "v"
+    subprocess.run(["/usr/bin/python3", "-m", "venv", "--system-site-packages", str(venv)], check=True)
+    pip = subprocess.run([str(venv / "bin" / "pip"), "install", "--no-build-isolation", "--no-index", "-q",
+                          os.path.join(ROOT, "python")], capture_output=True, text=True)
+    assert pip.returncode == 0, pip.stdout + pip.stderr
+    env = {k: v for k, v in os.environ.items() if k != "PYTHONPATH"}
+    run = subprocess.run([str(venv / "bin" / "python"), "-c",
+                          "import quadzip, numpy as np; "
+                          "v = np.zeros((4, 3), np.float32); v[1, 0] = v[2, 0] = v[2, 1] = v[3, 1] = 1; "
+                          "m = quadzip.decode(quadzip.encode(v, np.array([[0, 1, 2, 3]]))); "
+                          "print(quadzip.__file__, m.faces.shape)"],
+                         capture_output=True, text=True, cwd=str(tmp_path), env=env)
+    assert run.returncode == 0, run.stderr
+    assert str(venv) in run.stdout and "(1, 4)" in run.stdout
