@@ -246,3 +246,62 @@ def test_pip_installs_it_into_a_venv(tmp_path):
                          capture_output=True, text=True, cwd=str(tmp_path), env=env)
     assert run.returncode == 0, run.stderr
     assert str(venv) in run.stdout and "(1, 4)" in run.stdout
+
+
+def test_meshio_reads_and_writes_qz(tmp_path):
+    import meshio  # Debian's python3-meshio (scripts/install_deps.sh)
+    import quadzip.meshio  # noqa: F401  registers .qz
+
+    m = quadzip.read(corpus("osd_catmark_nonquads.obj"))  # triangles, quads and n-gons
+    assert set(m.face_sizes.tolist()) - {3, 4}, "the mesh should have n-gons"
+    starts = np.concatenate([[0], np.cumsum(m.face_sizes, dtype=np.int64)[:-1]])
+    cells = []
+    for k in sorted(set(m.face_sizes.tolist())):
+        rows = starts[m.face_sizes == k]
+        cells.append(("triangle" if k == 3 else "quad" if k == 4 else "polygon",
+                      m.corners[rows[:, None] + np.arange(k)[None, :]]))
+    meshio.write(tmp_path / "m.qz", meshio.Mesh(m.vertices, cells))
+    back = meshio.read(tmp_path / "m.qz")
+    assert {c.type for c in back.cells} == {c[0] for c in cells}
+    sizes = np.concatenate([np.full(len(c.data), c.data.shape[1]) for c in back.cells])
+    corners = np.concatenate([c.data.reshape(-1) for c in back.cells])
+    same_mesh(m, quadzip.Mesh(np.asarray(back.points, dtype=np.float32), sizes, corners))
+    meshio.write(tmp_path / "q.qz", meshio.Mesh(m.vertices, cells), bits=12)
+    assert quadzip.read(tmp_path / "q.qz").info["quantization_bits"] == 12
+    with pytest.raises(quadzip.Error, match="tetra"):
+        meshio.write(tmp_path / "t.qz", meshio.Mesh(m.vertices[:4], [("tetra", np.array([[0, 1, 2, 3]]))]))
+    assert not (tmp_path / "t.qz").exists()
+
+
+def test_dask_compresses_a_tree_on_a_local_cluster(tmp_path):
+    """Two worker processes on 127.0.0.1, started and stopped inside the test."""
+    from distributed import Client, LocalCluster
+
+    from quadzip.dask import compress_tree, decompress_tree, format_table
+
+    src = tmp_path / "in"
+    (src / "a" / "b").mkdir(parents=True)
+    names = ["pmp_fandisk_quads.obj", "osd_catmark_bishop.obj", "igl_3holes.obj"]
+    for i, name in enumerate(names):
+        folder = src / ("a" if i == 1 else "a/b" if i == 2 else "")
+        (folder / name).write_bytes(open(corpus(name), "rb").read())
+    (src / "a" / "broken.obj").write_text("v 0 0 0\nf 1 2 3\n")
+    (src / "notes.txt").write_text("not a mesh")
+    with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, host="127.0.0.1",
+                      dashboard_address=None) as cluster, Client(cluster) as client:
+        rows = compress_tree(src, tmp_path / "out", client=client, bits=14)
+        back = decompress_tree(tmp_path / "out", tmp_path / "back", client=client)
+    by_path = {r["path"]: r for r in rows}
+    assert sorted(by_path) == ["a/b/igl_3holes.obj", "a/broken.obj", "a/osd_catmark_bishop.obj", "pmp_fandisk_quads.obj"]
+    assert "references vertex 2" in by_path["a/broken.obj"]["error"]
+    assert not (tmp_path / "out" / "a" / "broken.qz").exists()
+    for rel in ("pmp_fandisk_quads", "a/osd_catmark_bishop", "a/b/igl_3holes"):
+        row = by_path[rel + ".obj"]
+        assert row["error"] == "" and row["bytes_out"] == os.path.getsize(tmp_path / "out" / (rel + ".qz"))
+        assert row["ratio"] > 3
+        original = quadzip.read(src / (rel + ".obj"))
+        decoded = quadzip.read(tmp_path / "back" / (rel + ".obj"))
+        assert len(decoded.vertices) == len(original.vertices)
+        assert sorted(decoded.face_sizes.tolist()) == sorted(original.face_sizes.tolist())
+    assert [r["error"] for r in back] == ["", "", ""]
+    assert "3 of 4 files" in format_table(rows)

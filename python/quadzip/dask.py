@@ -1,0 +1,109 @@
+"""A tree of meshes on a Dask ``distributed`` cluster, one task per file.
+
+    from quadzip.dask import compress_tree, decompress_tree, format_table
+    rows = compress_tree("scans/", "packed/", bits=14)              # a LocalCluster on this machine
+    rows = compress_tree("scans/", "packed/", client=Client("tcp://scheduler:8786"))
+    print(format_table(rows))
+
+The output tree mirrors the input (``a/b.obj`` -> ``a/b.qz``); each worker writes its file
+atomically (a temporary file renamed into place), so a failure never leaves half a file. A file
+that fails is reported in its row (``error``) and never stops the others."""
+
+from __future__ import annotations
+
+import os
+from typing import Iterable, List, Optional
+
+import quadzip
+
+_MESH_EXTENSIONS = (".obj", ".ply")
+
+
+def _jobs(src: str, dst: str, extensions: Iterable[str], new_ext: str):
+    jobs = []
+    for folder, dirs, files in os.walk(src):
+        dirs.sort()
+        for name in sorted(files):
+            if os.path.splitext(name)[1].lower() in extensions:
+                path = os.path.join(folder, name)
+                rel = os.path.relpath(path, src)
+                jobs.append((path, os.path.join(dst, os.path.splitext(rel)[0] + new_ext), rel))
+    return jobs
+
+
+def _compress_one(job, options):
+    path, out, rel = job
+    row = {"path": rel, "bytes_in": 0, "bytes_out": 0, "ratio": 0.0, "error": ""}
+    try:
+        row["bytes_in"] = os.path.getsize(path)
+        mesh = quadzip.read(path)
+        os.makedirs(os.path.dirname(out) or ".", exist_ok=True)
+        quadzip.write(out, mesh, **options)
+        row["bytes_out"] = os.path.getsize(out)
+        row["ratio"] = row["bytes_in"] / row["bytes_out"] if row["bytes_out"] else 0.0
+    except Exception as e:  # reported in the row: one bad file never stops the others
+        row["error"] = f"{type(e).__name__}: {e}" if not isinstance(e, quadzip.Error) else str(e)
+    return row
+
+
+def _decompress_one(job, options):
+    path, out, rel = job
+    row = {"path": rel, "bytes_in": 0, "bytes_out": 0, "ratio": 0.0, "error": ""}
+    try:
+        row["bytes_in"] = os.path.getsize(path)
+        mesh = quadzip.read(path)
+        os.makedirs(os.path.dirname(out) or ".", exist_ok=True)
+        quadzip.write(out, mesh)
+        row["bytes_out"] = os.path.getsize(out)
+        row["ratio"] = row["bytes_out"] / row["bytes_in"] if row["bytes_in"] else 0.0
+    except Exception as e:
+        row["error"] = f"{type(e).__name__}: {e}" if not isinstance(e, quadzip.Error) else str(e)
+    return row
+
+
+def _run(jobs, task, options, client, workers: Optional[int]):
+    from distributed import Client, LocalCluster
+
+    if not jobs:
+        return []
+    own = client is None
+    if own:
+        cluster = LocalCluster(n_workers=workers or os.cpu_count() or 1, threads_per_worker=1, processes=True,
+                               host="127.0.0.1", dashboard_address=None)
+        client = Client(cluster)
+    try:
+        futures = client.map(task, jobs, options=options, pure=False)
+        return client.gather(futures)
+    finally:
+        if own:
+            client.close()
+            cluster.close()
+
+
+def compress_tree(src, dst, client=None, *, workers: Optional[int] = None, **options) -> List[dict]:
+    """Compresses every .obj and .ply below ``src`` into the same tree below ``dst`` (as .qz).
+
+    client: a ``distributed.Client``; None starts a LocalCluster of ``workers`` processes
+    (default: all cores) on 127.0.0.1 and stops it afterwards. options: as quadzip.encode's.
+    Returns one row per file, in path order: path, bytes_in, bytes_out, ratio, error ("" if none)."""
+    jobs = _jobs(os.fspath(src), os.fspath(dst), _MESH_EXTENSIONS, ".qz")
+    return _run(jobs, _compress_one, options, client, workers)
+
+
+def decompress_tree(src, dst, client=None, *, workers: Optional[int] = None, ext: str = ".obj") -> List[dict]:
+    """Decompresses every .qz below ``src`` into ``dst`` as ``ext`` (.obj or .ply); rows as compress_tree's."""
+    if ext not in _MESH_EXTENSIONS:
+        raise ValueError(f"ext: .obj or .ply, not {ext!r}")
+    jobs = _jobs(os.fspath(src), os.fspath(dst), (".qz",), ext)
+    return _run(jobs, _decompress_one, {}, client, workers)
+
+
+def format_table(rows: List[dict]) -> str:
+    """The rows as a text table, with a total line."""
+    lines = [f"{'path':40} {'bytes in':>12} {'bytes out':>12} {'ratio':>7}  error"]
+    for r in rows:
+        lines.append(f"{r['path'][:40]:40} {r['bytes_in']:>12} {r['bytes_out']:>12} {r['ratio']:>7.2f}  {r['error']}")
+    ok = [r for r in rows if not r["error"]]
+    tin, tout = sum(r["bytes_in"] for r in ok), sum(r["bytes_out"] for r in ok)
+    lines.append(f"{len(ok)} of {len(rows)} files, {tin} -> {tout} bytes" + (f" ({tin / tout:.2f}x)" if tout else ""))
+    return "\n".join(lines)
