@@ -31,6 +31,13 @@ def _jobs(src: str, dst: str, extensions: Iterable[str], new_ext: str):
     return jobs
 
 
+def _size(path):
+    try:
+        return os.path.getsize(path)
+    except OSError:
+        return 0
+
+
 def _compress_one(job, options):
     path, out, rel = job
     row = {"path": rel, "bytes_in": 0, "bytes_out": 0, "ratio": 0.0, "error": ""}
@@ -72,8 +79,14 @@ def _run(jobs, task, options, client, workers: Optional[int]):
                                host="127.0.0.1", dashboard_address=None)
         client = Client(cluster)
     try:
-        futures = client.map(task, jobs, options=options, pure=False)
-        return client.gather(futures)
+        # Largest files first, so that no big file starts last on a worker while the others idle;
+        # the rows come back in path order.
+        order = sorted(range(len(jobs)), key=lambda i: -_size(jobs[i][0]))
+        futures = client.map(task, [jobs[i] for i in order], options=options, pure=False)
+        rows = [None] * len(jobs)
+        for i, row in zip(order, client.gather(futures)):
+            rows[i] = row
+        return rows
     finally:
         if own:
             client.close()
