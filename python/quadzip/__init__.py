@@ -18,6 +18,7 @@ message, never a crash. The GIL is released while a mesh is coded, so threads ru
 from __future__ import annotations
 
 import os
+import warnings
 from typing import Optional, Sequence, Tuple, Union
 
 import numpy as np
@@ -152,7 +153,8 @@ def inspect(data: Union[bytes, bytearray, memoryview]) -> dict:
 def read(path: Union[str, os.PathLike]) -> Mesh:
     """Reads an OBJ, PLY or .qz file (told apart by its first bytes) into a Mesh.
 
-    OBJ and PLY come back in the file's own order; .qz in the decoder's."""
+    OBJ and PLY come back in the file's own order; .qz in the decoder's. What the file holds
+    that a Mesh does not keep is named in a warning (as `quadzip compress` does)."""
     path = os.fspath(path)
     with open(path, "rb") as f:
         data = f.read()
@@ -162,6 +164,8 @@ def read(path: Union[str, os.PathLike]) -> Mesh:
         except Error as e:
             raise Error(f"{path}: {e}") from None
     d = _quadzip.parse_mesh(data, path)
+    for w in d.pop("warnings", []):  # what the file had that a Mesh does not keep, once per kind
+        warnings.warn(f"{path}: {w}", stacklevel=2)
     return _mesh(d)
 
 
@@ -176,7 +180,10 @@ def write(path: Union[str, os.PathLike], mesh: Mesh, **options) -> None:
     elif ext in (".obj", ".ply"):
         if options:
             raise TypeError(f"write(): options {sorted(options)} apply to .qz only")
-        data = _quadzip.write_text(ext[1:], mesh.vertices, _face_arrays(mesh), mesh.uv, mesh.normals)
+        data, dropped = _quadzip.write_text(ext[1:], mesh.vertices, _face_arrays(mesh), mesh.uv, mesh.normals)
+        if dropped:
+            warnings.warn(f"{path}: PLY cannot hold these {dropped}; they are left out (write .obj to keep them)",
+                          stacklevel=2)
     else:
         raise ValueError(f"{path}: write .qz, .obj or .ply")
     _quadzip.write_file(path, data)

@@ -53,7 +53,8 @@ py::array_t<T, py::array::c_style | py::array::forcecast> as_array(const py::han
   }
 }
 
-// Indices: integers, non-negative unless `none_allowed` (then negative means "no value").
+// Indices: integers, non-negative unless `none_allowed` (then a negative index, or 0xFFFFFFFF as
+// decoded meshes carry it, means "no value").
 std::vector<uint32_t> indices(const py::handle& h, const char* what, bool none_allowed = false) {
   auto a = py::array::ensure(h);
   if (!a || (a.dtype().kind() != 'i' && a.dtype().kind() != 'u'))
@@ -62,7 +63,7 @@ std::vector<uint32_t> indices(const py::handle& h, const char* what, bool none_a
   std::vector<uint32_t> out(size_t(v.size()));
   const int64_t* p = v.data();
   for (size_t i = 0; i < out.size(); ++i) {
-    if (p[i] < 0 && none_allowed) {
+    if (none_allowed && (p[i] < 0 || p[i] == int64_t(kNoAttribute))) {  // as decode() gives them back
       out[i] = kNoAttribute;
     } else if (p[i] < 0 || p[i] >= int64_t(kNoAttribute)) {
       fail(std::string(what) + "[" + std::to_string(i) + "] = " + std::to_string(p[i]) + " is out of range");
@@ -240,20 +241,21 @@ Mesh mesh_from(const py::handle& vertices, const py::object& faces, const py::ob
   return m;
 }
 
-py::bytes write_text_py(const std::string& kind, const py::handle& vertices, const py::object& faces,
+// (text, what PLY could not hold: "" if nothing).
+py::tuple write_text_py(const std::string& kind, const py::handle& vertices, const py::object& faces,
                         const py::object& uv, const py::object& normals) {
   const Mesh m = mesh_from(vertices, faces, uv, normals);
-  std::string text;
+  std::string text, dropped;
   if (kind == "obj") {
     text = io::write_obj(m);
   } else if (kind == "ply") {
     for (size_t f = 0; f < m.face_count(); ++f)
       if (m.face_degree(f) > 255) fail("PLY: face " + std::to_string(f) + " has more than 255 corners; write OBJ");
-    text = io::write_ply(m);
+    text = io::write_ply(m, &dropped);
   } else {
     fail("unknown text format " + kind);
   }
-  return py::bytes(text);
+  return py::make_tuple(py::bytes(text), dropped);
 }
 
 void write_file_py(const std::string& path, const py::bytes& bytes) {

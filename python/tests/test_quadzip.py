@@ -99,21 +99,26 @@ def test_uv_and_normals_come_back_exactly_per_corner():
     nrm_idx = f.reshape(-1)  # one normal per vertex
     d = quadzip.decode(quadzip.encode(v, f, uv=(uv, uv_idx), normals=(nrm, nrm_idx)))
     assert d.info["texcoords"] > 0 and d.info["normals"] == 8
-    # per decoded corner, the value it had: match corners through their exact positions
-    orig = {}
-    for c, vert in enumerate(f.reshape(-1)):
-        orig[(tuple(v[vert]), c % 4 == 0 and tuple(v[f.reshape(-1)[c + 1]]) or None)] = None
+    # per decoded corner, the value it had: corners matched through their vertices' exact positions
     want = Counter()
     for c, vert in enumerate(f.reshape(-1)):
         u = tuple(uv[uv_idx[c]]) if uv_idx[c] >= 0 else None
         want[(tuple(v[vert]), u, tuple(nrm[nrm_idx[c]]))] += 1
+    assert corner_values(d) == want
+    # a decoded mesh, corners without a value included, goes back out as it came
+    again = quadzip.decode(quadzip.encode(d.vertices, (d.face_sizes, d.corners), uv=d.uv, normals=d.normals))
+    assert corner_values(again) == want
+
+
+def corner_values(d):
+    """Per decoded corner: its vertex's position, its texture coordinate (None if none), its normal."""
     got = Counter()
     duv, duv_idx = d.uv
     dn, dn_idx = d.normals
     for c, vert in enumerate(d.corners.tolist()):
         u = tuple(duv[duv_idx[c]]) if duv_idx[c] != 0xFFFFFFFF else None
         got[(tuple(d.vertices[vert]), u, tuple(dn[dn_idx[c]]))] += 1
-    assert got == want
+    return got
 
 
 @pytest.mark.parametrize("data", [b"", b"QZIP", b"not a mesh at all", b"\x7fELF" + bytes(100)])
@@ -171,6 +176,9 @@ def test_read_write_files(tmp_path):
         quadzip.read(tmp_path / "bad.qz")
     with pytest.raises(ValueError, match="write .qz, .obj or .ply"):
         quadzip.write(tmp_path / "m.stl", m)
+    (tmp_path / "lines.obj").write_text("v 0 0 0\nv 1 0 0\nv 0 1 0\nl 1 2\nf 1 2 3\n")
+    with pytest.warns(UserWarning, match="`l` line ignored"):
+        assert len(quadzip.read(tmp_path / "lines.obj").face_sizes) == 1
 
 
 def big_mesh():
