@@ -25,8 +25,8 @@ count
 QZ_CMAKE_FLAGS=-DQZ_WERROR=ON bash scripts/build_python.sh build-python
 if PYTHONPATH="$PWD/build-python" /usr/bin/python3 -m pytest -q -p no:cacheprovider python/tests 2>&1 | tee "$log"; then :; fi
 summary=$(tail -1 "$log")  # pytest's closing line, e.g. "1 failed, 18 passed in 3.4s"
-py_passed=$(grep -oE "[0-9]+ passed" <<<"$summary" | grep -oE "[0-9]+" || echo 0)
-py_failed=$(grep -oE "[0-9]+ (failed|errors?)" <<<"$summary" | awk '{n += $1} END {print n + 0}')
+py_passed=$({ grep -oE "[0-9]+ passed" <<<"$summary" || echo 0; } | grep -oE "[0-9]+")
+py_failed=$({ grep -oE "[0-9]+ (failed|errors?)" <<<"$summary" || true; } | awk '{n += $1} END {print n + 0}')
 [ "$py_passed" -gt 0 ] || py_failed=$((py_failed + 1))  # a stage that ran no test fails
 passed_all=$((passed_all + py_passed)); failed_all=$((failed_all + py_failed))
 
