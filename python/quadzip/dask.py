@@ -38,7 +38,8 @@ def _size(path):
         return 0
 
 
-def _compress_one(job, options):
+def _convert(job, options, compressing):
+    """One file: read it, write it in the other form (atomically), and say how it went."""
     path, out, rel = job
     row = {"path": rel, "bytes_in": 0, "bytes_out": 0, "ratio": 0.0, "error": ""}
     try:
@@ -47,25 +48,19 @@ def _compress_one(job, options):
         os.makedirs(os.path.dirname(out) or ".", exist_ok=True)
         quadzip.write(out, mesh, **options)
         row["bytes_out"] = os.path.getsize(out)
-        row["ratio"] = row["bytes_in"] / row["bytes_out"] if row["bytes_out"] else 0.0
+        small, large = (row["bytes_out"], row["bytes_in"]) if compressing else (row["bytes_in"], row["bytes_out"])
+        row["ratio"] = large / small if small else 0.0
     except Exception as e:  # reported in the row: one bad file never stops the others
-        row["error"] = f"{type(e).__name__}: {e}" if not isinstance(e, quadzip.Error) else str(e)
+        row["error"] = str(e) if isinstance(e, quadzip.Error) else f"{type(e).__name__}: {e}"
     return row
+
+
+def _compress_one(job, options):
+    return _convert(job, options, True)
 
 
 def _decompress_one(job, options):
-    path, out, rel = job
-    row = {"path": rel, "bytes_in": 0, "bytes_out": 0, "ratio": 0.0, "error": ""}
-    try:
-        row["bytes_in"] = os.path.getsize(path)
-        mesh = quadzip.read(path)
-        os.makedirs(os.path.dirname(out) or ".", exist_ok=True)
-        quadzip.write(out, mesh)
-        row["bytes_out"] = os.path.getsize(out)
-        row["ratio"] = row["bytes_out"] / row["bytes_in"] if row["bytes_in"] else 0.0
-    except Exception as e:
-        row["error"] = f"{type(e).__name__}: {e}" if not isinstance(e, quadzip.Error) else str(e)
-    return row
+    return _convert(job, options, False)
 
 
 def _run(jobs, task, options, client, workers: Optional[int]):

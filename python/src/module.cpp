@@ -35,6 +35,19 @@ struct CodecError {
 }
 [[noreturn]] void fail(const std::string& m) { throw CodecError{m}; }
 
+// Runs a library call with the GIL released (other Python threads go on meanwhile) and returns
+// its value, or raises its error.
+template <class Call>
+auto unlocked(Call call) {
+  std::optional<decltype(call())> r;
+  {
+    py::gil_scoped_release released;
+    r.emplace(call());
+  }
+  if (!r->ok()) fail(r->status());
+  return std::move(*r).value();
+}
+
 // A std::vector handed to numpy without copying: the capsule owns it.
 template <class T>
 py::array_t<T> to_numpy(std::vector<T>&& v, std::vector<py::ssize_t> shape) {
@@ -125,14 +138,20 @@ void set_attribute(const py::object& pair, int dim, const char* what, std::vecto
          " corners");
 }
 
-py::bytes encode_py(const py::handle& vertices, const py::object& faces, const py::object& uv,
-                    const py::object& normals, std::optional<uint32_t> bits, std::optional<uint32_t> uv_bits,
-                    std::optional<uint32_t> normal_bits, const std::string& residuals, bool strict) {
+// The arrays of encode(), write() and a decoded mesh as a quadzip::Mesh.
+Mesh mesh_from(const py::handle& vertices, const py::object& faces, const py::object& uv, const py::object& normals) {
   Mesh m;
   m.positions = table(vertices, 3, "vertices");
   set_faces(m, faces);
   set_attribute(uv, 2, "uv", m.texcoords, m.texcoord_indices, m.face_indices.size());
   set_attribute(normals, 3, "normals", m.normals, m.normal_indices, m.face_indices.size());
+  return m;
+}
+
+py::bytes encode_py(const py::handle& vertices, const py::object& faces, const py::object& uv,
+                    const py::object& normals, std::optional<uint32_t> bits, std::optional<uint32_t> uv_bits,
+                    std::optional<uint32_t> normal_bits, const std::string& residuals, bool strict) {
+  const Mesh m = mesh_from(vertices, faces, uv, normals);
   EncodeOptions o;
   o.quantization_bits = bits.value_or(0);
   o.texcoord_bits = uv_bits.value_or(0), o.normal_bits = normal_bits.value_or(0);
@@ -141,13 +160,7 @@ py::bytes encode_py(const py::handle& vertices, const py::object& faces, const p
   else if (residuals == "tables") o.residual_coding = ResidualCoding::kTables;
   else fail("residuals: 'auto', 'adaptive' or 'tables'");
   o.repair = !strict;
-  std::optional<Result<std::vector<uint8_t>>> r;
-  {
-    py::gil_scoped_release unlocked;
-    r.emplace(encode(m, o));
-  }
-  if (!r->ok()) fail(r->status());
-  const std::vector<uint8_t>& b = r->value();
+  const std::vector<uint8_t> b = unlocked([&] { return encode(m, o); });
   return py::bytes(reinterpret_cast<const char*>(b.data()), b.size());
 }
 
@@ -177,25 +190,13 @@ std::span<const uint8_t> byte_view(const py::buffer_info& info) {
 
 py::dict decode_py(const py::buffer& data) {
   const py::buffer_info info = data.request();
-  std::optional<Result<Mesh>> r;
-  {
-    py::gil_scoped_release unlocked;
-    r.emplace(decode(byte_view(info)));
-  }
-  if (!r->ok()) fail(r->status());
-  return mesh_to_dict(std::move(*r).value());
+  return mesh_to_dict(unlocked([&] { return decode(byte_view(info)); }));
 }
 
 // Every StreamInfo field by its C++ name (the package turns them into `quadzip info --json`'s keys).
 py::dict inspect_py(const py::buffer& data) {
   const py::buffer_info info = data.request();
-  std::optional<Result<StreamInfo>> r;
-  {
-    py::gil_scoped_release unlocked;
-    r.emplace(inspect(byte_view(info)));
-  }
-  if (!r->ok()) fail(r->status());
-  const StreamInfo& s = r->value();
+  const StreamInfo s = unlocked([&] { return inspect(byte_view(info)); });
   py::dict d;
   d["format_major"] = s.format_major, d["format_minor"] = s.format_minor;
   d["method"] = s.method == Method::kDelaunay2D ? "delaunay2d" : "polygon";
@@ -219,26 +220,12 @@ py::dict inspect_py(const py::buffer& data) {
 py::dict parse_mesh_py(const py::buffer& data, const std::string& name) {
   const py::buffer_info info = data.request();
   const auto bytes = byte_view(info);
-  std::optional<Result<io::MeshFile>> r;
-  {
-    py::gil_scoped_release unlocked;
-    r.emplace(io::parse_mesh(std::string_view(reinterpret_cast<const char*>(bytes.data()), bytes.size()), name));
-  }
-  if (!r->ok()) fail(r->status());
-  io::MeshFile f = std::move(*r).value();
+  io::MeshFile f = unlocked([&] {
+    return io::parse_mesh(std::string_view(reinterpret_cast<const char*>(bytes.data()), bytes.size()), name);
+  });
   py::dict d = mesh_to_dict(std::move(f.mesh));
   d["warnings"] = f.warnings;
   return d;
-}
-
-// A decoded-mesh dict back into a Mesh, for writing OBJ or PLY.
-Mesh mesh_from(const py::handle& vertices, const py::object& faces, const py::object& uv, const py::object& normals) {
-  Mesh m;
-  m.positions = table(vertices, 3, "vertices");
-  set_faces(m, faces);
-  set_attribute(uv, 2, "uv", m.texcoords, m.texcoord_indices, m.face_indices.size());
-  set_attribute(normals, 3, "normals", m.normals, m.normal_indices, m.face_indices.size());
-  return m;
 }
 
 // (text, what PLY could not hold: "" if nothing).
