@@ -49,8 +49,8 @@ std::vector<uint8_t> write_stream(const Mesh& mesh, const EncodeOptions& options
                                   std::vector<Section> sections, std::vector<uint32_t> vertex_order,
                                   std::vector<std::pair<uint32_t, uint32_t>> face_order,
                                   std::span<const float> decoded_positions, EncodeReport* report) {
-  const stream::DecodedOrder order = stream::decoded_order(mesh, vertex_order, face_order, decoded_positions);
-  const stream::EncodedSections optional = stream::encode_optional_sections(mesh, order, options, report);
+  const stream::EncodedSections optional =
+      stream::encode_optional_sections(mesh, vertex_order, face_order, decoded_positions, options, report);
   optional.add_to(sections);
   std::vector<uint8_t> out = write_container(sections, major, optional.minor);
   if (report) {

@@ -85,13 +85,17 @@ void EncodedSections::add_to(std::vector<Section>& out) const {
   for (const auto& [id, b] : sections) out.push_back({uint8_t(id), b});
 }
 
-EncodedSections encode_optional_sections(const Mesh& mesh, const DecodedOrder& order, const EncodeOptions& options,
+EncodedSections encode_optional_sections(const Mesh& mesh, std::span<const uint32_t> vertex_order,
+                                         std::span<const std::pair<uint32_t, uint32_t>> face_order,
+                                         std::span<const float> decoded_positions, const EncodeOptions& options,
                                          EncodeReport* report) {
   EncodedSections out;
+  std::optional<DecodedOrder> order;  // a pass over every corner: only for a mesh with a section
   for (const SectionKind& k : kKinds) {
     if (!k.present(mesh)) continue;
+    if (!order) order = decoded_order(mesh, vertex_order, face_order, decoded_positions);
     uint32_t minor = 0;
-    std::vector<uint8_t> bytes = k.encode(mesh, order, options, report, &minor);
+    std::vector<uint8_t> bytes = k.encode(mesh, *order, options, report, &minor);
     if (bytes.empty()) continue;
     out.minor = std::max(out.minor, minor);
     out.sections.emplace_back(k.id, std::move(bytes));

@@ -40,9 +40,12 @@ struct EncodedSections {
   size_t bytes(SectionId id) const;
   void add_to(std::vector<Section>& out) const;
 };
-// Every optional section the mesh has; fills the report's attribute fields (orders of the
+// Every optional section the mesh has, for the mesh as decoded in this order (DecodedOrder is
+// built only if it has one); fills the report's attribute fields (orders of the
 // texture-coordinate and normal tables, bits, errors) and section sizes.
-EncodedSections encode_optional_sections(const Mesh& mesh, const DecodedOrder& order, const EncodeOptions& options,
+EncodedSections encode_optional_sections(const Mesh& mesh, std::span<const uint32_t> vertex_order,
+                                         std::span<const std::pair<uint32_t, uint32_t>> face_order,
+                                         std::span<const float> decoded_positions, const EncodeOptions& options,
                                          EncodeReport* report);
 
 // Applies each optional section the stream has, in stream order, to the decoded mesh.
