@@ -63,15 +63,33 @@ def _decompress_one(job, options):
     return _convert(job, options, False)
 
 
+def local_cluster(workers: Optional[int] = None):
+    """A ``distributed.LocalCluster`` on 127.0.0.1 for meshes: ``workers`` single-threaded processes
+    (default: all cores), no dashboard, and glibc's own malloc tuning in the workers.
+
+    Dask's nanny starts workers with ``MALLOC_TRIM_THRESHOLD_=65536``, which also turns off glibc's
+    adaptive mmap threshold: every buffer above 128 KiB is then mapped afresh and faulted in page
+    by page, and coding a mesh becomes about 2.4x slower (the corpus at 14 bits, one worker: 3.9 s
+    against 1.6 s). The workers here start without it. For a cluster of your own, set
+    ``distributed.nanny.pre-spawn-environ`` likewise in its Dask configuration."""
+    import dask
+    from distributed import LocalCluster
+
+    environ = dict(dask.config.get("distributed.nanny.pre-spawn-environ", {}))
+    environ.pop("MALLOC_TRIM_THRESHOLD_", None)
+    with dask.config.set({"distributed.nanny.pre-spawn-environ": environ}):
+        return LocalCluster(n_workers=workers or os.cpu_count() or 1, threads_per_worker=1, processes=True,
+                            host="127.0.0.1", dashboard_address=None)
+
+
 def _run(jobs, task, options, client, workers: Optional[int]):
-    from distributed import Client, LocalCluster
+    from distributed import Client
 
     if not jobs:
         return []
     own = client is None
     if own:
-        cluster = LocalCluster(n_workers=workers or os.cpu_count() or 1, threads_per_worker=1, processes=True,
-                               host="127.0.0.1", dashboard_address=None)
+        cluster = local_cluster(workers)
         client = Client(cluster)
     try:
         # Largest files first, so that no big file starts last on a worker while the others idle;
@@ -91,8 +109,8 @@ def _run(jobs, task, options, client, workers: Optional[int]):
 def compress_tree(src, dst, client=None, *, workers: Optional[int] = None, **options) -> List[dict]:
     """Compresses every .obj and .ply below ``src`` into the same tree below ``dst`` (as .qz).
 
-    client: a ``distributed.Client``; None starts a LocalCluster of ``workers`` processes
-    (default: all cores) on 127.0.0.1 and stops it afterwards. options: as quadzip.encode's.
+    client: a ``distributed.Client``; None starts ``local_cluster(workers)`` (default: all cores,
+    on 127.0.0.1) and stops it afterwards. options: as quadzip.encode's.
     Returns one row per file, in path order: path, bytes_in, bytes_out, ratio, error ("" if none)."""
     jobs = _jobs(os.fspath(src), os.fspath(dst), _MESH_EXTENSIONS, ".qz")
     return _run(jobs, _compress_one, options, client, workers)

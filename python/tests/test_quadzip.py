@@ -283,9 +283,9 @@ def test_meshio_reads_and_writes_qz(tmp_path):
 
 def test_dask_compresses_a_tree_on_a_local_cluster(tmp_path):
     """Two worker processes on 127.0.0.1, started and stopped inside the test."""
-    from distributed import Client, LocalCluster
+    from distributed import Client
 
-    from quadzip.dask import compress_tree, decompress_tree, format_table
+    from quadzip.dask import compress_tree, decompress_tree, format_table, local_cluster
 
     src = tmp_path / "in"
     (src / "a" / "b").mkdir(parents=True)
@@ -295,8 +295,11 @@ def test_dask_compresses_a_tree_on_a_local_cluster(tmp_path):
         (folder / name).write_bytes(open(corpus(name), "rb").read())
     (src / "a" / "broken.obj").write_text("v 0 0 0\nf 1 2 3\n")
     (src / "notes.txt").write_text("not a mesh")
-    with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, host="127.0.0.1",
-                      dashboard_address=None) as cluster, Client(cluster) as client:
+    with local_cluster(2) as cluster, Client(cluster) as client:
+        # Dask's default MALLOC_TRIM_THRESHOLD_ makes the codec 2.4x slower; our workers go without it
+        environ = client.run(lambda: os.environ.get("MALLOC_TRIM_THRESHOLD_"))
+        assert list(environ.values()) == [None, None]
+        assert all(address.startswith("tcp://127.0.0.1:") for address in environ)
         rows = compress_tree(src, tmp_path / "out", client=client, bits=14)
         back = decompress_tree(tmp_path / "out", tmp_path / "back", client=client)
     by_path = {r["path"]: r for r in rows}
