@@ -46,15 +46,23 @@ class Mesh:
             0xFFFFFFFF means the corner has none.
         normals: ``(values (N, 3) float32, corner_indices (C,) uint32)`` or None.
         colors: (V, 3) float32 vertex colours as the file had them, or None.
+        tags: ``(table, face_indices (F,) uint32)`` or None: OBJ's ``o``/``g``/``usemtl``/``s``
+            in effect at each face, the table a list of dicts with the keys "object", "group"
+            (all its names), "material" and "smoothing" ("" where the file says none; ``s 0``
+            reads as "off").
+        material_libraries: the file's ``mtllib`` lines (a list of str).
     """
 
-    def __init__(self, vertices, face_sizes, corners, uv=None, normals=None, colors=None, *, source=None):
+    def __init__(self, vertices, face_sizes, corners, uv=None, normals=None, colors=None, tags=None,
+                 material_libraries=(), *, source=None):
         self.vertices = vertices
         self.face_sizes = face_sizes
         self.corners = corners
         self.uv = uv
         self.normals = normals
         self.colors = colors
+        self.tags = tags
+        self.material_libraries = list(material_libraries)
         self._source = source  # the .qz bytes, for info
         self._info = None
 
@@ -84,15 +92,20 @@ class Mesh:
 
 def _mesh(d: dict, source=None) -> Mesh:
     return Mesh(d["vertices"], d["face_sizes"], d["corners"], d.get("uv"), d.get("normals"), d.get("colors"),
-                source=source)
+                d.get("tags"), d.get("material_libraries", ()), source=source)
 
 
 def _face_arrays(mesh: Mesh):
     return (mesh.face_sizes, mesh.corners)
 
 
+def _extras(mesh: Mesh) -> dict:
+    return dict(uv=mesh.uv, normals=mesh.normals, colors=mesh.colors, tags=mesh.tags,
+                material_libraries=mesh.material_libraries)
+
+
 def encode(vertices, faces, *, uv: Optional[ArrayPair] = None, normals: Optional[ArrayPair] = None,
-           bits: Optional[int] = None, uv_bits: Optional[int] = None, normal_bits: Optional[int] = None,
+           colors=None, tags=None, material_libraries: Sequence[str] = (), bits: Optional[int] = None, uv_bits: Optional[int] = None, normal_bits: Optional[int] = None,
            residuals: str = "auto", strict: bool = False) -> bytes:
     """Compresses a polygon mesh into .qz bytes.
 
@@ -103,6 +116,10 @@ def encode(vertices, faces, *, uv: Optional[ArrayPair] = None, normals: Optional
             ``(face_sizes, corners)`` of 1-D integer arrays for mixed degrees.
         uv, normals: ``(values, corner_indices)`` pairs: (T, 2) / (N, 3) floats and one index per
             corner (negative: the corner has none), like OBJ's ``vt`` / ``vn``.
+        colors: (V, 3) floats, one colour per vertex, kept exactly.
+        tags: ``(table, face_indices)`` as :attr:`Mesh.tags` (a list of dicts with the keys
+            object, group, material, smoothing, and one index into it per face).
+        material_libraries: ``mtllib`` names, written back into OBJ.
         bits: quantize positions to this many bits (1..30) on the bounding box; None: lossless.
         uv_bits, normal_bits: the same for texture coordinates and normals (octahedral).
         residuals: "auto" (default), "adaptive" or "tables" (see ``quadzip compress --help``).
@@ -111,7 +128,8 @@ def encode(vertices, faces, *, uv: Optional[ArrayPair] = None, normals: Optional
     Raises:
         quadzip.Error: the mesh or an option is invalid; the message names the element.
     """
-    return _quadzip.encode(vertices, faces, uv=uv, normals=normals, bits=bits, uv_bits=uv_bits,
+    return _quadzip.encode(vertices, faces, uv=uv, normals=normals, colors=colors, tags=tags,
+                           material_libraries=list(material_libraries), bits=bits, uv_bits=uv_bits,
                            normal_bits=normal_bits, residuals=residuals, strict=strict)
 
 
@@ -176,11 +194,13 @@ def write(path: Union[str, os.PathLike], mesh: Mesh, **options) -> None:
     path = os.fspath(path)
     ext = os.path.splitext(path)[1].lower()
     if ext == ".qz":
-        data = encode(mesh.vertices, _face_arrays(mesh), uv=mesh.uv, normals=mesh.normals, **options)
+        data = encode(mesh.vertices, _face_arrays(mesh), **_extras(mesh), **options)
     elif ext in (".obj", ".ply"):
         if options:
             raise TypeError(f"write(): options {sorted(options)} apply to .qz only")
-        data, dropped = _quadzip.write_text(ext[1:], mesh.vertices, _face_arrays(mesh), mesh.uv, mesh.normals)
+        x = _extras(mesh)
+        data, dropped = _quadzip.write_text(ext[1:], mesh.vertices, _face_arrays(mesh), x["uv"], x["normals"],
+                                            x["colors"], x["tags"], x["material_libraries"])
         if dropped:
             warnings.warn(f"{path}: PLY cannot hold these {dropped}; they are left out (write .obj to keep them)",
                           stacklevel=2)

@@ -138,20 +138,75 @@ void set_attribute(const py::object& pair, int dim, const char* what, std::vecto
          " corners");
 }
 
+// (table, face_indices): a list of dicts {object, group, material, smoothing} (missing keys:
+// empty) and one index into it per face, as OBJ's o/g/usemtl/s lines; or None.
+void set_tags(Mesh& m, const py::object& pair) {
+  if (pair.is_none()) return;
+  if (!(py::isinstance<py::tuple>(pair) || py::isinstance<py::list>(pair)) || py::len(pair) != 2)
+    fail("tags: a pair (table of dicts, face_indices) is needed");
+  auto seq = pair.cast<py::sequence>();
+  if (!py::isinstance<py::sequence>(seq[0]) || py::isinstance<py::str>(seq[0]))
+    fail("tags: the table is a list of dicts with keys object, group, material, smoothing");
+  for (const py::handle entry : seq[0].cast<py::sequence>()) {
+    if (!py::isinstance<py::dict>(entry))
+      fail("tags: entry " + std::to_string(m.face_tags.size()) + " is not a dict");
+    FaceTag t;
+    for (auto [key, value] : entry.cast<py::dict>()) {
+      const std::string k = py::str(key);
+      if (!py::isinstance<py::str>(value)) fail("tags: entry " + std::to_string(m.face_tags.size()) + "[" + k + "] is not a str");
+      std::string* field = k == "object" ? &t.object : k == "group" ? &t.group : k == "material" ? &t.material
+                         : k == "smoothing" ? &t.smoothing : nullptr;
+      if (!field) fail("tags: entry " + std::to_string(m.face_tags.size()) + " has unknown key '" + k +
+                       "' (object, group, material, smoothing)");
+      *field = value.cast<std::string>();
+    }
+    m.face_tags.push_back(std::move(t));
+  }
+  m.face_tag_indices = indices(seq[1], "tags face_indices");
+  if (m.face_tag_indices.size() != m.face_count())
+    fail("tags: " + std::to_string(m.face_tag_indices.size()) + " face indices for " + std::to_string(m.face_count()) +
+         " faces");
+  for (size_t f = 0; f < m.face_tag_indices.size(); ++f)
+    if (m.face_tag_indices[f] >= m.face_tags.size())
+      fail("tags face_indices[" + std::to_string(f) + "] = " + std::to_string(m.face_tag_indices[f]) +
+           " is past the table's " + std::to_string(m.face_tags.size()) + " entries");
+}
+
+// What a Mesh carries besides vertices and faces (all optional: None).
+struct Extras {
+  py::object uv = py::none(), normals = py::none(), colors = py::none(), tags = py::none();
+  std::vector<std::string> material_libraries;
+};
+
 // The arrays of encode(), write() and a decoded mesh as a quadzip::Mesh.
-Mesh mesh_from(const py::handle& vertices, const py::object& faces, const py::object& uv, const py::object& normals) {
+Mesh mesh_from(const py::handle& vertices, const py::object& faces, const Extras& x) {
   Mesh m;
   m.positions = table(vertices, 3, "vertices");
   set_faces(m, faces);
-  set_attribute(uv, 2, "uv", m.texcoords, m.texcoord_indices, m.face_indices.size());
-  set_attribute(normals, 3, "normals", m.normals, m.normal_indices, m.face_indices.size());
+  set_attribute(x.uv, 2, "uv", m.texcoords, m.texcoord_indices, m.face_indices.size());
+  set_attribute(x.normals, 3, "normals", m.normals, m.normal_indices, m.face_indices.size());
+  if (!x.colors.is_none()) {
+    m.colors = table(x.colors, 3, "colors");
+    if (m.colors.size() != m.positions.size())
+      fail("colors: " + std::to_string(m.colors.size() / 3) + " colours for " + std::to_string(m.vertex_count()) +
+           " vertices");
+  }
+  set_tags(m, x.tags);
+  m.material_libraries = x.material_libraries;
   return m;
 }
 
+Extras extras(const py::object& uv, const py::object& normals, const py::object& colors, const py::object& tags,
+              std::vector<std::string> material_libraries) {
+  return {uv, normals, colors, tags, std::move(material_libraries)};
+}
+
 py::bytes encode_py(const py::handle& vertices, const py::object& faces, const py::object& uv,
-                    const py::object& normals, std::optional<uint32_t> bits, std::optional<uint32_t> uv_bits,
-                    std::optional<uint32_t> normal_bits, const std::string& residuals, bool strict) {
-  const Mesh m = mesh_from(vertices, faces, uv, normals);
+                    const py::object& normals, const py::object& colors, const py::object& tags,
+                    std::vector<std::string> material_libraries, std::optional<uint32_t> bits,
+                    std::optional<uint32_t> uv_bits, std::optional<uint32_t> normal_bits,
+                    const std::string& residuals, bool strict) {
+  const Mesh m = mesh_from(vertices, faces, extras(uv, normals, colors, tags, std::move(material_libraries)));
   EncodeOptions o;
   o.quantization_bits = bits.value_or(0);
   o.texcoord_bits = uv_bits.value_or(0), o.normal_bits = normal_bits.value_or(0);
@@ -181,6 +236,14 @@ py::dict mesh_to_dict(Mesh&& m) {
     d["normals"] = py::make_tuple(to_numpy(std::move(m.normals), {py::ssize_t(nn), 3}),
                                   to_numpy(std::move(m.normal_indices), {py::ssize_t(nc)}));
   if (!m.colors.empty()) d["colors"] = to_numpy(std::move(m.colors), {py::ssize_t(nv), 3});
+  if (!m.face_tag_indices.empty()) {
+    py::list tags;
+    for (const FaceTag& t : m.face_tags)
+      tags.append(py::dict(py::arg("object") = t.object, py::arg("group") = t.group, py::arg("material") = t.material,
+                           py::arg("smoothing") = t.smoothing));
+    d["tags"] = py::make_tuple(tags, to_numpy(std::move(m.face_tag_indices), {py::ssize_t(nf)}));
+  }
+  d["material_libraries"] = m.material_libraries;
   return d;
 }
 
@@ -230,8 +293,9 @@ py::dict parse_mesh_py(const py::buffer& data, const std::string& name) {
 
 // (text, what PLY could not hold: "" if nothing).
 py::tuple write_text_py(const std::string& kind, const py::handle& vertices, const py::object& faces,
-                        const py::object& uv, const py::object& normals) {
-  const Mesh m = mesh_from(vertices, faces, uv, normals);
+                        const py::object& uv, const py::object& normals, const py::object& colors,
+                        const py::object& tags, std::vector<std::string> material_libraries) {
+  const Mesh m = mesh_from(vertices, faces, extras(uv, normals, colors, tags, std::move(material_libraries)));
   std::string text, dropped;
   if (kind == "obj") {
     text = io::write_obj(m);
@@ -265,12 +329,13 @@ PYBIND11_MODULE(_quadzip, m) {
   m.attr("__version__") = version();
   m.attr("format_version") = std::to_string(kFormatMajor) + "." + std::to_string(kFormatMinor);
   m.def("encode", &encode_py, py::arg("vertices"), py::arg("faces"), py::kw_only(), py::arg("uv") = py::none(),
-        py::arg("normals") = py::none(), py::arg("bits") = py::none(), py::arg("uv_bits") = py::none(),
+        py::arg("normals") = py::none(), py::arg("colors") = py::none(), py::arg("tags") = py::none(),
+        py::arg("material_libraries") = std::vector<std::string>{}, py::arg("bits") = py::none(), py::arg("uv_bits") = py::none(),
         py::arg("normal_bits") = py::none(), py::arg("residuals") = "auto", py::arg("strict") = false);
   m.def("decode", &decode_py, py::arg("data"));
   m.def("inspect", &inspect_py, py::arg("data"));
   m.def("parse_mesh", &parse_mesh_py, py::arg("data"), py::arg("name"));
   m.def("write_text", &write_text_py, py::arg("kind"), py::arg("vertices"), py::arg("faces"), py::arg("uv"),
-        py::arg("normals"));
+        py::arg("normals"), py::arg("colors"), py::arg("tags"), py::arg("material_libraries"));
   m.def("write_file", &write_file_py, py::arg("path"), py::arg("data"));
 }

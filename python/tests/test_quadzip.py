@@ -121,6 +121,48 @@ def corner_values(d):
     return got
 
 
+def face_tag_multiset(mesh):
+    """Per face: its cycle of positions (as face_cycles) with the tag it carries."""
+    table, idx = mesh.tags
+    pos = [tuple(p) for p in mesh.vertices.view(np.uint32).tolist()]
+    out, start = Counter(), 0
+    for f, k in enumerate(mesh.face_sizes.tolist()):
+        cyc = [pos[v] for v in mesh.corners[start:start + k].tolist()]
+        start += k
+        i = min(range(k), key=lambda j: cyc[j:] + cyc[:j])
+        out[(tuple(cyc[i:] + cyc[:i]), tuple(sorted(table[idx[f]].items())))] += 1
+    return out
+
+
+def test_tags_colours_and_material_libraries_travel(tmp_path):
+    """Materials, groups and smoothing per face (what Blender needs for material slots and
+    shading), mtllib lines and vertex colours: through encode/decode and through OBJ."""
+    m = quadzip.read(corpus("osd_catmark_lefthanded.obj"))  # smoothing on and off, face by face
+    assert m.tags is not None
+    table, idx = m.tags
+    assert len(idx) == len(m.face_sizes) and len({t["smoothing"] for t in table}) > 10
+    m.material_libraries = ["a.mtl", "b c.mtl"]
+    colors = np.random.default_rng(2).random((len(m.vertices), 3), dtype=np.float32)
+    data = quadzip.encode(m.vertices, (m.face_sizes, m.corners), uv=m.uv, normals=m.normals, colors=colors,
+                          tags=m.tags, material_libraries=m.material_libraries)
+    d = quadzip.decode(data)
+    assert d.material_libraries == m.material_libraries
+    assert face_tag_multiset(d) == face_tag_multiset(m)
+    by_position = {tuple(p): tuple(c) for p, c in zip(m.vertices.tolist(), colors.tolist())}
+    assert [by_position[tuple(p)] for p in d.vertices.tolist()] == [tuple(c) for c in d.colors.tolist()]
+    d.colors = None
+    quadzip.write(tmp_path / "back.obj", d)
+    again = quadzip.read(tmp_path / "back.obj")
+    assert face_tag_multiset(again) == face_tag_multiset(m) and again.material_libraries == m.material_libraries
+    faces = len(m.face_sizes)
+    with pytest.raises(quadzip.Error, match="unknown key 'materal'"):
+        quadzip.encode(m.vertices, (m.face_sizes, m.corners), tags=([{"materal": "x"}], np.zeros(faces, int)))
+    with pytest.raises(quadzip.Error, match=r"face_indices\[0\] = 1 is past the table's 1 entries"):
+        quadzip.encode(m.vertices, (m.face_sizes, m.corners), tags=([{"material": "x"}], np.ones(faces, int)))
+    with pytest.raises(quadzip.Error, match="3 colours for"):
+        quadzip.encode(m.vertices, (m.face_sizes, m.corners), colors=np.zeros((3, 3)))
+
+
 @pytest.mark.parametrize("data", [b"", b"QZIP", b"not a mesh at all", b"\x7fELF" + bytes(100)])
 def test_hostile_bytes_raise_the_library_error(data):
     with pytest.raises(quadzip.Error):
