@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Builds and runs every test twice: an optimised build with -Werror, then the same suite under
-# AddressSanitizer + UndefinedBehaviorSanitizer; between them the Python module's pytest suite;
+# AddressSanitizer + UndefinedBehaviorSanitizer; between them the Python module's pytest suite
+# and the Blender add-on's (inside headless Blender);
 # then runs each libFuzzer target for 20 s.
 # Ends with one line "N passed, M failed" over all stages.
 set -euo pipefail
@@ -20,15 +21,28 @@ cmake --build build -j"$jobs"
 ctest --test-dir build -j"$jobs" --output-on-failure 2>&1 | tee "$log" || true
 count
 
+count_pytest() {  # adds the last pytest closing line in $log ("1 failed, 18 passed in 3.4s")
+  local summary; summary=$({ grep -E "^(=+ )?[0-9]+ (passed|failed|errors?|deselected).* in [0-9.]+s" "$log" || true; } | tail -1)
+  local p f
+  p=$({ grep -oE "[0-9]+ passed" <<<"$summary" || echo 0; } | grep -oE "[0-9]+")
+  f=$({ grep -oE "[0-9]+ (failed|errors?)" <<<"$summary" || true; } | awk '{n += $1} END {print n + 0}')
+  [ "$p" -gt 0 ] || f=$((f + 1))  # a stage that ran no test fails
+  passed_all=$((passed_all + p)); failed_all=$((failed_all + f))
+}
+
 # Python: the module (scripts/build_python.sh) under Debian's /usr/bin/python3 and pytest,
 # including a pip install into a venv.
 QZ_CMAKE_FLAGS=-DQZ_WERROR=ON bash scripts/build_python.sh build-python
 if PYTHONPATH="$PWD/build-python" /usr/bin/python3 -m pytest -q -p no:cacheprovider python/tests 2>&1 | tee "$log"; then :; fi
-summary=$(tail -1 "$log")  # pytest's closing line, e.g. "1 failed, 18 passed in 3.4s"
-py_passed=$({ grep -oE "[0-9]+ passed" <<<"$summary" || echo 0; } | grep -oE "[0-9]+")
-py_failed=$({ grep -oE "[0-9]+ (failed|errors?)" <<<"$summary" || true; } | awk '{n += $1} END {print n + 0}')
-[ "$py_passed" -gt 0 ] || py_failed=$((py_failed + 1))  # a stage that ran no test fails
-passed_all=$((passed_all + py_passed)); failed_all=$((failed_all + py_failed))
+count_pytest
+
+# Blender: the add-on zip (scripts/build_blender_addon.sh) installed into headless Blender,
+# its tests run there by pytest; the rendered picture is kept in build-blender/artifacts.
+bash scripts/build_blender_addon.sh build-blender
+mkdir -p build-blender/artifacts
+if QZ_ARTIFACTS="$PWD/build-blender/artifacts" timeout 1200 blender -b --factory-startup --python-exit-code 1 \
+  --python blender/tests/run.py -- build-blender/io_mesh_qz.zip build/quadzip 2>&1 | tee "$log"; then :; fi
+count_pytest
 
 cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DQZ_SANITIZE=ON -DQZ_WERROR=ON \
   -DQZ_BUILD_TESTS=ON >/dev/null
