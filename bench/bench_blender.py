@@ -8,6 +8,7 @@ Blender's OBJ importer reads the very mesh the .qz holds. Same run, min of 3 eac
   floor       quadzip.decode + foreach_set of the same arrays into a new mesh
               (+ the edge build, me.update(calc_edges=True), which any import needs)
   obj import  bpy.ops.wm.obj_import (Blender 3.4's C++ importer) of the decompressed OBJ
+and the export of the imported object, ours (lossless) against Blender's OBJ exporter.
 The issue's targets: qz import <= 3x (decode + foreach_set), and faster than obj import."""
 
 import os
@@ -81,9 +82,30 @@ t_floor = best(floor(False))
 t_floor_edges = best(floor(True))
 t_qz = best(lambda: bpy.ops.import_mesh.qz(filepath=qz))
 t_obj = best(lambda: bpy.ops.wm.obj_import(filepath=obj))
+
+
+def export_both():
+    """Export times of one imported object: ours (lossless) and Blender's OBJ exporter."""
+    clear()
+    bpy.ops.import_mesh.qz(filepath=qz)
+    out_qz, out_obj = os.path.join(work, "out.qz"), os.path.join(work, "out.obj")
+    times = {"qz": [], "obj": []}
+    for _ in range(3):
+        t = time.perf_counter()
+        bpy.ops.export_mesh.qz(filepath=out_qz)
+        times["qz"].append(time.perf_counter() - t)
+        t = time.perf_counter()
+        bpy.ops.wm.obj_export(filepath=out_obj, export_selected_objects=True, export_materials=False)
+        times["obj"].append(time.perf_counter() - t)
+    clear()
+    return min(times["qz"]), min(times["obj"]), os.path.getsize(out_qz), os.path.getsize(out_obj)
+
+
+e_qz, e_obj, b_qz, b_obj = export_both()
 m = quadzip.inspect(open(qz, "rb").read())
 print(f"{os.path.basename(mesh_path)}: {m['vertices']} vertices, {m['faces']} faces, .qz {os.path.getsize(qz)} B, "
       f"OBJ {os.path.getsize(obj)} B")
 print(f"  decode {t_decode:.3f} s; decode + foreach_set {t_floor:.3f} s (+ edges {t_floor_edges:.3f} s)")
 print(f"  qz import {t_qz:.3f} s = {t_qz / t_floor:.2f}x decode + foreach_set ({t_qz / t_floor_edges:.2f}x with edges)")
 print(f"  obj import {t_obj:.3f} s: qz import is {t_qz / t_obj:.2f}x of it")
+print(f"  export: qz {e_qz:.3f} s ({b_qz} B), Blender's OBJ exporter {e_obj:.3f} s ({b_obj} B): {e_qz / e_obj:.2f}x")

@@ -22,15 +22,16 @@ def table_of(per_corner_values):
 def loop_order(me):
     """Per face its loop range, as (sizes, index of each corner's loop)."""
     n = len(me.polygons)
-    starts = np.empty(n, dtype=np.int32)
-    sizes = np.empty(n, dtype=np.int32)
+    # uint32 buffers: foreach_get copies at once into the type Blender stores, item by item otherwise
+    starts = np.empty(n, dtype=np.uint32)
+    sizes = np.empty(n, dtype=np.uint32)
     me.polygons.foreach_get("loop_start", starts)
     me.polygons.foreach_get("loop_total", sizes)
     offsets = np.zeros(n, dtype=np.int64)
     np.cumsum(sizes[:-1], out=offsets[1:])
     if np.array_equal(starts, offsets):
         return sizes, None  # loops already in face order (the usual case)
-    return sizes, np.repeat(starts - offsets, sizes) + np.arange(int(sizes.sum()))
+    return sizes, np.repeat(starts.astype(np.int64) - offsets, sizes) + np.arange(int(sizes.sum()))
 
 
 def mesh_objects(context, use_selection):
@@ -56,7 +57,7 @@ class Part:
             co = (co.astype(np.float64) @ mw[:3, :3].T + mw[:3, 3]).astype(np.float32)
         self.vertices = axes.apply(co, perm)
         self.sizes, order = loop_order(me)
-        vi = np.empty(nl, dtype=np.int32)
+        vi = np.empty(nl, dtype=np.uint32)
         me.loops.foreach_get("vertex_index", vi)
         pick = (lambda a: a) if order is None else (lambda a: a[order])
         self.corners = pick(vi)
