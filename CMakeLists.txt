@@ -93,7 +93,8 @@ if(QZ_BUILD_PYTHON)
 endif()
 
 # File formats (quadzip::io): consumes the public API only. ----------------------------------
-add_library(quadzip_io io/read_obj.cpp io/write_obj.cpp io/ply.cpp io/files.cpp io/compare.cpp)
+add_library(quadzip_io io/read_obj.cpp io/write_obj.cpp io/ply.cpp io/files.cpp io/compare.cpp io/json.cpp
+  io/stream_json.cpp)
 add_library(quadzip::io ALIAS quadzip_io)
 set_target_properties(quadzip_io PROPERTIES EXPORT_NAME io)
 target_include_directories(quadzip_io
@@ -103,7 +104,7 @@ target_compile_options(quadzip_io PRIVATE ${QZ_WARNINGS})
 
 if(QZ_BUILD_TOOLS)
   find_package(CLI11 REQUIRED)
-  add_executable(quadzip_cli tools/quadzip/main.cpp tools/quadzip/batch.cpp tools/quadzip/huge_pages.cpp tools/quadzip/progress.cpp tools/quadzip/json.cpp)
+  add_executable(quadzip_cli tools/quadzip/main.cpp tools/quadzip/batch.cpp tools/quadzip/huge_pages.cpp tools/quadzip/progress.cpp)
   find_package(Threads REQUIRED)
   set_target_properties(quadzip_cli PROPERTIES OUTPUT_NAME quadzip)
   target_link_libraries(quadzip_cli PRIVATE quadzip_io CLI11::CLI11 Threads::Threads)

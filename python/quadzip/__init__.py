@@ -17,6 +17,7 @@ message, never a crash. The GIL is released while a mesh is coded, so threads ru
 
 from __future__ import annotations
 
+import json
 import os
 import warnings
 from typing import Optional, Sequence, Tuple, Union
@@ -141,31 +142,7 @@ def decode(data: Union[bytes, bytearray, memoryview]) -> Mesh:
 
 def inspect(data: Union[bytes, bytearray, memoryview]) -> dict:
     """The facts of a .qz stream as a dict with `quadzip info --json`'s keys (without "file")."""
-    s = _quadzip.inspect(bytes(data))
-    planar = s["method"] == "delaunay2d"
-    out = {"kind": "qz", "format_version": f'{s["format_major"]}.{s["format_minor"]}'}
-    if planar:
-        out.update(method="delaunay2d", vertices=s["vertices"], faces=s["faces"], border_loops=s["holes"],
-                   flips=s["flips"], rounds=s["rounds"])
-    else:
-        out.update(vertices=s["vertices"], faces=s["faces"], holes=s["holes"], components=s["components"],
-                   opcodes=s["opcodes"], handles=s["handles"])
-    for k in ("bytes_total", "bytes_container", "bytes_connectivity", "bytes_geometry"):
-        out[k] = s[k]
-    out["bpv_connectivity"] = round(8 * s["bytes_connectivity"] / s["vertices"], 4) if s["vertices"] else 0.0
-    if not planar:
-        thesis = s["format_major"] == 1
-        out["connectivity_split"] = {"opcodes": round(s["bytes_opcodes"], 1), "holes": round(s["bytes_holes"], 1),
-                                     ("handles" if thesis else "aux_tokens"): round(s["bytes_aux"], 1),
-                                     "headers": round(s["bytes_headers"], 1)}
-    out["geometry_mode"] = s["geometry_mode"]
-    out["quantization_bits"] = s["quantization_bits"]
-    if not planar:
-        out["mirror_axis"] = s["mirror_axis"]
-        out["residuals"] = "tables" if s["residual_tables"] else "adaptive"
-    for k in ("bytes_attributes", "texcoords", "normals", "bytes_metadata", "face_tags", "material_libraries"):
-        out[k] = s[k]
-    return out
+    return json.loads(_quadzip.inspect_json(bytes(data)))
 
 
 def read(path: Union[str, os.PathLike]) -> Mesh:

@@ -256,27 +256,10 @@ py::dict decode_py(const py::buffer& data) {
   return mesh_to_dict(unlocked([&] { return decode(byte_view(info)); }));
 }
 
-// Every StreamInfo field by its C++ name (the package turns them into `quadzip info --json`'s keys).
-py::dict inspect_py(const py::buffer& data) {
+// The stream's facts as `quadzip info --json` gives them (without "file").
+std::string inspect_json_py(const py::buffer& data) {
   const py::buffer_info info = data.request();
-  const StreamInfo s = unlocked([&] { return inspect(byte_view(info)); });
-  py::dict d;
-  d["format_major"] = s.format_major, d["format_minor"] = s.format_minor;
-  d["method"] = s.method == Method::kDelaunay2D ? "delaunay2d" : "polygon";
-  d["vertices"] = s.vertices, d["faces"] = s.faces, d["polygons"] = s.polygons, d["holes"] = s.holes;
-  d["components"] = s.components, d["opcodes"] = s.opcodes, d["handles"] = s.handles;
-  d["flips"] = s.flips, d["rounds"] = s.rounds;
-  d["geometry_mode"] = describe_geometry(s), d["quantization_bits"] = s.quantization_bits;
-  d["mirror_axis"] = s.mirror_axis ? std::string(1, "xyz"[(s.mirror_axis - 1) % 3]) : std::string("none");
-  d["residual_tables"] = s.residual_tables;
-  d["bytes_total"] = s.bytes_total, d["bytes_container"] = s.bytes_container;
-  d["bytes_connectivity"] = s.bytes_connectivity, d["bytes_geometry"] = s.bytes_geometry;
-  d["bytes_attributes"] = s.bytes_attributes, d["texcoords"] = s.texcoords, d["normals"] = s.normals;
-  d["bytes_metadata"] = s.bytes_metadata, d["face_tags"] = s.face_tags, d["material_libraries"] = s.material_libraries;
-  d["bytes_colors"] = s.bytes_colors, d["colors"] = s.colors, d["repaired"] = s.repaired;
-  d["bytes_opcodes"] = s.bytes_opcodes, d["bytes_holes"] = s.bytes_holes, d["bytes_aux"] = s.bytes_aux;
-  d["bytes_headers"] = s.bytes_headers;
-  return d;
+  return io::stream_info_json(unlocked([&] { return inspect(byte_view(info)); }));
 }
 
 // OBJ or PLY text (told apart by its first line) -> the same dict as decode(), in file order.
@@ -333,7 +316,7 @@ PYBIND11_MODULE(_quadzip, m) {
         py::arg("material_libraries") = std::vector<std::string>{}, py::arg("bits") = py::none(), py::arg("uv_bits") = py::none(),
         py::arg("normal_bits") = py::none(), py::arg("residuals") = "auto", py::arg("strict") = false);
   m.def("decode", &decode_py, py::arg("data"));
-  m.def("inspect", &inspect_py, py::arg("data"));
+  m.def("inspect_json", &inspect_json_py, py::arg("data"));
   m.def("parse_mesh", &parse_mesh_py, py::arg("data"), py::arg("name"));
   m.def("write_text", &write_text_py, py::arg("kind"), py::arg("vertices"), py::arg("faces"), py::arg("uv"),
         py::arg("normals"), py::arg("colors"), py::arg("tags"), py::arg("material_libraries"));

@@ -14,7 +14,6 @@
 #include <unistd.h>
 
 #include "batch.h"
-#include "json.h"
 #include "huge_pages.h"
 #include "progress.h"
 #include "quadzip/io.h"
@@ -303,11 +302,11 @@ void print_mesh_info(const std::string& path, const std::vector<uint8_t>& bytes,
   io::MeshFile obj = parse_mesh_or_fail(bytes, path);
   const TopologyReport r = analyze(obj.mesh);
   if (json) {
-    cli::JsonObject degrees;
+    io::JsonObject degrees;
     for (auto [d, n] : r.degree_histogram) degrees.add(std::to_string(d), uint64_t{n});
     std::string genus;
-    for (double g : r.component_genus) genus += (genus.empty() ? "" : ", ") + cli::json_number(g, 6);
-    cli::JsonObject o;
+    for (double g : r.component_genus) genus += (genus.empty() ? "" : ", ") + io::json_number(g, 6);
+    io::JsonObject o;
     o.add("file", path).add("kind", "mesh").add("vertices", r.vertices).add("referenced_vertices", r.referenced_vertices);
     o.add("faces", r.faces).add("edges", r.edges).add("face_degrees", degrees).add("components", r.components);
     o.add("boundary_loops", r.boundary_loops).add("euler_characteristic", r.euler_characteristic);
@@ -362,56 +361,22 @@ void print_stream_info(const std::string& path, const std::vector<uint8_t>& byte
   if (!info.ok()) throw Failure{path + ": " + info.status().message};
   const StreamInfo& s = info.value();
   const bool v1 = s.format_major == 1;
-  const std::string version_text = std::to_string(s.format_major) + "." + std::to_string(s.format_minor);
-  auto add_sizes = [&](cli::JsonObject& o) {
-    o.add("bytes_total", s.bytes_total).add("bytes_container", s.bytes_container);
-    o.add("bytes_connectivity", s.bytes_connectivity).add("bytes_geometry", s.bytes_geometry);
-    o.add("bpv_connectivity", bpv(s.bytes_connectivity, s.vertices), 4);
-  };
-  auto add_extras = [&](cli::JsonObject& o) {
-    o.add("bytes_attributes", s.bytes_attributes).add("texcoords", s.texcoords).add("normals", s.normals);
-    o.add("bytes_metadata", s.bytes_metadata).add("face_tags", s.face_tags);
-    o.add("material_libraries", s.material_libraries);
-  };
-  if (s.method == Method::kDelaunay2D) {
-    if (json) {
-      cli::JsonObject o;
-      o.add("file", path).add("kind", "qz").add("format_version", version_text).add("method", "delaunay2d");
-      o.add("vertices", s.vertices).add("faces", s.faces).add("border_loops", s.holes).add("flips", s.flips);
-      o.add("rounds", s.rounds);
-      add_sizes(o);
-      o.add("geometry_mode", describe_geometry(s)).add("quantization_bits", s.quantization_bits);
-      add_extras(o);
-      std::printf("%s\n", o.str().c_str());
-    }
-    else
-      std::printf("%s: quadzip format %u.%u (delaunay2d)\n  vertices %llu, triangles %llu, border loops %llu, "
-                  "flips %llu in %llu rounds\n  bytes: total %zu = container %zu + connectivity %zu (%.3f bpv) + "
-                  "geometry %zu\n  geometry: %s\n",
-                  path.c_str(), s.format_major, s.format_minor, (unsigned long long)s.vertices,
-                  (unsigned long long)s.faces, (unsigned long long)s.holes, (unsigned long long)s.flips,
-                  (unsigned long long)s.rounds, s.bytes_total, s.bytes_container, s.bytes_connectivity,
-                  bpv(s.bytes_connectivity, s.vertices), s.bytes_geometry, describe_geometry(s).c_str());
-    if (!json && s.bytes_attributes)
-      std::printf("  corner attributes: %zu B (%llu texture coordinates, %llu normals)\n", s.bytes_attributes,
-                  (unsigned long long)s.texcoords, (unsigned long long)s.normals);
-    if (!json) print_metadata_line(s);
+  if (json) {
+    std::printf("%s\n", io::stream_info_json(s, path).c_str());
     return;
   }
-  if (json) {
-    cli::JsonObject o, split;
-    o.add("file", path).add("kind", "qz").add("format_version", version_text);
-    o.add("vertices", s.vertices).add("faces", s.faces).add("holes", s.holes).add("components", s.components);
-    o.add("opcodes", s.opcodes).add("handles", s.handles);
-    add_sizes(o);
-    split.add("opcodes", s.bytes_opcodes, 1).add("holes", s.bytes_holes, 1);
-    split.add(v1 ? "handles" : "aux_tokens", s.bytes_aux, 1).add("headers", s.bytes_headers, 1);
-    o.add("connectivity_split", split);
-    o.add("geometry_mode", describe_geometry(s)).add("quantization_bits", s.quantization_bits);
-    o.add("mirror_axis", s.mirror_axis ? std::string(1, "xyz"[s.mirror_axis - 1]) : std::string("none"));
-    o.add("residuals", s.residual_tables ? "tables" : "adaptive");
-    add_extras(o);
-    std::printf("%s\n", o.str().c_str());
+  if (s.method == Method::kDelaunay2D) {
+    std::printf("%s: quadzip format %u.%u (delaunay2d)\n  vertices %llu, triangles %llu, border loops %llu, "
+                "flips %llu in %llu rounds\n  bytes: total %zu = container %zu + connectivity %zu (%.3f bpv) + "
+                "geometry %zu\n  geometry: %s\n",
+                path.c_str(), s.format_major, s.format_minor, (unsigned long long)s.vertices,
+                (unsigned long long)s.faces, (unsigned long long)s.holes, (unsigned long long)s.flips,
+                (unsigned long long)s.rounds, s.bytes_total, s.bytes_container, s.bytes_connectivity,
+                bpv(s.bytes_connectivity, s.vertices), s.bytes_geometry, describe_geometry(s).c_str());
+    if (s.bytes_attributes)
+      std::printf("  corner attributes: %zu B (%llu texture coordinates, %llu normals)\n", s.bytes_attributes,
+                  (unsigned long long)s.texcoords, (unsigned long long)s.normals);
+    print_metadata_line(s);
     return;
   }
   std::printf("%s: quadzip format %u.%u\n  vertices %llu, quads %llu, holes %llu, components "

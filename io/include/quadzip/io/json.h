@@ -1,13 +1,18 @@
-// A small JSON object writer for `info --json`: keys in the order added, strings escaped
-// (file names may hold quotes, backslashes or control bytes), numbers in a fixed format.
+// JSON for tools: a small object writer (keys in the order added, strings escaped: file names
+// may hold quotes, backslashes or control bytes; numbers in a fixed format), and the one JSON
+// description of a stream, which `quadzip info --json`, the Python module and the WebAssembly
+// decoder all give.
 #pragma once
 
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <type_traits>
 
-namespace quadzip::cli {
+#include "quadzip/quadzip.h"
+
+namespace quadzip::io {
 
 class JsonObject {
  public:
@@ -33,4 +38,8 @@ class JsonObject {
 std::string json_string(std::string_view s);  // quoted and escaped
 std::string json_number(double value, int decimals = -1);  // NaN and infinities as null
 
-}  // namespace quadzip::cli
+// The facts of a stream (from inspect()) as a JSON object, with `quadzip info --json`'s keys in
+// its order; "file" first if `file` is given.
+std::string stream_info_json(const StreamInfo& info, std::optional<std::string_view> file = std::nullopt);
+
+}  // namespace quadzip::io

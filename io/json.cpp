@@ -1,10 +1,10 @@
-#include "json.h"
+#include "quadzip/io/json.h"
 
 #include <charconv>
 #include <cmath>
 #include <cstdio>
 
-namespace quadzip::cli {
+namespace quadzip::io {
 
 std::string json_string(std::string_view s) {
   std::string out = "\"";
@@ -51,4 +51,4 @@ JsonObject& JsonObject::raw(std::string_view key, std::string_view json) {
   return *this;
 }
 
-}  // namespace quadzip::cli
+}  // namespace quadzip::io
