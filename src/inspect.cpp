@@ -1,5 +1,6 @@
 // inspect(): the facts of a stream, from one decoding (the same as decode()'s, so inspect()
-// accepts exactly the streams decode() does) and the sizes of its sections.
+// accepts exactly the streams decode() does) and the sizes of its sections; and decode() with
+// those facts, from the same single decoding.
 #include <numeric>
 #include <string>
 
@@ -48,10 +49,11 @@ std::string describe_geometry(const StreamInfo& s, bool details) {
   }
 }
 
-Result<StreamInfo> inspect(std::span<const uint8_t> data) {
-  QZ_TRY_ASSIGN(p, stream::parse_layout(data));
-  stream::DecodeFacts facts;
-  QZ_TRY_ASSIGN(mesh, stream::decode_layout(p, &facts));
+namespace {
+
+// The facts of a decoded stream: its layout p, what the decoder saw, the mesh it made.
+Result<StreamInfo> facts_of(std::span<const uint8_t> data, const stream::StreamLayout& p, const stream::DecodeFacts& facts,
+                            const Mesh& mesh) {
   StreamInfo s;
   s.format_major = p.major, s.format_minor = p.minor;
   s.vertices = mesh.vertex_count(), s.faces = mesh.face_count();  // after the repair edits, if any
@@ -102,6 +104,25 @@ Result<StreamInfo> inspect(std::span<const uint8_t> data) {
   }
   s.bytes_headers = double(s.bytes_connectivity) - s.bytes_opcodes - s.bytes_holes - s.bytes_aux;
   return s;
+}
+
+}  // namespace
+
+Result<StreamInfo> inspect(std::span<const uint8_t> data) {
+  QZ_TRY_ASSIGN(p, stream::parse_layout(data));
+  stream::DecodeFacts facts;
+  QZ_TRY_ASSIGN(mesh, stream::decode_layout(p, &facts));
+  return facts_of(data, p, facts, mesh);
+}
+
+Result<Mesh> decode(std::span<const uint8_t> data, StreamInfo* info) {
+  if (!info) return decode(data);
+  QZ_TRY_ASSIGN(p, stream::parse_layout(data));
+  stream::DecodeFacts facts;
+  QZ_TRY_ASSIGN(mesh, stream::decode_layout(p, &facts));
+  QZ_TRY_ASSIGN(s, facts_of(data, p, facts, mesh));
+  *info = std::move(s);
+  return mesh;
 }
 
 }  // namespace quadzip

@@ -30,8 +30,24 @@ TEST(GoldenFiles, EveryVersionKeepsDecoding) {
       auto info = inspect(bytes.value());
       ASSERT_TRUE(info.ok());
       EXPECT_EQ("v" + std::to_string(info.value().format_major), dir.path().filename().string());
+      // decode() with the facts: the same mesh and the same facts, from one decoding
+      StreamInfo both;
+      auto again = decode(bytes.value(), &both);
+      ASSERT_TRUE(again.ok());
+      EXPECT_EQ(io::write_obj(again.value()), ss.str());
+      EXPECT_EQ(io::stream_info_json(both), io::stream_info_json(info.value()));
+      EXPECT_EQ(both.bytes_opcodes, info.value().bytes_opcodes);
+      EXPECT_EQ(both.repaired, info.value().repaired);
       ++files;
     }
   }
   EXPECT_GE(files, 5);
+}
+
+TEST(GoldenFiles, DecodeWithFactsLeavesThemOnError) {
+  StreamInfo info;
+  info.vertices = 7;
+  const std::vector<uint8_t> junk = {'Q', 'Z', 'I', 'P', 8, 0, 1, 2};
+  EXPECT_FALSE(decode(junk, &info).ok());
+  EXPECT_EQ(info.vertices, 7u);
 }

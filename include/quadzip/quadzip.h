@@ -168,6 +168,10 @@ struct StreamInfo {
 };
 Result<StreamInfo> inspect(std::span<const uint8_t> data);
 
+// decode() and inspect() from one decoding: the mesh, and its stream's facts in *info (left
+// untouched on error). A little slower than decode() alone, which skips the cost estimates.
+Result<Mesh> decode(std::span<const uint8_t> data, StreamInfo* info);
+
 // The geometry coding in words, as `quadzip info` names it ("quantized to 14 bits", "lossless
 // decimal grid, 6 decimals", "lossless float32 (predicted)", "raw float32", ...); with details,
 // also the mirror axis and residual tables (", mirror copies about x, residual tables").
