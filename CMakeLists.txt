@@ -74,6 +74,7 @@ add_library(quadzip
   src/stream/container.cpp
   src/stream/layout.cpp
   src/stream/optional_sections.cpp
+  src/stream/optional_sections_decode.cpp
   src/stream/mesh_decoder.cpp
   src/core/public_types.cpp
   src/encode.cpp

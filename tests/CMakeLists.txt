@@ -19,7 +19,8 @@ add_executable(quadzip_tests
   test_attributes.cpp
   test_metadata.cpp
   test_repair.cpp
-  test_colors.cpp)
+  test_colors.cpp
+  test_float_grid.cpp)
 target_link_libraries(quadzip_tests PRIVATE quadzip_io GTest::gtest_main)
 # White-box tests reach into the codec's internals (Edge Table, opcodes, encoder).
 target_include_directories(quadzip_tests PRIVATE ${PROJECT_SOURCE_DIR}/src)

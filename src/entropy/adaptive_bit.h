@@ -43,13 +43,23 @@ struct AdaptiveBit {
   }
 };
 
+// What operator new does when memory runs out: throw, or abort where exceptions are off (the
+// WebAssembly decoder, whose caller reports an abort as out of memory).
+[[noreturn]] inline void out_of_memory() {
+#if defined(__cpp_exceptions)
+  throw std::bad_alloc();
+#else
+  std::abort();
+#endif
+}
+
 // A fixed-size array of trivially constructible T whose initial state is all-zero bytes,
 // allocated with calloc: the operating system hands out zero pages lazily.
 template <class T>
 class ZeroedArray {
  public:
   explicit ZeroedArray(size_t n) : p_(static_cast<T*>(std::calloc(n, sizeof(T)))) {
-    if (!p_) throw std::bad_alloc();
+    if (!p_) out_of_memory();
   }
   ~ZeroedArray() { std::free(p_); }
   ZeroedArray(const ZeroedArray&) = delete;

@@ -128,7 +128,7 @@ struct EscapedFloats {
 };
 
 // The decoder's escaped float outputs of a decimal grid: written at once, or kept aside.
-inline void put_escape(std::vector<float>& raw, size_t i, uint32_t bits) { raw[i] = std::bit_cast<float>(bits); }
+inline void put_escape(std::vector<float>& raw, size_t i, uint32_t bits) { raw[i] = core::bit_cast<float>(bits); }
 inline void put_escape(EscapedFloats& raw, size_t i, uint32_t bits) { raw.list.emplace_back(i, bits); }
 
 // The encoder's estimate, during its pass with mirror copies, of the same section coded without
@@ -303,7 +303,7 @@ bool code_integers(Io& io, ModeModels& m, const Topology& t, Store& v, bool deci
         const uint32_t bits = uint32_t(entropy::code_raw(io, 32, float_bits(raw_r[k])));
         if constexpr (!Io::kEncoding) {
           put_escape(raw, 3 * size_t{r} + k, bits);
-          v.set(3 * size_t{r} + k, decimal_of(std::bit_cast<float>(bits), d));
+          v.set(3 * size_t{r} + k, decimal_of(core::bit_cast<float>(bits), d));
         }
       }
     }
@@ -706,7 +706,7 @@ Result<std::vector<float>> decode_geometry(std::span<const uint8_t> section, con
       if (ok) {
         store.resize(n);
         for (size_t i = 0; i < n; ++i) p[i] = decimal_to_float(store[i], c.decimals);  // read, then written
-        for (auto [i, bits] : escaped.list) p[i] = std::bit_cast<float>(bits);
+        for (auto [i, bits] : escaped.list) p[i] = core::bit_cast<float>(bits);
       }
     }
     if (!ok) {

@@ -1,3 +1,5 @@
+// The encoding half of the optional sections (optional_sections_decode.cpp has the other, so
+// that a decoder-only build, such as the WebAssembly one, links no encoder).
 #include "stream/optional_sections.h"
 
 #include "attributes/corner_attributes.h"
@@ -7,12 +9,11 @@
 namespace quadzip::stream {
 namespace {
 
-struct SectionKind {
+struct SectionEncoder {
   SectionId id;
   bool (*present)(const Mesh&);
   // Section bytes; *minor gets the minor version they need.
   std::vector<uint8_t> (*encode)(const Mesh&, const DecodedOrder&, const EncodeOptions&, EncodeReport*, uint32_t* minor);
-  std::optional<Status> (*decode)(std::span<const uint8_t>, Mesh&);
 };
 
 std::vector<uint8_t> encode_attributes(const Mesh& m, const DecodedOrder& o, const EncodeOptions& options,
@@ -38,12 +39,12 @@ std::vector<uint8_t> encode_colors(const Mesh& m, const DecodedOrder& o, const E
   return color::encode_colors(m, o.vertex_order, o.corners, o.offsets);
 }
 
-// Stream order, which is also the order decoding applies them in (minor versions 1-2, 3, 4).
-constexpr SectionKind kKinds[] = {
-    {SectionId::kAttributes, attr::has_attributes, encode_attributes, attr::decode_attributes},
-    {SectionId::kMetadata, meta::has_metadata, encode_metadata, meta::decode_metadata},
-    {SectionId::kColors, has_colors, encode_colors, color::decode_colors},
+constexpr SectionEncoder kEncoders[] = {
+    {SectionId::kAttributes, attr::has_attributes, encode_attributes},
+    {SectionId::kMetadata, meta::has_metadata, encode_metadata},
+    {SectionId::kColors, has_colors, encode_colors},
 };
+static_assert(in_stream_order(kEncoders));
 
 }  // namespace
 
@@ -91,7 +92,7 @@ EncodedSections encode_optional_sections(const Mesh& mesh, std::span<const uint3
                                          EncodeReport* report) {
   EncodedSections out;
   std::optional<DecodedOrder> order;  // a pass over every corner: only for a mesh with a section
-  for (const SectionKind& k : kKinds) {
+  for (const SectionEncoder& k : kEncoders) {
     if (!k.present(mesh)) continue;
     if (!order) order = decoded_order(mesh, vertex_order, face_order, decoded_positions);
     uint32_t minor = 0;
@@ -106,15 +107,6 @@ EncodedSections encode_optional_sections(const Mesh& mesh, std::span<const uint3
     report->bytes_colors = out.bytes(SectionId::kColors);
   }
   return out;
-}
-
-std::optional<Status> decode_optional_sections(const Container& container, Mesh& mesh) {
-  for (const SectionKind& k : kKinds) {
-    const std::span<const uint8_t> bytes = container.find(k.id);
-    if (bytes.empty()) continue;
-    if (auto s = k.decode(bytes, mesh)) return s;
-  }
-  return std::nullopt;
 }
 
 }  // namespace quadzip::stream

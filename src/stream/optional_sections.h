@@ -1,10 +1,14 @@
-// The optional sections (ids >= 128: corner attributes, OBJ metadata, vertex colours) as one
-// table of section kinds that encode() and decode() walk in stream order. Each kind reads the
-// decoded mesh in one form, DecodedOrder; adding a kind is one row of the table
-// (optional_sections.cpp), its id (container.h) and its minor version.
+// The optional sections (ids >= 128: corner attributes, OBJ metadata, vertex colours), which
+// encode() and decode() walk in the one stream order below. Each kind's encoder reads the
+// decoded mesh in one form, DecodedOrder; adding a kind is its id (container.h), its place in
+// kOptionalSections, a row in each direction's table (optional_sections.cpp,
+// optional_sections_decode.cpp: two tables, so that a decoder links no encoder) and its minor
+// version.
 #pragma once
 
+#include <cstddef>
 #include <cstdint>
+#include <iterator>
 #include <optional>
 #include <span>
 #include <utility>
@@ -14,6 +18,18 @@
 #include "stream/container.h"
 
 namespace quadzip::stream {
+
+// Stream order, which is also the order decoding applies them in (minor versions 1-2, 3, 4).
+inline constexpr SectionId kOptionalSections[] = {SectionId::kAttributes, SectionId::kMetadata, SectionId::kColors};
+
+// True when a direction's table has exactly these kinds in this order.
+template <class Row, size_t N>
+constexpr bool in_stream_order(const Row (&rows)[N]) {
+  if (N != std::size(kOptionalSections)) return false;
+  for (size_t i = 0; i < N; ++i)
+    if (rows[i].id != kOptionalSections[i]) return false;
+  return true;
+}
 
 // How the decoder will have the mesh, as every optional section's encoder sees it.
 struct DecodedOrder {

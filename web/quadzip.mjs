@@ -1,0 +1,124 @@
+// quadzip's decoder for browsers, workers and Node: the C++ decoder in WebAssembly.
+//
+//   import createQuadzip from './quadzip.mjs';
+//   const qz = await createQuadzip();
+//   const m = qz.decode(bytes);            // bytes: a Uint8Array (or ArrayBuffer) of a .qz file
+//   m.positions                            // Float32Array, x y z per vertex
+//   m.faceSizes, m.corners                 // Uint32Array: corners per face; vertex per corner
+//   m.uvs, m.normals                       // { values: Float32Array, indices: Uint32Array } or undefined
+//   m.colors                               // Float32Array, r g b per vertex, or undefined
+//   m.info                                 // the object `quadzip info --json` prints
+//
+// Vertices and faces come in the order `quadzip decompress` writes them. A bad stream throws an
+// Error with the library's message; the decoder stays usable afterwards.
+import createQuadzipWasm from './quadzip_wasm.mjs';
+
+const NO_VALUE = 0xffffffff; // a corner without a texture coordinate or normal
+
+const isNode = typeof process === 'object' && process.versions != null && process.versions.node != null;
+
+async function loadWasm(url) {
+  if (isNode) {
+    // Emscripten 3.1.6 would hand Node 20's fetch a file path: read the file ourselves
+    const { readFile } = await import('node:fs/promises');
+    return new Uint8Array(await readFile(url));
+  }
+  const response = await fetch(url);
+  if (!response.ok) throw new Error(`quadzip: cannot load ${url}: HTTP ${response.status}`);
+  return new Uint8Array(await response.arrayBuffer());
+}
+
+// One instance of the module, made synchronously from the compiled code: after an abort (a
+// stream asking for more memory than the decoder may take) the next decode() gets a new one.
+function instantiate(compiled) {
+  const module = {
+    wasmBinary: new Uint8Array(0),
+    instantiateWasm(imports, done) {
+      done(new WebAssembly.Instance(compiled, imports));
+      return {};
+    },
+  };
+  createQuadzipWasm(module); // with instantiateWasm answering at once, `module` is ready on return
+  if (typeof module._qz_decode !== 'function') throw new Error('quadzip: the WebAssembly module did not start');
+  return module;
+}
+
+function cString(module, pointer) {
+  const heap = module.HEAPU8;
+  let end = pointer;
+  while (heap[end] !== 0) end++;
+  return new TextDecoder().decode(heap.subarray(pointer, end));
+}
+
+// A copy out of the module's memory (which the next call may move or free).
+function copyOut(module, Type, pointer, count) {
+  if (count === 0) return new Type(0);
+  const heap = Type === Float32Array ? module.HEAPF32 : module.HEAPU32;
+  return heap.slice(pointer >>> 2, (pointer >>> 2) + count);
+}
+
+function readMesh(module, result) {
+  const q = module;
+  const vertices = q._qz_vertex_count(result);
+  const faces = q._qz_face_count(result);
+  const cornerCount = q._qz_corner_count(result);
+  const positions = copyOut(q, Float32Array, q._qz_positions(result), 3 * vertices);
+  const offsets = copyOut(q, Uint32Array, q._qz_face_offsets(result), faces ? faces + 1 : 0);
+  const faceSizes = new Uint32Array(faces);
+  for (let f = 0; f < faces; f++) faceSizes[f] = offsets[f + 1] - offsets[f];
+  const mesh = {
+    positions,
+    faceSizes,
+    corners: copyOut(q, Uint32Array, q._qz_corners(result), cornerCount),
+    info: JSON.parse(cString(q, q._qz_info_json(result))),
+  };
+  if (q._qz_has_uvs(result)) {
+    mesh.uvs = {
+      values: copyOut(q, Float32Array, q._qz_uvs(result), 2 * q._qz_uv_count(result)),
+      indices: copyOut(q, Uint32Array, q._qz_uv_indices(result), cornerCount),
+    };
+  }
+  if (q._qz_has_normals(result)) {
+    mesh.normals = {
+      values: copyOut(q, Float32Array, q._qz_normals(result), 3 * q._qz_normal_count(result)),
+      indices: copyOut(q, Uint32Array, q._qz_normal_indices(result), cornerCount),
+    };
+  }
+  if (q._qz_has_colors(result)) mesh.colors = copyOut(q, Float32Array, q._qz_colors(result), 3 * vertices);
+  return mesh;
+}
+
+export { NO_VALUE };
+
+export default async function createQuadzip(options = {}) {
+  const binary = options.wasmBinary ?? (await loadWasm(options.wasmUrl ?? new URL('./quadzip_wasm.wasm', import.meta.url)));
+  const compiled = await WebAssembly.compile(binary);
+  let module = instantiate(compiled);
+  return {
+    version: cString(module, module._qz_version()),
+    decode(input) {
+      const bytes = input instanceof Uint8Array ? input : new Uint8Array(input);
+      let data = 0;
+      let result = 0;
+      try {
+        data = module._malloc(Math.max(bytes.length, 1));
+        if (!data) throw new RangeError('no memory');
+        module.HEAPU8.set(bytes, data);
+        result = module._qz_decode(data, bytes.length);
+        if (!result) throw new RangeError('no memory');
+        const error = cString(module, module._qz_error(result));
+        if (error) throw new Error(`quadzip: ${error}`);
+        return readMesh(module, result);
+      } catch (e) {
+        if (e instanceof Error && e.message.startsWith('quadzip: ')) throw e;
+        // an abort or a trap: this instance's memory is no longer to be trusted
+        module = instantiate(compiled);
+        data = result = 0;
+        throw new Error(`quadzip: out of memory decoding ${bytes.length} bytes (the decoder may take at most 2 GB)`);
+      } finally {
+        if (result) module._qz_free(result);
+        if (data) module._free(data);
+      }
+    },
+  };
+}
