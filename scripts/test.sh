@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Builds and runs every test twice: an optimised build with -Werror, then the same suite under
-# AddressSanitizer + UndefinedBehaviorSanitizer; between them the Python module's pytest suite
-# and the Blender add-on's (inside headless Blender);
+# AddressSanitizer + UndefinedBehaviorSanitizer; between them the Python module's pytest suite,
+# the Blender add-on's (inside headless Blender) and the web decoder's (Node and Chromium);
 # then runs each libFuzzer target for 20 s.
 # Ends with one line "N passed, M failed" over all stages.
 set -euo pipefail
@@ -43,6 +43,22 @@ mkdir -p build-blender/artifacts
 if QZ_ARTIFACTS="$PWD/build-blender/artifacts" timeout 1200 blender -b --factory-startup --python-exit-code 1 \
   --python blender/tests/run.py -- build-blender/io_mesh_qz.zip build/quadzip 2>&1 | tee "$log"; then :; fi
 count_pytest
+
+# Web: the WebAssembly decoder (scripts/build_wasm.sh into web/dist, where the loader and the
+# viewer look for it), its Node tests against the CLI, and the viewer in headless Chromium
+# (puppeteer-core) against a server on 127.0.0.1 that the tests start and stop.
+count_node() {  # adds node --test's "# pass N" / "# fail M" in $log
+  local p f
+  p=$({ grep -oE "^# pass [0-9]+" "$log" || echo "# pass 0"; } | tail -1 | grep -oE "[0-9]+")
+  f=$({ grep -oE "^# fail [0-9]+" "$log" || echo "# fail 1"; } | tail -1 | grep -oE "[0-9]+")
+  [ "$p" -gt 0 ] || f=$((f + 1))
+  passed_all=$((passed_all + p)); failed_all=$((failed_all + f))
+}
+bash scripts/build_wasm.sh web/dist
+mkdir -p build-web
+if (cd web && QZ_CLI="$PWD/../build/quadzip" QZ_ARTIFACTS="$PWD/../build-web" timeout 1200 \
+  node --test test/*.test.mjs) 2>&1 | tee "$log"; then :; fi
+count_node
 
 cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DQZ_SANITIZE=ON -DQZ_WERROR=ON \
   -DQZ_BUILD_TESTS=ON >/dev/null

@@ -183,12 +183,9 @@ export class QuadzipLoader extends Loader {
     }
     const decodeMs = mesh.decodeMs;
     const geometry = buildGeometry(mesh);
-    geometry.userData.quadzip = {
-      info: mesh.info,
-      faceSizes: mesh.faceSizes,
-      vertexCount: mesh.positions.length / 3,
-      decodeMs,
-    };
+    geometry.userData.quadzip = { faceSizes: mesh.faceSizes, vertexCount: mesh.positions.length / 3, decodeMs };
+    // read when asked: on the main thread it decodes the stream once more
+    Object.defineProperty(geometry.userData.quadzip, 'info', { enumerable: true, get: () => mesh.info });
     return geometry;
   }
 }

@@ -7,7 +7,8 @@
 //   m.faceSizes, m.corners                 // Uint32Array: corners per face; vertex per corner
 //   m.uvs, m.normals                       // { values: Float32Array, indices: Uint32Array } or undefined
 //   m.colors                               // Float32Array, r g b per vertex, or undefined
-//   m.info                                 // the object `quadzip info --json` prints
+//   m.info                                 // the object `quadzip info --json` prints (computed
+//                                          // when first read: it decodes the stream once more)
 //
 // Vertices and faces come in the order `quadzip decompress` writes them. A bad stream throws an
 // Error with the library's message; the decoder stays usable afterwards.
@@ -57,7 +58,7 @@ function copyOut(module, Type, pointer, count) {
   return heap.slice(pointer >>> 2, (pointer >>> 2) + count);
 }
 
-function readMesh(module, result) {
+function readMesh(module, result, info) {
   const q = module;
   const vertices = q._qz_vertex_count(result);
   const faces = q._qz_face_count(result);
@@ -70,8 +71,9 @@ function readMesh(module, result) {
     positions,
     faceSizes,
     corners: copyOut(q, Uint32Array, q._qz_corners(result), cornerCount),
-    info: JSON.parse(cString(q, q._qz_info_json(result))),
   };
+  let facts = null;
+  Object.defineProperty(mesh, 'info', { enumerable: true, get: () => (facts ??= info()) });
   if (q._qz_has_uvs(result)) {
     mesh.uvs = {
       values: copyOut(q, Float32Array, q._qz_uvs(result), 2 * q._qz_uv_count(result)),
@@ -94,31 +96,43 @@ export default async function createQuadzip(options = {}) {
   const binary = options.wasmBinary ?? (await loadWasm(options.wasmUrl ?? new URL('./quadzip_wasm.wasm', import.meta.url)));
   const compiled = await WebAssembly.compile(binary);
   let module = instantiate(compiled);
+
+  // Runs qz_decode or qz_inspect on bytes; returns what read() makes of the result.
+  function call(entry, bytes, read) {
+    let data = 0;
+    let result = 0;
+    try {
+      data = module._malloc(Math.max(bytes.length, 1));
+      if (!data) throw new RangeError('no memory');
+      module.HEAPU8.set(bytes, data);
+      result = module[entry](data, bytes.length);
+      if (!result) throw new RangeError('no memory');
+      const error = cString(module, module._qz_error(result));
+      if (error) throw new Error(`quadzip: ${error}`);
+      return read(module, result);
+    } catch (e) {
+      if (e instanceof Error && e.message.startsWith('quadzip: ')) throw e;
+      // an abort or a trap: this instance's memory is no longer to be trusted
+      module = instantiate(compiled);
+      data = result = 0;
+      throw new Error(`quadzip: out of memory decoding ${bytes.length} bytes (the decoder may take at most 2 GB)`);
+    } finally {
+      if (result) module._qz_free(result);
+      if (data) module._free(data);
+    }
+  }
+
+  const inspect = (bytes) => call('_qz_inspect', bytes, (q, r) => JSON.parse(cString(q, q._qz_info_json(r))));
   return {
     version: cString(module, module._qz_version()),
     decode(input) {
       const bytes = input instanceof Uint8Array ? input : new Uint8Array(input);
-      let data = 0;
-      let result = 0;
-      try {
-        data = module._malloc(Math.max(bytes.length, 1));
-        if (!data) throw new RangeError('no memory');
-        module.HEAPU8.set(bytes, data);
-        result = module._qz_decode(data, bytes.length);
-        if (!result) throw new RangeError('no memory');
-        const error = cString(module, module._qz_error(result));
-        if (error) throw new Error(`quadzip: ${error}`);
-        return readMesh(module, result);
-      } catch (e) {
-        if (e instanceof Error && e.message.startsWith('quadzip: ')) throw e;
-        // an abort or a trap: this instance's memory is no longer to be trusted
-        module = instantiate(compiled);
-        data = result = 0;
-        throw new Error(`quadzip: out of memory decoding ${bytes.length} bytes (the decoder may take at most 2 GB)`);
-      } finally {
-        if (result) module._qz_free(result);
-        if (data) module._free(data);
-      }
+      const kept = bytes.slice(); // for info, should it be read after the caller reuses its buffer
+      return call('_qz_decode', bytes, (q, r) => readMesh(q, r, () => inspect(kept)));
+    },
+    // The stream's facts alone, as `quadzip info --json` prints them (without "file").
+    inspect(input) {
+      return inspect(input instanceof Uint8Array ? input : new Uint8Array(input));
     },
   };
 }

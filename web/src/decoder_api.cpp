@@ -27,23 +27,25 @@ struct Decoded {
 extern "C" {
 
 // Decodes n bytes at data. Returns a result to query and free with qz_free (null only when
-// even that cannot be allocated).
+// even that cannot be allocated). The stream's facts are left to qz_inspect: collecting them
+// during the decode (the model's cost estimates) would slow every decode by a tenth.
 Decoded* qz_decode(const uint8_t* data, size_t n) {
   auto* d = new (std::nothrow) Decoded;
   if (!d) return nullptr;
-  const std::span<const uint8_t> bytes(data, n);
-  auto info = inspect(bytes);
-  if (!info.ok()) {
-    d->error = info.status().message;
-    return d;
-  }
-  auto mesh = decode(bytes);
-  if (!mesh.ok()) {
-    d->error = mesh.status().message;
-    return d;
-  }
-  d->mesh = std::move(mesh).value();
-  d->info_json = io::stream_info_json(info.value());
+  auto mesh = decode(std::span<const uint8_t>(data, n));
+  if (mesh.ok()) d->mesh = std::move(mesh).value();
+  else d->error = mesh.status().message;
+  return d;
+}
+
+// The facts of the stream at data (`quadzip info --json`'s object, without "file") in
+// qz_info_json, or an error; no mesh.
+Decoded* qz_inspect(const uint8_t* data, size_t n) {
+  auto* d = new (std::nothrow) Decoded;
+  if (!d) return nullptr;
+  auto info = inspect(std::span<const uint8_t>(data, n));
+  if (info.ok()) d->info_json = io::stream_info_json(info.value());
+  else d->error = info.status().message;
   return d;
 }
 

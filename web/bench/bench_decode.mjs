@@ -1,0 +1,87 @@
+// The browser decoder's size, and its speed in Node 20 against npm draco3d's decoder and our
+// native decoder, same run:
+//   node web/bench/bench_decode.mjs MESH.obj QUADZIP_CLI [BITS]
+// MESH.obj is compressed by our CLI at BITS (default 14) and by Debian's draco_encoder at
+// -qp BITS -cl 7 (Draco's decode-speed setting); both decoders turn the file into positions and
+// faces in typed arrays (Draco: its triangle indices; ours: face sizes and corners). Best of 9 runs
+// each, taking turns, after 2 warm-ups. Targets (issue 25): wasm + glue <= 40 KB gzipped; decode <= 1.0x Draco's.
+import { execFileSync } from 'node:child_process';
+import { mkdtempSync, readFileSync } from 'node:fs';
+import { createRequire } from 'node:module';
+import { tmpdir } from 'node:os';
+import { dirname, join } from 'node:path';
+import { fileURLToPath } from 'node:url';
+import { gzipSync } from 'node:zlib';
+
+import createQuadzip from '../dist/quadzip.mjs';
+
+const [mesh, cli, bitsArg] = process.argv.slice(2);
+const bits = bitsArg ?? '14';
+const here = dirname(fileURLToPath(import.meta.url));
+const dist = join(here, '..', 'dist');
+const work = mkdtempSync(join(tmpdir(), 'qz-bench-'));
+
+const gz = (f) => gzipSync(readFileSync(join(dist, f)), { level: 9 }).length;
+const wasmGz = gz('quadzip_wasm.wasm');
+const glueGz = gz('quadzip_wasm.mjs') + gz('quadzip.mjs');
+
+const qzPath = join(work, 'mesh.qz');
+const drcPath = join(work, 'mesh.drc');
+execFileSync(cli, ['compress', '-q', bits, mesh, '-o', qzPath, '-f'], { stdio: 'ignore' });
+execFileSync('draco_encoder', ['-i', mesh, '-o', drcPath, '-qp', bits, '-cl', '7'], { stdio: 'ignore' });
+const qzBytes = readFileSync(qzPath);
+const drcBytes = readFileSync(drcPath);
+
+// Best of n for each, the two taking turns (so that the machine's drift falls on both alike).
+function bestOfEach(fs, n = 9) {
+  for (const f of fs) for (let i = 0; i < 2; i++) f();
+  const min = fs.map(() => Infinity);
+  for (let i = 0; i < n; i++) {
+    fs.forEach((f, j) => {
+      const t = performance.now();
+      f();
+      min[j] = Math.min(min[j], performance.now() - t);
+    });
+  }
+  return min;
+}
+
+const qz = await createQuadzip();
+let faces = 0;
+const decodeOurs = () => {
+  faces = qz.decode(qzBytes).faceSizes.length;
+};
+
+const require = createRequire(import.meta.url);
+const draco = await require('draco3d').createDecoderModule({});
+let triangles = 0;
+const decodeTheirs = () => {
+  const decoder = new draco.Decoder();
+  const dracoMesh = new draco.Mesh();
+  const status = decoder.DecodeArrayToMesh(drcBytes, drcBytes.length, dracoMesh);
+  if (!status.ok()) throw new Error(status.error_msg());
+  const n = dracoMesh.num_faces();
+  const indexPtr = draco._malloc(n * 12);
+  decoder.GetTrianglesUInt32Array(dracoMesh, n * 12, indexPtr);
+  const index = new Uint32Array(draco.HEAPU32.buffer, indexPtr, n * 3).slice();
+  draco._free(indexPtr);
+  const attribute = decoder.GetAttribute(dracoMesh, decoder.GetAttributeId(dracoMesh, draco.POSITION));
+  const count = dracoMesh.num_points() * 3;
+  const posPtr = draco._malloc(count * 4);
+  decoder.GetAttributeDataArrayForAllPoints(dracoMesh, attribute, draco.DT_FLOAT32, count * 4, posPtr);
+  const positions = new Float32Array(draco.HEAPF32.buffer, posPtr, count).slice();
+  draco._free(posPtr);
+  triangles = index.length / 3 + positions.length * 0;
+  draco.destroy(dracoMesh);
+  draco.destroy(decoder);
+};
+const [ours, theirs] = bestOfEach([decodeOurs, decodeTheirs]);
+
+const native = Math.min(
+  ...[0, 1, 2].map(() => Number(/decode ([0-9.]+) ms/.exec(execFileSync(cli, ['verify', '-q', bits, mesh], { encoding: 'utf8' }))[1])),
+);
+
+console.log(`decoder size: wasm ${wasmGz} B + glue ${glueGz} B = ${wasmGz + glueGz} B gzipped (target 40960)`);
+console.log(`${mesh}: ${faces} faces; .qz ${qzBytes.length} B, Draco -cl 7 ${drcBytes.length} B (${triangles} triangles)`);
+console.log(`decode in Node: quadzip wasm ${ours.toFixed(1)} ms, draco3d ${theirs.toFixed(1)} ms: ${(ours / theirs).toFixed(2)}x` +
+  ` (target <= 1.0x); native quadzip ${native.toFixed(1)} ms (wasm ${(ours / native).toFixed(2)}x native)`);
