@@ -1,6 +1,7 @@
 // Whole-file reading, mesh files told apart by their first line, and atomic output.
 #include "quadzip/io/files.h"
 
+#include <algorithm>
 #include <cstdio>
 #include <cstdlib>
 #include <sys/stat.h>
@@ -11,9 +12,56 @@
 
 namespace quadzip::io {
 
+namespace {
+
+// What a file that is not OBJ text is, by its first bytes, for the error that refuses it.
+std::string what_binary_is(std::string_view text) {
+  struct Magic {
+    std::string_view bytes, what;
+  };
+  static constexpr Magic kKnown[] = {
+      {"QZIP", "a quadzip stream already (`quadzip decompress` restores its mesh)"},
+      {"\x7f" "ELF", "an ELF executable"},
+      {"\x89PNG", "a PNG image"},
+      {"\xff\xd8\xff", "a JPEG image"},
+      {"\x1f\x8b", "gzip-compressed data (decompress it first)"},
+      {"\xfd" "7zXZ", "xz-compressed data (decompress it first)"},
+      {"PK\x03\x04", "a zip archive"},
+      {"glTF", "a binary glTF file"},
+      {"DRACO", "a Draco file"},
+      {"%PDF", "a PDF document"},
+  };
+  for (const Magic& m : kKnown)
+    if (text.substr(0, m.bytes.size()) == m.bytes) return std::string(m.what);
+  return {};
+}
+
+// The first byte that no OBJ text holds (NUL or another control character), within the first
+// 64 KiB, or npos. UTF-8 in names and comments passes.
+size_t first_binary_byte(std::string_view text) {
+  const size_t n = std::min<size_t>(text.size(), 1 << 16);
+  for (size_t i = 0; i < n; ++i) {
+    const auto c = static_cast<unsigned char>(text[i]);
+    if (c < 0x20 && c != '\t' && c != '\n' && c != '\r' && c != '\f' && c != '\v') return i;
+  }
+  return std::string_view::npos;
+}
+
+}  // namespace
+
 Result<MeshFile> parse_mesh(std::string_view text, const std::string& name,
                             const std::function<void(double)>& progress) {
-  return looks_like_ply(text) ? parse_ply(text, name) : parse_obj(text, name, progress);
+  if (looks_like_ply(text)) return parse_ply(text, name);
+  if (const std::string what = what_binary_is(text); !what.empty())
+    return Status{Error::kInvalidArgument, name + ": not a mesh file: this is " + what};
+  if (const size_t at = first_binary_byte(text); at != std::string_view::npos) {
+    static constexpr char kHex[] = "0123456789abcdef";
+    const auto c = static_cast<unsigned char>(text[at]);
+    const size_t line = 1 + size_t(std::count(text.begin(), text.begin() + ptrdiff_t(at), '\n'));
+    return Status{Error::kInvalidArgument, name + ":" + std::to_string(line) + ": not an OBJ or PLY text file: byte " +
+                                               std::to_string(at) + " is binary (0x" + kHex[c >> 4] + kHex[c & 15] + ")"};
+  }
+  return parse_obj(text, name, progress);
 }
 
 Result<MeshFile> read_mesh(const std::string& path, const std::function<void(double)>& progress) {

@@ -14,6 +14,18 @@
 namespace quadzip::io {
 namespace {
 
+// A line's first word as a message may quote it: at most 32 characters, control bytes escaped.
+std::string printable(std::string_view word) {
+  static constexpr char kHex[] = "0123456789abcdef";
+  std::string out;
+  for (const char ch : word.substr(0, 32)) {
+    const auto c = static_cast<unsigned char>(ch);
+    if (c < 0x20 || c == 0x7f) out += std::string("\\x") + kHex[c >> 4] + kHex[c & 15];
+    else out += ch;
+  }
+  return word.size() > 32 ? out + "..." : out;
+}
+
 Status at_line(const std::string& name, size_t line, const std::string& msg) {
   return Status{Error::kInvalidArgument, name + ":" + std::to_string(line) + ": " + msg};
 }
@@ -50,6 +62,8 @@ Result<MeshFile> parse_obj(std::string_view text, const std::string& name,
   Mesh& m = obj.mesh;
   m.face_offsets.push_back(0);
   std::map<std::string, size_t> ignored;
+  size_t first_ignored_line = 0;  // for the error of a file with nothing of a mesh in it
+  std::string first_ignored;
   std::string joined;  // only used for '\' continuations
   std::vector<long long> raw_corners, raw_uv, raw_normal;  // -1: the corner has none
   size_t w_dropped = 0;
@@ -185,9 +199,14 @@ Result<MeshFile> parse_obj(std::string_view text, const std::string& name,
       while (!value.empty() && is_space(value.back())) value.remove_suffix(1);
       m.material_libraries.emplace_back(value);
     } else {
-      ++ignored[std::string(key)];
+      ++ignored[printable(key)];
+      if (!first_ignored_line) first_ignored_line = line_no, first_ignored = printable(key);
     }
   }
+  if (m.positions.empty() && m.face_offsets.size() == 1 && first_ignored_line)
+    return at_line(name, first_ignored_line,
+                   "no `v` or `f` line in the file: not an OBJ mesh (this line starts with `" +
+                       first_ignored + "`)");
   const long long nv = static_cast<long long>(m.positions.size() / 3);
   for (size_t f = 0; f + 1 < m.face_offsets.size(); ++f)
     for (uint32_t c = m.face_offsets[f]; c < m.face_offsets[f + 1]; ++c)

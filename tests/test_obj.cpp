@@ -68,6 +68,27 @@ TEST(ObjReader, IgnoredStatementsAreReportedNotSilent) {
   EXPECT_NE(tail.value().warnings[0].find("no face follows"), std::string::npos) << tail.value().warnings[0];
 }
 
+TEST(MeshFiles, WhatIsNotAMeshIsRefusedByName) {
+  const auto message = [](std::string_view bytes) {
+    auto r = io::parse_mesh(bytes, "x");
+    return r.ok() ? std::string("accepted") : r.status().message;
+  };
+  using namespace std::string_literals;
+  EXPECT_EQ(message("\x7f" "ELF\x02\x01\x01"s), "x: not a mesh file: this is an ELF executable");
+  EXPECT_EQ(message("\x89PNG\r\n\x1a\n"s), "x: not a mesh file: this is a PNG image");
+  EXPECT_NE(message("QZIP\x08\x00"s).find("a quadzip stream already"), std::string::npos);
+  EXPECT_EQ(message("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n\x01" "bad\n"s),
+            "x:5: not an OBJ or PLY text file: byte 32 is binary (0x01)");
+  EXPECT_EQ(message("hello world\nmore words\n"), "x:1: no `v` or `f` line in the file: not an OBJ mesh (this line starts with `hello`)");
+  // UTF-8 in names and comments is text; a file of comments only is an empty mesh
+  EXPECT_EQ(message("# \xc3\xa9t\xc3\xa9\no caf\xc3\xa9\nv 0 0 0\n"), "accepted");
+  EXPECT_EQ(message("# nothing here\n"), "accepted");
+  // what an ignored line is called is printable, however the line starts
+  auto r = io::parse_obj("v 0 0 0\n\x1b[31mred\n", "m.obj");
+  ASSERT_TRUE(r.ok());
+  EXPECT_EQ(r.value().warnings.back(), "1 `\\x1b[31mred` line ignored");
+}
+
 TEST(ObjReader, ParsesLikeStrtofRoundingOnce) {
   // 1.00000005960464477539 is exactly halfway between two floats rounded up from below by
   // the trailing digits: strtof and from_chars give 1.0000001, (float)strtod may differ.
