@@ -229,6 +229,16 @@ def test_export_with_nothing_to_export_is_a_report(tmp):
     with pytest.raises(RuntimeError, match="no mesh object is selected or active"):
         bpy.ops.export_mesh.qz(filepath=os.path.join(tmp, "none.qz"))
     assert not os.path.exists(os.path.join(tmp, "none.qz"))
+    # a mesh of loose vertices only: nothing a .qz face list can hold
+    me = bpy.data.meshes.new("points")
+    me.from_pydata([(0, 0, 0), (1, 0, 0)], [], [])
+    ob = bpy.data.objects.new("points", me)
+    bpy.context.collection.objects.link(ob)
+    ob.select_set(True)
+    bpy.context.view_layer.objects.active = ob
+    with pytest.raises(RuntimeError, match="the meshes to export have no faces"):
+        bpy.ops.export_mesh.qz(filepath=os.path.join(tmp, "points.qz"))
+    assert not os.path.exists(os.path.join(tmp, "points.qz"))
 
 
 # ---- export ------------------------------------------------------------------------------
