@@ -108,13 +108,6 @@ Result<StreamInfo> facts_of(std::span<const uint8_t> data, const stream::StreamL
 
 }  // namespace
 
-Result<StreamInfo> inspect(std::span<const uint8_t> data) {
-  QZ_TRY_ASSIGN(p, stream::parse_layout(data));
-  stream::DecodeFacts facts;
-  QZ_TRY_ASSIGN(mesh, stream::decode_layout(p, &facts));
-  return facts_of(data, p, facts, mesh);
-}
-
 Result<Mesh> decode(std::span<const uint8_t> data, StreamInfo* info) {
   if (!info) return decode(data);
   QZ_TRY_ASSIGN(p, stream::parse_layout(data));
@@ -123,6 +116,12 @@ Result<Mesh> decode(std::span<const uint8_t> data, StreamInfo* info) {
   QZ_TRY_ASSIGN(s, facts_of(data, p, facts, mesh));
   *info = std::move(s);
   return mesh;
+}
+
+Result<StreamInfo> inspect(std::span<const uint8_t> data) {
+  StreamInfo info;
+  if (auto mesh = decode(data, &info); !mesh.ok()) return mesh.status();
+  return info;
 }
 
 }  // namespace quadzip

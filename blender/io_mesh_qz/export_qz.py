@@ -52,7 +52,8 @@ class Part:
         co = np.empty(nv * 3, dtype=np.float32)
         me.vertices.foreach_get("co", co)
         co = co.reshape(-1, 3)
-        if o["use_world_space"] and ob.matrix_world != ob.matrix_world.Identity(4):
+        moved = o["use_world_space"] and ob.matrix_world != ob.matrix_world.Identity(4)
+        if moved:
             mw = np.array(ob.matrix_world, dtype=np.float64)
             co = (co.astype(np.float64) @ mw[:3, :3].T + mw[:3, 3]).astype(np.float32)
         self.vertices = axes.apply(co, perm)
@@ -71,7 +72,7 @@ class Part:
             n = np.empty(nl * 3, dtype=np.float32)
             me.loops.foreach_get("normal", n)
             n = pick(n.reshape(-1, 3))
-            if o["use_world_space"] and ob.matrix_world != ob.matrix_world.Identity(4):
+            if moved:
                 inv_t = np.array(ob.matrix_world.to_3x3().inverted_safe().transposed(), dtype=np.float64)
                 n = n.astype(np.float64) @ inv_t.T
                 n = (n / np.maximum(np.linalg.norm(n, axis=1, keepdims=True), 1e-30)).astype(np.float32)

@@ -196,17 +196,12 @@ Mesh mesh_from(const py::handle& vertices, const py::object& faces, const Extras
   return m;
 }
 
-Extras extras(const py::object& uv, const py::object& normals, const py::object& colors, const py::object& tags,
-              std::vector<std::string> material_libraries) {
-  return {uv, normals, colors, tags, std::move(material_libraries)};
-}
-
 py::bytes encode_py(const py::handle& vertices, const py::object& faces, const py::object& uv,
                     const py::object& normals, const py::object& colors, const py::object& tags,
                     std::vector<std::string> material_libraries, std::optional<uint32_t> bits,
                     std::optional<uint32_t> uv_bits, std::optional<uint32_t> normal_bits,
                     const std::string& residuals, bool strict) {
-  const Mesh m = mesh_from(vertices, faces, extras(uv, normals, colors, tags, std::move(material_libraries)));
+  const Mesh m = mesh_from(vertices, faces, Extras{uv, normals, colors, tags, std::move(material_libraries)});
   EncodeOptions o;
   o.quantization_bits = bits.value_or(0);
   o.texcoord_bits = uv_bits.value_or(0), o.normal_bits = normal_bits.value_or(0);
@@ -278,7 +273,7 @@ py::dict parse_mesh_py(const py::buffer& data, const std::string& name) {
 py::tuple write_text_py(const std::string& kind, const py::handle& vertices, const py::object& faces,
                         const py::object& uv, const py::object& normals, const py::object& colors,
                         const py::object& tags, std::vector<std::string> material_libraries) {
-  const Mesh m = mesh_from(vertices, faces, extras(uv, normals, colors, tags, std::move(material_libraries)));
+  const Mesh m = mesh_from(vertices, faces, Extras{uv, normals, colors, tags, std::move(material_libraries)});
   std::string text, dropped;
   if (kind == "obj") {
     text = io::write_obj(m);
