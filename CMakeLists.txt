@@ -76,12 +76,20 @@ add_library(quadzip
   src/stream/optional_sections.cpp
   src/stream/optional_sections_decode.cpp
   src/stream/mesh_decoder.cpp
+  src/stream/polygon_encoder.cpp
+  src/chunks/partition.cpp
+  src/chunks/stitch.cpp
+  src/chunks/chunked_encoder.cpp
+  src/chunks/chunked_decoder.cpp
   src/core/public_types.cpp
   src/encode.cpp
   src/decode.cpp
   src/inspect.cpp
   src/thesis_export.cpp)
 add_library(quadzip::quadzip ALIAS quadzip)
+# Parts of a chunked stream encode and decode on threads of the library's own (core/parallel.h).
+find_package(Threads REQUIRED)
+target_link_libraries(quadzip PUBLIC Threads::Threads)
 target_include_directories(quadzip
   PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
   PRIVATE ${PROJECT_SOURCE_DIR}/src)
@@ -106,7 +114,6 @@ target_compile_options(quadzip_io PRIVATE ${QZ_WARNINGS})
 if(QZ_BUILD_TOOLS)
   find_package(CLI11 REQUIRED)
   add_executable(quadzip_cli tools/quadzip/main.cpp tools/quadzip/batch.cpp tools/quadzip/huge_pages.cpp tools/quadzip/progress.cpp)
-  find_package(Threads REQUIRED)
   set_target_properties(quadzip_cli PROPERTIES OUTPUT_NAME quadzip)
   target_link_libraries(quadzip_cli PRIVATE quadzip_io CLI11::CLI11 Threads::Threads)
   target_compile_options(quadzip_cli PRIVATE ${QZ_WARNINGS})

@@ -18,6 +18,7 @@
 //   peers stay at 14 bits.
 //   --peak-blocks: for quadzip only, print (stderr) the blocks of at least 64 KiB alive at the
 //   encode's and the decode's heap peak, largest first: what the peak is made of.
+//   --threads-rows: quadzip also whole (no parts) and in parts on 2 threads (bench/run_threads.sh).
 #include <draco/compression/decode.h>
 #include <draco/compression/encode.h>
 #include <draco/mesh/mesh.h>
@@ -144,11 +145,18 @@ struct Row {
 uint32_t g_format = quadzip::kFormatMajor;  // --format N: an older major, for comparisons
 uint32_t g_bits = 14;                       // --quadzip-bits B
 
-Row run_quadzip(const Mesh& m, int runs) {
-  Row r{g_bits ? "quadzip -q" + std::to_string(g_bits) : "quadzip lossless", 0, {}, {}};
+// part_faces, threads: EncodeOptions / DecodeOptions (the default: parts, one thread); `suffix`
+// names the variant in the codec column.
+Row run_quadzip(const Mesh& m, int runs, uint32_t part_faces = quadzip::kDefaultPartFaces, uint32_t threads = 1,
+                const std::string& suffix = "") {
+  Row r{(g_bits ? "quadzip -q" + std::to_string(g_bits) : "quadzip lossless") + suffix, 0, {}, {}};
   quadzip::EncodeOptions opt;
   opt.quantization_bits = g_bits;
   opt.format = g_format;
+  opt.part_faces = part_faces;
+  opt.threads = threads;
+  quadzip::DecodeOptions decoding;
+  decoding.threads = threads;
   std::vector<uint8_t> out;
   r.enc = measure(runs, [&] {
     auto e = quadzip::encode(m, opt);
@@ -157,7 +165,7 @@ Row run_quadzip(const Mesh& m, int runs) {
   }, "quadzip encode");
   r.bytes = out.size();
   r.dec = measure(runs, [&] {
-    auto d = quadzip::decode(out);
+    auto d = quadzip::decode(out, decoding);
     if (!d.ok() || d.value().face_count() != m.face_count()) std::fprintf(stderr, "quadzip decode failed\n"), std::exit(1);
   }, "quadzip decode");
   return r;
@@ -287,6 +295,7 @@ Mesh load(const std::string& spec, std::string& name) {
 int main(int argc, char** argv) {
   quadzip::cli::use_huge_pages(argv);  // as the CLI does; every codec here shares the allocator
   int runs = 3, decode_loop = 0, encode_loop = 0;
+  bool threads_rows = false;  // --threads-rows: also quadzip whole, and in parts on 2 threads
   size_t peers_up_to = 5000000;
   std::vector<std::string> specs;
   for (int a = 1; a < argc; ++a) {
@@ -297,6 +306,7 @@ int main(int argc, char** argv) {
     else if (s == "--encode-loop" && a + 1 < argc) encode_loop = std::atoi(argv[++a]);
     else if (s == "--format" && a + 1 < argc) g_format = uint32_t(std::atoi(argv[++a]));
     else if (s == "--peak-blocks") g_track_requested = true;
+    else if (s == "--threads-rows") threads_rows = true;
     else if (s == "--quadzip-bits" && a + 1 < argc) g_bits = uint32_t(std::atoi(argv[++a]));
     else specs.push_back(s);
   }
@@ -316,6 +326,11 @@ int main(int argc, char** argv) {
     }
     const double arrays = double(m.positions.size() * 4 + m.face_indices.size() * 4);
     std::vector<Row> rows = {run_quadzip(m, runs)};
+    if (threads_rows) {
+      // Parts on threads (issue 22): the whole mesh as one, then in parts on 1 and 2 threads.
+      rows.push_back(run_quadzip(m, runs, 0, 1, " whole"));
+      rows.push_back(run_quadzip(m, runs, quadzip::kDefaultPartFaces, 2, " parts t2"));
+    }
     if (m.face_count() <= peers_up_to) {
       const auto dm = to_draco(m);
       rows.push_back(run_draco(*dm, 7, runs));

@@ -107,9 +107,12 @@ Mesh planar_mesh(const uint8_t* d, size_t n) {
   return gen2d::to_mesh(rng, m, n > 1 && (d[1] & 16), gen2d::Coords::kIntegers, n > 2 ? d[2] % 3 : 0);
 }
 
+// part_faces: 0 whole; else parts of that many faces (with two threads).
 void check(const Mesh& m, uint32_t format, uint32_t bits, Method method = Method::kPolygon,
-           ResidualCoding residuals = ResidualCoding::kAuto) {
+           ResidualCoding residuals = ResidualCoding::kAuto, uint32_t part_faces = 0) {
   EncodeOptions opt;
+  opt.part_faces = part_faces;
+  opt.threads = part_faces ? 2 : 1;
   opt.method = method;
   opt.residual_coding = residuals;
   opt.allow_fallback = (bits & 1) != 0;
@@ -151,5 +154,8 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   check(m, kFormatMajor, 0, Method::kPolygon, ResidualCoding::kTables);  // table residuals (rANS)
   check(m, kFormatMajor, 1 + (data[0] >> 3) % 30, Method::kPolygon, ResidualCoding::kTables);
   check(m, kFormatMajor, 0, Method::kDelaunay2D);  // almost always refused as not planar
+  // In parts of a few faces: pinched borders, copies of copies, repaired pieces in parts.
+  check(m, kFormatMajor, 0, Method::kPolygon, ResidualCoding::kAuto, 2 + data[0] % 13);
+  check(m, kFormatMajor, 1 + (data[0] >> 1) % 30, Method::kPolygon, ResidualCoding::kAuto, 3 + (data[0] >> 4));
   return 0;
 }

@@ -346,9 +346,17 @@ std::string write_ply(const Mesh& m, std::string* dropped) {
   out += "element face " + std::to_string(m.face_count()) + "\nproperty list uchar int vertex_indices\n";
   if (uv_corner) out += "property list uchar float texcoord\n";
   out += "end_header\n";
+  // The body's size is known: written in place (byte appends cost a decompress to PLY a fifth
+  // of its time), little-endian by shifts, which compilers turn into plain stores.
+  const size_t per_vertex_bytes =
+      12 + (uv_vertex ? 8 : 0) + (n_vertex ? 12 : 0) + (colored ? (color_bytes ? 3 : 12) : 0);
+  const size_t corners = m.face_indices.size(), faces = m.face_count();
+  const size_t header = out.size();
+  out.resize(header + m.vertex_count() * per_vertex_bytes + faces + 4 * corners + (uv_corner ? faces + 8 * corners : 0));
+  char* p = out.data() + header;
   auto put32 = [&](uint32_t u) {
-    const char b[4] = {char(uint8_t(u)), char(uint8_t(u >> 8)), char(uint8_t(u >> 16)), char(uint8_t(u >> 24))};
-    out.append(b, 4);
+    p[0] = char(uint8_t(u)), p[1] = char(uint8_t(u >> 8)), p[2] = char(uint8_t(u >> 16)), p[3] = char(uint8_t(u >> 24));
+    p += 4;
   };
   auto putf = [&](float x) { put32(std::bit_cast<uint32_t>(x)); };
   for (size_t v = 0; v < m.vertex_count(); ++v) {
@@ -358,17 +366,17 @@ std::string write_ply(const Mesh& m, std::string* dropped) {
     if (n_vertex) for (int a = 0; a < 3; ++a) putf(n_of[v] == kNoAttribute ? 0.0f : m.normals[3 * size_t{n_of[v]} + a]);
     if (colored)
       for (int a = 0; a < 3; ++a) {
-        if (color_bytes) out += char(uint8_t(m.colors[3 * v + a]));
+        if (color_bytes) *p++ = char(uint8_t(m.colors[3 * v + a]));
         else putf(m.colors[3 * v + a]);
       }
   }
-  for (size_t f = 0; f < m.face_count(); ++f) {
+  for (size_t f = 0; f < faces; ++f) {
     auto c = m.face(f);
     const uint8_t n = static_cast<uint8_t>(c.size());  // writer limit: 255 corners
-    out += char(n);
+    *p++ = char(n);
     for (uint32_t v : c) put32(v);
     if (uv_corner) {
-      out += char(uint8_t(2 * n));  // writer limit: 127 corners with texcoords
+      *p++ = char(uint8_t(2 * n));  // writer limit: 127 corners with texcoords
       for (uint32_t k = m.face_offsets[f]; k < m.face_offsets[f + 1]; ++k)
         for (int a = 0; a < 2; ++a) putf(m.texcoords[2 * size_t{m.texcoord_indices[k]} + a]);
     }

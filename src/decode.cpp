@@ -5,10 +5,12 @@
 
 namespace quadzip {
 
-Result<Mesh> decode(std::span<const uint8_t> data) {
+Result<Mesh> decode(std::span<const uint8_t> data) { return decode(data, DecodeOptions{}); }
+
+Result<Mesh> decode(std::span<const uint8_t> data, const DecodeOptions& options) {
   auto layout = stream::parse_layout(data);
   if (!layout.ok()) return layout.status();
-  return stream::decode_layout(layout.value(), nullptr);
+  return stream::decode_layout(layout.value(), nullptr, options.threads);
 }
 
 }  // namespace quadzip

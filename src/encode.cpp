@@ -2,6 +2,7 @@
 // pieces plus a repair section, and method delaunay2d (format 4). Each path codes its
 // mandatory sections itself, then write_stream() adds the optional ones (optional_sections.h)
 // for the mesh as the decoder will order it.
+#include <algorithm>
 #include <optional>
 #include <string>
 
@@ -18,6 +19,7 @@
 #include "repair/make_manifold.h"
 #include "stream/container.h"
 #include "stream/optional_sections.h"
+#include "stream/polygon_encoder.h"
 
 namespace quadzip {
 namespace {
@@ -35,24 +37,17 @@ std::optional<Status> check_mesh_arrays(const Mesh& m) {
   return std::nullopt;
 }
 
-// Input positions in the decoder's vertex order (lossless geometry decodes to exactly these).
-std::vector<float> positions_in_order(const Mesh& mesh, std::span<const uint32_t> vertex_order) {
-  std::vector<float> p(3 * vertex_order.size());
-  for (size_t i = 0; i < vertex_order.size(); ++i)
-    for (int a = 0; a < 3; ++a) p[3 * i + a] = mesh.positions[3 * size_t{vertex_order[i]} + a];
-  return p;
-}
-
 // The mandatory sections, then the optional sections of `mesh` as decoded in this order.
 // Sets the report's orders, total size and optional-section fields; the caller the rest.
+// minor: what the mandatory sections need (0: nothing beyond x.0).
 std::vector<uint8_t> write_stream(const Mesh& mesh, const EncodeOptions& options, uint32_t major,
                                   std::vector<Section> sections, std::vector<uint32_t> vertex_order,
                                   std::vector<std::pair<uint32_t, uint32_t>> face_order,
-                                  std::span<const float> decoded_positions, EncodeReport* report) {
+                                  std::span<const float> decoded_positions, EncodeReport* report, uint32_t minor = 0) {
   const stream::EncodedSections optional =
       stream::encode_optional_sections(mesh, vertex_order, face_order, decoded_positions, options, report);
   optional.add_to(sections);
-  std::vector<uint8_t> out = write_container(sections, major, optional.minor);
+  std::vector<uint8_t> out = write_container(sections, major, std::max(minor, optional.minor));
   if (report) {
     report->vertex_order = std::move(vertex_order);
     report->face_order = std::move(face_order);
@@ -84,127 +79,12 @@ Result<std::vector<uint8_t>> encode_delaunay2d(const Mesh& mesh, const EncodeOpt
   return out;
 }
 
-// The mandatory sections of a polygon stream and how the decoder orders the mesh.
-struct PolygonCode {
-  uint32_t format = kFormatMajor;  // what was written (kThesisFormat if the forward coder could not)
-  std::vector<uint8_t> connectivity, geometry;
-  conn::ConquestOrder order;
-  std::vector<float> decoded_positions;  // decoder order, when the optional sections need them
-  geom::GeometryChoice choice;
-  conn::ForwardCost cost;
-  std::string fallback;  // why format 8 was not written
-};
-
-// free_from: vertices with this id or above are copies whose decoded position is dropped.
-// want_cost: the connectivity's cost split (for reports). want_positions: decoded_positions.
-Result<PolygonCode> code_polygon(const Mesh& mesh, const EncodeOptions& options, bool want_cost, bool want_positions,
-                                 uint32_t free_from = 0xffffffffu) {
-  if (options.format != kFormatMajor && options.format != kThesisFormat)
-    return make_error(Error::kInvalidArgument,
-                      "format " + std::to_string(options.format) + " cannot be asked for (8, the default, or 1: the "
-                          "thesis's stream; 4 is Method::kDelaunay2D)");
-  if (options.quantization_bits > 30)
-    return make_error(Error::kInvalidArgument, "quantization bits must be 1..30 (0: lossless)");
-  if (options.quantization_bits && options.format == kThesisFormat)
-    return make_error(Error::kInvalidArgument, "quantization needs format 8 (format 1 stores raw float32 positions)");
-  // The table reads the mesh's index array in place where it can (the mesh outlives it).
-  QZ_TRY_ASSIGN(table, conn::build_edge_table(mesh, /*borrow=*/true));
-  if (table.polygon_count() && options.format == kThesisFormat) {
-    const uint32_t f = table.input_face(conn::FaceId(table.quad_count()));
-    Status s = make_error(Error::kNotQuad, "face " + std::to_string(f + 1) + " has " +
-                                               std::to_string(mesh.face_degree(f)) +
-                                               " corners; format 1 codes quads only (use the default format 8)");
-    s.face = f;
-    return s;
-  }
-  PolygonCode code;
-  code.format = options.format;
-  if (code.format == kFormatMajor) {
-    auto forward = conn::encode_forward_connectivity(table, &code.order, want_cost ? &code.cost : nullptr);
-    if (forward.ok()) {
-      code.connectivity = std::move(forward).value();
-    } else if (options.quantization_bits || table.polygon_count()) {
-      return make_error(Error::kInvalidArgument,
-                        "this mesh cannot be coded by format " + std::to_string(code.format) + ": " +
-                            forward.status().message);
-    } else {
-      code.fallback = forward.status().message;  // the forward hypothesis failed: keep the thesis stream
-      code.format = kThesisFormat;
-    }
-  }
-  if (code.format == kThesisFormat) {
-    core::ByteWriter thesis;
-    conn::write_thesis_stream(conn::encode_thesis_connectivity(table, &code.order), thesis);
-    code.connectivity = std::move(thesis.buffer());
-  }
-  // The Edge Table is done with; the geometry below is the encoder's memory peak without it.
-  const bool has_polygons = table.polygon_count() > 0;
-  table = conn::EdgeTable();
-  const conn::ConquestOrder& order = code.order;
-  std::vector<float> positions = positions_in_order(mesh, order.vertex_order);
-  core::ByteWriter geom;
-  if (code.format == kThesisFormat) {
-    geom.reserve(4 * positions.size());
-    for (float x : positions) geom.f32(x);
-  } else {
-    // The decoder's topology: faces in conquest order over decoder vertex ids.
-    std::vector<uint32_t> corners, offsets;
-    const uint32_t nv = uint32_t(order.vertex_order.size());
-    {
-      std::vector<uint32_t> rank(nv);
-      for (uint32_t i = 0; i < nv; ++i) rank[order.vertex_order[i]] = i;
-      corners.reserve(mesh.face_indices.size());
-      if (has_polygons) offsets.reserve(mesh.face_count() + 1), offsets.push_back(0);
-      for (auto [of, rot] : order.face_order) {
-        auto c = mesh.face(of);
-        for (size_t i = 0; i < c.size(); ++i) corners.push_back(rank[c[(rot + i) % c.size()]]);
-        if (has_polygons) offsets.push_back(uint32_t(corners.size()));
-      }
-    }
-    // On large meshes the predictor's corner lists only (a pass with mirror copies rebuilds it
-    // with all).
-    geom::Topology topo(nv, corners, offsets, geom::corner_lists_for_size(corners.size()));
-    std::vector<uint8_t> free(nv, 0);
-    bool any_free = false;
-    for (uint32_t i = 0; i < free.size(); ++i) any_free |= (free[i] = order.vertex_order[i] >= free_from) != 0;
-    // Static residual tables where their bytes are negligible and their fixed frequencies fit
-    // (docs/ALGORITHM.md 14).
-#ifdef FUZZING_BUILD_MODE_UNSAFE_FOR_PRODUCTION
-    constexpr uint32_t kTablesFrom = 0;  // fuzzing puts the two-way pass under every input
-#else
-    constexpr uint32_t kTablesFrom = 65536;
-#endif
-    geom::TableUse tables = geom::TableUse::kNo;
-    if (options.residual_coding == ResidualCoding::kTables) tables = geom::TableUse::kYes;
-    if (options.residual_coding == ResidualCoding::kAuto && nv >= kTablesFrom) tables = geom::TableUse::kUnlessLarger;
-    // Quantized, the positions are not needed afterwards: the last coding turns them into
-    // grid values in place.
-    const uint32_t bits = options.quantization_bits;
-    std::vector<uint8_t> g = any_free ? geom::encode_geometry(positions, topo, bits, &code.choice, {}, tables)
-                                      : geom::encode_geometry_in_place(positions, topo, bits, &code.choice, {}, tables);
-    if (any_free) {
-      // Copies at their predictions cost nothing themselves but may predict their neighbours
-      // worse than their true positions would: keep the smaller.
-      geom::GeometryChoice c;
-      std::vector<uint8_t> h = geom::encode_geometry_in_place(positions, topo, bits, &c, free, tables);
-      if (h.size() < g.size()) g = std::move(h), code.choice = c;
-    }
-    // Quantized, `positions` hold every vertex's grid value now (copies too: their decoded
-    // values are dropped), which the section's header turns into the decoded positions.
-    if (bits && want_positions) geom::grid_to_decoded_positions(positions, g);
-    if (bits && !want_positions) positions.clear();
-    geom.bytes(g);
-  }
-  code.geometry = std::move(geom.buffer());
-  if (want_positions) code.decoded_positions = std::move(positions);
-  return code;
-}
-
-void report_polygon(const PolygonCode& code, const std::vector<uint8_t>& out, EncodeReport* report) {
+void report_polygon(const stream::PolygonCode& code, const std::vector<uint8_t>& out, EncodeReport* report) {
   if (!report) return;
-  report->bytes_connectivity = code.connectivity.size();
-  report->bytes_geometry = code.geometry.size();
-  report->bytes_container = out.size() - code.connectivity.size() - code.geometry.size() - report->bytes_attributes;
+  report->bytes_connectivity = code.bytes_connectivity;
+  report->bytes_geometry = code.bytes_geometry;
+  report->bytes_container = out.size() - code.bytes_connectivity - code.bytes_geometry - report->bytes_attributes;
+  report->parts = code.parts;
   report->fallback_reason = code.fallback;
   report->geometry_mode = uint32_t(code.choice.mode);
   report->decimals = code.choice.decimals;
@@ -218,13 +98,15 @@ void report_polygon(const PolygonCode& code, const std::vector<uint8_t>& out, En
 
 Result<std::vector<uint8_t>> encode_polygon(const Mesh& mesh, const EncodeOptions& options, EncodeReport* report,
                                             std::string fallback) {
-  QZ_TRY_ASSIGN(code, code_polygon(mesh, options, report != nullptr, stream::needs_decoded_positions(mesh)));
+  stream::PolygonParams params;
+  params.want_cost = report != nullptr;
+  params.want_positions = stream::needs_decoded_positions(mesh);
+  QZ_TRY_ASSIGN(code, stream::code_mesh(mesh, options, params));
   if (code.fallback.empty()) code.fallback = std::move(fallback);  // why delaunay2d was not written
   if (report) *report = EncodeReport{};
-  std::vector<uint8_t> out = write_stream(
-      mesh, options, code.format,
-      {{uint8_t(SectionId::kConnectivity), code.connectivity}, {uint8_t(SectionId::kGeometry), code.geometry}},
-      std::move(code.order.vertex_order), std::move(code.order.face_order), code.decoded_positions, report);
+  std::vector<uint8_t> out =
+      write_stream(mesh, options, code.format, code.views(), std::move(code.order.vertex_order),
+                   std::move(code.order.face_order), code.decoded_positions, report, code.minor);
   report_polygon(code, out, report);
   return out;
 }
@@ -236,7 +118,13 @@ Result<std::vector<uint8_t>> encode_repaired(const Mesh& mesh, const EncodeOptio
   QZ_TRY_ASSIGN(pieces, repair::make_manifold(mesh));
   const uint32_t nv = uint32_t(mesh.vertex_count());
   const bool want_positions = stream::needs_decoded_positions(mesh);
-  QZ_TRY_ASSIGN(code, code_polygon(pieces.mesh, options, report != nullptr, want_positions, nv));
+  std::vector<uint8_t> copies(pieces.mesh.vertex_count(), 0);  // decoded positions dropped: merged back
+  std::fill(copies.begin() + nv, copies.end(), uint8_t{1});
+  stream::PolygonParams params;
+  params.want_cost = report != nullptr;
+  params.want_positions = want_positions;
+  params.droppable = copies;
+  QZ_TRY_ASSIGN(code, stream::code_mesh(pieces.mesh, options, params));
   if (code.format != kFormatMajor)  // the pieces are manifold, and the thesis's stream has no repair section
     return make_error(Error::kInvalidArgument, "this mesh's pieces cannot be coded: " + code.fallback);
   // Decoder terms: decoded piece vertex d is piece vertex order[d]; copies (ids >= nv) merge
@@ -272,11 +160,10 @@ Result<std::vector<uint8_t>> encode_repaired(const Mesh& mesh, const EncodeOptio
   }
   const std::vector<uint8_t> repair_bytes = repair::write_edits(edits);
   if (report) *report = EncodeReport{};
-  std::vector<uint8_t> out = write_stream(mesh, options, kFormatMajor,
-                                          {{uint8_t(SectionId::kConnectivity), code.connectivity},
-                                           {uint8_t(SectionId::kGeometry), code.geometry},
-                                           {uint8_t(SectionId::kRepair), repair_bytes}},
-                                          std::move(vertex_order), std::move(face_order), positions, report);
+  std::vector<Section> sections = code.views();
+  sections.push_back({uint8_t(SectionId::kRepair), repair_bytes});
+  std::vector<uint8_t> out = write_stream(mesh, options, kFormatMajor, std::move(sections), std::move(vertex_order),
+                                          std::move(face_order), positions, report, code.minor);
   report_polygon(code, out, report);
   if (report) {
     report->repaired = true;

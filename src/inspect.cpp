@@ -83,9 +83,13 @@ Result<StreamInfo> facts_of(std::span<const uint8_t> data, const stream::StreamL
     s.repair_flips = facts.edits.flips.size(), s.repair_merges = facts.edits.merges.size();
     s.repair_stored_faces = facts.edits.extra_offsets.size() - 1;
   }
-  s.bytes_geometry = p.geometry.size();
-  s.bytes_connectivity = p.connectivity.size();
-  s.bytes_container = data.size() - p.geometry.size() - p.connectivity.size() - attributes.size();
+  // A stream in parts: its sections' sums (the parts section counts as connectivity).
+  std::vector<stream::StreamLayout::Part> parts = p.parts;
+  if (parts.empty()) parts.push_back({p.connectivity, p.geometry, p.vertex_count});
+  s.parts = p.parts.size();
+  s.bytes_connectivity = p.parts_section.size();
+  for (const auto& part : parts) s.bytes_geometry += part.geometry.size(), s.bytes_connectivity += part.connectivity.size();
+  s.bytes_container = data.size() - s.bytes_geometry - s.bytes_connectivity - attributes.size();
   if (p.kind == StreamKind::kThesis) {
     thesis_split(facts.thesis, s);
   } else {
@@ -95,11 +99,13 @@ Result<StreamInfo> facts_of(std::span<const uint8_t> data, const stream::StreamL
     s.decimals = g.decimals;
     s.mirror_axis = uint32_t(g.mirror_axis + 1);
     s.residual_tables = g.tables;
-    QZ_TRY_ASSIGN(h, conn::read_forward_header(p.connectivity));
-    s.holes = h.hole_count;
-    s.polygons = h.polygon_count;
-    s.components = h.component_count;
-    s.opcodes = h.quad_count + h.polygon_count + h.hole_count - h.component_count;
+    for (const auto& part : parts) {
+      QZ_TRY_ASSIGN(h, conn::read_forward_header(part.connectivity));
+      s.holes += h.hole_count;
+      s.polygons += h.polygon_count;
+      s.components += h.component_count;
+      s.opcodes += h.quad_count + h.polygon_count + h.hole_count - h.component_count;
+    }
     s.bytes_opcodes = facts.cost.opcodes, s.bytes_holes = facts.cost.holes, s.bytes_aux = facts.cost.aux;
   }
   s.bytes_headers = double(s.bytes_connectivity) - s.bytes_opcodes - s.bytes_holes - s.bytes_aux;
@@ -108,11 +114,11 @@ Result<StreamInfo> facts_of(std::span<const uint8_t> data, const stream::StreamL
 
 }  // namespace
 
-Result<Mesh> decode(std::span<const uint8_t> data, StreamInfo* info) {
-  if (!info) return decode(data);
+Result<Mesh> decode(std::span<const uint8_t> data, StreamInfo* info, const DecodeOptions& options) {
+  if (!info) return decode(data, options);
   QZ_TRY_ASSIGN(p, stream::parse_layout(data));
   stream::DecodeFacts facts;
-  QZ_TRY_ASSIGN(mesh, stream::decode_layout(p, &facts));
+  QZ_TRY_ASSIGN(mesh, stream::decode_layout(p, &facts, options.threads));
   QZ_TRY_ASSIGN(s, facts_of(data, p, facts, mesh));
   *info = std::move(s);
   return mesh;

@@ -200,6 +200,12 @@ check "info --json escapes the file name" odd_name
 # Messy input: info names the first problem with its line, from one encode.
 printf 'v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nv 0 0 1\nf 1 2 3 4\nf 1 2 5\n' > "$W/flip.obj"
 check "info names a messy mesh's line" bash -c "'$QZ' info '$W/flip.obj' | grep -q 'codec: messy: .*flip.obj:7'"
+# Parts and threads: the same bytes for every thread count, the same mesh back, info says so.
+gen irrtorus 30 30 --jitter 0.2 --shuffle --seed 5 -o "$W/irr.obj"
+check "--threads: the same bytes" bash -c "'$QZ' -q compress -f '$W/irr.obj' -o '$W/p1.qz' --part-faces 2000 --threads 1 && '$QZ' -q compress -f '$W/irr.obj' -o '$W/p2.qz' --part-faces 2000 --threads 2 && cmp '$W/p1.qz' '$W/p2.qz'"
+check "info says parts" bash -c "'$QZ' info '$W/p1.qz' | grep -q 'in [0-9]* parts' && '$QZ' info --json '$W/p1.qz' | python3 -c 'import json,sys; assert json.load(sys.stdin)[\"parts\"] >= 2'"
+check "parts decompress on threads" bash -c "'$QZ' -q decompress -f '$W/p1.qz' -o '$W/p1.ply' --threads 1 && '$QZ' -q decompress -f '$W/p1.qz' -o '$W/p2.ply' --threads 3 && cmp '$W/p1.ply' '$W/p2.ply' && '$QZ' -q decompress -f '$W/p1.qz' -o '$W/p1.obj' && python3 '$TOOLS/mesh_compare.py' '$W/irr.obj' '$W/p1.obj' --all-vertices"
+check "--part-faces 0 codes whole" bash -c "'$QZ' -q compress -f '$W/irr.obj' -o '$W/p0.qz' --part-faces 0 && ! '$QZ' info '$W/p0.qz' | grep -q parts"
 check "--version" bash -c "'$QZ' --version | grep -Eq '^quadzip [0-9]+\.[0-9]+\.[0-9]+ '"
 
 echo "cli: $pass passed, $fail failed"

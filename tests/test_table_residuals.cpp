@@ -138,10 +138,12 @@ struct Coded {
   EncodeReport report;
 };
 
+// One geometry section (no parts), whose residual coding these tests are about.
 Coded encode_with(const Mesh& m, uint32_t bits, ResidualCoding residuals) {
   EncodeOptions o;
   o.quantization_bits = bits;
   o.residual_coding = residuals;
+  o.part_faces = 0;
   Coded c;
   auto e = encode(m, o, &c.report);
   EXPECT_TRUE(e.ok()) << e.status().message;

@@ -40,8 +40,12 @@ inline constexpr uint32_t kThesisFormat = 1;
 inline constexpr uint32_t kDelaunay2DFormat = 4;
 // Minor 1: the optional corner-attribute section (texture coordinates, normals); minor 2: its
 // predictors from the decoded positions; minor 3: the optional OBJ metadata section; minor 4:
-// the optional vertex colour section.
-inline constexpr uint32_t kFormatMinor = 4;
+// the optional vertex colour section; minor 5: streams in parts (EncodeOptions::part_faces).
+inline constexpr uint32_t kFormatMinor = 5;
+
+// EncodeOptions::part_faces by default: meshes of more than twice this many faces are coded
+// in parts that decode independently, at once on several threads.
+inline constexpr uint32_t kDefaultPartFaces = 32768;
 
 // How the connectivity is coded. kPolygon: the quad-dominant conquest codec (format 8, or the
 // thesis's format 1). kDelaunay2D (format 4): planar or 2.5D triangle meshes by constrained-Delaunay flips
@@ -81,6 +85,19 @@ struct EncodeOptions {
   // restore it (a repair section); false refuses it,
   // naming the first offending element.
   bool repair = true;
+  // Format 8: a mesh of more than 2 * part_faces faces is cut into parts of about part_faces
+  // faces, grown over the surface, each coded on its own (a border vertex is owned by one part
+  // and a copy in the others): the parts encode and decode in parallel, for 1-2.5 % more bytes
+  // (1.3 % on a 1M-quad mesh). 0: never cut. Smaller meshes are coded as one, as without parts.
+  uint32_t part_faces = kDefaultPartFaces;
+  // Threads coding parts at once (0: one per core). The stream is the same for every count.
+  uint32_t threads = 1;
+};
+
+struct DecodeOptions {
+  // Threads decoding a stream's parts at once (0: one per core); streams without parts
+  // decode on one. The mesh is the same for every count.
+  uint32_t threads = 1;
 };
 
 // What the encoder did, for tools, tests and attribute remapping.
@@ -103,6 +120,7 @@ struct EncodeReport {
   size_t bytes_connectivity = 0;  // opcodes, hole and handle records or tokens, roots, counts
   size_t bytes_geometry = 0;
   uint32_t format = 0;           // the format actually written
+  uint32_t parts = 0;            // format 8 in parts: how many (0: one mesh)
   uint32_t geometry_mode = 0;    // 0 raw, 1 quantized, 2 float, 3 decimal grid; format 4 also 4: binary grid
   uint32_t decimals = 0;         // decimal-grid mode: digits after the point
   double max_error = 0;          // quantized: the guaranteed bound on each coordinate's error (half a
@@ -129,6 +147,7 @@ Result<std::vector<uint8_t>> encode(const Mesh& mesh, const EncodeOptions& optio
 
 // Decompresses a .qz stream. Safe on untrusted input.
 Result<Mesh> decode(std::span<const uint8_t> data);
+Result<Mesh> decode(std::span<const uint8_t> data, const DecodeOptions& options);
 
 // Header-level facts about a .qz stream, read without decoding the mesh (but with the
 // checksum verified).
@@ -142,6 +161,7 @@ struct StreamInfo {
   uint64_t components = 0;
   uint64_t opcodes = 0;
   uint64_t handles = 0;          // format 1 only: handle records
+  uint64_t parts = 0;            // format 8 in parts: how many (0: one mesh)
   uint32_t geometry_mode = 0;    // as in EncodeReport
   Method method = Method::kPolygon;
   uint64_t flips = 0, rounds = 0;  // format 4 (kDelaunay2D); its border loops are in `holes`
@@ -170,7 +190,7 @@ Result<StreamInfo> inspect(std::span<const uint8_t> data);
 
 // decode() and inspect() from one decoding: the mesh, and its stream's facts in *info (left
 // untouched on error). A little slower than decode() alone, which skips the cost estimates.
-Result<Mesh> decode(std::span<const uint8_t> data, StreamInfo* info);
+Result<Mesh> decode(std::span<const uint8_t> data, StreamInfo* info, const DecodeOptions& options = {});
 
 // The geometry coding in words, as `quadzip info` names it ("quantized to 14 bits", "lossless
 // decimal grid, 6 decimals", "lossless float32 (predicted)", "raw float32", ...); with details,

@@ -107,7 +107,8 @@ def _extras(mesh: Mesh) -> dict:
 
 def encode(vertices, faces, *, uv: Optional[ArrayPair] = None, normals: Optional[ArrayPair] = None,
            colors=None, tags=None, material_libraries: Sequence[str] = (), bits: Optional[int] = None, uv_bits: Optional[int] = None, normal_bits: Optional[int] = None,
-           residuals: str = "auto", strict: bool = False) -> bytes:
+           residuals: str = "auto", strict: bool = False, threads: int = 1,
+           part_faces: Optional[int] = None) -> bytes:
     """Compresses a polygon mesh into .qz bytes.
 
     Args:
@@ -125,19 +126,27 @@ def encode(vertices, faces, *, uv: Optional[ArrayPair] = None, normals: Optional
         uv_bits, normal_bits: the same for texture coordinates and normals (octahedral).
         residuals: "auto" (default), "adaptive" or "tables" (see ``quadzip compress --help``).
         strict: refuse messy input (non-manifold, mis-oriented) instead of coding it exactly.
+        threads: threads coding a large mesh's parts at once (0: one per core). The bytes are
+            the same for every count.
+        part_faces: a mesh of more than twice this many faces is coded in parts that encode and
+            decode in parallel (default 32768; 0: never).
 
     Raises:
         quadzip.Error: the mesh or an option is invalid; the message names the element.
     """
     return _quadzip.encode(vertices, faces, uv=uv, normals=normals, colors=colors, tags=tags,
                            material_libraries=list(material_libraries), bits=bits, uv_bits=uv_bits,
-                           normal_bits=normal_bits, residuals=residuals, strict=strict)
+                           normal_bits=normal_bits, residuals=residuals, strict=strict,
+                           threads=threads, part_faces=part_faces)
 
 
-def decode(data: Union[bytes, bytearray, memoryview]) -> Mesh:
-    """Decompresses .qz bytes. Safe on untrusted input: bad bytes raise quadzip.Error."""
+def decode(data: Union[bytes, bytearray, memoryview], *, threads: int = 1) -> Mesh:
+    """Decompresses .qz bytes. Safe on untrusted input: bad bytes raise quadzip.Error.
+
+    threads: threads decoding a stream's parts at once (0: one per core); the mesh is the same
+    for every count. Streams of small meshes have one part."""
     data = bytes(data) if not isinstance(data, bytes) else data
-    return _mesh(_quadzip.decode(data), source=data)
+    return _mesh(_quadzip.decode(data, threads=threads), source=data)
 
 
 def inspect(data: Union[bytes, bytearray, memoryview]) -> dict:

@@ -200,9 +200,11 @@ py::bytes encode_py(const py::handle& vertices, const py::object& faces, const p
                     const py::object& normals, const py::object& colors, const py::object& tags,
                     std::vector<std::string> material_libraries, std::optional<uint32_t> bits,
                     std::optional<uint32_t> uv_bits, std::optional<uint32_t> normal_bits,
-                    const std::string& residuals, bool strict) {
+                    const std::string& residuals, bool strict, uint32_t threads, std::optional<uint32_t> part_faces) {
   const Mesh m = mesh_from(vertices, faces, Extras{uv, normals, colors, tags, std::move(material_libraries)});
   EncodeOptions o;
+  o.threads = threads;
+  if (part_faces) o.part_faces = *part_faces;
   o.quantization_bits = bits.value_or(0);
   o.texcoord_bits = uv_bits.value_or(0), o.normal_bits = normal_bits.value_or(0);
   if (residuals == "auto") o.residual_coding = ResidualCoding::kAuto;
@@ -246,9 +248,11 @@ std::span<const uint8_t> byte_view(const py::buffer_info& info) {
   return {static_cast<const uint8_t*>(info.ptr), size_t(info.size * info.itemsize)};
 }
 
-py::dict decode_py(const py::buffer& data) {
+py::dict decode_py(const py::buffer& data, uint32_t threads) {
   const py::buffer_info info = data.request();
-  return mesh_to_dict(unlocked([&] { return decode(byte_view(info)); }));
+  DecodeOptions o;
+  o.threads = threads;
+  return mesh_to_dict(unlocked([&] { return decode(byte_view(info), o); }));
 }
 
 // The stream's facts as `quadzip info --json` gives them (without "file").
@@ -309,8 +313,9 @@ PYBIND11_MODULE(_quadzip, m) {
   m.def("encode", &encode_py, py::arg("vertices"), py::arg("faces"), py::kw_only(), py::arg("uv") = py::none(),
         py::arg("normals") = py::none(), py::arg("colors") = py::none(), py::arg("tags") = py::none(),
         py::arg("material_libraries") = std::vector<std::string>{}, py::arg("bits") = py::none(), py::arg("uv_bits") = py::none(),
-        py::arg("normal_bits") = py::none(), py::arg("residuals") = "auto", py::arg("strict") = false);
-  m.def("decode", &decode_py, py::arg("data"));
+        py::arg("normal_bits") = py::none(), py::arg("residuals") = "auto", py::arg("strict") = false,
+        py::arg("threads") = 1, py::arg("part_faces") = py::none());
+  m.def("decode", &decode_py, py::arg("data"), py::arg("threads") = 1);
   m.def("inspect_json", &inspect_json_py, py::arg("data"));
   m.def("parse_mesh", &parse_mesh_py, py::arg("data"), py::arg("name"));
   m.def("write_text", &write_text_py, py::arg("kind"), py::arg("vertices"), py::arg("faces"), py::arg("uv"),

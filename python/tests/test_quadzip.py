@@ -280,6 +280,22 @@ def test_threads_decode_in_parallel_and_agree():
         assert np.array_equal(r.corners, results[0].corners)
 
 
+def test_parts_code_on_threads_with_the_same_bytes_and_mesh():
+    mesh = quadzip.read(corpus("alec_horse.obj"))  # 97k triangles, not symmetric
+    args = dict(uv=mesh.uv, normals=mesh.normals)
+    whole = quadzip.encode(mesh.vertices, (mesh.face_sizes, mesh.corners), part_faces=0, **args)
+    one = quadzip.encode(mesh.vertices, (mesh.face_sizes, mesh.corners), part_faces=8000, **args)
+    two = quadzip.encode(mesh.vertices, (mesh.face_sizes, mesh.corners), part_faces=8000, threads=2, **args)
+    assert one == two
+    assert quadzip.inspect(one)["parts"] >= 6
+    assert "parts" not in quadzip.inspect(whole)
+    assert len(one) < 1.05 * len(whole)
+    a, b = quadzip.decode(one), quadzip.decode(one, threads=0)
+    assert np.array_equal(a.vertices.view(np.uint32), b.vertices.view(np.uint32))
+    assert np.array_equal(a.corners, b.corners) and np.array_equal(a.face_sizes, b.face_sizes)
+    assert face_cycles(a) == face_cycles(mesh)
+
+
 def test_pip_installs_it_into_a_venv(tmp_path):
     """The Python way: a venv over Debian's packages, pip with Debian's setuptools and pybind11."""
     venv = tmp_path / "v"

@@ -338,12 +338,11 @@ bool code_floats(Io& io, ModeModels& m, const Topology& t, std::vector<float>& p
   return true;
 }
 
-struct Box {
-  float min[3] = {0, 0, 0};
-  float extent = 0;
-};
+using Box = GridBox;
 
-Box bounding_box(std::span<const float> p) {
+}  // namespace
+
+GridBox grid_box(std::span<const float> p) {
   Box b;
   if (p.empty()) return b;
   float lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
@@ -356,6 +355,23 @@ Box bounding_box(std::span<const float> p) {
   }
   return b;
 }
+
+namespace {
+double quant_step(const Box& b, uint32_t bits);
+}  // namespace
+
+bool looks_mirror_symmetric(std::span<const float> p) {
+  const Box b = grid_box(p);
+  const double step = quant_step(b, 16);
+  std::vector<int32_t> q(p.size());
+  for (size_t i = 0; i < p.size(); ++i) {
+    const double x = std::isfinite(p[i]) ? (double(p[i]) - double(b.min[i % 3])) / step : 0.0;
+    q[i] = int32_t(std::clamp<int64_t>(int64_t(std::floor(x + 0.5)), 0, 65535));
+  }
+  return find_mirror(q).axis >= 0;
+}
+
+namespace {
 
 double quant_step(const Box& b, uint32_t bits) {
   return b.extent > 0 ? double(b.extent) / double((uint64_t{1} << bits) - 1) : 1.0;
@@ -474,8 +490,8 @@ std::vector<uint8_t> encode_integers(TableUse tables, Header header, Topology& t
 template <class E>
 std::vector<uint8_t> encode_quantized(std::span<const float> p, std::vector<E>& q, Topology& t, uint32_t bits,
                                       GeometryChoice* choice, std::span<const uint8_t> free, TableUse tables,
-                                      bool exact_mirror) {
-  const Box b = bounding_box(p);
+                                      bool exact_mirror, const GridBox* box = nullptr) {
+  const Box b = box ? *box : grid_box(p);
   const double step = quant_step(b, bits);
   const int64_t top = int64_t((uint64_t{1} << bits) - 1);
   IntStoreOf<E> store(q);
@@ -497,11 +513,12 @@ std::vector<uint8_t> encode_quantized(std::span<const float> p, std::vector<E>& 
 // exact_mirror: always code both with and without mirror copies to choose (the default skips
 // the second where an estimate says the copies win clearly); the tests of that estimate ask.
 std::vector<uint8_t> encode_any(std::span<const float> p, Topology& t, uint32_t bits, GeometryChoice* choice,
-                                std::span<const uint8_t> free, TableUse tables, bool exact_mirror) {
+                                std::span<const uint8_t> free, TableUse tables, bool exact_mirror,
+                                const GridBox* box = nullptr) {
   const size_t n = p.size();
   if (bits > 0) {
     std::vector<int32_t> q(n);  // at most 30 bits
-    return encode_quantized(p, q, t, bits, choice, free, tables, exact_mirror);
+    return encode_quantized(p, q, t, bits, choice, free, tables, exact_mirror, box);
   }
   // Lossless: keep the smallest of raw, float and (if the values sit on one) decimal grid.
   // Raw's size is known without writing it.
@@ -564,14 +581,16 @@ std::vector<uint8_t> encode_any(std::span<const float> p, Topology& t, uint32_t 
 }  // namespace
 
 std::vector<uint8_t> encode_geometry(std::span<const float> positions, Topology& t, uint32_t bits,
-                                     GeometryChoice* choice, std::span<const uint8_t> free, TableUse tables) {
-  return encode_any(positions, t, bits, choice, free, tables, false);
+                                     GeometryChoice* choice, std::span<const uint8_t> free, TableUse tables,
+                                     const GridBox* box) {
+  return encode_any(positions, t, bits, choice, free, tables, false, box);
 }
 
 std::vector<uint8_t> encode_geometry_in_place(std::vector<float>& positions, Topology& t, uint32_t bits,
-                                              GeometryChoice* choice, std::span<const uint8_t> free, TableUse tables) {
+                                              GeometryChoice* choice, std::span<const uint8_t> free, TableUse tables,
+                                              const GridBox* box) {
   if (bits == 0) return encode_any(positions, t, bits, choice, free, tables, false);
-  return encode_quantized(positions, positions, t, bits, choice, free, tables, false);
+  return encode_quantized(positions, positions, t, bits, choice, free, tables, false, box);
 }
 
 std::vector<uint8_t> encode_geometry_choosing_mirror_exactly(std::span<const float> positions, Topology& t,

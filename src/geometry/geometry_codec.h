@@ -27,6 +27,19 @@ struct GeometryChoice {
   bool tables = false;    // residual classes from static tables
 };
 
+// The quantization grid's box: the smallest corner of the finite coordinates and the largest
+// side (Draco's grid: step = extent / (2^bits - 1)).
+struct GridBox {
+  float min[3] = {0, 0, 0};
+  float extent = 0;
+};
+GridBox grid_box(std::span<const float> positions);
+
+// True if the positions, on a 16-bit grid of their box, look mirror-symmetric about an
+// axis-aligned plane (the test the integer modes run before trying mirror copies): mirror
+// partners may lie in different parts, so such meshes are not cut.
+bool looks_mirror_symmetric(std::span<const float> positions);
+
 // positions: 3 floats per vertex in decoder order. quantization_bits = 0: lossless (the
 // smallest of raw, float and decimal-grid coding); else 1..30 bits on the bounding box.
 // free (may be empty): per vertex, 1 if the decoder will drop its position (a repaired mesh's
@@ -35,13 +48,16 @@ struct GeometryChoice {
 // stream, their classes from adaptive models or (tables) from static tables, for speed.
 std::vector<uint8_t> encode_geometry(std::span<const float> positions, Topology& topo,
                                      uint32_t quantization_bits, GeometryChoice* choice,
-                                     std::span<const uint8_t> free, TableUse tables = TableUse::kNo);
+                                     std::span<const uint8_t> free, TableUse tables = TableUse::kNo,
+                                     const GridBox* box = nullptr);
 // The same, except that quantized coding (bits > 0) turns `positions` into their grid values in
 // place (the caller is done with them) instead of allocating a second array; lossless coding
-// leaves them as they are.
+// leaves them as they are. box (quantized): this grid instead of the positions' own, which it
+// must contain (the parts of a chunked stream share the whole mesh's).
 std::vector<uint8_t> encode_geometry_in_place(std::vector<float>& positions, Topology& topo,
                                               uint32_t quantization_bits, GeometryChoice* choice,
-                                              std::span<const uint8_t> free, TableUse tables = TableUse::kNo);
+                                              std::span<const uint8_t> free, TableUse tables = TableUse::kNo,
+                                              const GridBox* box = nullptr);
 
 // After encode_geometry_in_place() with quantization_bits > 0: turns `grid` (the positions
 // turned into their grid values) into the positions the decoder will produce from `section`,

@@ -190,12 +190,13 @@ class MirrorIndex {
 };
 
 // The encoder's choice: the bounding-box mid-plane of the axis with the most vertices whose
-// reflection is another vertex, if that is at least a tenth of them (judged on a sample of at
-// most 4096 vertices against all of them, so that the test stays cheap at scale). The sample's
-// reflections are sorted and every vertex looked up among them: memory for the sample only.
-// v: a position_store.h integer store (v[3 * vertex + axis], size() values).
+// reflection is another vertex, if that is more than `share` of them (a tenth for the
+// encoder; judged on a sample of at most 4096 vertices against all of them, so that the test
+// stays cheap at scale). The sample's reflections are sorted and every vertex looked up among
+// them: memory for the sample only. v: a position_store.h integer store (v[3 * vertex +
+// axis], size() values).
 template <class V>
-Mirror find_mirror(const V& v) {
+Mirror find_mirror(const V& v, double share = 0.1) {
   using Key = std::array<int64_t, 3>;
   const size_t n = v.size() / 3;
   Mirror best;
@@ -228,7 +229,7 @@ Mirror find_mirror(const V& v) {
     const Probe p{{v[3 * i], v[3 * i + 1], v[3 * i + 2]}, 0, false};
     for (auto [at, end] = std::equal_range(probes.begin(), probes.end(), p, by_key); at != end; ++at) at->found = true;
   }
-  size_t count[3] = {0, 0, 0}, best_count = samples / 10;
+  size_t count[3] = {0, 0, 0}, best_count = size_t(double(samples) * share);
   for (const Probe& p : probes) count[p.axis] += p.found;
   for (int a = 0; a < 3; ++a)
     if (count[a] > best_count) best_count = count[a], best = {a, lo[a] + hi[a]};

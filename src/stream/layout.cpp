@@ -1,9 +1,51 @@
 #include "stream/layout.h"
 
+#include <string>
+
+#include "chunks/stitch.h"
+
 #include "core/byte_io.h"
 #include "core/status.h"
 
 namespace quadzip::stream {
+namespace {
+
+// The vertex count leads every connectivity layout.
+Result<uint32_t> leading_vertex_count(std::span<const uint8_t> connectivity) {
+  core::ByteReader r(connectivity);
+  const uint64_t nv = r.varint();
+  if (!r.ok() || nv > 0xfffffffeull) return make_error(Error::kTruncated, "connectivity header truncated");
+  return static_cast<uint32_t>(nv);
+}
+
+// A stream in parts: the parts section, a connectivity and a geometry section per part, then
+// at most a repair section.
+Result<StreamLayout> parse_parts(Container c) {
+  if (c.minor < 5) return make_error(Error::kCorrupt, "a stream in parts needs minor version 5");
+  StreamLayout p;
+  p.kind = c.kind, p.major = c.major, p.minor = c.minor;
+  p.parts_section = c.sections[0].bytes;
+  QZ_TRY_ASSIGN(count, chunks::stitch_part_count(p.parts_section));
+  const size_t n = c.sections.size() - 1;
+  p.repaired = n % 2 == 1;
+  if (n / 2 != count) return make_error(Error::kCorrupt, "the part count does not match the sections");
+  if (p.repaired && c.sections.back().id != uint8_t(SectionId::kRepair))
+    return make_error(Error::kCorrupt, "expected a repair section after the parts");
+  if (p.repaired) p.repair = c.sections.back().bytes;
+  p.parts.resize(count);
+  for (uint32_t i = 0; i < count; ++i) {
+    const Section& a = c.sections[1 + 2 * i];
+    const Section& b = c.sections[2 + 2 * i];
+    if (a.id != uint8_t(SectionId::kConnectivity) || b.id != uint8_t(SectionId::kGeometry))
+      return make_error(Error::kCorrupt, "expected a connectivity and a geometry section for part " + std::to_string(i + 1));
+    QZ_TRY_ASSIGN(nv, leading_vertex_count(a.bytes));
+    p.parts[i] = {a.bytes, b.bytes, nv};
+  }
+  p.container = std::move(c);
+  return p;
+}
+
+}  // namespace
 
 Result<StreamLayout> parse_layout(std::span<const uint8_t> data) {
   QZ_TRY_ASSIGN(c, read_container(data));
@@ -16,8 +58,9 @@ Result<StreamLayout> parse_layout(std::span<const uint8_t> data) {
     p.container = std::move(c);
     return p;
   }
-  // A repair section follows the geometry when the input was messy (never in the thesis's stream).
   const bool polygon = c.kind == StreamKind::kPolygon;
+  if (polygon && !c.sections.empty() && c.sections[0].id == uint8_t(SectionId::kParts)) return parse_parts(std::move(c));
+  // A repair section follows the geometry when the input was messy (never in the thesis's stream).
   const bool repaired = polygon && c.sections.size() == 3;
   if (c.sections.size() != 2u + repaired || c.sections[0].id != uint8_t(SectionId::kConnectivity) ||
       c.sections[1].id != uint8_t(SectionId::kGeometry) ||
@@ -27,11 +70,8 @@ Result<StreamLayout> parse_layout(std::span<const uint8_t> data) {
   p.connectivity = c.sections[0].bytes, p.geometry = c.sections[1].bytes;
   if (repaired) p.repair = c.sections[2].bytes;
   p.repaired = repaired;
-  // The vertex count leads every connectivity layout.
-  core::ByteReader r(p.connectivity);
-  const uint64_t nv = r.varint();
-  if (!r.ok() || nv > 0xfffffffeull) return make_error(Error::kTruncated, "connectivity header truncated");
-  p.vertex_count = static_cast<uint32_t>(nv);
+  QZ_TRY_ASSIGN(nv, leading_vertex_count(p.connectivity));
+  p.vertex_count = nv;
   if (c.kind == StreamKind::kThesis && p.geometry.size() != 12ull * p.vertex_count)
     return make_error(Error::kCorrupt, "geometry section size does not match the vertex count");
   p.container = std::move(c);

@@ -4,6 +4,7 @@
 
 #include <cstdint>
 #include <span>
+#include <vector>
 
 #include "quadzip/types.h"
 #include "stream/container.h"
@@ -20,6 +21,14 @@ struct StreamLayout {
   std::span<const uint8_t> repair;        // empty unless the input was messy
   bool repaired = false;                  // the repair section applies
   uint32_t vertex_count = 0;              // kPolygon and kThesis: the count leading the connectivity
+  // kPolygon in parts (minor 5): the parts section, and each part's connectivity and geometry
+  // (then `connectivity` and `geometry` are empty, and vertex_count 0).
+  std::span<const uint8_t> parts_section;
+  struct Part {
+    std::span<const uint8_t> connectivity, geometry;
+    uint32_t vertex_count = 0;
+  };
+  std::vector<Part> parts;
 };
 
 Result<StreamLayout> parse_layout(std::span<const uint8_t> data);

@@ -1,5 +1,7 @@
 #include "stream/mesh_decoder.h"
 
+#include "chunks/chunked_decoder.h"
+
 #include <optional>
 #include <string>
 #include <utility>
@@ -57,6 +59,8 @@ geom::Topology decoder_topology(const StreamLayout& p, const Faces& f) {
   return geom::Topology(p.vertex_count, f.corners, f.offsets, lists, checked);
 }
 
+}  // namespace
+
 Result<Mesh> decode_polygon_mesh(const StreamLayout& p, DecodeFacts* facts) {
   QZ_TRY_ASSIGN(faces, decode_faces(p, facts));
   Mesh m;
@@ -86,11 +90,14 @@ Result<Mesh> decode_polygon_mesh(const StreamLayout& p, DecodeFacts* facts) {
   return m;
 }
 
-}  // namespace
-
-Result<Mesh> decode_layout(const StreamLayout& layout, DecodeFacts* facts) {
+Result<Mesh> decode_layout(const StreamLayout& layout, DecodeFacts* facts, unsigned threads) {
   std::optional<Mesh> mesh;
-  if (layout.kind == StreamKind::kDelaunay2D) {
+  if (!layout.parts.empty()) {
+    QZ_TRY_ASSIGN(chunked, chunks::decode_parts(layout, facts, threads));
+    if (layout.repaired)
+      if (auto s = repair::apply_edits(layout.repair, chunked, facts ? &facts->edits : nullptr)) return *s;
+    mesh = std::move(chunked);
+  } else if (layout.kind == StreamKind::kDelaunay2D) {
     QZ_TRY_ASSIGN(planar, planar::decode_planar(layout.connectivity, facts ? &facts->planar : nullptr));
     mesh = std::move(planar);
   } else {

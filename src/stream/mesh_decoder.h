@@ -14,14 +14,18 @@
 namespace quadzip::stream {
 
 struct DecodeFacts {
-  conn::ForwardCost cost;          // kPolygon: the connectivity's cost split (sum of -log2 p)
+  conn::ForwardCost cost;          // kPolygon: the connectivity's cost split (sum of -log2 p; summed over parts)
   conn::ConnectivityCode thesis;   // kThesis: the records as read
-  geom::GeometryChoice geometry;   // kPolygon
+  geom::GeometryChoice geometry;   // kPolygon (in parts: the first part's, the largest error, tables if any)
   planar::PlanarReport planar;     // kDelaunay2D
   repair::Edits edits;             // a repaired stream's edits
 };
 
-// facts may be null.
-Result<Mesh> decode_layout(const StreamLayout& layout, DecodeFacts* facts);
+// facts may be null. threads: for a stream in parts (0: one per core).
+Result<Mesh> decode_layout(const StreamLayout& layout, DecodeFacts* facts, unsigned threads = 1);
+
+// A polygon stream's (or part's) connectivity, check, geometry and repair edits, without the
+// optional sections.
+Result<Mesh> decode_polygon_mesh(const StreamLayout& layout, DecodeFacts* facts);
 
 }  // namespace quadzip::stream

@@ -174,18 +174,23 @@ cli::BatchResult compress_file(const std::string& in, std::string out, bool forc
                 name.c_str(), out_name.c_str(), obj.mesh.vertex_count(), obj.mesh.face_count(),
                 rep.bytes_total, rep.format, rep.bytes_connectivity,
                 bpv(rep.bytes_connectivity, obj.mesh.vertex_count()), rep.bytes_geometry,
-                rep.format == 4 ? (", " + std::to_string(rep.flips) + " flips").c_str() : "");
+                rep.format == 4   ? (", " + std::to_string(rep.flips) + " flips").c_str()
+                : rep.parts ? (", in " + std::to_string(rep.parts) + " parts").c_str()
+                            : "");
   return r;
 }
 
-cli::BatchResult decompress_file(const std::string& in, std::string out, bool force, bool show_stages) {
+cli::BatchResult decompress_file(const std::string& in, std::string out, bool force, bool show_stages,
+                                 unsigned threads = 1) {
   if (out.empty()) out = is_stdio(in) ? "-" : default_output(in, ".obj");
   const std::string name = display_name(in), out_name = display_name(out, true);
   cli::BatchResult r;
   r.in_bytes = is_stdio(in) ? 0 : file_size_or_0(in);
   cli::Progress progress(show_progress(show_stages, r.in_bytes, kLongJobBytes / 16));
   progress.stage("decompressing " + name);
-  auto mesh = decode(load_bytes(in));
+  DecodeOptions decoding;
+  decoding.threads = threads;
+  auto mesh = decode(load_bytes(in), decoding);
   if (!mesh.ok()) throw Failure{name + ": " + mesh.status().message};
   const bool ply = fs::path(out).extension() == ".ply";  // standard output takes OBJ text
   if (ply)
@@ -239,13 +244,15 @@ int cmd_batch(bool compressing, const std::string& dir, std::string out_dir, boo
 int cmd_compress(const std::string& in, const std::string& out, bool force, const EncodeOptions& opt,
                  unsigned threads) {
   if (fs::is_directory(in)) return cmd_batch(true, in, out, force, opt, threads);
-  compress_file(in, out, force, opt, true);
+  EncodeOptions parallel = opt;  // one file: its parts at once
+  parallel.threads = threads;
+  compress_file(in, out, force, parallel, true);
   return 0;
 }
 
 int cmd_decompress(const std::string& in, const std::string& out, bool force, unsigned threads) {
   if (fs::is_directory(in)) return cmd_batch(false, in, out, force, {}, threads);
-  decompress_file(in, out, force, true);
+  decompress_file(in, out, force, true, threads);
   return 0;
 }
 
@@ -385,7 +392,10 @@ void print_stream_info(const std::string& path, const std::vector<uint8_t>& byte
               path.c_str(), s.format_major, s.format_minor, (unsigned long long)s.vertices,
               (unsigned long long)s.faces, (unsigned long long)s.holes,
               (unsigned long long)s.components,
-              v1 ? (", handle records " + std::to_string(s.handles)).c_str() : "", s.bytes_total,
+              v1        ? (", handle records " + std::to_string(s.handles)).c_str()
+              : s.parts ? (", in " + std::to_string(s.parts) + " parts (their cut borders count as holes)").c_str()
+                        : "",
+              s.bytes_total,
               s.bytes_container, s.bytes_connectivity, bpv(s.bytes_connectivity, s.vertices),
               s.bytes_geometry, s.bytes_opcodes, s.bytes_holes, v1 ? "handles" : "pin/target tokens",
               s.bytes_aux, s.bytes_headers, v1 ? "" : " (estimated from the model's probabilities)");
@@ -533,7 +543,8 @@ int main(int argc, char** argv) {
       ->check(kFileOrStdin(CLI::ExistingPath));
   c->add_option("-o,--output", out, "output .qz, - for standard output (default: input with .qz; standard output "
                                     "when the input is -); for a folder, the output folder (default: next to each input)");
-  c->add_option("--threads", threads, "files compressed at once in folder mode (default: all cores)")
+  c->add_option("--threads", threads, "threads (default: all cores): a large mesh's parts coded at once, or in "
+                                      "folder mode files at once; the output is the same for every count")
       ->check(CLI::Range(1, 1024));
   c->add_option("-q,--quantize", opt.quantization_bits,
                 "quantize positions to BITS (1..30) on the bounding box's largest side; each "
@@ -546,6 +557,9 @@ int main(int argc, char** argv) {
                 "quantize normals to BITS (1..30) per side of the octahedral square (decoded at unit length). "
                 "Default: lossless")
       ->check(CLI::Range(1, 30));
+  c->add_option("--part-faces", opt.part_faces,
+                 "faces per part: a mesh of more than twice as many is coded in parts that encode and decode "
+                 "in parallel, for about 1 % more bytes (default: " + std::to_string(kDefaultPartFaces) + "; 0: never)");
   c->add_flag("-f,--force", force, "overwrite an existing output");
   bool strict = false;
   c->add_flag("--strict", strict,
@@ -563,7 +577,8 @@ int main(int argc, char** argv) {
   d->add_option("-o,--output", out, "output OBJ, or binary PLY if it ends in .ply, - for OBJ on standard output "
                                     "(default: input with .obj; standard output when the input is -); for a folder, "
                                     "the output folder");
-  d->add_option("--threads", threads, "files decompressed at once in folder mode (default: all cores)")
+  d->add_option("--threads", threads, "threads (default: all cores): a stream's parts decoded at once, or in "
+                                      "folder mode files at once")
       ->check(CLI::Range(1, 1024));
   d->add_flag("-f,--force", force, "overwrite an existing output");
   auto* v = app.add_subcommand("verify", "compress and decompress in memory; exit 0 only if identical");

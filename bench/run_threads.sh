@@ -1,0 +1,89 @@
+#!/usr/bin/env bash
+# Parts on threads (issue 22): writes docs/BENCHMARKS_THREADS.md. In process (bench_scale
+# --threads-rows, with Draco -cl 7 in the same run) on irregular tori of 100k and 1M quads;
+# then the whole process, compress from binary PLY and decompress to binary PLY with
+# --threads 1 and 2, taking turns, best of RUNS; and the serial fraction and 16-core estimate
+# from the in-process 1- and 2-thread decode times.
+# Usage: bash bench/run_threads.sh [RUNS]
+set -euo pipefail
+cd "$(dirname "$0")/.."
+runs=${1:-5}
+if ! dpkg -s libdraco-dev libmeshoptimizer-dev libzstd-dev >/dev/null 2>&1; then
+  SUDO=""; [ "$(id -u)" = 0 ] || SUDO=sudo
+  $SUDO apt-get install -y -qq libdraco-dev libmeshoptimizer-dev libzstd-dev >/dev/null
+fi
+cmake -S . -B build-bench -DCMAKE_BUILD_TYPE=Release -DQZ_BUILD_BENCH=ON -DQZ_BUILD_TESTS=OFF >/dev/null
+cmake --build build-bench -j"$(nproc)" --target bench_scale quadzip_cli >/dev/null
+work=$(mktemp -d)
+trap 'rm -rf "$work"' EXIT
+./build-bench/bench/bench_scale --runs "$runs" --peers-up-to 2000000 --threads-rows irrtorus:130:130 irrtorus:408:408 \
+  > "$work/inproc.tsv"
+qz=./build-bench/quadzip
+/usr/bin/python3 ../shared/tools/gen_quads.py irrtorus 408 408 --jitter 0.2 --shuffle --seed 3 -o "$work/t.obj" >/dev/null 2>&1
+"$qz" -q compress -f "$work/t.obj" -o "$work/t0.qz" --part-faces 0
+"$qz" -q decompress -f "$work/t0.qz" -o "$work/t.ply"
+: > "$work/process.tsv"
+for r in $(seq "$runs"); do
+  for t in 1 2; do
+    /usr/bin/time -f "compress\t$t\t%e\t%M" "$qz" -q compress -f "$work/t.ply" -o "$work/t$t.qz" -q 14 --threads "$t" 2>> "$work/process.tsv"
+    /usr/bin/time -f "decompress\t$t\t%e\t%M" "$qz" -q decompress -f "$work/t1.qz" -o "$work/back$t.ply" --threads "$t" 2>> "$work/process.tsv"
+  done
+done
+cmp "$work/t1.qz" "$work/t2.qz"
+cmp "$work/back1.ply" "$work/back2.ply"
+bytes_parts=$(stat -c %s "$work/t1.qz")
+"$qz" -q compress -f "$work/t.ply" -o "$work/tw.qz" -q 14 --part-faces 0
+bytes_whole=$(stat -c %s "$work/tw.qz")
+parts=$("$qz" info --json "$work/t1.qz" | /usr/bin/python3 -c 'import json,sys; print(json.load(sys.stdin)["parts"])')
+/usr/bin/python3 - "$work/inproc.tsv" "$work/process.tsv" "$bytes_parts" "$bytes_whole" "$parts" "$runs" > docs/BENCHMARKS_THREADS.md <<'PY'
+import sys, subprocess
+rows = [l.rstrip("\n").split("\t") for l in open(sys.argv[1])][1:]
+proc = [l.rstrip("\n").split("\t") for l in open(sys.argv[2]) if "\t" in l]
+bytes_parts, bytes_whole, parts, runs = int(sys.argv[3]), int(sys.argv[4]), int(sys.argv[5]), int(sys.argv[6])
+cpu = next((l.split(":", 1)[1].strip() for l in open("/proc/cpuinfo") if l.startswith("model name")), "?")
+print("# Benchmarks: parts on threads\n")
+print(f"Made by `bash bench/run_threads.sh {runs}` on {cpu}, {subprocess.getoutput('nproc')} cores (a shared "
+      "machine: compare ratios within one run). Tori: `irrtorus M N` (6MN quads, shuffled), 14-bit positions.\n")
+print("## In process (`bench_scale --threads-rows`, min of the runs)\n")
+print("| mesh | quads | codec | bytes | encode ms | decode ms | decode peak MB |")
+print("|---|---|---|---|---|---|---|")
+by = {}
+for r in rows:
+    by[(r[0], r[3])] = r
+    print(f"| {r[0]} | {r[2]} | {r[3]} | {r[4]} | {r[5]} | {r[7]} | {r[11]} |")
+print("\n**Ratios** (same run):\n")
+print("| mesh | parts / whole bytes | decode 2 threads / 1 | encode 2 threads / 1 | decode 2 threads / draco -cl 7 | serial fraction (decode) | 16-core decode speed-up (estimate) |")
+print("|---|---|---|---|---|---|---|")
+for mesh in dict.fromkeys(r[0] for r in rows):
+    one, two, whole, draco = by[(mesh, "quadzip -q14")], by[(mesh, "quadzip -q14 parts t2")], by[(mesh, "quadzip -q14 whole")], by.get((mesh, "draco -cl 7"))
+    quads = int(one[2])
+    p = max(1, (quads + 32767) // 32768) if quads > 65536 else 1
+    d1, d2, e1, e2 = float(one[7]), float(two[7]), float(one[5]), float(two[5])
+    # Amdahl on 2 threads: d2 = d1 (s + (1 - s) / 2), so s = 2 d2 / d1 - 1. On 16 threads the
+    # parallel part takes ceil(P / 16) part-times of the P nearly equal parts (the last smaller).
+    s = max(0.0, 2 * d2 / d1 - 1)
+    share = 32768 / quads if p > 1 else 1.0
+    t16 = s + (1 - s) * min(1.0, -(-p // 16) * share)
+    dr = f"{d2 / float(draco[7]):.2f}" if draco else "-"
+    print(f"| {mesh} | {int(one[4]) / int(whole[4]):.4f} | {d2 / d1:.2f} | {e2 / e1:.2f} | {dr} | {s:.3f} | {1 / t16:.1f} (P = {p}, largest part {share:.3f} of the work) |")
+print("\nThe 16-core estimate: the serial fraction s measured from the 1- and 2-thread decodes "
+      "(Amdahl: t2 = t1 (s + (1 - s) / 2)), and the parallel part taking ceil(P / 16) part-times, "
+      "each 32,768 / F of the work: t16 / t1 = s + (1 - s) ceil(P / 16) 32768 / F.\n")
+print(f"## Whole process: PLY in, PLY out (1M quads, best of {runs}, taking turns)\n")
+print(f"`gen_quads.py irrtorus 408 408 --jitter 0.2 --shuffle --seed 3` written as binary PLY by our decompress; "
+      f"`compress -q 14` ({parts} parts, {bytes_parts} bytes; {bytes_parts / bytes_whole:.4f}x the {bytes_whole} bytes "
+      "of `--part-faces 0`) and `decompress` to binary PLY; the outputs are byte-identical for both thread counts.\n")
+print("| command | threads | wall s (best) | peak RSS MB | wall 2 threads / 1 |")
+print("|---|---|---|---|---|")
+best = {}
+for cmd, t, wall, rss in proc:
+    k = (cmd, t)
+    w, m = best.get(k, (1e9, 0))
+    best[k] = (min(w, float(wall)), max(m, int(rss)))
+for cmd in ("compress", "decompress"):
+    for t in ("1", "2"):
+        w, m = best[(cmd, t)]
+        ratio = f"{best[(cmd, '2')][0] / best[(cmd, '1')][0]:.2f}" if t == "2" else ""
+        print(f"| {cmd} | {t} | {w:.2f} | {m / 1024:.0f} | {ratio} |")
+PY
+echo "wrote docs/BENCHMARKS_THREADS.md"

@@ -1,0 +1,127 @@
+#include "chunks/chunked_decoder.h"
+
+#include <algorithm>
+#include <atomic>
+#include <mutex>
+#include <optional>
+#include <string>
+
+#include "chunks/stitch.h"
+#include "core/parallel.h"
+#include "core/status.h"
+
+namespace quadzip::chunks {
+namespace {
+
+// A decoded part in global terms: its owned vertices' positions, its corners over global ids
+// and its face sizes.
+struct GlobalPart {
+  std::vector<float> positions;
+  std::vector<uint32_t> corners, offsets;  // offsets from 0
+  stream::DecodeFacts facts;
+};
+
+Result<GlobalPart> decode_part(const stream::StreamLayout::Part& part, const std::vector<Copy>& copies,
+                               uint64_t first_global, bool want_facts) {
+  stream::StreamLayout one;
+  one.kind = StreamKind::kPolygon;
+  one.connectivity = part.connectivity, one.geometry = part.geometry;
+  one.vertex_count = part.vertex_count;
+  GlobalPart g;
+  QZ_TRY_ASSIGN(mesh, stream::decode_polygon_mesh(one, want_facts ? &g.facts : nullptr));
+  const uint32_t nv = part.vertex_count;
+  // local -> global: owned vertices take the next ids in local order, copies their targets.
+  std::vector<uint32_t> global(nv);
+  g.positions.reserve(3 * (size_t{nv} - copies.size()));
+  uint64_t next = first_global;
+  size_t c = 0;
+  for (uint32_t v = 0; v < nv; ++v) {
+    if (c < copies.size() && copies[c].local == v) {
+      global[v] = copies[c++].target;
+      continue;
+    }
+    global[v] = uint32_t(next++);
+    g.positions.insert(g.positions.end(), mesh.positions.begin() + 3 * size_t{v}, mesh.positions.begin() + 3 * size_t{v} + 3);
+  }
+  std::vector<float>().swap(mesh.positions);
+  g.corners = std::move(mesh.face_indices);
+  for (uint32_t& v : g.corners) v = global[v];  // the decoder made every corner a local vertex
+  g.offsets = std::move(mesh.face_offsets);
+  return g;
+}
+
+void add_facts(stream::DecodeFacts& all, const stream::DecodeFacts& part, bool first) {
+  all.cost.opcodes += part.cost.opcodes, all.cost.holes += part.cost.holes, all.cost.aux += part.cost.aux;
+  all.cost.header_bytes += part.cost.header_bytes;
+  if (first) {
+    all.geometry = part.geometry;
+  } else {
+    all.geometry.max_error = std::max(all.geometry.max_error, part.geometry.max_error);
+    all.geometry.tables |= part.geometry.tables;
+  }
+}
+
+}  // namespace
+
+Result<Mesh> decode_parts(const stream::StreamLayout& layout, stream::DecodeFacts* facts, unsigned threads) {
+  const uint32_t parts = uint32_t(layout.parts.size());
+  std::vector<uint32_t> counts(parts);
+  size_t coded_bytes = layout.parts_section.size();
+  for (uint32_t p = 0; p < parts; ++p) {
+    counts[p] = layout.parts[p].vertex_count;
+    coded_bytes += layout.parts[p].connectivity.size() + layout.parts[p].geometry.size();
+  }
+  // Copies are border vertices, a few percent of all: allowing 16 per coded byte (beyond 2^20)
+  // bounds a forged section's lists by the stream's size.
+  std::vector<uint64_t> first_global;
+  QZ_TRY_ASSIGN(stitch, read_stitch(layout.parts_section, counts, (uint64_t{1} << 20) + 16 * uint64_t{coded_bytes},
+                                    &first_global));
+  Mesh out;
+  // Reserved from what the parts' bytes back (64 corners per byte, as the forward decoder
+  // allows), growing past it only with what really decodes.
+  const uint64_t backed = (uint64_t{1} << 16) + 64 * uint64_t{coded_bytes};
+  out.positions.reserve(3 * std::min<uint64_t>(first_global.back(), backed));
+  out.face_indices.reserve(std::min<uint64_t>(4 * first_global.back(), backed));
+  out.face_offsets.reserve(std::min<uint64_t>(first_global.back(), backed) + 1);
+  out.face_offsets.push_back(0);
+
+  std::vector<std::optional<GlobalPart>> ready(parts);
+  std::vector<std::optional<Status>> errors(parts);
+  std::atomic<uint32_t> first_failed{parts};
+  std::mutex placing;
+  uint32_t placed = 0;
+  core::parallel_for(parts, threads, [&](size_t i) {
+    const uint32_t p = uint32_t(i);
+    if (p > first_failed.load()) return;  // the error reported is the first part's, whatever the threads
+    auto part = decode_part(layout.parts[p], stitch.copies[p], first_global[p], facts != nullptr);
+    std::lock_guard<std::mutex> lock(placing);
+    if (!part.ok()) {
+      Status s = part.status();
+      s.message = "part " + std::to_string(p + 1) + ": " + s.message;
+      errors[p] = std::move(s);
+      if (p < first_failed.load()) first_failed.store(p);
+      return;
+    }
+    ready[p] = std::move(part).value();
+    // Parts go in place in order, by whichever thread finds the next one done.
+    for (; placed < parts && ready[placed] && placed < first_failed.load(); ++placed) {
+      GlobalPart& g = *ready[placed];
+      if (out.face_indices.size() + g.corners.size() > 0xffffffffull) {
+        errors[placed] = make_error(Error::kCorrupt, "more than 2^32 corners in the parts");
+        first_failed.store(placed);
+        break;
+      }
+      out.positions.insert(out.positions.end(), g.positions.begin(), g.positions.end());
+      const uint32_t base = uint32_t(out.face_indices.size());
+      out.face_indices.insert(out.face_indices.end(), g.corners.begin(), g.corners.end());
+      for (size_t f = 1; f < g.offsets.size(); ++f) out.face_offsets.push_back(base + g.offsets[f]);
+      if (facts) add_facts(*facts, g.facts, placed == 0);
+      ready[placed].reset();
+    }
+  });
+  if (first_failed.load() < parts) return *errors[first_failed.load()];
+  if (out.face_offsets.size() == 1) out.face_offsets.clear();
+  return out;
+}
+
+}  // namespace quadzip::chunks

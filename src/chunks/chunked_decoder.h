@@ -1,0 +1,15 @@
+// The chunked stream's decoder: the parts section read first (every part's local ids become
+// global ones from it alone), then the parts decoded at once on up to `threads` threads and
+// put in place in part order. Safe on hostile input.
+#pragma once
+
+#include "quadzip/types.h"
+#include "stream/layout.h"
+#include "stream/mesh_decoder.h"
+
+namespace quadzip::chunks {
+
+// The stitched mesh, before the repair edits and the optional sections.
+Result<Mesh> decode_parts(const stream::StreamLayout& layout, stream::DecodeFacts* facts, unsigned threads);
+
+}  // namespace quadzip::chunks

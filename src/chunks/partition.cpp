@@ -1,0 +1,120 @@
+#include "chunks/partition.h"
+
+#include <algorithm>
+
+namespace quadzip::chunks {
+namespace {
+
+constexpr uint32_t kNone = RegionGrower::kNone;
+
+// Per corner i of face f (the edge from corner i to the next): the face across that edge, or
+// kNone. Edges are bucketed by their smaller vertex, so both sides of an edge meet in one short
+// bucket: a scatter and a scan, not a probe into another vertex's list per edge (which, on a
+// mesh stored in random order, is a cache miss each).
+std::vector<uint32_t> edge_neighbours(const Mesh& m) {
+  const size_t nv = m.vertex_count(), nc = m.face_indices.size();
+  struct Side {
+    uint32_t other, face, corner;
+  };
+  std::vector<uint32_t> start(nv + 2, 0);
+  for (uint32_t f = 0; f < m.face_count(); ++f) {
+    const auto c = m.face(f);
+    for (size_t i = 0; i < c.size(); ++i) ++start[std::min(c[i], c[(i + 1) % c.size()]) + 2];
+  }
+  for (size_t v = 2; v < start.size(); ++v) start[v] += start[v - 1];
+  std::vector<Side> sides(nc);
+  for (uint32_t f = 0; f < m.face_count(); ++f) {
+    const auto c = m.face(f);
+    for (size_t i = 0; i < c.size(); ++i) {
+      const uint32_t a = c[i], b = c[(i + 1) % c.size()];
+      sides[start[std::min(a, b) + 1]++] = {std::max(a, b), f, uint32_t(m.face_offsets[f] + i)};
+    }
+  }
+  std::vector<uint32_t> across(nc, kNone);
+  for (size_t v = 0; v < nv; ++v)
+    for (uint32_t i = start[v]; i < start[v + 1]; ++i) {
+      if (across[sides[i].corner] != kNone) continue;
+      for (uint32_t j = i + 1; j < start[v + 1]; ++j)
+        if (sides[j].other == sides[i].other && sides[j].face != sides[i].face && across[sides[j].corner] == kNone) {
+          across[sides[i].corner] = sides[j].face, across[sides[j].corner] = sides[i].face;
+          break;
+        }
+    }
+  return across;
+}
+
+}  // namespace
+
+RegionGrower::RegionGrower(const Mesh& mesh, uint32_t part_faces) : mesh_(mesh), part_faces_(std::max(1u, part_faces)) {
+  const uint32_t nv = uint32_t(mesh.vertex_count());
+  for (uint32_t v : mesh.face_indices)
+    if (v >= nv) {
+      ok_ = false;
+      return;
+    }
+  across_ = edge_neighbours(mesh);
+  state_.resize(mesh.face_count());
+  faces_.reserve(mesh.face_count());  // never reallocated: faces() stays valid
+  start_.reserve(mesh.face_count() / part_faces_ + 3);
+  owner_.assign(nv, kNone);
+}
+
+uint32_t RegionGrower::next_seed() {
+  const uint32_t nf = uint32_t(state_.size());
+  auto free_neighbour = [&](uint32_t f) {
+    for (uint32_t i = mesh_.face_offsets[f]; i < mesh_.face_offsets[f + 1]; ++i)
+      if (across_[i] != kNone && state_[across_[i]].region == kNone) return across_[i];
+    return kNone;
+  };
+  // The first free neighbour of the oldest face of the regions so far: regions grow side by side.
+  for (; frontier_at_ < faces_.size(); ++frontier_at_)
+    if (const uint32_t g = free_neighbour(faces_[frontier_at_]); g != kNone) return g;
+  while (lowest_ < nf && state_[lowest_].region != kNone) ++lowest_;
+  return lowest_;
+}
+
+bool RegionGrower::grow() {
+  const uint32_t nf = uint32_t(state_.size());
+  if (finished_ || !ok_) return false;
+  const uint32_t id = count();
+  uint32_t size = 0;
+  size_t bucket_at[4] = {0, 0, 0, 0};
+  auto take = [&](uint32_t f) {
+    state_[f].region = id, faces_.push_back(f), ++size, ++assigned_;
+    for (uint32_t v : mesh_.face(f))
+      if (owner_[v] == kNone) owner_[v] = id;
+    for (uint32_t i = mesh_.face_offsets[f]; i < mesh_.face_offsets[f + 1]; ++i) {
+      const uint32_t g = across_[i];
+      if (g == kNone || state_[g].region != kNone) continue;
+      FaceState& s = state_[g];
+      if (s.touching == 0) touched_.push_back(g);
+      if (s.touching < 255) ++s.touching;
+      bucket_[std::min<uint32_t>(s.touching, 4) - 1].push_back(g);
+    }
+  };
+  while (size < part_faces_ && assigned_ < nf) {
+    uint32_t f = kNone;
+    for (int b = 3; b >= 0 && f == kNone; --b)
+      while (bucket_at[b] < bucket_[b].size()) {
+        const uint32_t g = bucket_[b][bucket_at[b]++];
+        if (state_[g].region == kNone && std::min<uint32_t>(state_[g].touching, 4) - 1 == uint32_t(b)) {
+          f = g;
+          break;
+        }
+      }
+    if (f == kNone) f = next_seed();  // this piece of the region is done: another seed
+    take(f);
+  }
+  for (uint32_t g : touched_) state_[g].touching = 0;
+  touched_.clear();
+  for (auto& b : bucket_) b.clear();
+  start_.push_back(uint32_t(faces_.size()));
+  if (assigned_ == nf) {
+    for (uint32_t v = 0; v < owner_.size(); ++v)
+      if (owner_[v] == kNone) isolated_.push_back(v);
+    finished_ = true;
+  }
+  return true;
+}
+
+}  // namespace quadzip::chunks

@@ -1,0 +1,172 @@
+#include "stream/polygon_encoder.h"
+
+#include <atomic>
+
+#include "chunks/chunked_encoder.h"
+#include "chunks/chunked_testing.h"
+#include "connectivity/edge_table.h"
+#include "connectivity/thesis_stream.h"
+#include "core/byte_io.h"
+#include "core/status.h"
+#include "geometry/topology.h"
+
+namespace quadzip::stream {
+namespace {
+
+// Input positions in the decoder's vertex order (lossless geometry decodes to exactly these).
+std::vector<float> positions_in_order(const Mesh& mesh, std::span<const uint32_t> vertex_order) {
+  std::vector<float> p(3 * vertex_order.size());
+  for (size_t i = 0; i < vertex_order.size(); ++i)
+    for (int a = 0; a < 3; ++a) p[3 * i + a] = mesh.positions[3 * size_t{vertex_order[i]} + a];
+  return p;
+}
+
+}  // namespace
+
+std::vector<Section> PolygonCode::views() const {
+  std::vector<Section> v;
+  v.reserve(sections.size());
+  for (const OwnedSection& s : sections) v.push_back({uint8_t(s.id), s.bytes});
+  return v;
+}
+
+Result<PolygonCode> code_polygon(const Mesh& mesh, const EncodeOptions& options, const PolygonParams& params) {
+  if (options.format != kFormatMajor && options.format != kThesisFormat)
+    return make_error(Error::kInvalidArgument,
+                      "format " + std::to_string(options.format) + " cannot be asked for (8, the default, or 1: the "
+                          "thesis's stream; 4 is Method::kDelaunay2D)");
+  if (options.quantization_bits > 30)
+    return make_error(Error::kInvalidArgument, "quantization bits must be 1..30 (0: lossless)");
+  if (options.quantization_bits && options.format == kThesisFormat)
+    return make_error(Error::kInvalidArgument, "quantization needs format 8 (format 1 stores raw float32 positions)");
+  // The table reads the mesh's index array in place where it can (the mesh outlives it).
+  QZ_TRY_ASSIGN(table, conn::build_edge_table(mesh, /*borrow=*/true));
+  if (table.polygon_count() && options.format == kThesisFormat) {
+    const uint32_t f = table.input_face(conn::FaceId(table.quad_count()));
+    Status s = make_error(Error::kNotQuad, "face " + std::to_string(f + 1) + " has " +
+                                               std::to_string(mesh.face_degree(f)) +
+                                               " corners; format 1 codes quads only (use the default format 8)");
+    s.face = f;
+    return s;
+  }
+  PolygonCode code;
+  code.format = options.format;
+  std::vector<uint8_t> connectivity;
+  if (code.format == kFormatMajor) {
+    auto forward = conn::encode_forward_connectivity(table, &code.order, params.want_cost ? &code.cost : nullptr);
+    if (forward.ok()) {
+      connectivity = std::move(forward).value();
+    } else if (options.quantization_bits || table.polygon_count()) {
+      return make_error(Error::kInvalidArgument,
+                        "this mesh cannot be coded by format " + std::to_string(code.format) + ": " +
+                            forward.status().message);
+    } else {
+      code.fallback = forward.status().message;  // the forward hypothesis failed: keep the thesis stream
+      code.format = kThesisFormat;
+    }
+  }
+  if (code.format == kThesisFormat) {
+    core::ByteWriter thesis;
+    conn::write_thesis_stream(conn::encode_thesis_connectivity(table, &code.order), thesis);
+    connectivity = std::move(thesis.buffer());
+  }
+  // The Edge Table is done with; the geometry below is the encoder's memory peak without it.
+  const bool has_polygons = table.polygon_count() > 0;
+  table = conn::EdgeTable();
+  const conn::ConquestOrder& order = code.order;
+  std::vector<float> positions = positions_in_order(mesh, order.vertex_order);
+  core::ByteWriter geom;
+  if (code.format == kThesisFormat) {
+    geom.reserve(4 * positions.size());
+    for (float x : positions) geom.f32(x);
+  } else {
+    // The decoder's topology: faces in conquest order over decoder vertex ids.
+    std::vector<uint32_t> corners, offsets;
+    const uint32_t nv = uint32_t(order.vertex_order.size());
+    {
+      std::vector<uint32_t> rank(nv);
+      for (uint32_t i = 0; i < nv; ++i) rank[order.vertex_order[i]] = i;
+      corners.reserve(mesh.face_indices.size());
+      if (has_polygons) offsets.reserve(mesh.face_count() + 1), offsets.push_back(0);
+      for (auto [of, rot] : order.face_order) {
+        auto c = mesh.face(of);
+        for (size_t i = 0; i < c.size(); ++i) corners.push_back(rank[c[(rot + i) % c.size()]]);
+        if (has_polygons) offsets.push_back(uint32_t(corners.size()));
+      }
+    }
+    // On large meshes the predictor's corner lists only (a pass with mirror copies rebuilds it
+    // with all).
+    geom::Topology topo(nv, corners, offsets, geom::corner_lists_for_size(corners.size()));
+    std::vector<uint8_t> free;
+    bool any_free = false;
+    if (!params.droppable.empty()) {
+      free.resize(nv);
+      for (uint32_t i = 0; i < nv; ++i) any_free |= (free[i] = params.droppable[order.vertex_order[i]]) != 0;
+    }
+    // Static residual tables where their bytes are negligible and their fixed frequencies fit
+    // (docs/ALGORITHM.md 14).
+#ifdef FUZZING_BUILD_MODE_UNSAFE_FOR_PRODUCTION
+    constexpr uint32_t kTablesFrom = 0;  // fuzzing puts the two-way pass under every input
+#else
+    constexpr uint32_t kTablesFrom = 65536;
+#endif
+    geom::TableUse tables = geom::TableUse::kNo;
+    if (options.residual_coding == ResidualCoding::kTables) tables = geom::TableUse::kYes;
+    if (options.residual_coding == ResidualCoding::kAuto && nv >= kTablesFrom) tables = geom::TableUse::kUnlessLarger;
+    if (params.tables) tables = *params.tables;
+    // Quantized, the positions are not needed afterwards: the last coding turns them into
+    // grid values in place.
+    const uint32_t bits = options.quantization_bits;
+    std::vector<uint8_t> g;
+    if (any_free) {
+      g = geom::encode_geometry(positions, topo, bits, &code.choice, {}, tables, params.box);
+      // Copies at their predictions cost nothing themselves but may predict their neighbours
+      // worse than their true positions would: keep the smaller.
+      geom::GeometryChoice c;
+      std::vector<uint8_t> h = geom::encode_geometry_in_place(positions, topo, bits, &c, free, tables, params.box);
+      if (h.size() < g.size()) g = std::move(h), code.choice = c;
+    } else {
+      g = geom::encode_geometry_in_place(positions, topo, bits, &code.choice, {}, tables, params.box);
+    }
+    // Quantized, `positions` hold every vertex's grid value now (copies too: their decoded
+    // values are dropped), which the section's header turns into the decoded positions.
+    if (bits && params.want_positions) geom::grid_to_decoded_positions(positions, g);
+    if (bits && !params.want_positions) positions.clear();
+    geom.bytes(g);
+  }
+  code.bytes_connectivity = connectivity.size();
+  code.bytes_geometry = geom.size();
+  code.sections.push_back({SectionId::kConnectivity, std::move(connectivity)});
+  code.sections.push_back({SectionId::kGeometry, std::move(geom.buffer())});
+  if (params.want_positions) code.decoded_positions = std::move(positions);
+  return code;
+}
+
+namespace {
+std::atomic<bool> g_keep_parts{false};
+}  // namespace
+
+Result<PolygonCode> code_mesh(const Mesh& mesh, const EncodeOptions& options, const PolygonParams& params) {
+  if (chunks::wants_parts(mesh, options)) {
+    auto chunked = chunks::code_chunked(mesh, options, params);
+    if (chunked.ok()) {
+      // A part's fixed costs (its models learning afresh, its border coded from scratch) are
+      // a few hundred bytes: on very compressible meshes (regular subdivision surfaces, under a
+      // byte per face) that can be a tenth of the stream. There the whole mesh is coded too,
+      // and kept if the parts cost more than 3 % more.
+      const size_t bytes = chunked.value().bytes_connectivity + chunked.value().bytes_geometry;
+      if (bytes >= mesh.face_count() || g_keep_parts) return chunked;
+      auto whole = code_polygon(mesh, options, params);
+      if (!whole.ok()) return chunked;
+      const size_t whole_bytes = whole.value().bytes_connectivity + whole.value().bytes_geometry;
+      return 100 * bytes > 103 * whole_bytes ? std::move(whole) : std::move(chunked);
+    }  // else the mesh as a whole names its problem, or codes
+  }
+  return code_polygon(mesh, options, params);
+}
+
+}  // namespace quadzip::stream
+
+namespace quadzip::chunks {
+void keep_parts_for_testing(bool keep) { stream::g_keep_parts = keep; }
+}  // namespace quadzip::chunks

@@ -1,0 +1,252 @@
+// Streams in parts (EncodeOptions::part_faces, docs/FORMAT.md "Parts"): exact round trips on
+// every kind of mesh with small parts, the same bytes and the same mesh for every thread count,
+// the strict coder's refusals kept, and forged parts sections refused or decoded safely.
+#include <gtest/gtest.h>
+
+#include <random>
+
+#include "chunks/chunked_testing.h"
+#include "quadzip/io.h"
+#include "forge.h"
+#include "random_meshes.h"
+
+using namespace quadzip;
+namespace qt = quadzip::gen;
+
+namespace {
+
+struct Coded {
+  std::vector<uint8_t> bytes;
+  EncodeReport report;
+};
+
+// keep: the parts even where the whole mesh codes smaller (chunked_testing.h).
+Coded encode_parts(const Mesh& m, uint32_t part_faces, uint32_t bits = 0, uint32_t threads = 1,
+                   ResidualCoding residuals = ResidualCoding::kAuto, bool keep = true) {
+  chunks::keep_parts_for_testing(keep);
+  EncodeOptions o;
+  o.part_faces = part_faces;
+  o.quantization_bits = bits;
+  o.threads = threads;
+  o.residual_coding = residuals;
+  Coded c;
+  auto e = encode(m, o, &c.report);
+  chunks::keep_parts_for_testing(false);
+  EXPECT_TRUE(e.ok()) << e.status().message;
+  if (e.ok()) c.bytes = std::move(e.value());
+  return c;
+}
+
+// Decodes with 1 and 3 threads (the same mesh), compares with the input; returns the facts.
+StreamInfo expect_parts_roundtrip(const Mesh& m, const std::string& what, uint32_t part_faces, uint32_t bits = 0,
+                                  ResidualCoding residuals = ResidualCoding::kAuto) {
+  const Coded c = encode_parts(m, part_faces, bits, 2, residuals);
+  if (c.bytes.empty()) return {};
+  EXPECT_EQ(encode_parts(m, part_faces, bits, 1, residuals).bytes, c.bytes) << what << ": threads changed the stream";
+  auto one = decode(c.bytes);
+  DecodeOptions three_threads;
+  three_threads.threads = 3;
+  auto three = decode(c.bytes, three_threads);
+  EXPECT_TRUE(one.ok() && three.ok()) << what << ": " << (one.ok() ? "" : one.status().message);
+  if (!one.ok() || !three.ok()) return {};
+  EXPECT_EQ(one.value().positions, three.value().positions) << what;
+  EXPECT_EQ(one.value().face_indices, three.value().face_indices) << what;
+  EXPECT_EQ(one.value().face_offsets, three.value().face_offsets) << what;
+  float extent = 0;
+  for (float x : m.positions) extent = std::max(extent, std::fabs(x));
+  const double tol = bits ? c.report.max_error + 2 * double(extent) * 0x1p-24 : 0;
+  auto diff = io::compare_roundtrip(m, one.value(), c.report, tol);
+  EXPECT_FALSE(diff.has_value()) << what << " (" << bits << " bits): " << diff.value_or("");
+  auto info = inspect(c.bytes);
+  EXPECT_TRUE(info.ok()) << what;
+  if (!info.ok()) return {};
+  EXPECT_EQ(info.value().parts, c.report.parts) << what;
+  EXPECT_EQ(info.value().faces, m.face_count()) << what;
+  EXPECT_EQ(info.value().vertices, m.vertex_count()) << what;
+  return info.value();
+}
+
+}  // namespace
+
+// Tori, open grids, holes, many components, triangles and n-gons, isolated vertices, shuffled
+// ids; parts from a handful of faces (many pinched borders) to a few hundred; lossless,
+// quantized, adaptive and table residuals.
+TEST(Parts, EveryKindOfMeshComesBackExactly) {
+  std::mt19937 rng(2212);
+  std::vector<std::pair<std::string, Mesh>> meshes;
+  meshes.push_back({"torus", qt::torus_grid(40, 30)});
+  meshes.push_back({"plane", qt::plane_grid(37, 23)});
+  meshes.push_back({"cube", qt::cube_grid(12)});
+  meshes.push_back({"holed torus", qt::delete_faces(rng, qt::torus_grid(36, 36), 0.05)});
+  meshes.push_back({"triangles and quads", qt::relabel(rng, qt::split_quads(rng, qt::torus_grid(30, 30), 0.3))});
+  meshes.push_back({"components", qt::merge({qt::torus_grid(10, 8), qt::plane_grid(9, 9), qt::cube_grid(5),
+                                             qt::tube(12, 7), qt::torus_grid(4, 3)})});
+  meshes.push_back({"voxels", qt::random_voxels(rng, 9, 0.45)});
+  Mesh isolated = qt::relabel(rng, qt::torus_grid(24, 20));
+  for (int i = 0; i < 17; ++i) isolated.positions.insert(isolated.positions.end(), {float(i), 0.5f, -2.0f});
+  meshes.push_back({"isolated vertices", isolated});
+  // N-gons: pairs of quads merged into hexagons along a row.
+  Mesh hexes = qt::plane_grid(20, 20);
+  {
+    Mesh out;
+    out.positions = hexes.positions;
+    out.face_offsets.push_back(0);
+    for (uint32_t f = 0; f < hexes.face_count(); ++f) {
+      const auto a = hexes.face(f);
+      if (f % 40 < 20 && f % 2 == 0 && f + 1 < hexes.face_count()) {
+        const auto b = hexes.face(f + 1);  // the neighbour to the right shares a[1]-a[2] = b[0]-b[3]
+        out.face_indices.insert(out.face_indices.end(), {a[0], b[0], b[1], b[2], b[3], a[3]});
+        ++f;
+      } else {
+        out.face_indices.insert(out.face_indices.end(), a.begin(), a.end());
+      }
+      out.face_offsets.push_back(uint32_t(out.face_indices.size()));
+    }
+    meshes.push_back({"hexagons", out});
+  }
+  int checked = 0;
+  for (const auto& [what, m] : meshes)
+    for (uint32_t part_faces : {5u, 40u, 300u}) {
+      if (m.face_count() <= 2 * part_faces) continue;
+      SCOPED_TRACE(what + ", parts of " + std::to_string(part_faces));
+      const StreamInfo lossless = expect_parts_roundtrip(m, what, part_faces);
+      EXPECT_GT(lossless.parts, 1u);
+      EXPECT_EQ(lossless.format_minor, 5u);
+      expect_parts_roundtrip(m, what, part_faces, 14);
+      expect_parts_roundtrip(m, what, part_faces, 9, ResidualCoding::kTables);
+      ++checked;
+    }
+  EXPECT_GE(checked, 20);
+}
+
+// Below the threshold nothing changes: the stream is the one without parts.
+TEST(Parts, SmallMeshesAreCodedWhole) {
+  const Mesh m = qt::torus_grid(40, 30);  // 1,200 faces
+  const Coded whole = encode_parts(m, 0);
+  EXPECT_EQ(encode_parts(m, 600).bytes, whole.bytes);  // not more than twice 600
+  EXPECT_EQ(encode_parts(m, 600).report.parts, 0u);
+  EXPECT_GT(encode_parts(m, 599).report.parts, 0u);
+  EXPECT_EQ(inspect(whole.bytes).value().format_minor, 0u);
+}
+
+// Texture coordinates, normals, OBJ tags and colours ride on the mesh as decoded: parts keep them.
+TEST(Parts, AttributesMetadataAndColoursSurvive) {
+  // (Not symmetric ones, which are coded whole.)
+  for (auto [name, part_faces] : {std::pair{"osd_catmark_lefthanded.obj", 50u}, {"alec_horse.obj", 20000u}}) {
+    SCOPED_TRACE(name);
+    auto obj = io::read_obj(std::string(QZ_CORPUS_DIR "/") + name);
+    ASSERT_TRUE(obj.ok()) << name;
+    Mesh m = obj.value().mesh;
+    m.colors.resize(m.positions.size());
+    for (size_t i = 0; i < m.colors.size(); ++i) m.colors[i] = float(i % 7) / 7.0f;
+    const StreamInfo info = expect_parts_roundtrip(m, name, part_faces);
+    EXPECT_GT(info.parts, 2u) << name;
+    EXPECT_TRUE(info.colors) << name;
+  }
+}
+
+// Messy input goes through the repair path as a whole (its pieces in parts), and the strict
+// coder still refuses it naming the element, whatever the parts.
+TEST(Parts, MessyMeshesAreRepairedOrRefusedAsAWhole) {
+  for (const char* name : {"igl_truck.obj", "cino_gravgen.obj"}) {
+    auto obj = io::read_obj(std::string(QZ_CORPUS_DIR "/") + name);
+    ASSERT_TRUE(obj.ok()) << name;
+    const Mesh& m = obj.value().mesh;
+    EncodeOptions strict;
+    strict.repair = false;
+    strict.part_faces = 100;
+    auto refused = encode(m, strict);
+    EXPECT_FALSE(refused.ok()) << name;
+    if (!refused.ok()) EXPECT_GE(refused.status().face, 0) << name;
+    const StreamInfo info = expect_parts_roundtrip(m, name, 100);
+    EXPECT_TRUE(info.repaired) << name;
+    EXPECT_GT(info.parts, 2u) << name;
+    expect_parts_roundtrip(m, name, 100, 14);
+  }
+}
+
+// A mirror-symmetric mesh is coded whole: its mirror copies find partners anywhere.
+TEST(Parts, MirrorSymmetricMeshesAreCodedWhole) {
+  Mesh sym = qt::torus_grid(60, 40);
+  for (uint32_t i = 0; i < 60; ++i)
+    for (uint32_t j = 0; j < 40; ++j) {
+      const double u = 6.283185307179586 * i / 60, v = 6.283185307179586 * j / 40, ring = 3 + std::cos(v);
+      const double p[3] = {ring * std::cos(u), ring * std::sin(u), std::sin(v)};
+      for (int k = 0; k < 3; ++k) sym.positions[3 * (size_t{i} * 40 + j) + k] = float(std::round(p[k] * 1000) / 1000);
+    }
+  const Coded c = encode_parts(sym, 100);
+  EXPECT_EQ(c.report.parts, 0u);
+  EXPECT_NE(inspect(c.bytes).value().mirror_axis, 0u);
+}
+
+// Parts cost little: at most 3 % over the whole-mesh stream at 100k faces, in the default
+// parts (docs/BENCHMARKS_SCALE.md has the figures at 1M): a torus jittered by a fifth of an edge.
+TEST(Parts, CostAFewPercent) {
+  std::mt19937 rng(7);
+  constexpr uint32_t kM = 320;
+  Mesh m = qt::torus_grid(kM, kM);
+  std::uniform_real_distribution<double> jitter(-0.2, 0.2);
+  const double tau = 6.283185307179586, edge = tau * 3 / kM;
+  for (uint32_t i = 0; i < kM; ++i)
+    for (uint32_t j = 0; j < kM; ++j) {
+      const double u = tau * i / kM, v = tau * j / kM, ring = 3 + std::cos(v);
+      const double p[3] = {ring * std::cos(u), ring * std::sin(u), std::sin(v)};
+      for (int k = 0; k < 3; ++k) m.positions[3 * (size_t{i} * kM + j) + k] = float(p[k] + edge * jitter(rng));
+    }
+  m = qt::relabel(rng, qt::split_quads(rng, m, 0.02));
+  ASSERT_GT(m.face_count(), 2 * kDefaultPartFaces);
+  for (uint32_t bits : {0u, 14u}) {
+    const Coded whole = encode_parts(m, 0, bits), parts = encode_parts(m, kDefaultPartFaces, bits, 1, ResidualCoding::kAuto, false);
+    EXPECT_EQ(parts.report.parts, 4u);
+    EXPECT_LE(double(parts.bytes.size()), 1.03 * double(whole.bytes.size())) << bits << " bits";
+    EXPECT_GT(parts.bytes.size(), whole.bytes.size()) << bits << " bits";  // (not free: borders cost)
+  }
+}
+
+// Very compressible meshes (under a byte per face) are coded whole too, and the smaller kept
+// unless the parts cost at most 3 % more: a smooth, regular grid (sheared, so not symmetric).
+TEST(Parts, VeryCompressibleMeshesKeepTheSmallerCoding) {
+  Mesh grid = qt::plane_grid(300, 300);
+  for (uint32_t i = 0; i <= 300; ++i)
+    for (uint32_t j = 0; j <= 300; ++j) {
+      float* p = &grid.positions[3 * (size_t{i} * 301 + j)];
+      p[0] = float(i) + float(i * i) / 1024, p[1] = float(j) + float(j * j) / 2048, p[2] = float(i + j) / 4;
+    }
+  int whole_kept = 0;
+  for (uint32_t bits : {0u, 14u}) {
+    SCOPED_TRACE(bits);
+    const Coded whole = encode_parts(grid, 0, bits);
+    const Coded kept = encode_parts(grid, 20000, bits, 1, ResidualCoding::kAuto, false);
+    const Coded parts = encode_parts(grid, 20000, bits);
+    ASSERT_GT(parts.report.parts, 2u);
+    const size_t coded = parts.report.bytes_connectivity + parts.report.bytes_geometry;
+    const size_t coded_whole = whole.report.bytes_connectivity + whole.report.bytes_geometry;
+    const bool keep_whole = coded < grid.face_count() && 100 * coded > 103 * coded_whole;
+    EXPECT_EQ(kept.bytes, keep_whole ? whole.bytes : parts.bytes);
+    whole_kept += keep_whole;
+  }
+  EXPECT_GE(whole_kept, 1);  // (the rule has something to decide here)
+}
+
+// Forged parts sections, part connectivity and geometry: an error or a valid mesh, never a
+// crash or an index out of range; truncated streams are refused.
+TEST(Parts, ForgedPartsAreRefusedOrDecodeSafely) {
+  std::mt19937 rng(31);
+  const Mesh m = qt::relabel(rng, qt::delete_faces(rng, qt::torus_grid(30, 30), 0.03));
+  for (uint32_t bits : {0u, 12u}) {
+    const Coded c = encode_parts(m, 60, bits);
+    ASSERT_GT(c.report.parts, 2u);
+    auto check = [&](const Mesh& d, const std::vector<uint8_t>&) {
+      const size_t nv = d.vertex_count();
+      ASSERT_EQ(d.positions.size(), 3 * nv);
+      for (uint32_t v : d.face_indices) ASSERT_LT(v, nv);
+      if (!d.face_offsets.empty()) ASSERT_EQ(d.face_offsets.back(), d.face_indices.size());
+    };
+    for (SectionId id : {SectionId::kParts, SectionId::kConnectivity, SectionId::kGeometry}) {
+      const int rejected = qt::forged_sweep(rng, c.bytes, id, 300, check);
+      EXPECT_GT(rejected, 100) << int(id);
+    }
+    for (size_t n = 0; n < c.bytes.size(); n += 1 + c.bytes.size() / 97)
+      EXPECT_FALSE(decode(std::span(c.bytes.data(), n)).ok()) << n;
+  }
+}
