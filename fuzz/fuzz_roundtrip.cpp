@@ -107,12 +107,12 @@ Mesh planar_mesh(const uint8_t* d, size_t n) {
   return gen2d::to_mesh(rng, m, n > 1 && (d[1] & 16), gen2d::Coords::kIntegers, n > 2 ? d[2] % 3 : 0);
 }
 
-// part_faces: 0 whole; else parts of that many faces (with two threads).
+// part_faces: 0 whole; else parts of that many faces (one thread: the stream is the same for
+// every count, and starting threads under the sanitizers costs more than the coding).
 void check(const Mesh& m, uint32_t format, uint32_t bits, Method method = Method::kPolygon,
            ResidualCoding residuals = ResidualCoding::kAuto, uint32_t part_faces = 0) {
   EncodeOptions opt;
   opt.part_faces = part_faces;
-  opt.threads = part_faces ? 2 : 1;
   opt.method = method;
   opt.residual_coding = residuals;
   opt.allow_fallback = (bits & 1) != 0;

@@ -16,7 +16,7 @@ out=$(cd "$out" && pwd)
 export NODE_PATH=${NODE_PATH:-/usr/share/nodejs}
 cd "$src"
 hot="src/connectivity/forward_decoder.cpp src/geometry/geometry_codec.cpp src/geometry/topology.cpp
-     src/geometry/table_residuals.cpp"
+     src/geometry/table_residuals.cpp src/chunks/chunked_decoder.cpp"
 mapfile -t sources < <(find src -name '*.cpp' | sort; echo io/json.cpp; echo io/stream_json.cpp; echo web/src/decoder_api.cpp)
 objects=() pids=()
 for f in "${sources[@]}"; do

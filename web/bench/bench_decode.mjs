@@ -27,7 +27,9 @@ const glueGz = gz('quadzip_wasm.mjs') + gz('quadzip.mjs');
 
 const qzPath = join(work, 'mesh.qz');
 const drcPath = join(work, 'mesh.drc');
-execFileSync(cli, ['compress', '-q', bits, mesh, '-o', qzPath, '-f'], { stdio: 'ignore' });
+// QZ_PART_FACES=N: our stream with --part-faces N (0: the mesh whole; default: the CLI's).
+const partArgs = process.env.QZ_PART_FACES ? ['--part-faces', process.env.QZ_PART_FACES] : [];
+execFileSync(cli, ['compress', '-q', bits, mesh, '-o', qzPath, '-f', ...partArgs], { stdio: 'ignore' });
 execFileSync('draco_encoder', ['-i', mesh, '-o', drcPath, '-qp', bits, '-cl', '7'], { stdio: 'ignore' });
 const qzBytes = readFileSync(qzPath);
 const drcBytes = readFileSync(drcPath);
