@@ -7,6 +7,7 @@
 #include <cctype>
 #include <cmath>
 #include <cstring>
+#include <thread>
 
 #include "quadzip/io/ply.h"
 
@@ -314,7 +315,7 @@ static bool per_vertex(const Mesh& m, const std::vector<uint32_t>& idx, std::vec
   return true;
 }
 
-std::string write_ply(const Mesh& m, std::string* dropped) {
+std::string write_ply(const Mesh& m, std::string* dropped, unsigned threads) {
   std::vector<uint32_t> uv_of, n_of;
   const bool uv_vertex = !m.texcoord_indices.empty() && per_vertex(m, m.texcoord_indices, uv_of);
   uint32_t max_degree = 0;
@@ -353,34 +354,49 @@ std::string write_ply(const Mesh& m, std::string* dropped) {
   const size_t corners = m.face_indices.size(), faces = m.face_count();
   const size_t header = out.size();
   out.resize(header + m.vertex_count() * per_vertex_bytes + faces + 4 * corners + (uv_corner ? faces + 8 * corners : 0));
-  char* p = out.data() + header;
-  auto put32 = [&](uint32_t u) {
-    p[0] = char(uint8_t(u)), p[1] = char(uint8_t(u >> 8)), p[2] = char(uint8_t(u >> 16)), p[3] = char(uint8_t(u >> 24));
-    p += 4;
-  };
-  auto putf = [&](float x) { put32(std::bit_cast<uint32_t>(x)); };
-  for (size_t v = 0; v < m.vertex_count(); ++v) {
-    for (int a = 0; a < 3; ++a) putf(m.positions[3 * v + a]);
-    // A vertex no face uses has no entry: write 0.
-    if (uv_vertex) for (int a = 0; a < 2; ++a) putf(uv_of[v] == kNoAttribute ? 0.0f : m.texcoords[2 * size_t{uv_of[v]} + a]);
-    if (n_vertex) for (int a = 0; a < 3; ++a) putf(n_of[v] == kNoAttribute ? 0.0f : m.normals[3 * size_t{n_of[v]} + a]);
-    if (colored)
-      for (int a = 0; a < 3; ++a) {
-        if (color_bytes) *p++ = char(uint8_t(m.colors[3 * v + a]));
-        else putf(m.colors[3 * v + a]);
-      }
-  }
-  for (size_t f = 0; f < faces; ++f) {
-    auto c = m.face(f);
-    const uint8_t n = static_cast<uint8_t>(c.size());  // writer limit: 255 corners
-    *p++ = char(n);
-    for (uint32_t v : c) put32(v);
-    if (uv_corner) {
-      *p++ = char(uint8_t(2 * n));  // writer limit: 127 corners with texcoords
-      for (uint32_t k = m.face_offsets[f]; k < m.face_offsets[f + 1]; ++k)
-        for (int a = 0; a < 2; ++a) putf(m.texcoords[2 * size_t{m.texcoord_indices[k]} + a]);
+  // Vertices and faces in ranges, each range at its own offset (a face's follows from its
+  // index and its first corner's), on up to `threads` threads: the bytes are the same.
+  const size_t vertex_block = header, face_block = header + m.vertex_count() * per_vertex_bytes;
+  const size_t face_fixed = uv_corner ? 2 : 1, corner_bytes = uv_corner ? 12 : 4;
+  auto write_range = [&](size_t v0, size_t v1, size_t f0, size_t f1) {
+    char* p = out.data() + vertex_block + v0 * per_vertex_bytes;
+    auto put32 = [&](uint32_t u) {
+      p[0] = char(uint8_t(u)), p[1] = char(uint8_t(u >> 8)), p[2] = char(uint8_t(u >> 16)), p[3] = char(uint8_t(u >> 24));
+      p += 4;
+    };
+    auto putf = [&](float x) { put32(std::bit_cast<uint32_t>(x)); };
+    for (size_t v = v0; v < v1; ++v) {
+      for (int a = 0; a < 3; ++a) putf(m.positions[3 * v + a]);
+      // A vertex no face uses has no entry: write 0.
+      if (uv_vertex) for (int a = 0; a < 2; ++a) putf(uv_of[v] == kNoAttribute ? 0.0f : m.texcoords[2 * size_t{uv_of[v]} + a]);
+      if (n_vertex) for (int a = 0; a < 3; ++a) putf(n_of[v] == kNoAttribute ? 0.0f : m.normals[3 * size_t{n_of[v]} + a]);
+      if (colored)
+        for (int a = 0; a < 3; ++a) {
+          if (color_bytes) *p++ = char(uint8_t(m.colors[3 * v + a]));
+          else putf(m.colors[3 * v + a]);
+        }
     }
-  }
+    if (f0 < f1) p = out.data() + face_block + f0 * face_fixed + size_t{m.face_offsets[f0]} * corner_bytes;
+    for (size_t f = f0; f < f1; ++f) {
+      auto c = m.face(f);
+      const uint8_t n = static_cast<uint8_t>(c.size());  // writer limit: 255 corners
+      *p++ = char(n);
+      for (uint32_t v : c) put32(v);
+      if (uv_corner) {
+        *p++ = char(uint8_t(2 * n));  // writer limit: 127 corners with texcoords
+        for (uint32_t k = m.face_offsets[f]; k < m.face_offsets[f + 1]; ++k)
+          for (int a = 0; a < 2; ++a) putf(m.texcoords[2 * size_t{m.texcoord_indices[k]} + a]);
+      }
+    }
+  };
+  const size_t nv = m.vertex_count();
+  const unsigned t_count = threads <= 1 || nv + faces < (1u << 18) ? 1
+                           : std::min<unsigned>(threads ? threads : std::max(1u, std::thread::hardware_concurrency()), 16);
+  std::vector<std::thread> pool;
+  for (unsigned t = 1; t < t_count; ++t)
+    pool.emplace_back(write_range, nv * t / t_count, nv * (t + 1) / t_count, faces * t / t_count, faces * (t + 1) / t_count);
+  write_range(0, nv / t_count, 0, faces / t_count);
+  for (std::thread& t : pool) t.join();
   return out;
 }
 

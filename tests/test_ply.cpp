@@ -107,3 +107,26 @@ TEST(Ply, ElementWithoutPropertiesAndAHugeCountIsNotLoopedOver) {
   ASSERT_FALSE(r.value().warnings.empty());  // the element is named as dropped
   EXPECT_NE(r.value().warnings[0].find("blob"), std::string::npos);
 }
+
+// The writer's ranges on threads write the same bytes as one thread: vertices with colours and
+// per-corner texture coordinates (a face list of them), faces of mixed degrees.
+TEST(Ply, ThreadsWriteTheSameBytes) {
+  std::mt19937 rng(5);
+  Mesh m = gen::split_quads(rng, gen::torus_grid(400, 300), 0.3);
+  m.colors.resize(m.positions.size());
+  for (size_t i = 0; i < m.colors.size(); ++i) m.colors[i] = float(i % 251);
+  for (size_t c = 0; c < m.face_indices.size(); ++c) {
+    m.texcoord_indices.push_back(uint32_t(c % 1000));
+    if (c < 1000) m.texcoords.insert(m.texcoords.end(), {float(c) / 1000, 0.5f});
+  }
+  ASSERT_GT(m.vertex_count() + m.face_count(), 1u << 18);
+  std::string dropped;
+  const std::string one = io::write_ply(m, &dropped, 1);
+  EXPECT_TRUE(dropped.empty()) << dropped;
+  EXPECT_EQ(io::write_ply(m, nullptr, 2), one);
+  EXPECT_EQ(io::write_ply(m, nullptr, 7), one);
+  auto back = io::parse_ply(one, "t.ply");
+  ASSERT_TRUE(back.ok()) << back.status().message;
+  EXPECT_EQ(back.value().mesh.face_indices, m.face_indices);
+  EXPECT_EQ(back.value().mesh.colors, m.colors);
+}

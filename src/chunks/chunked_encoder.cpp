@@ -132,7 +132,7 @@ bool wants_parts(const Mesh& mesh, const EncodeOptions& options) {
 
 Result<stream::PolygonCode> code_chunked(const Mesh& mesh, const EncodeOptions& options,
                                          const stream::PolygonParams& params) {
-  RegionGrower cut(mesh, options.part_faces);
+  RegionGrower cut(mesh, options.part_faces, options.threads);
   if (!cut.ok()) return make_error(Error::kInvalidArgument, "a corner names no vertex");
   const uint32_t nv = uint32_t(mesh.vertex_count());
   // The parts share one quantization grid (so that a copy and its vertex agree) and one

@@ -1,6 +1,10 @@
 #include "chunks/partition.h"
 
 #include <algorithm>
+#include <atomic>
+#include <utility>
+
+#include "core/parallel.h"
 
 namespace quadzip::chunks {
 namespace {
@@ -10,49 +14,89 @@ constexpr uint32_t kNone = RegionGrower::kNone;
 // Per corner i of face f (the edge from corner i to the next): the face across that edge, or
 // kNone. Edges are bucketed by their smaller vertex, so both sides of an edge meet in one short
 // bucket: a scatter and a scan, not a probe into another vertex's list per edge (which, on a
-// mesh stored in random order, is a cache miss each).
-std::vector<uint32_t> edge_neighbours(const Mesh& m) {
+// mesh stored in random order, is a cache miss each). On `threads` threads, each bucketing a
+// range of faces at offsets from per-thread counts, so the buckets' order (and so the pairing
+// of an edge with more than two sides) does not depend on the thread count.
+std::vector<uint32_t> edge_neighbours(const Mesh& m, unsigned threads) {
   const size_t nv = m.vertex_count(), nc = m.face_indices.size();
+  const uint32_t nf = uint32_t(m.face_count());
   struct Side {
     uint32_t other, face, corner;
   };
-  std::vector<uint32_t> start(nv + 2, 0);
-  for (uint32_t f = 0; f < m.face_count(); ++f) {
-    const auto c = m.face(f);
-    for (size_t i = 0; i < c.size(); ++i) ++start[std::min(c[i], c[(i + 1) % c.size()]) + 2];
+  // At most 4 threads: each holds a count per vertex.
+  const unsigned t_count = std::max(1u, std::min({core::thread_count(threads), nf / 65536 + 1, 4u}));
+  auto face_range = [&](unsigned t) { return std::pair<uint32_t, uint32_t>(uint32_t(uint64_t{nf} * t / t_count), uint32_t(uint64_t{nf} * (t + 1) / t_count)); };
+  auto run = [&](auto&& fn) {  // fn(t) for every t, on t_count threads
+    std::atomic<unsigned> next{0};
+    auto work = [&] {
+      for (unsigned t; (t = next.fetch_add(1)) < t_count;) fn(t);
+    };
+    core::ThreadGroup extra(t_count - 1, work);
+    work();
+  };
+  // count[t][v]: sides thread t files under v; then where each thread's first one goes.
+  std::vector<std::vector<uint32_t>> count(t_count, std::vector<uint32_t>(nv, 0));
+  run([&](unsigned t) {
+    auto [f0, f1] = face_range(t);
+    for (uint32_t f = f0; f < f1; ++f) {
+      const auto c = m.face(f);
+      for (size_t i = 0; i < c.size(); ++i) ++count[t][std::min(c[i], c[(i + 1) % c.size()])];
+    }
+  });
+  std::vector<uint32_t> start(nv + 1, 0);
+  {
+    uint32_t at = 0;
+    for (size_t v = 0; v < nv; ++v) {
+      start[v] = at;
+      for (unsigned t = 0; t < t_count; ++t) {
+        const uint32_t n = count[t][v];
+        count[t][v] = at;  // now: where thread t's next side under v goes
+        at += n;
+      }
+    }
+    start[nv] = at;
   }
-  for (size_t v = 2; v < start.size(); ++v) start[v] += start[v - 1];
   std::vector<Side> sides(nc);
-  for (uint32_t f = 0; f < m.face_count(); ++f) {
-    const auto c = m.face(f);
-    for (size_t i = 0; i < c.size(); ++i) {
-      const uint32_t a = c[i], b = c[(i + 1) % c.size()];
-      sides[start[std::min(a, b) + 1]++] = {std::max(a, b), f, uint32_t(m.face_offsets[f] + i)};
+  run([&](unsigned t) {
+    auto [f0, f1] = face_range(t);
+    std::vector<uint32_t>& at = count[t];
+    for (uint32_t f = f0; f < f1; ++f) {
+      const auto c = m.face(f);
+      for (size_t i = 0; i < c.size(); ++i) {
+        const uint32_t a = c[i], b = c[(i + 1) % c.size()];
+        sides[at[std::min(a, b)]++] = {std::max(a, b), f, uint32_t(m.face_offsets[f] + i)};
+      }
     }
-  }
+  });
+  count.clear();
+  count.shrink_to_fit();
   std::vector<uint32_t> across(nc, kNone);
-  for (size_t v = 0; v < nv; ++v)
-    for (uint32_t i = start[v]; i < start[v + 1]; ++i) {
-      if (across[sides[i].corner] != kNone) continue;
-      for (uint32_t j = i + 1; j < start[v + 1]; ++j)
-        if (sides[j].other == sides[i].other && sides[j].face != sides[i].face && across[sides[j].corner] == kNone) {
-          across[sides[i].corner] = sides[j].face, across[sides[j].corner] = sides[i].face;
-          break;
-        }
-    }
+  run([&](unsigned t) {  // buckets are independent: vertex ranges
+    const size_t v0 = nv * t / t_count, v1 = nv * (t + 1) / t_count;
+    for (size_t v = v0; v < v1; ++v)
+      for (uint32_t i = start[v]; i < start[v + 1]; ++i) {
+        if (across[sides[i].corner] != kNone) continue;
+        for (uint32_t j = i + 1; j < start[v + 1]; ++j)
+          if (sides[j].other == sides[i].other && sides[j].face != sides[i].face && across[sides[j].corner] == kNone) {
+            across[sides[i].corner] = sides[j].face, across[sides[j].corner] = sides[i].face;
+            break;
+          }
+      }
+  });
   return across;
 }
 
 }  // namespace
 
-RegionGrower::RegionGrower(const Mesh& mesh, uint32_t part_faces) : mesh_(mesh), part_faces_(std::max(1u, part_faces)) {
+RegionGrower::RegionGrower(const Mesh& mesh, uint32_t part_faces, unsigned threads)
+    : mesh_(mesh), part_faces_(std::max(1u, part_faces)) {
   const uint32_t nv = uint32_t(mesh.vertex_count());
   for (uint32_t v : mesh.face_indices)
     if (v >= nv) {
       ok_ = false;
       return;
     }
-  across_ = edge_neighbours(mesh);
+  across_ = edge_neighbours(mesh, threads);
   state_.resize(mesh.face_count());
   faces_.reserve(mesh.face_count());  // never reallocated: faces() stays valid
   start_.reserve(mesh.face_count() / part_faces_ + 3);

@@ -17,8 +17,9 @@ class RegionGrower {
  public:
   static constexpr uint32_t kNone = 0xffffffffu;
   // The mesh must outlive the grower. ok() is false if a corner names no vertex (the whole
-  // mesh's coder then names the problem).
-  RegionGrower(const Mesh& mesh, uint32_t part_faces);
+  // mesh's coder then names the problem). threads: for finding edge neighbours (0: all cores);
+  // the regions are the same for every count.
+  RegionGrower(const Mesh& mesh, uint32_t part_faces, unsigned threads = 1);
   bool ok() const { return ok_; }
   // Grows the next region; false once every face has one (a mesh without faces gets one
   // empty region, for its vertices).

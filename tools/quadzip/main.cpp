@@ -198,7 +198,7 @@ cli::BatchResult decompress_file(const std::string& in, std::string out, bool fo
       if (mesh.value().face_degree(f) > 255) throw Failure{out + ": a face has more than 255 corners; write OBJ"};
   progress.stage("writing " + out_name);
   std::string dropped;
-  const std::string text = ply ? io::write_ply(mesh.value(), &dropped) : io::write_obj(mesh.value());
+  const std::string text = ply ? io::write_ply(mesh.value(), &dropped, threads) : io::write_obj(mesh.value());
   if (!dropped.empty()) warn(out + ": PLY cannot hold these " + dropped + "; they are left out (write .obj to keep them)");
   write_out(out, text, force);
   progress.done();

@@ -18,6 +18,7 @@ Result<MeshFile> parse_ply(std::string_view text, const std::string& name);
 // that are one per vertex become vertex properties (u, v; nx, ny, nz); per-corner texture
 // coordinates a face `texcoord` list (MeshLab's). What PLY cannot hold is described in
 // *dropped (empty if nothing).
-std::string write_ply(const Mesh& mesh, std::string* dropped = nullptr);
+// threads: write a large mesh's body on this many threads (0: one per core); the same bytes.
+std::string write_ply(const Mesh& mesh, std::string* dropped = nullptr, unsigned threads = 1);
 
 }  // namespace quadzip::io
