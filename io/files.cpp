@@ -106,4 +106,41 @@ std::optional<Status> write_file_atomic(const std::string& path, std::string_vie
   return std::nullopt;
 }
 
+PartialFile::~PartialFile() {
+  if (fd_ >= 0) ::close(fd_), ::unlink(tmp_.c_str());
+}
+
+std::optional<Status> PartialFile::open(const std::string& path, bool force) {
+  struct stat st;
+  if (!force && ::stat(path.c_str(), &st) == 0)
+    return Status{Error::kInvalidArgument, path + ": exists; use --force to overwrite it"};
+  path_ = path;
+  tmp_ = path + ".tmp.XXXXXX";
+  fd_ = ::mkstemp(tmp_.data());
+  if (fd_ < 0) return Status{Error::kInvalidArgument, path + ": cannot create a file here"};
+  return std::nullopt;
+}
+
+bool PartialFile::write_at(uint64_t offset, std::string_view bytes) {
+  size_t done = 0;
+  while (done < bytes.size()) {
+    const ssize_t n = ::pwrite(fd_, bytes.data() + done, bytes.size() - done, off_t(offset + done));
+    if (n <= 0) return false;
+    done += static_cast<size_t>(n);
+  }
+  return true;
+}
+
+std::optional<Status> PartialFile::commit() {
+  const bool ok = ::fsync(fd_) == 0;
+  ::fchmod(fd_, 0644);
+  const bool closed = ::close(fd_) == 0;
+  fd_ = -1;
+  if (!ok || !closed || ::rename(tmp_.c_str(), path_.c_str()) != 0) {
+    ::unlink(tmp_.c_str());
+    return Status{Error::kInvalidArgument, path_ + ": write failed (disk full?); nothing written"};
+  }
+  return std::nullopt;
+}
+
 }  // namespace quadzip::io

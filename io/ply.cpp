@@ -315,6 +315,47 @@ static bool per_vertex(const Mesh& m, const std::vector<uint32_t>& idx, std::vec
   return true;
 }
 
+std::string ply_header(uint64_t vertices, uint64_t faces) {
+  return "ply\nformat binary_little_endian 1.0\ncomment written by quadzip\nelement vertex " + std::to_string(vertices) +
+         "\nproperty float x\nproperty float y\nproperty float z\nelement face " + std::to_string(faces) +
+         "\nproperty list uchar int vertex_indices\nend_header\n";
+}
+
+uint64_t ply_vertex_offset(size_t header_bytes, uint64_t first_vertex) { return header_bytes + 12 * first_vertex; }
+
+uint64_t ply_face_offset(size_t header_bytes, uint64_t vertices, uint64_t first_face, uint64_t first_corner) {
+  return header_bytes + 12 * vertices + first_face + 4 * first_corner;
+}
+
+void append_ply_vertices(std::span<const float> positions, std::string& out) {
+  const size_t at = out.size();
+  out.resize(at + 4 * positions.size());
+  char* p = out.data() + at;
+  for (float x : positions) {
+    const uint32_t u = std::bit_cast<uint32_t>(x);
+    p[0] = char(uint8_t(u)), p[1] = char(uint8_t(u >> 8)), p[2] = char(uint8_t(u >> 16)), p[3] = char(uint8_t(u >> 24));
+    p += 4;
+  }
+}
+
+bool append_ply_faces(std::span<const uint32_t> offsets, std::span<const uint32_t> corners, std::string& out) {
+  const size_t faces = offsets.empty() ? 0 : offsets.size() - 1;
+  for (size_t f = 0; f < faces; ++f)
+    if (offsets[f + 1] - offsets[f] > 255) return false;
+  const size_t at = out.size();
+  out.resize(at + faces + 4 * corners.size());
+  char* p = out.data() + at;
+  for (size_t f = 0; f < faces; ++f) {
+    *p++ = char(uint8_t(offsets[f + 1] - offsets[f]));
+    for (uint32_t k = offsets[f]; k < offsets[f + 1]; ++k) {
+      const uint32_t u = corners[k];
+      p[0] = char(uint8_t(u)), p[1] = char(uint8_t(u >> 8)), p[2] = char(uint8_t(u >> 16)), p[3] = char(uint8_t(u >> 24));
+      p += 4;
+    }
+  }
+  return true;
+}
+
 std::string write_ply(const Mesh& m, std::string* dropped, unsigned threads) {
   std::vector<uint32_t> uv_of, n_of;
   const bool uv_vertex = !m.texcoord_indices.empty() && per_vertex(m, m.texcoord_indices, uv_of);

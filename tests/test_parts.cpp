@@ -250,3 +250,87 @@ TEST(Parts, ForgedPartsAreRefusedOrDecodeSafely) {
       EXPECT_FALSE(decode(std::span(c.bytes.data(), n)).ok()) << n;
   }
 }
+
+namespace {
+
+// A PartSink that writes the binary PLY of the parts into a string at their offsets, and
+// checks what each part promises: ids in order, corners naming only vertices given so far.
+struct PlyInMemory : PartSink {
+  std::string bytes, header;
+  StreamTotals totals;
+  uint64_t vertices_seen = 0, faces_seen = 0;
+  int parts = 0;
+  bool begin(const StreamTotals& t) override {
+    totals = t;
+    header = io::ply_header(t.vertices, t.faces);
+    bytes.assign(io::ply_face_offset(header.size(), t.vertices, t.faces, t.corners), '\0');
+    bytes.replace(0, header.size(), header);
+    return true;
+  }
+  bool part(const DecodedPart& d) override {
+    EXPECT_EQ(d.index, uint32_t(parts));
+    EXPECT_EQ(d.first_vertex, vertices_seen);
+    EXPECT_EQ(d.first_face, faces_seen);
+    vertices_seen += d.positions.size() / 3;
+    for (uint32_t v : d.corners) EXPECT_LT(v, vertices_seen);
+    std::string v, f;
+    io::append_ply_vertices(d.positions, v);
+    EXPECT_TRUE(io::append_ply_faces(d.face_offsets, d.corners, f));
+    const uint64_t vo = io::ply_vertex_offset(header.size(), d.first_vertex);
+    const uint64_t fo = io::ply_face_offset(header.size(), totals.vertices, d.first_face, d.first_corner);
+    if (vo + v.size() > bytes.size() || fo + f.size() > bytes.size()) return false;
+    bytes.replace(vo, v.size(), v);
+    bytes.replace(fo, f.size(), f);
+    faces_seen += d.face_offsets.empty() ? 0 : d.face_offsets.size() - 1;
+    ++parts;
+    return true;
+  }
+};
+
+}  // namespace
+
+// decode_parts(): the parts in order, each usable on its own; written at their offsets they
+// make exactly write_ply(decode()). A stream without parts is one part; streams whose mesh
+// needs the whole of it are refused, and forged ones end in an error, never a crash.
+TEST(Parts, DecodePartByPartMakesTheSamePly) {
+  std::mt19937 rng(12);
+  const Mesh m = qt::relabel(rng, qt::split_quads(rng, qt::delete_faces(rng, qt::torus_grid(60, 50), 0.02), 0.1));
+  for (uint32_t part_faces : {0u, 300u}) {
+    const Coded c = encode_parts(m, part_faces, 12);
+    ASSERT_TRUE(decodes_in_parts(c.bytes));
+    for (uint32_t threads : {1u, 3u}) {
+      PlyInMemory sink;
+      DecodeOptions o;
+      o.threads = threads;
+      auto s = decode_parts(c.bytes, sink, o);
+      ASSERT_FALSE(s.has_value()) << s->message;
+      EXPECT_EQ(sink.parts, part_faces ? int(c.report.parts) : 1);
+      EXPECT_EQ(sink.bytes, io::write_ply(decode(c.bytes).value()));
+    }
+  }
+  Mesh with_colors = m;
+  with_colors.colors.assign(m.positions.size(), 0.5f);
+  const Coded colored = encode_parts(with_colors, 300);
+  EXPECT_FALSE(decodes_in_parts(colored.bytes));
+  PlyInMemory refused;
+  auto s = decode_parts(colored.bytes, refused);
+  ASSERT_TRUE(s.has_value());
+  EXPECT_EQ(s->code, Error::kInvalidArgument);
+  EXPECT_EQ(refused.parts, 0);
+  // Forged parts: an error or parts that keep their promises (the sink's checks).
+  const Coded c = encode_parts(m, 300, 12);
+  int rejected = 0;
+  auto container = read_container(c.bytes);
+  ASSERT_TRUE(container.ok());
+  std::vector<Section> sections = container.value().sections;
+  for (int i = 0; i < 200; ++i) {
+    const size_t k = rng() % sections.size();
+    const std::vector<uint8_t> original(sections[k].bytes.begin(), sections[k].bytes.end());
+    const std::vector<uint8_t> forged = qt::forge(rng, original, i);
+    std::vector<Section> mutated = sections;
+    mutated[k].bytes = forged;
+    PlyInMemory sink;
+    rejected += decode_parts(write_container(mutated, container.value().major, container.value().minor), sink).has_value();
+  }
+  EXPECT_GT(rejected, 100);
+}

@@ -14,6 +14,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <optional>
 #include <span>
 #include <string>
 #include <utility>
@@ -191,6 +192,46 @@ Result<StreamInfo> inspect(std::span<const uint8_t> data);
 // decode() and inspect() from one decoding: the mesh, and its stream's facts in *info (left
 // untouched on error). A little slower than decode() alone, which skips the cost estimates.
 Result<Mesh> decode(std::span<const uint8_t> data, StreamInfo* info, const DecodeOptions& options = {});
+
+// ---- decoding part by part ----------------------------------------------------------------
+
+// A stream's counts, as its headers declare them (decode_parts() checks every part against
+// them): what a writer needs before the first part, e.g. a PLY header.
+struct StreamTotals {
+  uint32_t parts = 1;
+  uint64_t vertices = 0, faces = 0, corners = 0;
+};
+
+// One decoded part, in the mesh's global terms: its vertices are ids first_vertex onwards,
+// its faces first_face onwards, and its corners name vertices of this or earlier parts only.
+// The spans are valid during the call.
+struct DecodedPart {
+  uint32_t index = 0, count = 1;        // part `index` of `count`
+  uint64_t first_vertex = 0, first_face = 0, first_corner = 0;
+  std::span<const float> positions;        // 3 per vertex
+  std::span<const uint32_t> face_offsets;  // faces + 1 entries, from 0 (empty: no faces)
+  std::span<const uint32_t> corners;       // global vertex ids
+};
+
+class PartSink {
+ public:
+  virtual ~PartSink() = default;
+  // Called once, before any part; false stops the decoding (an Error).
+  virtual bool begin(const StreamTotals& totals) = 0;
+  // Called for every part in order, from one thread at a time (not always the caller's);
+  // false stops the decoding (an Error).
+  virtual bool part(const DecodedPart& part) = 0;
+};
+
+// Decodes positions and faces part by part (docs/FORMAT.md 13), in order, on
+// options.threads threads, without holding the whole mesh: a writer can put each part in its
+// file and drop it, so that memory stays a few parts deep. A stream without parts is one part.
+// Streams whose mesh needs the whole of it (a repair section; texture coordinates, normals,
+// OBJ metadata or colours) are refused with kInvalidArgument: decode() them. Safe on untrusted
+// input: an Error may come after some parts were handed out.
+std::optional<Status> decode_parts(std::span<const uint8_t> data, PartSink& sink, const DecodeOptions& options = {});
+// True if decode_parts() takes the stream (it is checked, not decoded).
+bool decodes_in_parts(std::span<const uint8_t> data);
 
 // The geometry coding in words, as `quadzip info` names it ("quantized to 14 bits", "lossless
 // decimal grid, 6 decimals", "lossless float32 (predicted)", "raw float32", ...); with details,

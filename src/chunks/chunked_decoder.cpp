@@ -2,11 +2,13 @@
 
 #include <algorithm>
 #include <atomic>
+#include <condition_variable>
 #include <mutex>
 #include <optional>
 #include <string>
 
 #include "chunks/stitch.h"
+#include "connectivity/forward_codec.h"
 #include "core/parallel.h"
 #include "core/status.h"
 
@@ -61,9 +63,14 @@ void add_facts(stream::DecodeFacts& all, const stream::DecodeFacts& part, bool f
   }
 }
 
-}  // namespace
 
-Result<Mesh> decode_parts(const stream::StreamLayout& layout, stream::DecodeFacts* facts, unsigned threads) {
+// The parts decoded on up to `threads` threads and handed to place(part, index, first
+// vertex id) in part order, by whichever thread finds the next one done (under one lock); an
+// error from place stops the decoding. The error reported is the first failing part's,
+// whatever the threads.
+template <class Place>
+std::optional<Status> decode_in_order(const stream::StreamLayout& layout, bool want_facts, unsigned threads,
+                                      Place&& place) {
   const uint32_t parts = uint32_t(layout.parts.size());
   std::vector<uint32_t> counts(parts);
   size_t coded_bytes = layout.parts_section.size();
@@ -74,26 +81,26 @@ Result<Mesh> decode_parts(const stream::StreamLayout& layout, stream::DecodeFact
   // Copies are border vertices, a few percent of all: allowing 16 per coded byte (beyond 2^20)
   // bounds a forged section's lists by the stream's size.
   std::vector<uint64_t> first_global;
-  QZ_TRY_ASSIGN(stitch, read_stitch(layout.parts_section, counts, (uint64_t{1} << 20) + 16 * uint64_t{coded_bytes},
-                                    &first_global));
-  Mesh out;
-  // Reserved from what the parts' bytes back (64 corners per byte, as the forward decoder
-  // allows), growing past it only with what really decodes.
-  const uint64_t backed = (uint64_t{1} << 16) + 64 * uint64_t{coded_bytes};
-  out.positions.reserve(3 * std::min<uint64_t>(first_global.back(), backed));
-  out.face_indices.reserve(std::min<uint64_t>(4 * first_global.back(), backed));
-  out.face_offsets.reserve(std::min<uint64_t>(first_global.back(), backed) + 1);
-  out.face_offsets.push_back(0);
-
+  auto stitch = read_stitch(layout.parts_section, counts, (uint64_t{1} << 20) + 16 * uint64_t{coded_bytes}, &first_global);
+  if (!stitch.ok()) return stitch.status();
+  if (auto s = place.begin(first_global.back(), coded_bytes)) return s;
   std::vector<std::optional<GlobalPart>> ready(parts);
   std::vector<std::optional<Status>> errors(parts);
   std::atomic<uint32_t> first_failed{parts};
   std::mutex placing;
+  std::condition_variable room;
   uint32_t placed = 0;
+  // At most two parts per thread decoded ahead of the next one to place: memory stays a few
+  // parts deep whatever the order the threads finish in.
+  const uint32_t window = 2 * core::thread_count(threads);
   core::parallel_for(parts, threads, [&](size_t i) {
     const uint32_t p = uint32_t(i);
-    if (p > first_failed.load()) return;  // the error reported is the first part's, whatever the threads
-    auto part = decode_part(layout.parts[p], stitch.copies[p], first_global[p], facts != nullptr);
+    {
+      std::unique_lock<std::mutex> lock(placing);
+      room.wait(lock, [&] { return p < placed + window || first_failed.load() < parts; });
+    }
+    if (p > first_failed.load()) return;
+    auto part = decode_part(layout.parts[p], stitch.value().copies[p], first_global[p], want_facts);
     std::lock_guard<std::mutex> lock(placing);
     if (!part.ok()) {
       Status s = part.status();
@@ -103,25 +110,92 @@ Result<Mesh> decode_parts(const stream::StreamLayout& layout, stream::DecodeFact
       return;
     }
     ready[p] = std::move(part).value();
-    // Parts go in place in order, by whichever thread finds the next one done.
     for (; placed < parts && ready[placed] && placed < first_failed.load(); ++placed) {
-      GlobalPart& g = *ready[placed];
-      if (out.face_indices.size() + g.corners.size() > 0xffffffffull) {
-        errors[placed] = make_error(Error::kCorrupt, "more than 2^32 corners in the parts");
+      if (auto s = place(*ready[placed], placed, first_global[placed])) {
+        errors[placed] = std::move(s);
         first_failed.store(placed);
         break;
       }
-      out.positions.insert(out.positions.end(), g.positions.begin(), g.positions.end());
-      const uint32_t base = uint32_t(out.face_indices.size());
-      out.face_indices.insert(out.face_indices.end(), g.corners.begin(), g.corners.end());
-      for (size_t f = 1; f < g.offsets.size(); ++f) out.face_offsets.push_back(base + g.offsets[f]);
-      if (facts) add_facts(*facts, g.facts, placed == 0);
       ready[placed].reset();
     }
+    room.notify_all();
   });
   if (first_failed.load() < parts) return *errors[first_failed.load()];
+  return std::nullopt;
+}
+
+// Appends the parts to one mesh.
+struct IntoMesh {
+  Mesh& out;
+  stream::DecodeFacts* facts;
+  std::optional<Status> begin(uint64_t vertices, size_t coded_bytes) {
+    // Reserved from what the parts' bytes back (64 corners per byte, as the forward decoder
+    // allows), growing past it only with what really decodes.
+    const uint64_t backed = (uint64_t{1} << 16) + 64 * uint64_t{coded_bytes};
+    out.positions.reserve(3 * std::min<uint64_t>(vertices, backed));
+    out.face_indices.reserve(std::min<uint64_t>(4 * vertices, backed));
+    out.face_offsets.reserve(std::min<uint64_t>(vertices, backed) + 1);
+    out.face_offsets.push_back(0);
+    return std::nullopt;
+  }
+  std::optional<Status> operator()(const GlobalPart& g, uint32_t index, uint64_t) {
+    if (out.face_indices.size() + g.corners.size() > 0xffffffffull)
+      return make_error(Error::kCorrupt, "more than 2^32 corners in the parts");
+    out.positions.insert(out.positions.end(), g.positions.begin(), g.positions.end());
+    const uint32_t base = uint32_t(out.face_indices.size());
+    out.face_indices.insert(out.face_indices.end(), g.corners.begin(), g.corners.end());
+    for (size_t f = 1; f < g.offsets.size(); ++f) out.face_offsets.push_back(base + g.offsets[f]);
+    if (facts) add_facts(*facts, g.facts, index == 0);
+    return std::nullopt;
+  }
+};
+
+// Hands the parts to a PartSink, checking each against the counts its header declared (the
+// totals the sink was told first).
+struct IntoSink {
+  const stream::StreamLayout& layout;
+  PartSink& sink;
+  std::vector<uint64_t> first_face, first_corner;  // per part, from the connectivity headers
+  std::optional<Status> begin(uint64_t vertices, size_t) {
+    StreamTotals t;
+    t.parts = uint32_t(layout.parts.size()), t.vertices = vertices;
+    for (const auto& part : layout.parts) {
+      auto h = conn::read_forward_header(part.connectivity);
+      if (!h.ok()) return h.status();
+      first_face.push_back(t.faces), first_corner.push_back(t.corners);
+      t.faces += uint64_t{h.value().quad_count} + h.value().polygon_count;
+      t.corners += 4 * uint64_t{h.value().quad_count} + h.value().polygon_corners;
+    }
+    first_face.push_back(t.faces), first_corner.push_back(t.corners);
+    if (!sink.begin(t)) return make_error(Error::kInvalidArgument, "stopped by the caller");
+    return std::nullopt;
+  }
+  std::optional<Status> operator()(const GlobalPart& g, uint32_t index, uint64_t first_vertex) {
+    const size_t faces = g.offsets.empty() ? 0 : g.offsets.size() - 1;
+    if (faces != first_face[index + 1] - first_face[index] || g.corners.size() != first_corner[index + 1] - first_corner[index])
+      return make_error(Error::kCorrupt, "part " + std::to_string(index + 1) + " decodes to other counts than it declares");
+    DecodedPart d;
+    d.index = index, d.count = uint32_t(layout.parts.size());
+    d.first_vertex = first_vertex, d.first_face = first_face[index], d.first_corner = first_corner[index];
+    d.positions = g.positions, d.face_offsets = g.offsets, d.corners = g.corners;
+    if (!sink.part(d)) return make_error(Error::kInvalidArgument, "stopped by the caller");
+    return std::nullopt;
+  }
+};
+
+}  // namespace
+
+Result<Mesh> decode_parts(const stream::StreamLayout& layout, stream::DecodeFacts* facts, unsigned threads) {
+  Mesh out;
+  IntoMesh into{out, facts};
+  if (auto s = decode_in_order(layout, facts != nullptr, threads, into)) return *s;
   if (out.face_offsets.size() == 1) out.face_offsets.clear();
   return out;
+}
+
+std::optional<Status> decode_parts(const stream::StreamLayout& layout, PartSink& sink, unsigned threads) {
+  IntoSink into{layout, sink, {}, {}};
+  return decode_in_order(layout, false, threads, into);
 }
 
 }  // namespace quadzip::chunks

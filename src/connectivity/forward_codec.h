@@ -29,6 +29,7 @@ Result<std::vector<uint8_t>> encode_forward_connectivity(const EdgeTable& table,
 struct ForwardDecoded {
   uint32_t vertex_count = 0;
   uint32_t quad_count = 0, polygon_count = 0, hole_count = 0, component_count = 0;
+  uint64_t polygon_corners = 0;  // corners of the faces other than quads
   // Real faces in conquest order, each from its gate corner; offsets (face starts plus the end)
   // only when some face is not a quad.
   std::vector<uint32_t> corners, offsets;

@@ -60,6 +60,7 @@ Result<ForwardDecoded> read_forward_header(std::span<const uint8_t> section) {
   ForwardDecoded d;
   d.vertex_count = h.nv, d.quad_count = h.nq, d.polygon_count = h.np, d.hole_count = h.nh;
   d.component_count = uint32_t(h.roots.size());
+  d.polygon_corners = h.polygon_corners;
   return d;
 }
 

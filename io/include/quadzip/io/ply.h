@@ -1,6 +1,7 @@
 // Stanford PLY: reading (ASCII and binary) and writing (binary little-endian).
 #pragma once
 
+#include <span>
 #include <string>
 #include <string_view>
 
@@ -18,6 +19,16 @@ Result<MeshFile> parse_ply(std::string_view text, const std::string& name);
 // that are one per vertex become vertex properties (u, v; nx, ny, nz); per-corner texture
 // coordinates a face `texcoord` list (MeshLab's). What PLY cannot hold is described in
 // *dropped (empty if nothing).
+// Binary PLY of positions and faces written part by part (quadzip::decode_parts): the header
+// for the totals, then each part's vertex bytes at ply_vertex_offset() and face bytes at
+// ply_face_offset(); exactly write_ply()'s bytes for a mesh without attributes.
+std::string ply_header(uint64_t vertices, uint64_t faces);
+uint64_t ply_vertex_offset(size_t header_bytes, uint64_t first_vertex);
+uint64_t ply_face_offset(size_t header_bytes, uint64_t vertices, uint64_t first_face, uint64_t first_corner);
+void append_ply_vertices(std::span<const float> positions, std::string& out);
+// False if a face has more than 255 corners (PLY's uchar count), with nothing appended.
+bool append_ply_faces(std::span<const uint32_t> face_offsets, std::span<const uint32_t> corners, std::string& out);
+
 // threads: write a large mesh's body on this many threads (0: one per core); the same bytes.
 std::string write_ply(const Mesh& mesh, std::string* dropped = nullptr, unsigned threads = 1);
 
