@@ -154,8 +154,9 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   check(m, kFormatMajor, 0, Method::kPolygon, ResidualCoding::kTables);  // table residuals (rANS)
   check(m, kFormatMajor, 1 + (data[0] >> 3) % 30, Method::kPolygon, ResidualCoding::kTables);
   check(m, kFormatMajor, 0, Method::kDelaunay2D);  // almost always refused as not planar
-  // In parts of a few faces: pinched borders, copies of copies, repaired pieces in parts.
-  check(m, kFormatMajor, 0, Method::kPolygon, ResidualCoding::kAuto, 2 + data[0] % 13);
-  check(m, kFormatMajor, 1 + (data[0] >> 1) % 30, Method::kPolygon, ResidualCoding::kAuto, 3 + (data[0] >> 4));
+  // In parts of a few faces: pinched borders, copies of copies, repaired pieces in parts
+  // (lossless or quantized by one input bit, so that the replay stays quick).
+  check(m, kFormatMajor, (data[0] & 4) ? 1 + (data[0] >> 3) % 30 : 0, Method::kPolygon, ResidualCoding::kAuto,
+        3 + (data[0] >> 2) % 61);
   return 0;
 }
