@@ -89,7 +89,7 @@ struct EncodeOptions {
   // Format 8: a mesh of more than 2 * part_faces faces is cut into parts of about part_faces
   // faces, grown over the surface, each coded on its own (a border vertex is owned by one part
   // and a copy in the others): the parts encode and decode in parallel, for 1-2.5 % more bytes
-  // (1.3 % on a 1M-quad mesh). 0: never cut. Smaller meshes are coded as one, as without parts.
+  // (1.2 % on a 1M-quad mesh at 14 bits). 0: never cut. Smaller meshes are coded as one, as without parts.
   uint32_t part_faces = kDefaultPartFaces;
   // Threads coding parts at once (0: one per core). The stream is the same for every count.
   uint32_t threads = 1;
@@ -158,8 +158,8 @@ struct StreamInfo {
   uint64_t vertices = 0;
   uint64_t faces = 0;             // all real faces
   uint64_t polygons = 0;          // of which not quads
-  uint64_t holes = 0;
-  uint64_t components = 0;
+  uint64_t holes = 0;             // in parts: summed over the parts (their cut borders are holes too)
+  uint64_t components = 0;        // in parts: likewise
   uint64_t opcodes = 0;
   uint64_t handles = 0;          // format 1 only: handle records
   uint64_t parts = 0;            // format 8 in parts: how many (0: one mesh)
