@@ -147,15 +147,19 @@ Result<stream::PolygonCode> code_chunked(const Mesh& mesh, const EncodeOptions& 
   auto code_part = [&](uint32_t p, bool last, std::vector<uint32_t>& local_of, CodedPart& out) {
     PartMesh part = build_part(mesh, cut, p, last ? std::span<const uint32_t>(cut.isolated()) : std::span<const uint32_t>(),
                                local_of);
-    // Border copies are coded at their true positions (on the shared grid they decode exactly
-    // as their vertex does): at their predictions they would cost nothing but their neighbours
-    // would predict from garbage, which on every irregular mesh we tried cost more (the
-    // encoder can code both ways and keep the smaller, as for a repaired mesh's copies below,
-    // but that doubles the geometry's encode for 0 to 0.1 %; docs/JOURNAL.md).
+    // Border copies are dropped by the decoder. Quantized, they are coded at their true
+    // positions (on the shared grid they decode exactly as their vertex does): at their
+    // predictions they would cost nothing, but their neighbours would predict from garbage,
+    // which cost more on every irregular mesh we tried, and coding both ways doubles the
+    // geometry's encode for 0.06 %. Lossless, a true position costs a float residual, and both
+    // ways pay (1-1.5 % on the corpus scans in parts; docs/JOURNAL.md): the geometry coder
+    // keeps the smaller, as for a repaired mesh's copies.
+    const bool drop_copies = options.quantization_bits == 0;
     std::vector<uint8_t> droppable;
-    if (!params.droppable.empty()) {
+    if (!params.droppable.empty() || drop_copies) {
       droppable.resize(part.input.size());
-      for (size_t i = 0; i < droppable.size(); ++i) droppable[i] = params.droppable[part.input[i]];
+      for (size_t i = 0; i < droppable.size(); ++i)
+        droppable[i] = (drop_copies && i >= part.owned) || (!params.droppable.empty() && params.droppable[part.input[i]]);
     }
     stream::PolygonParams pp;
     pp.want_cost = params.want_cost;
