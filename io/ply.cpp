@@ -327,15 +327,21 @@ uint64_t ply_face_offset(size_t header_bytes, uint64_t vertices, uint64_t first_
   return header_bytes + 12 * vertices + first_face + 4 * first_corner;
 }
 
+namespace {
+
+// A little-endian u32 at p, which moves on: by shifts, which compilers turn into one store.
+inline void store32(char*& p, uint32_t u) {
+  p[0] = char(uint8_t(u)), p[1] = char(uint8_t(u >> 8)), p[2] = char(uint8_t(u >> 16)), p[3] = char(uint8_t(u >> 24));
+  p += 4;
+}
+
+}  // namespace
+
 void append_ply_vertices(std::span<const float> positions, std::string& out) {
   const size_t at = out.size();
   out.resize(at + 4 * positions.size());
   char* p = out.data() + at;
-  for (float x : positions) {
-    const uint32_t u = std::bit_cast<uint32_t>(x);
-    p[0] = char(uint8_t(u)), p[1] = char(uint8_t(u >> 8)), p[2] = char(uint8_t(u >> 16)), p[3] = char(uint8_t(u >> 24));
-    p += 4;
-  }
+  for (float x : positions) store32(p, std::bit_cast<uint32_t>(x));
 }
 
 bool append_ply_faces(std::span<const uint32_t> offsets, std::span<const uint32_t> corners, std::string& out) {
@@ -347,11 +353,7 @@ bool append_ply_faces(std::span<const uint32_t> offsets, std::span<const uint32_
   char* p = out.data() + at;
   for (size_t f = 0; f < faces; ++f) {
     *p++ = char(uint8_t(offsets[f + 1] - offsets[f]));
-    for (uint32_t k = offsets[f]; k < offsets[f + 1]; ++k) {
-      const uint32_t u = corners[k];
-      p[0] = char(uint8_t(u)), p[1] = char(uint8_t(u >> 8)), p[2] = char(uint8_t(u >> 16)), p[3] = char(uint8_t(u >> 24));
-      p += 4;
-    }
+    for (uint32_t k = offsets[f]; k < offsets[f + 1]; ++k) store32(p, corners[k]);
   }
   return true;
 }
@@ -401,11 +403,8 @@ std::string write_ply(const Mesh& m, std::string* dropped, unsigned threads) {
   const size_t face_fixed = uv_corner ? 2 : 1, corner_bytes = uv_corner ? 12 : 4;
   auto write_range = [&](size_t v0, size_t v1, size_t f0, size_t f1) {
     char* p = out.data() + vertex_block + v0 * per_vertex_bytes;
-    auto put32 = [&](uint32_t u) {
-      p[0] = char(uint8_t(u)), p[1] = char(uint8_t(u >> 8)), p[2] = char(uint8_t(u >> 16)), p[3] = char(uint8_t(u >> 24));
-      p += 4;
-    };
-    auto putf = [&](float x) { put32(std::bit_cast<uint32_t>(x)); };
+    auto put32 = [&](uint32_t u) { store32(p, u); };
+    auto putf = [&](float x) { store32(p, std::bit_cast<uint32_t>(x)); };
     for (size_t v = v0; v < v1; ++v) {
       for (int a = 0; a < 3; ++a) putf(m.positions[3 * v + a]);
       // A vertex no face uses has no entry: write 0.

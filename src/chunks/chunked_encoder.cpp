@@ -138,9 +138,7 @@ Result<stream::PolygonCode> code_chunked(const Mesh& mesh, const EncodeOptions& 
   // The parts share one quantization grid (so that a copy and its vertex agree) and one
   // residual coding rule: the whole mesh's.
   const geom::GridBox box = geom::grid_box(mesh.positions);
-  geom::TableUse tables = geom::TableUse::kNo;
-  if (options.residual_coding == ResidualCoding::kAuto && nv >= 65536) tables = geom::TableUse::kUnlessLarger;
-  if (options.residual_coding == ResidualCoding::kTables) tables = geom::TableUse::kYes;
+  const geom::TableUse tables = stream::residual_tables_for(options, nv);
 
   // last: the final region (published with the grower finished), which holds the isolated vertices.
   // local_of: the calling thread's scratch (input vertex -> local id, kNone between parts).

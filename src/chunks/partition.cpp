@@ -1,7 +1,6 @@
 #include "chunks/partition.h"
 
 #include <algorithm>
-#include <atomic>
 #include <utility>
 
 #include "core/parallel.h"
@@ -26,14 +25,7 @@ std::vector<uint32_t> edge_neighbours(const Mesh& m, unsigned threads) {
   // At most 4 threads: each holds a count per vertex.
   const unsigned t_count = std::max(1u, std::min({core::thread_count(threads), nf / 65536 + 1, 4u}));
   auto face_range = [&](unsigned t) { return std::pair<uint32_t, uint32_t>(uint32_t(uint64_t{nf} * t / t_count), uint32_t(uint64_t{nf} * (t + 1) / t_count)); };
-  auto run = [&](auto&& fn) {  // fn(t) for every t, on t_count threads
-    std::atomic<unsigned> next{0};
-    auto work = [&] {
-      for (unsigned t; (t = next.fetch_add(1)) < t_count;) fn(t);
-    };
-    core::ThreadGroup extra(t_count - 1, work);
-    work();
-  };
+  auto run = [&](auto&& fn) { core::parallel_for(t_count, t_count, [&](size_t t) { fn(unsigned(t)); }); };
   // count[t][v]: sides thread t files under v; then where each thread's first one goes.
   std::vector<std::vector<uint32_t>> count(t_count, std::vector<uint32_t>(nv, 0));
   run([&](unsigned t) {

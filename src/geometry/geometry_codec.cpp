@@ -357,24 +357,15 @@ GridBox grid_box(std::span<const float> p) {
 }
 
 namespace {
-double quant_step(const Box& b, uint32_t bits);
-}  // namespace
-
-bool looks_mirror_symmetric(std::span<const float> p) {
-  const Box b = grid_box(p);
-  const double step = quant_step(b, 16);
-  std::vector<int32_t> q(p.size());
-  for (size_t i = 0; i < p.size(); ++i) {
-    const double x = std::isfinite(p[i]) ? (double(p[i]) - double(b.min[i % 3])) / step : 0.0;
-    q[i] = int32_t(std::clamp<int64_t>(int64_t(std::floor(x + 0.5)), 0, 65535));
-  }
-  return find_mirror(q).axis >= 0;
-}
-
-namespace {
 
 double quant_step(const Box& b, uint32_t bits) {
   return b.extent > 0 ? double(b.extent) / double((uint64_t{1} << bits) - 1) : 1.0;
+}
+
+// Coordinate i of the positions p on the grid (non-finite values at 0).
+int64_t grid_value(std::span<const float> p, size_t i, const Box& b, double step, int64_t top) {
+  const double x = std::isfinite(p[i]) ? (double(p[i]) - double(b.min[i % 3])) / step : 0.0;
+  return std::clamp<int64_t>(int64_t(std::floor(x + 0.5)), 0, top);
 }
 
 // The guaranteed error of a quantized coordinate: half a step, plus half a float32 ulp of the
@@ -495,10 +486,7 @@ std::vector<uint8_t> encode_quantized(std::span<const float> p, std::vector<E>& 
   const double step = quant_step(b, bits);
   const int64_t top = int64_t((uint64_t{1} << bits) - 1);
   IntStoreOf<E> store(q);
-  for (size_t i = 0; i < p.size(); ++i) {
-    const double x = std::isfinite(p[i]) ? (double(p[i]) - double(b.min[i % 3])) / step : 0.0;
-    store.set(i, std::clamp<int64_t>(int64_t(std::floor(x + 0.5)), 0, top));  // read before written
-  }
+  for (size_t i = 0; i < p.size(); ++i) store.set(i, grid_value(p, i, b, step, top));  // read before written
   auto header = [&](core::ByteWriter& out) {
     out.u8(uint8_t(Mode::kQuantized));
     out.u8(uint8_t(bits));
@@ -596,6 +584,14 @@ std::vector<uint8_t> encode_geometry_in_place(std::vector<float>& positions, Top
 std::vector<uint8_t> encode_geometry_choosing_mirror_exactly(std::span<const float> positions, Topology& t,
                                                              uint32_t bits, GeometryChoice* choice, TableUse tables) {
   return encode_any(positions, t, bits, choice, {}, tables, true);
+}
+
+bool looks_mirror_symmetric(std::span<const float> p) {
+  const Box b = grid_box(p);
+  const double step = quant_step(b, 16);
+  std::vector<int32_t> q(p.size());
+  for (size_t i = 0; i < p.size(); ++i) q[i] = int32_t(grid_value(p, i, b, step, 65535));
+  return find_mirror(q).axis >= 0;
 }
 
 void grid_to_decoded_positions(std::vector<float>& grid, std::span<const uint8_t> section) {

@@ -23,6 +23,17 @@ std::vector<float> positions_in_order(const Mesh& mesh, std::span<const uint32_t
 
 }  // namespace
 
+geom::TableUse residual_tables_for(const EncodeOptions& options, uint64_t vertex_count) {
+#ifdef FUZZING_BUILD_MODE_UNSAFE_FOR_PRODUCTION
+  constexpr uint64_t kTablesFrom = 0;  // fuzzing puts the two-way pass under every input
+#else
+  constexpr uint64_t kTablesFrom = 65536;
+#endif
+  if (options.residual_coding == ResidualCoding::kTables) return geom::TableUse::kYes;
+  if (options.residual_coding == ResidualCoding::kAuto && vertex_count >= kTablesFrom) return geom::TableUse::kUnlessLarger;
+  return geom::TableUse::kNo;
+}
+
 std::vector<Section> PolygonCode::views() const {
   std::vector<Section> v;
   v.reserve(sections.size());
@@ -103,16 +114,7 @@ Result<PolygonCode> code_polygon(const Mesh& mesh, const EncodeOptions& options,
       free.resize(nv);
       for (uint32_t i = 0; i < nv; ++i) any_free |= (free[i] = params.droppable[order.vertex_order[i]]) != 0;
     }
-    // Static residual tables where their bytes are negligible and their fixed frequencies fit
-    // (docs/ALGORITHM.md 14).
-#ifdef FUZZING_BUILD_MODE_UNSAFE_FOR_PRODUCTION
-    constexpr uint32_t kTablesFrom = 0;  // fuzzing puts the two-way pass under every input
-#else
-    constexpr uint32_t kTablesFrom = 65536;
-#endif
-    geom::TableUse tables = geom::TableUse::kNo;
-    if (options.residual_coding == ResidualCoding::kTables) tables = geom::TableUse::kYes;
-    if (options.residual_coding == ResidualCoding::kAuto && nv >= kTablesFrom) tables = geom::TableUse::kUnlessLarger;
+    geom::TableUse tables = residual_tables_for(options, nv);
     if (params.tables) tables = *params.tables;
     // Quantized, the positions are not needed afterwards: the last coding turns them into
     // grid values in place.

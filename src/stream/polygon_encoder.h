@@ -50,6 +50,11 @@ struct PolygonParams {
   std::optional<geom::TableUse> tables;   // the residual coding (default: by options and size)
 };
 
+// The residual coding for a mesh of this many vertices (a chunked stream's parts all take
+// the whole mesh's): static tables where their bytes are negligible and their fixed
+// frequencies fit (docs/ALGORITHM.md 14), as options.residual_coding asks.
+geom::TableUse residual_tables_for(const EncodeOptions& options, uint64_t vertex_count);
+
 // One mesh, unchunked.
 Result<PolygonCode> code_polygon(const Mesh& mesh, const EncodeOptions& options, const PolygonParams& params);
 
