@@ -1,4 +1,4 @@
-// encode(): the polygon codec (format 8, or the thesis's format 1), messy input as manifold
+// encode(): the polygon codec (format 9, or the thesis's format 1), messy input as manifold
 // pieces plus a repair section, and method delaunay2d (format 4). Each path codes its
 // mandatory sections itself, then write_stream() adds the optional ones (optional_sections.h)
 // for the mesh as the decoder will order it.
@@ -195,7 +195,7 @@ Result<std::vector<uint8_t>> encode(const Mesh& mesh, const EncodeOptions& optio
   if (strict.ok() || !messy || !options.repair) return strict;
   if (options.format == kThesisFormat) {
     Status s = strict.status();
-    s.message += " (format 1 takes clean manifolds only; the default format 8 codes such input exactly)";
+    s.message += " (format 1 takes clean manifolds only; the default format 9 codes such input exactly)";
     return s;
   }
   return encode_repaired(mesh, options, report, strict.status());

@@ -39,11 +39,11 @@ check "--force overwrites" "$QZ" -q compress "$W/ex.obj" -o "$W/ex.qz" --force
 # Errors: one line naming file and problem, exit 1; nothing left behind.
 printf 'v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nf 1 2 3 4\nf 1 3 4\n' > "$W/tri.obj"
 check "bad orientation named with line (--strict)" expect_exit 1 "^quadzip: error: .*tri.obj:6: edge \(3, 4\) is traversed in the same direction by faces 1 and 2" "$QZ" compress --strict "$W/tri.obj" -o "$W/tri.qz"
-# By default messy input is coded exactly (format 8 with a repair section), with the problem named in a warning.
+# By default messy input is coded exactly (format 9 with a repair section), with the problem named in a warning.
 check "messy input coded exactly" expect_exit 0 "tri.obj: not a clean manifold \(edge \(3, 4\) is traversed in the same direction.*1 faces turned back" "$QZ" compress "$W/tri.obj" -o "$W/tri5.qz"
 check "messy decompress" "$QZ" -q decompress "$W/tri5.qz" -o "$W/tri5.obj"
 check "messy mesh_compare" python3 "$TOOLS/mesh_compare.py" "$W/tri.obj" "$W/tri5.obj" --all-vertices
-check "messy info format 8, repaired" bash -c "'$QZ' info '$W/tri5.qz' | grep -q 'format 8.0' && '$QZ' info '$W/tri5.qz' | grep -q 'messy input restored by'"
+check "messy info format 9, repaired" bash -c "'$QZ' info '$W/tri5.qz' | grep -q 'format 9.0' && '$QZ' info '$W/tri5.qz' | grep -q 'messy input restored by'"
 check "messy --format thesis is refused by name" expect_exit 1 "format 1 takes clean manifolds only" "$QZ" compress --format thesis "$W/tri.obj" -o "$W/tri1.qz"
 for m in osd_catmark_nonman_edge100 osd_catmark_nonman_quadpole360 igl_truck alec_teapot draco_non_manifold_wrap; do
   check "messy corpus $m" bash -c "'$QZ' -q compress '$TOOLS/../corpus/$m.obj' -o '$W/$m.qz' 2>/dev/null && '$QZ' -q decompress '$W/$m.qz' -o '$W/$m.back.obj' && python3 '$TOOLS/mesh_compare.py' '$TOOLS/../corpus/$m.obj' '$W/$m.back.obj' --all-vertices"
@@ -67,7 +67,7 @@ for m in vcl_spot_quadrangulated alec_beast osd_catmark_lefthanded osd_catmark_n
 done
 check "quantized attributes verify" bash -c "'$QZ' verify -q 14 --quantize-uv 12 --quantize-normal 10 '$TOOLS/../corpus/osd_catmark_lefthanded.obj' 2>/dev/null | grep -q 'texture coordinates at 12 bits'"
 check "attribute bytes reported" bash -c "'$QZ' verify '$TOOLS/../corpus/alec_suzanne.obj' 2>/dev/null | grep -q 'corner attributes'"
-check "info --json attributes" bash -c "'$QZ' info --json '$W/alec_beast.qz' | python3 -c 'import json,sys; d=json.load(sys.stdin); assert d[\"format_version\"]==\"8.2\" and d[\"texcoords\"]>0 and d[\"bytes_attributes\"]>0, d; assert d[\"bytes_total\"]==d[\"bytes_container\"]+d[\"bytes_connectivity\"]+d[\"bytes_geometry\"]+d[\"bytes_attributes\"], d'"
+check "info --json attributes" bash -c "'$QZ' info --json '$W/alec_beast.qz' | python3 -c 'import json,sys; d=json.load(sys.stdin); assert d[\"format_version\"]==\"9.2\" and d[\"texcoords\"]>0 and d[\"bytes_attributes\"]>0, d; assert d[\"bytes_total\"]==d[\"bytes_container\"]+d[\"bytes_connectivity\"]+d[\"bytes_geometry\"]+d[\"bytes_attributes\"], d'"
 
 # OBJ metadata: mtllib lines and each face's object/group/material/smoothing group come back
 # (counted per tag by an independent reader), with no "ignored" warning.
@@ -123,21 +123,21 @@ check "compress --format 1" bash -c "'$QZ' -q compress --format 1 '$W/torus.obj'
 # The CLI re-executes itself once with glibc's huge-page tunable; both ways out of it work.
 check "huge pages off" bash -c "QUADZIP_NO_HUGE_PAGES=1 '$QZ' -q compress -f '$W/torus.obj' -o '$W/thp0.qz' && QUADZIP_NO_HUGE_PAGES=1 '$QZ' -q decompress -f '$W/thp0.qz' -o '$W/thp0.obj' && python3 '$TOOLS/mesh_compare.py' '$W/torus.obj' '$W/thp0.obj' --all-vertices"
 check "user's GLIBC_TUNABLES kept" bash -c "GLIBC_TUNABLES=glibc.malloc.hugetlb=0 '$QZ' -q compress -f '$W/torus.obj' -o '$W/thp1.qz' && cmp '$W/thp0.qz' '$W/thp1.qz'"
-check "default is format 8" bash -c "'$QZ' info --json '$W/ex.qz' | grep -q '\"format_version\": \"8.0\"'"
+check "default is format 9" bash -c "'$QZ' info --json '$W/ex.qz' | grep -q '\"format_version\": \"9.0\"'"
 # The progress line: asked for, it shows each stage (reading with a percentage); not on a pipe otherwise.
 check "--progress shows the stages" bash -c "'$QZ' --progress compress -f '$W/torus.obj' -o '$W/prog.qz' 2>'$W/prog.err' >/dev/null && grep -q 'reading .*%' '$W/prog.err' && grep -q 'compressing 240 faces' '$W/prog.err' && '$QZ' --progress decompress -f '$W/prog.qz' -o '$W/prog.obj' 2>'$W/prog2.err' >/dev/null && grep -q 'decompressing' '$W/prog2.err' && python3 '$TOOLS/mesh_compare.py' '$W/torus.obj' '$W/prog.obj' --all-vertices"
 check "no progress line on a pipe" bash -c "'$QZ' compress -f '$W/torus.obj' -o '$W/prog3.qz' 2>'$W/prog3.err' >/dev/null && ! grep -q 'reading' '$W/prog3.err'"
 check "info names mirror copies" bash -c "'$QZ' -q compress -f -q 14 '$TOOLS/../corpus/vcl_spot_quadrangulated.obj' -o '$W/spot14.qz' && '$QZ' info '$W/spot14.qz' | grep -q 'mirror copies about x' && '$QZ' info --json '$W/spot14.qz' | python3 -c 'import json,sys; d=json.load(sys.stdin); assert d[\"mirror_axis\"]==\"x\" and d[\"geometry_mode\"]==\"quantized to 14 bits\", d'"
 check "compress --format thesis is format 1" bash -c "'$QZ' -q compress --format thesis '$W/torus.obj' -o '$W/tth.qz' && '$QZ' info --json '$W/tth.qz' | grep -q '\"format_version\": \"1.0\"' && '$QZ' -q decompress '$W/tth.qz' -o '$W/tth.obj' && python3 '$TOOLS/mesh_compare.py' '$W/torus.obj' '$W/tth.obj' --all-vertices"
 check "development formats are not written" expect_exit 2 "not in" "$QZ" compress --format 3 "$W/torus.obj" -o "$W/t3.qz"
-dev_stream() {  # a format-7 header on a format-8 stream: refused as a development version, by name
+dev_stream() {  # a format-7 header on a format-9 stream: refused as a development version, by name
   "$QZ" -q compress -f "$W/torus.obj" -o "$W/t7.qz" || return 1
   printf '\x07' | dd of="$W/t7.qz" bs=1 seek=4 conv=notrunc status=none
   "$QZ" decompress "$W/t7.qz" -o "$W/t7.obj" 2>"$W/t7.err"; local rc=$?
   [ "$rc" = 1 ] && grep -q "development version" "$W/t7.err" && [ ! -e "$W/t7.obj" ]
 }
 check "development formats are refused by name" dev_stream
-# Format 8's residual tables: asked for on a small mesh (auto takes them from 65,536 vertices), named by info, exact.
+# Format 9's residual tables: asked for on a small mesh (auto takes them from 65,536 vertices), named by info, exact.
 check "--residuals tables" bash -c "'$QZ' -q compress -f --residuals tables '$W/holes.obj' -o '$W/rt.qz' && '$QZ' info '$W/rt.qz' | grep -q 'residual tables' && '$QZ' info --json '$W/rt.qz' | grep -q '\"residuals\": \"tables\"' && '$QZ' -q decompress -f '$W/rt.qz' -o '$W/rt.obj' && python3 '$TOOLS/mesh_compare.py' '$W/holes.obj' '$W/rt.obj' --all-vertices && '$QZ' -q verify --residuals tables -q 11 '$W/holes.obj'"
 check "--residuals auto is adaptive on a small mesh" bash -c "'$QZ' -q compress -f '$W/holes.obj' -o '$W/ra.qz' && '$QZ' info --json '$W/ra.qz' | grep -q '\"residuals\": \"adaptive\"'"
 check "--residuals names the choices" expect_exit 2 "--residuals: fast not in \\{adaptive,auto,tables\\}" "$QZ" compress --residuals fast "$W/torus.obj" -o "$W/rf.qz"

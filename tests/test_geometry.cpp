@@ -108,7 +108,7 @@ TEST(Geometry, OptionsOutOfRangeAreRefused) {
   opt.format = kThesisFormat;  // raw positions only
   EXPECT_EQ(encode(qt::cube_grid(1), opt).status().code, Error::kInvalidArgument);
   opt.quantization_bits = 0;
-  for (uint32_t development : {2u, 3u, 5u, 6u, 7u, 9u}) {  // no longer written
+  for (uint32_t development : {2u, 3u, 5u, 6u, 7u, 8u, 10u}) {  // no longer (or not yet) written
     opt.format = development;
     EXPECT_EQ(encode(qt::cube_grid(1), opt).status().code, Error::kInvalidArgument) << development;
   }
@@ -135,6 +135,85 @@ TEST(Geometry, PredictionsReadOnlyDecodedVertices) {
     for (size_t i = 3 * size_t{r}; i < w.size(); ++i) w[i] = int64_t(rng());
     geom::predict<geom::IntDomain>(topo, w.data(), r, b);
     EXPECT_EQ(std::vector<int64_t>(a, a + 3), std::vector<int64_t>(b, b + 3)) << r;
+  }
+}
+
+namespace {
+
+// The decoder's topology of an encoded mesh, and its positions (scaled to integers) in decoder
+// order: what the predictor sees.
+struct DecoderView {
+  std::vector<uint32_t> corners, offsets{0};
+  std::vector<int64_t> v;
+};
+DecoderView decoder_view(const Mesh& m) {
+  EncodeReport rep;
+  EXPECT_TRUE(encode(m, {}, &rep).ok());
+  std::vector<uint32_t> rank(m.vertex_count());
+  for (uint32_t i = 0; i < rank.size(); ++i) rank[rep.vertex_order[i]] = i;
+  DecoderView d;
+  for (auto [f, rot] : rep.face_order) {
+    const auto c = m.face(f);
+    for (size_t i = 0; i < c.size(); ++i) d.corners.push_back(rank[c[(rot + i) % c.size()]]);
+    d.offsets.push_back(uint32_t(d.corners.size()));
+  }
+  d.v.resize(3 * rank.size());
+  for (uint32_t i = 0; i < rank.size(); ++i)
+    for (int k = 0; k < 3; ++k) d.v[3 * size_t{rank[i]} + k] = int64_t(std::lround(m.positions[3 * size_t{i} + k]));
+  return d;
+}
+
+}  // namespace
+
+// On a lattice cut into triangles along one diagonal every two triangles across an edge form a
+// parallelogram: each vertex that a triangle predicts is predicted exactly, and that is most of them.
+TEST(Geometry, TriangleParallelogramsPredictALatticeExactly) {
+  const uint32_t n = 24;
+  Mesh m;
+  for (uint32_t i = 0; i <= n; ++i)
+    for (uint32_t j = 0; j <= n; ++j) m.positions.insert(m.positions.end(), {float(7 * i + 2 * j), float(5 * j), float(3 * int(i) - 4 * int(j))});
+  auto id = [&](uint32_t i, uint32_t j) { return i * (n + 1) + j; };
+  for (uint32_t i = 0; i < n; ++i)
+    for (uint32_t j = 0; j < n; ++j) {
+      m.add_face(std::vector<uint32_t>{id(i, j), id(i + 1, j), id(i + 1, j + 1)});
+      m.add_face(std::vector<uint32_t>{id(i, j), id(i + 1, j + 1), id(i, j + 1)});
+    }
+  const DecoderView d = decoder_view(m);
+  const geom::Topology t(uint32_t(m.vertex_count()), d.corners, d.offsets);
+  uint32_t by_triangle = 0;
+  for (uint32_t r = 0; r < m.vertex_count(); ++r) {
+    int64_t p[3];
+    const geom::PredictionKind kind = geom::predict<geom::IntDomain>(t, d.v.data(), r, p);
+    if (kind != geom::kOneTriangle && kind != geom::kMoreTriangles) continue;
+    ++by_triangle;
+    EXPECT_EQ(std::vector<int64_t>(p, p + 3), std::vector<int64_t>(d.v.begin() + 3 * r, d.v.begin() + 3 * r + 3)) << r;
+  }
+  EXPECT_GE(by_triangle, m.vertex_count() * 8 / 10);
+  // And so the lossless stream's geometry costs next to nothing (a few bits per boundary vertex).
+  EncodeReport rep;
+  ASSERT_TRUE(encode(m, {}, &rep).ok());
+  EXPECT_LT(rep.bytes_geometry, m.vertex_count() / 2);
+}
+
+// The polygon continuation x1 + k (x1 - x2) - (x2 - x3) with k = 2 cos(2 pi / n) closes a regular
+// n-gon: in one regular polygon in a tilted plane, each corner after the third is predicted from
+// the three before it to within the float rounding (the polynomial k is within 1e-14 of cos's).
+TEST(Geometry, PolygonContinuationFollowsRegularPolygons) {
+  for (uint32_t n = 5; n <= 64; ++n) EXPECT_NEAR(geom::polygon_turn(n), 2 * std::cos(2 * M_PI / n), 1e-14) << n;
+  for (uint32_t n = 5; n <= 12; ++n) {
+    std::vector<float> p;
+    for (uint32_t i = 0; i < n; ++i) {
+      const double a = 2 * M_PI * i / n + 0.3, x = 1000 * std::cos(a), y = 1000 * std::sin(a);
+      p.insert(p.end(), {float(x + 50), float(0.6 * y), float(0.8 * y - 20)});
+    }
+    std::vector<uint32_t> corners(n), offsets = {0, n};
+    for (uint32_t i = 0; i < n; ++i) corners[i] = i;
+    const geom::Topology t(n, corners, offsets);
+    for (uint32_t r = 3; r < n; ++r) {
+      double q[3];
+      EXPECT_EQ(geom::predict<geom::FloatDomain>(t, geom::FloatsAsDoubles(p), r, q), geom::kPolygon);
+      for (int k = 0; k < 3; ++k) EXPECT_NEAR(q[k], p[3 * r + k], 0.01) << n << " " << r;
+    }
   }
 }
 

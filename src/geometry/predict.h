@@ -1,13 +1,17 @@
-// Position prediction in decoder order (design/geometry.md section 4, predictor "e"): the mean
-// of every quad parallelogram n1 + n2 - o around the vertex whose three other corners are
-// decoded; else, for w2/w3 of the introducing quad, the across-gate prediction from the face
-// beyond its gate; else the mean of decoded neighbours; else the previous vertex. Written once
-// for integer positions (quantized or decimal; symmetric rounded division) and for float32
-// values (computed in double, rounded to float). Must match on both sides exactly.
+// Position prediction in decoder order (design/geometry.md section 4, predictor "e", extended
+// to every face degree): the mean of every quad parallelogram n1 + n2 - o around the vertex
+// whose three other corners are decoded; else the parallelogram of its first triangle whose far
+// edge borders a decoded triangle; else, in polygons of five or more corners, the regular-polygon
+// continuation of three decoded corners in a row; else, for w2/w3 of the introducing quad, the
+// across-gate prediction from the face beyond its gate; else the mean of decoded neighbours;
+// else the previous vertex. Written once for integer positions (quantized or decimal; symmetric
+// rounded division) and for float32 values (computed in double, rounded to float). Must match
+// on both sides exactly (FORMAT.md 6.1).
 #pragma once
 
 #include <cmath>
 #include <cstdint>
+#include <type_traits>
 
 #include "geometry/topology.h"
 
@@ -47,11 +51,30 @@ struct FloatDomain {
 
 #define QZ_LAMBDA_INLINE __attribute__((always_inline))
 
-// How a vertex was predicted (format 8's table residuals take it as context: a mean of more
-// parallelograms misses by less): from 1, 2, or 3 or more parallelograms, across the gate, or
-// from its neighbours or the previous vertex.
-inline constexpr int kPredictionKinds = 5;
-enum PredictionKind : uint8_t { kOneParallelogram, kTwoParallelograms, kMoreParallelograms, kAcrossGate, kNeighbours };
+// How a vertex was predicted (the table residuals take it as context: a mean of more
+// parallelograms misses by less): from 1, 2, or 3 or more quad parallelograms, across the gate,
+// from its neighbours or the previous vertex, from a triangle with one or with more of r's
+// triangles decodable (a vertex introduced late, its ring mostly decoded, misses by more:
+// 14 against 10 bits on a scan), or from polygon continuations.
+inline constexpr int kPredictionKinds = 8;
+enum PredictionKind : uint8_t {
+  kOneParallelogram, kTwoParallelograms, kMoreParallelograms, kAcrossGate, kNeighbours,
+  kOneTriangle, kMoreTriangles, kPolygon
+};
+
+// 2 cos(2 pi / n), the step of a regular n-gon's corner recurrence x' = x + k (x - y) - (y - z),
+// by a fixed polynomial in double (libm's cos may differ between platforms; this may not).
+// The Taylor series of cos to x^20 (its rest is under 1e-16 for n >= 5), by Horner from the
+// highest term: c = 1/20!, then c = 1/(2i)! - x c for i = 9..0, signs alternating.
+inline double polygon_turn(uint32_t n) {
+  const double th = 6.283185307179586 / double(n), x = th * th;
+  double c = 1.0 / 2432902008176640000.0;  // 1 / 20!
+  static constexpr double kInverseFactorials[] = {1.0, 1.0 / 2, 1.0 / 24, 1.0 / 720, 1.0 / 40320, 1.0 / 3628800,
+                                                  1.0 / 479001600, 1.0 / 87178291200.0, 1.0 / 20922789888000.0,
+                                                  1.0 / 6402373705728000.0};  // 1 / (2i)!, i = 0..9
+  for (int i = 9; i >= 0; --i) c = kInverseFactorials[i] - x * c;
+  return 2.0 * c;
+}
 
 // Positions v are read as v[3 * vertex + axis]: a pointer, or a position_store.h view.
 // Returns how the prediction was made.
@@ -75,6 +98,39 @@ PredictionKind predict(const Topology& t, const V& v, uint32_t r, typename D::T 
     if (n1 < r && n2 < r && o < r) add(n1, n2, o);
   }
   if (n) return finish(n == 1 ? kOneParallelogram : n == 2 ? kTwoParallelograms : kMoreParallelograms);
+  // Triangles (r, a, b) with a and b decoded: the first whose far edge a -> b borders a triangle
+  // (b, a, o) with o decoded gives a + b - o. Only the first: on scans the mean of all of them
+  // missed by more (bunny +2 %, a face scan +1.6 %; a regular synthetic mesh gained 6 %).
+  int decodable = 0;
+  for (uint32_t c : corners) {
+    if (t.degree(c) != 3) continue;
+    const uint32_t a = t.at(t.next(c)), b = t.at(t.prev(c));
+    if (a >= r || b >= r) continue;
+    ++decodable;
+    uint32_t g;
+    if (!n && t.find_edge(b, a, g) && t.degree(g) == 3 && t.at(t.prev(g)) < r) add(a, b, t.at(t.prev(g)));
+  }
+  if (n) return finish(decodable == 1 ? kOneTriangle : kMoreTriangles);
+  // Polygons of 5+ corners: from each run of three decoded corners x1, x2, x3 leading away from
+  // r (backward, then forward), the regular polygon's next corner x1 + k (x1 - x2) - (x2 - x3).
+  for (uint32_t c : corners) {
+    const uint32_t deg = t.degree(c);
+    if (deg < 5) continue;
+    const double k = polygon_turn(deg);
+    for (int forward = 0; forward < 2; ++forward) {
+      auto step = [&](uint32_t x) { return forward ? t.next(x) : t.prev(x); };
+      const uint32_t c1 = step(c), c2 = step(c1), x1 = t.at(c1), x2 = t.at(c2), x3 = t.at(step(c2));
+      if (x1 >= r || x2 >= r || x3 >= r) continue;
+      for (int a = 0; a < 3; ++a) {
+        const double p1 = double(v[3 * size_t{x1} + a]), p2 = double(v[3 * size_t{x2} + a]);
+        const double term = p1 + k * (p1 - p2) - (p2 - double(v[3 * size_t{x3} + a]));
+        if constexpr (std::is_integral_v<T>) sum[a] += T(std::llround(term));  // half away from 0
+        else sum[a] += term;
+      }
+      ++n;
+    }
+  }
+  if (n) return finish(kPolygon);
   if (!corners.empty()) {
     // Across the gate of the introducing quad F = (w0, w1, w2, w3): the face G beyond w0 -> w1
     // is (w1, w0, g2, g3) with g2 next to w0.

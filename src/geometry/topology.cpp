@@ -74,6 +74,17 @@ Topology::Topology(uint32_t vertex_count, std::span<const uint32_t> corners, std
   std::vector<uint8_t> state(referenced, 0);
   for (uint32_t v : complete_too)
     if (v < referenced) state[v] |= kComplete;
+  // The triangle and polygon predictions (predict.h) read every corner of r and, across a
+  // triangle's far edge, of its corners: a vertex of any face but a quad lists all.
+  if (!quads_)
+    for (uint32_t f = 0; f < faces; ++f)
+      if (face_end(f) - face_begin(f) != 4)
+        for (uint32_t c = face_begin(f); c < face_end(f); ++c) state[corners[c]] |= kComplete;
+  // A triangle's parallelogram looks across its far edge (predict.h): its vertices list all.
+  if (!quads_)
+    for (uint32_t f = 0; f < faces; ++f)
+      if (face_end(f) - face_begin(f) == 3)
+        for (uint32_t c = face_begin(f); c < face_end(f); ++c) state[corners[c]] |= kComplete;
   // Per face, the position of the corner at its only largest vertex id if it is a quad and
   // has one (its top), else -1, which no position equals. Branch-free: which corner is
   // largest is random.

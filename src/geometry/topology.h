@@ -20,7 +20,8 @@ namespace quadzip::geom {
 // only largest vertex id of some quad keeps just those quads' corners: the only parallelograms
 // that predict it (its other quads contain a later vertex). Of the others, one whose
 // across-gate prediction succeeds keeps its first corner and the face beyond its first quad's
-// gate (gate_corner(); whether it succeeds depends on the topology alone); the rest keep all.
+// gate (gate_corner(); whether it succeeds depends on the topology alone); the rest keep all,
+// and so does every vertex of a face that is not a quad (triangles look across their far edge).
 enum class CornerLists : uint8_t { kAll, kPredictor };
 
 // The coders' choice for `corners` corners (either gives the same predictions): the predictor's

@@ -49,14 +49,14 @@ Result<PolygonCode> code_polygon(const Mesh& mesh, const EncodeOptions& options,
   if (options.quantization_bits > 30)
     return make_error(Error::kInvalidArgument, "quantization bits must be 1..30 (0: lossless)");
   if (options.quantization_bits && options.format == kThesisFormat)
-    return make_error(Error::kInvalidArgument, "quantization needs format 8 (format 1 stores raw float32 positions)");
+    return make_error(Error::kInvalidArgument, "quantization needs format 9 (format 1 stores raw float32 positions)");
   // The table reads the mesh's index array in place where it can (the mesh outlives it).
   QZ_TRY_ASSIGN(table, conn::build_edge_table(mesh, /*borrow=*/true));
   if (table.polygon_count() && options.format == kThesisFormat) {
     const uint32_t f = table.input_face(conn::FaceId(table.quad_count()));
     Status s = make_error(Error::kNotQuad, "face " + std::to_string(f + 1) + " has " +
                                                std::to_string(mesh.face_degree(f)) +
-                                               " corners; format 1 codes quads only (use the default format 8)");
+                                               " corners; format 1 codes quads only (use the default format 9)");
     s.face = f;
     return s;
   }
@@ -154,10 +154,13 @@ Result<PolygonCode> code_mesh(const Mesh& mesh, const EncodeOptions& options, co
     if (chunked.ok()) {
       // A part's fixed costs (its models learning afresh, its border coded from scratch) are
       // a few hundred bytes: on very compressible meshes (regular subdivision surfaces, under a
-      // byte per face) that can be a tenth of the stream. There the whole mesh is coded too,
-      // and kept if the parts cost more than 3 % more.
+      // byte per face) that can be a tenth of the stream, and on a mesh of a few parts its
+      // border is a large share (scans of 70k-100k triangles: +3-5 %). There the whole mesh is
+      // coded too, and kept if the parts cost more than 3 % more. (Smaller parts than 4,096
+      // faces were asked for, and cost more than that by their size.)
       const size_t bytes = chunked.value().bytes_connectivity + chunked.value().bytes_geometry;
-      if (bytes >= mesh.face_count() || g_keep_parts) return chunked;
+      const bool few_parts = options.part_faces >= 4096 && mesh.face_count() <= 8 * size_t{options.part_faces};
+      if ((bytes >= mesh.face_count() && !few_parts) || g_keep_parts) return chunked;
       auto whole = code_polygon(mesh, options, params);
       if (!whole.ok()) return chunked;
       const size_t whole_bytes = whole.value().bytes_connectivity + whole.value().bytes_geometry;
