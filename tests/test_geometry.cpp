@@ -195,6 +195,28 @@ TEST(Geometry, TriangleParallelogramsPredictALatticeExactly) {
   EXPECT_LT(rep.bytes_geometry, m.vertex_count() / 2);
 }
 
+// On an irregular triangulated surface (random diagonals, jittered positions) the encoder's
+// choice of which triangle parallelograms to average, coded per vertex, beats the first alone
+// by more than its own bits cost; and both streams decode to the same positions.
+TEST(Geometry, ChosenTriangleTermsBeatTheFirstAlone) {
+  std::mt19937 rng(21);
+  Mesh m = qt::split_quads(rng, qt::torus_grid(48, 32), 1.0);
+  std::normal_distribution<float> jitter(0.0f, 0.004f);
+  for (float& x : m.positions) x += jitter(rng);
+  EncodeOptions opt;
+  opt.quantization_bits = 14;
+  EncodeReport chosen, first;
+  auto a = encode(m, opt, &chosen);
+  geom::choose_first_triangle_for_testing(true);
+  auto b = encode(m, opt, &first);
+  geom::choose_first_triangle_for_testing(false);
+  ASSERT_TRUE(a.ok() && b.ok());
+  EXPECT_LT(double(chosen.bytes_geometry), 0.97 * double(first.bytes_geometry));
+  auto da = decode(a.value()), db = decode(b.value());
+  ASSERT_TRUE(da.ok() && db.ok());
+  EXPECT_EQ(da.value().positions, db.value().positions);
+}
+
 // The polygon continuation x1 + k (x1 - x2) - (x2 - x3) with k = 2 cos(2 pi / n) closes a regular
 // n-gon: in one regular polygon in a tilted plane, each corner after the third is predicted from
 // the three before it to within the float rounding (the polynomial k is within 1e-14 of cos's).

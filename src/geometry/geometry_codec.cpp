@@ -12,6 +12,7 @@
 #include "geometry/geometry_codec.h"
 
 #include <algorithm>
+#include <atomic>
 #include <bit>
 #include <cassert>
 #include <charconv>
@@ -68,7 +69,67 @@ struct ModeModels {
   std::unique_ptr<TableResiduals> tables;
   entropy::AdaptiveBit escape[3];
   entropy::AdaptiveBit mirrored[4];  // [min(candidates, 4) - 1]
+  // The triangle terms' mask: [terms - 2][term][whether an earlier term is in].
+  entropy::AdaptiveBit triangles[kMaxTriangleTerms - 1][kMaxTriangleTerms][2];
 };
+
+// Codes which of k >= 2 triangle parallelograms predict a vertex (predict.h's chooser): bit i
+// says whether term i is in the mean, in order; the last is implied when no earlier one is in.
+// The encoder picks the mask whose residual costs least (residual_bits(prediction), an estimate
+// in bits) with the mask's own bits under the current models (Draco's constrained
+// multi-parallelogram, over up to 4 terms: 15 masks).
+std::atomic<bool> g_first_triangle{false};  // choose_first_triangle_for_testing()
+
+template <class Io, class ResidualBits>
+struct TriangleChooser {
+  Io& io;
+  ModeModels& m;
+  ResidualBits residual_bits;  // encoder only
+  template <class Mean>
+  uint32_t operator()(int k, Mean&& mean) {
+    auto& bits = m.triangles[k - 2];
+    uint32_t want = 0;
+    if constexpr (Io::kEncoding) {
+      double best = INFINITY;
+      for (uint32_t mask = 1; mask < (1u << k); ++mask) {
+        double cost = 0;
+        bool any = false;
+        for (int i = 0; i + 1 < k || (i < k && any); ++i) {
+          const bool in = (mask >> i) & 1;
+          const double p1 = double(bits[i][any].p()) / double(entropy::kProbOne);
+          cost -= std::log2(in ? p1 : 1 - p1);
+          any = any || in;
+        }
+        if (cost >= best) continue;
+        cost += residual_bits(mean(mask).data());
+        if (cost < best) best = cost, want = mask;
+      }
+      if (g_first_triangle) want = 1;
+    }
+    uint32_t got = 0;
+    for (int i = 0; i < k; ++i) {
+      if (i + 1 == k && !got) return got | 1u << i;
+      if (io.bit(bits[i][got != 0], (want >> i) & 1)) got |= 1u << i;
+    }
+    return got;
+  }
+};
+template <class Io, class ResidualBits>
+TriangleChooser<Io, ResidualBits> triangle_chooser(Io& io, ModeModels& m, ResidualBits bits) {
+  return {io, m, bits};
+}
+
+// What a residual costs, roughly: its bit length and sign per coordinate (the classes' own
+// cost varies less between the candidates than that; weighing the length 0.7 or 1.3 times
+// made the corpus scans' geometry 0.1-1 % larger).
+inline double residual_estimate(const int64_t e[3]) {
+  double bits = 0;
+  for (int k = 0; k < 3; ++k) {
+    const uint64_t mag = e[k] < 0 ? 0 - uint64_t(e[k]) : uint64_t(e[k]);
+    bits += double(std::bit_width(mag)) + (mag != 0);
+  }
+  return bits;
+}
 
 // The adaptive models' half of a twin pass: their decisions go to the twin stream only, and
 // the bypass bits, the same for both codings, were written once by the tables' half.
@@ -269,11 +330,15 @@ bool code_integers(Io& io, ModeModels& m, const Topology& t, Store& v, bool deci
         }
       }
     }
-    const PredictionKind kind = predict<IntDomain>(t, v, r, pred);
+    const bool is_free = Io::kEncoding && r < free.size() && free[r];
+    const PredictionKind kind = predict<IntDomain>(t, v, r, pred, triangle_chooser(io, m, [&](const int64_t* p) {
+      int64_t miss[3];
+      for (int k = 0; k < 3; ++k) miss[k] = is_free ? 0 : v[3 * size_t{r} + k] - p[k];
+      return residual_estimate(miss);
+    }));
     // The encoder's float values of r: its input, or for a free vertex those of its prediction.
     float raw_r[3] = {0, 0, 0};
     if constexpr (Io::kEncoding) {
-      const bool is_free = r < free.size() && free[r];
       for (int k = 0; k < 3; ++k) {
         if (is_free) v.set(3 * size_t{r} + k, std::clamp(pred[k], lo, hi));
         if (decimal) raw_r[k] = is_free ? decimal_to_float(v[3 * size_t{r} + k], d) : raw[3 * size_t{r} + k];
@@ -322,8 +387,13 @@ bool code_floats(Io& io, ModeModels& m, const Topology& t, std::vector<float>& p
   for (uint32_t r = 0; r < t.vertex_count(); ++r) {
     if (!room_for(io, m, p, r, total)) return false;
     // The prediction reads the floats themselves as doubles (non-finite ones as 0).
-    const PredictionKind kind = predict<FloatDomain>(t, FloatsAsDoubles(p), r, pred);
-    if (Io::kEncoding && r < free.size() && free[r])
+    const bool is_free = Io::kEncoding && r < free.size() && free[r];
+    const PredictionKind kind = predict<FloatDomain>(t, FloatsAsDoubles(p), r, pred, triangle_chooser(io, m, [&](const double* q) {
+      int64_t miss[3];
+      for (int k = 0; k < 3; ++k) miss[k] = is_free ? 0 : int64_t{ord(p[3 * size_t{r} + k])} - int64_t{ord(float(q[k]))};
+      return residual_estimate(miss);
+    }));
+    if (is_free)
       for (int k = 0; k < 3; ++k) p[3 * size_t{r} + k] = float(pred[k]);
     for (int k = 0; k < 3; ++k)
       e[k] = Io::kEncoding ? int64_t{ord(p[3 * size_t{r} + k])} - int64_t{ord(float(pred[k]))} : 0;
@@ -585,6 +655,8 @@ std::vector<uint8_t> encode_geometry_choosing_mirror_exactly(std::span<const flo
                                                              uint32_t bits, GeometryChoice* choice, TableUse tables) {
   return encode_any(positions, t, bits, choice, {}, tables, true);
 }
+
+void choose_first_triangle_for_testing(bool first) { g_first_triangle = first; }
 
 bool looks_mirror_symmetric(std::span<const float> p) {
   const Box b = grid_box(p);

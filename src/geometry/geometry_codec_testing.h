@@ -11,4 +11,8 @@ std::vector<uint8_t> encode_geometry_choosing_mirror_exactly(std::span<const flo
                                                              uint32_t quantization_bits, GeometryChoice* choice,
                                                              TableUse tables);
 
+// For tests only: the encoder's choice of triangle terms (predict.h) always takes the first
+// alone, as a baseline for what choosing gains (the stream still codes the choice).
+void choose_first_triangle_for_testing(bool first);
+
 }  // namespace quadzip::geom

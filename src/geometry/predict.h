@@ -9,6 +9,7 @@
 // on both sides exactly (FORMAT.md 6.1).
 #pragma once
 
+#include <array>
 #include <cmath>
 #include <cstdint>
 #include <type_traits>
@@ -76,10 +77,21 @@ inline double polygon_turn(uint32_t n) {
   return 2.0 * c;
 }
 
+// Which of a vertex's k decodable triangle parallelograms (2 <= k <= kMaxTriangleTerms, in face
+// order) predict it: a non-zero mask (bit i: term i is in the mean). `mean(mask)` gives a
+// mask's prediction (std::array of 3). The coders' choosers (geometry_codec.cpp) pick by the residual's cost and
+// code the mask, like Draco's constrained multi-parallelogram; this one, for estimates and
+// tests, takes the first.
+inline constexpr int kMaxTriangleTerms = 4;
+struct FirstTriangle {
+  template <class Mean>
+  uint32_t operator()(int, Mean&&) const { return 1; }
+};
+
 // Positions v are read as v[3 * vertex + axis]: a pointer, or a position_store.h view.
 // Returns how the prediction was made.
-template <class D, class V>
-PredictionKind predict(const Topology& t, const V& v, uint32_t r, typename D::T out[3]) {
+template <class D, class V, class Choose = FirstTriangle>
+PredictionKind predict(const Topology& t, const V& v, uint32_t r, typename D::T out[3], Choose&& choose = {}) {
   using T = typename D::T;
   T sum[3] = {0, 0, 0};
   int64_t n = 0;
@@ -98,32 +110,51 @@ PredictionKind predict(const Topology& t, const V& v, uint32_t r, typename D::T 
     if (n1 < r && n2 < r && o < r) add(n1, n2, o);
   }
   if (n) return finish(n == 1 ? kOneParallelogram : n == 2 ? kTwoParallelograms : kMoreParallelograms);
-  // Triangles (r, a, b) with a and b decoded: the first whose far edge a -> b borders a triangle
-  // (b, a, o) with o decoded gives a + b - o. Only the first: on scans the mean of all of them
-  // missed by more (bunny +2 %, a face scan +1.6 %; a regular synthetic mesh gained 6 %).
-  int decodable = 0;
+  // Triangles (r, a, b) with a and b decoded whose far edge a -> b borders a triangle (b, a, o)
+  // with o decoded: a + b - o each, the first four in face order; with two or more the chooser
+  // says which to average. (The mean of all of them missed by more than the first alone on
+  // scans, bunny +2 %; the first alone by more than a chosen subset: the later triangles'
+  // parallelograms are worse on average but the best of them on many a vertex.)
+  T terms[kMaxTriangleTerms][3];
+  int nt = 0;
   for (uint32_t c : corners) {
     if (t.degree(c) != 3) continue;
     const uint32_t a = t.at(t.next(c)), b = t.at(t.prev(c));
-    if (a >= r || b >= r) continue;
-    ++decodable;
     uint32_t g;
-    if (!n && t.find_edge(b, a, g) && t.degree(g) == 3 && t.at(t.prev(g)) < r) add(a, b, t.at(t.prev(g)));
+    if (a >= r || b >= r || !t.find_edge(b, a, g) || t.degree(g) != 3) continue;
+    const uint32_t o = t.at(t.prev(g));
+    if (o >= r) continue;
+    for (int x = 0; x < 3; ++x) terms[nt][x] = v[3 * size_t{a} + x] + v[3 * size_t{b} + x] - v[3 * size_t{o} + x];
+    if (++nt == kMaxTriangleTerms) break;
   }
-  if (n) return finish(decodable == 1 ? kOneTriangle : kMoreTriangles);
+  if (nt) {
+    auto mean = [&](uint32_t mask) QZ_LAMBDA_INLINE {
+      T s[3] = {0, 0, 0};
+      int64_t m = 0;
+      for (int i = 0; i < nt; ++i)
+        if ((mask >> i) & 1) {
+          for (int x = 0; x < 3; ++x) s[x] += terms[i][x];
+          ++m;
+        }
+      return std::array<T, 3>{D::mean(s[0], m), D::mean(s[1], m), D::mean(s[2], m)};
+    };
+    const std::array<T, 3> p = mean(nt == 1 ? 1u : choose(nt, mean));
+    for (int x = 0; x < 3; ++x) out[x] = p[x];
+    return nt == 1 ? kOneTriangle : kMoreTriangles;
+  }
   // Polygons of 5+ corners: from each run of three decoded corners x1, x2, x3 leading away from
   // r (backward, then forward), the regular polygon's next corner x1 + k (x1 - x2) - (x2 - x3).
   for (uint32_t c : corners) {
     const uint32_t deg = t.degree(c);
     if (deg < 5) continue;
-    const double k = polygon_turn(deg);
+    const double turn = polygon_turn(deg);
     for (int forward = 0; forward < 2; ++forward) {
       auto step = [&](uint32_t x) { return forward ? t.next(x) : t.prev(x); };
       const uint32_t c1 = step(c), c2 = step(c1), x1 = t.at(c1), x2 = t.at(c2), x3 = t.at(step(c2));
       if (x1 >= r || x2 >= r || x3 >= r) continue;
       for (int a = 0; a < 3; ++a) {
         const double p1 = double(v[3 * size_t{x1} + a]), p2 = double(v[3 * size_t{x2} + a]);
-        const double term = p1 + k * (p1 - p2) - (p2 - double(v[3 * size_t{x3} + a]));
+        const double term = p1 + turn * (p1 - p2) - (p2 - double(v[3 * size_t{x3} + a]));
         if constexpr (std::is_integral_v<T>) sum[a] += T(std::llround(term));  // half away from 0
         else sum[a] += term;
       }

@@ -3,10 +3,10 @@
 # (the previous generation's decoded mesh) with the options that give it the feature it pins,
 # then the twin is rewritten from the new stream. Run after a format change (FORMAT.md 12), then
 # review `git diff --stat tests/golden` and the modes that `quadzip info` names.
-# Usage: bash tests/golden/make_v9.sh [path/to/quadzip]
+# Usage: bash tests/make_golden_v9.sh [path/to/quadzip]
 set -euo pipefail
 QZ=$(realpath "${1:-build/quadzip}")
-cd "$(dirname "$0")/v9"
+cd "$(dirname "$0")/golden/v9"
 q14attr="-q 14 --quantize-uv 12 --quantize-normal 10"
 while read -r name opts; do
   [ -z "$name" ] && continue
