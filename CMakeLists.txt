@@ -57,6 +57,7 @@ add_library(quadzip
   src/connectivity/wrap_and_zip.cpp
   src/connectivity/thesis_stream.cpp
   src/connectivity/forward_encoder.cpp
+  src/connectivity/face_list.cpp
   src/connectivity/forward_decoder.cpp
   src/entropy/rans.cpp
   src/geometry/geometry_codec.cpp

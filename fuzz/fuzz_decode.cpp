@@ -1,5 +1,5 @@
 // Fuzz target: decode arbitrary bytes. Anything decode() accepts must be a valid oriented
-// 2-manifold polygon mesh (with a repair section: a mesh with valid indices); anything else an error with
+// 2-manifold polygon mesh (with a repair section or a face list: a mesh with valid indices); anything else an error with
 // a message. Never a crash or a hang.
 #include <cstdint>
 #include <cstdlib>
@@ -21,9 +21,9 @@ void decode_one(std::span<const uint8_t> in) {
     return;
   }
   const quadzip::TopologyReport r = quadzip::analyze(mesh.value());
-  // A repair section restores messy input, so only its indices must
-  // be valid; every other stream decodes to a mesh the strict codec takes.
-  const bool messy = info.value().repaired;
+  // A repair section restores messy input, and a face list carries any faces, so only their
+  // indices must be valid; every other stream decodes to a mesh the strict codec takes.
+  const bool messy = info.value().repaired || info.value().face_list;
   if ((!messy && !r.codec_ready) || r.bad_indices || info.value().faces != mesh.value().face_count()) std::abort();
 }
 

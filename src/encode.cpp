@@ -3,10 +3,12 @@
 // mandatory sections itself, then write_stream() adds the optional ones (optional_sections.h)
 // for the mesh as the decoder will order it.
 #include <algorithm>
+#include <atomic>
 #include <optional>
 #include <string>
 
 #include "connectivity/edge_table.h"
+#include "connectivity/face_list.h"
 #include "connectivity/thesis_encoder.h"
 #include "connectivity/forward_codec.h"
 #include "connectivity/thesis_stream.h"
@@ -18,10 +20,18 @@
 #include "quadzip/quadzip.h"
 #include "repair/make_manifold.h"
 #include "stream/container.h"
+#include "stream/messy_testing.h"
 #include "stream/optional_sections.h"
 #include "stream/polygon_encoder.h"
 
 namespace quadzip {
+
+namespace {
+std::atomic<stream::MessyCoding> g_messy_coding{stream::MessyCoding::kSmaller};
+}  // namespace
+
+void stream::choose_messy_coding_for_testing(stream::MessyCoding coding) { g_messy_coding = coding; }
+
 namespace {
 
 std::optional<Status> check_mesh_arrays(const Mesh& m) {
@@ -175,6 +185,49 @@ Result<std::vector<uint8_t>> encode_repaired(const Mesh& mesh, const EncodeOptio
   return out;
 }
 
+// A soup: the faces as they are in a face list (connectivity/face_list.h), the positions in the
+// input's order predicted over those faces. Vertex and face order are the input's.
+Result<std::vector<uint8_t>> encode_face_list(const Mesh& mesh, const EncodeOptions& options, EncodeReport* report,
+                                              const Status& why) {
+  if (mesh.vertex_count() > 0x7fffffffu) return make_error(Error::kTooLarge, "too many vertices for a face list");
+  const std::vector<uint8_t> faces = conn::encode_face_list(mesh);
+  const uint32_t nv = uint32_t(mesh.vertex_count());
+  std::vector<uint32_t> offsets = mesh.face_offsets;
+  if (offsets.empty()) offsets.push_back(0);
+  geom::Topology topo(nv, mesh.face_indices, offsets);
+  geom::GeometryChoice choice;
+  std::vector<float> positions = mesh.positions;
+  const std::vector<uint8_t> g = geom::encode_geometry_in_place(positions, topo, options.quantization_bits, &choice, {},
+                                                                stream::residual_tables_for(options, nv));
+  std::vector<float> decoded;
+  if (options.quantization_bits && stream::needs_decoded_positions(mesh)) {
+    geom::grid_to_decoded_positions(positions, g);
+    decoded = std::move(positions);
+  } else if (stream::needs_decoded_positions(mesh)) {
+    decoded = mesh.positions;
+  }
+  std::vector<uint32_t> vertex_order(nv);
+  for (uint32_t i = 0; i < nv; ++i) vertex_order[i] = i;
+  std::vector<std::pair<uint32_t, uint32_t>> face_order(mesh.face_count());
+  for (uint32_t f = 0; f < face_order.size(); ++f) face_order[f] = {f, 0};
+  if (report) *report = EncodeReport{};
+  std::vector<uint8_t> out =
+      write_stream(mesh, options, kFormatMajor, {{uint8_t(SectionId::kFaceList), faces}, {uint8_t(SectionId::kGeometry), g}},
+                   std::move(vertex_order), std::move(face_order), decoded, report);
+  if (report) {
+    report->bytes_connectivity = faces.size();
+    report->bytes_geometry = g.size();
+    report->bytes_container = out.size() - faces.size() - g.size() - report->bytes_attributes;
+    report->geometry_mode = uint32_t(choice.mode);
+    report->decimals = choice.decimals;
+    report->max_error = choice.max_error;
+    report->face_list = true;
+    report->repair_reason = why.message;
+    report->repair_face = why.face;
+  }
+  return out;
+}
+
 }  // namespace
 
 Result<std::vector<uint8_t>> encode(const Mesh& mesh, const EncodeOptions& options, EncodeReport* report) {
@@ -198,7 +251,18 @@ Result<std::vector<uint8_t>> encode(const Mesh& mesh, const EncodeOptions& optio
     s.message += " (format 1 takes clean manifolds only; the default format 9 codes such input exactly)";
     return s;
   }
-  return encode_repaired(mesh, options, report, strict.status());
+  // Messy: manifold pieces plus edits, or the faces as they are where that is smaller (soups).
+  const stream::MessyCoding forced = g_messy_coding;
+  if (forced == stream::MessyCoding::kRepair) return encode_repaired(mesh, options, report, strict.status());
+  if (forced == stream::MessyCoding::kFaceList) return encode_face_list(mesh, options, report, strict.status());
+  EncodeReport list_report;
+  auto list = encode_face_list(mesh, options, report ? &list_report : nullptr, strict.status());
+  auto repaired = encode_repaired(mesh, options, report, strict.status());
+  if (list.ok() && (!repaired.ok() || list.value().size() < repaired.value().size())) {
+    if (report) *report = std::move(list_report);
+    return list;
+  }
+  return repaired;
 }
 
 }  // namespace quadzip

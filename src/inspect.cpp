@@ -79,6 +79,7 @@ Result<StreamInfo> facts_of(std::span<const uint8_t> data, const stream::StreamL
     return s;
   }
   s.repaired = p.repaired;
+  s.face_list = p.face_list;
   if (p.repaired) {
     s.repair_flips = facts.edits.flips.size(), s.repair_merges = facts.edits.merges.size();
     s.repair_stored_faces = facts.edits.extra_offsets.size() - 1;
@@ -99,7 +100,10 @@ Result<StreamInfo> facts_of(std::span<const uint8_t> data, const stream::StreamL
     s.decimals = g.decimals;
     s.mirror_axis = uint32_t(g.mirror_axis + 1);
     s.residual_tables = g.tables;
+    if (p.face_list)  // no conquest: no holes, components or opcodes counted
+      for (size_t f = 0; f < mesh.face_count(); ++f) s.polygons += mesh.face_degree(f) != 4;
     for (const auto& part : parts) {
+      if (p.face_list) break;
       QZ_TRY_ASSIGN(h, conn::read_forward_header(part.connectivity));
       s.holes += h.hole_count;
       s.polygons += h.polygon_count;

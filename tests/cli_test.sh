@@ -39,11 +39,13 @@ check "--force overwrites" "$QZ" -q compress "$W/ex.obj" -o "$W/ex.qz" --force
 # Errors: one line naming file and problem, exit 1; nothing left behind.
 printf 'v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nf 1 2 3 4\nf 1 3 4\n' > "$W/tri.obj"
 check "bad orientation named with line (--strict)" expect_exit 1 "^quadzip: error: .*tri.obj:6: edge \(3, 4\) is traversed in the same direction by faces 1 and 2" "$QZ" compress --strict "$W/tri.obj" -o "$W/tri.qz"
-# By default messy input is coded exactly (format 9 with a repair section), with the problem named in a warning.
-check "messy input coded exactly" expect_exit 0 "tri.obj: not a clean manifold \(edge \(3, 4\) is traversed in the same direction.*1 faces turned back" "$QZ" compress "$W/tri.obj" -o "$W/tri5.qz"
+# By default messy input is coded exactly (format 9: manifold pieces plus a repair section, or its
+# faces as they are where that is smaller, as for these two faces), with the problem named in a warning.
+check "messy input coded exactly" expect_exit 0 "tri.obj: not a clean manifold \(edge \(3, 4\) is traversed in the same direction.*coded exactly as its faces as they are" "$QZ" compress "$W/tri.obj" -o "$W/tri5.qz"
 check "messy decompress" "$QZ" -q decompress "$W/tri5.qz" -o "$W/tri5.obj"
 check "messy mesh_compare" python3 "$TOOLS/mesh_compare.py" "$W/tri.obj" "$W/tri5.obj" --all-vertices
-check "messy info format 9, repaired" bash -c "'$QZ' info '$W/tri5.qz' | grep -q 'format 9.0' && '$QZ' info '$W/tri5.qz' | grep -q 'messy input restored by'"
+check "messy info format 9, face list" bash -c "'$QZ' info '$W/tri5.qz' | grep -q 'format 9.0' && '$QZ' info '$W/tri5.qz' | grep -q 'messy input coded as its faces' && '$QZ' info --json '$W/tri5.qz' | grep -q '\"connectivity_coding\": \"face list\"'"
+check "messy teapot: manifold pieces, repaired" bash -c "'$QZ' -q compress -f '$TOOLS/../corpus/alec_teapot.obj' -o '$W/teapot.qz' && '$QZ' info '$W/teapot.qz' | grep -q 'messy input restored by' && ! '$QZ' info --json '$W/teapot.qz' | grep -q connectivity_coding"
 check "messy --format thesis is refused by name" expect_exit 1 "format 1 takes clean manifolds only" "$QZ" compress --format thesis "$W/tri.obj" -o "$W/tri1.qz"
 for m in osd_catmark_nonman_edge100 osd_catmark_nonman_quadpole360 igl_truck alec_teapot draco_non_manifold_wrap; do
   check "messy corpus $m" bash -c "'$QZ' -q compress '$TOOLS/../corpus/$m.obj' -o '$W/$m.qz' 2>/dev/null && '$QZ' -q decompress '$W/$m.qz' -o '$W/$m.back.obj' && python3 '$TOOLS/mesh_compare.py' '$TOOLS/../corpus/$m.obj' '$W/$m.back.obj' --all-vertices"

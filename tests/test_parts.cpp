@@ -94,8 +94,8 @@ TEST(Parts, EveryKindOfMeshComesBackExactly) {
     for (uint32_t f = 0; f < hexes.face_count(); ++f) {
       const auto a = hexes.face(f);
       if (f % 40 < 20 && f % 2 == 0 && f + 1 < hexes.face_count()) {
-        const auto b = hexes.face(f + 1);  // the neighbour to the right shares a[1]-a[2] = b[0]-b[3]
-        out.face_indices.insert(out.face_indices.end(), {a[0], b[0], b[1], b[2], b[3], a[3]});
+        const auto b = hexes.face(f + 1);  // the next quad of the row shares a[2]-a[3] = b[1]-b[0]
+        out.face_indices.insert(out.face_indices.end(), {a[0], a[1], b[1], b[2], b[3], b[0]});
         ++f;
       } else {
         out.face_indices.insert(out.face_indices.end(), a.begin(), a.end());

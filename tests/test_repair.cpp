@@ -10,11 +10,19 @@
 #include "quadzip/io.h"
 #include "random_meshes.h"
 #include "repair/make_manifold.h"
+#include "stream/messy_testing.h"
 
 using namespace quadzip;
 namespace qt = quadzip::gen;
 
 namespace {
+
+// These tests are about the repair section: messy input goes that way while one lives
+// (encode() would otherwise code some of these small meshes as face lists, test_face_list.cpp).
+struct ForceRepair {
+  ForceRepair() { stream::choose_messy_coding_for_testing(stream::MessyCoding::kRepair); }
+  ~ForceRepair() { stream::choose_messy_coding_for_testing(stream::MessyCoding::kSmaller); }
+};
 
 void expect_exact(const Mesh& m, const std::string& what, uint32_t bits = 0) {
   EncodeOptions opt;
@@ -76,6 +84,7 @@ Mesh make_messy(std::mt19937& rng, Mesh m, int kind) {
 }  // namespace
 
 TEST(Repair, MessyMeshesComeBackExactly) {
+  const ForceRepair repair_section;
   std::mt19937 rng(21);
   int messy = 0;
   for (int i = 0; i < 60; ++i) {
@@ -94,6 +103,7 @@ TEST(Repair, MessyMeshesComeBackExactly) {
 }
 
 TEST(Repair, MoebiusBandAndBowtiesAndShortFaces) {
+  const ForceRepair repair_section;
   // A Moebius band of 6 quads: no orientation works; one edge is cut.
   Mesh band;
   const int n = 6;
@@ -120,6 +130,7 @@ TEST(Repair, MoebiusBandAndBowtiesAndShortFaces) {
 }
 
 TEST(Repair, AttributesAndMetadataFollowTheRestoredMesh) {
+  const ForceRepair repair_section;
   std::mt19937 rng(22);
   Mesh m = make_messy(rng, qt::torus_grid(6, 5), 1 | 2 | 8 | 16);
   for (size_t c = 0; c < m.face_indices.size(); ++c) {
@@ -136,6 +147,7 @@ TEST(Repair, AttributesAndMetadataFollowTheRestoredMesh) {
 }
 
 TEST(Repair, StrictModeNamesTheFirstProblem) {
+  const ForceRepair repair_section;
   Mesh m;
   m.positions = {0, 0, 0, 1, 0, 0, 1, 1, 0, 0, 1, 0};
   m.add_face(std::vector<uint32_t>{0, 1, 2, 3});
@@ -165,6 +177,7 @@ TEST(Repair, StrictModeNamesTheFirstProblem) {
 }
 
 TEST(Repair, ForgedRepairSectionsNeverCrash) {
+  const ForceRepair repair_section;
   std::mt19937 rng(23);
   const Mesh m = make_messy(rng, qt::torus_grid(5, 4), 1 | 2 | 4 | 8);
   auto e = encode(m);

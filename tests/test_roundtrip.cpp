@@ -261,9 +261,12 @@ TEST(RoundTrip, EveryManifoldCorpusMesh) {
       const StreamInfo v5 = expect_roundtrip(m, col[0]);
       const StreamInfo tables = expect_roundtrip(m, col[0], kFormatMajor, 0, ResidualCoding::kTables);
       const StreamInfo v7 = expect_roundtrip(m, col[0], kFormatMajor, 14);
-      EXPECT_TRUE(v5.repaired && tables.repaired && v7.repaired) << col[0];
-      EXPECT_EQ(tables.repair_merges, v5.repair_merges) << col[0];
-      EXPECT_GT(v5.repair_merges + v5.repair_flips + v5.repair_stored_faces, 0u) << col[0];
+      // (Manifold pieces plus edits, or the faces as they are where that is smaller.)
+      EXPECT_TRUE(v5.repaired || v5.face_list) << col[0];
+      EXPECT_TRUE(tables.repaired || tables.face_list) << col[0];
+      EXPECT_TRUE(v7.repaired || v7.face_list) << col[0];
+      if (v5.repaired && tables.repaired) EXPECT_EQ(tables.repair_merges, v5.repair_merges) << col[0];
+      if (v5.repaired) EXPECT_GT(v5.repair_merges + v5.repair_flips + v5.repair_stored_faces, 0u) << col[0];
       std::printf("[corpus] %-40s V %6zu  F %6zu  messy: %llu vertex copies merged, %llu faces turned, %llu stored\n",
                   col[0].c_str(), m.vertex_count(), m.face_count(), (unsigned long long)v5.repair_merges,
                   (unsigned long long)v5.repair_flips, (unsigned long long)v5.repair_stored_faces);

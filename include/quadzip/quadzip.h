@@ -132,6 +132,9 @@ struct EncodeReport {
   uint64_t flips = 0;            // format 4: Lawson flips coded
   uint32_t rounds = 0;           // format 4: flip rounds
   bool repaired = false;          // messy input coded as manifold pieces + edits (a repair section)
+  // Messy input coded as its faces as they are (a face list: vertex and face order the input's),
+  // which was smaller than the pieces and edits; repair_reason says what was messy.
+  bool face_list = false;
   // Repaired messy input: vertex copies merged back, faces turned back, faces
   // stored as they are (a vertex twice, under three corners), faces cut loose entirely; and
   // the first problem the cuts solved, as the strict codec would have named it.
@@ -180,6 +183,7 @@ struct StreamInfo {
   size_t bytes_metadata = 0;      // OBJ metadata (minor version 3), counted in bytes_container
   uint64_t face_tags = 0, material_libraries = 0;
   bool repaired = false;          // a repair section restores messy input
+  bool face_list = false;         // the faces are a face list (messy input whose pieces would cost more)
   uint64_t repair_merges = 0, repair_flips = 0, repair_stored_faces = 0;  // if repaired
   size_t bytes_colors = 0;        // vertex colours (minor version 4), counted in bytes_container
   bool colors = false;

@@ -41,13 +41,17 @@ namespace {
 using entropy::DecodeIo;
 using entropy::EncodeIo;
 
-// The smallest d whose grid holds at least 98% of the values (checked on a sample first).
+constexpr uint32_t kNegativeZero = 0x80000000u;  // the bits of -0.0f
+
+// The smallest d whose grid holds at least 98% of the values (checked on a sample first);
+// -0 counts as on it (an escape of two adaptive bits: exporters write "-0" for a fifth of
+// a grid's zeros, or all of them).
 bool find_decimals(std::span<const float> p, uint32_t& out) {
   if (p.empty()) return false;
   const size_t step = std::max<size_t>(1, p.size() / 3000);
   for (uint32_t d = 0; d <= kMaxDecimals; ++d) {
     size_t hits = 0, n = 0;
-    for (size_t i = 0; i < p.size(); i += step, ++n) hits += on_grid(p[i], d);
+    for (size_t i = 0; i < p.size(); i += step, ++n) hits += on_grid(p[i], d) || float_bits(p[i]) == kNegativeZero;
     if (hits * 100 >= n * 98) return out = d, true;
   }
   return false;
@@ -68,6 +72,7 @@ struct ModeModels {
   std::unique_ptr<PivotResidualModels> pivot_residual;
   std::unique_ptr<TableResiduals> tables;
   entropy::AdaptiveBit escape[3];
+  entropy::AdaptiveBit negative_zero;  // an escaped decimal-grid value of grid integer 0 is -0
   entropy::AdaptiveBit mirrored[4];  // [min(candidates, 4) - 1]
   // The triangle terms' mask: [terms - 2][term][whether an earlier term is in].
   entropy::AdaptiveBit triangles[kMaxTriangleTerms - 1][kMaxTriangleTerms][2];
@@ -364,7 +369,12 @@ bool code_integers(Io& io, ModeModels& m, const Topology& t, Store& v, bool deci
           if (decimal && !esc[k]) raw[3 * size_t{r} + k] = decimal_to_float(x, d);
       }
       if (esc[k]) {
-        // An off-grid value: its float bits raw; its grid integer stays a prediction input.
+        // An off-grid value: its float bits raw, or at grid integer 0 a bit for -0; its grid
+        // integer stays a prediction input.
+        if (v[3 * size_t{r} + k] == 0 && io.bit(m.negative_zero, float_bits(raw_r[k]) == kNegativeZero)) {
+          if constexpr (!Io::kEncoding) put_escape(raw, 3 * size_t{r} + k, kNegativeZero);
+          continue;
+        }
         const uint32_t bits = uint32_t(entropy::code_raw(io, 32, float_bits(raw_r[k])));
         if constexpr (!Io::kEncoding) {
           put_escape(raw, 3 * size_t{r} + k, bits);

@@ -60,6 +60,17 @@ Result<StreamLayout> parse_layout(std::span<const uint8_t> data) {
   }
   const bool polygon = c.kind == StreamKind::kPolygon;
   if (polygon && !c.sections.empty() && c.sections[0].id == uint8_t(SectionId::kParts)) return parse_parts(std::move(c));
+  if (polygon && !c.sections.empty() && c.sections[0].id == uint8_t(SectionId::kFaceList)) {
+    // A face list and its geometry, nothing else (the faces are the input's own: no repair).
+    if (c.sections.size() != 2 || c.sections[1].id != uint8_t(SectionId::kGeometry))
+      return make_error(Error::kCorrupt, "expected a geometry section after the face list, and nothing else");
+    p.connectivity = c.sections[0].bytes, p.geometry = c.sections[1].bytes;
+    p.face_list = true;
+    QZ_TRY_ASSIGN(nv, leading_vertex_count(p.connectivity));
+    p.vertex_count = nv;
+    p.container = std::move(c);
+    return p;
+  }
   // A repair section follows the geometry when the input was messy (never in the thesis's stream).
   const bool repaired = polygon && c.sections.size() == 3;
   if (c.sections.size() != 2u + repaired || c.sections[0].id != uint8_t(SectionId::kConnectivity) ||

@@ -6,6 +6,7 @@
 #include <string>
 #include <utility>
 
+#include "connectivity/face_list.h"
 #include "connectivity/wrap_and_zip.h"
 #include "connectivity/thesis_stream.h"
 #include "core/byte_io.h"
@@ -22,6 +23,7 @@ struct Faces {
   std::vector<uint32_t> corners, offsets;
   bool forward = false;  // from the forward decoder, whose checks leave only these edges open
   std::vector<std::pair<uint32_t, uint32_t>> unverified_edges;
+  bool soup = false;  // a face list: any faces at all, nothing to check
   size_t count() const { return offsets.empty() ? corners.size() / 4 : offsets.size() - 1; }
 };
 
@@ -32,6 +34,10 @@ Result<Faces> decode_faces(const StreamLayout& p, DecodeFacts* facts) {
     if (facts) facts->thesis = std::move(code);
     return Faces{std::move(quads), {}, false, {}};
   }
+  if (p.face_list) {
+    QZ_TRY_ASSIGN(list, conn::decode_face_list(p.connectivity));
+    return Faces{std::move(list.corners), std::move(list.offsets), false, {}, true};
+  }
   QZ_TRY_ASSIGN(d, conn::decode_forward_connectivity(p.connectivity, facts ? &facts->cost : nullptr));
   return Faces{std::move(d.corners), std::move(d.offsets), true, std::move(d.unverified_edges)};
 }
@@ -40,6 +46,7 @@ Result<Faces> decode_faces(const StreamLayout& p, DecodeFacts* facts) {
 // (design/connectivity.md 8): checked in full after Wrap&Zip (format 1); after the forward
 // decoder, which guarantees the rest itself, only where it created an edge between old vertices.
 std::optional<std::string> check_decoded(const Faces& f, const geom::Topology& topo) {
+  if (f.soup) return std::nullopt;
   return f.forward ? geom::check_edges(topo, f.unverified_edges) : geom::check_manifold(topo);
 }
 

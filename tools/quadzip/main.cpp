@@ -125,6 +125,9 @@ std::vector<uint8_t> encode_or_fail(const std::string& in, const io::MeshFile& o
   else if (!rep.fallback_reason.empty())
     warn(in + ": wrote format 1 because format 9 could not code this mesh (" +
          rep.fallback_reason + "); please report it");
+  if (rep.face_list)
+    warn(in + ": not a clean manifold (" + rep.repair_reason + "); coded exactly as its faces as they are (format " +
+         std::to_string(rep.format) + ", a face list: smaller than manifold pieces plus edits); --strict refuses such input");
   if (rep.repaired) {
     // Messy input, coded exactly anyway: say what the strict codec would have refused.
     std::string what = std::to_string(rep.repair_merges) + " vertex copies merged back, " +
@@ -412,6 +415,9 @@ void print_metadata_line(const StreamInfo& s) {
     std::printf("  OBJ metadata: %zu B (%llu object/group/material tags, %llu mtllib lines; in the container bytes)\n",
                 s.bytes_metadata, (unsigned long long)s.face_tags, (unsigned long long)s.material_libraries);
   if (s.colors) std::printf("  vertex colours: %zu B (in the container bytes)\n", s.bytes_colors);
+  if (s.face_list)
+    std::printf("  messy input coded as its faces as they are (a face list, in the input's vertex and face order: "
+                "smaller than manifold pieces plus edits)\n");
   if (s.repaired)
     std::printf("  messy input restored by %llu vertex merges, %llu face turns, %llu stored faces\n",
                 (unsigned long long)s.repair_merges, (unsigned long long)s.repair_flips,
@@ -441,11 +447,11 @@ void print_stream_info(const std::string& path, const std::vector<uint8_t>& byte
     print_metadata_line(s);
     return;
   }
-  std::printf("%s: quadzip format %u.%u\n  vertices %llu, quads %llu, holes %llu, components "
+  std::printf("%s: quadzip format %u.%u\n  vertices %llu, faces %llu (%llu quads), holes %llu, components "
               "%llu%s\n  bytes: total %zu = container %zu + connectivity %zu (%.3f bpv) + geometry "
               "%zu\n  connectivity: opcodes %.1f, holes %.1f, %s %.1f, headers %.1f%s\n",
               path.c_str(), s.format_major, s.format_minor, (unsigned long long)s.vertices,
-              (unsigned long long)s.faces, (unsigned long long)s.holes,
+              (unsigned long long)s.faces, (unsigned long long)(s.faces - s.polygons), (unsigned long long)s.holes,
               (unsigned long long)s.components,
               v1        ? (", handle records " + std::to_string(s.handles)).c_str()
               : s.parts ? (", in " + std::to_string(s.parts) + " parts (their cut borders count as holes)").c_str()

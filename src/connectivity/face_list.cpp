@@ -1,0 +1,126 @@
+#include "connectivity/face_list.h"
+
+#include <algorithm>
+
+#include "core/byte_io.h"
+#include "core/status.h"
+#include "entropy/coder_io.h"
+#include "entropy/gamma.h"
+
+namespace quadzip::conn {
+namespace {
+
+constexpr uint32_t kMaxLag = 16;
+constexpr int kCornerClasses = 4;  // corners 0, 1, 2 and the rest of a face
+constexpr uint32_t kMaxVertices = 0x7fffffffu;  // steps fit 32 bits zigzagged
+// A corner costs at least one adaptive decision, a few ten-thousandths of a bit at the models'
+// limit; a real soup's most regular corners cost a few thousandths. So a section's corners are
+// bounded by its size: a forged count cannot make the decoder allocate beyond this.
+constexpr uint64_t kCornersPerByte = 4096;
+
+struct Models {
+  entropy::AdaptiveBit same_degree;
+  entropy::AdaptiveGamma degree;
+  entropy::AdaptiveBit hit[kCornerClasses];
+  entropy::AdaptiveGamma step[kCornerClasses];
+};
+
+template <class Io>
+bool failed(const Io& io) {
+  if constexpr (Io::kEncoding) return false;
+  else return io.failed;
+}
+
+uint32_t zigzag(int64_t s) { return uint32_t(s >= 0 ? uint64_t(s) << 1 : ((uint64_t(-(s + 1)) << 1) | 1)); }
+int64_t unzigzag(uint32_t z) { return (z & 1) ? -int64_t(z >> 1) - 1 : int64_t(z >> 1); }
+
+// Codes nf faces (FORMAT.md 14). Encoding reads `corners` and `offsets`; decoding appends to
+// them, at most corner_limit corners, and returns false on a value no encoder writes.
+template <class Io>
+bool code_faces(Io& io, uint32_t lag, uint32_t nv, uint64_t nf, std::vector<uint32_t>& corners,
+                std::vector<uint32_t>& offsets, uint64_t corner_limit) {
+  Models m;
+  int64_t last_step[kCornerClasses] = {0, 0, 0, 0};
+  uint32_t prev_degree = 3;
+  for (uint64_t f = 0; f < nf; ++f) {
+    if constexpr (!Io::kEncoding)
+      if ((f & 1023) == 0 && io.ran_out()) return false;
+    uint32_t d = Io::kEncoding ? offsets[f + 1] - offsets[f] : 0;
+    if (!io.bit(m.same_degree, d == prev_degree)) {
+      d = entropy::code_gamma(io, m.degree, d - 1) + 1;  // (0: the gamma's largest value, wrapped)
+      if (!Io::kEncoding && (failed(io) || d == 0 || d == prev_degree || d > corner_limit - corners.size())) return false;
+    } else {
+      d = prev_degree;
+      if (!Io::kEncoding && d > corner_limit - corners.size()) return false;
+    }
+    prev_degree = d;
+    const uint32_t begin = Io::kEncoding ? offsets[f] : uint32_t(corners.size());
+    const bool behind = f >= lag;
+    const uint32_t back = behind ? offsets[f - lag] : 0, back_degree = behind ? offsets[f - lag + 1] - back : 0;
+    for (uint32_t j = 0; j < d; ++j) {
+      const int jj = int(std::min<uint32_t>(j, kCornerClasses - 1));
+      const int64_t base = j < back_degree ? corners[back + j]
+                           : j > 0         ? corners[begin + j - 1]
+                           : begin > 0     ? corners[begin - 1]
+                                           : 0;
+      const int64_t pred = base + last_step[jj];
+      const int64_t x = Io::kEncoding ? int64_t{corners[begin + j]} : 0;
+      int64_t got;
+      if (io.bit(m.hit[jj], x == pred)) {
+        got = pred;
+      } else {
+        const int64_t s = unzigzag(entropy::code_gamma(io, m.step[jj], zigzag(x - base)));
+        if (!Io::kEncoding && (failed(io) || s == last_step[jj])) return false;
+        last_step[jj] = s;
+        got = base + s;
+      }
+      if constexpr (!Io::kEncoding) {
+        if (got < 0 || got >= int64_t{nv}) return false;
+        corners.push_back(uint32_t(got));
+      }
+    }
+    if constexpr (!Io::kEncoding) offsets.push_back(uint32_t(corners.size()));
+  }
+  return true;
+}
+
+}  // namespace
+
+std::vector<uint8_t> encode_face_list(const Mesh& mesh) {
+  std::vector<uint32_t> corners = mesh.face_indices, offsets = mesh.face_offsets;
+  if (offsets.empty()) offsets.push_back(0);
+  const uint64_t nf = offsets.size() - 1;
+  std::vector<uint8_t> best;
+  for (uint32_t lag = 1; lag <= kMaxLag && lag <= std::max<uint64_t>(nf, 1); ++lag) {
+    entropy::EncodeIo io;
+    code_faces(io, lag, uint32_t(mesh.vertex_count()), nf, corners, offsets, UINT64_MAX);
+    core::ByteWriter out;
+    out.varint(mesh.vertex_count());
+    out.varint(nf);
+    out.u8(uint8_t(lag));
+    out.bytes(io.rc.finish());
+    if (best.empty() || out.size() < best.size()) best = std::move(out.buffer());
+  }
+  return best;
+}
+
+Result<FaceList> decode_face_list(std::span<const uint8_t> section) {
+  core::ByteReader in(section);
+  const uint64_t nv = in.varint(), nf = in.varint();
+  const uint32_t lag = in.u8();
+  if (!in.ok()) return make_error(Error::kTruncated, "face list header truncated");
+  if (nv > kMaxVertices) return make_error(Error::kCorrupt, "face list vertex count too large");
+  if (lag < 1 || lag > kMaxLag) return make_error(Error::kCorrupt, "face list lag out of range");
+  const std::span<const uint8_t> coded = in.bytes(in.remaining());
+  const uint64_t limit = std::min<uint64_t>(kCornersPerByte * (coded.size() + 1), 0xffffffffull);
+  if (nf > limit) return make_error(Error::kCorrupt, "face list has more faces than its bytes can hold");
+  FaceList out;
+  out.vertex_count = uint32_t(nv);
+  entropy::DecodeIo io(coded);
+  const bool ok = code_faces(io, lag, out.vertex_count, nf, out.corners, out.offsets, limit);
+  if (io.ran_out()) return make_error(Error::kTruncated, "face list ends early");
+  if (!ok) return make_error(Error::kCorrupt, "bad face list value");
+  return out;
+}
+
+}  // namespace quadzip::conn
