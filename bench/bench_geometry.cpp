@@ -17,7 +17,7 @@ int main(int argc, char** argv) {
               "qz_encode_ms\tqz_decode_ms\tdraco_encode_ms\tdraco_decode_ms\tdecode_speedup\n");
   for (int a = 1; a < argc; ++a) {
     const std::string path = argv[a];
-    auto obj = quadzip::io::read_obj(path);
+    auto obj = quadzip::io::read_mesh(path);
     if (!obj.ok()) continue;
     const quadzip::Mesh m = quadzip::bench::shape_only(obj.value().mesh);  // positions and faces only
     const std::string name = std::filesystem::path(path).stem().string();

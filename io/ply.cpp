@@ -111,17 +111,21 @@ Status ply_error(const std::string& name, const std::string& msg) {
 
 }  // namespace
 
-bool looks_like_ply(std::string_view text) { return text.substr(0, 4) == "ply\n" || text.substr(0, 5) == "ply\r\n"; }
+// Header lines end in LF, CR LF, or CR alone (Rhino's exporter): "ply" and its terminator.
+bool looks_like_ply(std::string_view text) { return text.substr(0, 4) == "ply\n" || text.substr(0, 4) == "ply\r"; }
 
 Result<MeshFile> parse_ply(std::string_view text, const std::string& name) {
   size_t pos = 0, line_no = 0;
+  // The first line's terminator is every header line's: with CR alone, a binary body's first
+  // byte may be an LF, which must not be taken for the end of "end_header".
+  const std::string_view eol = text.substr(0, 5) == "ply\r\n" ? "\r\n" : text.substr(0, 4) == "ply\r" ? "\r" : "\n";
   auto next_line = [&](std::string_view& line) {
     if (pos >= text.size()) return false;
-    size_t end = text.find('\n', pos);
+    size_t end = text.find(eol, pos);
     if (end == std::string_view::npos) end = text.size();
     line = text.substr(pos, end - pos);
     if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
-    pos = end + 1;
+    pos = std::min(text.size(), end + eol.size());
     ++line_no;
     return true;
   };

@@ -60,6 +60,26 @@ TEST(Ply, BigEndianDoublesAndShortIndices) {
   EXPECT_EQ(r.value().mesh.face_indices, (std::vector<uint32_t>{0, 1, 2}));
 }
 
+// Rhino writes its headers with CR alone (and others with CR LF): the first line's ending is
+// every header line's, so a binary body whose first byte is an LF (here x = 1.0e-36-ish, its
+// low byte 0x0A) is not taken for part of the header's end.
+TEST(Ply, HeaderLinesEndingInCrAloneOrCrLf) {
+  for (const std::string eol : {"\r", "\r\n", "\n"}) {
+    std::string s = "ply" + eol + "format binary_little_endian 1.0" + eol + "comment Rhino" + eol +
+                    "element vertex 3" + eol + "property float x" + eol + "property float y" + eol + "property float z" +
+                    eol + "element face 1" + eol + "property list uchar int vertex_indices" + eol + "end_header" + eol;
+    const float xs[9] = {std::bit_cast<float>(0x0400000Au), 0, 0, 1, 0, 0, 0, 1, 0};
+    for (float x : xs) s.append(reinterpret_cast<const char*>(&x), 4);
+    s += char(3);
+    for (int32_t v : {0, 1, 2}) s.append(reinterpret_cast<const char*>(&v), 4);
+    auto r = io::parse_ply(s, "rhino.ply");
+    ASSERT_TRUE(r.ok()) << r.status().message;
+    EXPECT_EQ(std::memcmp(r.value().mesh.positions.data(), xs, sizeof xs), 0);
+    EXPECT_EQ(r.value().mesh.face_indices, (std::vector<uint32_t>{0, 1, 2}));
+    EXPECT_TRUE(io::parse_mesh(s, "rhino.ply").ok());  // found as PLY by its first line
+  }
+}
+
 TEST(Ply, HeaderEndingTheFileIsAnEmptyBodyNotACrash) {
   // Found by fuzz_obj: `end_header` as the last line, without a newline.
   auto r = io::parse_ply("ply\nformat ascii 1.0\nelement vertex 2\nproperty float x\nproperty float y\n"

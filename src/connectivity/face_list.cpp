@@ -1,6 +1,8 @@
 #include "connectivity/face_list.h"
 
 #include <algorithm>
+#include <bit>
+#include <cmath>
 
 #include "core/byte_io.h"
 #include "core/status.h"
@@ -84,24 +86,54 @@ bool code_faces(Io& io, uint32_t lag, uint32_t nv, uint64_t nf, std::vector<uint
   return true;
 }
 
+// About what a lag costs on the first `faces` faces, in bits: a hit a tenth of a bit, a miss
+// its step's gamma (twice its bit length) and the hit bit. Choosing by this instead of coding
+// with each of the 16 lags cost igl_cube_40k 5 % of its face list (17,969 against 16,843 B);
+// coding with each took a fifth of the encoder's time on messy fuzz input.
+double lag_cost(uint32_t lag, uint64_t faces, const std::vector<uint32_t>& corners, const std::vector<uint32_t>& offsets) {
+  int64_t last_step[kCornerClasses] = {0, 0, 0, 0};
+  double bits = 0;
+  for (uint64_t f = 0; f < faces; ++f) {
+    const uint32_t begin = offsets[f], d = offsets[f + 1] - begin;
+    const uint32_t back = f >= lag ? offsets[f - lag] : 0, back_degree = f >= lag ? offsets[f - lag + 1] - back : 0;
+    for (uint32_t j = 0; j < d; ++j) {
+      const int jj = int(std::min<uint32_t>(j, kCornerClasses - 1));
+      const int64_t base = j < back_degree ? corners[back + j] : j > 0 ? corners[begin + j - 1] : begin > 0 ? corners[begin - 1] : 0;
+      const int64_t x = corners[begin + j];
+      if (x == base + last_step[jj]) {
+        bits += 0.1;
+      } else {
+        last_step[jj] = x - base;
+        bits += 1 + 2 * double(std::bit_width(uint64_t{zigzag(x - base)} + 1));
+      }
+    }
+  }
+  return bits;
+}
+
 }  // namespace
 
 std::vector<uint8_t> encode_face_list(const Mesh& mesh) {
   std::vector<uint32_t> corners = mesh.face_indices, offsets = mesh.face_offsets;
   if (offsets.empty()) offsets.push_back(0);
   const uint64_t nf = offsets.size() - 1;
-  std::vector<uint8_t> best;
+  const uint32_t nv = uint32_t(mesh.vertex_count());
+  // The lag is chosen on the first faces (a soup's period shows early), then all are coded.
+  constexpr uint64_t kTrialFaces = 8192;
+  uint32_t best_lag = 1;
+  double best = INFINITY;
   for (uint32_t lag = 1; lag <= kMaxLag && lag <= std::max<uint64_t>(nf, 1); ++lag) {
-    entropy::EncodeIo io;
-    code_faces(io, lag, uint32_t(mesh.vertex_count()), nf, corners, offsets, UINT64_MAX);
-    core::ByteWriter out;
-    out.varint(mesh.vertex_count());
-    out.varint(nf);
-    out.u8(uint8_t(lag));
-    out.bytes(io.rc.finish());
-    if (best.empty() || out.size() < best.size()) best = std::move(out.buffer());
+    const double bits = lag_cost(lag, std::min(nf, kTrialFaces), corners, offsets);
+    if (bits < best) best = bits, best_lag = lag;
   }
-  return best;
+  entropy::EncodeIo io;
+  code_faces(io, best_lag, nv, nf, corners, offsets, UINT64_MAX);
+  core::ByteWriter out;
+  out.varint(nv);
+  out.varint(nf);
+  out.u8(uint8_t(best_lag));
+  out.bytes(io.rc.finish());
+  return std::move(out.buffer());
 }
 
 Result<FaceList> decode_face_list(std::span<const uint8_t> section) {

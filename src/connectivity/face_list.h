@@ -18,8 +18,8 @@ struct FaceList {
   std::vector<uint32_t> corners, offsets{0};
 };
 
-// The section for `mesh`'s faces (its vertex count leads it), with the lag (1..16) that codes
-// them smallest. Vertex ids must be below 2^31.
+// The section for `mesh`'s faces (its vertex count leads it), with the lag (1..16) that
+// seems cheapest on the first 8,192 faces. Vertex ids must be below 2^31.
 std::vector<uint8_t> encode_face_list(const Mesh& mesh);
 
 // Safe on untrusted input: ids below the vertex count, sizes backed by the data.

@@ -1,0 +1,100 @@
+#!/usr/bin/env bash
+# Every mesh against what a user has today (issue 21's targets): quadzip at
+# `-q 14 --quantize-uv 12 --quantize-normal 10` against the smaller of Draco 1.5.5's
+# `draco_encoder -qp 14 -qt 12 -qn 10 -cl 10` with and without -preserve_polygons (whole files,
+# attributes included), and lossless quadzip against `xz -9` of the input file; then, for the
+# triangle-only meshes, positions alone against Draco's geometry bytes (bench_geometry, -cl 10).
+# Writes docs/BENCHMARKS_EVERY_MESH.md.
+# Usage: bash bench/run_every_mesh.sh [CORPUS_DIR] [MORE_MESH_FILES_OR_DIRS...]
+#   (meshes beyond the corpus: OBJ or PLY files, e.g. a checkout's test data)
+set -euo pipefail
+cd "$(dirname "$0")/.."
+corpus=${1:-../shared/corpus}
+shift || true
+if ! dpkg -s libdraco-dev draco xz-utils >/dev/null 2>&1; then
+  SUDO=""; [ "$(id -u)" = 0 ] || SUDO=sudo
+  $SUDO apt-get install -y -qq libdraco-dev draco xz-utils >/dev/null
+fi
+cmake -S . -B build-bench -DCMAKE_BUILD_TYPE=Release -DQZ_BUILD_BENCH=ON -DQZ_BUILD_TESTS=OFF >/dev/null
+cmake --build build-bench -j"$(nproc)" --target quadzip_cli bench_geometry >/dev/null
+QZ=build-bench/quadzip
+files=$(ls "$corpus"/*.obj)
+for extra in "$@"; do
+  if [ -d "$extra" ]; then files="$files $(ls "$extra"/*.obj "$extra"/*.ply 2>/dev/null || true)"; else files="$files $extra"; fi
+done
+work=$(mktemp -d)
+trap 'rm -rf "$work"' EXIT
+tsv="$work/rows.tsv"
+tri=()
+for f in $files; do
+  name=$(basename "$f")
+  src=corpus; case "$f" in "$corpus"/*) ;; *) src=other ;; esac
+  degrees=$("$QZ" info "$f" 2>/dev/null | sed -n 's/^  face degrees: //p')
+  [ -z "$degrees" ] && continue
+  if [[ "$degrees" =~ ^3:[0-9]+$ ]]; then tri+=("$f"); fi
+  lossy=$("$QZ" -q compress -f -q 14 --quantize-uv 12 --quantize-normal 10 "$f" -o "$work/a.qz" 2>/dev/null && stat -c %s "$work/a.qz" || echo 0)
+  lossless=$("$QZ" -q compress -f "$f" -o "$work/b.qz" 2>/dev/null && stat -c %s "$work/b.qz" || echo 0)
+  coding=$("$QZ" info --json "$work/b.qz" 2>/dev/null | python3 -c 'import json,sys; d=json.load(sys.stdin); print("face list" if d.get("connectivity_coding") else "in parts" if d.get("parts") else "")' || true)
+  draco=""
+  for pp in "" "-preserve_polygons"; do
+    # shellcheck disable=SC2086
+    if draco_encoder -i "$f" -o "$work/d.drc" -qp 14 -qt 12 -qn 10 -cl 10 $pp >/dev/null 2>&1; then
+      s=$(stat -c %s "$work/d.drc"); if [ -z "$draco" ] || [ "$s" -lt "$draco" ]; then draco=$s; fi
+    fi
+  done
+  xz=$(xz -9 -c "$f" | wc -c)
+  printf '%s\t%s\t%s\t%s\t%s\t%s\t%s\t%s\n' "$name" "$src" "$degrees" "$lossy" "${draco:-0}" "$lossless" "$xz" "$coding" >> "$tsv"
+done
+[ ${#tri[@]} -gt 0 ] && build-bench/bench/bench_geometry "${tri[@]}" > "$work/geo.tsv" 2>/dev/null
+python3 - "$tsv" "$work/geo.tsv" "$0 $*" > docs/BENCHMARKS_EVERY_MESH.md <<'PY'
+import statistics, sys, os
+rows = [l.rstrip("\n").split("\t") for l in open(sys.argv[1]) if l.strip()]
+geo = [l.rstrip("\n").split("\t") for l in open(sys.argv[2])][1:] if os.path.exists(sys.argv[2]) else []
+cpu = next((l.split(":", 1)[1].strip() for l in open("/proc/cpuinfo") if l.startswith("model name")), "?")
+print("# Benchmarks: every mesh against Draco and xz\n")
+print(f"Made by `bash bench/run_every_mesh.sh` on {cpu}. Whole files: quadzip "
+      "`-q 14 --quantize-uv 12 --quantize-normal 10` against the smaller of `draco_encoder -qp 14 -qt 12 -qn 10 "
+      "-cl 10` with and without `-preserve_polygons` (Draco 1.5.5; attributes included on both sides), and lossless "
+      "quadzip against `xz -9` of the input file. *other*: meshes not in `../shared/corpus` (given on the command line). "
+      "Coding: how quadzip's lossless stream carries the faces when not as one conquest.\n")
+print("| mesh | source | face degrees | qz -q14 B | Draco B | qz / Draco | qz lossless B | xz -9 B | lossless / xz | coding |")
+print("|---|---|---|---|---|---|---|---|---|---|")
+rd, rx = [], []
+for r in rows:
+    name, src, deg, lossy, draco, ll, xz, coding = r
+    lossy, draco, ll, xz = int(lossy), int(draco), int(ll), int(xz)
+    a = lossy / draco if draco and lossy else None
+    b = ll / xz if ll else None
+    if a: rd.append((a, name, src))
+    if b: rx.append((b, name, src))
+    print(f"| {name} | {src} | {deg} | {lossy} | {draco or 'failed'} | {a:.3f} |" if a else f"| {name} | {src} | {deg} | {lossy} | {draco or 'failed'} | - |", end="")
+    print(f" {ll} | {xz} | {b:.3f} | {coding} |" if b else f" {ll} | {xz} | - | {coding} |")
+def summary(xs, what, target_max, target_median):
+    if not xs: return
+    v = [x[0] for x in xs]
+    worst = max(xs)
+    over = [x[1] for x in xs if x[0] > target_max]
+    print(f"* **{what}**: {len(v)} meshes, median {statistics.median(v):.3f} (target {target_median}), worst "
+          f"{worst[0]:.3f} ({worst[1]}; target {target_max}); above {target_max}: {len(over)}"
+          + (f" ({', '.join(over)})" if over else "") + ".")
+print("\n**Summary.**\n")
+summary(rd, "qz -q14 / smaller Draco", 1.0, 0.85)
+for src in ("corpus", "other"):
+    summary([x for x in rd if x[2] == src], f"qz -q14 / smaller Draco, {src} meshes", 1.0, 0.85)
+summary(rx, "lossless / xz -9", 1.0, 0.5)
+for src in ("corpus", "other"):
+    summary([x for x in rx if x[2] == src], f"lossless / xz -9, {src} meshes", 1.0, 0.5)
+if geo:
+    print("\n## Triangle-only meshes: positions against Draco's geometry bytes (14 bits, -cl 10)\n")
+    print("Positions-only meshes in process (`bench_geometry`): Draco's geometry bytes are all it writes after its connectivity.\n")
+    print("| mesh | V | qz geometry B | Draco geometry B | qz / Draco | qz decode ms | Draco decode ms |")
+    print("|---|---|---|---|---|---|---|")
+    g = []
+    for r in geo:
+        if r[2] != "14": continue
+        ratio = float(r[10]); g.append((ratio, r[0], ""))
+        print(f"| {r[0]} | {r[1]} | {r[3]} | {r[6]} | {ratio:.3f} | {r[14]} | {r[16]} |")
+    print()
+    summary(g, "triangle-only geometry / Draco's", 0.95, 0.95)
+PY
+echo "wrote docs/BENCHMARKS_EVERY_MESH.md"
