@@ -69,6 +69,7 @@ add_library(quadzip
   src/attributes/corner_attributes.cpp
   src/metadata/face_tags.cpp
   src/repair/make_manifold.cpp
+  src/repair/splits.cpp
   src/colors/vertex_colors.cpp
   src/planar/cdt.cpp
   src/planar/planar_codec.cpp

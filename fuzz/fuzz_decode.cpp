@@ -21,9 +21,10 @@ void decode_one(std::span<const uint8_t> in) {
     return;
   }
   const quadzip::TopologyReport r = quadzip::analyze(mesh.value());
-  // A repair section restores messy input, and a face list carries any faces, so only their
-  // indices must be valid; every other stream decodes to a mesh the strict codec takes.
-  const bool messy = info.value().repaired || info.value().face_list;
+  // A repair section restores messy input, a face list carries any faces, and split vertices
+  // may be of either, so only their indices must be valid; every other stream decodes to a
+  // mesh the strict codec takes.
+  const bool messy = info.value().repaired || info.value().face_list || info.value().split_copies;
   if ((!messy && !r.codec_ready) || r.bad_indices || info.value().faces != mesh.value().face_count()) std::abort();
 }
 

@@ -24,6 +24,7 @@ std::string stream_info_json(const StreamInfo& s, std::optional<std::string_view
     o.add("opcodes", s.opcodes).add("handles", s.handles);
     if (s.parts) o.add("parts", s.parts);  // streams in parts only (their cut borders count as holes)
     if (s.face_list) o.add("connectivity_coding", "face list");  // messy input coded as its faces
+    if (s.split_copies) o.add("split_copies", s.split_copies);    // coded welded
   }
   o.add("bytes_total", s.bytes_total).add("bytes_container", s.bytes_container);
   o.add("bytes_connectivity", s.bytes_connectivity).add("bytes_geometry", s.bytes_geometry);

@@ -17,7 +17,9 @@ Result<Mesh> decode(std::span<const uint8_t> data, const DecodeOptions& options)
 
 namespace {
 // A repair section or an optional section works on the whole mesh.
-bool needs_whole_mesh(const stream::StreamLayout& p) { return p.repaired || !p.container.optional.empty(); }
+bool needs_whole_mesh(const stream::StreamLayout& p) {
+  return p.repaired || !p.splits.empty() || !p.container.optional.empty();
+}
 }  // namespace
 
 bool decodes_in_parts(std::span<const uint8_t> data) {
@@ -31,8 +33,8 @@ std::optional<Status> decode_parts(std::span<const uint8_t> data, PartSink& sink
   const stream::StreamLayout& p = layout.value();
   if (needs_whole_mesh(p))
     return make_error(Error::kInvalidArgument,
-                      "this stream's mesh needs the whole of it (a repair section, or attributes, metadata or "
-                      "colours): decode() it");
+                      "this stream's mesh needs the whole of it (a repair or split section, or attributes, "
+                      "metadata or colours): decode() it");
   if (!p.parts.empty()) return chunks::decode_parts(p, sink, options.threads);
   auto mesh = stream::decode_layout(p, nullptr, options.threads);
   if (!mesh.ok()) return mesh.status();

@@ -19,6 +19,7 @@
 #include "planar/planar_codec.h"
 #include "quadzip/quadzip.h"
 #include "repair/make_manifold.h"
+#include "repair/splits.h"
 #include "stream/container.h"
 #include "stream/messy_testing.h"
 #include "stream/optional_sections.h"
@@ -185,6 +186,48 @@ Result<std::vector<uint8_t>> encode_repaired(const Mesh& mesh, const EncodeOptio
   return out;
 }
 
+// Split vertices (repair/splits.h): the welded mesh coded as any mesh is (clean, repaired or
+// as a face list; it has no repeated positions, so no second weld), then the section that gives
+// each corner its copy back; the optional sections on the input mesh.
+Result<std::vector<uint8_t>> encode_any(const Mesh& mesh, const EncodeOptions& options, EncodeReport* report,
+                                        bool may_weld);
+
+Result<std::vector<uint8_t>> encode_welded(const Mesh& mesh, const repair::Welded& welded, const EncodeOptions& options,
+                                           EncodeReport* report) {
+  EncodeReport inner;
+  QZ_TRY_ASSIGN(bytes, encode_any(welded.mesh, options, &inner, false));
+  if (inner.format != kFormatMajor) return make_error(Error::kInvalidArgument, "the welded mesh needs the thesis's stream");
+  QZ_TRY_ASSIGN(container, read_container(bytes));
+  std::vector<uint32_t> final_order;
+  const conn::ConquestOrder order{inner.vertex_order, inner.face_order};
+  const std::vector<uint8_t> splits = repair::write_splits(mesh, welded, order, final_order);
+  std::vector<float> positions;  // the split mesh's decoded positions, if the optional sections need them
+  if (stream::needs_decoded_positions(mesh)) {
+    QZ_TRY_ASSIGN(decoded, decode(bytes));
+    std::vector<uint32_t> rank(welded.mesh.vertex_count());
+    for (uint32_t d = 0; d < inner.vertex_order.size(); ++d) rank[inner.vertex_order[d]] = d;
+    positions.reserve(3 * final_order.size());
+    for (uint32_t u : final_order) {
+      const uint32_t d = rank[welded.welded_of[u]];
+      positions.insert(positions.end(), decoded.positions.begin() + 3 * size_t{d},
+                       decoded.positions.begin() + 3 * size_t{d} + 3);
+    }
+  }
+  std::vector<Section> sections = container.sections;
+  sections.push_back({uint8_t(SectionId::kSplits), splits});
+  std::vector<uint32_t> vertex_order = std::move(final_order);
+  std::vector<std::pair<uint32_t, uint32_t>> face_order = std::move(inner.face_order);
+  EncodeReport outer = inner;
+  std::vector<uint8_t> out = write_stream(mesh, options, kFormatMajor, std::move(sections), std::move(vertex_order),
+                                          std::move(face_order), positions, &outer, container.minor);
+  if (report) {
+    *report = std::move(outer);
+    report->bytes_container = out.size() - report->bytes_connectivity - report->bytes_geometry - report->bytes_attributes;
+    report->split_copies = mesh.vertex_count() - welded.mesh.vertex_count();
+  }
+  return out;
+}
+
 // A soup: the faces as they are in a face list (connectivity/face_list.h), the positions in the
 // input's order predicted over those faces. Vertex and face order are the input's.
 Result<std::vector<uint8_t>> encode_face_list(const Mesh& mesh, const EncodeOptions& options, EncodeReport* report,
@@ -228,9 +271,8 @@ Result<std::vector<uint8_t>> encode_face_list(const Mesh& mesh, const EncodeOpti
   return out;
 }
 
-}  // namespace
-
-Result<std::vector<uint8_t>> encode(const Mesh& mesh, const EncodeOptions& options, EncodeReport* report) {
+Result<std::vector<uint8_t>> encode_any(const Mesh& mesh, const EncodeOptions& options, EncodeReport* report,
+                                        bool may_weld) {
   if (auto s = check_mesh_arrays(mesh)) return *s;
   if (auto s = stream::check_optional_sections(mesh, options)) return *s;
   if (options.method == Method::kDelaunay2D) {
@@ -241,11 +283,25 @@ Result<std::vector<uint8_t>> encode(const Mesh& mesh, const EncodeOptions& optio
     polygon.format = kFormatMajor;
     return encode_polygon(mesh, polygon, report, planar.status().message);
   }
+  // A mesh whose vertices repeat positions (a vertex per face or seam) may code smaller
+  // welded: both are coded, the smaller kept (the welded one only if its mesh is clean).
+  std::optional<Result<std::vector<uint8_t>>> welded_stream;
+  EncodeReport welded_report;
+  if (may_weld && options.format == kFormatMajor && g_messy_coding == stream::MessyCoding::kSmaller)
+    if (auto welded = repair::weld(mesh))
+      welded_stream = encode_welded(mesh, *welded, options, report ? &welded_report : nullptr);
+  auto smaller = [&](Result<std::vector<uint8_t>> r) -> Result<std::vector<uint8_t>> {
+    if (welded_stream && welded_stream->ok() && (!r.ok() || welded_stream->value().size() < r.value().size())) {
+      if (report) *report = std::move(welded_report);
+      return std::move(*welded_stream);
+    }
+    return r;
+  };
   auto strict = encode_polygon(mesh, options, report, {});
   const Error code = strict.ok() ? Error::kCorrupt : strict.status().code;
   const bool messy = code == Error::kNonManifoldEdge || code == Error::kInconsistentOrientation ||
                      code == Error::kNonManifoldVertex || code == Error::kDegenerateFace;
-  if (strict.ok() || !messy || !options.repair) return strict;
+  if (strict.ok() || !messy || !options.repair) return strict.ok() ? smaller(std::move(strict)) : strict;
   if (options.format == kThesisFormat) {
     Status s = strict.status();
     s.message += " (format 1 takes clean manifolds only; the default format 9 codes such input exactly)";
@@ -260,9 +316,15 @@ Result<std::vector<uint8_t>> encode(const Mesh& mesh, const EncodeOptions& optio
   auto repaired = encode_repaired(mesh, options, report, strict.status());
   if (list.ok() && (!repaired.ok() || list.value().size() < repaired.value().size())) {
     if (report) *report = std::move(list_report);
-    return list;
+    return smaller(std::move(list));
   }
-  return repaired;
+  return smaller(std::move(repaired));
+}
+
+}  // namespace
+
+Result<std::vector<uint8_t>> encode(const Mesh& mesh, const EncodeOptions& options, EncodeReport* report) {
+  return encode_any(mesh, options, report, true);
 }
 
 }  // namespace quadzip

@@ -80,6 +80,7 @@ Result<StreamInfo> facts_of(std::span<const uint8_t> data, const stream::StreamL
   }
   s.repaired = p.repaired;
   s.face_list = p.face_list;
+  s.split_copies = facts.split_copies;
   if (p.repaired) {
     s.repair_flips = facts.edits.flips.size(), s.repair_merges = facts.edits.merges.size();
     s.repair_stored_faces = facts.edits.extra_offsets.size() - 1;

@@ -45,6 +45,8 @@ check "messy input coded exactly" expect_exit 0 "tri.obj: not a clean manifold \
 check "messy decompress" "$QZ" -q decompress "$W/tri5.qz" -o "$W/tri5.obj"
 check "messy mesh_compare" python3 "$TOOLS/mesh_compare.py" "$W/tri.obj" "$W/tri5.obj" --all-vertices
 check "messy info format 9, face list" bash -c "'$QZ' info '$W/tri5.qz' | grep -q 'format 9.0' && '$QZ' info '$W/tri5.qz' | grep -q 'messy input coded as its faces' && '$QZ' info --json '$W/tri5.qz' | grep -q '\"connectivity_coding\": \"face list\"'"
+# A vertex per face (flat shading): coded welded, named by info, back exactly (the independent comparer).
+check "split vertices coded welded" bash -c "'$QZ' -q compress -f '$SRC/tests/golden/v9/split_genus2.obj' -o '$W/split.qz' && '$QZ' info '$W/split.qz' | grep -q 'coded welded: 250 vertices' && '$QZ' info --json '$W/split.qz' | grep -q '\"split_copies\": 250' && '$QZ' -q decompress -f '$W/split.qz' -o '$W/split.obj' && python3 '$TOOLS/mesh_compare.py' '$SRC/tests/golden/v9/split_genus2.obj' '$W/split.obj' --all-vertices"
 check "messy teapot: manifold pieces, repaired" bash -c "'$QZ' -q compress -f '$TOOLS/../corpus/alec_teapot.obj' -o '$W/teapot.qz' && '$QZ' info '$W/teapot.qz' | grep -q 'messy input restored by' && ! '$QZ' info --json '$W/teapot.qz' | grep -q connectivity_coding"
 check "messy --format thesis is refused by name" expect_exit 1 "format 1 takes clean manifolds only" "$QZ" compress --format thesis "$W/tri.obj" -o "$W/tri1.qz"
 for m in osd_catmark_nonman_edge100 osd_catmark_nonman_quadpole360 igl_truck alec_teapot draco_non_manifold_wrap; do

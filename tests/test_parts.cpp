@@ -79,8 +79,14 @@ TEST(Parts, EveryKindOfMeshComesBackExactly) {
   meshes.push_back({"cube", qt::cube_grid(12)});
   meshes.push_back({"holed torus", qt::delete_faces(rng, qt::torus_grid(36, 36), 0.05)});
   meshes.push_back({"triangles and quads", qt::relabel(rng, qt::split_quads(rng, qt::torus_grid(30, 30), 0.3))});
-  meshes.push_back({"components", qt::merge({qt::torus_grid(10, 8), qt::plane_grid(9, 9), qt::cube_grid(5),
-                                             qt::tube(12, 7), qt::torus_grid(4, 3)})});
+  {
+    // Side by side: the generators put vertex i of each at the same place, which would weld.
+    std::vector<Mesh> parts = {qt::torus_grid(10, 8), qt::plane_grid(9, 9), qt::cube_grid(5), qt::tube(12, 7),
+                               qt::torus_grid(4, 3)};
+    for (size_t i = 0; i < parts.size(); ++i)
+      for (size_t k = 0; k < parts[i].positions.size(); k += 3) parts[i].positions[k] += 10.0f * float(i);
+    meshes.push_back({"components", qt::merge(parts)});
+  }
   meshes.push_back({"voxels", qt::random_voxels(rng, 9, 0.45)});
   Mesh isolated = qt::relabel(rng, qt::torus_grid(24, 20));
   for (int i = 0; i < 17; ++i) isolated.positions.insert(isolated.positions.end(), {float(i), 0.5f, -2.0f});
@@ -145,8 +151,9 @@ TEST(Parts, AttributesMetadataAndColoursSurvive) {
   }
 }
 
-// Messy input goes through the repair path as a whole (its pieces in parts), and the strict
-// coder still refuses it naming the element, whatever the parts.
+// Messy input goes through the repair path as a whole (its pieces in parts), or is welded
+// (gravgen's touching sheets are copies of vertices: welded it is clean, and in parts), and
+// the strict coder still refuses it naming the element, whatever the parts.
 TEST(Parts, MessyMeshesAreRepairedOrRefusedAsAWhole) {
   for (const char* name : {"igl_truck.obj", "cino_gravgen.obj"}) {
     auto obj = io::read_obj(std::string(QZ_CORPUS_DIR "/") + name);
@@ -159,7 +166,7 @@ TEST(Parts, MessyMeshesAreRepairedOrRefusedAsAWhole) {
     EXPECT_FALSE(refused.ok()) << name;
     if (!refused.ok()) EXPECT_GE(refused.status().face, 0) << name;
     const StreamInfo info = expect_parts_roundtrip(m, name, 100);
-    EXPECT_TRUE(info.repaired) << name;
+    EXPECT_TRUE(info.repaired || info.split_copies > 0) << name;
     EXPECT_GT(info.parts, 2u) << name;
     expect_parts_roundtrip(m, name, 100, 14);
   }

@@ -261,10 +261,10 @@ TEST(RoundTrip, EveryManifoldCorpusMesh) {
       const StreamInfo v5 = expect_roundtrip(m, col[0]);
       const StreamInfo tables = expect_roundtrip(m, col[0], kFormatMajor, 0, ResidualCoding::kTables);
       const StreamInfo v7 = expect_roundtrip(m, col[0], kFormatMajor, 14);
-      // (Manifold pieces plus edits, or the faces as they are where that is smaller.)
-      EXPECT_TRUE(v5.repaired || v5.face_list) << col[0];
-      EXPECT_TRUE(tables.repaired || tables.face_list) << col[0];
-      EXPECT_TRUE(v7.repaired || v7.face_list) << col[0];
+      // (Manifold pieces plus edits, or the faces as they are, or welded, whichever is smaller.)
+      EXPECT_TRUE(v5.repaired || v5.face_list || v5.split_copies) << col[0];
+      EXPECT_TRUE(tables.repaired || tables.face_list || tables.split_copies) << col[0];
+      EXPECT_TRUE(v7.repaired || v7.face_list || v7.split_copies) << col[0];
       if (v5.repaired && tables.repaired) EXPECT_EQ(tables.repair_merges, v5.repair_merges) << col[0];
       if (v5.repaired) EXPECT_GT(v5.repair_merges + v5.repair_flips + v5.repair_stored_faces, 0u) << col[0];
       std::printf("[corpus] %-40s V %6zu  F %6zu  messy: %llu vertex copies merged, %llu faces turned, %llu stored\n",

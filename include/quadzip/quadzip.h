@@ -135,6 +135,9 @@ struct EncodeReport {
   // Messy input coded as its faces as they are (a face list: vertex and face order the input's),
   // which was smaller than the pieces and edits; repair_reason says what was messy.
   bool face_list = false;
+  // Coded welded (vertices with equal positions as one, a split section restoring them, where
+  // that was smaller): how many input vertices are copies of an earlier one's position.
+  uint64_t split_copies = 0;
   // Repaired messy input: vertex copies merged back, faces turned back, faces
   // stored as they are (a vertex twice, under three corners), faces cut loose entirely; and
   // the first problem the cuts solved, as the strict codec would have named it.
@@ -184,6 +187,7 @@ struct StreamInfo {
   uint64_t face_tags = 0, material_libraries = 0;
   bool repaired = false;          // a repair section restores messy input
   bool face_list = false;         // the faces are a face list (messy input whose pieces would cost more)
+  uint64_t split_copies = 0;      // coded welded: vertex copies the split section restores
   uint64_t repair_merges = 0, repair_flips = 0, repair_stored_faces = 0;  // if repaired
   size_t bytes_colors = 0;        // vertex colours (minor version 4), counted in bytes_container
   bool colors = false;

@@ -10,7 +10,7 @@
 
 namespace quadzip {
 
-enum class SectionId : uint8_t { kConnectivity = 1, kGeometry = 2, kDelaunay2D = 3, kRepair = 4, kParts = 5, kFaceList = 6, kAttributes = 128, kMetadata = 129, kColors = 130 };
+enum class SectionId : uint8_t { kConnectivity = 1, kGeometry = 2, kDelaunay2D = 3, kRepair = 4, kParts = 5, kFaceList = 6, kSplits = 7, kAttributes = 128, kMetadata = 129, kColors = 130 };
 
 struct Section {
   uint8_t id;

@@ -45,10 +45,27 @@ Result<StreamLayout> parse_parts(Container c) {
   return p;
 }
 
+Result<StreamLayout> parse_sections(Container c);
+
 }  // namespace
 
 Result<StreamLayout> parse_layout(std::span<const uint8_t> data) {
   QZ_TRY_ASSIGN(c, read_container(data));
+  // A split section (welded input, FORMAT.md 15) ends a polygon stream: whole, in parts,
+  // repaired or a face list.
+  std::span<const uint8_t> splits;
+  if (c.kind == StreamKind::kPolygon && c.sections.size() >= 3 && c.sections.back().id == uint8_t(SectionId::kSplits)) {
+    splits = c.sections.back().bytes;
+    c.sections.pop_back();
+  }
+  QZ_TRY_ASSIGN(p, parse_sections(std::move(c)));
+  p.splits = splits;
+  return p;
+}
+
+namespace {
+
+Result<StreamLayout> parse_sections(Container c) {
   StreamLayout p;
   p.kind = c.kind, p.major = c.major, p.minor = c.minor;
   if (c.kind == StreamKind::kDelaunay2D) {
@@ -88,5 +105,7 @@ Result<StreamLayout> parse_layout(std::span<const uint8_t> data) {
   p.container = std::move(c);
   return p;
 }
+
+}  // namespace
 
 }  // namespace quadzip::stream

@@ -21,6 +21,7 @@ struct StreamLayout {
   std::span<const uint8_t> repair;        // empty unless the input was messy
   bool repaired = false;                  // the repair section applies
   bool face_list = false;                 // kPolygon: `connectivity` is a face list (id 6)
+  std::span<const uint8_t> splits;        // kPolygon: the split vertices (id 7), empty if none
   uint32_t vertex_count = 0;              // kPolygon and kThesis: the count leading the connectivity
   // kPolygon in parts (minor 5): the parts section, and each part's connectivity and geometry
   // (then `connectivity` and `geometry` are empty, and vertex_count 0).

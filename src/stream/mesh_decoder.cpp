@@ -13,6 +13,7 @@
 #include "core/status.h"
 #include "geometry/manifold_check.h"
 #include "geometry/topology.h"
+#include "repair/splits.h"
 #include "stream/optional_sections.h"
 
 namespace quadzip::stream {
@@ -111,6 +112,8 @@ Result<Mesh> decode_layout(const StreamLayout& layout, DecodeFacts* facts, unsig
     QZ_TRY_ASSIGN(polygon, decode_polygon_mesh(layout, facts));
     mesh = std::move(polygon);
   }
+  if (!layout.splits.empty())
+    if (auto s = repair::apply_splits(layout.splits, *mesh, facts ? &facts->split_copies : nullptr)) return *s;
   if (auto s = decode_optional_sections(layout.container, *mesh)) return *s;
   return std::move(*mesh);
 }

@@ -19,6 +19,7 @@ struct DecodeFacts {
   geom::GeometryChoice geometry;   // kPolygon (in parts: the first part's, the largest error, tables if any)
   planar::PlanarReport planar;     // kDelaunay2D
   repair::Edits edits;             // a repaired stream's edits
+  uint64_t split_copies = 0;       // a welded stream's vertex copies (split section)
 };
 
 // facts may be null. threads: for a stream in parts (0: one per core).

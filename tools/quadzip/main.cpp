@@ -415,6 +415,10 @@ void print_metadata_line(const StreamInfo& s) {
     std::printf("  OBJ metadata: %zu B (%llu object/group/material tags, %llu mtllib lines; in the container bytes)\n",
                 s.bytes_metadata, (unsigned long long)s.face_tags, (unsigned long long)s.material_libraries);
   if (s.colors) std::printf("  vertex colours: %zu B (in the container bytes)\n", s.bytes_colors);
+  if (s.split_copies)
+    std::printf("  coded welded: %llu vertices repeat an earlier one's position (split per face or seam), restored "
+                "by a split section\n",
+                (unsigned long long)s.split_copies);
   if (s.face_list)
     std::printf("  messy input coded as its faces as they are (a face list, in the input's vertex and face order: "
                 "smaller than manifold pieces plus edits)\n");
