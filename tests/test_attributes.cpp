@@ -142,6 +142,43 @@ TEST(Attributes, Delaunay2DQuantizedPredictsFromDecodedPositions) {
   }
 }
 
+// Flat shading: a normal per face, every corner of the face using it (as ico spheres and CAD
+// exports come). Each corner after a face's first is one bit (the face guess), not an index
+// into the table: the attributes cost under 2 bytes per face at 10 bits, where an index each
+// cost over 3; and they come back exactly.
+TEST(Attributes, ANormalPerFaceCostsABitPerCorner) {
+  Mesh m = qt::torus_grid(24, 16);  // vertex i * 16 + j, placed on a real torus
+  for (uint32_t i = 0; i < 24; ++i)
+    for (uint32_t j = 0; j < 16; ++j) {
+      const double u = 6.283185307179586 * i / 24, v = 6.283185307179586 * j / 16, ring = 3 + std::cos(v);
+      const float p[3] = {float(ring * std::cos(u)), float(ring * std::sin(u)), float(std::sin(v))};
+      for (int k = 0; k < 3; ++k) m.positions[3 * (size_t{i} * 16 + j) + k] = p[k];
+    }
+  for (size_t f = 0; f < m.face_count(); ++f) {
+    const auto c = m.face(f);
+    auto p = [&](int i, int k) { return double(m.positions[3 * size_t{c[i]} + k]); };
+    double d1[3], d2[3];
+    for (int k = 0; k < 3; ++k) d1[k] = p(2, k) - p(0, k), d2[k] = p(3, k) - p(1, k);
+    double n[3] = {d1[1] * d2[2] - d1[2] * d2[1], d1[2] * d2[0] - d1[0] * d2[2], d1[0] * d2[1] - d1[1] * d2[0]};
+    const double len = std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+    for (double x : n) m.normals.push_back(float(x / len));
+    for (size_t i = 0; i < c.size(); ++i) m.normal_indices.push_back(uint32_t(f));
+  }
+  EncodeOptions opt;
+  opt.quantization_bits = 14;
+  opt.normal_bits = 10;
+  EncodeReport rep;
+  auto e = encode(m, opt, &rep);
+  ASSERT_TRUE(e.ok()) << e.status().message;
+  EXPECT_LT(rep.bytes_attributes, 2 * m.face_count());
+  auto d = decode(e.value());
+  ASSERT_TRUE(d.ok());
+  EXPECT_EQ(d.value().normal_indices.size(), m.normal_indices.size());
+  for (size_t f = 0; f < d.value().face_count(); ++f)  // still one normal per face
+    for (uint32_t k = d.value().face_offsets[f] + 1; k < d.value().face_offsets[f + 1]; ++k)
+      EXPECT_EQ(d.value().normal_indices[k], d.value().normal_indices[d.value().face_offsets[f]]);
+}
+
 TEST(Attributes, BadIndicesAreNamed) {
   Mesh m = qt::cube_grid(1);
   m.texcoords = {0, 0, 1, 1};

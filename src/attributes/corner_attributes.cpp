@@ -23,7 +23,7 @@ using entropy::AdaptiveBit;
 using entropy::DecodeIo;
 using entropy::EncodeIo;
 
-constexpr uint8_t kTexcoords = 1, kNormals = 2, kPartial = 1, kQuantized = 2, kGeometric = 4;
+constexpr uint8_t kTexcoords = 1, kNormals = 2, kPartial = 1, kQuantized = 2, kGeometric = 4, kFaceGuess = 8;
 constexpr uint64_t kMaxEntries = uint64_t{1} << 28;
 
 struct Models {
@@ -72,9 +72,9 @@ using core::Corners;
 // neighbouring face's edge at the corner is tried (seams run along edges).
 template <class Io>
 bool code_entries(Io& io, const Corners& cs, std::vector<uint32_t>& ids, uint64_t table, bool partial, size_t vertices,
-                  bool edge_seams) {
+                  bool edge_seams, bool face_guess) {
   Models m;
-  AdaptiveBit match[4];
+  AdaptiveBit match[6];
   std::span<const uint32_t> corner_vertex = cs.vertex;
   VertexLists lists(vertices, corner_vertex);
   uint64_t used = 0;
@@ -101,6 +101,13 @@ bool code_entries(Io& io, const Corners& cs, std::vector<uint32_t>& ids, uint64_
       else if (a) guess = ids[ta], ctx = 3;
       if (guess != kNoAttribute && io.bit(match[ctx], x == guess)) {
         ids[c] = guess;
+        continue;
+      }
+      // Then (flag bit 3) the face's own previous corner's: a value per face (flat shading:
+      // a normal per face, which the edges' guesses never are) costs a bit, not its index.
+      if (face_guess && p < c && ids[p] != kNoAttribute && ids[p] != guess &&
+          io.bit(match[guess == kNoAttribute ? 5 : 4], x == ids[p])) {
+        ids[c] = ids[p];
         continue;
       }
     }
@@ -507,14 +514,14 @@ std::vector<uint8_t> encode_attributes(const Mesh& mesh, const DecodedOrder& ord
       ValueSpace space;
       if (with_positions) space = {positions, a == 1, bits != 0, levels};
       EncodeIo io;
-      code_entries(io, corners, ids, entries, partial, vertices, with_positions);
+      code_entries(io, corners, ids, entries, partial, vertices, with_positions, with_positions);
       code_values(io, ints, entries, qdim, bits ? levels : 0xffffffffll, ids, corners, space);
       std::vector<uint8_t> b = io.rc.finish();
       if (!with_positions || b.size() < bytes.size()) bytes = std::move(b), geometric = with_positions;
     }
     if (geometric && minor) *minor = 2;
     w.varint(entries);
-    w.u8(uint8_t((partial ? kPartial : 0) | (bits ? kQuantized : 0) | (geometric ? kGeometric : 0)));
+    w.u8(uint8_t((partial ? kPartial : 0) | (bits ? kQuantized : 0) | (geometric ? kGeometric | kFaceGuess : 0)));
     if (bits) {
       w.u8(uint8_t(bits));
       if (a == 0) w.f32(lo[0]), w.f32(lo[1]), w.f32(step);
@@ -547,7 +554,8 @@ std::optional<Status> decode_attributes(std::span<const uint8_t> section, Mesh& 
     }
     const uint64_t size = r.varint();
     if (!r.ok() || size > r.remaining()) return make_error(Error::kTruncated, "attribute section truncated");
-    if (entries >= kMaxEntries || (flags & ~(kPartial | kQuantized | kGeometric)) || ((flags & kQuantized) && (bits < 1 || bits > 30)) ||
+    if (entries >= kMaxEntries || (flags & ~(kPartial | kQuantized | kGeometric | kFaceGuess)) ||
+        ((flags & kFaceGuess) && !(flags & kGeometric)) || ((flags & kQuantized) && (bits < 1 || bits > 30)) ||
         !std::isfinite(lo[0]) || !std::isfinite(lo[1]) || !std::isfinite(step))
       return make_error(Error::kCorrupt, "bad attribute header");
     const int dim = a ? 3 : 2, qdim = bits && a == 1 ? 2 : dim;
@@ -556,7 +564,7 @@ std::optional<Status> decode_attributes(std::span<const uint8_t> section, Mesh& 
     std::vector<int64_t> ints;
     ValueSpace space;
     if (flags & kGeometric) space = {mesh.positions, a == 1, bits != 0, levels};
-    if (!code_entries(io, corners, *indices[a], entries, flags & kPartial, vertices, flags & kGeometric) ||
+    if (!code_entries(io, corners, *indices[a], entries, flags & kPartial, vertices, flags & kGeometric, flags & kFaceGuess) ||
         !code_values(io, ints, entries, qdim, bits ? levels : 0xffffffffll, *indices[a], corners, space) || io.failed ||
         io.rc.overrun() > 8)
       return make_error(io.rc.overrun() > 8 ? Error::kTruncated : Error::kCorrupt, "corner attributes corrupt or truncated");
