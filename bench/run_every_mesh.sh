@@ -56,7 +56,8 @@ print(f"Made by `bash bench/run_every_mesh.sh` on {cpu}. Whole files: quadzip "
       "`-q 14 --quantize-uv 12 --quantize-normal 10` against the smaller of `draco_encoder -qp 14 -qt 12 -qn 10 "
       "-cl 10` with and without `-preserve_polygons` (Draco 1.5.5; attributes included on both sides), and lossless "
       "quadzip against `xz -9` of the input file. *other*: meshes not in `../shared/corpus` (given on the command line). "
-      "Coding: how quadzip's lossless stream carries the faces when not as one conquest.\n")
+      "Coding: how quadzip's lossless stream carries the faces when not as one conquest. Draco's OBJ reader drops "
+      "`v x y z r g b` vertex colours, which quadzip keeps (trimesh_reference.obj: 7,130 of its 10,673 bytes).\n")
 print("| mesh | source | face degrees | qz -q14 B | Draco B | qz / Draco | qz lossless B | xz -9 B | lossless / xz | coding |")
 print("|---|---|---|---|---|---|---|---|---|---|")
 rd, rx = [], []

@@ -179,6 +179,59 @@ TEST(Attributes, ANormalPerFaceCostsABitPerCorner) {
       EXPECT_EQ(d.value().normal_indices[k], d.value().normal_indices[d.value().face_offsets[f]]);
 }
 
+// The documented bounds (README, --help): a quantized UV in [0, 1] moves at most
+// 2048 / (2^B - 1) texels of a 4096 texture; a quantized normal at most 256 / 2^B degrees.
+TEST(Attributes, QuantizedErrorsStayWithinTheirBounds) {
+  std::mt19937 rng(2024);
+  std::uniform_real_distribution<float> unit(0.0f, 1.0f);
+  std::normal_distribution<float> gauss(0.0f, 1.0f);
+  Mesh base = qt::torus_grid(40, 30);
+  for (uint32_t bits : {6u, 8u, 10u, 12u, 14u}) {
+    Mesh m = base;
+    for (size_t c = 0; c < m.face_indices.size(); ++c) {
+      // The box exactly [0, 1] (its first two entries), so the texel bound is the tight one.
+      const float u = c == 0 ? 0.0f : c == 1 ? 1.0f : unit(rng), v = c == 0 ? 0.0f : c == 1 ? 1.0f : unit(rng);
+      m.texcoords.insert(m.texcoords.end(), {u, v});
+      m.texcoord_indices.push_back(uint32_t(c));
+      float n[3] = {gauss(rng), gauss(rng), gauss(rng)};
+      const float len = std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+      m.normals.insert(m.normals.end(), {n[0] / len, n[1] / len, n[2] / len});
+      m.normal_indices.push_back(uint32_t(c));
+    }
+    EncodeOptions opt;
+    opt.texcoord_bits = bits, opt.normal_bits = bits;
+    EncodeReport rep;
+    auto e = encode(m, opt, &rep);
+    ASSERT_TRUE(e.ok()) << e.status().message;
+    auto d = decode(e.value());
+    ASSERT_TRUE(d.ok());
+    // Decoded corner k is input corner face_order's; match them through the report.
+    std::vector<uint32_t> first(m.face_count() + 1, 0);
+    double worst_texels = 0, worst_degrees = 0;
+    size_t k = 0;
+    for (auto [f, rot] : rep.face_order) {
+      const uint32_t deg = m.face_degree(f);
+      for (uint32_t j = 0; j < deg; ++j, ++k) {
+        const uint32_t in = m.face_offsets[f] + (rot + j) % deg;
+        const float* a = &m.texcoords[2 * size_t{m.texcoord_indices[in]}];
+        const float* b = &d.value().texcoords[2 * size_t{d.value().texcoord_indices[k]}];
+        for (int x = 0; x < 2; ++x) worst_texels = std::max(worst_texels, 4096.0 * std::fabs(double(a[x]) - double(b[x])));
+        const float* p = &m.normals[3 * size_t{m.normal_indices[in]}];
+        const float* q = &d.value().normals[3 * size_t{d.value().normal_indices[k]}];
+        // atan2(|p x q|, p . q): acos of a float dot product near 1 would be off by 0.03 degrees.
+        const double dot = double(p[0]) * q[0] + double(p[1]) * q[1] + double(p[2]) * q[2];
+        const double cx = double(p[1]) * q[2] - double(p[2]) * q[1], cy = double(p[2]) * q[0] - double(p[0]) * q[2],
+                     cz = double(p[0]) * q[1] - double(p[1]) * q[0];
+        worst_degrees = std::max(worst_degrees, std::atan2(std::sqrt(cx * cx + cy * cy + cz * cz), dot) * 180 / M_PI);
+      }
+    }
+    SCOPED_TRACE(std::to_string(bits) + " bits");
+    EXPECT_LE(worst_texels, 2048.0 / double((1u << bits) - 1) * 1.0001 + 1e-3);
+    EXPECT_LE(worst_degrees, 256.0 / double(1u << bits) + 1e-4);
+    EXPECT_GT(worst_degrees, 0.5 * 256.0 / double(1u << bits));  // and the bound is near the truth
+  }
+}
+
 TEST(Attributes, BadIndicesAreNamed) {
   Mesh m = qt::cube_grid(1);
   m.texcoords = {0, 0, 1, 1};

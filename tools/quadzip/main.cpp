@@ -617,10 +617,13 @@ int main(int argc, char** argv) {
                 "coordinate moves at most half a step. Default: lossless")
       ->check(CLI::Range(1, 30));
   c->add_option("--quantize-uv", opt.texcoord_bits,
-                "quantize texture coordinates to BITS (1..30) on their bounding box's largest side. Default: lossless")
+                "quantize texture coordinates to BITS (1..30) on their bounding box's largest side; each moves at "
+                "most half a step: for UVs in [0, 1], 2048 / (2^BITS - 1) texels of a 4096 texture (0.5 at 12 bits). "
+                "Default: lossless")
       ->check(CLI::Range(1, 30));
   c->add_option("--quantize-normal", opt.normal_bits,
-                "quantize normals to BITS (1..30) per side of the octahedral square (decoded at unit length). "
+                "quantize normals to BITS (1..30) per side of the octahedral square (decoded at unit length); a "
+                "decoded normal is within 256 / 2^BITS degrees of the input's direction (1 at 8 bits, 0.25 at 10). "
                 "Default: lossless")
       ->check(CLI::Range(1, 30));
   c->add_option("--part-faces", opt.part_faces,
