@@ -284,7 +284,7 @@ Result<std::vector<uint8_t>> encode_any(const Mesh& mesh, const EncodeOptions& o
     return encode_polygon(mesh, polygon, report, planar.status().message);
   }
   // A mesh whose vertices repeat positions (a vertex per face or seam) may code smaller
-  // welded: both are coded, the smaller kept (the welded one only if its mesh is clean).
+  // welded: both are coded, the smaller kept.
   std::optional<Result<std::vector<uint8_t>>> welded_stream;
   EncodeReport welded_report;
   if (may_weld && options.format == kFormatMajor && g_messy_coding == stream::MessyCoding::kSmaller)

@@ -206,7 +206,6 @@ TEST(Attributes, QuantizedErrorsStayWithinTheirBounds) {
     auto d = decode(e.value());
     ASSERT_TRUE(d.ok());
     // Decoded corner k is input corner face_order's; match them through the report.
-    std::vector<uint32_t> first(m.face_count() + 1, 0);
     double worst_texels = 0, worst_degrees = 0;
     size_t k = 0;
     for (auto [f, rot] : rep.face_order) {
