@@ -78,6 +78,16 @@ TEST(FaceList, SectionRoundTripsAnyFaces) {
   // A regular soup costs under half a bit per corner (the lag finds the period: 6 tets a cube).
   const Mesh tets = tet_soup(12);
   EXPECT_LT(8 * conn::encode_face_list(tets).size(), tets.face_indices.size() / 2);
+  // One so regular that its coded bytes would hold more than 64 corners each is padded (the
+  // decoder's bound on what a byte may claim) and still decodes.
+  Mesh strip;
+  for (uint32_t v = 0; v < 3 * 5000; ++v) strip.positions.push_back(float(v));
+  for (uint32_t f = 0; f + 2 < 5000; ++f) strip.add_face(std::vector<uint32_t>{f, f + 1, f + 2});
+  const std::vector<uint8_t> padded = conn::encode_face_list(strip);
+  EXPECT_GE(64 * padded.size(), strip.face_indices.size());
+  auto back = conn::decode_face_list(padded);
+  ASSERT_TRUE(back.ok()) << back.status().message;
+  EXPECT_EQ(back.value().corners, strip.face_indices);
 }
 
 // Forced either way, a soup comes back exactly; the face list keeps the input's vertex and

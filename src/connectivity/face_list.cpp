@@ -15,10 +15,12 @@ namespace {
 constexpr uint32_t kMaxLag = 16;
 constexpr int kCornerClasses = 4;  // corners 0, 1, 2 and the rest of a face
 constexpr uint32_t kMaxVertices = 0x7fffffffu;  // steps fit 32 bits zigzagged
-// A corner costs at least one adaptive decision, a few ten-thousandths of a bit at the models'
-// limit; a real soup's most regular corners cost a few thousandths. So a section's corners are
-// bounded by its size: a forged count cannot make the decoder allocate beyond this.
-constexpr uint64_t kCornersPerByte = 4096;
+// A section's faces and corners are bounded by its size, so that a forged one cannot make the
+// decoder allocate more than a few hundred bytes per byte it has: at most 64 per byte of coded
+// data. A corner costs at least one adaptive decision, which at the models' limit is a few
+// ten-thousandths of a bit, so the encoder pads the coded bytes with zeros (never read) where a
+// very regular soup would pass the bound (igl_cube_40k: 11 corners per byte).
+constexpr uint64_t kCornersPerByte = 64;
 
 struct Models {
   entropy::AdaptiveBit same_degree;
@@ -128,11 +130,14 @@ std::vector<uint8_t> encode_face_list(const Mesh& mesh) {
   }
   entropy::EncodeIo io;
   code_faces(io, best_lag, nv, nf, corners, offsets, UINT64_MAX);
+  std::vector<uint8_t> coded = io.rc.finish();
+  const uint64_t most = std::max<uint64_t>(nf, corners.size());
+  if (most > kCornersPerByte * (coded.size() + 1)) coded.resize((most + kCornersPerByte - 1) / kCornersPerByte, 0);
   core::ByteWriter out;
   out.varint(nv);
   out.varint(nf);
   out.u8(uint8_t(best_lag));
-  out.bytes(io.rc.finish());
+  out.bytes(coded);
   return std::move(out.buffer());
 }
 
