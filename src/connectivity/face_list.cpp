@@ -38,6 +38,18 @@ bool failed(const Io& io) {
 uint32_t zigzag(int64_t s) { return uint32_t(s >= 0 ? uint64_t(s) << 1 : ((uint64_t(-(s + 1)) << 1) | 1)); }
 int64_t unzigzag(uint32_t z) { return (z & 1) ? -int64_t(z >> 1) - 1 : int64_t(z >> 1); }
 
+// A corner's base (FORMAT.md 14): the same corner of the face `lag` back if it has one, else
+// the corner before it, else the last corner before the face, else 0.
+struct Behind {
+  uint32_t back = 0, degree = 0;  // the face `lag` back: its first corner and degree (0: none)
+  Behind(uint32_t lag, uint64_t f, const std::vector<uint32_t>& offsets) {
+    if (f >= lag) back = offsets[f - lag], degree = offsets[f - lag + 1] - back;
+  }
+  int64_t base(const std::vector<uint32_t>& corners, uint32_t begin, uint32_t j) const {
+    return j < degree ? corners[back + j] : j > 0 ? corners[begin + j - 1] : begin > 0 ? corners[begin - 1] : 0;
+  }
+};
+
 // Codes nf faces (FORMAT.md 14). Encoding reads `corners` and `offsets`; decoding appends to
 // them, at most corner_limit corners, and returns false on a value no encoder writes.
 template <class Io>
@@ -59,14 +71,10 @@ bool code_faces(Io& io, uint32_t lag, uint32_t nv, uint64_t nf, std::vector<uint
     }
     prev_degree = d;
     const uint32_t begin = Io::kEncoding ? offsets[f] : uint32_t(corners.size());
-    const bool behind = f >= lag;
-    const uint32_t back = behind ? offsets[f - lag] : 0, back_degree = behind ? offsets[f - lag + 1] - back : 0;
+    const Behind behind(lag, f, offsets);
     for (uint32_t j = 0; j < d; ++j) {
       const int jj = int(std::min<uint32_t>(j, kCornerClasses - 1));
-      const int64_t base = j < back_degree ? corners[back + j]
-                           : j > 0         ? corners[begin + j - 1]
-                           : begin > 0     ? corners[begin - 1]
-                                           : 0;
+      const int64_t base = behind.base(corners, begin, j);
       const int64_t pred = base + last_step[jj];
       const int64_t x = Io::kEncoding ? int64_t{corners[begin + j]} : 0;
       int64_t got;
@@ -97,10 +105,10 @@ double lag_cost(uint32_t lag, uint64_t faces, const std::vector<uint32_t>& corne
   double bits = 0;
   for (uint64_t f = 0; f < faces; ++f) {
     const uint32_t begin = offsets[f], d = offsets[f + 1] - begin;
-    const uint32_t back = f >= lag ? offsets[f - lag] : 0, back_degree = f >= lag ? offsets[f - lag + 1] - back : 0;
+    const Behind behind(lag, f, offsets);
     for (uint32_t j = 0; j < d; ++j) {
       const int jj = int(std::min<uint32_t>(j, kCornerClasses - 1));
-      const int64_t base = j < back_degree ? corners[back + j] : j > 0 ? corners[begin + j - 1] : begin > 0 ? corners[begin - 1] : 0;
+      const int64_t base = behind.base(corners, begin, j);
       const int64_t x = corners[begin + j];
       if (x == base + last_step[jj]) {
         bits += 0.1;
