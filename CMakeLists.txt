@@ -68,6 +68,7 @@ add_library(quadzip
   src/mesh/quadify.cpp
   src/attributes/corner_attributes.cpp
   src/metadata/face_tags.cpp
+  src/repair/edits.cpp
   src/repair/make_manifold.cpp
   src/repair/splits.cpp
   src/colors/vertex_colors.cpp

@@ -1,4 +1,4 @@
-// encode(): the polygon codec (format 9, or the thesis's format 1), messy input as manifold
+// encode(): the polygon codec (format 10, or the thesis's format 1), messy input as manifold
 // pieces plus a repair section, and method delaunay2d (format 4). Each path codes its
 // mandatory sections itself, then write_stream() adds the optional ones (optional_sections.h)
 // for the mesh as the decoder will order it.
@@ -169,7 +169,8 @@ Result<std::vector<uint8_t>> encode_repaired(const Mesh& mesh, const EncodeOptio
     edits.extra_offsets.push_back(uint32_t(edits.extra_corners.size()));
     face_order.push_back({f, 0});
   }
-  const std::vector<uint8_t> repair_bytes = repair::write_edits(edits);
+  const std::vector<uint8_t> repair_bytes =
+      repair::write_edits(edits, uint32_t(code.order.face_order.size()), uint32_t(order.size()));
   if (report) *report = EncodeReport{};
   std::vector<Section> sections = code.views();
   sections.push_back({uint8_t(SectionId::kRepair), repair_bytes});
@@ -304,7 +305,7 @@ Result<std::vector<uint8_t>> encode_any(const Mesh& mesh, const EncodeOptions& o
   if (strict.ok() || !messy || !options.repair) return strict.ok() ? smaller(std::move(strict)) : strict;
   if (options.format == kThesisFormat) {
     Status s = strict.status();
-    s.message += " (format 1 takes clean manifolds only; the default format 9 codes such input exactly)";
+    s.message += " (format 1 takes clean manifolds only; the default format 10 codes such input exactly)";
     return s;
   }
   // Messy: manifold pieces plus edits, or the faces as they are where that is smaller (soups).

@@ -165,7 +165,7 @@ TEST(Repair, StrictModeNamesTheFirstProblem) {
   ASSERT_TRUE(encode(m, {}, &messy).ok());
   EXPECT_EQ(messy.repair_reason, e.status().message);
   EXPECT_EQ(messy.repair_face, 1);
-  // The thesis's stream never repairs (only format 9 carries a repair section).
+  // The thesis's stream never repairs (only format 10 carries a repair section).
   EncodeOptions thesis;
   thesis.format = kThesisFormat;
   EXPECT_FALSE(encode(m, thesis).ok());
@@ -214,4 +214,47 @@ TEST(Repair, ForgedRepairSectionsNeverCrash) {
   // Every truncation of the whole file is rejected.
   for (size_t n = 0; n < e.value().size(); ++n)
     EXPECT_FALSE(decode(std::span<const uint8_t>(e.value().data(), n)).ok()) << n;
+}
+
+// The edits themselves (FORMAT.md 10): turned faces and copies cost bits per face and vertex,
+// come back as written, and forged counts are corrupt.
+TEST(Repair, TurnedFacesAndCopiesCostBitsAndComeBack) {
+  const Mesh pieces = qt::torus_grid(20, 20);  // 400 faces, 400 vertices
+  const uint32_t nf = uint32_t(pieces.face_count()), nv = uint32_t(pieces.vertex_count());
+  repair::Edits e;
+  for (uint32_t f = 40; f < 240; ++f) e.flips.push_back(f);  // a patch, as exporters leave them
+  for (uint32_t v = 300; v < 310; ++v) e.merges.push_back({v, v - 300});
+  const std::vector<uint8_t> bytes = repair::write_edits(e, nf, nv);
+  // 200 varint gaps were 200 bytes, and 10 copies with targets 20 more.
+  EXPECT_LT(bytes.size(), 40u);
+  Mesh m = pieces;
+  repair::Edits back;
+  ASSERT_FALSE(repair::apply_edits(bytes, m, &back).has_value());
+  EXPECT_EQ(back.flips, e.flips);
+  EXPECT_EQ(back.merges, e.merges);
+  EXPECT_EQ(m.vertex_count(), nv - 10);
+  EXPECT_EQ(m.face(40)[1], pieces.face(40)[3]);  // turned: first corner kept, the others backwards
+  // Counts that disagree with the bits, or that the mesh cannot have, are corrupt.
+  for (int field = 0; field < 2; ++field)
+    for (int delta : {-1, 1}) {
+      std::vector<uint8_t> forged = bytes;
+      forged[size_t(field)] = uint8_t(int(forged[size_t(field)]) + delta);  // both counts are one-byte varints
+      Mesh f = pieces;
+      const auto s = repair::apply_edits(forged, f);
+      ASSERT_TRUE(s.has_value()) << field << " " << delta;
+      EXPECT_EQ(s->code, Error::kCorrupt) << field << " " << delta << ": " << s->message;
+    }
+  std::vector<uint8_t> too_many = bytes;
+  too_many[1] = 0x7f;  // 127 copies of 400 vertices: the bits say 10
+  Mesh f = pieces;
+  ASSERT_TRUE(repair::apply_edits(too_many, f).has_value());
+  // Truncated counts are errors; a range-coded tail cut short (the container's CRC catches
+  // that in a file) decodes to an error or to edits within the mesh, never a crash.
+  for (size_t n = 0; n < bytes.size(); ++n) {
+    Mesh t = pieces;
+    const bool failed = repair::apply_edits(std::span<const uint8_t>(bytes.data(), n), t).has_value();
+    if (n < 4) EXPECT_TRUE(failed) << n;
+    if (!failed)
+      for (uint32_t v : t.face_indices) ASSERT_LT(v, t.vertex_count()) << n;
+  }
 }

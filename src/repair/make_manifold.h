@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "quadzip/types.h"
+#include "repair/edits.h"
 
 namespace quadzip::repair {
 
@@ -27,15 +28,5 @@ struct Pieces {
 // Fails only where no cut helps (a bad vertex index, or more cutting than the bound allows),
 // with the codec's own message.
 Result<Pieces> make_manifold(const Mesh& input);
-
-// The edits in decoder terms, and how to apply them.
-struct Edits {
-  std::vector<uint32_t> flips;                          // decoded faces to turn back, ascending
-  std::vector<std::pair<uint32_t, uint32_t>> merges;    // (copy, original) decoded vertices, copies ascending
-  std::vector<uint32_t> extra_offsets{0}, extra_corners;  // faces appended, over final vertex ids
-};
-std::vector<uint8_t> write_edits(const Edits& e);
-// Applies the section to a decoded mesh (hostile input: every id checked).
-std::optional<Status> apply_edits(std::span<const uint8_t> section, Mesh& mesh, Edits* out = nullptr);
 
 }  // namespace quadzip::repair
