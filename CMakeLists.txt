@@ -64,6 +64,7 @@ add_library(quadzip
   src/geometry/table_residuals.cpp
   src/geometry/manifold_check.cpp
   src/geometry/topology.cpp
+  src/geometry/traversal.cpp
   src/mesh/topology_report.cpp
   src/mesh/quadify.cpp
   src/attributes/corner_attributes.cpp

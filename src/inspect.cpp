@@ -39,7 +39,8 @@ void thesis_split(const conn::ConnectivityCode& v1, StreamInfo& s) {
 std::string describe_geometry(const StreamInfo& s, bool details) {
   const std::string mirror =
       details && s.mirror_axis ? std::string(", mirror copies about ") + "xyz"[(s.mirror_axis - 1) % 3] : "";
-  const std::string tables = details && s.residual_tables ? ", residual tables" : "";
+  const std::string tables = std::string(details && s.residual_tables ? ", residual tables" : "") +
+                             (details && s.traversal_order ? ", in traversal order" : "");
   switch (s.geometry_mode) {
     case 1: return "quantized to " + std::to_string(s.quantization_bits) + " bits" + mirror + tables;
     case 2: return "lossless float32 (predicted)" + tables;
@@ -101,6 +102,7 @@ Result<StreamInfo> facts_of(std::span<const uint8_t> data, const stream::StreamL
     s.decimals = g.decimals;
     s.mirror_axis = uint32_t(g.mirror_axis + 1);
     s.residual_tables = g.tables;
+    s.traversal_order = g.traversal_order;
     if (p.face_list)  // no conquest: no holes, components or opcodes counted
       for (size_t f = 0; f < mesh.face_count(); ++f) s.polygons += mesh.face_degree(f) != 4;
     for (const auto& part : parts) {

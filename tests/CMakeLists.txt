@@ -22,6 +22,7 @@ add_executable(quadzip_tests
   test_repair.cpp
   test_face_list.cpp
   test_splits.cpp
+  test_traversal.cpp
   test_colors.cpp
   test_float_grid.cpp)
 target_link_libraries(quadzip_tests PRIVATE quadzip_io GTest::gtest_main)

@@ -203,10 +203,15 @@ TEST(Parts, CostAFewPercent) {
   m = qt::relabel(rng, qt::split_quads(rng, m, 0.02));
   ASSERT_GT(m.face_count(), 2 * kDefaultPartFaces);
   for (uint32_t bits : {0u, 14u}) {
-    const Coded whole = encode_parts(m, 0, bits), parts = encode_parts(m, kDefaultPartFaces, bits, 1, ResidualCoding::kAuto, false);
+    const Coded whole = encode_parts(m, 0, bits), parts = encode_parts(m, kDefaultPartFaces, bits);
     EXPECT_EQ(parts.report.parts, 4u);
     EXPECT_LE(double(parts.bytes.size()), 1.03 * double(whole.bytes.size())) << bits << " bits";
     EXPECT_GT(parts.bytes.size(), whole.bytes.size()) << bits << " bits";  // (not free: borders cost)
+    // Left to choose, the encoder keeps so few parts only if they cost at most 1 % more.
+    const Coded chosen = encode_parts(m, kDefaultPartFaces, bits, 1, ResidualCoding::kAuto, false);
+    const bool parts_pay = 100 * parts.bytes.size() <= 101 * whole.bytes.size();
+    EXPECT_EQ(chosen.report.parts, parts_pay ? 4u : 0u) << bits << " bits";
+    EXPECT_EQ(chosen.bytes.size(), parts_pay ? parts.bytes.size() : whole.bytes.size()) << bits << " bits";
   }
 }
 

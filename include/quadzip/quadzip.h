@@ -177,6 +177,7 @@ struct StreamInfo {
   uint32_t quantization_bits = 0, decimals = 0;
   uint32_t mirror_axis = 0;       // mirror copies about x, y or z (1..3), 0 none
   bool residual_tables = false;   // position residuals from static tables
+  bool traversal_order = false;   // a triangle mesh's positions in traversal order (FORMAT.md 6.7)
   size_t bytes_total = 0;         // = container + connectivity + geometry + attributes
   size_t bytes_container = 0;
   size_t bytes_connectivity = 0;

@@ -37,11 +37,15 @@ struct ForwardDecoded {
   // cannot see is a repeated edge. A repeat needs a new edge between two vertices that already
   // existed, and these are listed here (both directions are to be checked on the final faces).
   std::vector<std::pair<uint32_t, uint32_t>> unverified_edges;
+  // If asked for: per corner, the corner where the twin of its half-edge (corner -> next
+  // corner) starts, kNone on a border.
+  std::vector<uint32_t> twins;
 };
 
 // Safe on untrusted input: memory grows with the faces actually decoded (a first reservation
 // from the counts is capped).
-Result<ForwardDecoded> decode_forward_connectivity(std::span<const uint8_t> section, ForwardCost* cost);
+Result<ForwardDecoded> decode_forward_connectivity(std::span<const uint8_t> section, ForwardCost* cost,
+                                                   bool want_twins = false);
 
 // Only the header (counts), for inspect().
 Result<ForwardDecoded> read_forward_header(std::span<const uint8_t> section);

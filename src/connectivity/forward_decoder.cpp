@@ -64,7 +64,8 @@ Result<ForwardDecoded> read_forward_header(std::span<const uint8_t> section) {
   return d;
 }
 
-Result<ForwardDecoded> decode_forward_connectivity(std::span<const uint8_t> section, ForwardCost* cost) {
+Result<ForwardDecoded> decode_forward_connectivity(std::span<const uint8_t> section, ForwardCost* cost,
+                                                   bool want_twins) {
   QZ_TRY_ASSIGN(h, parse_header(section));
   auto corrupt = [](const char* why) { return make_error(Error::kCorrupt, why); };
   ForwardState s;
@@ -83,6 +84,7 @@ Result<ForwardDecoded> decode_forward_connectivity(std::span<const uint8_t> sect
                               : 4 * faces_hint;
   s.reserve(edges_hint, std::min<uint64_t>(h.nv, edges_hint + 64));
   s.grow_up_to(real_edges_declared + real_edges_declared / 64 + 64, h.nv);
+  if (want_twins) s.keep_twins();
   auto models = std::make_unique<ForwardModels>();
   DecodeIo io(h.coded);
   double costs[kCostKinds] = {};
@@ -156,11 +158,19 @@ Result<ForwardDecoded> decode_forward_connectivity(std::span<const uint8_t> sect
   // state's array becomes the output (compacted in place where there are holes), no copy.
   const uint32_t half_edges = s.half_edge_count();
   std::vector<uint32_t> corners = s.take_from();
+  constexpr uint32_t kNone = ForwardState::kNone;
+  if (want_twins) out.twins = s.take_twins();
+  // Twins through the compaction below: each kept half-edge's new index, kNone for a hole's.
+  std::vector<uint32_t> kept_as;
+  const bool holes = std::any_of(side_faces.begin(), side_faces.end(), [](const SideFace& f) { return f.hole; });
+  if (want_twins && holes) kept_as.assign(half_edges, kNone);
   if (!side_faces.empty()) {
     if (h.np) out.offsets.reserve(size_t{h.nq} + h.np + 1), out.offsets.push_back(0);
     size_t w = 0;  // corners kept so far (w <= b: hole faces are dropped)
     uint32_t b = 0;
     auto keep = [&](uint32_t k) {
+      if (!kept_as.empty())
+        for (uint32_t i = 0; i < k; ++i) kept_as[b + i] = uint32_t(w + i);
       if (w != b) std::copy(corners.begin() + b, corners.begin() + b + k, corners.begin() + long(w));
       w += k, b += k;
       if (h.np) out.offsets.push_back(uint32_t(w));
@@ -177,6 +187,12 @@ Result<ForwardDecoded> decode_forward_connectivity(std::span<const uint8_t> sect
       else keep(side_faces[i].k);
     }
     corners.resize(w);
+  }
+  if (!kept_as.empty()) {
+    std::vector<uint32_t> twins(corners.size());
+    for (uint32_t old = 0; old < half_edges; ++old)
+      if (kept_as[old] != kNone) twins[kept_as[old]] = out.twins[old] < half_edges ? kept_as[out.twins[old]] : kNone;
+    out.twins = std::move(twins);
   }
   out.corners = std::move(corners);
   if (cost) {

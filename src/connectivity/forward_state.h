@@ -36,6 +36,13 @@ class ForwardState {
   // twice the memory reserved, so the last step goes to the declared size instead (each step
   // is still at most twice what was really decoded).
   void grow_up_to(size_t half_edges, size_t vertices) { half_edge_limit_ = half_edges, vertex_limit_ = vertices; }
+  // Keep every half-edge's twin (kNone while on the boundary): the decoder's, for a triangle
+  // mesh's traversal order (geometry/traversal.h), which would otherwise rebuild them.
+  void keep_twins() { keep_twins_ = true; }
+  std::vector<uint32_t> take_twins() {
+    twin_.resize(half_edges_);
+    return std::move(twin_);
+  }
 
   uint32_t vertex_count() const { return static_cast<uint32_t>(fan_.size()); }
   uint32_t half_edge_count() const { return half_edges_; }
@@ -143,6 +150,9 @@ class ForwardState {
       slot_[consumed(i)] = kPairedSlot;
     }
     const uint32_t b = push_face<K>(w, k);  // its edges start paired; new boundary ones get slots
+    if (keep_twins_) [[unlikely]]
+      for (uint32_t i = 0; i < k; ++i)
+        if (is_consumed(i)) twin_[b + i] = consumed(i), twin_[consumed(i)] = b + i;
     // Links are computed from the old pointers (read only from consumed edges, written only to
     // surviving ones, so the order does not matter). An old edge that is paired now is exactly
     // a consumed one, since every other old edge in a boundary loop has no twin.
@@ -219,6 +229,7 @@ class ForwardState {
       }
       const size_t n = std::min(from_.capacity(), std::max(b + size_t{k}, from_.size() + kAhead));
       from_.resize(n), slot_.resize(n);
+      if (keep_twins_) twin_.resize(n);  // all written: a decoded mesh pairs every half-edge
     }
     uint32_t* from = from_.data() + b;
     uint32_t* slot = slot_.data() + b;
@@ -255,6 +266,8 @@ class ForwardState {
   }
 
   std::vector<uint32_t> from_, slot_;  // per half-edge (sized ahead: half_edges_ in use)
+  std::vector<uint32_t> twin_;         // per half-edge, if kept (sized as from_)
+  bool keep_twins_ = false;
   uint32_t half_edges_ = 0;
   std::vector<Slot> pool_{Slot{}};     // [0]: the paired sentinel
   uint32_t free_slot_ = kNone;

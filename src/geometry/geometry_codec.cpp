@@ -19,6 +19,7 @@
 #include <climits>
 #include <cmath>
 #include <cstring>
+#include <string>
 #include <memory>
 #include <optional>
 #include <type_traits>
@@ -155,11 +156,11 @@ bool code_position_residual(Io& io, ModeModels& m, int64_t e[3], PredictionKind 
       if (m.pivot_residual) {
         TwinOnlyIo twin{*io.twin};
         int64_t same[3] = {e[0], e[1], e[2]};
-        code_pivot_residual(twin, *m.pivot_residual, same);
+        code_pivot_residual(twin, *m.pivot_residual, same, kind);
       }
     return code_table_residual(io, *m.tables, e, kind);
   }
-  return code_pivot_residual(io, *m.pivot_residual, e);
+  return code_pivot_residual(io, *m.pivot_residual, e, kind);
 }
 
 // Decoding grows the arrays as vertices arrive (the declared count is not backed by data in
@@ -241,7 +242,7 @@ struct NoCopyEstimate {
     }
     CostIo io{bits};
     int64_t same[3] = {e[0], e[1], e[2]};
-    code_pivot_residual(io, models, same);
+    code_pivot_residual(io, models, same, kind);
     for (int c = 0; c < 3; ++c) {
       const uint64_t mag = e[c] < 0 ? 0 - uint64_t(e[c]) : uint64_t(e[c]);
       const int k = int(std::bit_width(mag));
@@ -688,6 +689,31 @@ void grid_to_decoded_positions(std::vector<float>& grid, std::span<const uint8_t
   store.dequantize(b.min, quant_step(b, bits));  // as the decoder does
 }
 
+namespace {
+// Where the residual-coding byte of a section lies (npos: raw mode, or a header cut short).
+size_t coding_byte_at(std::span<const uint8_t> section) {
+  core::ByteReader in(section);
+  const uint8_t mode = in.u8();
+  if (mode == uint8_t(Mode::kQuantized) || mode == uint8_t(Mode::kDecimal)) {
+    in.bytes(mode == uint8_t(Mode::kQuantized) ? 17 : 1);  // bits and box, or decimals
+    if (in.u8()) in.varint();                               // the mirror field
+  } else if (mode != uint8_t(Mode::kFloat)) {
+    return std::string::npos;
+  }
+  return in.ok() && in.remaining() ? in.position() : std::string::npos;
+}
+}  // namespace
+
+bool in_traversal_order(std::span<const uint8_t> section) {
+  const size_t at = coding_byte_at(section);
+  return at != std::string::npos && (section[at] & kTraversalOrderBit);
+}
+
+void mark_traversal_order(std::vector<uint8_t>& section) {
+  const size_t at = coding_byte_at(section);
+  if (at != std::string::npos) section[at] |= kTraversalOrderBit;
+}
+
 CornerLists corner_lists_for(std::span<const uint8_t> section) {
   core::ByteReader in(section);
   const uint8_t mode = in.u8();
@@ -757,8 +783,8 @@ Result<std::vector<float>> decode_geometry(std::span<const uint8_t> section, con
   std::unique_ptr<TableResiduals> first_tables;
   const uint8_t coding = in.u8();
   if (!in.ok()) return make_error(Error::kTruncated, "geometry header truncated");
-  if (coding > 1) return corrupt("unknown residual coding");
-  const bool tables = coding == 1;
+  if (coding & ~(1 | kTraversalOrderBit)) return corrupt("unknown residual coding");
+  const bool tables = (coding & 1) != 0;
   if (tables) {
     const size_t at = in.position();
     first_tables = std::make_unique<TableResiduals>();
@@ -830,6 +856,7 @@ Result<std::vector<float>> decode_geometry(std::span<const uint8_t> section, con
   if (!ok) return corrupt("bad geometry residual");
   if (tables && !models->tables->rans->finished()) return corrupt("geometry table stream not used up exactly");
   c.tables = tables;
+  c.traversal_order = (coding & kTraversalOrderBit) != 0;
   // The bypass stream is exactly what the residuals read (to the byte).
   if ((bypass->bits_read() + 7) / 8 != bypass->size()) return corrupt("geometry bypass bits left over");
   if (bypass->get(int(8 * bypass->size() - bypass->bits_read())) != 0) return corrupt("geometry bypass padding not zero");

@@ -25,6 +25,7 @@ struct GeometryChoice {
   double max_error = 0;   // quantized: the guaranteed bound, step / 2
   int mirror_axis = -1;   // the mirror copies' axis, -1 none
   bool tables = false;    // residual classes from static tables
+  bool traversal_order = false;  // positions in the traversal's order (kTraversalOrderBit)
 };
 
 // The quantization grid's box: the smallest corner of the finite coordinates and the largest
@@ -69,6 +70,13 @@ void grid_to_decoded_positions(std::vector<float>& grid, std::span<const uint8_t
 // well under half the memory. Reads the header only; a bad one gives kPredictor
 // (decode_geometry reports it).
 CornerLists corner_lists_for(std::span<const uint8_t> section);
+
+// Bit 1 of the residual-coding byte: the positions come in the order of
+// prediction_degree_order() (traversal.h) over the topology relabelled by it, which the caller
+// builds; decode_geometry() neither knows nor checks which order its topology is in.
+inline constexpr uint8_t kTraversalOrderBit = 2;
+bool in_traversal_order(std::span<const uint8_t> section);
+void mark_traversal_order(std::vector<uint8_t>& section);  // sets the bit (modes 1-3)
 
 // Decodes into `positions` (resized to 3 * vertex_count). Safe on untrusted input.
 // The coders take a topology with either kind of corner lists (topology.h). Encoding may find

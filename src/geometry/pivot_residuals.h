@@ -6,9 +6,9 @@
 
 #include "entropy/class_tree_residuals.h"
 #include "entropy/coder_io.h"
+#include "geometry/predict.h"
 
 namespace quadzip::geom {
-
 using entropy::kClassContexts;
 using entropy::kMaxClass;
 
@@ -21,10 +21,16 @@ using entropy::kMaxClass;
 // (Io::raw with a bypass attached), one read per value.
 inline constexpr int kPivotSteps = 16;
 
+// The models are kept apart by how the prediction was made (predict.h): quads, the gate and
+// neighbour fallbacks together (a quad mesh's streams are as before), one triangle
+// parallelogram, and several or a polygon's continuation. A single parallelogram misses by
+// more than a mean of several: on triangle scans sharing their models cost 0.3-0.6 %.
+inline constexpr int kPivotGroups = 3;
+inline int pivot_group(int kind) { return kind < kOneTriangle ? 0 : kind == kOneTriangle ? 1 : 2; }
 struct PivotResidualModels {
-  entropy::AdaptiveBit same[3][kClassContexts];
-  entropy::AdaptiveBit up[3][kClassContexts];
-  entropy::AdaptiveBit step[3][kClassContexts][2][kPivotSteps];
+  entropy::AdaptiveBit same[kPivotGroups][3][kClassContexts];
+  entropy::AdaptiveBit up[kPivotGroups][3][kClassContexts];
+  entropy::AdaptiveBit step[kPivotGroups][3][kClassContexts][2][kPivotSteps];
   entropy::AdaptiveBit refine[3][kMaxClass + 1];
   int prev[3] = {0, 0, 0};
 };
@@ -52,16 +58,16 @@ template <class Io>
 }
 
 template <class Io>
-int code_pivot_value(Io& io, PivotResidualModels& m, int c, int pivot, int64_t& e) {
+int code_pivot_value(Io& io, PivotResidualModels& m, int g, int c, int pivot, int64_t& e) {
   const int ctx = std::min(pivot, kClassContexts - 1);
   const uint64_t mag = Io::kEncoding ? (e < 0 ? 0 - uint64_t(e) : uint64_t(e)) : 0;
   const int want = Io::kEncoding ? static_cast<int>(std::bit_width(mag)) : 0;
   int k = pivot;
-  if (!io.bit(m.same[c][ctx], want == pivot)) {
-    const bool up = pivot == 0 || (pivot < kMaxClass && io.bit(m.up[c][ctx], want > pivot));
+  if (!io.bit(m.same[g][c][ctx], want == pivot)) {
+    const bool up = pivot == 0 || (pivot < kMaxClass && io.bit(m.up[g][c][ctx], want > pivot));
     const int limit = up ? kMaxClass - pivot - 1 : pivot - 1;  // the largest distance - 1
     const int dist = Io::kEncoding ? (up ? want - pivot : pivot - want) - 1 : 0;
-    entropy::AdaptiveBit* steps = m.step[c][ctx][up];
+    entropy::AdaptiveBit* steps = m.step[g][c][ctx][up];
     int d = 0;
     while (d < limit && io.bit(steps[std::min(d, kPivotSteps - 1)], dist > d)) ++d;
     k = up ? pivot + 1 + d : pivot - 1 - d;
@@ -76,8 +82,9 @@ int code_pivot_value(Io& io, PivotResidualModels& m, int c, int pivot, int64_t& 
 }
 
 template <class Io>
-bool code_pivot_residual(Io& io, PivotResidualModels& m, int64_t e[3]) {
-  for (int c = 0; c < 3; ++c) m.prev[c] = code_pivot_value(io, m, c, c == 0 ? m.prev[0] : m.prev[c - 1], e[c]);
+bool code_pivot_residual(Io& io, PivotResidualModels& m, int64_t e[3], int kind = 0) {
+  const int g = pivot_group(kind);
+  for (int c = 0; c < 3; ++c) m.prev[c] = code_pivot_value(io, m, g, c, c == 0 ? m.prev[0] : m.prev[c - 1], e[c]);
   return true;
 }
 

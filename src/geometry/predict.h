@@ -121,7 +121,14 @@ PredictionKind predict(const Topology& t, const V& v, uint32_t r, typename D::T 
     if (t.degree(c) != 3) continue;
     const uint32_t a = t.at(t.next(c)), b = t.at(t.prev(c));
     uint32_t g;
-    if (a >= r || b >= r || !t.find_edge(b, a, g) || t.degree(g) != 3) continue;
+    if (a >= r || b >= r) continue;
+    if (t.has_twins()) {  // the half-edge b -> a twins a -> b, which starts at next(c)
+      g = t.twin(t.next(c));
+      if (g >= t.face_corners().size()) continue;
+    } else if (!t.find_edge(b, a, g)) {
+      continue;
+    }
+    if (t.degree(g) != 3) continue;
     const uint32_t o = t.at(t.prev(g));
     if (o >= r) continue;
     for (int x = 0; x < 3; ++x) terms[nt][x] = v[3 * size_t{a} + x] + v[3 * size_t{b} + x] - v[3 * size_t{o} + x];

@@ -100,6 +100,12 @@ class Topology {
     if (r >= referenced_count() || !has_bit(gated_, r)) return false;
     return corner = at_vertex_[start_[r + 1] - 1], true;
   }
+  // Every half-edge's twin (per corner c: where the twin of c -> next(c) starts, kNone on a
+  // border), if the caller has them (the forward decoder's, kept alive by the caller): the
+  // predictor's step 2 then finds the triangle across an edge without a search.
+  void set_twins(std::span<const uint32_t> twins) { twins_ = twins.size() == corners_.size() ? twins : std::span<const uint32_t>(); }
+  bool has_twins() const { return !twins_.empty(); }
+  QZ_HOT_INLINE uint32_t twin(uint32_t c) const { return twins_[c]; }
   // The corner of the face containing directed edge a -> b that sits at a, if any; a's corner
   // list must be complete.
   bool find_edge(uint32_t a, uint32_t b, uint32_t& corner) const {
@@ -116,7 +122,7 @@ class Topology {
     uint32_t r, c, w0, w1, gate = kNoGate;
   };
   void answer_gate_questions(std::vector<GateQuestion>& questions, uint32_t referenced) const;
-  std::span<const uint32_t> corners_, offsets_;
+  std::span<const uint32_t> corners_, offsets_, twins_;
   bool quads_;
   uint32_t nv_ = 0;
   std::vector<uint32_t> face_of_, start_, at_vertex_;

@@ -2,6 +2,7 @@
 
 #include "chunks/chunked_decoder.h"
 
+#include <memory>
 #include <optional>
 #include <string>
 #include <utility>
@@ -13,6 +14,7 @@
 #include "core/status.h"
 #include "geometry/manifold_check.h"
 #include "geometry/topology.h"
+#include "geometry/traversal.h"
 #include "repair/splits.h"
 #include "stream/optional_sections.h"
 
@@ -25,6 +27,7 @@ struct Faces {
   bool forward = false;  // from the forward decoder, whose checks leave only these edges open
   std::vector<std::pair<uint32_t, uint32_t>> unverified_edges;
   bool soup = false;  // a face list: any faces at all, nothing to check
+  std::vector<uint32_t> twins;  // the forward decoder's, for the traversal order
   size_t count() const { return offsets.empty() ? corners.size() / 4 : offsets.size() - 1; }
 };
 
@@ -33,14 +36,18 @@ Result<Faces> decode_faces(const StreamLayout& p, DecodeFacts* facts) {
     QZ_TRY_ASSIGN(code, conn::read_thesis_stream(p.connectivity));
     QZ_TRY_ASSIGN(quads, conn::decode_wrap_and_zip(code));
     if (facts) facts->thesis = std::move(code);
-    return Faces{std::move(quads), {}, false, {}};
+    return Faces{std::move(quads), {}, false, {}, false, {}};
   }
   if (p.face_list) {
     QZ_TRY_ASSIGN(list, conn::decode_face_list(p.connectivity));
-    return Faces{std::move(list.corners), std::move(list.offsets), false, {}, true};
+    return Faces{std::move(list.corners), std::move(list.offsets), false, {}, true, {}};
   }
-  QZ_TRY_ASSIGN(d, conn::decode_forward_connectivity(p.connectivity, facts ? &facts->cost : nullptr));
-  return Faces{std::move(d.corners), std::move(d.offsets), true, std::move(d.unverified_edges)};
+  // Triangle meshes' twins: the traversal order and the predictor read them (no search).
+  QZ_TRY_ASSIGN(head, conn::read_forward_header(p.connectivity));
+  const bool triangles = head.quad_count == 0 && head.polygon_corners == 3ull * head.polygon_count;
+  QZ_TRY_ASSIGN(d, conn::decode_forward_connectivity(p.connectivity, facts ? &facts->cost : nullptr, triangles));
+  return Faces{std::move(d.corners), std::move(d.offsets), true, std::move(d.unverified_edges), false,
+               std::move(d.twins)};
 }
 
 // The decoded faces must be an oriented 2-manifold with one fan per vertex
@@ -72,8 +79,23 @@ geom::Topology decoder_topology(const StreamLayout& p, const Faces& f) {
 Result<Mesh> decode_polygon_mesh(const StreamLayout& p, DecodeFacts* facts) {
   QZ_TRY_ASSIGN(faces, decode_faces(p, facts));
   Mesh m;
+  // Triangle meshes' positions come in the traversal's order (geometry/traversal.h): the
+  // topology (and the check, on the same edges) over the corners relabelled by rank in it, in
+  // place, and put back after. (Every array here is written in full: none is zeroed first.)
+  std::unique_ptr<uint32_t[]> rank;
+  std::vector<uint32_t> order;  // coding position -> decoder id
+  if (p.kind != StreamKind::kThesis && geom::in_traversal_order(p.geometry)) {
+    if (!faces.forward || !geom::uses_traversal_order(faces.offsets))
+      return make_error(Error::kCorrupt, "geometry in traversal order, but the faces are not a triangle mesh's conquest");
+    order = geom::prediction_degree_order(p.vertex_count, faces.corners, faces.twins);
+    rank.reset(new uint32_t[p.vertex_count]);
+    for (uint32_t i = 0; i < p.vertex_count; ++i) rank[order[i]] = i;
+    for (uint32_t& c : faces.corners) c = rank[c];
+    for (auto& [a, b] : faces.unverified_edges) a = rank[a], b = rank[b];
+  }
   {
-    const geom::Topology topo = decoder_topology(p, faces);
+    geom::Topology topo = decoder_topology(p, faces);
+    if (geom::uses_traversal_order(faces.offsets)) topo.set_twins(faces.twins);
     if (auto bad = check_decoded(faces, topo))
       return make_error(Error::kCorrupt, "decoded mesh is not a manifold: " + *bad);
     std::vector<std::pair<uint32_t, uint32_t>>().swap(faces.unverified_edges);  // checked: freed
@@ -83,9 +105,20 @@ Result<Mesh> decode_polygon_mesh(const StreamLayout& p, DecodeFacts* facts) {
       for (float& x : m.positions) x = g.f32();
     } else {
       QZ_TRY_ASSIGN(positions, geom::decode_geometry(p.geometry, topo, facts ? &facts->geometry : nullptr));
-      m.positions = std::move(positions);
+      if (!rank) {
+        m.positions = std::move(positions);
+      } else if (positions.size() != 3ull * p.vertex_count) {
+        return make_error(Error::kCorrupt, "geometry section does not match the vertex count");
+      } else {
+        m.positions.reserve(positions.size());
+        for (uint32_t v = 0; v < p.vertex_count; ++v)
+          m.positions.insert(m.positions.end(), positions.begin() + 3 * size_t{rank[v]},
+                             positions.begin() + 3 * size_t{rank[v]} + 3);
+      }
     }
   }
+  if (rank)  // the corners back to decoder ids
+    for (uint32_t& c : faces.corners) c = order[c];
   m.face_indices = std::move(faces.corners);
   if (!faces.offsets.empty()) {
     m.face_offsets = std::move(faces.offsets);

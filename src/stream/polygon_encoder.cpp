@@ -1,6 +1,10 @@
 #include "stream/polygon_encoder.h"
 
+#include "geometry/traversal.h"
+#include "stream/position_order_testing.h"
+
 #include <atomic>
+#include <optional>
 
 #include "chunks/chunked_encoder.h"
 #include "chunks/chunked_testing.h"
@@ -9,6 +13,7 @@
 #include "core/byte_io.h"
 #include "core/status.h"
 #include "geometry/topology.h"
+#include "geometry/traversal.h"
 
 namespace quadzip::stream {
 namespace {
@@ -40,6 +45,13 @@ std::vector<Section> PolygonCode::views() const {
   for (const OwnedSection& s : sections) v.push_back({uint8_t(s.id), s.bytes});
   return v;
 }
+
+namespace {
+std::atomic<bool> g_keep_parts{false};
+std::atomic<PositionOrder> g_position_order{PositionOrder::kSmaller};
+}  // namespace
+
+void choose_position_order_for_testing(PositionOrder order) { g_position_order = order; }
 
 Result<PolygonCode> code_polygon(const Mesh& mesh, const EncodeOptions& options, const PolygonParams& params) {
   if (options.format != kFormatMajor && options.format != kThesisFormat)
@@ -105,35 +117,75 @@ Result<PolygonCode> code_polygon(const Mesh& mesh, const EncodeOptions& options,
         if (has_polygons) offsets.push_back(uint32_t(corners.size()));
       }
     }
-    // On large meshes the predictor's corner lists only (a pass with mirror copies rebuilds it
-    // with all).
-    geom::Topology topo(nv, corners, offsets, geom::corner_lists_for_size(corners.size()));
-    std::vector<uint8_t> free;
-    bool any_free = false;
-    if (!params.droppable.empty()) {
-      free.resize(nv);
-      for (uint32_t i = 0; i < nv; ++i) any_free |= (free[i] = params.droppable[order.vertex_order[i]]) != 0;
-    }
     geom::TableUse tables = residual_tables_for(options, nv);
     if (params.tables) tables = *params.tables;
-    // Quantized, the positions are not needed afterwards: the last coding turns them into
-    // grid values in place.
     const uint32_t bits = options.quantization_bits;
-    std::vector<uint8_t> g;
-    if (any_free) {
-      g = geom::encode_geometry(positions, topo, bits, &code.choice, {}, tables, params.box);
-      // Copies at their predictions cost nothing themselves but may predict their neighbours
-      // worse than their true positions would: keep the smaller.
-      geom::GeometryChoice c;
-      std::vector<uint8_t> h = geom::encode_geometry_in_place(positions, topo, bits, &c, free, tables, params.box);
-      if (h.size() < g.size()) g = std::move(h), code.choice = c;
-    } else {
-      g = geom::encode_geometry_in_place(positions, topo, bits, &code.choice, {}, tables, params.box);
+    // Triangle meshes: every half-edge's twin, as the decoder gets them from its connectivity.
+    std::vector<uint32_t> traversal, twins;
+    if (geom::uses_traversal_order(offsets)) twins = geom::find_twins(nv, corners);
+    // One coding of the positions `pos` (in the order of `vertex_at`: decoder ids, or the
+    // traversal's) over `cs`, the corners relabelled to match. Quantized, `pos` become grid
+    // values in place (copies too: their decoded values are dropped), which the section's
+    // header turns into the decoded positions.
+    struct Coded {
+      std::vector<uint8_t> bytes;
+      geom::GeometryChoice choice;
+      std::vector<float> positions;  // decoded, in coding order, if asked for
+    };
+    auto code_positions = [&](std::vector<float> pos, std::span<const uint32_t> cs, std::span<const uint32_t> vertex_at) {
+      // On large meshes the predictor's corner lists only (a pass with mirror copies rebuilds
+      // it with all).
+      geom::Topology topo(nv, cs, offsets, geom::corner_lists_for_size(cs.size()));
+      topo.set_twins(twins);  // relabelling keeps the corners where they are
+      std::vector<uint8_t> free;
+      bool any_free = false;
+      if (!params.droppable.empty()) {
+        free.resize(nv);
+        for (uint32_t i = 0; i < nv; ++i)
+          any_free |= (free[i] = params.droppable[order.vertex_order[vertex_at.empty() ? i : vertex_at[i]]]) != 0;
+      }
+      Coded out;
+      if (any_free) {
+        out.bytes = geom::encode_geometry(pos, topo, bits, &out.choice, {}, tables, params.box);
+        // Copies at their predictions cost nothing themselves but may predict their
+        // neighbours worse than their true positions would: keep the smaller.
+        geom::GeometryChoice c;
+        std::vector<uint8_t> h = geom::encode_geometry_in_place(pos, topo, bits, &c, free, tables, params.box);
+        if (h.size() < out.bytes.size()) out.bytes = std::move(h), out.choice = c;
+      } else {
+        out.bytes = geom::encode_geometry_in_place(pos, topo, bits, &out.choice, {}, tables, params.box);
+      }
+      if (bits && params.want_positions) geom::grid_to_decoded_positions(pos, out.bytes);
+      if (params.want_positions) out.positions = std::move(pos);
+      return out;
+    };
+    // Triangle meshes are coded in the conquest's order and in the traversal's
+    // (geometry/traversal.h), and the smaller kept: the traversal gives more vertices several
+    // parallelograms (scans 1-15 % smaller), the conquest's order suits very regular
+    // tessellations (trimesh's capsule: the traversal 12 % larger).
+    std::optional<Coded> in_traversal;
+    const PositionOrder forced = g_position_order;
+    if (geom::uses_traversal_order(offsets) && forced != PositionOrder::kConquest) {
+      traversal = geom::prediction_degree_order(nv, corners, twins);
+      std::vector<uint32_t> rank(nv), relabelled(corners.size());
+      for (uint32_t i = 0; i < nv; ++i) rank[traversal[i]] = i;
+      for (size_t i = 0; i < corners.size(); ++i) relabelled[i] = rank[corners[i]];
+      std::vector<float> pos;
+      geom::positions_to_order(positions, traversal, pos);
+      in_traversal = code_positions(std::move(pos), relabelled, traversal);
     }
-    // Quantized, `positions` hold every vertex's grid value now (copies too: their decoded
-    // values are dropped), which the section's header turns into the decoded positions.
-    if (bits && params.want_positions) geom::grid_to_decoded_positions(positions, g);
-    if (bits && !params.want_positions) positions.clear();
+    Coded best = code_positions(std::move(positions), corners, {});
+    positions.clear();
+    if (in_traversal && (in_traversal->bytes.size() < best.bytes.size() || forced == PositionOrder::kTraversal)) {
+      best = std::move(*in_traversal);
+      geom::mark_traversal_order(best.bytes);
+      if (params.want_positions) geom::positions_from_order(best.positions, traversal, positions);
+    } else {
+      positions = std::move(best.positions);
+    }
+    in_traversal.reset();
+    code.choice = best.choice;
+    std::vector<uint8_t>& g = best.bytes;
     geom.bytes(g);
   }
   code.bytes_connectivity = connectivity.size();
@@ -144,9 +196,7 @@ Result<PolygonCode> code_polygon(const Mesh& mesh, const EncodeOptions& options,
   return code;
 }
 
-namespace {
-std::atomic<bool> g_keep_parts{false};
-}  // namespace
+
 
 Result<PolygonCode> code_mesh(const Mesh& mesh, const EncodeOptions& options, const PolygonParams& params) {
   if (chunks::wants_parts(mesh, options)) {
@@ -156,15 +206,17 @@ Result<PolygonCode> code_mesh(const Mesh& mesh, const EncodeOptions& options, co
       // a few hundred bytes: on very compressible meshes (regular subdivision surfaces, under a
       // byte per face) that can be a tenth of the stream, and on a mesh of a few parts its
       // border is a large share (scans of 70k-100k triangles: +3-5 %). There the whole mesh is
-      // coded too, and kept if the parts cost more than 3 % more. (Smaller parts than 4,096
-      // faces were asked for, and cost more than that by their size.)
+      // coded too, and kept if the parts cost more than 3 % more, or 1 % for at most 8 parts,
+      // whose parallel decode saves a few milliseconds (nefertiti, 4 parts: +2.7 %, and the
+      // whole mesh within 0.4 % of Draco's file). (Smaller parts than 4,096 faces were asked
+      // for, and cost more than that by their size.)
       const size_t bytes = chunked.value().bytes_connectivity + chunked.value().bytes_geometry;
       const bool few_parts = options.part_faces >= 4096 && mesh.face_count() <= 8 * size_t{options.part_faces};
       if ((bytes >= mesh.face_count() && !few_parts) || g_keep_parts) return chunked;
       auto whole = code_polygon(mesh, options, params);
       if (!whole.ok()) return chunked;
       const size_t whole_bytes = whole.value().bytes_connectivity + whole.value().bytes_geometry;
-      return 100 * bytes > 103 * whole_bytes ? std::move(whole) : std::move(chunked);
+      return 100 * bytes > (few_parts ? 101 : 103) * whole_bytes ? std::move(whole) : std::move(chunked);
     }  // else the mesh as a whole names its problem, or codes
   }
   return code_polygon(mesh, options, params);
