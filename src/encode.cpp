@@ -158,17 +158,38 @@ Result<std::vector<uint8_t>> encode_repaired(const Mesh& mesh, const EncodeOptio
   }
   std::vector<std::pair<uint32_t, uint32_t>> face_order;
   face_order.reserve(mesh.face_count());
+  std::vector<uint32_t> decoded_face(pieces.repeats.empty() ? 0 : mesh.face_count(), 0xffffffffu);
   for (uint32_t i = 0; i < code.order.face_order.size(); ++i) {
     const auto [piece_face, rot] = code.order.face_order[i];
     const uint32_t f = pieces.input_face[piece_face], deg = mesh.face_degree(f);
     if (pieces.flipped[piece_face]) edits.flips.push_back(i);
     face_order.push_back({f, pieces.flipped[piece_face] ? (deg - rot) % deg : rot});
+    if (!decoded_face.empty()) decoded_face[f] = i;
   }
   for (uint32_t f : pieces.kept_out) {
     for (uint32_t v : mesh.face(f)) edits.extra_corners.push_back(final_id[rank[v]]);
     edits.extra_offsets.push_back(uint32_t(edits.extra_corners.size()));
     face_order.push_back({f, 0});
   }
+  // Repeated faces, by the decoded face they repeat: decoded face i is input face g from its
+  // corner rot (face_order), so the repeat's rotation and turn are found on input ids.
+  std::vector<std::pair<repair::RepeatedFace, uint32_t>> repeats;  // (edit, input face)
+  for (auto [r, g] : pieces.repeats) {
+    const uint32_t i = decoded_face[g], rot = face_order[i].second, d = mesh.face_degree(g);
+    const auto a = mesh.face(r), b = mesh.face(g);
+    repair::RepeatedFace edit{i, 0, false};
+    bool found = false;
+    for (uint32_t t = 0; t < d && !found; ++t)
+      for (int turned = 0; turned < 2 && !found; ++turned) {
+        bool same = true;
+        for (uint32_t j = 0; j < d && same; ++j) same = a[j] == b[(rot + (turned ? t + d - j : t + j)) % d];
+        if (same) edit = {i, t, turned != 0}, found = true;
+      }
+    if (!found) return make_error(Error::kInvalidArgument, "internal: a repeated face does not repeat its face");
+    repeats.push_back({edit, r});
+  }
+  std::stable_sort(repeats.begin(), repeats.end(), [](const auto& x, const auto& y) { return x.first.face < y.first.face; });
+  for (const auto& [edit, r] : repeats) edits.repeats.push_back(edit), face_order.push_back({r, 0});
   const std::vector<uint8_t> repair_bytes =
       repair::write_edits(edits, uint32_t(code.order.face_order.size()), uint32_t(order.size()));
   if (report) *report = EncodeReport{};
@@ -181,6 +202,7 @@ Result<std::vector<uint8_t>> encode_repaired(const Mesh& mesh, const EncodeOptio
     report->repaired = true;
     report->repair_merges = edits.merges.size(), report->repair_flips = edits.flips.size();
     report->repair_stored_faces = pieces.kept_out.size(), report->repair_detached_faces = pieces.detached_faces;
+    report->repair_repeated_faces = pieces.repeats.size();
     report->repair_reason = why.message;
     report->repair_face = why.face;
   }

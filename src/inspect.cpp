@@ -85,6 +85,7 @@ Result<StreamInfo> facts_of(std::span<const uint8_t> data, const stream::StreamL
   if (p.repaired) {
     s.repair_flips = facts.edits.flips.size(), s.repair_merges = facts.edits.merges.size();
     s.repair_stored_faces = facts.edits.extra_offsets.size() - 1;
+    s.repair_repeated_faces = facts.edits.repeats.size();
   }
   // A stream in parts: its sections' sums (the parts section counts as connectivity).
   std::vector<stream::StreamLayout::Part> parts = p.parts;

@@ -173,3 +173,28 @@ TEST(FaceList, ForgedFaceListsNeverCrash) {
   const Section alone[] = {c.value().sections[0]};
   EXPECT_FALSE(decode(write_container(alone, kFormatMajor, 0)).ok());
 }
+
+// Faces that repeat earlier ones (double-sided soups: each face again, turned, next to it or a
+// block later) cost a few bits each, not their corners, and come back in place.
+TEST(FaceList, RepeatedFacesCostBitsNotCorners) {
+  const Mesh soup = tet_soup(7);
+  Mesh twice;
+  twice.positions = soup.positions;
+  for (size_t f = 0; f < soup.face_count(); ++f) {
+    std::vector<uint32_t> c(soup.face(f).begin(), soup.face(f).end());
+    twice.add_face(c);
+    if (f % 2 && c.size() >= 3) {  // half turned right after, from another corner
+      std::reverse(c.begin(), c.end());
+      std::rotate(c.begin(), c.begin() + 1, c.end());
+      twice.add_face(c);
+    }
+  }
+  for (size_t f = 0; f < soup.face_count(); f += 2) twice.add_face(std::vector<uint32_t>(soup.face(f).begin(), soup.face(f).end()));
+  const std::vector<uint8_t> once = conn::encode_face_list(soup), both = conn::encode_face_list(twice);
+  const size_t repeats = twice.face_count() - soup.face_count();
+  EXPECT_LT(8 * (both.size() - once.size()), 3 * repeats) << once.size() << " -> " << both.size();
+  auto d = conn::decode_face_list(both);
+  ASSERT_TRUE(d.ok()) << d.status().message;
+  EXPECT_EQ(d.value().corners, twice.face_indices);
+  EXPECT_EQ(d.value().offsets, twice.face_offsets);
+}

@@ -258,3 +258,32 @@ TEST(Repair, TurnedFacesAndCopiesCostBitsAndComeBack) {
       for (uint32_t v : t.face_indices) ASSERT_LT(v, t.vertex_count()) << n;
   }
 }
+
+// A double-sided model (every face again, turned, some right after it and the rest in a block
+// at the end, as exporters write them) is its single-sided mesh plus a few bits per face.
+TEST(Repair, DoubleSidedModelsRepeatTheirFaces) {
+  const ForceRepair repair_section;
+  std::mt19937 rng(31);
+  const Mesh one = qt::relabel(rng, qt::split_quads(rng, qt::torus_grid(14, 11), 0.3));
+  Mesh two;
+  two.positions = one.positions;
+  std::vector<std::vector<uint32_t>> later;
+  for (size_t f = 0; f < one.face_count(); ++f) {
+    std::vector<uint32_t> c(one.face(f).begin(), one.face(f).end());
+    two.add_face(c);
+    std::reverse(c.begin(), c.end());
+    if (f % 3 == 0) two.add_face(c); else later.push_back(c);
+  }
+  for (const auto& c : later) two.add_face(c);
+  expect_exact(two, "double-sided");
+  expect_exact(two, "double-sided, 14 bits", 14);
+  EncodeReport single, doubled;
+  const auto a = encode(one, {}, &single), b = encode(two, {}, &doubled);
+  ASSERT_TRUE(a.ok() && b.ok());
+  EXPECT_EQ(doubled.repair_repeated_faces, one.face_count());
+  EXPECT_EQ(doubled.repair_stored_faces, 0u);
+  EXPECT_LT(8 * (b.value().size() - a.value().size()), 4 * one.face_count()) << a.value().size() << " -> " << b.value().size();
+  auto info = inspect(b.value());
+  ASSERT_TRUE(info.ok());
+  EXPECT_EQ(info.value().repair_repeated_faces, one.face_count());
+}

@@ -142,6 +142,7 @@ struct EncodeReport {
   // stored as they are (a vertex twice, under three corners), faces cut loose entirely; and
   // the first problem the cuts solved, as the strict codec would have named it.
   uint64_t repair_merges = 0, repair_flips = 0, repair_stored_faces = 0, repair_detached_faces = 0;
+  uint64_t repair_repeated_faces = 0;  // faces coded as repeats of decoded ones (double-sided models)
   std::string repair_reason;
   int64_t repair_face = -1;  // the input face repair_reason names (Status::face), or -1
   // Format 10: estimated split of the connectivity bytes (sum of -log2 p of what was coded).
@@ -190,6 +191,7 @@ struct StreamInfo {
   bool face_list = false;         // the faces are a face list (messy input whose pieces would cost more)
   uint64_t split_copies = 0;      // coded welded: vertex copies the split section restores
   uint64_t repair_merges = 0, repair_flips = 0, repair_stored_faces = 0;  // if repaired
+  uint64_t repair_repeated_faces = 0;
   size_t bytes_colors = 0;        // vertex colours (minor version 4), counted in bytes_container
   bool colors = false;
   // Split of bytes_connectivity: opcodes, HOLE records, aux tokens (format 10: pins and

@@ -13,11 +13,20 @@
 
 namespace quadzip::repair {
 
+// A face appended as a repeat of a decoded face (after the turns and merges): its corner j is
+// that face's corner (rotation + j) mod d, or (rotation - j) mod d turned.
+struct RepeatedFace {
+  uint32_t face = 0, rotation = 0;
+  bool turned = false;
+  bool operator==(const RepeatedFace&) const = default;
+};
+
 // The edits in decoder terms.
 struct Edits {
   std::vector<uint32_t> flips;                          // decoded faces to turn back, ascending
   std::vector<std::pair<uint32_t, uint32_t>> merges;    // (copy, target) decoded vertices, copies ascending
   std::vector<uint32_t> extra_offsets{0}, extra_corners;  // faces appended, over final vertex ids
+  std::vector<RepeatedFace> repeats;                    // appended after those, faces ascending
 };
 
 // faces, vertices: the decoded pieces' counts (a bit per face codes the turns, one per vertex

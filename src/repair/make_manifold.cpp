@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <numeric>
 #include <string>
+#include <unordered_map>
 
 #include "connectivity/edge_table.h"
 #include "core/byte_io.h"
@@ -32,6 +33,23 @@ Result<Pieces> make_manifold(const Mesh& in) {
   std::vector<uint32_t> kept, offsets{0}, vertex;  // kept faces' corners, over input vertices
   {
     std::vector<uint32_t> stamp(nv, kNone);
+    // Kept faces by their sorted corners' hash, for repeats (a face whose corners run as a
+    // kept face's do, either way round, from any corner).
+    std::unordered_multimap<uint64_t, uint32_t> by_corners;
+    std::vector<uint32_t> sorted;
+    auto repeats = [&](std::span<const uint32_t> a, std::span<const uint32_t> b) {
+      const size_t d = a.size();
+      if (b.size() != d) return false;
+      for (size_t rot = 0; rot < d; ++rot) {
+        bool same = true, turned = true;
+        for (size_t j = 0; j < d && (same || turned); ++j) {
+          same = same && a[j] == b[(rot + j) % d];
+          turned = turned && a[j] == b[(rot + d - j) % d];
+        }
+        if (same || turned) return true;
+      }
+      return false;
+    };
     for (uint32_t f = 0; f < nf; ++f) {
       const auto c = in.face(f);
       bool ok = c.size() >= 3;
@@ -50,6 +68,17 @@ Result<Pieces> make_manifold(const Mesh& in) {
         out.kept_out.push_back(f);
         continue;
       }
+      sorted.assign(c.begin(), c.end());
+      std::sort(sorted.begin(), sorted.end());
+      uint64_t h = sorted.size();
+      for (uint32_t v : sorted) h = (h ^ v) * 0x100000001b3ull;
+      const auto [lo, hi] = by_corners.equal_range(h);
+      const auto first = std::find_if(lo, hi, [&](const auto& e) { return repeats(c, in.face(e.second)); });
+      if (first != hi) {
+        out.repeats.push_back({f, first->second});
+        continue;
+      }
+      by_corners.emplace(h, f);
       kept.push_back(f);
       vertex.insert(vertex.end(), c.begin(), c.end());
       offsets.push_back(uint32_t(vertex.size()));

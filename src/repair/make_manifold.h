@@ -22,6 +22,10 @@ struct Pieces {
   std::vector<uint32_t> input_face;   // per face of `mesh`: the input face
   std::vector<uint8_t> flipped;       // per face of `mesh`: its corners run backwards
   std::vector<uint32_t> kept_out;     // input faces left out of `mesh` (stored as they are)
+  // Input faces left out because they repeat an earlier face of `mesh` (the same corners in the
+  // same cyclic order or turned: double-sided models, tetrahedra sharing a face): (face, the
+  // face it repeats).
+  std::vector<std::pair<uint32_t, uint32_t>> repeats;
   size_t detached_faces = 0;          // faces cut loose entirely to make the rest manifold
 };
 

@@ -133,6 +133,7 @@ std::vector<uint8_t> encode_or_fail(const std::string& in, const io::MeshFile& o
     std::string what = std::to_string(rep.repair_merges) + " vertex copies merged back, " +
                        std::to_string(rep.repair_flips) + " faces turned back, " +
                        std::to_string(rep.repair_stored_faces) + " faces stored as they are";
+    if (rep.repair_repeated_faces) what += ", " + std::to_string(rep.repair_repeated_faces) + " faces repeating others";
     if (rep.repair_detached_faces) what += ", " + std::to_string(rep.repair_detached_faces) + " faces cut loose";
     warn(in + ": not a clean manifold (" + rep.repair_reason + "); coded exactly as manifold pieces (format " +
          std::to_string(rep.format) + ": " + what + "); --strict refuses such input");
@@ -423,9 +424,9 @@ void print_metadata_line(const StreamInfo& s) {
     std::printf("  messy input coded as its faces as they are (a face list, in the input's vertex and face order: "
                 "smaller than manifold pieces plus edits)\n");
   if (s.repaired)
-    std::printf("  messy input restored by %llu vertex merges, %llu face turns, %llu stored faces\n",
+    std::printf("  messy input restored by %llu vertex merges, %llu face turns, %llu stored faces, %llu repeated faces\n",
                 (unsigned long long)s.repair_merges, (unsigned long long)s.repair_flips,
-                (unsigned long long)s.repair_stored_faces);
+                (unsigned long long)s.repair_stored_faces, (unsigned long long)s.repair_repeated_faces);
 }
 
 void print_stream_info(const std::string& path, const std::vector<uint8_t>& bytes, bool json) {
