@@ -3,6 +3,7 @@
 // syntax, bad indices, and hostile attribute sections.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <random>
 
@@ -435,4 +436,45 @@ TEST(Attributes, AVertexWithAHundredThousandEntriesDecodesInLinearTime) {
   auto d = decode(e.value());
   ASSERT_TRUE(d.ok()) << d.status().message;
   EXPECT_FALSE(io::compare_roundtrip(m, d.value(), rep).has_value());
+}
+
+// A mesh split per face (Blender's PLY and flat-shaded exports: a vertex per face corner, each
+// with its own UV entry, which its copies at the same position share): a repeated value costs
+// a bit or two (FORMAT.md 8.2, same position), not a residual; lossless and quantized alike.
+TEST(Attributes, CopiesAtOnePositionRepeatTheirValues) {
+  const Mesh grid = qt::torus_grid(20, 12);
+  Mesh split;
+  for (size_t f = 0; f < grid.face_count(); ++f) {
+    std::vector<uint32_t> c;
+    for (uint32_t v : grid.face(f)) {
+      c.push_back(uint32_t(split.vertex_count()));
+      for (int k = 0; k < 3; ++k) split.positions.push_back(grid.positions[3 * size_t{v} + k]);
+      // The UV of the grid vertex (one per vertex, shared by its copies).
+      split.texcoords.push_back(float(v % 20) / 20.0f), split.texcoords.push_back(float(v / 20) / 12.0f);
+      split.texcoord_indices.push_back(uint32_t(split.texcoords.size() / 2 - 1));
+    }
+    split.add_face(c);
+  }
+  for (uint32_t bits : {0u, 12u}) {
+    SCOPED_TRACE(bits);
+    EncodeOptions opt;
+    opt.quantization_bits = bits ? 14 : 0;
+    opt.texcoord_bits = bits;
+    EncodeReport rep;
+    auto e = encode(split, opt, &rep);
+    ASSERT_TRUE(e.ok()) << e.status().message;
+    EXPECT_GT(rep.split_copies, 0u);
+    // 960 entries, 240 distinct values: the repeats near a bit, the rest a residual each.
+    EXPECT_LT(8 * rep.bytes_attributes, 3 * split.texcoords.size() / 2 + 24 * 240) << rep.bytes_attributes;
+    auto d = decode(e.value());
+    ASSERT_TRUE(d.ok()) << d.status().message;
+    const auto diff = io::compare_roundtrip(split, d.value(), rep, bits ? rep.max_error * 1.0001 + 1e-6 : 0);
+    EXPECT_FALSE(diff.has_value()) << *diff;
+    ASSERT_EQ(d.value().texcoord_indices.size(), split.texcoord_indices.size());
+    if (bits == 0) {  // the table comes back exactly (in the decoder's order)
+      std::vector<float> a = split.texcoords, b = d.value().texcoords;
+      std::sort(a.begin(), a.end()), std::sort(b.begin(), b.end());
+      EXPECT_EQ(a, b);
+    }
+  }
 }

@@ -1,6 +1,7 @@
 #include "attributes/corner_attributes.h"
 
 #include <algorithm>
+#include <cstring>
 #include <bit>
 #include <cmath>
 #include <memory>
@@ -23,7 +24,12 @@ using entropy::AdaptiveBit;
 using entropy::DecodeIo;
 using entropy::EncodeIo;
 
-constexpr uint8_t kTexcoords = 1, kNormals = 2, kPartial = 1, kQuantized = 2, kGeometric = 4, kFaceGuess = 8;
+constexpr uint8_t kTexcoords = 1, kNormals = 2, kPartial = 1, kQuantized = 2, kGeometric = 4, kFaceGuess = 8,
+                  kSamePosition = 16;
+// An entry may repeat the value of one of the last kSamePositionLook entries first used at a
+// vertex of the same position (FORMAT.md 8.2): a vertex split per face or seam (Blender's PLY,
+// flat shading) keeps its UV on most copies. The bound keeps a hostile group O(1) per entry.
+constexpr int kSamePositionLook = 8;
 constexpr uint64_t kMaxEntries = uint64_t{1} << 28;
 
 struct Models {
@@ -265,10 +271,39 @@ int predict_geometric(uint64_t i, std::span<const uint32_t> by_id, std::span<con
 // corner that first used it, from the corners of that face whose entries are already known:
 // the parallelogram of the other three corners of a quad, else the mean of its face
 // neighbours, else the previous entry.
+// Per vertex, a group of the vertices at the same (bit-equal) position, or kNoAttribute if
+// none shares it; empty if no two vertices do.
+std::vector<uint32_t> position_groups(std::span<const float> positions) {
+  const size_t nv = positions.size() / 3;
+  std::unordered_map<uint64_t, uint32_t> first;  // hash of the position -> first vertex
+  std::vector<uint32_t> group(nv, kNoAttribute);
+  bool any = false;
+  for (uint32_t v = 0; v < nv; ++v) {
+    uint32_t b[3];
+    std::memcpy(b, &positions[3 * size_t{v}], sizeof b);
+    const uint64_t h = (uint64_t{b[0]} * 0x9e3779b97f4a7c15ull) ^ (uint64_t{b[1]} * 0xc2b2ae3d27d4eb4full) ^ b[2];
+    const auto [it, fresh] = first.try_emplace(h, v);
+    if (fresh) continue;
+    const uint32_t u = it->second;
+    if (std::memcmp(&positions[3 * size_t{u}], &positions[3 * size_t{v}], sizeof b) != 0) continue;  // a hash clash
+    group[u] = group[v] = u, any = true;
+  }
+  if (!any) group.clear();
+  return group;
+}
+
 template <class Io>
 bool code_values(Io& io, std::vector<int64_t>& values, uint64_t table, int dim, int64_t hi, std::span<const uint32_t> ids,
-                 const Corners& cs, const ValueSpace& space) {
+                 const Corners& cs, const ValueSpace& space, bool same_position = false) {
   auto models = std::make_unique<entropy::ResidualModels>();
+  // Same-position repeats: per group its latest entry, per entry the group's one before.
+  std::vector<uint32_t> group, latest, before;
+  entropy::AdaptiveBit repeats[2];
+  bool last_repeated = false;
+  if (same_position) {
+    group = position_groups(space.positions);
+    if (!group.empty()) latest.assign(group.size(), kNoAttribute);
+  }
   auto spread_models = std::make_unique<SpreadModels>();
   std::span<const uint32_t> face_offsets = cs.offsets, corner_vertex = cs.vertex;
   const std::vector<uint32_t>& face_of = cs.face_of;
@@ -351,6 +386,34 @@ bool code_values(Io& io, std::vector<int64_t>& values, uint64_t table, int dim, 
     }
     if (!have && i > 0)
       for (int a = 0; a < dim; ++a) pred[a] = ord[dim * (i - 1) + a];
+    // A value an entry at the same position has: a bit, then which of the distinct ones.
+    const uint32_t g = !latest.empty() && i < first.size() && first[i] != kNoAttribute ? group[corner_vertex[first[i]]] : kNoAttribute;
+    if (g != kNoAttribute) {
+      uint32_t distinct[kSamePositionLook];
+      int n = 0;
+      for (uint32_t x = latest[g], looked = 0; x != kNoAttribute && looked < kSamePositionLook; x = before[x], ++looked) {
+        bool seen = false;
+        for (int c = 0; c < n && !seen; ++c) seen = std::equal(&ord[dim * size_t{x}], &ord[dim * size_t{x}] + dim, &ord[dim * size_t{distinct[c]}]);
+        if (!seen) distinct[n++] = x;
+      }
+      int want = -1;
+      if constexpr (Io::kEncoding)
+        for (int c = 0; c < n && want < 0; ++c)
+          if (std::equal(&values[dim * i], &values[dim * i] + dim, &values[dim * size_t{distinct[c]}])) want = c;
+      bool repeated = false;
+      if (n > 0) {
+        repeated = io.bit(repeats[last_repeated], want >= 0);
+        last_repeated = repeated;
+      }
+      before.resize(size_t(i) + 1, kNoAttribute);
+      before[i] = latest[g], latest[g] = uint32_t(i);
+      if (repeated) {
+        const uint32_t c = io.uniform(uint32_t(n), uint32_t(want));
+        if constexpr (!Io::kEncoding)
+          for (int a = 0; a < dim; ++a) values.push_back(ord[dim * size_t{distinct[c]} + a]);
+        continue;
+      }
+    }
     int64_t e[3] = {0, 0, 0};
     if constexpr (Io::kEncoding)
       for (int a = 0; a < dim; ++a) e[a] = values[dim * i + a] - pred[a];
@@ -427,6 +490,8 @@ std::vector<uint8_t> encode_attributes(const Mesh& mesh, const DecodedOrder& ord
                                        std::vector<uint32_t>* texcoord_order, std::vector<uint32_t>* normal_order,
                                        double* texcoord_error, double* normal_error) {
   if (minor) *minor = 1;
+  // Vertices at one position (split per face or seam) let entries repeat each other's values.
+  const bool same_position = !positions.empty() && !position_groups(positions).empty();
   // Decoded corners: vertex and input corner.
   std::vector<uint32_t> vertex, input_corner, offsets{0};
   vertex.reserve(mesh.face_indices.size()), input_corner.reserve(mesh.face_indices.size());
@@ -515,13 +580,14 @@ std::vector<uint8_t> encode_attributes(const Mesh& mesh, const DecodedOrder& ord
       if (with_positions) space = {positions, a == 1, bits != 0, levels};
       EncodeIo io;
       code_entries(io, corners, ids, entries, partial, vertices, with_positions, with_positions);
-      code_values(io, ints, entries, qdim, bits ? levels : 0xffffffffll, ids, corners, space);
+      code_values(io, ints, entries, qdim, bits ? levels : 0xffffffffll, ids, corners, space, with_positions && same_position);
       std::vector<uint8_t> b = io.rc.finish();
       if (!with_positions || b.size() < bytes.size()) bytes = std::move(b), geometric = with_positions;
     }
     if (geometric && minor) *minor = 2;
     w.varint(entries);
-    w.u8(uint8_t((partial ? kPartial : 0) | (bits ? kQuantized : 0) | (geometric ? kGeometric | kFaceGuess : 0)));
+    w.u8(uint8_t((partial ? kPartial : 0) | (bits ? kQuantized : 0) | (geometric ? kGeometric | kFaceGuess : 0) |
+                 (geometric && same_position ? kSamePosition : 0)));
     if (bits) {
       w.u8(uint8_t(bits));
       if (a == 0) w.f32(lo[0]), w.f32(lo[1]), w.f32(step);
@@ -554,8 +620,8 @@ std::optional<Status> decode_attributes(std::span<const uint8_t> section, Mesh& 
     }
     const uint64_t size = r.varint();
     if (!r.ok() || size > r.remaining()) return make_error(Error::kTruncated, "attribute section truncated");
-    if (entries >= kMaxEntries || (flags & ~(kPartial | kQuantized | kGeometric | kFaceGuess)) ||
-        ((flags & kFaceGuess) && !(flags & kGeometric)) || ((flags & kQuantized) && (bits < 1 || bits > 30)) ||
+    if (entries >= kMaxEntries || (flags & ~(kPartial | kQuantized | kGeometric | kFaceGuess | kSamePosition)) ||
+        ((flags & (kFaceGuess | kSamePosition)) && !(flags & kGeometric)) || ((flags & kQuantized) && (bits < 1 || bits > 30)) ||
         !std::isfinite(lo[0]) || !std::isfinite(lo[1]) || !std::isfinite(step))
       return make_error(Error::kCorrupt, "bad attribute header");
     const int dim = a ? 3 : 2, qdim = bits && a == 1 ? 2 : dim;
@@ -565,7 +631,8 @@ std::optional<Status> decode_attributes(std::span<const uint8_t> section, Mesh& 
     ValueSpace space;
     if (flags & kGeometric) space = {mesh.positions, a == 1, bits != 0, levels};
     if (!code_entries(io, corners, *indices[a], entries, flags & kPartial, vertices, flags & kGeometric, flags & kFaceGuess) ||
-        !code_values(io, ints, entries, qdim, bits ? levels : 0xffffffffll, *indices[a], corners, space) || io.failed ||
+        !code_values(io, ints, entries, qdim, bits ? levels : 0xffffffffll, *indices[a], corners, space,
+                     (flags & kSamePosition) != 0) || io.failed ||
         io.rc.overrun() > 8)
       return make_error(io.rc.overrun() > 8 ? Error::kTruncated : Error::kCorrupt, "corner attributes corrupt or truncated");
     std::vector<float>& table = *tables[a];
