@@ -30,6 +30,7 @@ for f in $files; do
   name=$(basename "$f")
   src=corpus; case "$f" in "$corpus"/*) ;; *) src=other ;; esac
   degrees=$("$QZ" info "$f" 2>/dev/null | sed -n 's/^  face degrees: //p')
+  vertices=$("$QZ" info "$f" 2>/dev/null | sed -n 's/^  vertices \([0-9]*\).*/\1/p')
   [ -z "$degrees" ] && continue
   if [[ "$degrees" =~ ^3:[0-9]+$ ]]; then tri+=("$f"); fi
   lossy=$("$QZ" -q compress -f -q 14 --quantize-uv 12 --quantize-normal 10 "$f" -o "$work/a.qz" 2>/dev/null && stat -c %s "$work/a.qz" || echo 0)
@@ -39,11 +40,18 @@ for f in $files; do
   for pp in "" "-preserve_polygons"; do
     # shellcheck disable=SC2086
     if draco_encoder -i "$f" -o "$work/d.drc" -qp 14 -qt 12 -qn 10 -cl 10 $pp >/dev/null 2>&1; then
-      s=$(stat -c %s "$work/d.drc"); if [ -z "$draco" ] || [ "$s" -lt "$draco" ]; then draco=$s; fi
+      s=$(stat -c %s "$work/d.drc"); if [ -z "$draco" ] || [ "$s" -lt "$draco" ]; then draco=$s; cp "$work/d.drc" "$work/best.drc"; fi
     fi
   done
+  # What Draco's file decodes to: it welds split vertices and drops unreferenced ones, which
+  # quadzip restores (a like-for-like comparison needs to know).
+  kept=""
+  if [ -n "$draco" ] && draco_decoder -i "$work/best.drc" -o "$work/best.obj" >/dev/null 2>&1; then
+    dv=$(grep -c '^v ' "$work/best.obj" || true)
+    [ "$dv" != "$vertices" ] && kept="$dv of $vertices"
+  fi
   xz=$(xz -9 -c "$f" | wc -c)
-  printf '%s\t%s\t%s\t%s\t%s\t%s\t%s\t%s\n' "$name" "$src" "$degrees" "$lossy" "${draco:-0}" "$lossless" "$xz" "$coding" >> "$tsv"
+  printf '%s\t%s\t%s\t%s\t%s\t%s\t%s\t%s\t%s\n' "$name" "$src" "$degrees" "$lossy" "${draco:-0}" "$lossless" "$xz" "$coding" "$kept" >> "$tsv"
 done
 [ ${#tri[@]} -gt 0 ] && build-bench/bench/bench_geometry "${tri[@]}" > "$work/geo.tsv" 2>/dev/null
 python3 - "$tsv" "$work/geo.tsv" "$0 $*" > docs/BENCHMARKS_EVERY_MESH.md <<'PY'
@@ -57,18 +65,20 @@ print(f"Made by `bash bench/run_every_mesh.sh` on {cpu}. Whole files: quadzip "
       "-cl 10` with and without `-preserve_polygons` (Draco 1.5.5; attributes included on both sides), and lossless "
       "quadzip against `xz -9` of the input file. *other*: meshes not in `../shared/corpus` (given on the command line). "
       "Coding: how quadzip's lossless stream carries the faces when not as one conquest. Draco's OBJ reader drops "
-      "`v x y z r g b` vertex colours, which quadzip keeps (trimesh_reference.obj: 7,130 of its 10,673 bytes).\n")
-print("| mesh | source | face degrees | qz -q14 B | Draco B | qz / Draco | qz lossless B | xz -9 B | lossless / xz | coding |")
-print("|---|---|---|---|---|---|---|---|---|---|")
+      "`v x y z r g b` vertex colours, which quadzip keeps (trimesh_reference.obj: 7,130 of its 10,673 bytes). "
+      "Draco V: the vertices Draco's file decodes to, where not the input's (it welds vertices split per face or "
+      "seam and drops those no face uses; quadzip restores both).\n")
+print("| mesh | source | face degrees | qz -q14 B | Draco B | qz / Draco | Draco V | qz lossless B | xz -9 B | lossless / xz | coding |")
+print("|---|---|---|---|---|---|---|---|---|---|---|")
 rd, rx = [], []
 for r in rows:
-    name, src, deg, lossy, draco, ll, xz, coding = r
+    name, src, deg, lossy, draco, ll, xz, coding, kept = (r + [""] * 9)[:9]
     lossy, draco, ll, xz = int(lossy), int(draco), int(ll), int(xz)
     a = lossy / draco if draco and lossy else None
     b = ll / xz if ll else None
     if a: rd.append((a, name, src))
     if b: rx.append((b, name, src))
-    print(f"| {name} | {src} | {deg} | {lossy} | {draco or 'failed'} | {a:.3f} |" if a else f"| {name} | {src} | {deg} | {lossy} | {draco or 'failed'} | - |", end="")
+    print(f"| {name} | {src} | {deg} | {lossy} | {draco or 'failed'} | {a:.3f} | {kept} |" if a else f"| {name} | {src} | {deg} | {lossy} | {draco or 'failed'} | - | {kept} |", end="")
     print(f" {ll} | {xz} | {b:.3f} | {coding} |" if b else f" {ll} | {xz} | - | {coding} |")
 def summary(xs, what, target_max, target_median):
     if not xs: return
