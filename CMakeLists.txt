@@ -60,6 +60,7 @@ add_library(quadzip
   src/connectivity/face_list.cpp
   src/connectivity/forward_decoder.cpp
   src/entropy/rans.cpp
+  src/geometry/anchors.cpp
   src/geometry/geometry_codec.cpp
   src/geometry/table_residuals.cpp
   src/geometry/manifold_check.cpp

@@ -40,6 +40,7 @@ soup_tets
 soup_tets_q12 -q 12
 split_genus2
 split_genus2_q12 -q 12
+isolated_q12 -q 12
 sym_torus_q12 --residuals tables -q 12
 torus3x4 --residuals tables
 tri_torus

@@ -747,3 +747,38 @@ TEST(Geometry, DecimalGridsBeyondInt32ComeBackExactly) {
     EXPECT_FALSE(io::compare_roundtrip(m, d.value(), r, 0).has_value()) << big;
   }
 }
+
+// Isolated vertices near the surface (a scan's loose points) are numbered by their nearest
+// referenced vertex and predicted from it (FORMAT.md 6.1 step 0): far cheaper than from the
+// vertex before, and they come back exactly.
+TEST(Geometry, IsolatedPointsNearTheSurfaceArePredictedByAnchors) {
+  std::mt19937 rng(12);
+  const Mesh surface = qt::split_quads(rng, qt::torus_grid(40, 24), 1.0);
+  Mesh m = surface;
+  std::uniform_int_distribution<uint32_t> pick(0, uint32_t(surface.vertex_count()) - 1);
+  std::uniform_real_distribution<float> near(-0.02f, 0.02f);
+  constexpr uint32_t kPoints = 300;
+  for (uint32_t i = 0; i < kPoints; ++i) {
+    const uint32_t v = pick(rng);
+    for (int k = 0; k < 3; ++k) m.positions.push_back(surface.positions[3 * size_t{v} + k] + near(rng));
+  }
+  m = qt::relabel(rng, m);  // the loose points among the others in the file
+  for (uint32_t bits : {0u, 14u}) {
+    SCOPED_TRACE(bits);
+    EncodeOptions opt;
+    opt.quantization_bits = bits;
+    EncodeReport with, without;
+    auto e = encode(m, opt, &with);
+    auto s = encode(surface, opt, &without);
+    ASSERT_TRUE(e.ok() && s.ok());
+    // Far apart, each point predicted from the one before costs ~3 x 11 bits at 14 bits; from
+    // its anchor, a gap and three small residuals.
+    const double per_point = 8.0 * double(with.bytes_geometry - without.bytes_geometry) / kPoints;
+    if (bits) EXPECT_LT(per_point, 26.0);
+    auto d = decode(e.value());
+    ASSERT_TRUE(d.ok()) << d.status().message;
+    EXPECT_EQ(d.value().vertex_count(), m.vertex_count());
+    const auto diff = io::compare_roundtrip(m, d.value(), with, bits ? with.max_error * 1.0001 + 1e-6 : 0);
+    EXPECT_FALSE(diff.has_value()) << *diff;
+  }
+}

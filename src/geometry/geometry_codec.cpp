@@ -27,6 +27,7 @@
 #include "core/byte_io.h"
 #include "core/status.h"
 #include "entropy/coder_io.h"
+#include "entropy/gamma.h"
 #include "geometry/predict.h"
 #include "core/float_grid.h"
 #include "geometry/mirror.h"
@@ -77,7 +78,27 @@ struct ModeModels {
   entropy::AdaptiveBit mirrored[4];  // [min(candidates, 4) - 1]
   // The triangle terms' mask: [terms - 2][term][whether an earlier term is in].
   entropy::AdaptiveBit triangles[kMaxTriangleTerms - 1][kMaxTriangleTerms][2];
+  // Isolated vertices predicted by an anchor (coding bit 2): the gap to the previous anchor.
+  bool anchored = false;
+  entropy::AdaptiveGamma anchor_gap;
+  uint32_t last_anchor = 0;
 };
+
+// An isolated vertex's anchor (FORMAT.md 6.1 step 0): a referenced vertex at or after the
+// previous one's, as the gap to it. The encoder reads it from the topology. False: beyond the
+// referenced vertices (corrupt).
+template <class Io>
+bool code_anchor(Io& io, ModeModels& m, const Topology& t, uint32_t r, uint32_t& anchor) {
+  const uint32_t referenced = t.referenced_count();
+  uint32_t want = 0;
+  if constexpr (Io::kEncoding) want = t.anchors()[r - referenced] - m.last_anchor;
+  const uint32_t gap = entropy::code_gamma(io, m.anchor_gap, want);
+  if constexpr (!Io::kEncoding)
+    if (io.failed) return false;
+  if (uint64_t{m.last_anchor} + gap >= referenced) return false;
+  anchor = m.last_anchor += gap;
+  return true;
+}
 
 // Codes which of k >= 2 triangle parallelograms predict a vertex (predict.h's chooser): bit i
 // says whether term i is in the mean, in order; the last is implied when no earlier one is in.
@@ -337,11 +358,18 @@ bool code_integers(Io& io, ModeModels& m, const Topology& t, Store& v, bool deci
       }
     }
     const bool is_free = Io::kEncoding && r < free.size() && free[r];
-    const PredictionKind kind = predict<IntDomain>(t, v, r, pred, triangle_chooser(io, m, [&](const int64_t* p) {
-      int64_t miss[3];
-      for (int k = 0; k < 3; ++k) miss[k] = is_free ? 0 : v[3 * size_t{r} + k] - p[k];
-      return residual_estimate(miss);
-    }));
+    PredictionKind kind = kNeighbours;
+    if (m.anchored && r >= t.referenced_count()) {
+      uint32_t a;
+      if (!code_anchor(io, m, t, r, a)) return false;
+      for (int k = 0; k < 3; ++k) pred[k] = v[3 * size_t{a} + k];
+    } else {
+      kind = predict<IntDomain>(t, v, r, pred, triangle_chooser(io, m, [&](const int64_t* p) {
+        int64_t miss[3];
+        for (int k = 0; k < 3; ++k) miss[k] = is_free ? 0 : v[3 * size_t{r} + k] - p[k];
+        return residual_estimate(miss);
+      }));
+    }
     // The encoder's float values of r: its input, or for a free vertex those of its prediction.
     float raw_r[3] = {0, 0, 0};
     if constexpr (Io::kEncoding) {
@@ -399,11 +427,19 @@ bool code_floats(Io& io, ModeModels& m, const Topology& t, std::vector<float>& p
     if (!room_for(io, m, p, r, total)) return false;
     // The prediction reads the floats themselves as doubles (non-finite ones as 0).
     const bool is_free = Io::kEncoding && r < free.size() && free[r];
-    const PredictionKind kind = predict<FloatDomain>(t, FloatsAsDoubles(p), r, pred, triangle_chooser(io, m, [&](const double* q) {
-      int64_t miss[3];
-      for (int k = 0; k < 3; ++k) miss[k] = is_free ? 0 : int64_t{ord(p[3 * size_t{r} + k])} - int64_t{ord(float(q[k]))};
-      return residual_estimate(miss);
-    }));
+    PredictionKind kind = kNeighbours;
+    if (m.anchored && r >= t.referenced_count()) {
+      uint32_t a;
+      if (!code_anchor(io, m, t, r, a)) return false;
+      const FloatsAsDoubles at(p);
+      for (int k = 0; k < 3; ++k) pred[k] = at[3 * size_t{a} + k];
+    } else {
+      kind = predict<FloatDomain>(t, FloatsAsDoubles(p), r, pred, triangle_chooser(io, m, [&](const double* q) {
+        int64_t miss[3];
+        for (int k = 0; k < 3; ++k) miss[k] = is_free ? 0 : int64_t{ord(p[3 * size_t{r} + k])} - int64_t{ord(float(q[k]))};
+        return residual_estimate(miss);
+      }));
+    }
     if (is_free)
       for (int k = 0; k < 3; ++k) p[3 * size_t{r} + k] = float(pred[k]);
     for (int k = 0; k < 3; ++k)
@@ -487,7 +523,7 @@ struct Coder {
       tables = with <= without || 100 * (with - without) <= section + 6400;
       if (!tables) coded.swap(other);
     }
-    out.u8(tables ? 1 : 0);
+    out.u8(uint8_t((tables ? 1 : 0) | (m.anchored ? kAnchoredBit : 0)));
     if (tables) out.bytes(tabled.buffer());
     out.varint(coded.size());
     out.bytes(coded);
@@ -521,6 +557,7 @@ std::vector<uint8_t> encode_integers(TableUse tables, Header header, Topology& t
   const Mirror mirror = find_mirror(IntStoreOf<E>(v));
   auto pass = [&](Mirror m, NoCopyEstimate* estimate, size_t* bypass_bytes) {
     auto models = std::make_unique<ModeModels>(tables != TableUse::kNo, tables == TableUse::kUnlessLarger);
+    models->anchored = !t.anchors().empty() && t.referenced_count() > 0;
     const std::span<const float> raw = p;  // read only (a free vertex's values are local)
     // Encoding changes the values only of free vertices (to their predictions): without any,
     // the pass codes v itself instead of a copy (a second array less at the peak).
@@ -598,6 +635,7 @@ std::vector<uint8_t> encode_any(std::span<const float> p, Topology& t, uint32_t 
   {
     std::vector<float> copy(p.begin(), p.end());
     auto models = std::make_unique<ModeModels>(tables != TableUse::kNo, tables == TableUse::kUnlessLarger);
+    models->anchored = !t.anchors().empty() && t.referenced_count() > 0;
     core::ByteWriter out;
     out.u8(uint8_t(Mode::kFloat));
     Coder coder;
@@ -783,8 +821,9 @@ Result<std::vector<float>> decode_geometry(std::span<const uint8_t> section, con
   std::unique_ptr<TableResiduals> first_tables;
   const uint8_t coding = in.u8();
   if (!in.ok()) return make_error(Error::kTruncated, "geometry header truncated");
-  if (coding & ~(1 | kTraversalOrderBit)) return corrupt("unknown residual coding");
-  const bool tables = (coding & 1) != 0;
+  if (coding & ~(1 | kTraversalOrderBit | kAnchoredBit)) return corrupt("unknown residual coding");
+  const bool tables = (coding & 1) != 0, anchored = (coding & kAnchoredBit) != 0;
+  if (anchored && t.referenced_count() == 0) return corrupt("anchored isolated vertices without referenced ones");
   if (tables) {
     const size_t at = in.position();
     first_tables = std::make_unique<TableResiduals>();
@@ -804,6 +843,7 @@ Result<std::vector<float>> decode_geometry(std::span<const uint8_t> section, con
     bypass = std::make_unique<entropy::BitReader>(bypass_bytes);
     io->bypass = bypass.get();
     models = std::make_unique<ModeModels>(tables);
+    models->anchored = anchored;
     if (first_tables) {
       models->tables = std::move(first_tables);
     } else if (tables) {

@@ -75,6 +75,9 @@ CornerLists corner_lists_for(std::span<const uint8_t> section);
 // prediction_degree_order() (traversal.h) over the topology relabelled by it, which the caller
 // builds; decode_geometry() neither knows nor checks which order its topology is in.
 inline constexpr uint8_t kTraversalOrderBit = 2;
+// Bit 2: isolated vertices are predicted by anchors (6.1 step 0); the encoder sets it when the
+// topology carries anchors (Topology::set_anchors).
+inline constexpr uint8_t kAnchoredBit = 4;
 bool in_traversal_order(std::span<const uint8_t> section);
 void mark_traversal_order(std::vector<uint8_t>& section);  // sets the bit (modes 1-3)
 

@@ -51,9 +51,10 @@ class Topology {
   void complete_all_lists() {
     if (lists() == CornerLists::kAll) return;
     const uint32_t nv = nv_;
-    const auto corners = corners_, offsets = offsets_;
+    const auto corners = corners_, offsets = offsets_, twins = twins_, anchors = anchors_;
     *this = Topology(nv, {});  // an empty one: every array freed
     *this = Topology(nv, corners, offsets);
+    twins_ = twins, anchors_ = anchors;
   }
   CornerLists lists() const { return complete_.empty() ? CornerLists::kAll : CornerLists::kPredictor; }
   uint32_t vertex_count() const { return nv_; }  // declared, isolated vertices included
@@ -105,6 +106,10 @@ class Topology {
   // predictor's step 2 then finds the triangle across an edge without a search.
   void set_twins(std::span<const uint32_t> twins) { twins_ = twins.size() == corners_.size() ? twins : std::span<const uint32_t>(); }
   bool has_twins() const { return !twins_.empty(); }
+  // Encoder only: per isolated vertex r (r >= referenced_count()), in order, the referenced
+  // vertex that predicts it (non-decreasing; FORMAT.md 6.1 step 0), kept alive by the caller.
+  void set_anchors(std::span<const uint32_t> anchors) { anchors_ = anchors; }
+  std::span<const uint32_t> anchors() const { return anchors_; }
   QZ_HOT_INLINE uint32_t twin(uint32_t c) const { return twins_[c]; }
   // The corner of the face containing directed edge a -> b that sits at a, if any; a's corner
   // list must be complete.
@@ -122,7 +127,7 @@ class Topology {
     uint32_t r, c, w0, w1, gate = kNoGate;
   };
   void answer_gate_questions(std::vector<GateQuestion>& questions, uint32_t referenced) const;
-  std::span<const uint32_t> corners_, offsets_, twins_;
+  std::span<const uint32_t> corners_, offsets_, twins_, anchors_;
   bool quads_;
   uint32_t nv_ = 0;
   std::vector<uint32_t> face_of_, start_, at_vertex_;

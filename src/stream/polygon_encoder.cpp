@@ -3,6 +3,7 @@
 #include "geometry/traversal.h"
 #include "stream/position_order_testing.h"
 
+#include <algorithm>
 #include <atomic>
 #include <optional>
 
@@ -12,6 +13,7 @@
 #include "connectivity/thesis_stream.h"
 #include "core/byte_io.h"
 #include "core/status.h"
+#include "geometry/anchors.h"
 #include "geometry/topology.h"
 #include "geometry/traversal.h"
 
@@ -131,6 +133,7 @@ Result<PolygonCode> code_polygon(const Mesh& mesh, const EncodeOptions& options,
       std::vector<uint8_t> bytes;
       geom::GeometryChoice choice;
       std::vector<float> positions;  // decoded, in coding order, if asked for
+      std::vector<uint32_t> isolated_order;  // the isolated vertices' new order, if anchored
     };
     auto code_positions = [&](std::vector<float> pos, std::span<const uint32_t> cs, std::span<const uint32_t> vertex_at) {
       // On large meshes the predictor's corner lists only (a pass with mirror copies rebuilds
@@ -145,6 +148,21 @@ Result<PolygonCode> code_polygon(const Mesh& mesh, const EncodeOptions& options,
           any_free |= (free[i] = params.droppable[order.vertex_order[vertex_at.empty() ? i : vertex_at[i]]]) != 0;
       }
       Coded out;
+      // Isolated vertices (last in either order) in the order of their anchors, which then
+      // predict them (geometry/anchors.h), where that pays.
+      geom::Anchoring anchoring = geom::anchor_isolated(pos, topo.referenced_count());
+      if (!anchoring.order.empty()) {
+        const size_t first = 3 * size_t{topo.referenced_count()};
+        const std::vector<float> tail(pos.begin() + long(first), pos.end());
+        for (size_t j = 0; j < anchoring.order.size(); ++j)
+          std::copy_n(tail.begin() + 3 * long(anchoring.order[j]), 3, pos.begin() + long(first + 3 * j));
+        if (!free.empty()) {
+          const std::vector<uint8_t> free_tail(free.begin() + long(first / 3), free.end());
+          for (size_t j = 0; j < anchoring.order.size(); ++j) free[first / 3 + j] = free_tail[anchoring.order[j]];
+        }
+        topo.set_anchors(anchoring.anchors);
+        out.isolated_order = std::move(anchoring.order);
+      }
       if (any_free) {
         out.bytes = geom::encode_geometry(pos, topo, bits, &out.choice, {}, tables, params.box);
         // Copies at their predictions cost nothing themselves but may predict their
@@ -184,6 +202,14 @@ Result<PolygonCode> code_polygon(const Mesh& mesh, const EncodeOptions& options,
       positions = std::move(best.positions);
     }
     in_traversal.reset();
+    // Isolated vertices are numbered last, in the order their anchors took (in either coding
+    // order they are its tail, by decoder id).
+    if (!best.isolated_order.empty()) {
+      std::vector<uint32_t>& vo = code.order.vertex_order;
+      const size_t first = vo.size() - best.isolated_order.size();
+      const std::vector<uint32_t> tail(vo.begin() + long(first), vo.end());
+      for (size_t j = 0; j < tail.size(); ++j) vo[first + j] = tail[best.isolated_order[j]];
+    }
     code.choice = best.choice;
     std::vector<uint8_t>& g = best.bytes;
     geom.bytes(g);
