@@ -1,6 +1,7 @@
 #include "random_meshes.h"
 
 #include <algorithm>
+#include <cmath>
 #include <map>
 #include <numeric>
 
@@ -23,6 +24,19 @@ Mesh torus_grid(uint32_t m, uint32_t n) {
   for (uint32_t i = 0; i < m; ++i)
     for (uint32_t j = 0; j < n; ++j) f.push_back({id(i, j), id(i + 1, j), id(i + 1, j + 1), id(i, j + 1)});
   return make_mesh(m * n, f);
+}
+
+Mesh jittered_torus(std::mt19937& rng, uint32_t n, double jitter) {
+  Mesh m = torus_grid(n, n);
+  std::uniform_real_distribution<double> move(-jitter, jitter);
+  const double tau = 6.283185307179586, edge = tau * 3 / n;
+  for (uint32_t i = 0; i < n; ++i)
+    for (uint32_t j = 0; j < n; ++j) {
+      const double u = tau * i / n, v = tau * j / n, ring = 3 + std::cos(v);
+      const double p[3] = {ring * std::cos(u), ring * std::sin(u), std::sin(v)};
+      for (int k = 0; k < 3; ++k) m.positions[3 * (size_t{i} * n + j) + k] = float(p[k] + edge * move(rng));
+    }
+  return m;
 }
 
 Mesh tube(uint32_t around, uint32_t along) {

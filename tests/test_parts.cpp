@@ -190,17 +190,7 @@ TEST(Parts, MirrorSymmetricMeshesAreCodedWhole) {
 // parts (docs/BENCHMARKS_SCALE.md has the figures at 1M): a torus jittered by a fifth of an edge.
 TEST(Parts, CostAFewPercent) {
   std::mt19937 rng(7);
-  constexpr uint32_t kM = 320;
-  Mesh m = qt::torus_grid(kM, kM);
-  std::uniform_real_distribution<double> jitter(-0.2, 0.2);
-  const double tau = 6.283185307179586, edge = tau * 3 / kM;
-  for (uint32_t i = 0; i < kM; ++i)
-    for (uint32_t j = 0; j < kM; ++j) {
-      const double u = tau * i / kM, v = tau * j / kM, ring = 3 + std::cos(v);
-      const double p[3] = {ring * std::cos(u), ring * std::sin(u), std::sin(v)};
-      for (int k = 0; k < 3; ++k) m.positions[3 * (size_t{i} * kM + j) + k] = float(p[k] + edge * jitter(rng));
-    }
-  m = qt::relabel(rng, qt::split_quads(rng, m, 0.02));
+  Mesh m = qt::relabel(rng, qt::split_quads(rng, qt::jittered_torus(rng, 320, 0.2), 0.02));
   ASSERT_GT(m.face_count(), 2 * kDefaultPartFaces);
   for (uint32_t bits : {0u, 14u}) {
     const Coded whole = encode_parts(m, 0, bits), parts = encode_parts(m, kDefaultPartFaces, bits);

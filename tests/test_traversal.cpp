@@ -26,16 +26,7 @@ struct ForceOrder {
 
 // A scan-like triangle mesh: a torus of jittered triangles, relabelled.
 Mesh jittered_triangles(std::mt19937& rng, uint32_t n) {
-  Mesh m = qt::torus_grid(n, n);
-  std::uniform_real_distribution<double> jitter(-0.3, 0.3);
-  const double tau = 6.283185307179586, edge = tau * 3 / n;
-  for (uint32_t i = 0; i < n; ++i)
-    for (uint32_t j = 0; j < n; ++j) {
-      const double u = tau * i / n, v = tau * j / n, ring = 3 + std::cos(v);
-      const double p[3] = {ring * std::cos(u), ring * std::sin(u), std::sin(v)};
-      for (int k = 0; k < 3; ++k) m.positions[3 * (size_t{i} * n + j) + k] = float(p[k] + edge * jitter(rng));
-    }
-  return qt::relabel(rng, qt::split_quads(rng, m, 1.0));
+  return qt::relabel(rng, qt::split_quads(rng, qt::jittered_torus(rng, n, 0.3), 1.0));
 }
 
 struct Coded {
