@@ -7,6 +7,7 @@
 #include <cmath>
 #include <random>
 
+#include "core/byte_io.h"
 #include "geometry/geometry_codec.h"
 #include "geometry/traversal.h"
 #include "quadzip/io.h"
@@ -116,4 +117,32 @@ TEST(Traversal, TheOrderBitOnAMeshOfOtherFacesIsCorrupt) {
   const auto d = decode(write_container(forged, kFormatMajor, 0));
   ASSERT_FALSE(d.ok());
   EXPECT_EQ(d.status().code, Error::kCorrupt);
+}
+
+// A forged vertex count (which no data backs: isolated vertices cost nothing in the
+// connectivity) must not size the traversal's arrays: the stream is refused, nothing huge is
+// allocated first.
+TEST(Traversal, AForgedVertexCountAllocatesNothing) {
+  std::mt19937 rng(4);
+  const Mesh m = jittered_triangles(rng, 16);
+  std::vector<uint8_t> bytes;
+  {
+    const ForceOrder force(stream::PositionOrder::kTraversal);
+    auto e = encode(m);
+    ASSERT_TRUE(e.ok());
+    bytes = std::move(e.value());
+  }
+  auto c = read_container(bytes);
+  ASSERT_TRUE(c.ok());
+  ASSERT_EQ(c.value().sections.size(), 2u);
+  core::ByteReader in(c.value().sections[0].bytes);
+  (void)in.varint();  // the vertex count, replaced by one near 2^32
+  core::ByteWriter conn;
+  conn.varint(0xfffffffeull);
+  conn.bytes(in.bytes(in.remaining()));
+  const std::vector<uint8_t> geo(c.value().sections[1].bytes.begin(), c.value().sections[1].bytes.end());
+  ASSERT_TRUE(geom::in_traversal_order(geo));
+  const Section forged[] = {{uint8_t(SectionId::kConnectivity), conn.buffer()}, {uint8_t(SectionId::kGeometry), geo}};
+  const auto d = decode(write_container(forged, kFormatMajor, 0));
+  EXPECT_FALSE(d.ok());
 }

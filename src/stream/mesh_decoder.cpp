@@ -2,6 +2,7 @@
 
 #include "chunks/chunked_decoder.h"
 
+#include <algorithm>
 #include <memory>
 #include <optional>
 #include <string>
@@ -82,14 +83,18 @@ Result<Mesh> decode_polygon_mesh(const StreamLayout& p, DecodeFacts* facts) {
   // Triangle meshes' positions come in the traversal's order (geometry/traversal.h): the
   // topology (and the check, on the same edges) over the corners relabelled by rank in it, in
   // place, and put back after. (Every array here is written in full: none is zeroed first.)
+  // Only the referenced vertices move (the isolated ones, numbered after them, keep their
+  // places), so nothing here is sized by the declared vertex count, which no data backs.
   std::unique_ptr<uint32_t[]> rank;
-  std::vector<uint32_t> order;  // coding position -> decoder id
+  std::vector<uint32_t> order;  // coding position -> decoder id, for the referenced vertices
+  uint32_t referenced = 0;
   if (p.kind != StreamKind::kThesis && geom::in_traversal_order(p.geometry)) {
     if (!faces.forward || !geom::uses_traversal_order(faces.offsets))
       return make_error(Error::kCorrupt, "geometry in traversal order, but the faces are not a triangle mesh's conquest");
-    order = geom::prediction_degree_order(p.vertex_count, faces.corners, faces.twins);
-    rank.reset(new uint32_t[p.vertex_count]);
-    for (uint32_t i = 0; i < p.vertex_count; ++i) rank[order[i]] = i;
+    for (uint32_t c : faces.corners) referenced = std::max(referenced, c + 1);
+    order = geom::prediction_degree_order(referenced, faces.corners, faces.twins);
+    rank.reset(new uint32_t[referenced]);
+    for (uint32_t i = 0; i < referenced; ++i) rank[order[i]] = i;
     for (uint32_t& c : faces.corners) c = rank[c];
     for (auto& [a, b] : faces.unverified_edges) a = rank[a], b = rank[b];
   }
@@ -111,9 +116,10 @@ Result<Mesh> decode_polygon_mesh(const StreamLayout& p, DecodeFacts* facts) {
         return make_error(Error::kCorrupt, "geometry section does not match the vertex count");
       } else {
         m.positions.reserve(positions.size());
-        for (uint32_t v = 0; v < p.vertex_count; ++v)
+        for (uint32_t v = 0; v < referenced; ++v)
           m.positions.insert(m.positions.end(), positions.begin() + 3 * size_t{rank[v]},
                              positions.begin() + 3 * size_t{rank[v]} + 3);
+        m.positions.insert(m.positions.end(), positions.begin() + 3 * size_t{referenced}, positions.end());
       }
     }
   }
