@@ -51,8 +51,13 @@ struct ForwardModels {
   } side[2];                                       // [0] holes, [1] polygons
   entropy::AdaptiveBit target_near[2], target_back[2];
   entropy::AdaptiveGamma target_distance[4];       // [kind + 2 * backward]
-  entropy::AdaptiveBit tri[8][kDeg][kDeg][kDegX];  // triangles: [node][d0][d1][d(w2) + 1 or 0]
-  ForwardModels() : op(size_t(kNodes) * kDeg * kDeg * kDegX * kDegX) {}
+  // Triangles: [decision][d(w0)][d(w1)][a][b], decision 0-3 (+ 4 on a loop of three edges);
+  // see FaceCoder::triangle.
+  entropy::ZeroedArray<entropy::AdaptiveBit> tri;
+  ForwardModels() : op(size_t(kNodes) * kDeg * kDeg * kDegX * kDegX), tri(size_t(8) * kDeg * kDeg * kDegX * kDegX) {}
+  entropy::AdaptiveBit& tri_model(uint32_t decision, uint32_t d0, uint32_t d1, uint32_t a, uint32_t b) {
+    return tri[(((size_t(decision) * kDeg + d0) * kDeg + d1) * kDegX + a) * kDegX + b];
+  }
 };
 
 struct FaceResult {
@@ -279,29 +284,36 @@ class FaceCoder {
   }
 
   // A triangle, coded like a quad (design note: P_3 = 5 cases, Edgebreaker's CLERS): P (edge 2,
-  // w2 -> w0, on the boundary), N (edge 1), V2 if neither, each with the degrees so far of w0,
-  // w1 and of w2 once P or N identified it.
+  // w2 -> w0, on the boundary), N (edge 1), V2 if neither. Their context: the degrees so far of
+  // w0 and w1, and of the boundary vertices a P or an N would close onto, x after w0 and y
+  // before w1 (at a pinched vertex a pin may pick another, but these are only contexts); after
+  // a P, whether w2 is y. On the corpus's nine triangle meshes the degrees of x and y took the
+  // connectivity from 49,429 to 42,550 bytes (docs/JOURNAL.md, session 15).
   bool triangle(FaceResult& r, uint32_t w0, uint32_t w1) {
     constexpr uint32_t kN = ForwardState::kNone;
     uint32_t W[3] = {w0, w1, kN}, tw[3] = {kN, kN, kN};
     const FaceTruth* t = truth_;
     io_.set_cost(kCostOps);
-    const bool P = io_.bit(m_.tri[1][d0_][d1_][0], t && t->bnd[2]);
+    const uint32_t ahead = s_.next_boundary(g_), behind = s_.prev_boundary(g_);
+    const uint32_t x = s_.to(ahead), y = s_.from(behind);
+    const uint32_t dx = deg(x) + 1, dy = deg(y) + 1, loop3 = x == y ? 4 : 0;
+    const bool P = io_.bit(m_.tri_model(0 + loop3, d0_, d1_, dx, dy), t && t->bnd[2]);
     uint32_t d2x = 0;
     if (P) {
-      if (!resolve_start(w0, s_.next_boundary(g_), t ? t->twin[2] : kN, tw[2])) return false;
+      if (!resolve_start(w0, ahead, t ? t->twin[2] : kN, tw[2])) return false;
       W[2] = s_.to(tw[2]);
       d2x = deg(W[2]) + 1;
       io_.set_cost(kCostOps);
     }
-    const bool N = io_.bit(m_.tri[2 + P][d0_][d1_][d2x], t && t->bnd[1]);
+    const bool N = P ? io_.bit(m_.tri_model(2 + loop3, d0_, d1_, W[2] == y ? 0 : d2x, dy), t && t->bnd[1])
+                     : io_.bit(m_.tri_model(1 + loop3, d0_, d1_, dy, dx), t && t->bnd[1]);
     if (N) {
-      if (!resolve_end(w1, s_.prev_boundary(g_), t ? t->twin[1] : kN, tw[1])) return false;
+      if (!resolve_end(w1, behind, t ? t->twin[1] : kN, tw[1])) return false;
       if (W[2] == kN) W[2] = s_.from(tw[1]);
       io_.set_cost(kCostOps);
     }
     bool v2 = P || N;
-    if (!v2) v2 = io_.bit(m_.tri[4][d0_][d1_][0], t && t->vis[2]);
+    if (!v2) v2 = io_.bit(m_.tri_model(3 + loop3, d0_, d1_, dx, dy), t && t->vis[2]);
     if (v2 && W[2] == kN && !target(1, t ? t->vert[2] : kN, W[2])) return false;
     if (!v2) W[2] = s_.add_vertex();
     if (!check_and_attach(r, W, tw, 3)) return false;
