@@ -13,6 +13,7 @@
 #include "connectivity/forward_codec.h"
 #include "connectivity/thesis_stream.h"
 #include "core/byte_io.h"
+#include "core/face_match.h"
 #include "core/status.h"
 #include "geometry/geometry_codec.h"
 #include "geometry/topology.h"
@@ -175,18 +176,10 @@ Result<std::vector<uint8_t>> encode_repaired(const Mesh& mesh, const EncodeOptio
   // corner rot (face_order), so the repeat's rotation and turn are found on input ids.
   std::vector<std::pair<repair::RepeatedFace, uint32_t>> repeats;  // (edit, input face)
   for (auto [r, g] : pieces.repeats) {
-    const uint32_t i = decoded_face[g], rot = face_order[i].second, d = mesh.face_degree(g);
-    const auto a = mesh.face(r), b = mesh.face(g);
-    repair::RepeatedFace edit{i, 0, false};
-    bool found = false;
-    for (uint32_t t = 0; t < d && !found; ++t)
-      for (int turned = 0; turned < 2 && !found; ++turned) {
-        bool same = true;
-        for (uint32_t j = 0; j < d && same; ++j) same = a[j] == b[(rot + (turned ? t + d - j : t + j)) % d];
-        if (same) edit = {i, t, turned != 0}, found = true;
-      }
-    if (!found) return make_error(Error::kInvalidArgument, "internal: a repeated face does not repeat its face");
-    repeats.push_back({edit, r});
+    const uint32_t i = decoded_face[g];
+    const auto m = core::match_face(mesh.face(r), mesh.face(g), face_order[i].second);
+    if (!m) return make_error(Error::kInvalidArgument, "internal: a repeated face does not repeat its face");
+    repeats.push_back({repair::RepeatedFace{i, m->rotation, m->turned}, r});
   }
   std::stable_sort(repeats.begin(), repeats.end(), [](const auto& x, const auto& y) { return x.first.face < y.first.face; });
   for (const auto& [edit, r] : repeats) edits.repeats.push_back(edit), face_order.push_back({r, 0});

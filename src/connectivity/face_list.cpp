@@ -6,6 +6,7 @@
 #include <unordered_map>
 
 #include "core/byte_io.h"
+#include "core/face_match.h"
 #include "core/status.h"
 #include "entropy/coder_io.h"
 #include "entropy/gamma.h"
@@ -69,26 +70,18 @@ std::vector<Repeat> find_repeats(const std::vector<uint32_t>& corners, const std
   const size_t nf = offsets.size() - 1;
   std::vector<Repeat> out(nf);
   std::unordered_map<uint64_t, uint32_t> latest;  // hash of the sorted corners -> face
-  std::vector<uint32_t> sorted;
+  std::vector<uint32_t> scratch;
+  auto face = [&](uint32_t f) {
+    return std::span<const uint32_t>(corners.data() + offsets[f], offsets[f + 1] - offsets[f]);
+  };
   auto matches = [&](uint32_t f, uint32_t g, Repeat& r) {
-    const uint32_t d = offsets[f + 1] - offsets[f];
-    if (offsets[g + 1] - offsets[g] != d || d == 0) return false;
-    const uint32_t* a = &corners[offsets[f]];
-    const uint32_t* b = &corners[offsets[g]];
-    for (int turned = 0; turned < 2; ++turned)
-      for (uint32_t rot = 0; rot < d; ++rot) {
-        bool same = true;
-        for (uint32_t j = 0; j < d && same; ++j) same = a[j] == b[turned ? (rot + d - j % d) % d : (rot + j) % d];
-        if (same) return r = {f - g, rot, turned != 0}, true;
-      }
-    return false;
+    const auto m = core::match_face(face(f), face(g));
+    if (m) r = {f - g, m->rotation, m->turned};
+    return m.has_value();
   };
   uint32_t last_back = 1;
   for (uint32_t f = 0; f < nf; ++f) {
-    sorted.assign(corners.begin() + offsets[f], corners.begin() + offsets[f + 1]);
-    std::sort(sorted.begin(), sorted.end());
-    uint64_t h = sorted.size();
-    for (uint32_t x : sorted) h = (h ^ x) * 0x100000001b3ull;
+    const uint64_t h = core::corner_set_hash(face(f), scratch);
     Repeat r;
     if (f >= last_back && matches(f, f - last_back, r)) {
       out[f] = r;

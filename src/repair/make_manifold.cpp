@@ -7,6 +7,7 @@
 
 #include "connectivity/edge_table.h"
 #include "core/byte_io.h"
+#include "core/face_match.h"
 #include "core/status.h"
 
 namespace quadzip::repair {
@@ -36,20 +37,7 @@ Result<Pieces> make_manifold(const Mesh& in) {
     // Kept faces by their sorted corners' hash, for repeats (a face whose corners run as a
     // kept face's do, either way round, from any corner).
     std::unordered_multimap<uint64_t, uint32_t> by_corners;
-    std::vector<uint32_t> sorted;
-    auto repeats = [&](std::span<const uint32_t> a, std::span<const uint32_t> b) {
-      const size_t d = a.size();
-      if (b.size() != d) return false;
-      for (size_t rot = 0; rot < d; ++rot) {
-        bool same = true, turned = true;
-        for (size_t j = 0; j < d && (same || turned); ++j) {
-          same = same && a[j] == b[(rot + j) % d];
-          turned = turned && a[j] == b[(rot + d - j) % d];
-        }
-        if (same || turned) return true;
-      }
-      return false;
-    };
+    std::vector<uint32_t> scratch;
     for (uint32_t f = 0; f < nf; ++f) {
       const auto c = in.face(f);
       bool ok = c.size() >= 3;
@@ -68,17 +56,14 @@ Result<Pieces> make_manifold(const Mesh& in) {
         out.kept_out.push_back(f);
         continue;
       }
-      sorted.assign(c.begin(), c.end());
-      std::sort(sorted.begin(), sorted.end());
-      uint64_t h = sorted.size();
-      for (uint32_t v : sorted) h = (h ^ v) * 0x100000001b3ull;
-      const auto [lo, hi] = by_corners.equal_range(h);
-      const auto first = std::find_if(lo, hi, [&](const auto& e) { return repeats(c, in.face(e.second)); });
+      const auto [lo, hi] = by_corners.equal_range(core::corner_set_hash(c, scratch));
+      const auto first =
+          std::find_if(lo, hi, [&](const auto& e) { return core::match_face(c, in.face(e.second)).has_value(); });
       if (first != hi) {
         out.repeats.push_back({f, first->second});
         continue;
       }
-      by_corners.emplace(h, f);
+      by_corners.emplace(core::corner_set_hash(c, scratch), f);
       kept.push_back(f);
       vertex.insert(vertex.end(), c.begin(), c.end());
       offsets.push_back(uint32_t(vertex.size()));
