@@ -49,6 +49,7 @@ int main(int argc, char** argv) {
     quadzip::EncodeReport r1, r2;
     quadzip::EncodeOptions o1, o2;
     o1.format = 1;
+    o2.part_faces = 0;  // one conquest, as Draco's one Edgebreaker stream (parts are for threads)
     auto s1 = quadzip::encode(m, o1, &r1);
     auto s2 = quadzip::encode(m, o2, &r2);
     if (!s2.ok() || r2.format < 2) {

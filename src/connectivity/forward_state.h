@@ -38,7 +38,10 @@ class ForwardState {
   void grow_up_to(size_t half_edges, size_t vertices) { half_edge_limit_ = half_edges, vertex_limit_ = vertices; }
   // Keep every half-edge's twin (kNone while on the boundary): the decoder's, for a triangle
   // mesh's traversal order (geometry/traversal.h), which would otherwise rebuild them.
-  void keep_twins() { keep_twins_ = true; }
+  void keep_twins() {  // after reserve(): the twins grow with the half-edges, never by copying
+    keep_twins_ = true;
+    twin_.reserve(from_.capacity());
+  }
   std::vector<uint32_t> take_twins() {
     twin_.resize(half_edges_);
     return std::move(twin_);
@@ -226,6 +229,7 @@ class ForwardState {
       if (b + size_t{k} > from_.capacity()) {
         const size_t n = next_capacity(b, k, half_edge_limit_);
         from_.reserve(n), slot_.reserve(n);
+        if (keep_twins_) twin_.reserve(n);
       }
       const size_t n = std::min(from_.capacity(), std::max(b + size_t{k}, from_.size() + kAhead));
       from_.resize(n), slot_.resize(n);
