@@ -118,7 +118,8 @@ target_compile_options(quadzip_io PRIVATE ${QZ_WARNINGS})
 
 if(QZ_BUILD_TOOLS)
   find_package(CLI11 REQUIRED)
-  add_executable(quadzip_cli tools/quadzip/main.cpp tools/quadzip/batch.cpp tools/quadzip/huge_pages.cpp tools/quadzip/progress.cpp)
+  add_executable(quadzip_cli tools/quadzip/main.cpp tools/quadzip/batch.cpp tools/quadzip/huge_pages.cpp tools/quadzip/part_writers.cpp
+                 tools/quadzip/progress.cpp)
   set_target_properties(quadzip_cli PROPERTIES OUTPUT_NAME quadzip)
   target_link_libraries(quadzip_cli PRIVATE quadzip_io CLI11::CLI11 Threads::Threads)
   target_compile_options(quadzip_cli PRIVATE ${QZ_WARNINGS})

@@ -10,6 +10,32 @@
 
 namespace quadzip::io {
 
+void append_obj_vertices(std::span<const float> positions, std::string& out) {
+  char buf[32];
+  for (size_t i = 0; i + 3 <= positions.size(); i += 3) {
+    out += 'v';
+    for (int a = 0; a < 3; ++a) {
+      out += ' ';
+      auto r = std::to_chars(buf, buf + sizeof buf, positions[i + size_t(a)]);
+      out.append(buf, r.ptr);
+    }
+    out += '\n';
+  }
+}
+
+void append_obj_faces(std::span<const uint32_t> face_offsets, std::span<const uint32_t> corners, std::string& out) {
+  char buf[24];
+  for (size_t f = 0; f + 1 < face_offsets.size(); ++f) {
+    out += 'f';
+    for (uint32_t c = face_offsets[f]; c < face_offsets[f + 1]; ++c) {
+      out += ' ';
+      auto r = std::to_chars(buf, buf + sizeof buf, uint64_t{corners[c]} + 1);
+      out.append(buf, r.ptr);
+    }
+    out += '\n';
+  }
+}
+
 std::string write_obj(const Mesh& m) {
   std::string out;
   out.reserve(m.vertex_count() * 40 + m.face_indices.size() * 8);
@@ -26,7 +52,8 @@ std::string write_obj(const Mesh& m) {
   };
   for (const std::string& lib : m.material_libraries) line("mtllib", lib);
   const bool colored = m.colors.size() == m.positions.size() && !m.colors.empty();
-  for (size_t v = 0; v < m.vertex_count(); ++v) {
+  if (!colored) append_obj_vertices(m.positions, out);
+  for (size_t v = 0; colored && v < m.vertex_count(); ++v) {
     out += 'v';
     for (int a = 0; a < (colored ? 6 : 3); ++a) {
       out += ' ';
@@ -54,6 +81,10 @@ std::string write_obj(const Mesh& m) {
     out.append(buf, r.ptr);
   };
   const bool tagged = m.face_tag_indices.size() == m.face_count();
+  if (!tagged && !uv && !nrm) {
+    append_obj_faces(m.face_offsets, m.face_indices, out);
+    return out;
+  }
   FaceTag current;  // what a reader has in effect before the first tag line
   for (size_t f = 0; f < m.face_count(); ++f) {
     if (tagged && m.face_tag_indices[f] < m.face_tags.size() && !(m.face_tags[m.face_tag_indices[f]] == current)) {

@@ -209,6 +209,10 @@ gen irrtorus 30 30 --jitter 0.2 --shuffle --seed 5 -o "$W/irr.obj"
 check "--threads: the same bytes" bash -c "'$QZ' -q compress -f '$W/irr.obj' -o '$W/p1.qz' --part-faces 2000 --threads 1 && '$QZ' -q compress -f '$W/irr.obj' -o '$W/p2.qz' --part-faces 2000 --threads 2 && cmp '$W/p1.qz' '$W/p2.qz'"
 check "info says parts" bash -c "'$QZ' info '$W/p1.qz' | grep -q 'in [0-9]* parts' && '$QZ' info --json '$W/p1.qz' | python3 -c 'import json,sys; assert json.load(sys.stdin)[\"parts\"] >= 2'"
 check "parts decompress on threads" bash -c "'$QZ' -q decompress -f '$W/p1.qz' -o '$W/p1.ply' --threads 1 && '$QZ' -q decompress -f '$W/p1.qz' -o '$W/p2.ply' --threads 3 && cmp '$W/p1.ply' '$W/p2.ply' && '$QZ' -q decompress -f '$W/p1.qz' -o '$W/p1.obj' && python3 '$TOOLS/mesh_compare.py' '$W/irr.obj' '$W/p1.obj' --all-vertices"
+# OBJ part by part: each part's v lines, then its f lines; the same text to a file, to standard
+# output and for every thread count; a stream cut short leaves no file.
+check "parts decompress to OBJ part by part" bash -c "'$QZ' -q decompress -f '$W/p1.qz' -o '$W/p3.obj' --threads 2 && cmp '$W/p1.obj' '$W/p3.obj' && '$QZ' decompress '$W/p1.qz' -o - 2>/dev/null | cmp - '$W/p1.obj' && python3 -c 'import sys; t=[l[0] for l in open(sys.argv[1]) if l[:2] in (\"v \",\"f \")]; assert any(a==\"f\" and b==\"v\" for a,b in zip(t,t[1:])), \"not interleaved\"' '$W/p1.obj'"
+check "parts to OBJ: a cut stream leaves no file" bash -c "head -c \$(( \$(stat -c %s '$W/p1.qz') * 2 / 3 )) '$W/p1.qz' > '$W/cut.qz' && rm -f '$W/cut.obj' && ! '$QZ' -q decompress '$W/cut.qz' -o '$W/cut.obj' 2>/dev/null && [ ! -e '$W/cut.obj' ] && [ -z \"\$(ls '$W' | grep -i 'cut.obj.')\" ]"
 check "--part-faces 0 codes whole" bash -c "'$QZ' -q compress -f '$W/irr.obj' -o '$W/p0.qz' --part-faces 0 && ! '$QZ' info '$W/p0.qz' | grep -q parts"
 check "--version" bash -c "'$QZ' --version | grep -Eq '^quadzip [0-9]+\.[0-9]+\.[0-9]+ '"
 

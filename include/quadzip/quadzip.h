@@ -91,7 +91,8 @@ struct EncodeOptions {
   // and a copy in the others): the parts encode and decode in parallel, for 1-2.5 % more bytes
   // (1.2 % on a 1M-quad mesh at 14 bits). 0: never cut. Smaller meshes are coded as one, as without parts.
   // Where parts cost most (a mesh of at most 8 parts of 4,096 faces or more, or under a byte
-  // per face) the whole mesh is coded too and kept if the parts would be over 3 % larger.
+  // per face) the whole mesh is coded too and kept if the parts would be over 3 % larger (1 %
+  // for at most 8 parts).
   uint32_t part_faces = kDefaultPartFaces;
   // Threads coding parts at once (0: one per core). The stream is the same for every count.
   uint32_t threads = 1;

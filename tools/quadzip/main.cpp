@@ -15,6 +15,7 @@
 
 #include "batch.h"
 #include "huge_pages.h"
+#include "part_writers.h"
 #include "progress.h"
 #include "quadzip/io.h"
 #include "quadzip/analysis.h"
@@ -184,45 +185,6 @@ cli::BatchResult compress_file(const std::string& in, std::string out, bool forc
   return r;
 }
 
-// Binary PLY written part by part as decode_parts() hands the parts out: each part's
-// vertices and faces go to their offsets in a temporary file renamed into place at the end,
-// so memory stays a few parts deep instead of the whole mesh and its text.
-class PlyPartWriter : public PartSink {
- public:
-  PlyPartWriter(io::PartialFile& file, cli::Progress& progress) : file_(file), progress_(progress) {}
-  bool begin(const StreamTotals& t) override {
-    totals_ = t;
-    header_ = io::ply_header(t.vertices, t.faces);
-    return put(0, header_);
-  }
-  bool part(const DecodedPart& d) override {
-    buffer_.clear();
-    io::append_ply_vertices(d.positions, buffer_);
-    if (!put(io::ply_vertex_offset(header_.size(), d.first_vertex), buffer_)) return false;
-    buffer_.clear();
-    if (!io::append_ply_faces(d.face_offsets, d.corners, buffer_)) {
-      error_ = "a face has more than 255 corners; write OBJ";
-      return false;
-    }
-    if (!put(io::ply_face_offset(header_.size(), totals_.vertices, d.first_face, d.first_corner), buffer_)) return false;
-    progress_.set_fraction(double(d.index + 1) / double(d.count));
-    return true;
-  }
-  const std::string& error() const { return error_; }
-  const StreamTotals& totals() const { return totals_; }
-
- private:
-  bool put(uint64_t offset, std::string_view bytes) {
-    if (file_.write_at(offset, bytes)) return true;
-    error_ = "write failed (disk full?); nothing written";
-    return false;
-  }
-  io::PartialFile& file_;
-  cli::Progress& progress_;
-  StreamTotals totals_;
-  std::string header_, buffer_, error_;
-};
-
 cli::BatchResult decompress_file(const std::string& in, std::string out, bool force, bool show_stages,
                                  unsigned threads = 1) {
   if (out.empty()) out = is_stdio(in) ? "-" : default_output(in, ".obj");
@@ -234,16 +196,26 @@ cli::BatchResult decompress_file(const std::string& in, std::string out, bool fo
   DecodeOptions decoding;
   decoding.threads = threads;
   const std::vector<uint8_t> bytes = load_bytes(in);
-  if (!is_stdio(out) && fs::path(out).extension() == ".ply" && decodes_in_parts(bytes)) {
+  const bool ply = fs::path(out).extension() == ".ply" && !is_stdio(out);  // standard output takes OBJ text
+  if (decodes_in_parts(bytes)) {  // positions and faces only: part by part, a few parts in memory
     io::PartialFile file;
-    if (auto s = file.open(out, force)) throw Failure{s->message};
-    PlyPartWriter writer(file, progress);
+    if (!is_stdio(out))
+      if (auto s = file.open(out, force)) throw Failure{s->message};
+    cli::PlyPartWriter ply_writer(file, progress);
+    cli::ObjPartWriter obj_writer(is_stdio(out) ? nullptr : &file, progress);
+    PartSink& writer = ply ? static_cast<PartSink&>(ply_writer) : obj_writer;
+    const std::string& error = ply ? ply_writer.error() : obj_writer.error();
     if (auto s = decode_parts(bytes, writer, decoding))
-      throw Failure{writer.error().empty() ? name + ": " + s->message : out + ": " + writer.error()};
-    if (auto s = file.commit()) throw Failure{s->message};
+      throw Failure{error.empty() ? name + ": " + s->message : out + ": " + error};
+    if (is_stdio(out)) {
+      write_out(out, obj_writer.text(), force);
+    } else if (auto s = file.commit()) {
+      throw Failure{s->message};
+    }
     progress.done();
-    r.ok = true, r.vertices = writer.totals().vertices, r.faces = writer.totals().faces;
-    r.out_bytes = io::ply_face_offset(io::ply_header(r.vertices, r.faces).size(), r.vertices, r.faces, writer.totals().corners);
+    const StreamTotals& totals = ply ? ply_writer.totals() : obj_writer.totals();
+    r.ok = true, r.vertices = totals.vertices, r.faces = totals.faces;
+    r.out_bytes = ply ? ply_writer.bytes() : obj_writer.bytes();
     if (!g_quiet && show_stages)
       std::fprintf(report_stream(out), "%s -> %s: %zu vertices, %zu faces\n", name.c_str(), out_name.c_str(), r.vertices,
                    r.faces);
@@ -251,7 +223,6 @@ cli::BatchResult decompress_file(const std::string& in, std::string out, bool fo
   }
   auto mesh = decode(bytes, decoding);
   if (!mesh.ok()) throw Failure{name + ": " + mesh.status().message};
-  const bool ply = fs::path(out).extension() == ".ply";  // standard output takes OBJ text
   if (ply)
     for (size_t f = 0; f < mesh.value().face_count(); ++f)
       if (mesh.value().face_degree(f) > 255) throw Failure{out + ": a face has more than 255 corners; write OBJ"};
