@@ -53,9 +53,9 @@ std::string write_obj(const Mesh& m) {
   for (const std::string& lib : m.material_libraries) line("mtllib", lib);
   const bool colored = m.colors.size() == m.positions.size() && !m.colors.empty();
   if (!colored) append_obj_vertices(m.positions, out);
-  for (size_t v = 0; colored && v < m.vertex_count(); ++v) {
+  for (size_t v = 0; colored && v < m.vertex_count(); ++v) {  // v x y z r g b
     out += 'v';
-    for (int a = 0; a < (colored ? 6 : 3); ++a) {
+    for (int a = 0; a < 6; ++a) {
       out += ' ';
       auto r = std::to_chars(buf, buf + sizeof buf, a < 3 ? m.positions[3 * v + a] : m.colors[3 * v + a - 3]);
       out.append(buf, r.ptr);

@@ -56,14 +56,15 @@ Result<Pieces> make_manifold(const Mesh& in) {
         out.kept_out.push_back(f);
         continue;
       }
-      const auto [lo, hi] = by_corners.equal_range(core::corner_set_hash(c, scratch));
+      const uint64_t h = core::corner_set_hash(c, scratch);
+      const auto [lo, hi] = by_corners.equal_range(h);
       const auto first =
           std::find_if(lo, hi, [&](const auto& e) { return core::match_face(c, in.face(e.second)).has_value(); });
       if (first != hi) {
         out.repeats.push_back({f, first->second});
         continue;
       }
-      by_corners.emplace(core::corner_set_hash(c, scratch), f);
+      by_corners.emplace(h, f);
       kept.push_back(f);
       vertex.insert(vertex.end(), c.begin(), c.end());
       offsets.push_back(uint32_t(vertex.size()));
