@@ -24,7 +24,8 @@ add_executable(quadzip_tests
   test_splits.cpp
   test_traversal.cpp
   test_colors.cpp
-  test_float_grid.cpp)
+  test_float_grid.cpp
+  test_recency_ranks.cpp)
 target_link_libraries(quadzip_tests PRIVATE quadzip_io GTest::gtest_main)
 # White-box tests reach into the codec's internals (Edge Table, opcodes, encoder).
 target_include_directories(quadzip_tests PRIVATE ${PROJECT_SOURCE_DIR}/src)

@@ -478,3 +478,45 @@ TEST(Attributes, CopiesAtOnePositionRepeatTheirValues) {
     }
   }
 }
+
+// A table that holds one value at many entries (mirror copies, flat regions, an exporter's
+// per-object tables; FORMAT.md 8.2, value repeats): an entry repeating an earlier entry's value
+// codes its move-to-front rank among the distinct values, not a residual. 1,200 per-vertex
+// normals of 40 distinct random directions, no two vertices at one position.
+TEST(Attributes, RepeatedValuesCostTheirRankNotAResidual) {
+  Mesh m = qt::torus_grid(40, 30);
+  std::mt19937 rng(11);
+  std::normal_distribution<float> g;
+  std::vector<float> distinct;
+  for (int i = 0; i < 40; ++i) {
+    float n[3] = {g(rng), g(rng), g(rng)};
+    const float l = std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+    for (float x : n) distinct.push_back(x / l);
+  }
+  for (size_t v = 0; v < m.vertex_count(); ++v) {
+    const size_t d = rng() % 40;
+    m.normals.insert(m.normals.end(), &distinct[3 * d], &distinct[3 * d] + 3);
+  }
+  m.normal_indices = m.face_indices;
+  for (uint32_t bits : {0u, 10u}) {
+    SCOPED_TRACE(bits);
+    EncodeOptions opt;
+    opt.normal_bits = bits;
+    EncodeReport rep;
+    auto e = encode(m, opt, &rep);
+    ASSERT_TRUE(e.ok()) << e.status().message;
+    // 40 fresh values (lossless: three floats of about 30 bits of noise each), 1,160 repeats of
+    // at most 8 bits (a flag and a rank below 40), a bit or less per corner's entry.
+    const size_t fresh_bits = bits ? 40 * 24 : 40 * 100;
+    EXPECT_LT(8 * rep.bytes_attributes, fresh_bits + 1160 * 8 + m.face_indices.size()) << rep.bytes_attributes;
+    auto d = decode(e.value());
+    ASSERT_TRUE(d.ok()) << d.status().message;
+    const auto diff = io::compare_roundtrip(m, d.value(), rep, 0);
+    if (bits == 0) EXPECT_FALSE(diff.has_value()) << *diff;
+    if (bits == 0) {  // the table comes back exactly (in the decoder's order)
+      std::vector<float> a = m.normals, b = d.value().normals;
+      std::sort(a.begin(), a.end()), std::sort(b.begin(), b.end());
+      EXPECT_EQ(a, b);
+    }
+  }
+}

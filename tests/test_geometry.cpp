@@ -108,7 +108,7 @@ TEST(Geometry, OptionsOutOfRangeAreRefused) {
   opt.format = kThesisFormat;  // raw positions only
   EXPECT_EQ(encode(qt::cube_grid(1), opt).status().code, Error::kInvalidArgument);
   opt.quantization_bits = 0;
-  for (uint32_t development : {2u, 3u, 5u, 6u, 7u, 8u, 9u, 10u, 12u}) {  // no longer (or not yet) written
+  for (uint32_t development : {2u, 3u, 5u, 6u, 7u, 8u, 9u, 10u, 11u, 13u}) {  // no longer (or not yet) written
     opt.format = development;
     EXPECT_EQ(encode(qt::cube_grid(1), opt).status().code, Error::kInvalidArgument) << development;
   }

@@ -35,8 +35,8 @@ uint32_t version_number();
 // Format versions (docs/FORMAT.md). encode() writes kFormatMajor by default (with a repair
 // section for messy input coded as manifold pieces + edits), kDelaunay2DFormat for
 // Method::kDelaunay2D, and kThesisFormat when asked (EncodeOptions::format); decode() reads
-// these three. Majors 2, 3 and 5-10 were development versions and are refused.
-inline constexpr uint32_t kFormatMajor = 11;
+// these three. Majors 2, 3 and 5-11 were development versions and are refused.
+inline constexpr uint32_t kFormatMajor = 12;
 inline constexpr uint32_t kThesisFormat = 1;
 inline constexpr uint32_t kDelaunay2DFormat = 4;
 // Minor 1: the optional corner-attribute section (texture coordinates, normals); minor 2: its
@@ -48,7 +48,7 @@ inline constexpr uint32_t kFormatMinor = 5;
 // in parts that decode independently, at once on several threads.
 inline constexpr uint32_t kDefaultPartFaces = 32768;
 
-// How the connectivity is coded. kPolygon: the quad-dominant conquest codec (format 11, or the
+// How the connectivity is coded. kPolygon: the quad-dominant conquest codec (format 12, or the
 // thesis's format 1). kDelaunay2D (format 4): planar or 2.5D triangle meshes by constrained-Delaunay flips
 // (thesis chapter 5): x and y on an integer grid, z carried along; see docs/ALGORITHM.md.
 enum class Method : uint8_t { kPolygon = 0, kDelaunay2D = 1 };
@@ -73,7 +73,7 @@ struct EncodeOptions {
   // handle records, lazy Wrap&Zip decoding, raw positions), for clean quad meshes only.
   uint32_t format = kFormatMajor;
   ResidualCoding residual_coding = ResidualCoding::kAuto;
-  // 0 (default): lossless positions, bit for bit. 1..30 (format 11): uniform quantization
+  // 0 (default): lossless positions, bit for bit. 1..30 (format 12): uniform quantization
   // on the bounding box with this many bits on its largest side; the error of every
   // coordinate is at most half a step, plus the rounding to float32 (EncodeReport::max_error).
   uint32_t quantization_bits = 0;
@@ -86,7 +86,7 @@ struct EncodeOptions {
   // restore it (a repair section); false refuses it,
   // naming the first offending element.
   bool repair = true;
-  // Format 11: a mesh of more than 2 * part_faces faces is cut into parts of about part_faces
+  // Format 12: a mesh of more than 2 * part_faces faces is cut into parts of about part_faces
   // faces, grown over the surface, each coded on its own (a border vertex is owned by one part
   // and a copy in the others): the parts encode and decode in parallel, for 1-2.5 % more bytes
   // (1.2 % on a 1M-quad mesh at 14 bits). 0: never cut. Smaller meshes are coded as one, as without parts.
@@ -124,7 +124,7 @@ struct EncodeReport {
   size_t bytes_connectivity = 0;  // opcodes, hole and handle records or tokens, roots, counts
   size_t bytes_geometry = 0;
   uint32_t format = 0;           // the format actually written
-  uint32_t parts = 0;            // format 11 in parts: how many (0: one mesh)
+  uint32_t parts = 0;            // format 12 in parts: how many (0: one mesh)
   uint32_t geometry_mode = 0;    // 0 raw, 1 quantized, 2 float, 3 decimal grid; format 4 also 4: binary grid
   uint32_t decimals = 0;         // decimal-grid mode: digits after the point
   double max_error = 0;          // quantized: the guaranteed bound on each coordinate's error (half a
@@ -146,12 +146,12 @@ struct EncodeReport {
   uint64_t repair_repeated_faces = 0;  // faces coded as repeats of decoded ones (double-sided models)
   std::string repair_reason;
   int64_t repair_face = -1;  // the input face repair_reason names (Status::face), or -1
-  // Format 11: estimated split of the connectivity bytes (sum of -log2 p of what was coded).
+  // Format 12: estimated split of the connectivity bytes (sum of -log2 p of what was coded).
   double bytes_opcodes = 0, bytes_holes = 0, bytes_aux = 0, bytes_headers = 0;
 };
 
 // Compresses any polygon mesh (isolated vertices allowed; messy ones as EncodeOptions::repair
-// says). Quads are the cheap common case; faces of other degrees need format 11.
+// says). Quads are the cheap common case; faces of other degrees need format 12.
 // Options out of range are an Error::kInvalidArgument.
 Result<std::vector<uint8_t>> encode(const Mesh& mesh, const EncodeOptions& options = {},
                                     EncodeReport* report = nullptr);
@@ -172,7 +172,7 @@ struct StreamInfo {
   uint64_t components = 0;        // in parts: likewise
   uint64_t opcodes = 0;
   uint64_t handles = 0;          // format 1 only: handle records
-  uint64_t parts = 0;            // format 11 in parts: how many (0: one mesh)
+  uint64_t parts = 0;            // format 12 in parts: how many (0: one mesh)
   uint32_t geometry_mode = 0;    // as in EncodeReport
   Method method = Method::kPolygon;
   uint64_t flips = 0, rounds = 0;  // format 4 (kDelaunay2D); its border loops are in `holes`
@@ -195,9 +195,9 @@ struct StreamInfo {
   uint64_t repair_repeated_faces = 0;
   size_t bytes_colors = 0;        // vertex colours (minor version 4), counted in bytes_container
   bool colors = false;
-  // Split of bytes_connectivity: opcodes, HOLE records, aux tokens (format 11: pins and
+  // Split of bytes_connectivity: opcodes, HOLE records, aux tokens (format 12: pins and
   // targets) or handle records (format 1), and headers (counts and component roots).
-  // Format 11 values are the decoder's sum of -log2 p, so they add up to the coded size
+  // Format 12 values are the decoder's sum of -log2 p, so they add up to the coded size
   // within the range coder's few bytes of flush, which are counted with the headers.
   double bytes_opcodes = 0, bytes_holes = 0, bytes_aux = 0, bytes_headers = 0;
 };

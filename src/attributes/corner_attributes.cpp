@@ -9,12 +9,14 @@
 #include <unordered_map>
 
 #include "attributes/geometric_prediction.h"
+#include "attributes/recency_ranks.h"
 #include "core/byte_io.h"
 #include "core/status.h"
 #include "core/corners.h"
 #include "entropy/coder_io.h"
 #include "core/float_grid.h"
 #include "entropy/class_tree_residuals.h"
+#include "entropy/gamma.h"
 
 namespace quadzip::attr {
 
@@ -25,7 +27,7 @@ using entropy::DecodeIo;
 using entropy::EncodeIo;
 
 constexpr uint8_t kTexcoords = 1, kNormals = 2, kPartial = 1, kQuantized = 2, kGeometric = 4, kFaceGuess = 8,
-                  kSamePosition = 16;
+                  kSamePosition = 16, kValueRepeats = 32;
 // An entry may repeat the value of one of the last kSamePositionLook entries first used at a
 // vertex of the same position (FORMAT.md 8.2): a vertex split per face or seam (Blender's PLY,
 // flat shading) keeps its UV on most copies. The bound keeps a hostile group O(1) per entry.
@@ -292,10 +294,50 @@ std::vector<uint32_t> position_groups(std::span<const float> positions) {
   return group;
 }
 
+// Value repeats (flag bit 5): a table may hold one value at several entries (mirror copies,
+// flat regions, an exporter's per-object tables); such an entry codes how many distinct
+// values were used since its value was last used (an adaptive Elias-gamma of the
+// move-to-front rank) instead of a residual. Per entry its distinct value's id; the encoder
+// finds ids by a hash of the value.
+struct ValueRepeats {
+  RecencyRanks ranks;
+  std::vector<uint32_t> id_of_entry, entry_of_id;
+  std::unordered_map<uint64_t, std::vector<uint32_t>> ids_by_hash;  // encoding only
+  entropy::AdaptiveBit repeated[2];
+  entropy::AdaptiveGamma rank;
+  bool last = false;
+  static uint64_t hash(const int64_t* v, int dim) {
+    uint64_t h = 0x9e3779b97f4a7c15ull;
+    for (int a = 0; a < dim; ++a) h = (h ^ uint64_t(v[a])) * 0xff51afd7ed558ccdull;
+    return h ^ (h >> 31);
+  }
+  // Encoding: the id of an earlier entry's value equal to v, or kNoAttribute.
+  uint32_t find(const std::vector<int64_t>& values, const int64_t* v, int dim) const {
+    const auto it = ids_by_hash.find(hash(v, dim));
+    if (it != ids_by_hash.end())
+      for (const uint32_t id : it->second)
+        if (std::equal(v, v + dim, &values[dim * size_t{entry_of_id[id]}])) return id;
+    return kNoAttribute;
+  }
+  // Entry i took a value not seen before (encoding: v is it).
+  void add_new(uint32_t i, const int64_t* v, int dim, bool encoding) {
+    const uint32_t id = ranks.add();
+    entry_of_id.push_back(i), id_of_entry.push_back(id);
+    if (encoding) ids_by_hash[hash(v, dim)].push_back(id);
+  }
+  // Entry i repeated distinct value id.
+  void add_repeat(uint32_t id) {
+    ranks.touch(id);
+    id_of_entry.push_back(id);
+  }
+};
+
 template <class Io>
 bool code_values(Io& io, std::vector<int64_t>& values, uint64_t table, int dim, int64_t hi, std::span<const uint32_t> ids,
-                 const Corners& cs, const ValueSpace& space, bool same_position = false) {
+                 const Corners& cs, const ValueSpace& space, bool same_position = false, bool value_repeats = false) {
   auto models = std::make_unique<entropy::ResidualModels>();
+  std::unique_ptr<ValueRepeats> repeats_of_values;
+  if (value_repeats) repeats_of_values = std::make_unique<ValueRepeats>();
   // Same-position repeats: per group its latest entry, per entry the group's one before.
   std::vector<uint32_t> group, latest, before;
   entropy::AdaptiveBit repeats[2];
@@ -411,6 +453,20 @@ bool code_values(Io& io, std::vector<int64_t>& values, uint64_t table, int dim, 
         const uint32_t c = io.uniform(uint32_t(n), uint32_t(want));
         if constexpr (!Io::kEncoding)
           for (int a = 0; a < dim; ++a) values.push_back(ord[dim * size_t{distinct[c]} + a]);
+        if (repeats_of_values) repeats_of_values->add_repeat(repeats_of_values->id_of_entry[distinct[c]]);
+        continue;
+      }
+    }
+    if (ValueRepeats* vr = repeats_of_values.get(); vr && vr->ranks.size() > 0) {
+      const uint32_t id = Io::kEncoding ? vr->find(values, &values[dim * i], dim) : kNoAttribute;
+      vr->last = io.bit(vr->repeated[vr->last], id != kNoAttribute);
+      if (vr->last) {
+        const uint32_t r = entropy::code_gamma(io, vr->rank, Io::kEncoding ? vr->ranks.rank(id) : 0);
+        if (r >= vr->ranks.size()) return false;
+        const uint32_t found = vr->ranks.at(r);
+        if constexpr (!Io::kEncoding)
+          for (int a = 0; a < dim; ++a) values.push_back(ord[dim * size_t{vr->entry_of_id[found]} + a]);
+        vr->add_repeat(found);
         continue;
       }
     }
@@ -425,6 +481,7 @@ bool code_values(Io& io, std::vector<int64_t>& values, uint64_t table, int dim, 
       if constexpr (!Io::kEncoding) values.push_back(o);
     }
     if (dim < 3 && e[2] != 0) return false;
+    if (repeats_of_values) repeats_of_values->add_new(uint32_t(i), &values[dim * i], dim, Io::kEncoding);
   }
   return true;
 }
@@ -437,6 +494,18 @@ void from_octahedral(double x, double y, float out[3]) {
   }
   const double len = std::sqrt(x * x + y * y + z * z);
   out[0] = float(x / len), out[1] = float(y / len), out[2] = float(z / len);
+}
+
+// Whether two entries of a table (dim integers each) hold the same value.
+bool repeats_a_value(const std::vector<int64_t>& ints, int dim) {
+  std::unordered_map<uint64_t, std::vector<uint32_t>> by_hash;
+  for (uint32_t i = 0; i < ints.size() / dim; ++i) {
+    std::vector<uint32_t>& same = by_hash[ValueRepeats::hash(&ints[dim * size_t{i}], dim)];
+    for (const uint32_t j : same)
+      if (std::equal(&ints[dim * size_t{i}], &ints[dim * size_t{i}] + dim, &ints[dim * size_t{j}])) return true;
+    same.push_back(i);
+  }
+  return false;
 }
 
 struct Attribute {
@@ -571,23 +640,29 @@ std::vector<uint8_t> encode_attributes(const Mesh& mesh, const DecodedOrder& ord
     }
     if (a == 0 && texcoord_error) *texcoord_error = worst;
     if (a == 1 && normal_error) *normal_error = worst;
-    // Both predictors; the geometric one (minor version 2) where it is smaller.
+    // Both predictors, with and without value repeats where the table has any; the smallest.
     std::vector<uint8_t> bytes;
-    bool geometric = false;
+    bool geometric = false, value_repeats = false;
+    const bool has_repeats = repeats_a_value(ints, qdim);
     for (bool with_positions : {false, true}) {
       if (with_positions && positions.empty()) break;
-      ValueSpace space;
-      if (with_positions) space = {positions, a == 1, bits != 0, levels};
-      EncodeIo io;
-      code_entries(io, corners, ids, entries, partial, vertices, with_positions, with_positions);
-      code_values(io, ints, entries, qdim, bits ? levels : 0xffffffffll, ids, corners, space, with_positions && same_position);
-      std::vector<uint8_t> b = io.rc.finish();
-      if (!with_positions || b.size() < bytes.size()) bytes = std::move(b), geometric = with_positions;
+      for (bool with_repeats : {false, true}) {
+        if (with_repeats && !has_repeats) break;
+        ValueSpace space;
+        if (with_positions) space = {positions, a == 1, bits != 0, levels};
+        EncodeIo io;
+        code_entries(io, corners, ids, entries, partial, vertices, with_positions, with_positions);
+        code_values(io, ints, entries, qdim, bits ? levels : 0xffffffffll, ids, corners, space,
+                    with_positions && same_position, with_repeats);
+        std::vector<uint8_t> b = io.rc.finish();
+        if (bytes.empty() || b.size() < bytes.size())
+          bytes = std::move(b), geometric = with_positions, value_repeats = with_repeats;
+      }
     }
     if (geometric && minor) *minor = 2;
     w.varint(entries);
     w.u8(uint8_t((partial ? kPartial : 0) | (bits ? kQuantized : 0) | (geometric ? kGeometric | kFaceGuess : 0) |
-                 (geometric && same_position ? kSamePosition : 0)));
+                 (geometric && same_position ? kSamePosition : 0) | (value_repeats ? kValueRepeats : 0)));
     if (bits) {
       w.u8(uint8_t(bits));
       if (a == 0) w.f32(lo[0]), w.f32(lo[1]), w.f32(step);
@@ -620,7 +695,8 @@ std::optional<Status> decode_attributes(std::span<const uint8_t> section, Mesh& 
     }
     const uint64_t size = r.varint();
     if (!r.ok() || size > r.remaining()) return make_error(Error::kTruncated, "attribute section truncated");
-    if (entries >= kMaxEntries || (flags & ~(kPartial | kQuantized | kGeometric | kFaceGuess | kSamePosition)) ||
+    if (entries >= kMaxEntries ||
+        (flags & ~(kPartial | kQuantized | kGeometric | kFaceGuess | kSamePosition | kValueRepeats)) ||
         ((flags & (kFaceGuess | kSamePosition)) && !(flags & kGeometric)) || ((flags & kQuantized) && (bits < 1 || bits > 30)) ||
         !std::isfinite(lo[0]) || !std::isfinite(lo[1]) || !std::isfinite(step))
       return make_error(Error::kCorrupt, "bad attribute header");
@@ -632,7 +708,7 @@ std::optional<Status> decode_attributes(std::span<const uint8_t> section, Mesh& 
     if (flags & kGeometric) space = {mesh.positions, a == 1, bits != 0, levels};
     if (!code_entries(io, corners, *indices[a], entries, flags & kPartial, vertices, flags & kGeometric, flags & kFaceGuess) ||
         !code_values(io, ints, entries, qdim, bits ? levels : 0xffffffffll, *indices[a], corners, space,
-                     (flags & kSamePosition) != 0) || io.failed ||
+                     (flags & kSamePosition) != 0, (flags & kValueRepeats) != 0) || io.failed ||
         io.rc.overrun() > 8)
       return make_error(io.rc.overrun() > 8 ? Error::kTruncated : Error::kCorrupt, "corner attributes corrupt or truncated");
     std::vector<float>& table = *tables[a];

@@ -9,7 +9,7 @@
 
 namespace quadzip::chunks {
 
-// Format 11, the polygon method, and more than 2 * options.part_faces faces.
+// Format 12, the polygon method, and more than 2 * options.part_faces faces.
 bool wants_parts(const Mesh& mesh, const EncodeOptions& options);
 
 // Fails where a part cannot be coded (messy input, or the forward coder's rare fallback); the

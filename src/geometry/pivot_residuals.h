@@ -37,7 +37,7 @@ struct PivotResidualModels {
 
 // A nonzero residual's class k and refine bit are known: its sign and the k - 2 bits below the
 // refine bit, from the bypass stream (Io::raw with a bypass attached), in one field when they
-// fit. Shared by format 7's adaptive classes and format 11's tables.
+// fit. Shared by format 7's adaptive classes and format 12's tables.
 template <class Io>
 [[gnu::always_inline]] inline void code_sign_and_low_bits(Io& io, int k, int refine, uint64_t mag, int64_t& e) {
   uint64_t v = uint64_t{1} << (k - 1);

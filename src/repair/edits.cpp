@@ -16,7 +16,7 @@ constexpr uint32_t kNone = 0xffffffffu;
 
 // Turned faces come in patches (a component or a region exported the other way round), and
 // copies in runs: each bit's model is chosen by the bits just before it. igl_truck's 1,157
-// turned faces of 4,770 cost 61 B this way, 1,157 B as varint gaps (format 11).
+// turned faces of 4,770 cost 61 B this way, 1,157 B as varint gaps (format 12).
 struct Models {
   entropy::AdaptiveBit turned[4];
   entropy::AdaptiveBit copy[2];
