@@ -44,7 +44,7 @@ std::optional<Status> decode_parts(std::span<const uint8_t> data, PartSink& sink
   if (!sink.begin(totals)) return make_error(Error::kInvalidArgument, "stopped by the caller");
   DecodedPart whole;
   whole.positions = m.positions, whole.face_offsets = m.face_offsets, whole.corners = m.face_indices;
-  if (!sink.part(whole)) return make_error(Error::kInvalidArgument, "stopped by the caller");
+  if (!sink.prepare(whole) || !sink.part(whole)) return make_error(Error::kInvalidArgument, "stopped by the caller");
   return std::nullopt;
 }
 

@@ -8,6 +8,7 @@
 #include <random>
 
 #include "attributes/corner_attributes.h"
+#include "core/float_grid.h"
 #include "stream/container.h"
 #include "forge.h"
 #include "quadzip/io.h"
@@ -519,4 +520,31 @@ TEST(Attributes, RepeatedValuesCostTheirRankNotAResidual) {
       EXPECT_EQ(a, b);
     }
   }
+}
+
+// Lossless values on a decimal grid (FORMAT.md 8.2, flag bit 6): texture coordinates written
+// with a few digits (a 0.01 grid here) cost their grid steps, not their float bits, and the
+// values off the grid (-0, a 1e-17 residue of an exporter's rotation, pi) come back bit for bit.
+TEST(Attributes, DecimalTablesCodeTheirDigitsAndEscapeTheRest) {
+  Mesh m = qt::torus_grid(40, 30);
+  for (size_t v = 0; v < m.vertex_count(); ++v) {
+    const float u = core::decimal_to_float(int64_t(v % 40), 2), w = core::decimal_to_float(int64_t(v / 40), 2);
+    m.texcoords.push_back(u), m.texcoords.push_back(w);
+  }
+  m.texcoords[0] = -0.0f, m.texcoords[7] = 1.9372012e-17f, m.texcoords[100] = 3.14159265f;
+  m.texcoord_indices = m.face_indices;
+  EncodeReport rep;
+  auto e = encode(m, {}, &rep);
+  ASSERT_TRUE(e.ok()) << e.status().message;
+  // 1,200 entries on a regular grid: the parallelogram predicts nearly all of them exactly.
+  EXPECT_LT(rep.bytes_attributes, 200u) << rep.bytes_attributes;
+  auto d = decode(e.value());
+  ASSERT_TRUE(d.ok()) << d.status().message;
+  const auto diff = io::compare_roundtrip(m, d.value(), rep, 0);
+  EXPECT_FALSE(diff.has_value()) << *diff;
+  std::vector<uint32_t> a, b;
+  for (float x : m.texcoords) a.push_back(core::float_bits(x));
+  for (float x : d.value().texcoords) b.push_back(core::float_bits(x));
+  std::sort(a.begin(), a.end()), std::sort(b.begin(), b.end());
+  EXPECT_EQ(a, b);  // -0 stays -0
 }

@@ -232,8 +232,14 @@ class PartSink {
   virtual ~PartSink() = default;
   // Called once, before any part; false stops the decoding (an Error).
   virtual bool begin(const StreamTotals& totals) = 0;
-  // Called for every part in order, from one thread at a time (not always the caller's);
-  // false stops the decoding (an Error).
+  // Optional: called for every part on the thread that decoded it, as soon as it is decoded:
+  // in any order and at the same time as other parts' prepare() and part() calls. A sink does
+  // its per-part work here (format the part's bytes, write them at a fixed offset) so that it
+  // runs on all the decoding threads; part() then only has to put things in order. False
+  // stops the decoding (an Error).
+  virtual bool prepare(const DecodedPart&) { return true; }
+  // Called for every part in order, from one thread at a time (not always the caller's), after
+  // its prepare(); false stops the decoding (an Error).
   virtual bool part(const DecodedPart& part) = 0;
 };
 

@@ -27,7 +27,7 @@ using entropy::DecodeIo;
 using entropy::EncodeIo;
 
 constexpr uint8_t kTexcoords = 1, kNormals = 2, kPartial = 1, kQuantized = 2, kGeometric = 4, kFaceGuess = 8,
-                  kSamePosition = 16, kValueRepeats = 32;
+                  kSamePosition = 16, kValueRepeats = 32, kDecimal = 64;
 // An entry may repeat the value of one of the last kSamePositionLook entries first used at a
 // vertex of the same position (FORMAT.md 8.2): a vertex split per face or seam (Blender's PLY,
 // flat shading) keeps its UV on most copies. The bound keeps a hostile group O(1) per entry.
@@ -164,14 +164,20 @@ struct ValueSpace {
   std::span<const float> positions;  // decoded, in decoded vertex order
   bool normals = false, quantized = false;
   int64_t levels = 0;  // quantized: the largest integer
+  int decimals = -1;   // lossless on a decimal grid: integers n + kDecimalOffset for n 10^-decimals
 };
+constexpr int64_t kDecimalOffset = core::kDecimalMax;
 
 Uv uv_of(std::span<const int64_t> ord, uint32_t id, const ValueSpace& s) {
   if (s.quantized) return {double(ord[2 * size_t{id}]), double(ord[2 * size_t{id} + 1])};
+  if (s.decimals >= 0)
+    return {double(ord[2 * size_t{id}] - kDecimalOffset) / core::kPow10[s.decimals],
+            double(ord[2 * size_t{id} + 1] - kDecimalOffset) / core::kPow10[s.decimals]};
   return {double(core::unord(uint32_t(ord[2 * size_t{id}]))), double(core::unord(uint32_t(ord[2 * size_t{id} + 1])))};
 }
 int64_t int_of(double x, const ValueSpace& s) {
   if (s.quantized) return int64_t(std::nearbyint(std::clamp(x, 0.0, double(s.levels))));
+  if (s.decimals >= 0) return core::decimal_of(float(x), uint32_t(s.decimals)) + kDecimalOffset;
   return core::ord(float(x));
 }
 
@@ -221,7 +227,8 @@ int predict_geometric(uint64_t i, std::span<const uint32_t> by_id, std::span<con
       octahedral(n, u, v);
       pred[0] = octahedral_level(u, s.levels), pred[1] = octahedral_level(v, s.levels);
     } else {
-      for (int a = 0; a < 3; ++a) pred[a] = std::clamp<int64_t>(core::ord(n[a]), 0, hi);
+      for (int a = 0; a < 3; ++a)
+        pred[a] = std::clamp<int64_t>(s.decimals >= 0 ? core::decimal_of(n[a], uint32_t(s.decimals)) + kDecimalOffset : core::ord(n[a]), 0, hi);
     }
     return 1;
   }
@@ -311,12 +318,13 @@ struct ValueRepeats {
     for (int a = 0; a < dim; ++a) h = (h ^ uint64_t(v[a])) * 0xff51afd7ed558ccdull;
     return h ^ (h >> 31);
   }
-  // Encoding: the id of an earlier entry's value equal to v, or kNoAttribute.
-  uint32_t find(const std::vector<int64_t>& values, const int64_t* v, int dim) const {
-    const auto it = ids_by_hash.find(hash(v, dim));
+  // Encoding: the id of an earlier entry whose value equals entry i's (same(i, j)), or kNoAttribute.
+  template <class Same>
+  uint32_t find(const std::vector<int64_t>& values, uint32_t i, int dim, Same&& same) const {
+    const auto it = ids_by_hash.find(hash(&values[dim * size_t{i}], dim));
     if (it != ids_by_hash.end())
       for (const uint32_t id : it->second)
-        if (std::equal(v, v + dim, &values[dim * size_t{entry_of_id[id]}])) return id;
+        if (same(i, entry_of_id[id])) return id;
     return kNoAttribute;
   }
   // Entry i took a value not seen before (encoding: v is it).
@@ -332,10 +340,50 @@ struct ValueRepeats {
   }
 };
 
+// Lossless values on a decimal grid (flag bit 6): the integer of value n 10^-d (as an OBJ
+// reader rounds the text) is n + kDecimalOffset, so that predictions are linear in the value,
+// which float bits are not (a UV grid in steps of 0.01, a normal's 6-digit components). A
+// component off the grid escapes as in the positions' decimal mode (FORMAT.md 6.3): an adaptive
+// bit per component, then -0 by a bit, else its 32 raw bits.
+struct DecimalTable {
+  uint32_t decimals = 0;
+  std::vector<float> floats;  // the values in id order: encoding, the input; decoding, the output
+  entropy::AdaptiveBit escape[3], negative_zero;
+};
+
+// The smallest number of decimals whose grid holds at least 98 % of the components (-0
+// counts: it escapes in two bits), or -1.
+int find_decimals(std::span<const float> values) {
+  if (values.empty()) return -1;
+  for (uint32_t d = 0; d <= core::kMaxDecimals; ++d) {
+    size_t hits = 0;
+    for (const float x : values) hits += core::on_grid(x, d) || core::float_bits(x) == 0x80000000u;
+    if (hits * 100 >= values.size() * 98) return int(d);
+  }
+  return -1;
+}
+
 template <class Io>
 bool code_values(Io& io, std::vector<int64_t>& values, uint64_t table, int dim, int64_t hi, std::span<const uint32_t> ids,
-                 const Corners& cs, const ValueSpace& space, bool same_position = false, bool value_repeats = false) {
+                 const Corners& cs, const ValueSpace& space, bool same_position = false, bool value_repeats = false,
+                 DecimalTable* decimal = nullptr) {
   auto models = std::make_unique<entropy::ResidualModels>();
+  // Whether entries i and j hold the same value (the encoder's question; on a decimal grid the
+  // floats decide, since an escaped -0 or off-grid value shares its integer with another).
+  const auto same = [&](uint32_t i, uint32_t j) {
+    if (!std::equal(&values[dim * size_t{i}], &values[dim * size_t{i}] + dim, &values[dim * size_t{j}])) return false;
+    if (!decimal) return true;
+    for (int a = 0; a < dim; ++a)
+      if (core::float_bits(decimal->floats[dim * size_t{i} + a]) != core::float_bits(decimal->floats[dim * size_t{j} + a]))
+        return false;
+    return true;
+  };
+  // Decoding: entry i copies entry j's value (integers, and floats on a decimal grid).
+  const auto copy = [&](uint32_t j) {
+    for (int a = 0; a < dim; ++a) values.push_back(values[dim * size_t{j} + a]);
+    if (decimal)
+      for (int a = 0; a < dim; ++a) decimal->floats.push_back(decimal->floats[dim * size_t{j} + a]);
+  };
   std::unique_ptr<ValueRepeats> repeats_of_values;
   if (value_repeats) repeats_of_values = std::make_unique<ValueRepeats>();
   // Same-position repeats: per group its latest entry, per entry the group's one before.
@@ -441,7 +489,7 @@ bool code_values(Io& io, std::vector<int64_t>& values, uint64_t table, int dim, 
       int want = -1;
       if constexpr (Io::kEncoding)
         for (int c = 0; c < n && want < 0; ++c)
-          if (std::equal(&values[dim * i], &values[dim * i] + dim, &values[dim * size_t{distinct[c]}])) want = c;
+          if (same(uint32_t(i), distinct[c])) want = c;
       bool repeated = false;
       if (n > 0) {
         repeated = io.bit(repeats[last_repeated], want >= 0);
@@ -451,21 +499,19 @@ bool code_values(Io& io, std::vector<int64_t>& values, uint64_t table, int dim, 
       before[i] = latest[g], latest[g] = uint32_t(i);
       if (repeated) {
         const uint32_t c = io.uniform(uint32_t(n), uint32_t(want));
-        if constexpr (!Io::kEncoding)
-          for (int a = 0; a < dim; ++a) values.push_back(ord[dim * size_t{distinct[c]} + a]);
+        if constexpr (!Io::kEncoding) copy(distinct[c]);
         if (repeats_of_values) repeats_of_values->add_repeat(repeats_of_values->id_of_entry[distinct[c]]);
         continue;
       }
     }
     if (ValueRepeats* vr = repeats_of_values.get(); vr && vr->ranks.size() > 0) {
-      const uint32_t id = Io::kEncoding ? vr->find(values, &values[dim * i], dim) : kNoAttribute;
+      const uint32_t id = Io::kEncoding ? vr->find(values, uint32_t(i), dim, same) : kNoAttribute;
       vr->last = io.bit(vr->repeated[vr->last], id != kNoAttribute);
       if (vr->last) {
         const uint32_t r = entropy::code_gamma(io, vr->rank, Io::kEncoding ? vr->ranks.rank(id) : 0);
         if (r >= vr->ranks.size()) return false;
         const uint32_t found = vr->ranks.at(r);
-        if constexpr (!Io::kEncoding)
-          for (int a = 0; a < dim; ++a) values.push_back(ord[dim * size_t{vr->entry_of_id[found]} + a]);
+        if constexpr (!Io::kEncoding) copy(vr->entry_of_id[found]);
         vr->add_repeat(found);
         continue;
       }
@@ -481,6 +527,22 @@ bool code_values(Io& io, std::vector<int64_t>& values, uint64_t table, int dim, 
       if constexpr (!Io::kEncoding) values.push_back(o);
     }
     if (dim < 3 && e[2] != 0) return false;
+    if (decimal) {
+      for (int a = 0; a < dim; ++a) {
+        const int64_t n = values[dim * i + a] - kDecimalOffset;
+        const float x = Io::kEncoding ? decimal->floats[dim * i + a] : 0.0f;
+        const bool off_grid = Io::kEncoding && !core::on_grid(x, decimal->decimals);
+        float out = 0;
+        if (!io.bit(decimal->escape[a], off_grid)) {
+          out = core::decimal_to_float(n, decimal->decimals);
+        } else if (n == 0 && io.bit(decimal->negative_zero, core::float_bits(x) == 0x80000000u)) {
+          out = -0.0f;
+        } else {
+          out = core::bit_cast<float>(uint32_t(entropy::code_raw(io, 32, core::float_bits(x))));
+        }
+        if constexpr (!Io::kEncoding) decimal->floats.push_back(out);
+      }
+    }
     if (repeats_of_values) repeats_of_values->add_new(uint32_t(i), &values[dim * i], dim, Io::kEncoding);
   }
   return true;
@@ -618,6 +680,21 @@ std::vector<uint8_t> encode_attributes(const Mesh& mesh, const DecodedOrder& ord
       if (!(step > 0) || !std::isfinite(step)) step = 1.0f;
     }
     const int64_t levels = bits ? int64_t((uint64_t{1} << bits) - 1) : 0;
+    // Lossless on a decimal grid too, where the table has one (kept if smaller).
+    const int grid = bits ? -1 : find_decimals(*at.values);
+    std::vector<int64_t> decimal_ints;
+    DecimalTable decimal_input;
+    if (grid >= 0) {
+      decimal_input.decimals = uint32_t(grid);
+      decimal_input.floats.resize(size_t(entries) * at.dim);
+      decimal_ints.resize(size_t(entries) * at.dim);
+      for (uint32_t i = 0; i < entries; ++i)
+        for (int d = 0; d < at.dim; ++d) {
+          const float x = (*at.values)[at.dim * size_t{table_order[i]} + d];
+          decimal_input.floats[at.dim * size_t{i} + d] = x;
+          decimal_ints[at.dim * size_t{i} + d] = core::decimal_of(x, uint32_t(grid)) + kDecimalOffset;
+        }
+    }
     for (uint32_t i = 0; i < entries; ++i) {
       const float* x = &(*at.values)[at.dim * size_t{table_order[i]}];
       if (!bits) {
@@ -640,29 +717,38 @@ std::vector<uint8_t> encode_attributes(const Mesh& mesh, const DecodedOrder& ord
     }
     if (a == 0 && texcoord_error) *texcoord_error = worst;
     if (a == 1 && normal_error) *normal_error = worst;
-    // Both predictors, with and without value repeats where the table has any; the smallest.
+    // Both predictors, with and without value repeats where the table has any, on float bits
+    // and on the decimal grid where there is one; the smallest.
     std::vector<uint8_t> bytes;
-    bool geometric = false, value_repeats = false;
+    bool geometric = false, value_repeats = false, on_decimals = false;
     const bool has_repeats = repeats_a_value(ints, qdim);
-    for (bool with_positions : {false, true}) {
-      if (with_positions && positions.empty()) break;
-      for (bool with_repeats : {false, true}) {
-        if (with_repeats && !has_repeats) break;
-        ValueSpace space;
-        if (with_positions) space = {positions, a == 1, bits != 0, levels};
-        EncodeIo io;
-        code_entries(io, corners, ids, entries, partial, vertices, with_positions, with_positions);
-        code_values(io, ints, entries, qdim, bits ? levels : 0xffffffffll, ids, corners, space,
-                    with_positions && same_position, with_repeats);
-        std::vector<uint8_t> b = io.rc.finish();
-        if (bytes.empty() || b.size() < bytes.size())
-          bytes = std::move(b), geometric = with_positions, value_repeats = with_repeats;
+    for (bool with_decimals : {false, true}) {
+      if (with_decimals && grid < 0) break;
+      for (bool with_positions : {false, true}) {
+        if (with_positions && positions.empty()) break;
+        for (bool with_repeats : {false, true}) {
+          if (with_repeats && !has_repeats) break;
+          ValueSpace space;
+          if (with_positions) space = {positions, a == 1, bits != 0, levels, with_decimals ? grid : -1};
+          EncodeIo io;
+          code_entries(io, corners, ids, entries, partial, vertices, with_positions, with_positions);
+          DecimalTable decimal;
+          if (with_decimals) decimal.decimals = uint32_t(grid), decimal.floats = decimal_input.floats;
+          code_values(io, with_decimals ? decimal_ints : ints, entries, qdim,
+                      bits ? levels : with_decimals ? 2 * kDecimalOffset : 0xffffffffll, ids, corners, space,
+                      with_positions && same_position, with_repeats, with_decimals ? &decimal : nullptr);
+          std::vector<uint8_t> b = io.rc.finish();
+          if (bytes.empty() || b.size() < bytes.size())
+            bytes = std::move(b), geometric = with_positions, value_repeats = with_repeats, on_decimals = with_decimals;
+        }
       }
     }
     if (geometric && minor) *minor = 2;
     w.varint(entries);
     w.u8(uint8_t((partial ? kPartial : 0) | (bits ? kQuantized : 0) | (geometric ? kGeometric | kFaceGuess : 0) |
-                 (geometric && same_position ? kSamePosition : 0) | (value_repeats ? kValueRepeats : 0)));
+                 (geometric && same_position ? kSamePosition : 0) | (value_repeats ? kValueRepeats : 0) |
+                 (on_decimals ? kDecimal : 0)));
+    if (on_decimals) w.u8(uint8_t(grid));
     if (bits) {
       w.u8(uint8_t(bits));
       if (a == 0) w.f32(lo[0]), w.f32(lo[1]), w.f32(step);
@@ -687,8 +773,9 @@ std::optional<Status> decode_attributes(std::span<const uint8_t> section, Mesh& 
     if (!(present & (a ? kNormals : kTexcoords))) continue;
     const uint64_t entries = r.varint();
     const uint8_t flags = r.u8();
-    uint32_t bits = 0;
+    uint32_t bits = 0, decimals = 0;
     float lo[2] = {0, 0}, step = 1;
+    if (flags & kDecimal) decimals = r.u8();
     if (flags & kQuantized) {
       bits = r.u8();
       if (a == 0) lo[0] = r.f32(), lo[1] = r.f32(), step = r.f32();
@@ -696,7 +783,8 @@ std::optional<Status> decode_attributes(std::span<const uint8_t> section, Mesh& 
     const uint64_t size = r.varint();
     if (!r.ok() || size > r.remaining()) return make_error(Error::kTruncated, "attribute section truncated");
     if (entries >= kMaxEntries ||
-        (flags & ~(kPartial | kQuantized | kGeometric | kFaceGuess | kSamePosition | kValueRepeats)) ||
+        (flags & ~(kPartial | kQuantized | kGeometric | kFaceGuess | kSamePosition | kValueRepeats | kDecimal)) ||
+        ((flags & kDecimal) && ((flags & kQuantized) || decimals > core::kMaxDecimals)) ||
         ((flags & (kFaceGuess | kSamePosition)) && !(flags & kGeometric)) || ((flags & kQuantized) && (bits < 1 || bits > 30)) ||
         !std::isfinite(lo[0]) || !std::isfinite(lo[1]) || !std::isfinite(step))
       return make_error(Error::kCorrupt, "bad attribute header");
@@ -704,14 +792,23 @@ std::optional<Status> decode_attributes(std::span<const uint8_t> section, Mesh& 
     const int64_t levels = bits ? int64_t((uint64_t{1} << bits) - 1) : 0;
     DecodeIo io(r.bytes(size));
     std::vector<int64_t> ints;
+    const bool on_decimals = (flags & kDecimal) != 0;
     ValueSpace space;
-    if (flags & kGeometric) space = {mesh.positions, a == 1, bits != 0, levels};
+    if (flags & kGeometric) space = {mesh.positions, a == 1, bits != 0, levels, on_decimals ? int(decimals) : -1};
+    DecimalTable decimal;
+    decimal.decimals = decimals;
     if (!code_entries(io, corners, *indices[a], entries, flags & kPartial, vertices, flags & kGeometric, flags & kFaceGuess) ||
-        !code_values(io, ints, entries, qdim, bits ? levels : 0xffffffffll, *indices[a], corners, space,
-                     (flags & kSamePosition) != 0, (flags & kValueRepeats) != 0) || io.failed ||
+        !code_values(io, ints, entries, qdim, bits ? levels : on_decimals ? 2 * kDecimalOffset : 0xffffffffll,
+                     *indices[a], corners, space, (flags & kSamePosition) != 0, (flags & kValueRepeats) != 0,
+                     on_decimals ? &decimal : nullptr) ||
+        io.failed ||
         io.rc.overrun() > 8)
       return make_error(io.rc.overrun() > 8 ? Error::kTruncated : Error::kCorrupt, "corner attributes corrupt or truncated");
     std::vector<float>& table = *tables[a];
+    if (on_decimals) {
+      table = std::move(decimal.floats);
+      continue;
+    }
     table.resize(size_t(entries) * dim);
     for (uint64_t i = 0; i < entries; ++i) {
       if (!bits) {

@@ -64,9 +64,10 @@ void add_facts(stream::DecodeFacts& all, const stream::DecodeFacts& part, bool f
 }
 
 
-// The parts decoded on up to `threads` threads and handed to place(part, index, first
-// vertex id) in part order, by whichever thread finds the next one done (under one lock); an
-// error from place stops the decoding. The error reported is the first failing part's,
+// The parts decoded on up to `threads` threads, each handed to place.prepare(part, index,
+// first vertex id) on the thread that decoded it and then to place(part, index, first vertex
+// id) in part order, by whichever thread finds the next one done (under one lock); an error
+// from either stops the decoding. The error reported is the first failing part's,
 // whatever the threads.
 template <class Place>
 std::optional<Status> decode_in_order(const stream::StreamLayout& layout, bool want_facts, unsigned threads,
@@ -101,10 +102,12 @@ std::optional<Status> decode_in_order(const stream::StreamLayout& layout, bool w
     }
     if (p > first_failed.load()) return;
     auto part = decode_part(layout.parts[p], stitch.value().copies[p], first_global[p], want_facts);
+    std::optional<Status> prepared;
+    if (part.ok()) prepared = place.prepare(part.value(), p, first_global[p]);  // on this thread, unlocked
     std::lock_guard<std::mutex> lock(placing);
-    if (!part.ok()) {
-      Status s = part.status();
-      s.message = "part " + std::to_string(p + 1) + ": " + s.message;
+    if (!part.ok() || prepared) {
+      Status s = part.ok() ? *prepared : part.status();
+      if (!part.ok()) s.message = "part " + std::to_string(p + 1) + ": " + s.message;
       errors[p] = std::move(s);
       if (p < first_failed.load()) first_failed.store(p);
       return;
@@ -138,6 +141,7 @@ struct IntoMesh {
     out.face_offsets.push_back(0);
     return std::nullopt;
   }
+  std::optional<Status> prepare(const GlobalPart&, uint32_t, uint64_t) { return std::nullopt; }
   std::optional<Status> operator()(const GlobalPart& g, uint32_t index, uint64_t) {
     if (out.face_indices.size() + g.corners.size() > 0xffffffffull)
       return make_error(Error::kCorrupt, "more than 2^32 corners in the parts");
@@ -170,7 +174,9 @@ struct IntoSink {
     if (!sink.begin(t)) return make_error(Error::kInvalidArgument, "stopped by the caller");
     return std::nullopt;
   }
-  std::optional<Status> operator()(const GlobalPart& g, uint32_t index, uint64_t first_vertex) {
+  // The part as the sink sees it; checked against its declared counts first (prepare() runs
+  // before the part's turn, so a sink may write at the offsets those counts give).
+  Result<DecodedPart> described(const GlobalPart& g, uint32_t index, uint64_t first_vertex) const {
     const size_t faces = g.offsets.empty() ? 0 : g.offsets.size() - 1;
     if (faces != first_face[index + 1] - first_face[index] || g.corners.size() != first_corner[index + 1] - first_corner[index])
       return make_error(Error::kCorrupt, "part " + std::to_string(index + 1) + " decodes to other counts than it declares");
@@ -178,7 +184,18 @@ struct IntoSink {
     d.index = index, d.count = uint32_t(layout.parts.size());
     d.first_vertex = first_vertex, d.first_face = first_face[index], d.first_corner = first_corner[index];
     d.positions = g.positions, d.face_offsets = g.offsets, d.corners = g.corners;
-    if (!sink.part(d)) return make_error(Error::kInvalidArgument, "stopped by the caller");
+    return d;
+  }
+  std::optional<Status> prepare(const GlobalPart& g, uint32_t index, uint64_t first_vertex) {
+    auto d = described(g, index, first_vertex);
+    if (!d.ok()) return d.status();
+    if (!sink.prepare(d.value())) return make_error(Error::kInvalidArgument, "stopped by the caller");
+    return std::nullopt;
+  }
+  std::optional<Status> operator()(const GlobalPart& g, uint32_t index, uint64_t first_vertex) {
+    auto d = described(g, index, first_vertex);
+    if (!d.ok()) return d.status();
+    if (!sink.part(d.value())) return make_error(Error::kInvalidArgument, "stopped by the caller");
     return std::nullopt;
   }
 };

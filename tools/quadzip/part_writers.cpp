@@ -8,16 +8,16 @@ bool PlyPartWriter::begin(const StreamTotals& t) {
   return put(0, header_);
 }
 
+bool PlyPartWriter::prepare(const DecodedPart& d) {
+  std::string bytes;
+  io::append_ply_vertices(d.positions, bytes);
+  if (!put(io::ply_vertex_offset(header_.size(), d.first_vertex), bytes)) return false;
+  bytes.clear();
+  if (!io::append_ply_faces(d.face_offsets, d.corners, bytes)) return fail("a face has more than 255 corners; write OBJ");
+  return put(io::ply_face_offset(header_.size(), totals_.vertices, d.first_face, d.first_corner), bytes);
+}
+
 bool PlyPartWriter::part(const DecodedPart& d) {
-  buffer_.clear();
-  io::append_ply_vertices(d.positions, buffer_);
-  if (!put(io::ply_vertex_offset(header_.size(), d.first_vertex), buffer_)) return false;
-  buffer_.clear();
-  if (!io::append_ply_faces(d.face_offsets, d.corners, buffer_)) {
-    error_ = "a face has more than 255 corners; write OBJ";
-    return false;
-  }
-  if (!put(io::ply_face_offset(header_.size(), totals_.vertices, d.first_face, d.first_corner), buffer_)) return false;
   progress_.set_fraction(double(d.index + 1) / double(d.count));
   return true;
 }
@@ -27,27 +27,40 @@ uint64_t PlyPartWriter::bytes() const {
 }
 
 bool PlyPartWriter::put(uint64_t offset, std::string_view bytes) {
-  if (file_.write_at(offset, bytes)) return true;
-  error_ = "write failed (disk full?); nothing written";
+  return file_.write_at(offset, bytes) || fail("write failed (disk full?); nothing written");
+}
+
+bool PlyPartWriter::fail(const char* why) {
+  std::lock_guard<std::mutex> lock(error_lock_);  // prepare() runs on several threads
+  if (error_.empty()) error_ = why;
   return false;
 }
 
 bool ObjPartWriter::begin(const StreamTotals& t) {
   totals_ = t;
+  texts_.assign(t.parts, {});
+  return true;
+}
+
+bool ObjPartWriter::prepare(const DecodedPart& d) {
+  if (d.index >= texts_.size()) return false;  // begin() said fewer parts: the decoder never does this
+  std::string& text = texts_[d.index];  // this part's own slot: no other thread touches it now
+  io::append_obj_vertices(d.positions, text);
+  io::append_obj_faces(d.face_offsets, d.corners, text);
   return true;
 }
 
 bool ObjPartWriter::part(const DecodedPart& d) {
-  if (file_) buffer_.clear();
-  io::append_obj_vertices(d.positions, buffer_);
-  io::append_obj_faces(d.face_offsets, d.corners, buffer_);
+  std::string text = std::move(texts_[d.index]);
+  texts_[d.index] = std::string();
   if (file_) {
-    if (!file_->write_at(written_, buffer_)) {
+    if (!file_->write_at(written_, text)) {
       error_ = "write failed (disk full?); nothing written";
       return false;
     }
-    written_ += buffer_.size();
+    written_ += text.size();
   } else {
+    buffer_ += text;
     written_ = buffer_.size();
   }
   progress_.set_fraction(double(d.index + 1) / double(d.count));

@@ -7,12 +7,16 @@
 //     part or earlier ones, so every index is defined before use). A stream of one part is
 //     written exactly as io::write_obj() writes the whole mesh.
 //
-// Both write through an io::PartialFile (renamed into place when done, removed on failure);
-// OBJ for standard output collects the text and leaves it to the caller, which writes it once
-// at the end, so that a failure leaves nothing there either.
+// Both format a part's bytes in prepare(), on the thread that decoded it (PLY also writes them
+// there: its offsets are fixed), so that formatting runs on every decoding thread; part()
+// follows the part order. Both write through an io::PartialFile (renamed into place when
+// done, removed on failure); OBJ for standard output collects the text and leaves it to the
+// caller, which writes it once at the end, so that a failure leaves nothing there either.
 #pragma once
 
+#include <mutex>
 #include <string>
+#include <vector>
 
 #include "progress.h"
 #include "quadzip/io.h"
@@ -24,6 +28,7 @@ class PlyPartWriter : public PartSink {
  public:
   PlyPartWriter(io::PartialFile& file, Progress& progress) : file_(file), progress_(progress) {}
   bool begin(const StreamTotals& t) override;
+  bool prepare(const DecodedPart& d) override;
   bool part(const DecodedPart& d) override;
   const std::string& error() const { return error_; }
   const StreamTotals& totals() const { return totals_; }
@@ -31,10 +36,12 @@ class PlyPartWriter : public PartSink {
 
  private:
   bool put(uint64_t offset, std::string_view bytes);
+  bool fail(const char* why);
   io::PartialFile& file_;
   Progress& progress_;
   StreamTotals totals_;
-  std::string header_, buffer_, error_;
+  std::string header_, error_;
+  std::mutex error_lock_;
 };
 
 class ObjPartWriter : public PartSink {
@@ -42,6 +49,7 @@ class ObjPartWriter : public PartSink {
   // file: where the text goes, or null to collect it in text().
   ObjPartWriter(io::PartialFile* file, Progress& progress) : file_(file), progress_(progress) {}
   bool begin(const StreamTotals& t) override;
+  bool prepare(const DecodedPart& d) override;
   bool part(const DecodedPart& d) override;
   const std::string& error() const { return error_; }
   const StreamTotals& totals() const { return totals_; }
@@ -52,6 +60,7 @@ class ObjPartWriter : public PartSink {
   io::PartialFile* file_;
   Progress& progress_;
   StreamTotals totals_;
+  std::vector<std::string> texts_;  // per part, from prepare() until its part() (a few at a time)
   std::string buffer_, error_;
   uint64_t written_ = 0;
 };
