@@ -1,6 +1,7 @@
 #include "repair/splits.h"
 
 #include <algorithm>
+#include <bit>
 #include <cstring>
 #include <unordered_map>
 
@@ -74,37 +75,54 @@ std::optional<Welded> weld(const Mesh& input) {
   std::vector<uint8_t> referenced(nv, 0);
   for (uint32_t v : input.face_indices)
     if (v < nv) referenced[v] = 1;
-  struct Key {
-    uint32_t b[3];
-    bool operator==(const Key& o) const { return std::memcmp(b, o.b, sizeof b) == 0; }
+  const size_t used = size_t(std::count(referenced.begin(), referenced.end(), uint8_t{1}));
+  // The first vertex at each position, in a flat open-addressed table of vertex ids keyed by
+  // the position's bits (this runs on every mesh before any thread starts: a node-based map
+  // took a quarter of a 1M-quad compress).
+  const auto bits = [&](size_t v, int c) {
+    uint32_t b;
+    std::memcpy(&b, &input.positions[3 * v + size_t(c)], sizeof b);
+    return b;
   };
-  struct KeyHash {
-    size_t operator()(const Key& k) const {
-      return (uint64_t{k.b[0]} * 0x9E3779B97F4A7C15ull) ^ (uint64_t{k.b[1]} * 0xC2B2AE3D27D4EB4Full) ^ k.b[2];
-    }
+  const auto hash = [&](size_t v) {
+    uint64_t h = (uint64_t{bits(v, 0)} << 32 | bits(v, 1)) * 0x9E3779B97F4A7C15ull;
+    h = (h ^ (h >> 29) ^ bits(v, 2)) * 0xBF58476D1CE4E5B9ull;
+    return h ^ (h >> 32);
   };
-  std::unordered_map<Key, uint32_t, KeyHash> first;
+  const size_t capacity = std::bit_ceil(std::max<size_t>(16, 2 * used));
+  constexpr uint32_t kEmpty = 0xffffffffu;
+  std::vector<uint32_t> slot(capacity, kEmpty);
   Welded w;
   w.welded_of.assign(nv, 0);
-  size_t repeats = 0, used = 0;
+  uint32_t next = 0;
+  size_t repeats = 0;
   for (size_t v = 0; v < nv; ++v) {
-    Key k;
-    std::memcpy(k.b, &input.positions[3 * v], sizeof k.b);
-    if (referenced[v]) {
-      ++used;
-      auto [it, fresh] = first.try_emplace(k, uint32_t(w.mesh.vertex_count()));
-      w.welded_of[v] = it->second;
-      if (!fresh) {
-        ++repeats;
-        continue;
-      }
-    } else {
-      w.welded_of[v] = uint32_t(w.mesh.vertex_count());
+    if (!referenced[v]) {  // an isolated vertex keeps its own vertex
+      w.welded_of[v] = next++;
+      continue;
     }
-    w.mesh.positions.insert(w.mesh.positions.end(), input.positions.begin() + 3 * long(v),
-                            input.positions.begin() + 3 * long(v) + 3);
+    size_t at = hash(v) & (capacity - 1);
+    for (; slot[at] != kEmpty; at = (at + 1) & (capacity - 1))
+      if (bits(slot[at], 0) == bits(v, 0) && bits(slot[at], 1) == bits(v, 1) && bits(slot[at], 2) == bits(v, 2)) break;
+    if (slot[at] != kEmpty) {
+      w.welded_of[v] = w.welded_of[slot[at]];
+      ++repeats;
+    } else {
+      slot[at] = uint32_t(v);
+      w.welded_of[v] = next++;
+    }
   }
   if (100 * repeats < used) return std::nullopt;
+  std::vector<uint32_t>().swap(slot);
+  // Fresh ids were given in increasing order: a vertex is the first at its position iff its id
+  // is the next one.
+  w.mesh.positions.reserve(3 * size_t{next});
+  for (size_t v = 0, expect = 0; v < nv; ++v)
+    if (w.welded_of[v] == expect) {
+      w.mesh.positions.insert(w.mesh.positions.end(), input.positions.begin() + 3 * long(v),
+                              input.positions.begin() + 3 * long(v) + 3);
+      ++expect;
+    }
   w.mesh.face_offsets = input.face_offsets;
   w.mesh.face_indices.reserve(input.face_indices.size());
   for (uint32_t v : input.face_indices) w.mesh.face_indices.push_back(v < nv ? w.welded_of[v] : v);
