@@ -82,6 +82,15 @@ class Body {
     }
     return true;
   }
+  // Binary little endian on a little-endian machine: rows can be copied as they are.
+  bool native_binary() const { return format_ == 1 && std::endian::native == std::endian::little; }
+  size_t remaining() const { return d_.size() - pos_; }
+  // The next n bytes (n <= remaining()).
+  const char* take(size_t n) {
+    const char* p = d_.data() + pos_;
+    pos_ += n;
+    return p;
+  }
   // Exact float32 for float properties (no trip through double rounding for text).
   bool read_float(Type t, float& out) {
     if (format_ == 0) {
@@ -223,6 +232,45 @@ Result<MeshFile> parse_ply(std::string_view text, const std::string& name) {
     // An element without properties holds no data: its rows are not read (a forged count of
     // billions would otherwise spin without consuming a byte; found by fuzz_obj).
     if (e.props.empty()) continue;
+    // The binary layout quadzip writes (as most tools do): vertices of float x, y, z alone, faces
+    // of one `list uchar int|uint` property, copied in blocks instead of value by value through
+    // doubles (a 1M-quad file: its parse is serial work in front of every thread).
+    if (body.native_binary() && vertex && e.props.size() == 3 && ix == 0 && iy == 1 && iz == 2 &&
+        std::all_of(e.props.begin(), e.props.end(), [](const Property& p) { return p.type == Type::kFloat; }) &&
+        e.count <= body.remaining() / 12) {
+      const size_t bytes = 12 * size_t(e.count);
+      m.positions.resize(3 * size_t(e.count));
+      std::memcpy(m.positions.data(), body.take(bytes), bytes);
+      continue;
+    }
+    if (body.native_binary() && face && e.props.size() == 1 && ilist == 0 && e.props[0].count_type == Type::kUChar &&
+        (e.props[0].type == Type::kInt || e.props[0].type == Type::kUInt)) {
+      const uint64_t nv = m.vertex_count();
+      // Reserved from what the bytes can hold (a forged count allocates nothing more).
+      m.face_offsets.reserve(size_t(std::min<uint64_t>(e.count, body.remaining() / 13)) + 1);
+      m.face_indices.reserve(size_t(std::min<uint64_t>(4 * e.count, body.remaining() / 4)));
+      if (m.face_offsets.empty() && e.count) m.face_offsets.push_back(0);
+      for (uint64_t r = 0; r < e.count; ++r) {
+        if (body.remaining() < 1) return ply_error(name, e.name + " " + std::to_string(r) + ": bad list length");
+        const uint32_t n = uint8_t(*body.take(1));
+        if (body.remaining() < 4 * size_t{n})
+          return ply_error(name, e.name + " " + std::to_string(r) + ": bad vertex index");
+        if (n < 3) return ply_error(name, "face " + std::to_string(r + 1) + " has fewer than 3 corners");
+        const char* at = body.take(4 * size_t{n});
+        for (uint32_t k = 0; k < n; ++k) {
+          uint32_t c;
+          std::memcpy(&c, at + 4 * k, 4);
+          if (e.props[0].type == Type::kInt && int32_t(c) < 0)
+            return ply_error(name, e.name + " " + std::to_string(r) + ": bad vertex index");
+          if (c >= nv)
+            return ply_error(name, "face " + std::to_string(r + 1) + " references vertex " + std::to_string(uint64_t{c} + 1) +
+                                       " but the file defines " + std::to_string(nv));
+          m.face_indices.push_back(c);
+        }
+        m.face_offsets.push_back(uint32_t(m.face_indices.size()));
+      }
+      continue;
+    }
     for (uint64_t r = 0; r < e.count; ++r) {
       float xyz[3] = {0, 0, 0}, extra[5] = {0, 0, 0, 0, 0}, color[3] = {0, 0, 0};
       for (int i = 0; i < int(e.props.size()); ++i) {

@@ -150,3 +150,54 @@ TEST(Ply, ThreadsWriteTheSameBytes) {
   EXPECT_EQ(back.value().mesh.face_indices, m.face_indices);
   EXPECT_EQ(back.value().mesh.colors, m.colors);
 }
+
+// The block reader of the common binary layout (float x y z; one `list uchar int` face
+// property) reads what the value-by-value reader reads from the same rows with one more vertex
+// property (which sends them down the general path), bit for bit; and its errors name the face.
+TEST(Ply, BlockReadBinaryMatchesTheGeneralReader) {
+  Mesh m = gen::torus_grid(9, 7);
+  m.positions[4] = -0.0f, m.positions[5] = 1e-30f;
+  m.face_indices.clear(), m.face_offsets.clear();
+  const Mesh grid = gen::torus_grid(9, 7);
+  for (size_t f = 0; f < grid.face_count(); ++f) {  // quads, then a triangle and a pentagon
+    auto c = grid.face(f);
+    if (f == 3) m.add_face(std::vector<uint32_t>{c[0], c[1], c[2]});
+    else if (f == 4) m.add_face(std::vector<uint32_t>{c[0], c[1], c[2], c[3], 60});
+    else m.add_face(std::vector<uint32_t>(c.begin(), c.end()));
+  }
+  const std::string fast = io::write_ply(m);
+  auto a = io::parse_ply(fast, "fast.ply");
+  ASSERT_TRUE(a.ok()) << a.status().message;
+  // The same rows with a uchar after z: every vertex row read value by value.
+  std::string slow = "ply\nformat binary_little_endian 1.0\nelement vertex " + std::to_string(m.vertex_count()) +
+                     "\nproperty float x\nproperty float y\nproperty float z\nproperty uchar flag\nelement face " +
+                     std::to_string(m.face_count()) + "\nproperty list uchar int vertex_indices\nend_header\n";
+  for (size_t v = 0; v < m.vertex_count(); ++v) {
+    slow.append(reinterpret_cast<const char*>(&m.positions[3 * v]), 12);
+    slow.push_back(char(v));
+  }
+  const size_t header = fast.find("end_header\n") + 11;
+  slow.append(fast.substr(header + 12 * m.vertex_count()));
+  auto b = io::parse_ply(slow, "slow.ply");
+  ASSERT_TRUE(b.ok()) << b.status().message;
+  ASSERT_EQ(a.value().mesh.positions.size(), b.value().mesh.positions.size());
+  EXPECT_EQ(0, std::memcmp(a.value().mesh.positions.data(), b.value().mesh.positions.data(), 4 * m.positions.size()));
+  EXPECT_EQ(a.value().mesh.face_indices, b.value().mesh.face_indices);
+  EXPECT_EQ(a.value().mesh.face_offsets, b.value().mesh.face_offsets);
+  EXPECT_EQ(a.value().mesh.face_indices, m.face_indices);
+  // A face naming a vertex past the end, a degenerate face, a cut file: named errors.
+  std::string range = fast;
+  const size_t first_face = header + 12 * m.vertex_count();
+  range[first_face + 1] = char(200);
+  auto r = io::parse_ply(range, "range.ply");
+  ASSERT_FALSE(r.ok());
+  EXPECT_NE(r.status().message.find("face 1 references vertex 201"), std::string::npos) << r.status().message;
+  std::string two = fast;
+  two[first_face] = 2;
+  auto t = io::parse_ply(two, "two.ply");
+  ASSERT_FALSE(t.ok());
+  EXPECT_NE(t.status().message.find("face 1 has fewer than 3 corners"), std::string::npos) << t.status().message;
+  auto cut = io::parse_ply(fast.substr(0, fast.size() - 5), "cut.ply");
+  ASSERT_FALSE(cut.ok());
+  EXPECT_NE(cut.status().message.find("cut.ply"), std::string::npos);
+}
