@@ -25,6 +25,9 @@ qz=./build-bench/quadzip
 : > "$work/process.tsv"
 for r in $(seq "$runs"); do
   for t in 1 2; do
+    # Outputs removed first: replacing a file makes the rename free its old blocks (8 ms for a
+    # 29 MB PLY here), which is the file system's time, not the codec's.
+    rm -f "$work/t$t.qz" "$work/back$t.ply"
     /usr/bin/time -f "compress\t$t\t%e\t%M" "$qz" -q compress -f "$work/t.ply" -o "$work/t$t.qz" -q 14 --threads "$t" 2>> "$work/process.tsv"
     /usr/bin/time -f "decompress\t$t\t%e\t%M" "$qz" -q decompress -f "$work/t1.qz" -o "$work/back$t.ply" --threads "$t" 2>> "$work/process.tsv"
   done

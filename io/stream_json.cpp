@@ -42,6 +42,8 @@ std::string stream_info_json(const StreamInfo& s, std::optional<std::string_view
     o.add("position_order", s.traversal_order ? "traversal" : "conquest");
   }
   o.add("bytes_attributes", s.bytes_attributes).add("texcoords", s.texcoords).add("normals", s.normals);
+  if (!s.texcoord_coding.empty()) o.add("bytes_texcoords", s.bytes_texcoords).add("texcoord_coding", s.texcoord_coding);
+  if (!s.normal_coding.empty()) o.add("bytes_normals", s.bytes_normals).add("normal_coding", s.normal_coding);
   o.add("bytes_metadata", s.bytes_metadata).add("face_tags", s.face_tags);
   o.add("material_libraries", s.material_libraries);
   return o.str();

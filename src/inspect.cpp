@@ -4,6 +4,7 @@
 #include <numeric>
 #include <string>
 
+#include "attributes/corner_attributes.h"
 #include "connectivity/thesis_stream.h"
 #include "core/byte_io.h"
 #include "core/status.h"
@@ -64,6 +65,11 @@ Result<StreamInfo> facts_of(std::span<const uint8_t> data, const stream::StreamL
   const std::span<const uint8_t> colors = p.container.find(SectionId::kColors);
   s.bytes_attributes = attributes.size();
   s.texcoords = mesh.texcoords.size() / 2, s.normals = mesh.normals.size() / 3;
+  if (!attributes.empty()) {
+    const auto [uv, n] = attr::describe_attributes(attributes);
+    s.bytes_texcoords = uv.bytes, s.texcoord_coding = uv.words;
+    s.bytes_normals = n.bytes, s.normal_coding = n.words;
+  }
   s.bytes_metadata = metadata.size();
   s.face_tags = mesh.face_tags.size(), s.material_libraries = mesh.material_libraries.size();
   s.bytes_colors = colors.size(), s.colors = !mesh.colors.empty();

@@ -510,6 +510,11 @@ TEST(Attributes, RepeatedValuesCostTheirRankNotAResidual) {
     // at most 8 bits (a flag and a rank below 40), a bit or less per corner's entry.
     const size_t fresh_bits = bits ? 40 * 24 : 40 * 100;
     EXPECT_LT(8 * rep.bytes_attributes, fresh_bits + 1160 * 8 + m.face_indices.size()) << rep.bytes_attributes;
+    auto info = inspect(e.value());
+    ASSERT_TRUE(info.ok());
+    EXPECT_NE(info.value().normal_coding.find("value repeats"), std::string::npos) << info.value().normal_coding;
+    EXPECT_NE(info.value().normal_coding.find(bits ? "octahedral, 10 bits" : "lossless"), std::string::npos)
+        << info.value().normal_coding;
     auto d = decode(e.value());
     ASSERT_TRUE(d.ok()) << d.status().message;
     const auto diff = io::compare_roundtrip(m, d.value(), rep, 0);
@@ -538,6 +543,13 @@ TEST(Attributes, DecimalTablesCodeTheirDigitsAndEscapeTheRest) {
   ASSERT_TRUE(e.ok()) << e.status().message;
   // 1,200 entries on a regular grid: the parallelogram predicts nearly all of them exactly.
   EXPECT_LT(rep.bytes_attributes, 200u) << rep.bytes_attributes;
+  auto info = inspect(e.value());  // `quadzip info` says how the table is coded
+  ASSERT_TRUE(info.ok());
+  EXPECT_NE(info.value().texcoord_coding.find("lossless on a decimal grid of 2 digits"), std::string::npos)
+      << info.value().texcoord_coding;
+  EXPECT_TRUE(info.value().normal_coding.empty());
+  EXPECT_GT(info.value().bytes_texcoords, 0u);
+  EXPECT_LT(info.value().bytes_texcoords, info.value().bytes_attributes);
   auto d = decode(e.value());
   ASSERT_TRUE(d.ok()) << d.status().message;
   const auto diff = io::compare_roundtrip(m, d.value(), rep, 0);

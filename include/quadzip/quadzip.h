@@ -186,6 +186,10 @@ struct StreamInfo {
   size_t bytes_geometry = 0;
   size_t bytes_attributes = 0;    // corner attributes (minor version 1)
   uint64_t texcoords = 0, normals = 0;  // attribute table sizes
+  size_t bytes_texcoords = 0, bytes_normals = 0;  // their coded bytes within bytes_attributes
+  // How each table is coded, in words ("lossless on a decimal grid of 6 digits, from the
+  // surface, value repeats"; empty without the table).
+  std::string texcoord_coding, normal_coding;
   size_t bytes_metadata = 0;      // OBJ metadata (minor version 3), counted in bytes_container
   uint64_t face_tags = 0, material_libraries = 0;
   bool repaired = false;          // a repair section restores messy input

@@ -760,6 +760,35 @@ std::vector<uint8_t> encode_attributes(const Mesh& mesh, const DecodedOrder& ord
   return std::move(w.buffer());
 }
 
+std::pair<TableCoding, TableCoding> describe_attributes(std::span<const uint8_t> section) {
+  std::pair<TableCoding, TableCoding> out;
+  core::ByteReader r(section);
+  const uint8_t present = r.u8();
+  for (int a = 0; a < 2 && r.ok(); ++a) {
+    if (!(present & (a ? kNormals : kTexcoords))) continue;
+    TableCoding& t = a ? out.second : out.first;
+    r.varint();
+    const uint8_t flags = r.u8();
+    uint32_t decimals = 0, bits = 0;
+    if (flags & kDecimal) decimals = r.u8();
+    if (flags & kQuantized) {
+      bits = r.u8();
+      if (a == 0) r.f32(), r.f32(), r.f32();
+    }
+    const uint64_t size = r.varint();
+    if (!r.ok() || size > r.remaining()) break;
+    r.bytes(size);
+    t.bytes = size_t(size);
+    t.words = (flags & kQuantized) ? (a ? "octahedral, " : "quantized, ") + std::to_string(bits) + " bits"
+              : (flags & kDecimal)  ? "lossless on a decimal grid of " + std::to_string(decimals) + " digits"
+                                    : std::string("lossless float bits");
+    if (flags & kGeometric) t.words += ", predicted from the surface";
+    if (flags & kSamePosition) t.words += ", same-position repeats";
+    if (flags & kValueRepeats) t.words += ", value repeats";
+  }
+  return out;
+}
+
 std::optional<Status> decode_attributes(std::span<const uint8_t> section, Mesh& mesh) {
   core::ByteReader r(section);
   const uint8_t present = r.u8();

@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <optional>
 #include <span>
+#include <string>
 #include <utility>
 #include <vector>
 
@@ -42,6 +43,14 @@ std::vector<uint8_t> encode_attributes(const Mesh& mesh, const DecodedOrder& ord
                                        std::span<const float> positions, uint32_t* minor,
                                        std::vector<uint32_t>* texcoord_order, std::vector<uint32_t>* normal_order,
                                        double* texcoord_error, double* normal_error);
+
+// What the section's headers say of each table: its coded bytes and its coding in words
+// (empty when absent). Reads the headers only.
+struct TableCoding {
+  size_t bytes = 0;
+  std::string words;
+};
+std::pair<TableCoding, TableCoding> describe_attributes(std::span<const uint8_t> section);
 
 // Adds the attributes to a decoded mesh (faces and vertices already there). Safe on hostile input.
 std::optional<Status> decode_attributes(std::span<const uint8_t> section, Mesh& mesh);

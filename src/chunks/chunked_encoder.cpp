@@ -132,6 +132,12 @@ bool wants_parts(const Mesh& mesh, const EncodeOptions& options) {
 
 Result<stream::PolygonCode> code_chunked(const Mesh& mesh, const EncodeOptions& options,
                                          const stream::PolygonParams& params) {
+  // Mirror copies find their partners anywhere in the mesh: a symmetric mesh is coded whole.
+  // Decided before any part is coded (a few ms at 1M vertices): found by a thread beside the
+  // parts, the refusal came after most of them were coded, and a 100k-quad symmetric mesh
+  // took 1.7x its whole encode.
+  if (geom::looks_mirror_symmetric(mesh.positions))
+    return make_error(Error::kInvalidArgument, "mirror-symmetric: coded as one mesh");
   RegionGrower cut(mesh, options.part_faces, options.threads);
   if (!cut.ok()) return make_error(Error::kInvalidArgument, "a corner names no vertex");
   const uint32_t nv = uint32_t(mesh.vertex_count());
@@ -194,12 +200,7 @@ Result<stream::PolygonCode> code_chunked(const Mesh& mesh, const EncodeOptions& 
   auto work = [&] {
     if (!check_taken.exchange(true)) {
       auto table = conn::build_edge_table(mesh, /*borrow=*/true);
-      if (!table.ok()) {
-        check = table.status();
-      } else if (geom::looks_mirror_symmetric(mesh.positions)) {
-        // Mirror copies find their partners anywhere in the mesh: a symmetric mesh is coded whole.
-        check = make_error(Error::kInvalidArgument, "mirror-symmetric: coded as one mesh");
-      }
+      if (!table.ok()) check = table.status();
       refused = check.has_value();
     }
     std::vector<uint32_t> local_of;

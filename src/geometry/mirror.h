@@ -8,6 +8,7 @@
 
 #include <algorithm>
 #include <array>
+#include <bit>
 #include <cstdint>
 #include <vector>
 
@@ -192,7 +193,7 @@ class MirrorIndex {
 // The encoder's choice: the bounding-box mid-plane of the axis with the most vertices whose
 // reflection is another vertex, if that is more than `share` of them (a tenth for the
 // encoder; judged on a sample of at most 4096 vertices against all of them, so that the test
-// stays cheap at scale). The sample's reflections are sorted and every vertex looked up among
+// stays cheap at scale). The sample's reflections are hashed and every vertex looked up among
 // them: memory for the sample only. v: a position_store.h integer store (v[3 * vertex +
 // axis], size() values).
 template <class V>
@@ -223,12 +224,39 @@ Mirror find_mirror(const V& v, double share = 0.1) {
       k[a] = lo[a] + hi[a] - k[a];
       probes.push_back({k, a, false});
     }
+  // Every vertex is looked up among the sample's reflections in a small open-addressed table
+  // of their distinct keys (it stays in cache): a hash and a compare per vertex, where a
+  // binary search over the sorted reflections cost 14 compares (a fifth of a 1M-quad encode).
   const auto by_key = [](const Probe& x, const Probe& y) { return x.key < y.key; };
   std::sort(probes.begin(), probes.end(), by_key);
-  for (size_t i = 0; i < n; ++i) {
-    const Probe p{{v[3 * i], v[3 * i + 1], v[3 * i + 2]}, 0, false};
-    for (auto [at, end] = std::equal_range(probes.begin(), probes.end(), p, by_key); at != end; ++at) at->found = true;
+  std::vector<size_t> starts;  // first probe of each distinct key
+  for (size_t i = 0; i < probes.size(); ++i)
+    if (i == 0 || probes[i].key != probes[i - 1].key) starts.push_back(i);
+  const auto hash = [](const Key& k) {
+    uint64_t h = uint64_t(k[0]) * 0x9E3779B97F4A7C15ull;
+    h = (h ^ (h >> 31) ^ uint64_t(k[1])) * 0xBF58476D1CE4E5B9ull;
+    h = (h ^ (h >> 29) ^ uint64_t(k[2])) * 0x94D049BB133111EBull;
+    return h ^ (h >> 32);
+  };
+  const size_t capacity = std::max<size_t>(16, size_t{1} << (1 + std::bit_width(starts.size())));
+  constexpr uint32_t kEmpty = 0xffffffffu;
+  std::vector<uint32_t> table(capacity, kEmpty);  // distinct key index
+  for (uint32_t d = 0; d < starts.size(); ++d) {
+    size_t at = hash(probes[starts[d]].key) & (capacity - 1);
+    while (table[at] != kEmpty) at = (at + 1) & (capacity - 1);
+    table[at] = d;
   }
+  std::vector<uint8_t> hit(starts.size(), 0);
+  for (size_t i = 0; i < n; ++i) {
+    const Key k{v[3 * i], v[3 * i + 1], v[3 * i + 2]};
+    for (size_t at = hash(k) & (capacity - 1); table[at] != kEmpty; at = (at + 1) & (capacity - 1))
+      if (probes[starts[table[at]]].key == k) {
+        hit[table[at]] = 1;
+        break;
+      }
+  }
+  for (size_t d = 0; d < starts.size(); ++d)
+    for (size_t i = starts[d]; i < (d + 1 < starts.size() ? starts[d + 1] : probes.size()); ++i) probes[i].found = hit[d];
   size_t count[3] = {0, 0, 0}, best_count = size_t(double(samples) * share);
   for (const Probe& p : probes) count[p.axis] += p.found;
   for (int a = 0; a < 3; ++a)

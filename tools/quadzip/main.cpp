@@ -400,6 +400,17 @@ void print_metadata_line(const StreamInfo& s) {
                 (unsigned long long)s.repair_stored_faces, (unsigned long long)s.repair_repeated_faces);
 }
 
+// The corner-attribute section: its bytes, then per table its size, bytes and coding.
+void print_attribute_lines(const StreamInfo& s) {
+  if (!s.bytes_attributes) return;
+  std::printf("  corner attributes: %zu B\n", s.bytes_attributes);
+  if (!s.texcoord_coding.empty())
+    std::printf("    texture coordinates %llu, %zu B: %s\n", (unsigned long long)s.texcoords, s.bytes_texcoords,
+                s.texcoord_coding.c_str());
+  if (!s.normal_coding.empty())
+    std::printf("    normals %llu, %zu B: %s\n", (unsigned long long)s.normals, s.bytes_normals, s.normal_coding.c_str());
+}
+
 void print_stream_info(const std::string& path, const std::vector<uint8_t>& bytes, bool json) {
   auto info = inspect(bytes);
   if (!info.ok()) throw Failure{path + ": " + info.status().message};
@@ -417,9 +428,7 @@ void print_stream_info(const std::string& path, const std::vector<uint8_t>& byte
                 (unsigned long long)s.faces, (unsigned long long)s.holes, (unsigned long long)s.flips,
                 (unsigned long long)s.rounds, s.bytes_total, s.bytes_container, s.bytes_connectivity,
                 bpv(s.bytes_connectivity, s.vertices), s.bytes_geometry, describe_geometry(s).c_str());
-    if (s.bytes_attributes)
-      std::printf("  corner attributes: %zu B (%llu texture coordinates, %llu normals)\n", s.bytes_attributes,
-                  (unsigned long long)s.texcoords, (unsigned long long)s.normals);
+    print_attribute_lines(s);
     print_metadata_line(s);
     return;
   }
@@ -437,9 +446,7 @@ void print_stream_info(const std::string& path, const std::vector<uint8_t>& byte
               s.bytes_geometry, s.bytes_opcodes, s.bytes_holes, v1 ? "handles" : "pin/target tokens",
               s.bytes_aux, s.bytes_headers, v1 ? "" : " (estimated from the model's probabilities)");
   std::printf("  geometry: %s\n", describe_geometry(s, true).c_str());
-  if (s.bytes_attributes)
-    std::printf("  corner attributes: %zu B (%llu texture coordinates, %llu normals)\n", s.bytes_attributes,
-                (unsigned long long)s.texcoords, (unsigned long long)s.normals);
+  print_attribute_lines(s);
   print_metadata_line(s);
 }
 
