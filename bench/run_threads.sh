@@ -38,6 +38,8 @@ bytes_parts=$(stat -c %s "$work/t1.qz")
 "$qz" -q compress -f "$work/t.ply" -o "$work/tw.qz" -q 14 --part-faces 0
 bytes_whole=$(stat -c %s "$work/tw.qz")
 parts=$("$qz" info --json "$work/t1.qz" | /usr/bin/python3 -c 'import json,sys; print(json.load(sys.stdin)["parts"])')
+# The 20M-quad section is measured by hand (minutes per run): kept from the previous file.
+by_hand=$(sed -n '/^## 20M quads/,$p' docs/BENCHMARKS_THREADS.md 2>/dev/null || true)
 /usr/bin/python3 - "$work/inproc.tsv" "$work/process.tsv" "$bytes_parts" "$bytes_whole" "$parts" "$runs" > docs/BENCHMARKS_THREADS.md <<'PY'
 import sys, subprocess
 rows = [l.rstrip("\n").split("\t") for l in open(sys.argv[1])][1:]
@@ -89,4 +91,5 @@ for cmd in ("compress", "decompress"):
         ratio = f"{best[(cmd, '2')][0] / best[(cmd, '1')][0]:.2f}" if t == "2" else ""
         print(f"| {cmd} | {t} | {w:.2f} | {m / 1024:.0f} | {ratio} |")
 PY
+if [ -n "$by_hand" ]; then printf '\n%s\n' "$by_hand" >> docs/BENCHMARKS_THREADS.md; fi
 echo "wrote docs/BENCHMARKS_THREADS.md"

@@ -238,9 +238,9 @@ Result<MeshFile> parse_ply(std::string_view text, const std::string& name) {
     if (body.native_binary() && vertex && e.props.size() == 3 && ix == 0 && iy == 1 && iz == 2 &&
         std::all_of(e.props.begin(), e.props.end(), [](const Property& p) { return p.type == Type::kFloat; }) &&
         e.count <= body.remaining() / 12) {
-      const size_t bytes = 12 * size_t(e.count);
-      m.positions.resize(3 * size_t(e.count));
-      std::memcpy(m.positions.data(), body.take(bytes), bytes);
+      const size_t bytes = 12 * size_t(e.count), at = m.positions.size();
+      m.positions.resize(at + 3 * size_t(e.count));
+      std::memcpy(m.positions.data() + at, body.take(bytes), bytes);
       continue;
     }
     if (body.native_binary() && face && e.props.size() == 1 && ilist == 0 && e.props[0].count_type == Type::kUChar &&

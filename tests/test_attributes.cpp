@@ -69,6 +69,16 @@ void expect_round_trip(const Mesh& m, const EncodeOptions& opt) {
   EXPECT_EQ(info.value().texcoords, m.texcoords.size() / 2);
 }
 
+// A lossless table comes back with the same values bit for bit (-0 apart from 0), in the
+// decoder's order of first use.
+void expect_same_values(std::vector<float> a, std::vector<float> b) {
+  std::vector<uint32_t> x, y;
+  for (float f : a) x.push_back(core::float_bits(f));
+  for (float f : b) y.push_back(core::float_bits(f));
+  std::sort(x.begin(), x.end()), std::sort(y.begin(), y.end());
+  EXPECT_EQ(x, y);
+}
+
 }  // namespace
 
 TEST(Attributes, SeamsHolesSharedAndUnusedEntriesRoundTrip) {
@@ -472,11 +482,7 @@ TEST(Attributes, CopiesAtOnePositionRepeatTheirValues) {
     const auto diff = io::compare_roundtrip(split, d.value(), rep, bits ? rep.max_error * 1.0001 + 1e-6 : 0);
     EXPECT_FALSE(diff.has_value()) << *diff;
     ASSERT_EQ(d.value().texcoord_indices.size(), split.texcoord_indices.size());
-    if (bits == 0) {  // the table comes back exactly (in the decoder's order)
-      std::vector<float> a = split.texcoords, b = d.value().texcoords;
-      std::sort(a.begin(), a.end()), std::sort(b.begin(), b.end());
-      EXPECT_EQ(a, b);
-    }
+    if (bits == 0) expect_same_values(split.texcoords, d.value().texcoords);
   }
 }
 
@@ -519,11 +525,7 @@ TEST(Attributes, RepeatedValuesCostTheirRankNotAResidual) {
     ASSERT_TRUE(d.ok()) << d.status().message;
     const auto diff = io::compare_roundtrip(m, d.value(), rep, 0);
     if (bits == 0) EXPECT_FALSE(diff.has_value()) << *diff;
-    if (bits == 0) {  // the table comes back exactly (in the decoder's order)
-      std::vector<float> a = m.normals, b = d.value().normals;
-      std::sort(a.begin(), a.end()), std::sort(b.begin(), b.end());
-      EXPECT_EQ(a, b);
-    }
+    if (bits == 0) expect_same_values(m.normals, d.value().normals);
   }
 }
 
@@ -554,9 +556,5 @@ TEST(Attributes, DecimalTablesCodeTheirDigitsAndEscapeTheRest) {
   ASSERT_TRUE(d.ok()) << d.status().message;
   const auto diff = io::compare_roundtrip(m, d.value(), rep, 0);
   EXPECT_FALSE(diff.has_value()) << *diff;
-  std::vector<uint32_t> a, b;
-  for (float x : m.texcoords) a.push_back(core::float_bits(x));
-  for (float x : d.value().texcoords) b.push_back(core::float_bits(x));
-  std::sort(a.begin(), a.end()), std::sort(b.begin(), b.end());
-  EXPECT_EQ(a, b);  // -0 stays -0
+  expect_same_values(m.texcoords, d.value().texcoords);  // -0 stays -0
 }

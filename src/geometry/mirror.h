@@ -226,7 +226,7 @@ Mirror find_mirror(const V& v, double share = 0.1) {
     }
   // Every vertex is looked up among the sample's reflections in a small open-addressed table
   // of their distinct keys (it stays in cache): a hash and a compare per vertex, where a
-  // binary search over the sorted reflections cost 14 compares (a fifth of a 1M-quad encode).
+  // binary search over the sorted reflections cost 14 compares (a tenth of a 1M-quad encode).
   const auto by_key = [](const Probe& x, const Probe& y) { return x.key < y.key; };
   std::sort(probes.begin(), probes.end(), by_key);
   std::vector<size_t> starts;  // first probe of each distinct key
