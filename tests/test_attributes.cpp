@@ -286,19 +286,36 @@ TEST(Attributes, ObjCornerSyntaxRoundTrips) {
 
 TEST(Attributes, ForgedSectionsNeverCrash) {
   std::mt19937 rng(4);
-  Mesh m = qt::torus_grid(5, 4);
-  add_attributes(rng, m, 0.3, 0.1, true);
-  auto e = encode(m);
-  ASSERT_TRUE(e.ok());
-  auto c = read_container(e.value());
-  ASSERT_TRUE(c.ok());
-  ASSERT_EQ(c.value().optional.size(), 1u);
-  const int rejected = qt::forged_sweep(rng, e.value(), SectionId::kAttributes, 2000, [](const Mesh& dm, const auto&) {
-    // Whatever decodes is consistent: every index within its table.
-    for (uint32_t x : dm.texcoord_indices) EXPECT_TRUE(x == kNoAttribute || x < dm.texcoords.size() / 2);
-    for (uint32_t x : dm.normal_indices) EXPECT_TRUE(x == kNoAttribute || x < dm.normals.size() / 3);
-  });
-  EXPECT_GT(rejected, 500);
+  Mesh random = qt::torus_grid(5, 4);
+  add_attributes(rng, random, 0.3, 0.1, true);
+  // And a table on a decimal grid (with -0 and an off-grid value) whose normals repeat four
+  // values: forged bytes reach the escapes and the value repeats' ranks (flag bits 5 and 6).
+  Mesh grid = qt::torus_grid(12, 10);
+  const float dirs[4][3] = {{0.28f, 0.96f, 0}, {0.6f, 0.8f, 0}, {-0.6f, 0.48f, 0.64f}, {0, -0.8f, 0.6f}};
+  for (size_t v = 0; v < grid.vertex_count(); ++v) {
+    grid.texcoords.push_back(v == 3 ? -0.0f : core::decimal_to_float(int64_t(v % 12), 2));
+    grid.texcoords.push_back(v == 7 ? 1e-17f : core::decimal_to_float(int64_t(v / 12), 2));
+    const size_t k = rng() % 4;
+    grid.normals.insert(grid.normals.end(), dirs[k], dirs[k] + 3);
+  }
+  grid.texcoord_indices = grid.normal_indices = grid.face_indices;
+  for (const Mesh* m : {&random, &grid}) {
+    auto e = encode(*m);
+    ASSERT_TRUE(e.ok());
+    auto c = read_container(e.value());
+    ASSERT_TRUE(c.ok());
+    ASSERT_EQ(c.value().optional.size(), 1u);
+    const int rejected = qt::forged_sweep(rng, e.value(), SectionId::kAttributes, 2000, [](const Mesh& dm, const auto&) {
+      // Whatever decodes is consistent: every index within its table.
+      for (uint32_t x : dm.texcoord_indices) EXPECT_TRUE(x == kNoAttribute || x < dm.texcoords.size() / 2);
+      for (uint32_t x : dm.normal_indices) EXPECT_TRUE(x == kNoAttribute || x < dm.normals.size() / 3);
+    });
+    EXPECT_GT(rejected, 500);
+  }
+  auto info = inspect(encode(grid).value());
+  ASSERT_TRUE(info.ok());  // the second mesh does take both new codings
+  EXPECT_NE(info.value().texcoord_coding.find("decimal grid of 2 digits"), std::string::npos) << info.value().texcoord_coding << " / " << info.value().normal_coding;
+  EXPECT_NE(info.value().normal_coding.find("value repeats"), std::string::npos) << info.value().normal_coding;
 }
 
 TEST(Attributes, StreamsWithoutThemStayMinorZero) {
