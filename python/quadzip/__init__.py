@@ -20,7 +20,7 @@ from __future__ import annotations
 import json
 import os
 import warnings
-from typing import Optional, Sequence, Tuple, Union
+from typing import Callable, Optional, Sequence, Tuple, Union
 
 import numpy as np
 
@@ -31,7 +31,8 @@ __version__: str = _quadzip.__version__
 #: The format version this build writes, e.g. "12.5".
 format_version: str = _quadzip.format_version
 
-__all__ = ["Error", "Mesh", "encode", "decode", "inspect", "read", "write", "__version__", "format_version"]
+__all__ = ["Error", "Mesh", "encode", "decode", "decode_parts", "inspect", "read", "write", "__version__",
+           "format_version"]
 
 ArrayPair = Tuple[np.ndarray, np.ndarray]
 
@@ -147,6 +148,24 @@ def decode(data: Union[bytes, bytearray, memoryview], *, threads: int = 1) -> Me
     for every count. Streams of small meshes have one part."""
     data = bytes(data) if not isinstance(data, bytes) else data
     return _mesh(_quadzip.decode(data, threads=threads), source=data)
+
+
+def decode_parts(data: Union[bytes, bytearray, memoryview], on_part: Callable[[dict], None], *,
+                 threads: int = 1) -> None:
+    """Decodes a stream part by part, calling on_part(part) for each part in order, without
+    holding the whole mesh: a large mesh's parts can be written out or reduced one at a time.
+
+    part is a dict: "index" and "count" (part index of count), "first_vertex" and "first_face"
+    (where its vertices and faces start in the whole mesh), "positions" (n x 3 float32: its own
+    vertices, ids first_vertex onwards), "face_sizes" (uint32) and "corners" (uint32 global
+    vertex ids: of this part or earlier ones). Concatenated, the parts are decode()'s mesh.
+    A stream without parts is one part. Streams whose mesh needs the whole of it (texture
+    coordinates, normals, colours, OBJ metadata, a repair section) raise quadzip.Error: decode()
+    them. Safe on untrusted input; an error may come after some parts were handed out. An
+    exception raised by on_part stops the decoding and propagates.
+
+    threads: threads decoding parts at once (0: one per core); on_part is called in order."""
+    _quadzip.decode_parts(bytes(data), on_part, threads=threads)
 
 
 def inspect(data: Union[bytes, bytearray, memoryview]) -> dict:

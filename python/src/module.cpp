@@ -255,6 +255,54 @@ py::dict decode_py(const py::buffer& data, uint32_t threads) {
   return mesh_to_dict(unlocked([&] { return decode(byte_view(info), o); }));
 }
 
+// Hands each decoded part to a Python callable as a dict of numpy arrays (positions (n, 3),
+// face_sizes, corners as global vertex ids) and its place (index, count, first_vertex,
+// first_face), in order. The codec runs without the GIL; each call takes it (from whichever
+// thread has the next part). An exception in the callable stops the decoding and is raised
+// again here.
+struct PythonPartSink : PartSink {
+  py::object on_part;
+  std::optional<py::error_already_set> raised;
+  bool begin(const StreamTotals&) override { return true; }
+  bool part(const DecodedPart& d) override {
+    py::gil_scoped_acquire held;
+    try {
+      std::vector<float> positions(d.positions.begin(), d.positions.end());
+      std::vector<uint32_t> sizes(d.face_offsets.empty() ? 0 : d.face_offsets.size() - 1);
+      for (size_t f = 0; f < sizes.size(); ++f) sizes[f] = d.face_offsets[f + 1] - d.face_offsets[f];
+      std::vector<uint32_t> corners(d.corners.begin(), d.corners.end());
+      py::dict part;
+      part["index"] = d.index, part["count"] = d.count;
+      part["first_vertex"] = d.first_vertex, part["first_face"] = d.first_face;
+      const auto vertices = py::ssize_t(positions.size() / 3);
+      part["positions"] = to_numpy(std::move(positions), {vertices, 3});
+      const auto faces = py::ssize_t(sizes.size()), count = py::ssize_t(corners.size());
+      part["face_sizes"] = to_numpy(std::move(sizes), {faces});
+      part["corners"] = to_numpy(std::move(corners), {count});
+      on_part(part);
+      return true;
+    } catch (py::error_already_set& e) {
+      raised.emplace(std::move(e));
+      return false;
+    }
+  }
+};
+
+void decode_parts_py(const py::buffer& data, py::object on_part, uint32_t threads) {
+  const py::buffer_info info = data.request();
+  PythonPartSink sink;
+  sink.on_part = std::move(on_part);
+  DecodeOptions o;
+  o.threads = threads;
+  std::optional<Status> s;
+  {
+    py::gil_scoped_release released;
+    s = decode_parts(byte_view(info), sink, o);
+  }
+  if (sink.raised) throw std::move(*sink.raised);
+  if (s) fail(*s);
+}
+
 // The stream's facts as `quadzip info --json` gives them (without "file").
 std::string inspect_json_py(const py::buffer& data) {
   const py::buffer_info info = data.request();
@@ -316,6 +364,7 @@ PYBIND11_MODULE(_quadzip, m) {
         py::arg("normal_bits") = py::none(), py::arg("residuals") = "auto", py::arg("strict") = false,
         py::arg("threads") = 1, py::arg("part_faces") = py::none());
   m.def("decode", &decode_py, py::arg("data"), py::arg("threads") = 1);
+  m.def("decode_parts", &decode_parts_py, py::arg("data"), py::arg("on_part"), py::arg("threads") = 1);
   m.def("inspect_json", &inspect_json_py, py::arg("data"));
   m.def("parse_mesh", &parse_mesh_py, py::arg("data"), py::arg("name"));
   m.def("write_text", &write_text_py, py::arg("kind"), py::arg("vertices"), py::arg("faces"), py::arg("uv"),

@@ -296,6 +296,46 @@ def test_parts_code_on_threads_with_the_same_bytes_and_mesh():
     assert face_cycles(a) == face_cycles(mesh)
 
 
+def test_decode_parts_hands_out_the_parts_in_order():
+    mesh = quadzip.read(corpus("alec_horse.obj"))  # positions and faces only: decodable part by part
+    data = quadzip.encode(mesh.vertices, (mesh.face_sizes, mesh.corners), bits=14, part_faces=8000)
+    whole = quadzip.decode(data)
+    for threads in (1, 2):
+        parts = []
+        quadzip.decode_parts(data, parts.append, threads=threads)
+        assert len(parts) == quadzip.inspect(data)["parts"] >= 6
+        assert [p["index"] for p in parts] == list(range(len(parts)))
+        assert all(p["count"] == len(parts) for p in parts)
+        vertices = np.concatenate([p["positions"] for p in parts])
+        assert np.array_equal(vertices.view(np.uint32), whole.vertices.view(np.uint32))
+        assert np.array_equal(np.concatenate([p["face_sizes"] for p in parts]), whole.face_sizes)
+        assert np.array_equal(np.concatenate([p["corners"] for p in parts]), whole.corners)
+        starts = np.cumsum([0] + [len(p["positions"]) for p in parts])[:-1]
+        assert [p["first_vertex"] for p in parts] == starts.tolist()
+        # every corner names a vertex of its part or an earlier one
+        assert all(int(p["corners"].max()) < p["first_vertex"] + len(p["positions"]) for p in parts)
+
+
+def test_decode_parts_raises_the_callers_and_the_streams_errors():
+    mesh = quadzip.read(corpus("alec_horse.obj"))
+    data = quadzip.encode(mesh.vertices, (mesh.face_sizes, mesh.corners), bits=14, part_faces=8000)
+    seen = []
+
+    def stop_at_third(part):
+        seen.append(part["index"])
+        if part["index"] == 2:
+            raise KeyError("enough")
+
+    with pytest.raises(KeyError, match="enough"):
+        quadzip.decode_parts(data, stop_at_third, threads=2)
+    assert seen == [0, 1, 2]
+    with pytest.raises(quadzip.Error):
+        quadzip.decode_parts(data[: len(data) // 2], lambda part: None)
+    with_uv = quadzip.encode(mesh.vertices, (mesh.face_sizes, mesh.corners), normals=mesh.normals)
+    with pytest.raises(quadzip.Error, match="decode"):  # a mesh that needs the whole of it
+        quadzip.decode_parts(with_uv, lambda part: None)
+
+
 def test_pip_installs_it_into_a_venv(tmp_path):
     """The Python way: a venv over Debian's packages, pip with Debian's setuptools and pybind11."""
     venv = tmp_path / "v"
