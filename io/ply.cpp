@@ -240,7 +240,7 @@ Result<MeshFile> parse_ply(std::string_view text, const std::string& name) {
         e.count <= body.remaining() / 12) {
       const size_t bytes = 12 * size_t(e.count), at = m.positions.size();
       m.positions.resize(at + 3 * size_t(e.count));
-      std::memcpy(m.positions.data() + at, body.take(bytes), bytes);
+      if (bytes) std::memcpy(m.positions.data() + at, body.take(bytes), bytes);  // no null pointer for 0 rows
       continue;
     }
     if (body.native_binary() && face && e.props.size() == 1 && ilist == 0 && e.props[0].count_type == Type::kUChar &&

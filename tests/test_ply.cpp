@@ -200,4 +200,9 @@ TEST(Ply, BlockReadBinaryMatchesTheGeneralReader) {
   auto cut = io::parse_ply(fast.substr(0, fast.size() - 5), "cut.ply");
   ASSERT_FALSE(cut.ok());
   EXPECT_NE(cut.status().message.find("cut.ply"), std::string::npos);
+  // No rows at all (found by the fuzz_obj replay under UBSan: a copy of zero bytes from null).
+  auto empty = io::parse_ply(io::ply_header(0, 0), "empty.ply");
+  ASSERT_TRUE(empty.ok()) << empty.status().message;
+  EXPECT_EQ(empty.value().mesh.vertex_count(), 0u);
+  EXPECT_EQ(empty.value().mesh.face_count(), 0u);
 }
