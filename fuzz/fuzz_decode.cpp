@@ -22,9 +22,11 @@ void decode_one(std::span<const uint8_t> in) {
   }
   const quadzip::TopologyReport r = quadzip::analyze(mesh.value());
   // A repair section restores messy input, a face list carries any faces, and split vertices
-  // may be of either, so only their indices must be valid; every other stream decodes to a
-  // mesh the strict codec takes.
-  const bool messy = info.value().repaired || info.value().face_list || info.value().split_copies;
+  // may be of either, so only their indices must be valid; so do parts, whose copies a forged
+  // parts section may point at other vertices than their own (each part is checked, the
+  // stitched whole is not: FORMAT.md 13); every other stream decodes to a mesh the strict
+  // codec takes.
+  const bool messy = info.value().repaired || info.value().face_list || info.value().split_copies || info.value().parts;
   if ((!messy && !r.codec_ready) || r.bad_indices || info.value().faces != mesh.value().face_count()) std::abort();
 }
 
