@@ -575,3 +575,49 @@ TEST(Attributes, DecimalTablesCodeTheirDigitsAndEscapeTheRest) {
   EXPECT_FALSE(diff.has_value()) << *diff;
   expect_same_values(m.texcoords, d.value().texcoords);  // -0 stays -0
 }
+
+// A table's entries beyond the corners are bounded by its coded bytes (FORMAT.md 8: T - C <=
+// 64 (S + 1)), so a forged count cannot make a few bytes hold 2^28 entries. A real table of
+// many unused, equal entries (an exporter's shared table) costs almost nothing coded; the
+// encoder pads it to the bound and it still comes back whole.
+TEST(Attributes, EntriesBeyondTheCornersAreBoundedByTheSection) {
+  Mesh m = qt::torus_grid(6, 4);
+  m.texcoord_indices = m.face_indices;
+  for (size_t v = 0; v < m.vertex_count(); ++v) m.texcoords.insert(m.texcoords.end(), {float(v % 6) / 6, float(v / 6) / 4});
+  const size_t unused = 200000;
+  for (size_t i = 0; i < unused; ++i) m.texcoords.insert(m.texcoords.end(), {0.5f, 0.25f});
+  EncodeReport rep;
+  auto e = encode(m, {}, &rep);
+  ASSERT_TRUE(e.ok()) << e.status().message;
+  EXPECT_GE(64 * (rep.bytes_attributes + 1), unused);
+  EXPECT_LT(rep.bytes_attributes, unused / 64 + 400);
+  auto d = decode(e.value());
+  ASSERT_TRUE(d.ok()) << d.status().message;
+  EXPECT_FALSE(io::compare_roundtrip(m, d.value(), rep).has_value());
+  EXPECT_EQ(d.value().texcoords.size(), m.texcoords.size());
+
+  // The same section claiming 2^27 entries: refused before any entry is held.
+  Mesh small = qt::torus_grid(6, 4);
+  small.texcoord_indices = small.face_indices;
+  small.texcoords = std::vector<float>(m.texcoords.begin(), m.texcoords.begin() + 2 * small.vertex_count());
+  auto s = encode(small, {});
+  ASSERT_TRUE(s.ok());
+  auto c = read_container(s.value());
+  ASSERT_TRUE(c.ok());
+  std::vector<Section> sections = c.value().sections;
+  sections.insert(sections.end(), c.value().optional.begin(), c.value().optional.end());
+  bool forged = false;
+  std::vector<uint8_t> t;
+  for (Section& sec : sections) {
+    if (sec.id != uint8_t(SectionId::kAttributes)) continue;
+    t.assign(sec.bytes.begin(), sec.bytes.end());
+    ASSERT_EQ(t[1], small.vertex_count());  // the count, one varint byte
+    t.erase(t.begin() + 1);
+    t.insert(t.begin() + 1, {0x80, 0x80, 0x80, 0x40});  // 2^27
+    sec.bytes = t, forged = true;
+  }
+  ASSERT_TRUE(forged);
+  auto bad = decode(write_container(sections, c.value().major, c.value().minor));
+  ASSERT_FALSE(bad.ok());
+  EXPECT_EQ(bad.status().code, Error::kCorrupt) << bad.status().message;
+}

@@ -33,6 +33,13 @@ constexpr uint8_t kTexcoords = 1, kNormals = 2, kPartial = 1, kQuantized = 2, kG
 // flat shading) keeps its UV on most copies. The bound keeps a hostile group O(1) per entry.
 constexpr int kSamePositionLook = 8;
 constexpr uint64_t kMaxEntries = uint64_t{1} << 28;
+// A table's entries beyond the corners are bounded by the coded bytes (FORMAT.md 8), so that a
+// forged section of a few bytes cannot make the decoder hold 2^28 entries: an entry costs at
+// least one adaptive decision, a few ten-thousandths of a bit at the models' limit, so the
+// encoder pads with zeros (never read) where many unused or repeated entries would pass it.
+constexpr uint64_t kEntriesPerByte = 64;
+
+uint64_t entries_allowed(size_t corners, uint64_t coded_bytes) { return corners + kEntriesPerByte * (coded_bytes + 1); }
 
 struct Models {
   AdaptiveBit has, seen[4], first[4], fresh[2];
@@ -744,6 +751,8 @@ std::vector<uint8_t> encode_attributes(const Mesh& mesh, const DecodedOrder& ord
       }
     }
     if (geometric && minor) *minor = 2;
+    if (entries > entries_allowed(corners.vertex.size(), bytes.size()))
+      bytes.resize(size_t((entries - corners.vertex.size() + kEntriesPerByte - 1) / kEntriesPerByte), 0);
     w.varint(entries);
     w.u8(uint8_t((partial ? kPartial : 0) | (bits ? kQuantized : 0) | (geometric ? kGeometric | kFaceGuess : 0) |
                  (geometric && same_position ? kSamePosition : 0) | (value_repeats ? kValueRepeats : 0) |
@@ -811,7 +820,7 @@ std::optional<Status> decode_attributes(std::span<const uint8_t> section, Mesh& 
     }
     const uint64_t size = r.varint();
     if (!r.ok() || size > r.remaining()) return make_error(Error::kTruncated, "attribute section truncated");
-    if (entries >= kMaxEntries ||
+    if (entries >= kMaxEntries || entries > entries_allowed(corners.vertex.size(), size) ||
         (flags & ~(kPartial | kQuantized | kGeometric | kFaceGuess | kSamePosition | kValueRepeats | kDecimal)) ||
         ((flags & kDecimal) && ((flags & kQuantized) || decimals > core::kMaxDecimals)) ||
         ((flags & (kFaceGuess | kSamePosition)) && !(flags & kGeometric)) || ((flags & kQuantized) && (bits < 1 || bits > 30)) ||
