@@ -2,7 +2,10 @@
 # Builds the libFuzzer targets with clang 14 and runs each for a fixed time (default 20 s) on a
 # scratch copy of its corpus in fuzz/corpus/. Fails if any target finds a crash, leak, timeout
 # or sanitizer report; the input that did it is left in build-fuzz/artifacts/.
-# Usage: bash scripts/fuzz.sh [SECONDS_PER_TARGET]
+# The round-trip target starts from a random sample of its seeds (each costs ~0.6 s in this
+# build, the whole set ~14 min before any fuzzing); ctest replays every seed of every target,
+# in the optimised and the sanitizer builds (fuzz_replay_*).
+# Usage: bash scripts/fuzz.sh [SECONDS_PER_TARGET]   (QZ_FUZZ_SEEDS: the sample's size, 200)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 seconds=${1:-20}
@@ -13,7 +16,11 @@ mkdir -p build-fuzz/artifacts
 status=0
 for t in decode roundtrip obj; do
   scratch=$(mktemp -d)
-  cp fuzz/corpus/$t/* "$scratch/"
+  if [ "$t" = roundtrip ]; then
+    find fuzz/corpus/$t -type f | shuf -n "${QZ_FUZZ_SEEDS:-200}" | xargs cp -t "$scratch/"
+  else
+    cp fuzz/corpus/$t/* "$scratch/"
+  fi
   if ./build-fuzz/fuzz/fuzz_$t "$scratch" -max_total_time="$seconds" -rss_limit_mb=2048 -timeout=10 \
        -artifact_prefix=build-fuzz/artifacts/$t- > build-fuzz/fuzz_$t.log 2>&1; then
     echo "fuzz_$t: $(grep -Eo 'stat::number_of_executed_units: [0-9]+' build-fuzz/fuzz_$t.log || tail -1 build-fuzz/fuzz_$t.log)"
