@@ -89,6 +89,7 @@ add_library(quadzip
   src/core/public_types.cpp
   src/encode.cpp
   src/decode.cpp
+  src/stream_decoder.cpp
   src/inspect.cpp
   src/thesis_export.cpp)
 add_library(quadzip::quadzip ALIAS quadzip)

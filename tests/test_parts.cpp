@@ -336,3 +336,147 @@ TEST(Parts, DecodePartByPartMakesTheSamePly) {
   }
   EXPECT_GT(rejected, 100);
 }
+
+namespace {
+
+// A PartSink that appends the parts into one mesh, checking their promises, and says when
+// each part came (how many bytes had been fed by then).
+struct IntoOneMesh : PartSink {
+  Mesh mesh;
+  StreamTotals totals;
+  int begins = 0;
+  std::vector<size_t> fed_at;  // per part
+  size_t fed = 0;
+  bool begin(const StreamTotals& t) override {
+    totals = t, ++begins;
+    return true;
+  }
+  bool part(const DecodedPart& d) override {
+    EXPECT_EQ(d.index, uint32_t(fed_at.size()));
+    EXPECT_EQ(d.first_vertex, mesh.vertex_count());
+    EXPECT_EQ(d.first_face, mesh.face_count());
+    mesh.positions.insert(mesh.positions.end(), d.positions.begin(), d.positions.end());
+    for (size_t f = 0; f + 1 < d.face_offsets.size(); ++f) {
+      std::vector<uint32_t> c(d.corners.begin() + d.face_offsets[f], d.corners.begin() + d.face_offsets[f + 1]);
+      for (uint32_t v : c) EXPECT_LT(v, mesh.vertex_count());
+      mesh.add_face(c);
+    }
+    fed_at.push_back(fed);
+    return true;
+  }
+};
+
+// Feeds `bytes` in pieces of `piece` bytes (the last shorter), then finishes.
+std::optional<Status> feed_in_pieces(StreamDecoder& d, IntoOneMesh& sink, std::span<const uint8_t> bytes, size_t piece) {
+  for (size_t at = 0; at < bytes.size(); at += piece) {
+    const size_t n = std::min(piece, bytes.size() - at);
+    sink.fed = at + n;
+    if (auto e = d.feed(bytes.subspan(at, n))) return e;
+  }
+  return d.finish();
+}
+
+}  // namespace
+
+// StreamDecoder (decode_parts() while the bytes arrive): fed in pieces of any size, it gives
+// decode()'s mesh, each part as soon as its sections are here (long before the last byte),
+// with the part count alone announced first; a stream not in parts comes as one part at the
+// end with its totals.
+TEST(Parts, StreamDecoderHandsOutPartsAsTheirBytesArrive) {
+  std::mt19937 rng(21);
+  const Mesh m = qt::relabel(rng, qt::split_quads(rng, qt::delete_faces(rng, qt::torus_grid(60, 50), 0.02), 0.1));
+  const Coded c = encode_parts(m, 300, 12);
+  ASSERT_GT(c.report.parts, 4u);
+  const Mesh whole = decode(c.bytes).value();
+  for (size_t piece : {size_t{1}, size_t{7}, size_t{1000}, c.bytes.size()}) {
+    for (uint32_t threads : {1u, 2u}) {
+      SCOPED_TRACE(piece);
+      SCOPED_TRACE(threads);
+      IntoOneMesh sink;
+      DecodeOptions o;
+      o.threads = threads;
+      StreamDecoder d(sink, o);
+      auto e = feed_in_pieces(d, sink, c.bytes, piece);
+      ASSERT_FALSE(e.has_value()) << e->message;
+      EXPECT_EQ(sink.begins, 1);
+      EXPECT_FALSE(sink.totals.complete);
+      EXPECT_EQ(sink.totals.parts, c.report.parts);
+      EXPECT_EQ(d.part_count(), c.report.parts);
+      EXPECT_EQ(d.parts_done(), c.report.parts);
+      EXPECT_EQ(sink.mesh.positions, whole.positions);
+      EXPECT_EQ(sink.mesh.face_indices, whole.face_indices);
+      EXPECT_EQ(sink.mesh.face_offsets, whole.face_offsets);
+      ASSERT_EQ(sink.fed_at.size(), c.report.parts);
+      // Every part but the last is out before the stream's last byte is in.
+      if (piece < 1000) EXPECT_LT(sink.fed_at[c.report.parts - 2], c.bytes.size());
+      if (piece < 1000) EXPECT_LT(sink.fed_at[0], c.bytes.size() / 2);
+    }
+  }
+  const Coded one = encode_parts(m, 0, 12);
+  IntoOneMesh sink;
+  StreamDecoder d(sink);
+  ASSERT_FALSE(feed_in_pieces(d, sink, one.bytes, 100).has_value());
+  EXPECT_TRUE(sink.totals.complete);
+  EXPECT_EQ(sink.totals.vertices, m.vertex_count());
+  EXPECT_EQ(sink.fed_at, std::vector<size_t>{one.bytes.size()});
+  EXPECT_EQ(sink.mesh.face_indices, decode(one.bytes).value().face_indices);
+}
+
+// Hostile or cut streams fed in pieces end in an Error exactly when decode_parts() of the
+// whole gives one (the checksum at finish(), the sections as they come), never a crash;
+// what was handed out before keeps its promises (the sink's checks). A stream that needs
+// the whole mesh is refused by name; after an Error every call repeats it.
+TEST(Parts, StreamDecoderRefusesWhatDecodePartsRefuses) {
+  std::mt19937 rng(22);
+  const Mesh m = qt::relabel(rng, qt::split_quads(rng, qt::torus_grid(40, 30), 0.1));
+  const Coded c = encode_parts(m, 200, 12);
+  ASSERT_GT(c.report.parts, 2u);
+  for (size_t n : {size_t{0}, size_t{3}, size_t{19}, size_t{40}, c.bytes.size() / 2, c.bytes.size() - 1}) {
+    IntoOneMesh sink;
+    StreamDecoder d(sink);
+    auto e = feed_in_pieces(d, sink, std::span(c.bytes.data(), n), 13);
+    ASSERT_TRUE(e.has_value()) << n;
+    EXPECT_TRUE(e->code == Error::kTruncated || e->code == Error::kBadMagic) << n << ": " << e->message;
+    EXPECT_EQ(d.finish().value().message, e->message);
+  }
+  std::vector<uint8_t> longer = c.bytes;
+  longer.push_back(0);
+  {
+    IntoOneMesh sink;
+    StreamDecoder d(sink);
+    auto e = feed_in_pieces(d, sink, longer, 64);
+    ASSERT_TRUE(e.has_value());
+    EXPECT_EQ(e->code, Error::kCorrupt);
+    EXPECT_EQ(d.feed(std::span(c.bytes.data(), 4)).value().message, e->message);
+  }
+  int rejected = 0;
+  for (int i = 0; i < 300; ++i) {
+    std::vector<uint8_t> forged = qt::forge(rng, c.bytes, i);
+    if (i % 3 == 0) {  // a forged section with a valid checksum: decoded as far as it goes
+      auto container = read_container(c.bytes);
+      std::vector<Section> sections = container.value().sections;
+      const size_t k = rng() % sections.size();
+      const std::vector<uint8_t> t = qt::forge(rng, std::vector<uint8_t>(sections[k].bytes.begin(), sections[k].bytes.end()), i / 3);
+      sections[k].bytes = t;
+      forged = write_container(sections, container.value().major, container.value().minor);
+    }
+    PlyInMemory whole_sink;
+    const bool whole_ok = !decode_parts(forged, whole_sink).has_value();
+    IntoOneMesh sink;
+    StreamDecoder d(sink);
+    const bool streamed_ok = !feed_in_pieces(d, sink, forged, 1 + rng() % 300).has_value();
+    EXPECT_EQ(whole_ok, streamed_ok) << i;
+    rejected += !streamed_ok;
+    if (whole_ok && streamed_ok) EXPECT_EQ(sink.mesh.face_indices, decode(forged).value().face_indices) << i;
+  }
+  EXPECT_GT(rejected, 150);
+  Mesh with_colors = m;
+  with_colors.colors.assign(m.positions.size(), 0.5f);
+  const Coded colored = encode_parts(with_colors, 200);
+  IntoOneMesh sink;
+  StreamDecoder d(sink);
+  auto e = feed_in_pieces(d, sink, colored.bytes, 256);
+  ASSERT_TRUE(e.has_value());
+  EXPECT_EQ(e->code, Error::kInvalidArgument) << e->message;
+  EXPECT_NE(e->message.find("decode()"), std::string::npos);
+}

@@ -14,6 +14,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <memory>
 #include <optional>
 #include <span>
 #include <string>
@@ -218,6 +219,10 @@ Result<Mesh> decode(std::span<const uint8_t> data, StreamInfo* info, const Decod
 struct StreamTotals {
   uint32_t parts = 1;
   uint64_t vertices = 0, faces = 0, corners = 0;
+  // False from a StreamDecoder fed a stream in parts: the counts come with the parts, so
+  // vertices, faces and corners are 0 here (a PLY writer, which needs them first, should
+  // decode_parts() the whole stream instead).
+  bool complete = true;
 };
 
 // One decoded part, in the mesh's global terms: its vertices are ids first_vertex onwards,
@@ -256,6 +261,31 @@ class PartSink {
 std::optional<Status> decode_parts(std::span<const uint8_t> data, PartSink& sink, const DecodeOptions& options = {});
 // True if decode_parts() takes the stream (it is checked, not decoded).
 bool decodes_in_parts(std::span<const uint8_t> data);
+
+// decode_parts() while the bytes are still arriving (a download, a pipe): feed() them in
+// pieces of any size, and each part goes to the sink as soon as its sections are complete
+// (the parts fed at once decode on options.threads threads); finish() after the last byte.
+// A stream not in parts goes to the sink as one part at finish(). The container's checksum
+// covers the whole payload, so it is checked at finish(): the parts handed out before it were
+// each checked as decode_parts() checks them, and a stream that fails later (a bad checksum,
+// a truncation, a repair section or attributes, which need the whole mesh) is an Error from
+// feed() or finish() after them. After an Error every call returns it again.
+class StreamDecoder {
+ public:
+  explicit StreamDecoder(PartSink& sink, const DecodeOptions& options = {});
+  ~StreamDecoder();
+  StreamDecoder(const StreamDecoder&) = delete;
+  StreamDecoder& operator=(const StreamDecoder&) = delete;
+  std::optional<Status> feed(std::span<const uint8_t> bytes);
+  std::optional<Status> finish();
+  // Parts handed to the sink so far, and the stream's part count (0 until its parts section).
+  uint32_t parts_done() const;
+  uint32_t part_count() const;
+
+ private:
+  struct State;
+  std::unique_ptr<State> state_;
+};
 
 // The geometry coding in words, as `quadzip info` names it ("quantized to 14 bits", "lossless
 // decimal grid, 6 decimals", "lossless float32 (predicted)", "raw float32", ...); with details,

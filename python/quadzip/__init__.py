@@ -31,7 +31,7 @@ __version__: str = _quadzip.__version__
 #: The format version this build writes, e.g. "12.5".
 format_version: str = _quadzip.format_version
 
-__all__ = ["Error", "Mesh", "encode", "decode", "decode_parts", "inspect", "read", "write", "__version__",
+__all__ = ["Error", "Mesh", "encode", "decode", "decode_parts", "StreamDecoder", "inspect", "read", "write", "__version__",
            "format_version"]
 
 ArrayPair = Tuple[np.ndarray, np.ndarray]
@@ -166,6 +166,43 @@ def decode_parts(data: Union[bytes, bytearray, memoryview], on_part: Callable[[d
 
     threads: threads decoding parts at once (0: one per core); on_part is called in order."""
     _quadzip.decode_parts(bytes(data), on_part, threads=threads)
+
+
+class StreamDecoder:
+    """decode_parts() while the bytes are still arriving (a download, a socket, a pipe).
+
+    Call feed(chunk) with the stream's bytes as they come, in pieces of any size, then
+    finish(). Each part goes to on_part (the same dict as decode_parts() gives) as soon as its
+    bytes are all here; a stream not in parts comes as one part at finish(). The checksum
+    covers the whole stream, so it is checked at finish(): parts handed out before it were each
+    checked as they decoded, and a stream that turns out bad later raises quadzip.Error from
+    feed() or finish() after them. After an error every call raises it again.
+
+        parts = []
+        d = quadzip.StreamDecoder(parts.append)
+        for chunk in iter(lambda: f.read(1 << 16), b""):
+            d.feed(chunk)
+        d.finish()
+
+    threads: threads decoding the parts that one feed() completes (0: one per core).
+    parts_done and part_count (0 until known) tell the progress."""
+
+    def __init__(self, on_part: Callable[[dict], None], *, threads: int = 1):
+        self._decoder = _quadzip.StreamDecoder(on_part, threads=threads)
+
+    def feed(self, data: Union[bytes, bytearray, memoryview]) -> None:
+        self._decoder.feed(data)
+
+    def finish(self) -> None:
+        self._decoder.finish()
+
+    @property
+    def parts_done(self) -> int:
+        return self._decoder.parts_done
+
+    @property
+    def part_count(self) -> int:
+        return self._decoder.part_count
 
 
 def inspect(data: Union[bytes, bytearray, memoryview]) -> dict:

@@ -303,6 +303,40 @@ void decode_parts_py(const py::buffer& data, py::object on_part, uint32_t thread
   if (s) fail(*s);
 }
 
+// StreamDecoder: decode_parts() fed in pieces; on_part as decode_parts_py's, the GIL released
+// while a piece decodes.
+struct StreamDecoderPy {
+  PythonPartSink sink;
+  std::unique_ptr<StreamDecoder> decoder;
+  StreamDecoderPy(py::object on_part, uint32_t threads) {
+    sink.on_part = std::move(on_part);
+    DecodeOptions o;
+    o.threads = threads;
+    decoder = std::make_unique<StreamDecoder>(sink, o);
+  }
+  template <class F>
+  void run(F&& f) {
+    std::optional<Status> s;
+    {
+      py::gil_scoped_release released;
+      s = f();
+    }
+    if (sink.raised) {
+      py::error_already_set e = std::move(*sink.raised);
+      sink.raised.reset();
+      throw e;
+    }
+    if (s) fail(*s);
+  }
+  void feed(const py::buffer& data) {
+    const py::buffer_info info = data.request();
+    run([&] { return decoder->feed(byte_view(info)); });
+  }
+  void finish() {
+    run([&] { return decoder->finish(); });
+  }
+};
+
 // The stream's facts as `quadzip info --json` gives them (without "file").
 std::string inspect_json_py(const py::buffer& data) {
   const py::buffer_info info = data.request();
@@ -365,6 +399,12 @@ PYBIND11_MODULE(_quadzip, m) {
         py::arg("threads") = 1, py::arg("part_faces") = py::none());
   m.def("decode", &decode_py, py::arg("data"), py::arg("threads") = 1);
   m.def("decode_parts", &decode_parts_py, py::arg("data"), py::arg("on_part"), py::arg("threads") = 1);
+  py::class_<StreamDecoderPy>(m, "StreamDecoder")
+      .def(py::init<py::object, uint32_t>(), py::arg("on_part"), py::arg("threads") = 1)
+      .def("feed", &StreamDecoderPy::feed, py::arg("data"))
+      .def("finish", &StreamDecoderPy::finish)
+      .def_property_readonly("parts_done", [](const StreamDecoderPy& d) { return d.decoder->parts_done(); })
+      .def_property_readonly("part_count", [](const StreamDecoderPy& d) { return d.decoder->part_count(); });
   m.def("inspect_json", &inspect_json_py, py::arg("data"));
   m.def("parse_mesh", &parse_mesh_py, py::arg("data"), py::arg("name"));
   m.def("write_text", &write_text_py, py::arg("kind"), py::arg("vertices"), py::arg("faces"), py::arg("uv"),

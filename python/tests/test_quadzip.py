@@ -336,6 +336,53 @@ def test_decode_parts_raises_the_callers_and_the_streams_errors():
         quadzip.decode_parts(with_uv, lambda part: None)
 
 
+def test_stream_decoder_hands_out_parts_while_the_bytes_arrive():
+    mesh = quadzip.read(corpus("alec_horse.obj"))
+    data = quadzip.encode(mesh.vertices, (mesh.face_sizes, mesh.corners), bits=14, part_faces=8000)
+    whole = quadzip.decode(data)
+    parts, fed_when = [], []
+    fed = [0]
+
+    def on_part(part):
+        parts.append(part)
+        fed_when.append(fed[0])
+
+    d = quadzip.StreamDecoder(on_part, threads=2)
+    for at in range(0, len(data), 4096):
+        chunk = data[at:at + 4096]
+        fed[0] = at + len(chunk)
+        d.feed(memoryview(chunk))
+    d.finish()
+    assert d.parts_done == d.part_count == len(parts) == quadzip.inspect(data)["parts"] >= 6
+    assert fed_when[0] < len(data) // 2  # the first part long before the last byte
+    assert np.array_equal(np.concatenate([p["positions"] for p in parts]).view(np.uint32), whole.vertices.view(np.uint32))
+    assert np.array_equal(np.concatenate([p["corners"] for p in parts]), whole.corners)
+    # a stream cut short, or corrupted late, raises at the end; the error sticks
+    cut = quadzip.StreamDecoder(lambda part: None)
+    cut.feed(data[: len(data) - 100])
+    with pytest.raises(quadzip.Error, match="truncated"):
+        cut.finish()
+    with pytest.raises(quadzip.Error, match="truncated"):
+        cut.feed(b"x")
+    bad = bytearray(data)
+    bad[-50] ^= 1
+    late = quadzip.StreamDecoder(lambda part: None)
+    with pytest.raises(quadzip.Error):
+        late.feed(bytes(bad))
+        late.finish()
+    seen = []
+
+    def stop_at_second(part):
+        seen.append(part["index"])
+        if part["index"] == 1:
+            raise KeyError("enough")
+
+    stopped = quadzip.StreamDecoder(stop_at_second)
+    with pytest.raises(KeyError, match="enough"):
+        stopped.feed(data)
+    assert seen == [0, 1]
+
+
 def test_pip_installs_it_into_a_venv(tmp_path):
     """The Python way: a venv over Debian's packages, pip with Debian's setuptools and pybind11."""
     venv = tmp_path / "v"

@@ -10,6 +10,7 @@
 #include "chunks/stitch.h"
 #include "connectivity/forward_codec.h"
 #include "core/parallel.h"
+#include "core/byte_io.h"
 #include "core/status.h"
 
 namespace quadzip::chunks {
@@ -64,57 +65,46 @@ void add_facts(stream::DecodeFacts& all, const stream::DecodeFacts& part, bool f
 }
 
 
-// The parts decoded on up to `threads` threads, each handed to place.prepare(part, index,
-// first vertex id) on the thread that decoded it and then to place(part, index, first vertex
-// id) in part order, by whichever thread finds the next one done (under one lock); an error
-// from either stops the decoding. The error reported is the first failing part's,
-// whatever the threads.
+// Parts first_index.. (the spans' entries) decoded on up to `threads` threads, each handed to
+// place.prepare(part, index, first vertex id) on the thread that decoded it and then to
+// place(part, index, first vertex id) in part order, by whichever thread finds the next one
+// done (under one lock); an error from either stops the decoding. The error reported is the
+// first failing part's, whatever the threads.
 template <class Place>
-std::optional<Status> decode_in_order(const stream::StreamLayout& layout, bool want_facts, unsigned threads,
-                                      Place&& place) {
-  const uint32_t parts = uint32_t(layout.parts.size());
-  std::vector<uint32_t> counts(parts);
-  size_t coded_bytes = layout.parts_section.size();
-  for (uint32_t p = 0; p < parts; ++p) {
-    counts[p] = layout.parts[p].vertex_count;
-    coded_bytes += layout.parts[p].connectivity.size() + layout.parts[p].geometry.size();
-  }
-  // Copies are border vertices, a few percent of all: allowing 16 per coded byte (beyond 2^20)
-  // bounds a forged section's lists by the stream's size.
-  std::vector<uint64_t> first_global;
-  auto stitch = read_stitch(layout.parts_section, counts, (uint64_t{1} << 20) + 16 * uint64_t{coded_bytes}, &first_global);
-  if (!stitch.ok()) return stitch.status();
-  if (auto s = place.begin(first_global.back(), coded_bytes)) return s;
-  std::vector<std::optional<GlobalPart>> ready(parts);
-  std::vector<std::optional<Status>> errors(parts);
-  std::atomic<uint32_t> first_failed{parts};
+std::optional<Status> decode_batch(std::span<const stream::StreamLayout::Part> parts,
+                                   std::span<const std::vector<Copy>> copies, std::span<const uint64_t> first_global,
+                                   uint32_t first_index, bool want_facts, unsigned threads, Place& place) {
+  const uint32_t n = uint32_t(parts.size());
+  std::vector<std::optional<GlobalPart>> ready(n);
+  std::vector<std::optional<Status>> errors(n);
+  std::atomic<uint32_t> first_failed{n};
   std::mutex placing;
   std::condition_variable room;
   uint32_t placed = 0;
   // At most two parts per thread decoded ahead of the next one to place: memory stays a few
   // parts deep whatever the order the threads finish in.
   const uint32_t window = 2 * core::thread_count(threads);
-  core::parallel_for(parts, threads, [&](size_t i) {
+  core::parallel_for(n, threads, [&](size_t i) {
     const uint32_t p = uint32_t(i);
     {
       std::unique_lock<std::mutex> lock(placing);
-      room.wait(lock, [&] { return p < placed + window || first_failed.load() < parts; });
+      room.wait(lock, [&] { return p < placed + window || first_failed.load() < n; });
     }
     if (p > first_failed.load()) return;
-    auto part = decode_part(layout.parts[p], stitch.value().copies[p], first_global[p], want_facts);
+    auto part = decode_part(parts[p], copies[p], first_global[p], want_facts);
     std::optional<Status> prepared;
-    if (part.ok()) prepared = place.prepare(part.value(), p, first_global[p]);  // on this thread, unlocked
+    if (part.ok()) prepared = place.prepare(part.value(), first_index + p, first_global[p]);  // on this thread, unlocked
     std::lock_guard<std::mutex> lock(placing);
     if (!part.ok() || prepared) {
       Status s = part.ok() ? *prepared : part.status();
-      if (!part.ok()) s.message = "part " + std::to_string(p + 1) + ": " + s.message;
+      if (!part.ok()) s.message = "part " + std::to_string(first_index + p + 1) + ": " + s.message;
       errors[p] = std::move(s);
       if (p < first_failed.load()) first_failed.store(p);
       return;
     }
     ready[p] = std::move(part).value();
-    for (; placed < parts && ready[placed] && placed < first_failed.load(); ++placed) {
-      if (auto s = place(*ready[placed], placed, first_global[placed])) {
+    for (; placed < n && ready[placed] && placed < first_failed.load(); ++placed) {
+      if (auto s = place(*ready[placed], first_index + placed, first_global[placed])) {
         errors[placed] = std::move(s);
         first_failed.store(placed);
         break;
@@ -123,8 +113,31 @@ std::optional<Status> decode_in_order(const stream::StreamLayout& layout, bool w
     }
     room.notify_all();
   });
-  if (first_failed.load() < parts) return *errors[first_failed.load()];
+  if (first_failed.load() < n) return *errors[first_failed.load()];
   return std::nullopt;
+}
+
+// Copies are border vertices, a few percent of all: allowing 16 per coded byte (beyond 2^20)
+// bounds a forged section's lists by the stream's size (FORMAT.md 13).
+uint64_t max_copies(uint64_t coded_bytes) { return (uint64_t{1} << 20) + 16 * coded_bytes; }
+
+// The whole layout: the parts section read first, then place.begin(vertices, coded bytes),
+// then every part.
+template <class Place>
+std::optional<Status> decode_in_order(const stream::StreamLayout& layout, bool want_facts, unsigned threads,
+                                      Place& place) {
+  const uint32_t parts = uint32_t(layout.parts.size());
+  std::vector<uint32_t> counts(parts);
+  size_t coded_bytes = layout.parts_section.size();
+  for (uint32_t p = 0; p < parts; ++p) {
+    counts[p] = layout.parts[p].vertex_count;
+    coded_bytes += layout.parts[p].connectivity.size() + layout.parts[p].geometry.size();
+  }
+  std::vector<uint64_t> first_global;
+  auto stitch = read_stitch(layout.parts_section, counts, max_copies(coded_bytes), &first_global);
+  if (!stitch.ok()) return stitch.status();
+  if (auto s = place.begin(first_global.back(), coded_bytes)) return s;
+  return decode_batch(layout.parts, stitch.value().copies, first_global, 0, want_facts, threads, place);
 }
 
 // Appends the parts to one mesh.
@@ -155,22 +168,24 @@ struct IntoMesh {
 };
 
 // Hands the parts to a PartSink, checking each against the counts its header declared (the
-// totals the sink was told first).
+// totals the sink was told first, when it was told them).
 struct IntoSink {
-  const stream::StreamLayout& layout;
   PartSink& sink;
-  std::vector<uint64_t> first_face, first_corner;  // per part, from the connectivity headers
+  uint32_t count = 0;
+  std::vector<uint64_t> first_face{0}, first_corner{0};  // per part declared, from the connectivity headers
+  const stream::StreamLayout* layout = nullptr;         // decode_in_order: every part declared at begin()
+  std::optional<Status> declare(std::span<const uint8_t> connectivity) {
+    auto h = conn::read_forward_header(connectivity);
+    if (!h.ok()) return h.status();
+    first_face.push_back(first_face.back() + uint64_t{h.value().quad_count} + h.value().polygon_count);
+    first_corner.push_back(first_corner.back() + 4 * uint64_t{h.value().quad_count} + h.value().polygon_corners);
+    return std::nullopt;
+  }
   std::optional<Status> begin(uint64_t vertices, size_t) {
+    for (const auto& part : layout->parts)
+      if (auto s = declare(part.connectivity)) return s;
     StreamTotals t;
-    t.parts = uint32_t(layout.parts.size()), t.vertices = vertices;
-    for (const auto& part : layout.parts) {
-      auto h = conn::read_forward_header(part.connectivity);
-      if (!h.ok()) return h.status();
-      first_face.push_back(t.faces), first_corner.push_back(t.corners);
-      t.faces += uint64_t{h.value().quad_count} + h.value().polygon_count;
-      t.corners += 4 * uint64_t{h.value().quad_count} + h.value().polygon_corners;
-    }
-    first_face.push_back(t.faces), first_corner.push_back(t.corners);
+    t.parts = count, t.vertices = vertices, t.faces = first_face.back(), t.corners = first_corner.back();
     if (!sink.begin(t)) return make_error(Error::kInvalidArgument, "stopped by the caller");
     return std::nullopt;
   }
@@ -181,7 +196,7 @@ struct IntoSink {
     if (faces != first_face[index + 1] - first_face[index] || g.corners.size() != first_corner[index + 1] - first_corner[index])
       return make_error(Error::kCorrupt, "part " + std::to_string(index + 1) + " decodes to other counts than it declares");
     DecodedPart d;
-    d.index = index, d.count = uint32_t(layout.parts.size());
+    d.index = index, d.count = count;
     d.first_vertex = first_vertex, d.first_face = first_face[index], d.first_corner = first_corner[index];
     d.positions = g.positions, d.face_offsets = g.offsets, d.corners = g.corners;
     return d;
@@ -211,8 +226,72 @@ Result<Mesh> decode_parts(const stream::StreamLayout& layout, stream::DecodeFact
 }
 
 std::optional<Status> decode_parts(const stream::StreamLayout& layout, PartSink& sink, unsigned threads) {
-  IntoSink into{layout, sink, {}, {}};
+  IntoSink into{sink, uint32_t(layout.parts.size())};
+  into.layout = &layout;
   return decode_in_order(layout, false, threads, into);
+}
+
+struct PartStream::State {
+  StitchReader stitch;
+  IntoSink into;
+  uint64_t coded_bytes;
+  // Added since the last decode_pending(): their sections, copies and first global ids.
+  std::vector<stream::StreamLayout::Part> pending;
+  std::vector<std::vector<Copy>> copies;
+  std::vector<uint64_t> first_global;
+  uint32_t decoded = 0;
+};
+
+PartStream::PartStream(std::unique_ptr<State> s) : state_(std::move(s)) {}
+PartStream::PartStream(PartStream&&) noexcept = default;
+PartStream& PartStream::operator=(PartStream&&) noexcept = default;
+PartStream::~PartStream() = default;
+
+Result<PartStream> PartStream::open(std::span<const uint8_t> parts_section, PartSink& sink, uint64_t stream_bytes) {
+  QZ_TRY_ASSIGN(stitch, StitchReader::open(parts_section, max_copies(stream_bytes)));
+  const uint32_t count = stitch.part_count();
+  auto s = std::unique_ptr<State>(new State{std::move(stitch), IntoSink{sink, count}, parts_section.size(), {}, {}, {}, 0});
+  StreamTotals t;
+  t.parts = count, t.complete = false;
+  if (!sink.begin(t)) return make_error(Error::kInvalidArgument, "stopped by the caller");
+  return PartStream(std::move(s));
+}
+
+uint32_t PartStream::part_count() const { return state_->stitch.part_count(); }
+uint32_t PartStream::parts_added() const { return state_->stitch.parts_read(); }
+
+std::optional<Status> PartStream::add(std::span<const uint8_t> connectivity, std::span<const uint8_t> geometry) {
+  State& s = *state_;
+  const uint32_t p = s.stitch.parts_read();
+  if (p == s.stitch.part_count()) return make_error(Error::kCorrupt, "the part count does not match the sections");
+  core::ByteReader r(connectivity);
+  const uint64_t nv = r.varint();
+  if (!r.ok() || nv > 0xfffffffeull) return make_error(Error::kTruncated, "connectivity header truncated");
+  if (auto e = s.into.declare(connectivity)) return e;
+  const uint64_t first = s.stitch.given();
+  QZ_TRY_ASSIGN(copies, s.stitch.next(uint32_t(nv)));
+  s.pending.push_back({connectivity, geometry, uint32_t(nv)});
+  s.copies.push_back(std::move(copies));
+  s.first_global.push_back(first);
+  s.coded_bytes += connectivity.size() + geometry.size();
+  return std::nullopt;
+}
+
+std::optional<Status> PartStream::decode_pending(unsigned threads) {
+  State& s = *state_;
+  const uint32_t first_index = s.decoded;
+  s.decoded += uint32_t(s.pending.size());
+  auto e = decode_batch(s.pending, s.copies, s.first_global, first_index, false, threads, s.into);
+  s.pending.clear(), s.copies.clear(), s.first_global.clear();
+  return e;
+}
+
+std::optional<Status> PartStream::finish() {
+  State& s = *state_;
+  if (s.stitch.parts_read() != s.stitch.part_count()) return make_error(Error::kCorrupt, "the part count does not match the sections");
+  if (auto e = s.stitch.finish()) return e;
+  if (s.stitch.copies() > max_copies(s.coded_bytes)) return make_error(Error::kCorrupt, "bad vertex copies: more than the stream can hold");
+  return std::nullopt;
 }
 
 }  // namespace quadzip::chunks

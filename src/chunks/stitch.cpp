@@ -79,32 +79,70 @@ Result<uint32_t> stitch_part_count(std::span<const uint8_t> section) {
   return uint32_t(n);
 }
 
-Result<Stitch> read_stitch(std::span<const uint8_t> section, std::span<const uint32_t> vertex_counts,
-                           uint64_t max_copies, std::vector<uint64_t>* first_global) {
+struct StitchReader::State {
+  entropy::DecodeIo io;
+  StitchModels models;
+  uint32_t parts = 0, read = 0;
+  uint64_t given = 0, copies = 0, budget = 0;
+  State(uint32_t n, uint64_t max_copies, std::span<const uint8_t> coded) : io(coded), parts(n), budget(max_copies) {}
+};
+
+StitchReader::StitchReader(std::unique_ptr<State> s) : state_(std::move(s)) {}
+StitchReader::StitchReader(StitchReader&&) noexcept = default;
+StitchReader& StitchReader::operator=(StitchReader&&) noexcept = default;
+StitchReader::~StitchReader() = default;
+
+Result<StitchReader> StitchReader::open(std::span<const uint8_t> section, uint64_t max_copies) {
   QZ_TRY_ASSIGN(parts, stitch_part_count(section));
-  if (parts != vertex_counts.size()) return make_error(Error::kCorrupt, "part count does not match the parts");
   core::ByteReader in(section);
   (void)in.varint();
-  entropy::DecodeIo io(in.bytes(in.remaining()));
-  auto models = std::make_unique<StitchModels>();
+  return StitchReader(std::make_unique<State>(parts, max_copies, in.bytes(in.remaining())));
+}
+
+uint32_t StitchReader::part_count() const { return state_->parts; }
+uint32_t StitchReader::parts_read() const { return state_->read; }
+uint64_t StitchReader::given() const { return state_->given; }
+uint64_t StitchReader::copies() const { return state_->copies; }
+
+Result<std::vector<Copy>> StitchReader::next(uint32_t vertex_count) {
+  State& s = *state_;
+  if (s.read == s.parts) return make_error(Error::kCorrupt, "more parts than the parts section declares");
+  const uint32_t p = s.read++;
+  std::vector<Copy> copies;
+  // Targets: any vertex an earlier part owns, or one this part owns (another fan of a vertex
+  // it holds twice); the latter are checked once the part's count of owned vertices is known.
+  const uint64_t before = s.budget;
+  if (!code_part(s.io, s.models, {}, &copies, vertex_count, s.given + vertex_count, s.budget))
+    return make_error(s.io.ran_out() ? Error::kTruncated : Error::kCorrupt, "bad vertex copies in part " + std::to_string(p + 1));
+  s.copies += before - s.budget;
+  const uint64_t owned = vertex_count - copies.size();
+  for (const Copy& c : copies)
+    if (c.target >= s.given + owned)
+      return make_error(Error::kCorrupt, "a vertex copy in part " + std::to_string(p + 1) + " names no vertex");
+  s.given += owned;
+  if (s.given > 0xfffffffeull) return make_error(Error::kCorrupt, "too many vertices in the parts");
+  return copies;
+}
+
+std::optional<Status> StitchReader::finish() const {
+  if (state_->read != state_->parts) return make_error(Error::kCorrupt, "part count does not match the parts");
+  if (state_->io.ran_out()) return make_error(Error::kTruncated, "parts section truncated");
+  return std::nullopt;
+}
+
+Result<Stitch> read_stitch(std::span<const uint8_t> section, std::span<const uint32_t> vertex_counts,
+                           uint64_t max_copies, std::vector<uint64_t>* first_global) {
+  QZ_TRY_ASSIGN(reader, StitchReader::open(section, max_copies));
+  if (reader.part_count() != vertex_counts.size()) return make_error(Error::kCorrupt, "part count does not match the parts");
   Stitch s;
-  s.copies.resize(parts);
+  s.copies.reserve(vertex_counts.size());
   first_global->assign(1, 0);
-  uint64_t given = 0;
-  for (uint32_t p = 0; p < parts; ++p) {
-    // Targets: any vertex an earlier part owns, or one this part owns (another fan of a vertex
-    // it holds twice); the latter are checked once the part's count of owned vertices is known.
-    if (!code_part(io, *models, {}, &s.copies[p], vertex_counts[p], given + vertex_counts[p], max_copies))
-      return make_error(io.ran_out() ? Error::kTruncated : Error::kCorrupt, "bad vertex copies in part " + std::to_string(p + 1));
-    const uint64_t owned = vertex_counts[p] - s.copies[p].size();
-    for (const Copy& c : s.copies[p])
-      if (c.target >= given + owned)
-        return make_error(Error::kCorrupt, "a vertex copy in part " + std::to_string(p + 1) + " names no vertex");
-    given += owned;
-    first_global->push_back(given);
+  for (uint32_t count : vertex_counts) {
+    QZ_TRY_ASSIGN(copies, reader.next(count));
+    s.copies.push_back(std::move(copies));
+    first_global->push_back(reader.given());
   }
-  if (io.ran_out()) return make_error(Error::kTruncated, "parts section truncated");
-  if (given > 0xfffffffeull) return make_error(Error::kCorrupt, "too many vertices in the parts");
+  if (auto e = reader.finish()) return *e;
   return s;
 }
 

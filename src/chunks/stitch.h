@@ -6,6 +6,8 @@
 #pragma once
 
 #include <cstdint>
+#include <memory>
+#include <optional>
 #include <span>
 #include <utility>
 #include <vector>
@@ -33,6 +35,31 @@ std::vector<uint8_t> write_stitch(const Stitch& s);
 // max_copies. first_global[p] (P + 1 entries) receives where part p's owned vertices start.
 Result<Stitch> read_stitch(std::span<const uint8_t> section, std::span<const uint32_t> vertex_counts,
                            uint64_t max_copies, std::vector<uint64_t>* first_global);
+
+// The same, one part at a time as each part's vertex count becomes known (a stream whose bytes
+// are still arriving): the copies are coded in part order and name only earlier ids.
+class StitchReader {
+ public:
+  // Reads the part count; `section` must outlive the reader.
+  static Result<StitchReader> open(std::span<const uint8_t> section, uint64_t max_copies);
+  StitchReader(StitchReader&&) noexcept;
+  StitchReader& operator=(StitchReader&&) noexcept;
+  ~StitchReader();
+  uint32_t part_count() const;
+  uint32_t parts_read() const;
+  // Part parts_read()'s copies, given its local vertex count, with the same checks as
+  // read_stitch; its owned vertices start at global id given() before the call.
+  Result<std::vector<Copy>> next(uint32_t vertex_count);
+  uint64_t given() const;  // global ids given so far (the owned vertices of the parts read)
+  uint64_t copies() const;  // copies read so far
+  // After the last part: the section did not run short.
+  std::optional<Status> finish() const;
+
+ private:
+  struct State;
+  explicit StitchReader(std::unique_ptr<State> s);
+  std::unique_ptr<State> state_;
+};
 
 // The part count the section declares (kCorrupt/kTruncated if none).
 Result<uint32_t> stitch_part_count(std::span<const uint8_t> section);

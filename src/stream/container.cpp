@@ -37,17 +37,17 @@ std::vector<uint8_t> write_container(std::span<const Section> sections, uint32_t
   return std::move(out.buffer());
 }
 
-Result<Container> read_container(std::span<const uint8_t> data) {
+Result<ContainerHeader> read_header(std::span<const uint8_t> data) {
   if (data.size() < 4 || !std::equal(kMagic, kMagic + 4, data.begin()))
     return make_error(Error::kBadMagic, "not a quadzip file (bad magic)");
   if (data.size() < kHeaderSize) return make_error(Error::kTruncated, "header truncated");
   core::ByteReader in(data.subspan(4));
-  Container c;
+  ContainerHeader c;
   c.major = in.u8();
   c.minor = in.u8();
   const uint16_t flags = in.u16();
-  const uint64_t size = in.u64();
-  const uint32_t crc = in.u32();
+  c.payload_size = in.u64();
+  c.crc = in.u32();
   const std::string version = std::to_string(c.major) + "." + std::to_string(c.minor);
   switch (c.major) {
     case kThesisFormat: c.kind = StreamKind::kThesis; break;
@@ -62,6 +62,19 @@ Result<Container> read_container(std::span<const uint8_t> data) {
                               std::to_string(kFormatMajor) + ".x)");
   }
   if (flags != 0) return make_error(Error::kCorrupt, "unknown header flags");
+  return c;
+}
+
+bool is_known_optional(uint8_t id) {
+  return id == uint8_t(SectionId::kAttributes) || id == uint8_t(SectionId::kMetadata) || id == uint8_t(SectionId::kColors);
+}
+
+Result<Container> read_container(std::span<const uint8_t> data) {
+  QZ_TRY_ASSIGN(header, read_header(data));
+  Container c;
+  c.major = header.major, c.minor = header.minor, c.kind = header.kind;
+  const uint64_t size = header.payload_size;
+  const uint32_t crc = header.crc;
   if (size > data.size() - kHeaderSize)
     return make_error(Error::kTruncated, "file truncated: payload of " + std::to_string(size) +
                                              " bytes declared, " +
@@ -81,7 +94,7 @@ Result<Container> read_container(std::span<const uint8_t> data) {
     const uint64_t len = p.varint();
     if (!p.ok() || len > p.remaining()) return make_error(Error::kCorrupt, "bad section size");
     auto bytes = p.bytes(len);
-    if (id == uint8_t(SectionId::kAttributes) || id == uint8_t(SectionId::kMetadata) || id == uint8_t(SectionId::kColors)) {
+    if (is_known_optional(id)) {
       for (const Section& s : c.optional)
         if (s.id == id) return make_error(Error::kCorrupt, "two optional sections with id " + std::to_string(id));
       c.optional.push_back({id, bytes});

@@ -40,6 +40,19 @@ struct Container {
 
 inline constexpr size_t kHeaderSize = 20;
 
+// The 20-byte header: magic, version (majors 1, 4 and kFormatMajor), flags, payload size and
+// CRC. read_container() starts here; so does a decoder fed the bytes as they arrive.
+struct ContainerHeader {
+  uint32_t major = 0, minor = 0;
+  StreamKind kind = StreamKind::kPolygon;
+  uint64_t payload_size = 0;
+  uint32_t crc = 0;
+};
+Result<ContainerHeader> read_header(std::span<const uint8_t> data);
+
+// The known optional sections (id >= 128) that this build reads; others are skipped.
+bool is_known_optional(uint8_t id);
+
 // minor: the minor version the optional sections need (streams without one are written x.0).
 std::vector<uint8_t> write_container(std::span<const Section> sections, uint32_t major, uint32_t minor = 1);
 
