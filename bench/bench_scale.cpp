@@ -171,6 +171,44 @@ Row run_quadzip(const Mesh& m, int runs, uint32_t part_faces = quadzip::kDefault
   return r;
 }
 
+// Part by part on 2 threads into a sink that only counts: decode_parts() of the whole stream,
+// and a StreamDecoder fed it in 64 KiB pieces (as from a socket); the encode is not timed.
+struct CountingSink : quadzip::PartSink {
+  uint64_t faces = 0;
+  bool begin(const quadzip::StreamTotals&) override { return true; }
+  bool part(const quadzip::DecodedPart& p) override {
+    faces += p.face_offsets.empty() ? 0 : p.face_offsets.size() - 1;
+    return true;
+  }
+};
+std::vector<Row> run_quadzip_part_by_part(const Mesh& m, int runs) {
+  quadzip::EncodeOptions opt;
+  opt.quantization_bits = g_bits;
+  opt.format = g_format;
+  const std::vector<uint8_t> out = quadzip::encode(m, opt).value();
+  quadzip::DecodeOptions decoding;
+  decoding.threads = 2;
+  const std::string q = g_bits ? "quadzip -q" + std::to_string(g_bits) : "quadzip lossless";
+  Row parts{q + " decode_parts t2", out.size(), {}, {}}, streamed{q + " streamed 64K t2", out.size(), {}, {}};
+  const auto check = [&](const CountingSink& sink, bool failed) {
+    if (failed || sink.faces != m.face_count()) std::fprintf(stderr, "quadzip part-by-part decode failed\n"), std::exit(1);
+  };
+  parts.dec = measure(runs, [&] {
+    CountingSink sink;
+    check(sink, quadzip::decode_parts(out, sink, decoding).has_value());
+  }, "quadzip decode_parts");
+  streamed.dec = measure(runs, [&] {
+    CountingSink sink;
+    quadzip::StreamDecoder d(sink, decoding);
+    bool failed = false;
+    for (size_t at = 0; at < out.size() && !failed; at += 65536)
+      failed = d.feed(std::span(out).subspan(at, std::min<size_t>(65536, out.size() - at))).has_value();
+    failed = failed || d.finish().has_value();
+    check(sink, failed);
+  }, "quadzip streamed");
+  return {parts, streamed};
+}
+
 // The mesh as Draco holds a loaded OBJ: one point per vertex, each quad as two triangles.
 std::unique_ptr<draco::Mesh> to_draco(const Mesh& m) {
   auto d = std::make_unique<draco::Mesh>();
@@ -330,6 +368,7 @@ int main(int argc, char** argv) {
       // Parts on threads (issue 22): the whole mesh as one, then in parts on 1 and 2 threads.
       rows.push_back(run_quadzip(m, runs, 0, 1, " whole"));
       rows.push_back(run_quadzip(m, runs, quadzip::kDefaultPartFaces, 2, " parts t2"));
+      for (Row& r : run_quadzip_part_by_part(m, runs)) rows.push_back(r);
     }
     if (m.face_count() <= peers_up_to) {
       const auto dm = to_draco(m);

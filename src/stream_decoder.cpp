@@ -1,7 +1,8 @@
 // StreamDecoder: decode_parts() fed the bytes as they arrive. The container is read as it
 // comes (header, then section by section); a stream in parts hands each part to
-// chunks::PartStream as soon as its connectivity and geometry sections are both here, and
-// drops their bytes once decoded, so what is held is the parts section and at most the
+// chunks::PartStream as soon as its connectivity and geometry sections are both here (copied
+// out of the arrival buffer), decoded as soon as there are as many such parts as threads, and
+// drops their bytes once decoded: what is held is the parts section, a part per thread and the
 // sections still arriving. Any other stream is kept whole and decoded at finish().
 #include <algorithm>
 #include <cstdint>
@@ -11,6 +12,7 @@
 #include "chunks/chunked_decoder.h"
 #include "core/byte_io.h"
 #include "core/crc32.h"
+#include "core/parallel.h"
 #include "core/status.h"
 #include "quadzip/quadzip.h"
 #include "stream/container.h"
@@ -70,6 +72,7 @@ struct StreamDecoder::State {
   std::vector<uint8_t> parts_section;
   std::optional<chunks::PartStream> parts;
   size_t pending_connectivity = SIZE_MAX;  // parts mode: offset in buffer of a part's first half
+  std::vector<std::vector<uint8_t>> waiting;  // parts mode: the added parts' two sections each
 
   State(PartSink& s, const DecodeOptions& o) : sink(s), options(o) {}
   std::optional<Status> fail(Status s) {
@@ -78,6 +81,12 @@ struct StreamDecoder::State {
   }
   std::optional<Status> take(std::span<const uint8_t> bytes);
   std::optional<Status> take_sections();
+  std::optional<Status> decode_waiting() {
+    auto e = parts->decode_pending(options.threads);
+    waiting.clear();
+    if (e) return fail(*e);
+    return std::nullopt;
+  }
 };
 
 StreamDecoder::StreamDecoder(PartSink& sink, const DecodeOptions& options)
@@ -137,7 +146,6 @@ std::optional<Status> StreamDecoder::State::take_sections() {
     read_section_head(std::span<const uint8_t>(buffer).subspan(pending_connectivity), c);
     scan = pending_connectivity + c.head_bytes + size_t(c.size);
   }
-  bool added = false;
   for (;;) {
     SectionHead h;
     const std::span<const uint8_t> rest(buffer.data() + scan, buffer.size() - scan);
@@ -179,14 +187,18 @@ std::optional<Status> StreamDecoder::State::take_sections() {
       return fail(make_error(Error::kCorrupt, "expected a connectivity and a geometry section for part " + part));
     SectionHead c;
     read_section_head(std::span<const uint8_t>(buffer).subspan(pending_connectivity), c);
-    const auto connectivity = std::span<const uint8_t>(buffer).subspan(pending_connectivity + c.head_bytes, size_t(c.size));
-    if (auto e = parts->add(connectivity, body)) return fail(*e);
+    // Both sections copied out (the buffer moves as bytes arrive), connectivity then geometry.
+    const size_t at = pending_connectivity + c.head_bytes;
+    std::vector<uint8_t>& both = waiting.emplace_back(buffer.begin() + long(at), buffer.begin() + long(at + c.size));
+    both.insert(both.end(), body.begin(), body.end());
+    if (auto e = parts->add(std::span<const uint8_t>(both).first(size_t(c.size)), std::span<const uint8_t>(both).subspan(size_t(c.size))))
+      return fail(*e);
     pending_connectivity = SIZE_MAX;
-    added = true;
     scan = consumed = end;
   }
-  if (added)
-    if (auto e = parts->decode_pending(options.threads)) return fail(*e);
+  // A part per thread at once (the threads would idle on one); the rest at finish().
+  if (waiting.size() >= core::thread_count(options.threads))
+    if (auto e = decode_waiting()) return e;
   // Drop what is decoded; a part's first half waiting for its second moves with the rest.
   if (pending_connectivity != SIZE_MAX) pending_connectivity -= consumed;
   buffer.erase(buffer.begin(), buffer.begin() + long(consumed));
@@ -216,6 +228,8 @@ std::optional<Status> StreamDecoder::finish() {
 #ifndef FUZZING_BUILD_MODE_UNSAFE_FOR_PRODUCTION
   if (s.crc != s.header->crc) return s.fail(make_error(Error::kChecksumMismatch, "checksum mismatch: the file is corrupted"));
 #endif
+  if (!s.waiting.empty())
+    if (auto e = s.decode_waiting()) return e;
   if (auto e = s.parts->finish()) return s.fail(*e);
   return std::nullopt;
 }

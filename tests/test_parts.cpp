@@ -407,8 +407,9 @@ TEST(Parts, StreamDecoderHandsOutPartsAsTheirBytesArrive) {
       EXPECT_EQ(sink.mesh.face_indices, whole.face_indices);
       EXPECT_EQ(sink.mesh.face_offsets, whole.face_offsets);
       ASSERT_EQ(sink.fed_at.size(), c.report.parts);
-      // Every part but the last is out before the stream's last byte is in.
-      if (piece < 1000) EXPECT_LT(sink.fed_at[c.report.parts - 2], c.bytes.size());
+      // Every part but the last few (a part per thread decodes at once) is out before the
+      // stream's last byte is in.
+      if (piece < 1000) EXPECT_LT(sink.fed_at[c.report.parts - 1 - threads], c.bytes.size());
       if (piece < 1000) EXPECT_LT(sink.fed_at[0], c.bytes.size() / 2);
     }
   }

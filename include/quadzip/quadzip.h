@@ -264,7 +264,8 @@ bool decodes_in_parts(std::span<const uint8_t> data);
 
 // decode_parts() while the bytes are still arriving (a download, a pipe): feed() them in
 // pieces of any size, and each part goes to the sink as soon as its sections are complete
-// (the parts fed at once decode on options.threads threads); finish() after the last byte.
+// (with options.threads = N > 1, as soon as N parts are: they decode at once, the last ones
+// at finish()); finish() after the last byte.
 // A stream not in parts goes to the sink as one part at finish(). The container's checksum
 // covers the whole payload, so it is checked at finish(): the parts handed out before it were
 // each checked as decode_parts() checks them, and a stream that fails later (a bad checksum,

@@ -37,7 +37,8 @@ class PartStream {
   ~PartStream();
   uint32_t part_count() const;
   uint32_t parts_added() const;
-  // The bytes (and the parts section's) must stay valid until decode_pending() returns.
+  // The bytes (and the parts section's) must stay valid until decode_pending() returns (its
+  // spans are kept: a std::vector moved keeps them).
   std::optional<Status> add(std::span<const uint8_t> connectivity, std::span<const uint8_t> geometry);
   std::optional<Status> decode_pending(unsigned threads);
   std::optional<Status> finish();
