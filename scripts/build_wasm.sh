@@ -6,7 +6,8 @@
 # Decoder only: the linker drops the encoder, as nothing here calls it. The decoding loops
 # (connectivity, geometry, their topology and tables) are built for speed (-O3), the rest for
 # size (-Oz): -Oz everywhere is 5-6x slower (it leaves even vector::operator[] a call), -O3
-# everywhere 13 % larger (docs/JOURNAL.md, 2026-12-21).
+# everywhere 13 % larger (docs/JOURNAL.md, 2026-12-21). Linked with LTO (each function keeps
+# its file's level): 4 % smaller gzipped and 7 % faster than without (JOURNAL, session 17).
 set -euo pipefail
 out=${1:?usage: build_wasm.sh OUT}
 src=$(cd "$(dirname "$0")/.." && pwd)
@@ -23,7 +24,7 @@ for f in "${sources[@]}"; do
   o="$out/obj/$(echo "$f" | tr / _).o"
   opt=-Oz
   for h in $hot; do [ "$f" = "$h" ] && opt=-O3; done
-  em++ -std=c++20 "$opt" -fno-exceptions -fno-rtti -DNDEBUG -Iinclude -Isrc -Iio/include -c "$f" -o "$o" &
+  em++ -std=c++20 "$opt" -flto -fno-exceptions -fno-rtti -DNDEBUG -Iinclude -Isrc -Iio/include -c "$f" -o "$o" &
   objects+=("$o") pids+=($!)
   if [ "${#pids[@]}" -ge "$(nproc)" ]; then wait "${pids[0]}"; pids=("${pids[@]:1}"); fi
 done
@@ -32,7 +33,7 @@ exports=_qz_decode,_qz_inspect,_qz_free,_qz_error,_qz_info_json,_qz_vertex_count
 exports+=,_qz_face_offsets,_qz_corner_count,_qz_corners,_qz_has_uvs,_qz_uv_count,_qz_uvs,_qz_uv_indices
 exports+=,_qz_has_normals,_qz_normal_count,_qz_normals,_qz_normal_indices,_qz_has_colors,_qz_colors
 exports+=,_qz_version,_malloc,_free
-em++ -O3 "${objects[@]}" -o "$out/quadzip_wasm.mjs" \
+em++ -O3 -flto "${objects[@]}" -o "$out/quadzip_wasm.mjs" \
   -sMODULARIZE=1 -sEXPORT_ES6=1 -sEXPORT_NAME=createQuadzipWasm -sENVIRONMENT=web,worker \
   -sALLOW_MEMORY_GROWTH=1 -sINITIAL_MEMORY=16MB -sMAXIMUM_MEMORY=2GB -sFILESYSTEM=0 \
   -sEXPORTED_FUNCTIONS="$exports" -sEXPORTED_RUNTIME_METHODS=[HEAPU8,HEAPU32,HEAPF32] \

@@ -64,9 +64,13 @@ function readMesh(module, result, info) {
   const faces = q._qz_face_count(result);
   const cornerCount = q._qz_corner_count(result);
   const positions = copyOut(q, Float32Array, q._qz_positions(result), 3 * vertices);
-  const offsets = copyOut(q, Uint32Array, q._qz_face_offsets(result), faces ? faces + 1 : 0);
+  // Face sizes straight from the offsets in the module's memory (no copy of the offsets).
   const faceSizes = new Uint32Array(faces);
-  for (let f = 0; f < faces; f++) faceSizes[f] = offsets[f + 1] - offsets[f];
+  if (faces) {
+    const heap = q.HEAPU32;
+    const base = q._qz_face_offsets(result) >>> 2;
+    for (let f = 0; f < faces; f++) faceSizes[f] = heap[base + f + 1] - heap[base + f];
+  }
   const mesh = {
     positions,
     faceSizes,
