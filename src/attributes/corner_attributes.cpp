@@ -358,18 +358,6 @@ struct DecimalTable {
   entropy::AdaptiveBit escape[3], negative_zero;
 };
 
-// The smallest number of decimals whose grid holds at least 98 % of the components (-0
-// counts: it escapes in two bits), or -1.
-int find_decimals(std::span<const float> values) {
-  if (values.empty()) return -1;
-  for (uint32_t d = 0; d <= core::kMaxDecimals; ++d) {
-    size_t hits = 0;
-    for (const float x : values) hits += core::on_grid(x, d) || core::float_bits(x) == 0x80000000u;
-    if (hits * 100 >= values.size() * 98) return int(d);
-  }
-  return -1;
-}
-
 template <class Io>
 bool code_values(Io& io, std::vector<int64_t>& values, uint64_t table, int dim, int64_t hi, std::span<const uint32_t> ids,
                  const Corners& cs, const ValueSpace& space, bool same_position = false, bool value_repeats = false,
@@ -688,7 +676,7 @@ std::vector<uint8_t> encode_attributes(const Mesh& mesh, const DecodedOrder& ord
     }
     const int64_t levels = bits ? int64_t((uint64_t{1} << bits) - 1) : 0;
     // Lossless on a decimal grid too, where the table has one (kept if smaller).
-    const int grid = bits ? -1 : find_decimals(*at.values);
+    const int grid = bits ? -1 : core::smallest_decimal_grid(*at.values);
     std::vector<int64_t> decimal_ints;
     DecimalTable decimal_input;
     if (grid >= 0) {

@@ -47,7 +47,7 @@ class RecencyRanks {
 
  private:
   // Stamps are 1-based Fenwick positions; tree_ grows by doubling (rebuilt from the occupancy
-  // of id_at_/stamp_of_), so its size follows the uses so far, never a count from the stream.
+  // of stamp_of_), so its size follows the uses so far, never a count from the stream.
   void place(uint32_t id) {
     const uint32_t stamp = uint32_t(id_at_.size()) + 1;
     if (stamp > tree_.size()) grow(stamp);

@@ -2,9 +2,11 @@
 // of a float's bits, and the decimal grid (x = n * 10^-d as an OBJ reader rounds it).
 #pragma once
 
+#include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <cstdint>
+#include <span>
 
 namespace quadzip::core {
 
@@ -78,6 +80,21 @@ inline int64_t decimal_of(float x, uint32_t d) {
 }
 inline bool on_grid(float x, uint32_t d) {
   return std::isfinite(x) && float_bits(decimal_to_float(decimal_of(x, d), d)) == float_bits(x);
+}
+
+// The smallest number of decimals whose grid holds at least 98 % of the values, or -1: -0
+// counts as on it (it escapes in two adaptive bits; exporters write "-0" for a fifth of a
+// grid's zeros, or all of them). sample > 0: only about that many values, evenly spread, are
+// looked at (the positions' first guess); 0: every one.
+inline int smallest_decimal_grid(std::span<const float> values, size_t sample = 0) {
+  if (values.empty()) return -1;
+  const size_t step = sample ? std::max<size_t>(1, values.size() / sample) : 1;
+  for (uint32_t d = 0; d <= kMaxDecimals; ++d) {
+    size_t hits = 0, n = 0;
+    for (size_t i = 0; i < values.size(); i += step, ++n) hits += on_grid(values[i], d) || float_bits(values[i]) == 0x80000000u;
+    if (hits * 100 >= n * 98) return int(d);
+  }
+  return -1;
 }
 
 }  // namespace quadzip::core

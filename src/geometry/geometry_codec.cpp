@@ -45,20 +45,6 @@ using entropy::EncodeIo;
 
 constexpr uint32_t kNegativeZero = 0x80000000u;  // the bits of -0.0f
 
-// The smallest d whose grid holds at least 98% of the values (checked on a sample first);
-// -0 counts as on it (an escape of two adaptive bits: exporters write "-0" for a fifth of
-// a grid's zeros, or all of them).
-bool find_decimals(std::span<const float> p, uint32_t& out) {
-  if (p.empty()) return false;
-  const size_t step = std::max<size_t>(1, p.size() / 3000);
-  for (uint32_t d = 0; d <= kMaxDecimals; ++d) {
-    size_t hits = 0, n = 0;
-    for (size_t i = 0; i < p.size(); i += step, ++n) hits += on_grid(p[i], d) || float_bits(p[i]) == kNegativeZero;
-    if (hits * 100 >= n * 98) return out = d, true;
-  }
-  return false;
-}
-
 // Shared loop: predicts every vertex in decoder order from the values before it and codes the
 // residual. `value` maps the stored domain; for the float mode the domain is double.
 // The residuals come from adaptive, pivot-binarised models (the bypass bits are on the Io), or
@@ -644,8 +630,8 @@ std::vector<uint8_t> encode_any(std::span<const float> p, Topology& t, uint32_t 
     coder.put(out, *models);
     if (better(out.size())) best = std::move(out.buffer()), best_choice = {Mode::kFloat, 0, 0, 0};
   }
-  uint32_t d;
-  if (find_decimals(p, d)) {
+  if (const int grid = smallest_decimal_grid(p, 3000); grid >= 0) {
+    const uint32_t d = uint32_t(grid);
     auto header = [&](core::ByteWriter& out) {
       out.u8(uint8_t(Mode::kDecimal));
       out.u8(uint8_t(d));
