@@ -33,6 +33,10 @@ exports=_qz_decode,_qz_inspect,_qz_free,_qz_error,_qz_info_json,_qz_vertex_count
 exports+=,_qz_face_offsets,_qz_corner_count,_qz_corners,_qz_has_uvs,_qz_uv_count,_qz_uvs,_qz_uv_indices
 exports+=,_qz_has_normals,_qz_normal_count,_qz_normals,_qz_normal_indices,_qz_has_colors,_qz_colors
 exports+=,_qz_version,_malloc,_free
+exports+=,_qz_stream_new,_qz_stream_feed,_qz_stream_finish,_qz_stream_error,_qz_stream_free,_qz_stream_ready
+exports+=,_qz_stream_pop,_qz_part_index,_qz_part_count,_qz_part_first_vertex,_qz_part_first_face
+exports+=,_qz_part_vertex_count,_qz_part_positions,_qz_part_face_count,_qz_part_face_sizes,_qz_part_corner_count
+exports+=,_qz_part_corners
 em++ -O3 -flto "${objects[@]}" -o "$out/quadzip_wasm.mjs" \
   -sMODULARIZE=1 -sEXPORT_ES6=1 -sEXPORT_NAME=createQuadzipWasm -sENVIRONMENT=web,worker \
   -sALLOW_MEMORY_GROWTH=1 -sINITIAL_MEMORY=16MB -sMAXIMUM_MEMORY=2GB -sFILESYSTEM=0 \

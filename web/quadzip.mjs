@@ -12,6 +12,15 @@
 //
 // Vertices and faces come in the order `quadzip decompress` writes them. A bad stream throws an
 // Error with the library's message; the decoder stays usable afterwards.
+//
+// While the bytes arrive (a download: progressive display), part by part:
+//   await qz.decodeStream(response /* a fetch Response, ReadableStream or async iterable */,
+//                         (part) => { ... });
+//   const s = qz.streamDecoder(onPart); s.feed(chunk); ...; s.finish();
+// part: { index, count, firstVertex, firstFace, positions, faceSizes, corners } with corners
+// naming vertices of this part or earlier ones (global ids), in the order decode() gives them.
+// Streams whose mesh needs the whole of it (texture coordinates, normals, colours, metadata, a
+// repair section) throw: decode() them. The checksum is checked at finish().
 import createQuadzipWasm from './quadzip_wasm.mjs';
 
 const NO_VALUE = 0xffffffff; // a corner without a texture coordinate or normal
@@ -127,6 +136,94 @@ export default async function createQuadzip(options = {}) {
   }
 
   const inspect = (bytes) => call('_qz_inspect', bytes, (q, r) => JSON.parse(cString(q, q._qz_info_json(r))));
+
+  // A StreamDecoder in the module; its parts handed to onPart after each call.
+  function streamDecoder(onPart) {
+    const owner = module; // an abort replaces the module: this stream then cannot go on
+    let handle = owner._qz_stream_new();
+    if (!handle) throw new Error('quadzip: out of memory starting a stream');
+    let failure = null;
+    const fail = (message) => {
+      failure = new Error(`quadzip: ${message}`);
+      if (handle && module === owner) owner._qz_stream_free(handle);
+      handle = 0;
+      throw failure;
+    };
+    const drain = () => {
+      const q = owner;
+      while (q._qz_stream_ready(handle) > 0) {
+        const part = {
+          index: q._qz_part_index(handle),
+          count: q._qz_part_count(handle),
+          firstVertex: q._qz_part_first_vertex(handle),
+          firstFace: q._qz_part_first_face(handle),
+          positions: copyOut(q, Float32Array, q._qz_part_positions(handle), 3 * q._qz_part_vertex_count(handle)),
+          faceSizes: copyOut(q, Uint32Array, q._qz_part_face_sizes(handle), q._qz_part_face_count(handle)),
+          corners: copyOut(q, Uint32Array, q._qz_part_corners(handle), q._qz_part_corner_count(handle)),
+        };
+        q._qz_stream_pop(handle);
+        onPart(part);
+      }
+    };
+    // Runs step() (qz_stream_feed or _finish) and hands out what it decoded.
+    const run = (step) => {
+      if (failure) throw failure;
+      if (module !== owner) fail('the decoder was restarted after an error; start the stream again');
+      let status;
+      try {
+        status = step();
+      } catch (e) {
+        module = instantiate(compiled); // an abort: this instance's memory is gone
+        fail('out of memory decoding the stream (the decoder may take at most 2 GB)');
+      }
+      if (status !== 0) fail(cString(owner, owner._qz_stream_error(handle)));
+      drain();
+    };
+    let finished = false;
+    return {
+      feed(input) {
+        const bytes = input instanceof Uint8Array ? input : new Uint8Array(input);
+        run(() => {
+          const data = owner._malloc(Math.max(bytes.length, 1));
+          if (!data) throw new RangeError('no memory');
+          owner.HEAPU8.set(bytes, data);
+          try {
+            return owner._qz_stream_feed(handle, data, bytes.length);
+          } finally {
+            owner._free(data);
+          }
+        });
+      },
+      finish() {
+        run(() => owner._qz_stream_finish(handle));
+        finished = true;
+        owner._qz_stream_free(handle);
+        handle = 0;
+        failure = new Error('quadzip: the stream is finished');
+      },
+      get finished() {
+        return finished;
+      },
+    };
+  }
+
+  // Reads a fetch Response, a ReadableStream or an async iterable of byte chunks to its end,
+  // handing each part to onPart as soon as it is decoded.
+  async function decodeStream(source, onPart) {
+    const s = streamDecoder(onPart);
+    const body = source?.body ?? source;
+    if (body && typeof body.getReader === 'function') {
+      const reader = body.getReader();
+      for (;;) {
+        const { done, value } = await reader.read();
+        if (done) break;
+        s.feed(value);
+      }
+    } else {
+      for await (const chunk of body) s.feed(chunk);
+    }
+    s.finish();
+  }
   return {
     version: cString(module, module._qz_version()),
     decode(input) {
@@ -138,5 +235,7 @@ export default async function createQuadzip(options = {}) {
     inspect(input) {
       return inspect(input instanceof Uint8Array ? input : new Uint8Array(input));
     },
+    streamDecoder,
+    decodeStream,
   };
 }

@@ -92,3 +92,75 @@ test('hostile bytes throw an Error with the library message, and decoding goes o
   assert.ok(errors > 250, `${errors} of 300 corrupted streams refused`);
   assert.equal(qz.decode(good).corners.length, want);
 });
+
+// Decoding while the bytes arrive: a stream in parts fed in pieces (or read from a
+// ReadableStream) hands out its parts in order, the first long before the last byte, and
+// together they are decode()'s mesh; a cut or corrupted stream throws the library's message,
+// and decode() still works after it.
+test('streamDecoder and decodeStream hand out the parts as the bytes arrive', async () => {
+  const path = compressed('alec_nefertiti.obj', '-q', '14', '--part-faces', '8000'); // 13 parts, positions and faces only
+  const bytes = readFileSync(path);
+  const whole = qz.decode(bytes);
+  const parts = [], fedWhen = [];
+  let fed = 0;
+  const s = qz.streamDecoder((part) => {
+    parts.push(part);
+    fedWhen.push(fed);
+  });
+  for (let at = 0; at < bytes.length; at += 4096) {
+    const piece = bytes.subarray(at, Math.min(bytes.length, at + 4096));
+    fed = at + piece.length;
+    s.feed(piece);
+  }
+  s.finish();
+  assert.ok(s.finished);
+  assert.ok(parts.length >= 6, `${parts.length} parts`);
+  assert.deepEqual(parts.map((p) => p.index), [...parts.keys()]);
+  assert.ok(fedWhen[0] < bytes.length / 2, `first part after ${fedWhen[0]} of ${bytes.length} bytes`);
+  const cat = (key, Type) => {
+    const out = new Type(parts.reduce((n, p) => n + p[key].length, 0));
+    let at = 0;
+    for (const p of parts) out.set(p[key], at), (at += p[key].length);
+    return out;
+  };
+  assert.deepEqual(bitsOf(cat('positions', Float32Array)), bitsOf(whole.positions));
+  assert.deepEqual(Array.from(cat('faceSizes', Uint32Array)), Array.from(whole.faceSizes));
+  assert.deepEqual(Array.from(cat('corners', Uint32Array)), Array.from(whole.corners));
+  let vertices = 0;
+  for (const p of parts) {
+    assert.equal(p.firstVertex, vertices);
+    vertices += p.positions.length / 3;
+    assert.ok(p.corners.every((v) => v < vertices));
+  }
+  // From a ReadableStream of odd-sized chunks, as fetch() gives them.
+  const streamed = [];
+  let at = 0;
+  const body = new ReadableStream({
+    pull(controller) {
+      if (at >= bytes.length) return controller.close();
+      const n = 1 + ((at * 7919) % 20000);
+      controller.enqueue(new Uint8Array(bytes.subarray(at, at + n)));
+      at += n;
+    },
+  });
+  await qz.decodeStream(new Response(body), (part) => streamed.push(part));
+  assert.equal(streamed.length, parts.length);
+  assert.deepEqual(Array.from(streamed.at(-1).corners), Array.from(parts.at(-1).corners));
+  // Cut short: the end says so, and every later call repeats it.
+  const cut = qz.streamDecoder(() => {});
+  cut.feed(bytes.subarray(0, bytes.length - 100));
+  assert.throws(() => cut.finish(), /^Error: quadzip: .*truncated/);
+  assert.throws(() => cut.feed(bytes.subarray(0, 10)), /quadzip: .*truncated/);
+  // Corrupted late: parts before the damage may come out; then an Error, never a crash.
+  const bad = new Uint8Array(bytes);
+  bad[bad.length - 50] ^= 4;
+  assert.throws(() => {
+    const d = qz.streamDecoder(() => {});
+    d.feed(bad);
+    d.finish();
+  }, /^Error: quadzip: /);
+  // A stream that needs the whole mesh (normals) is refused by name.
+  const withNormals = readFileSync(compressed('osd_catmark_lefthanded.obj'));
+  await assert.rejects(qz.decodeStream([withNormals], () => {}), /decode\(\) it/);
+  assert.equal(qz.decode(bytes).corners.length, whole.corners.length);
+});
