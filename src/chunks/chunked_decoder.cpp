@@ -119,7 +119,8 @@ std::optional<Status> decode_batch(std::span<const stream::StreamLayout::Part> p
 
 // Copies are border vertices, a few percent of all: allowing 16 per coded byte (beyond 2^20)
 // bounds a forged section's lists by the stream's size (FORMAT.md 13).
-uint64_t max_copies(uint64_t coded_bytes) { return (uint64_t{1} << 20) + 16 * coded_bytes; }
+// (A streamed payload's declared size may be forged: saturated, not wrapped.)
+uint64_t max_copies(uint64_t coded_bytes) { return (uint64_t{1} << 20) + 16 * std::min<uint64_t>(coded_bytes, uint64_t{1} << 56); }
 
 // The whole layout: the parts section read first, then place.begin(vertices, coded bytes),
 // then every part.
