@@ -24,7 +24,7 @@ for f in "${sources[@]}"; do
   o="$out/obj/$(echo "$f" | tr / _).o"
   opt=-Oz
   for h in $hot; do [ "$f" = "$h" ] && opt=-O3; done
-  em++ -std=c++20 "$opt" -flto -fno-exceptions -fno-rtti -DNDEBUG -Iinclude -Isrc -Iio/include -c "$f" -o "$o" &
+  em++ -std=c++20 "$opt" -flto -DQZ_SMALL_DECODER -fno-exceptions -fno-rtti -DNDEBUG -Iinclude -Isrc -Iio/include -c "$f" -o "$o" &
   objects+=("$o") pids+=($!)
   if [ "${#pids[@]}" -ge "$(nproc)" ]; then wait "${pids[0]}"; pids=("${pids[@]:1}"); fi
 done

@@ -848,6 +848,9 @@ Result<std::vector<float>> decode_geometry(std::span<const uint8_t> section, con
     // whole range. Values that fit decode alike either way, so the result is the same.
     // The int32 pass decodes the grid in place in the output floats and derives them at the
     // end (escaped values, off the grid, are kept aside): no second array.
+    // QZ_SMALL_DECODER (the browser's build): only the int64 pass, one instantiation of the
+    // integer decoder fewer (the same values, as said).
+#ifndef QZ_SMALL_DECODER
     {
       IntsInFloats store(p);
       EscapedFloats escaped;
@@ -858,6 +861,9 @@ Result<std::vector<float>> decode_geometry(std::span<const uint8_t> section, con
         for (auto [i, bits] : escaped.list) p[i] = core::bit_cast<float>(bits);
       }
     }
+#else
+    ok = false;
+#endif
     if (!ok) {
       start();
       p.clear();
@@ -866,6 +872,7 @@ Result<std::vector<float>> decode_geometry(std::span<const uint8_t> section, con
       ok = code_integers(*io, *models, t, store, true, c.decimals, p, kDecimalMin, kDecimalMax, {}, mirror);
     }
   } else {
+#ifndef QZ_SMALL_DECODER
     // The grid integers live in the output floats until they are converted in place.
     IntsInFloats store(p);
     std::vector<float> unused;
@@ -876,6 +883,21 @@ Result<std::vector<float>> decode_geometry(std::span<const uint8_t> section, con
       c.max_error = quantized_bound(b, step);
       store.dequantize(b.min, step);
     }
+#else
+    // The browser's build: in int64 as the decimal grids (the decoder instantiated once), then
+    // the same floats as dequantize() gives.
+    std::vector<int64_t> v;
+    IntVector<int64_t> store(v);
+    std::vector<float> unused;
+    ok = code_integers(*io, *models, t, store, false, 0, unused, 0, int64_t((uint64_t{1} << c.bits) - 1), {}, mirror);
+    if (ok) {
+      store.resize(n);
+      const double step = quant_step(b, c.bits);
+      c.max_error = quantized_bound(b, step);
+      p.resize(n);
+      for (size_t i = 0; i < n; ++i) p[i] = float(double(b.min[i % 3]) + double(v[i]) * step);
+    }
+#endif
   }
   if (io->ran_out() || (models->tables && models->tables->ran_out()))
     return make_error(Error::kTruncated, "geometry data ends early");
