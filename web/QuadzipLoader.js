@@ -16,7 +16,8 @@ import { BufferAttribute, BufferGeometry, FileLoader, Float32BufferAttribute, Lo
 import createQuadzip, { NO_VALUE } from './dist/quadzip.mjs';
 
 let decoderPromise = null;
-const decoder = () => (decoderPromise ??= createQuadzip());
+// The page's one decoder module (created on first use), shared with whoever imports it.
+export const decoder = () => (decoderPromise ??= createQuadzip());
 
 function decodeInWorker(buffer) {
   return new Promise((resolve, reject) => {

@@ -1,14 +1,16 @@
 // The viewer page: a .qz file shaded with its polygon wireframe, orbit controls, and a panel of
 // what the file holds (vertices, faces by degree, bytes and bits per vertex of each section,
-// decode time). `window.quadzipViewer` tells scripts (the browser tests) how it went.
+// decode time). A ?file=URL stream in parts is drawn part by part while it downloads.
+// `window.quadzipViewer` tells scripts (the browser tests) how it went.
 import * as THREE from 'three';
 import { OrbitControls } from 'three/addons/controls/OrbitControls.js';
 import { OBJLoader } from 'three/addons/loaders/OBJLoader.js';
 
-import { QuadzipLoader } from './QuadzipLoader.js';
+import { QuadzipLoader, buildGeometry, decoder } from './QuadzipLoader.js';
 
 const state = (window.quadzipViewer = {
-  status: 'idle', error: '', info: null, faces: null, vertices: 0, decodeMs: 0, worker: false, original: 0 });
+  status: 'idle', error: '', info: null, faces: null, vertices: 0, decodeMs: 0, worker: false, original: 0,
+  progressive: { parts: 0, drawn: 0 } });
 const params = new URLSearchParams(location.search);
 const $ = (id) => document.getElementById(id);
 
@@ -77,7 +79,78 @@ function showFacts(name, geometry) {
   Object.assign(state, { info, faces, vertices: vertexCount, decodeMs });
 }
 
-async function openQz(name, buffer) {
+function show(geometry) {
+  scene.remove(shown);
+  shown = new THREE.Group();
+  shown.add(new THREE.Mesh(geometry, surface));
+  const wire = new THREE.LineSegments(geometry.userData.polygonEdges, lines);
+  wire.visible = $('wire').checked;
+  shown.add(wire);
+  scene.add(shown);
+}
+
+// The parts decoded so far as one mesh (a part's corners name its own or earlier vertices).
+function drawParts(parts, first) {
+  const join = (key, Type) => {
+    const out = new Type(parts.reduce((n, p) => n + p[key].length, 0));
+    let at = 0;
+    for (const p of parts) out.set(p[key], at), (at += p[key].length);
+    return out;
+  };
+  show(buildGeometry({ positions: join('positions', Float32Array), faceSizes: join('faceSizes', Uint32Array),
+    corners: join('corners', Uint32Array) }));
+  if (first) frame(shown);
+  $('file').textContent = `${parts.length} of ${parts[0].count} parts`;
+}
+
+// ?file=URL: while the bytes arrive, a stream in parts is drawn as its parts decode (at most
+// every 100 ms); at the end the whole file is decoded as a dropped one is, for its panel. The
+// streaming decoder's errors are left to that decode, which names them the same way.
+async function fetchQz(url) {
+  const response = await fetch(url);
+  if (!response.ok) throw new Error(`HTTP ${response.status}`);
+  state.status = 'loading';
+  const chunks = [], parts = [];
+  let streaming = true, lastDraw = 0;
+  const qz = await decoder();
+  const stream = qz.streamDecoder((part) => {
+    parts.push(part);
+    state.progressive.parts = part.count;
+    const now = performance.now();
+    if (part.count > 1 && (parts.length === 1 || now - lastDraw > 100 || part.index === part.count - 1)) {
+      drawParts(parts, parts.length === 1);
+      lastDraw = performance.now();
+      state.progressive.drawn++;
+    }
+  });
+  const reader = response.body.getReader();
+  for (;;) {
+    const { done, value } = await reader.read();
+    if (done) break;
+    chunks.push(value);
+    if (streaming) {
+      try {
+        stream.feed(value);
+      } catch {
+        streaming = false; // e.g. a stream with UVs, which needs the whole mesh
+      }
+    }
+    await new Promise((ok) => setTimeout(ok, 0)); // let the page draw
+  }
+  if (streaming) {
+    try {
+      stream.finish();
+    } catch {
+      /* named by the whole decode below */
+    }
+  }
+  const bytes = new Uint8Array(chunks.reduce((n, c) => n + c.length, 0));
+  let at = 0;
+  for (const c of chunks) bytes.set(c, at), (at += c.length);
+  await openQz(url.split('/').pop(), bytes.buffer, state.progressive.drawn === 0);
+}
+
+async function openQz(name, buffer, reframe = true) {
   state.status = 'loading';
   $('error').textContent = '';
   try {
@@ -85,16 +158,10 @@ async function openQz(name, buffer) {
     if (params.get('worker') === 'always') loader.workerThreshold = 0;
     state.worker = buffer.byteLength > loader.workerThreshold; // before parse() hands the buffer over
     const geometry = await loader.parse(buffer);
-    scene.remove(shown);
-    shown = new THREE.Group();
-    shown.add(new THREE.Mesh(geometry, surface));
-    const wire = new THREE.LineSegments(geometry.userData.polygonEdges, lines);
-    wire.visible = $('wire').checked;
-    shown.add(wire);
-    scene.add(shown);
+    show(geometry);
     showFacts(name, geometry);
     placeOriginal();
-    frame(original ? new THREE.Group().add(shown.clone(), original.clone()) : shown);
+    if (reframe || original) frame(original ? new THREE.Group().add(shown.clone(), original.clone()) : shown);
     state.status = 'ready';
   } catch (e) {
     $('file').textContent = name;
@@ -156,14 +223,8 @@ renderer.setAnimationLoop(() => {
 if (params.get('obj')) fetch(params.get('obj')).then((r) => r.text()).then(openObj);
 if (params.get('file')) {
   const url = params.get('file');
-  fetch(url)
-    .then((r) => {
-      if (!r.ok) throw new Error(`HTTP ${r.status}`);
-      return r.arrayBuffer();
-    })
-    .then((buffer) => openQz(url.split('/').pop(), buffer))
-    .catch((e) => {
-      $('error').textContent = `${url}: ${e.message}`;
-      Object.assign(state, { status: 'error', error: e.message });
-    });
+  fetchQz(url).catch((e) => {
+    $('error').textContent = `${url}: ${e.message}`;
+    Object.assign(state, { status: 'error', error: e.message });
+  });
 }

@@ -119,6 +119,24 @@ test('a large file is decoded in a worker, with the same counts', async () => {
   }
 });
 
+test('a stream in parts is drawn part by part while it downloads', async () => {
+  const path = compressed('alec_nefertiti.obj', '-q', '14', '--part-faces', '8000');
+  const info = cliInfo(path);
+  assert.ok(info.parts >= 6, `${info.parts} parts`);
+  const { page, state, errors } = await view(`file=/files/${path.split('/').pop()}`);
+  try {
+    assert.equal(state.status, 'ready', state.error);
+    assert.deepEqual(errors, []);
+    assert.equal(state.progressive.parts, info.parts);
+    assert.ok(state.progressive.drawn >= 2, `${state.progressive.drawn} interim drawings`);
+    assert.equal(state.vertices, info.vertices);
+    const { differ } = await coverage(page);
+    assert.ok(differ > 0.05 && differ < 0.95, `mesh covers ${differ}`);
+  } finally {
+    await page.close();
+  }
+});
+
 test('a corrupted file shows its error on the page', async () => {
   const good = readFileSync(compressed('osd_catmark_bishop.obj'));
   writeFileSync(join(work, 'broken.qz'), good.subarray(0, good.length - 100));
