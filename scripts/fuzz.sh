@@ -2,10 +2,12 @@
 # Builds the libFuzzer targets with clang 14 and runs each for a fixed time (default 20 s) on a
 # scratch copy of its corpus in fuzz/corpus/. Fails if any target finds a crash, leak, timeout
 # or sanitizer report; the input that did it is left in build-fuzz/artifacts/.
-# The round-trip target starts from a random sample of its seeds (each costs ~0.6 s in this
-# build, the whole set ~14 min before any fuzzing); ctest replays every seed of every target,
-# in the optimised and the sanitizer builds (fuzz_replay_*).
-# Usage: bash scripts/fuzz.sh [SECONDS_PER_TARGET]   (QZ_FUZZ_SEEDS: the sample's size, 200)
+# The round-trip target starts from a random sample of its seeds: each costs ~0.6 s in this
+# build (ten encodes), the whole set ~14 min, and libFuzzer replays its seeds before the time
+# limit counts, so 200 took 130 s and left no time to mutate; 30 leave it a few seconds.
+# ctest replays every seed of every target, in the optimised and the sanitizer builds
+# (fuzz_replay_*); a real round-trip fuzzing run needs minutes of its own.
+# Usage: bash scripts/fuzz.sh [SECONDS_PER_TARGET]   (QZ_FUZZ_SEEDS: the sample's size, 30)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 seconds=${1:-20}
@@ -17,7 +19,7 @@ status=0
 for t in decode roundtrip obj; do
   scratch=$(mktemp -d)
   if [ "$t" = roundtrip ]; then
-    find fuzz/corpus/$t -type f | shuf -n "${QZ_FUZZ_SEEDS:-200}" | xargs cp -t "$scratch/"
+    find fuzz/corpus/$t -type f | shuf -n "${QZ_FUZZ_SEEDS:-30}" | xargs cp -t "$scratch/"
   else
     cp fuzz/corpus/$t/* "$scratch/"
   fi
