@@ -10,7 +10,6 @@
 #include "chunks/stitch.h"
 #include "connectivity/forward_codec.h"
 #include "core/parallel.h"
-#include "core/byte_io.h"
 #include "core/status.h"
 
 namespace quadzip::chunks {
@@ -265,13 +264,11 @@ std::optional<Status> PartStream::add(std::span<const uint8_t> connectivity, std
   State& s = *state_;
   const uint32_t p = s.stitch.parts_read();
   if (p == s.stitch.part_count()) return make_error(Error::kCorrupt, "the part count does not match the sections");
-  core::ByteReader r(connectivity);
-  const uint64_t nv = r.varint();
-  if (!r.ok() || nv > 0xfffffffeull) return make_error(Error::kTruncated, "connectivity header truncated");
+  QZ_TRY_ASSIGN(nv, stream::leading_vertex_count(connectivity));
   if (auto e = s.into.declare(connectivity)) return e;
   const uint64_t first = s.stitch.given();
-  QZ_TRY_ASSIGN(copies, s.stitch.next(uint32_t(nv)));
-  s.pending.push_back({connectivity, geometry, uint32_t(nv)});
+  QZ_TRY_ASSIGN(copies, s.stitch.next(nv));
+  s.pending.push_back({connectivity, geometry, nv});
   s.copies.push_back(std::move(copies));
   s.first_global.push_back(first);
   s.coded_bytes += connectivity.size() + geometry.size();

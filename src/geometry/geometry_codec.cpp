@@ -872,32 +872,28 @@ Result<std::vector<float>> decode_geometry(std::span<const uint8_t> section, con
       ok = code_integers(*io, *models, t, store, true, c.decimals, p, kDecimalMin, kDecimalMax, {}, mirror);
     }
   } else {
+    // The grid integers live in the output floats until they are converted in place; the
+    // browser's build (QZ_SMALL_DECODER) keeps them in int64 as the decimal grids do, so that
+    // the integer decoder is instantiated once, and writes the same floats.
 #ifndef QZ_SMALL_DECODER
-    // The grid integers live in the output floats until they are converted in place.
     IntsInFloats store(p);
-    std::vector<float> unused;
-    ok = code_integers(*io, *models, t, store, false, 0, unused, 0, int64_t((uint64_t{1} << c.bits) - 1), {}, mirror);
-    if (ok) {
-      store.resize(n);
-      const double step = quant_step(b, c.bits);
-      c.max_error = quantized_bound(b, step);
-      store.dequantize(b.min, step);
-    }
 #else
-    // The browser's build: in int64 as the decimal grids (the decoder instantiated once), then
-    // the same floats as dequantize() gives.
     std::vector<int64_t> v;
     IntVector<int64_t> store(v);
+#endif
     std::vector<float> unused;
     ok = code_integers(*io, *models, t, store, false, 0, unused, 0, int64_t((uint64_t{1} << c.bits) - 1), {}, mirror);
     if (ok) {
       store.resize(n);
       const double step = quant_step(b, c.bits);
       c.max_error = quantized_bound(b, step);
+#ifndef QZ_SMALL_DECODER
+      store.dequantize(b.min, step);
+#else
       p.resize(n);
-      for (size_t i = 0; i < n; ++i) p[i] = float(double(b.min[i % 3]) + double(v[i]) * step);
-    }
+      for (size_t i = 0; i < n; ++i) p[i] = grid_float(v[i], b.min[i % 3], step);
 #endif
+    }
   }
   if (io->ran_out() || (models->tables && models->tables->ran_out()))
     return make_error(Error::kTruncated, "geometry data ends early");

@@ -34,6 +34,10 @@ class IntVector {
   E* p_;
 };
 
+// The float of a quantized grid integer x on an axis starting at min: one formula, so that
+// every store decodes to the same floats.
+inline float grid_float(int64_t x, float min, double step) { return float(double(min) + double(x) * step); }
+
 class IntsInFloats {
  public:
   explicit IntsInFloats(std::vector<float>& v) : v_(v), p_(v.data()) {}
@@ -52,7 +56,7 @@ class IntsInFloats {
   void resize(size_t n) { v_.resize(n), p_ = v_.data(); }
   // The grid value q of every coordinate becomes the float min[axis] + q * step, in place.
   void dequantize(const float min[3], double step) {
-    for (size_t i = 0; i < v_.size(); ++i) p_[i] = float(double(min[i % 3]) + double((*this)[i]) * step);
+    for (size_t i = 0; i < v_.size(); ++i) p_[i] = grid_float((*this)[i], min[i % 3], step);
   }
 
  private:

@@ -8,15 +8,15 @@
 #include "core/status.h"
 
 namespace quadzip::stream {
-namespace {
 
-// The vertex count leads every connectivity layout.
 Result<uint32_t> leading_vertex_count(std::span<const uint8_t> connectivity) {
   core::ByteReader r(connectivity);
   const uint64_t nv = r.varint();
   if (!r.ok() || nv > 0xfffffffeull) return make_error(Error::kTruncated, "connectivity header truncated");
   return static_cast<uint32_t>(nv);
 }
+
+namespace {
 
 // A stream in parts: the parts section, a connectivity and a geometry section per part, then
 // at most a repair section.

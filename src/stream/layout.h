@@ -35,4 +35,7 @@ struct StreamLayout {
 
 Result<StreamLayout> parse_layout(std::span<const uint8_t> data);
 
+// The vertex count that leads every connectivity layout (kTruncated if none).
+Result<uint32_t> leading_vertex_count(std::span<const uint8_t> connectivity);
+
 }  // namespace quadzip::stream
