@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <random>
+#include <tuple>
 
 #include "chunks/chunked_testing.h"
 #include "quadzip/io.h"
@@ -173,17 +174,28 @@ TEST(Parts, MessyMeshesAreRepairedOrRefusedAsAWhole) {
 }
 
 // A mirror-symmetric mesh is coded whole: its mirror copies find partners anywhere.
+// Large enough (65,536 vertices and up), the test runs on threads: the same answer.
 TEST(Parts, MirrorSymmetricMeshesAreCodedWhole) {
-  Mesh sym = qt::torus_grid(60, 40);
-  for (uint32_t i = 0; i < 60; ++i)
-    for (uint32_t j = 0; j < 40; ++j) {
-      const double u = 6.283185307179586 * i / 60, v = 6.283185307179586 * j / 40, ring = 3 + std::cos(v);
-      const double p[3] = {ring * std::cos(u), ring * std::sin(u), std::sin(v)};
-      for (int k = 0; k < 3; ++k) sym.positions[3 * (size_t{i} * 40 + j) + k] = float(std::round(p[k] * 1000) / 1000);
+  for (auto [n, m, part_faces] : {std::tuple{60u, 40u, 100u}, std::tuple{330u, 200u, 8192u}}) {
+    Mesh sym = qt::torus_grid(n, m);
+    for (uint32_t i = 0; i < n; ++i)
+      for (uint32_t j = 0; j < m; ++j) {
+        const double u = 6.283185307179586 * i / n, v = 6.283185307179586 * j / m, ring = 3 + std::cos(v);
+        const double p[3] = {ring * std::cos(u), ring * std::sin(u), std::sin(v)};
+        for (int k = 0; k < 3; ++k) sym.positions[3 * (size_t{i} * m + j) + k] = float(std::round(p[k] * 1000) / 1000);
+      }
+    for (uint32_t threads : {1u, 2u}) {
+      const Coded c = encode_parts(sym, part_faces, 0, threads);
+      EXPECT_EQ(c.report.parts, 0u) << n << " x " << m << ", " << threads << " threads";
+      EXPECT_NE(inspect(c.bytes).value().mirror_axis, 0u) << n << " x " << m << ", " << threads << " threads";
     }
-  const Coded c = encode_parts(sym, 100);
-  EXPECT_EQ(c.report.parts, 0u);
-  EXPECT_NE(inspect(c.bytes).value().mirror_axis, 0u);
+    // Jittered, it is no longer symmetric: cut into parts, on threads as on one.
+    std::mt19937 rng(3);
+    std::uniform_real_distribution<float> jitter(-0.01f, 0.01f);
+    for (float& x : sym.positions) x += jitter(rng);
+    if (n * m >= 65536)
+      for (uint32_t threads : {1u, 2u}) EXPECT_GT(encode_parts(sym, part_faces, 14, threads).report.parts, 1u) << threads;
+  }
 }
 
 // Parts cost little: at most 3 % over the whole-mesh stream at 100k faces, in the default

@@ -136,7 +136,7 @@ Result<stream::PolygonCode> code_chunked(const Mesh& mesh, const EncodeOptions& 
   // Decided before any part is coded (a few ms at 1M vertices): found by a thread beside the
   // parts, the refusal came after most of them were coded, and a 100k-quad symmetric mesh
   // took 1.7x its whole encode.
-  if (geom::looks_mirror_symmetric(mesh.positions))
+  if (geom::looks_mirror_symmetric(mesh.positions, options.threads))
     return make_error(Error::kInvalidArgument, "mirror-symmetric: coded as one mesh");
   RegionGrower cut(mesh, options.part_faces, options.threads);
   if (!cut.ok()) return make_error(Error::kInvalidArgument, "a corner names no vertex");

@@ -1,6 +1,7 @@
 #include "chunks/partition.h"
 
 #include <algorithm>
+#include <memory>
 #include <utility>
 
 #include "core/parallel.h"
@@ -48,7 +49,9 @@ std::vector<uint32_t> edge_neighbours(const Mesh& m, unsigned threads) {
     }
     start[nv] = at;
   }
-  std::vector<Side> sides(nc);
+  // Not zeroed: the fill writes every slot, on the threads (zeroing 12 bytes per corner on one
+  // thread first was half of this pass on two).
+  std::unique_ptr<Side[]> sides(new Side[nc]);
   run([&](unsigned t) {
     auto [f0, f1] = face_range(t);
     std::vector<uint32_t>& at = count[t];
@@ -62,17 +65,23 @@ std::vector<uint32_t> edge_neighbours(const Mesh& m, unsigned threads) {
   });
   count.clear();
   count.shrink_to_fit();
-  std::vector<uint32_t> across(nc, kNone);
+  // Every corner is one side, so every entry of `across` is written once, here: no fill first,
+  // and a paired side is marked in its bucket (other = kNone, which no vertex is), not looked
+  // up in `across` (a random read per side).
+  std::vector<uint32_t> across(nc);
   run([&](unsigned t) {  // buckets are independent: vertex ranges
     const size_t v0 = nv * t / t_count, v1 = nv * (t + 1) / t_count;
     for (size_t v = v0; v < v1; ++v)
       for (uint32_t i = start[v]; i < start[v + 1]; ++i) {
-        if (across[sides[i].corner] != kNone) continue;
+        Side& a = sides[i];
+        if (a.other == kNone) continue;  // paired with an earlier side
+        uint32_t face = kNone;
         for (uint32_t j = i + 1; j < start[v + 1]; ++j)
-          if (sides[j].other == sides[i].other && sides[j].face != sides[i].face && across[sides[j].corner] == kNone) {
-            across[sides[i].corner] = sides[j].face, across[sides[j].corner] = sides[i].face;
+          if (Side& b = sides[j]; b.other == a.other && b.face != a.face) {
+            across[b.corner] = a.face, face = b.face, b.other = kNone;
             break;
           }
+        across[a.corner] = face;
       }
   });
   return across;
@@ -123,7 +132,12 @@ bool RegionGrower::grow() {
       const uint32_t g = across_[i];
       if (g == kNone || state_[g].region != kNone) continue;
       FaceState& s = state_[g];
-      if (s.touching == 0) touched_.push_back(g);
+      if (s.touching == 0) {
+        touched_.push_back(g);
+        // On a mesh stored in random order each face read here is a cache miss, and one
+        // face's corners lead to the next: fetched ahead (the regions grew 30 % faster).
+        __builtin_prefetch(&mesh_.face_offsets[g]);
+      }
       if (s.touching < 255) ++s.touching;
       bucket_[std::min<uint32_t>(s.touching, 4) - 1].push_back(g);
     }
@@ -135,6 +149,12 @@ bool RegionGrower::grow() {
         const uint32_t g = bucket_[b][bucket_at[b]++];
         if (state_[g].region == kNone && std::min<uint32_t>(state_[g].touching, 4) - 1 == uint32_t(b)) {
           f = g;
+          // The next candidate is likely taken next: its corners and neighbours on the way.
+          if (bucket_at[b] < bucket_[b].size()) {
+            const uint32_t at = mesh_.face_offsets[bucket_[b][bucket_at[b]]];
+            __builtin_prefetch(&mesh_.face_indices[at]);
+            __builtin_prefetch(&across_[at]);
+          }
           break;
         }
       }

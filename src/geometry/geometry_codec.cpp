@@ -11,6 +11,8 @@
 // * raw: float32 as stored by formats 1 and 2.
 #include "geometry/geometry_codec.h"
 
+#include "core/parallel.h"
+
 #include <algorithm>
 #include <atomic>
 #include <bit>
@@ -693,12 +695,16 @@ std::vector<uint8_t> encode_geometry_choosing_mirror_exactly(std::span<const flo
 
 void choose_first_triangle_for_testing(bool first) { g_first_triangle = first; }
 
-bool looks_mirror_symmetric(std::span<const float> p) {
+bool looks_mirror_symmetric(std::span<const float> p, unsigned threads) {
   const Box b = grid_box(p);
   const double step = quant_step(b, 16);
   std::vector<int32_t> q(p.size());
-  for (size_t i = 0; i < p.size(); ++i) q[i] = int32_t(grid_value(p, i, b, step, 65535));
-  return find_mirror(q).axis >= 0;
+  const size_t ranges = p.size() >= 3 * 65536 ? std::min(core::thread_count(threads), 8u) : 1;
+  core::parallel_for(ranges, unsigned(ranges), [&](size_t r) {
+    for (size_t i = p.size() * r / ranges, end = p.size() * (r + 1) / ranges; i < end; ++i)
+      q[i] = int32_t(grid_value(p, i, b, step, 65535));
+  });
+  return find_mirror(q, 0.1, threads).axis >= 0;
 }
 
 void grid_to_decoded_positions(std::vector<float>& grid, std::span<const uint8_t> section) {

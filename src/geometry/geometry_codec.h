@@ -38,8 +38,8 @@ GridBox grid_box(std::span<const float> positions);
 
 // True if the positions, on a 16-bit grid of their box, look mirror-symmetric about an
 // axis-aligned plane (the test the integer modes run before trying mirror copies): mirror
-// partners may lie in different parts, so such meshes are not cut.
-bool looks_mirror_symmetric(std::span<const float> positions);
+// partners may lie in different parts, so such meshes are not cut. threads: 0 for all cores.
+bool looks_mirror_symmetric(std::span<const float> positions, unsigned threads = 1);
 
 // positions: 3 floats per vertex in decoder order. quantization_bits = 0: lossless (the
 // smallest of raw, float and decimal-grid coding); else 1..30 bits on the bounding box.

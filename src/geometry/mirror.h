@@ -12,6 +12,8 @@
 #include <cstdint>
 #include <vector>
 
+#include "core/parallel.h"
+
 #include "geometry/topology.h"
 
 namespace quadzip::geom {
@@ -196,8 +198,9 @@ class MirrorIndex {
 // stays cheap at scale). The sample's reflections are hashed and every vertex looked up among
 // them: memory for the sample only. v: a position_store.h integer store (v[3 * vertex +
 // axis], size() values).
+// threads: for the lookups (0: all cores); the answer is the same.
 template <class V>
-Mirror find_mirror(const V& v, double share = 0.1) {
+Mirror find_mirror(const V& v, double share = 0.1, unsigned threads = 1) {
   using Key = std::array<int64_t, 3>;
   const size_t n = v.size() / 3;
   Mirror best;
@@ -246,15 +249,23 @@ Mirror find_mirror(const V& v, double share = 0.1) {
     while (table[at] != kEmpty) at = (at + 1) & (capacity - 1);
     table[at] = d;
   }
-  std::vector<uint8_t> hit(starts.size(), 0);
-  for (size_t i = 0; i < n; ++i) {
-    const Key k{v[3 * i], v[3 * i + 1], v[3 * i + 2]};
-    for (size_t at = hash(k) & (capacity - 1); table[at] != kEmpty; at = (at + 1) & (capacity - 1))
-      if (probes[starts[table[at]]].key == k) {
-        hit[table[at]] = 1;
-        break;
-      }
-  }
+  // In ranges of vertices, each with its own hits (the sample's few), merged after.
+  const size_t ranges = n >= 65536 ? std::min<size_t>(core::thread_count(threads), 8) : 1;
+  std::vector<std::vector<uint8_t>> hits(ranges, std::vector<uint8_t>(starts.size(), 0));
+  core::parallel_for(ranges, unsigned(ranges), [&](size_t r) {
+    std::vector<uint8_t>& hit = hits[r];
+    for (size_t i = n * r / ranges, end = n * (r + 1) / ranges; i < end; ++i) {
+      const Key k{v[3 * i], v[3 * i + 1], v[3 * i + 2]};
+      for (size_t at = hash(k) & (capacity - 1); table[at] != kEmpty; at = (at + 1) & (capacity - 1))
+        if (probes[starts[table[at]]].key == k) {
+          hit[table[at]] = 1;
+          break;
+        }
+    }
+  });
+  std::vector<uint8_t>& hit = hits[0];
+  for (size_t r = 1; r < ranges; ++r)
+    for (size_t d = 0; d < hit.size(); ++d) hit[d] |= hits[r][d];
   for (size_t d = 0; d < starts.size(); ++d)
     for (size_t i = starts[d]; i < (d + 1 < starts.size() ? starts[d + 1] : probes.size()); ++i) probes[i].found = hit[d];
   size_t count[3] = {0, 0, 0}, best_count = size_t(double(samples) * share);

@@ -30,12 +30,17 @@ enum class CornerLists : uint8_t { kAll, kPredictor };
 // instructions with the predictor's) and take under 3 MB.
 // Fuzzing builds take the predictor's lists always: the intricate path is the one to put under
 // hostile input (their equivalence is Topology.PredictorCornerListsPredictAsAllLists's job).
+#ifdef QZ_SMALL_DECODER
+inline constexpr size_t kPredictorListsFrom = size_t{1} << 22;
+#else
+inline constexpr size_t kPredictorListsFrom = size_t{1} << 18;
+#endif
 inline CornerLists corner_lists_for_size(size_t corners) {
 #ifdef FUZZING_BUILD_MODE_UNSAFE_FOR_PRODUCTION
   (void)corners;
   return CornerLists::kPredictor;
 #else
-  return corners >= (size_t{1} << 18) ? CornerLists::kPredictor : CornerLists::kAll;
+  return corners >= kPredictorListsFrom ? CornerLists::kPredictor : CornerLists::kAll;
 #endif
 }
 
