@@ -173,6 +173,26 @@ TEST(Parts, MessyMeshesAreRepairedOrRefusedAsAWhole) {
   }
 }
 
+// A pole (a vertex of thousands of faces, here a fan of triangles ringed by quads, stored in
+// random order) goes through the sorted paths of the edge pairing, the fan splitting of every
+// part it touches and the triangles' twins: exact round trips, the same bytes on 1 and 2 threads.
+TEST(Parts, PolesComeBackExactly) {
+  const uint32_t n = 3000;
+  qt::Faces faces;
+  for (uint32_t i = 0; i < n; ++i) {
+    const uint32_t a = 1 + i, b = 1 + (i + 1) % n;
+    faces.push_back({0, a, b});
+    faces.push_back({a, a + n, b + n, b});
+  }
+  std::mt19937 rng(5);
+  Mesh pole = qt::relabel(rng, qt::make_mesh(1 + 2 * n, faces));
+  for (size_t v = 0; v < pole.vertex_count(); ++v)  // not mirror-symmetric
+    for (int k = 0; k < 3; ++k) pole.positions[3 * v + k] += 0.001f * float(rng() % 1000);
+  const StreamInfo info = expect_parts_roundtrip(pole, "pole", 200);
+  EXPECT_GT(info.parts, 10u);
+  expect_parts_roundtrip(pole, "pole", 200, 14);
+}
+
 // A mirror-symmetric mesh is coded whole: its mirror copies find partners anywhere.
 // Large enough (65,536 vertices and up), the test runs on threads: the same answer.
 TEST(Parts, MirrorSymmetricMeshesAreCodedWhole) {

@@ -46,7 +46,8 @@ void split_fans(PartMesh& part) {
     out[0] = m.face_indices[b + (c - b + k - 1) % k];
     out[1] = m.face_indices[b + (c - b + 1) % k];
   };
-  std::vector<uint32_t> fan;  // union-find over one vertex's corners
+  std::vector<uint32_t> fan, fresh;  // union-find over one vertex's corners; a fan's new vertex
+  std::vector<std::pair<uint32_t, uint32_t>> by_neighbour;  // (neighbour, corner), at a pole
   for (uint32_t v = 0; v < nv; ++v) {
     const uint32_t b = start[v], n = start[v + 1] - b;
     if (n < 2) continue;
@@ -56,30 +57,44 @@ void split_fans(PartMesh& part) {
       while (fan[i] != i) i = fan[i] = fan[fan[i]];
       return i;
     };
-    for (uint32_t i = 0; i < n; ++i) {
-      uint32_t a[2];
-      neighbours(corner[b + i], a);
-      for (uint32_t j = i + 1; j < n; ++j) {
-        uint32_t c[2];
-        neighbours(corner[b + j], c);
-        if (a[0] == c[0] || a[0] == c[1] || a[1] == c[0] || a[1] == c[1]) fan[root(j)] = root(i);
+    // Two corners are in one fan if they share a neighbour (an edge at v).
+    if (n <= 16) {
+      for (uint32_t i = 0; i < n; ++i) {
+        uint32_t a[2];
+        neighbours(corner[b + i], a);
+        for (uint32_t j = i + 1; j < n; ++j) {
+          uint32_t c[2];
+          neighbours(corner[b + j], c);
+          if (a[0] == c[0] || a[0] == c[1] || a[1] == c[0] || a[1] == c[1]) fan[root(j)] = root(i);
+        }
       }
+    } else {  // a pole: its corners by neighbour, sorted (pairs of corners took 8 s at a 200k-fan)
+      by_neighbour.clear();
+      for (uint32_t i = 0; i < n; ++i) {
+        uint32_t a[2];
+        neighbours(corner[b + i], a);
+        by_neighbour.push_back({a[0], i}), by_neighbour.push_back({a[1], i});
+      }
+      std::sort(by_neighbour.begin(), by_neighbour.end());
+      for (size_t k = 1; k < by_neighbour.size(); ++k)
+        if (by_neighbour[k].first == by_neighbour[k - 1].first) {
+          const uint32_t x = root(by_neighbour[k - 1].second), y = root(by_neighbour[k].second);
+          fan[std::max(x, y)] = std::min(x, y);
+        }
     }
-    // The fan of the first corner keeps v; each other fan gets a new vertex.
-    std::vector<std::pair<uint32_t, uint32_t>> fresh;  // (fan root, new vertex)
+    // The fan of the first corner keeps v; each other fan gets a new vertex, in the order of
+    // their first corners.
+    fresh.assign(n, kNone);  // per fan root: its new vertex
+    const uint32_t first_fan = root(0);
     for (uint32_t i = 0; i < n; ++i) {
       const uint32_t r = root(i);
-      if (r == root(0)) continue;
-      uint32_t id = kNone;
-      for (auto [fr, nvx] : fresh)
-        if (fr == r) id = nvx;
-      if (id == kNone) {
-        id = uint32_t(part.input.size());
+      if (r == first_fan) continue;
+      if (fresh[r] == kNone) {
+        fresh[r] = uint32_t(part.input.size());
         part.input.push_back(part.input[v]);
         for (int k = 0; k < 3; ++k) m.positions.push_back(m.positions[3 * size_t{v} + k]);
-        fresh.push_back({r, id});
       }
-      m.face_indices[corner[b + i]] = id;
+      m.face_indices[corner[b + i]] = fresh[r];
     }
   }
 }

@@ -71,18 +71,27 @@ std::vector<uint32_t> edge_neighbours(const Mesh& m, unsigned threads) {
   std::vector<uint32_t> across(nc);
   run([&](unsigned t) {  // buckets are independent: vertex ranges
     const size_t v0 = nv * t / t_count, v1 = nv * (t + 1) / t_count;
-    for (size_t v = v0; v < v1; ++v)
+    const auto by_other = [](const Side& x, const Side& y) { return x.other < y.other; };
+    for (size_t v = v0; v < v1; ++v) {
+      // A pole's bucket is sorted by the other vertex, stably (the same pairs; unsorted, a fan of
+      // 200,000 triangles took 5 s), so that an edge's sides end where its other vertex does.
+      const bool sorted = start[v + 1] - start[v] > 16;
+      if (sorted) std::stable_sort(sides.get() + start[v], sides.get() + start[v + 1], by_other);
       for (uint32_t i = start[v]; i < start[v + 1]; ++i) {
         Side& a = sides[i];
         if (a.other == kNone) continue;  // paired with an earlier side
         uint32_t face = kNone;
-        for (uint32_t j = i + 1; j < start[v + 1]; ++j)
-          if (Side& b = sides[j]; b.other == a.other && b.face != a.face) {
+        for (uint32_t j = i + 1; j < start[v + 1]; ++j) {
+          Side& b = sides[j];
+          if (b.other == a.other && b.face != a.face) {
             across[b.corner] = a.face, face = b.face, b.other = kNone;
             break;
           }
+          if (sorted && b.other > a.other && b.other != kNone) break;
+        }
         across[a.corner] = face;
       }
+    }
   });
   return across;
 }

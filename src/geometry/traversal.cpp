@@ -29,12 +29,21 @@ std::vector<uint32_t> find_twins(uint32_t nv, std::span<const uint32_t> corners)
   };
   const std::unique_ptr<HalfEdge[]> by_start(new HalfEdge[nc]);  // every entry written below
   for (uint32_t c = 0; c < nc; ++c) by_start[start[corners[c] + 1]++] = {corners[next_corner(c)], c};
-  // start[v] .. start[v + 1] is v's bucket now.
+  // start[v] .. start[v + 1] is v's bucket now, in corner order. A large one (a pole: a fan
+  // of 200,000 triangles took 6 s scanned) is sorted by end, stably, so the search is a
+  // binary one and still meets the half-edges to a given end in corner order.
+  constexpr uint32_t kScan = 16;
+  const auto by_end = [](const HalfEdge& x, const HalfEdge& y) { return x.end < y.end; };
+  for (uint32_t v = 0; v < nv; ++v)
+    if (start[v + 1] - start[v] > kScan) std::stable_sort(by_start.get() + start[v], by_start.get() + start[v + 1], by_end);
   std::vector<uint32_t> twin(nc, kNone);
   for (uint32_t c = 0; c < nc; ++c) {
     if (twin[c] != kNone) continue;
     const uint32_t a = corners[c], b = corners[next_corner(c)];
-    for (uint32_t i = start[b], end = start[b + 1]; i < end; ++i)  // the twin runs b -> a
+    uint32_t i = start[b], end = start[b + 1];  // the twin runs b -> a
+    const bool sorted = end - i > kScan;
+    if (sorted) i = uint32_t(std::lower_bound(by_start.get() + i, by_start.get() + end, HalfEdge{a, 0}, by_end) - by_start.get());
+    for (; i < end && (!sorted || by_start[i].end == a); ++i)
       if (by_start[i].end == a && twin[by_start[i].corner] == kNone) {
         const uint32_t g = by_start[i].corner;
         twin[c] = g, twin[g] = c;
