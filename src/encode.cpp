@@ -182,6 +182,18 @@ Result<std::vector<uint8_t>> encode_repaired(const Mesh& mesh, const EncodeOptio
     repeats.push_back({repair::RepeatedFace{i, m->rotation, m->turned}, r});
   }
   std::stable_sort(repeats.begin(), repeats.end(), [](const auto& x, const auto& y) { return x.first.face < y.first.face; });
+  // At most 64 repeats per decoded face (FORMAT.md 10, the decoder's bound on what a few bytes
+  // may ask for): beyond that (a file of one triangle 20,000 times) they are stored faces.
+  const size_t most_repeats = 64 * code.order.face_order.size();
+  if (repeats.size() > most_repeats) {
+    for (size_t i = most_repeats; i < repeats.size(); ++i) {
+      const uint32_t f = repeats[i].second;
+      for (uint32_t v : mesh.face(f)) edits.extra_corners.push_back(final_id[rank[v]]);
+      edits.extra_offsets.push_back(uint32_t(edits.extra_corners.size()));
+      face_order.push_back({f, 0});
+    }
+    repeats.resize(most_repeats);
+  }
   for (const auto& [edit, r] : repeats) edits.repeats.push_back(edit), face_order.push_back({r, 0});
   const std::vector<uint8_t> repair_bytes =
       repair::write_edits(edits, uint32_t(code.order.face_order.size()), uint32_t(order.size()));
@@ -194,8 +206,8 @@ Result<std::vector<uint8_t>> encode_repaired(const Mesh& mesh, const EncodeOptio
   if (report) {
     report->repaired = true;
     report->repair_merges = edits.merges.size(), report->repair_flips = edits.flips.size();
-    report->repair_stored_faces = pieces.kept_out.size(), report->repair_detached_faces = pieces.detached_faces;
-    report->repair_repeated_faces = pieces.repeats.size();
+    report->repair_stored_faces = edits.extra_offsets.size() - 1, report->repair_detached_faces = pieces.detached_faces;
+    report->repair_repeated_faces = edits.repeats.size();
     report->repair_reason = why.message;
     report->repair_face = why.face;
   }

@@ -287,3 +287,19 @@ TEST(Repair, DoubleSidedModelsRepeatTheirFaces) {
   ASSERT_TRUE(info.ok());
   EXPECT_EQ(info.value().repair_repeated_faces, one.face_count());
 }
+
+// More repeats of a face than the section may carry (64 per decoded face, FORMAT.md 10): the
+// rest are stored faces, and the stream decodes (the encoder wrote one its decoder refused).
+TEST(Repair, ManyRepeatsOfOneFaceComeBack) {
+  const ForceRepair repair_section;
+  std::mt19937 rng(5);
+  Mesh m = qt::relabel(rng, qt::torus_grid(5, 4));
+  const std::vector<uint32_t> first(m.face(0).begin(), m.face(0).end());
+  for (int i = 0; i < 3000; ++i) m.add_face(first);
+  expect_exact(m, "a quad 3,000 times");
+  expect_exact(m, "a quad 3,000 times, 14 bits", 14);
+  Mesh tri;
+  tri.positions = {0, 0, 0, 1, 0, 0, 0, 1, 0};
+  for (int i = 0; i < 5000; ++i) tri.add_face(std::vector<uint32_t>{0, 1, 2});
+  expect_exact(tri, "a triangle 5,000 times");
+}

@@ -360,3 +360,41 @@ TEST(RoundTrip, LargeMeshesPredictFromThePredictorsCornerLists) {
   EXPECT_NE(info8.mirror_axis, 0u);
   EXPECT_TRUE(info8.residual_tables);
 }
+
+// Extremes of degree and valence that real files have (a CAD disc: one polygon of 60,000
+// corners; a fan of 20,000 triangles round one vertex; a file of one triangle 20,000 times):
+// exact, and linear in the size (each was quadratic somewhere: 1-14 s at these sizes).
+TEST(RoundTrip, HugePolygonsPolesAndRepeatsComeBackExactly) {
+  const uint32_t n = 60000;
+  Mesh disc;
+  std::vector<uint32_t> corners(n);
+  for (uint32_t i = 0; i < n; ++i) {
+    const double a = 6.283185307179586 * i / n, r = 1 + 0.01 * (i % 7);
+    disc.positions.insert(disc.positions.end(), {float(r * std::cos(a)), float(r * std::sin(a)), 0.f});
+    corners[i] = i;
+  }
+  disc.add_face(corners);
+  expect_roundtrip(disc, "60,000-gon");
+  expect_roundtrip(disc, "60,000-gon, 14 bits", kFormatMajor, 14);
+
+  Mesh fan;
+  const uint32_t k = 20000;
+  fan.positions = {0.01f, 0.02f, 1.f};
+  for (uint32_t i = 0; i < k; ++i) {
+    const double a = 6.283185307179586 * i / k, r = 1 + 0.3 * ((i * 7919) % 101) / 101.0;
+    fan.positions.insert(fan.positions.end(), {float(r * std::cos(a)), float(r * std::sin(a)), float((i * 31) % 17) / 170.f});
+  }
+  for (uint32_t i = 0; i < k; ++i) fan.add_face(std::vector<uint32_t>{0, 1 + (i * 7) % k, 1 + (i * 7 + 1) % k});
+  expect_roundtrip(fan, "20,000-triangle fan");
+  expect_roundtrip(fan, "20,000-triangle fan, 14 bits", kFormatMajor, 14);
+
+  Mesh same;
+  same.positions = {0, 0, 0, 1, 0, 0, 0, 1, 0};
+  for (int i = 0; i < 20000; ++i) same.add_face(std::vector<uint32_t>{0, 1, 2});
+  auto e = encode(same);
+  ASSERT_TRUE(e.ok()) << e.status().message;
+  auto d = decode(e.value());
+  ASSERT_TRUE(d.ok()) << d.status().message;
+  EXPECT_EQ(d.value().face_indices, same.face_indices);
+  EXPECT_EQ(d.value().positions, same.positions);
+}

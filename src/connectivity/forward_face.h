@@ -376,7 +376,9 @@ class FaceCoder {
   }
 
   // Every resolved twin must be a distinct boundary edge W[i+1] -> W[i]; the vertices must be
-  // distinct. Then attach. Checked on both sides; only forged input fails here.
+  // distinct. Then attach. Checked on both sides; only forged input fails here. Two equal
+  // twins would end at two equal vertices, so distinct vertices make the twins distinct (a
+  // search among the earlier twins was quadratic: 42 s at a forged or real 300,000-gon).
   // K: the degree when fixed (quads: loops the compiler unrolls), 0 for any k.
   template <uint32_t K = 0>
   bool check_and_attach(FaceResult& r, const uint32_t* W, const uint32_t* tw, uint32_t k_any) {
@@ -388,8 +390,6 @@ class FaceCoder {
       if (x >= s_.half_edge_count() || x == g_ || s_.paired(x) ||
           s_.from(x) != W[i + 1 == k ? 0 : i + 1] || s_.to(x) != W[i])
         return bad("twin does not match the face");
-      for (uint32_t j = 1; j < i; ++j)
-        if (tw[j] == x) return bad("one edge twinned twice");
     }
     r.base = s_.attach(g_, W, tw, k);
     if (r.base == ForwardState::kNone)

@@ -64,6 +64,7 @@ Topology::Topology(uint32_t vertex_count, std::span<const uint32_t> corners, std
   if (lists == CornerLists::kAll) {
     for (uint32_t v : corners) ++start_[size_t{v} + 2];
     fill([](uint32_t, uint32_t, uint32_t) { return 1u; }, [](auto&&) {});
+    index_poles();
     return;
   }
 
@@ -150,6 +151,30 @@ Topology::Topology(uint32_t vertex_count, std::span<const uint32_t> corners, std
     if (state[v] & kComplete) set_bit(complete_, v);
   for (const GateQuestion& q : questions)
     if (q.gate != kNoGate) set_bit(gated_, q.r);
+  index_poles();
+}
+
+void Topology::index_poles() {
+  pole_start_.assign(1, 0);
+  for (uint32_t v = 0; v < referenced_count(); ++v) {
+    const std::span<const uint32_t> list = corners_of(v);
+    if (list.size() <= kPoleCorners) continue;
+    poles_.push_back(v);
+    const size_t first = pole_edges_.size();
+    for (uint32_t c : list) pole_edges_.push_back({at(next(c)), c});
+    std::stable_sort(pole_edges_.begin() + long(first), pole_edges_.end(),
+                     [](const auto& x, const auto& y) { return x.first < y.first; });
+    pole_start_.push_back(uint32_t(pole_edges_.size()));
+  }
+}
+
+bool Topology::find_edge_at_pole(uint32_t a, uint32_t b, uint32_t& corner) const {
+  const auto pole = std::lower_bound(poles_.begin(), poles_.end(), a);
+  const size_t i = size_t(pole - poles_.begin());
+  const auto first = pole_edges_.begin() + pole_start_[i], last = pole_edges_.begin() + pole_start_[i + 1];
+  const auto edge = std::lower_bound(first, last, b, [](const auto& x, uint32_t y) { return x.first < y; });
+  if (edge == last || edge->first != b) return false;
+  return corner = edge->second, true;
 }
 
 // The first corner, in face order, of an edge w1 -> w0 for each question, in one pass over the

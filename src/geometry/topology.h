@@ -119,7 +119,9 @@ class Topology {
   // The corner of the face containing directed edge a -> b that sits at a, if any; a's corner
   // list must be complete.
   bool find_edge(uint32_t a, uint32_t b, uint32_t& corner) const {
-    for (uint32_t c : corners_of(a))
+    const std::span<const uint32_t> list = corners_of(a);
+    if (list.size() > kPoleCorners) return find_edge_at_pole(a, b, corner);
+    for (uint32_t c : list)
       if (at(next(c)) == b) return corner = c, true;
     return false;
   }
@@ -132,6 +134,14 @@ class Topology {
     uint32_t r, c, w0, w1, gate = kNoGate;
   };
   void answer_gate_questions(std::vector<GateQuestion>& questions, uint32_t referenced) const;
+  // A vertex of more than kPoleCorners listed corners is a pole: find_edge() searches its
+  // corners sorted by the next corner's vertex (stably, so the first in face order still
+  // answers), where a scan made 100,000 copies of one triangle take 14 s to code or decode.
+  static constexpr size_t kPoleCorners = 16;
+  void index_poles();
+  bool find_edge_at_pole(uint32_t a, uint32_t b, uint32_t& corner) const;
+  std::vector<uint32_t> poles_, pole_start_;               // the poles, ascending; their ranges
+  std::vector<std::pair<uint32_t, uint32_t>> pole_edges_;  // per pole: (next vertex, corner)
   std::span<const uint32_t> corners_, offsets_, twins_, anchors_;
   bool quads_;
   uint32_t nv_ = 0;

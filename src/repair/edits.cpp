@@ -69,7 +69,11 @@ std::vector<uint8_t> write_edits(const Edits& e, uint32_t faces, uint32_t vertic
     if (!io.bit(m.same_rotation, r.rotation == last_rotation)) entropy::code_gamma(io, m.rotation, r.rotation);
     prev = r.face, last_rotation = r.rotation;
   }
-  w.bytes(io.rc.finish());  // to the end of the section
+  std::vector<uint8_t> coded = io.rc.finish();  // to the end of the section
+  // At most 64 repeats per coded byte (+ 1), as the decoder bounds them: repeats of one face
+  // in one way cost far less; zeros after the range coder's bytes are never read.
+  if (e.repeats.size() > 64 * (coded.size() + 1)) coded.resize((e.repeats.size() + 63) / 64, 0);
+  w.bytes(coded);
   return std::move(w.buffer());
 }
 
