@@ -193,6 +193,28 @@ TEST(Parts, PolesComeBackExactly) {
   expect_parts_roundtrip(pole, "pole", 200, 14);
 }
 
+// A progress line hears of every part as it is coded, one call at a time, on any thread count.
+TEST(Parts, EncodeReportsEachPart) {
+  std::mt19937 rng(9);
+  const Mesh m = qt::relabel(rng, qt::torus_grid(60, 40));
+  for (uint32_t threads : {1u, 2u}) {
+    EncodeOptions o;
+    o.part_faces = 256;
+    o.threads = threads;
+    std::vector<uint32_t> done;
+    uint32_t parts = 0;
+    o.on_part = [&](uint32_t d, uint32_t n) { done.push_back(d), parts = n; };
+    chunks::keep_parts_for_testing(true);
+    EncodeReport rep;
+    auto e = encode(m, o, &rep);
+    chunks::keep_parts_for_testing(false);
+    ASSERT_TRUE(e.ok()) << e.status().message;
+    EXPECT_EQ(parts, rep.parts) << threads;
+    ASSERT_EQ(done.size(), rep.parts) << threads;
+    for (uint32_t i = 0; i < done.size(); ++i) EXPECT_EQ(done[i], i + 1) << threads;
+  }
+}
+
 // A mirror-symmetric mesh is coded whole: its mirror copies find partners anywhere.
 // Large enough (65,536 vertices and up), the test runs on threads: the same answer.
 TEST(Parts, MirrorSymmetricMeshesAreCodedWhole) {

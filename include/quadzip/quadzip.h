@@ -14,6 +14,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <optional>
 #include <span>
@@ -97,6 +98,9 @@ struct EncodeOptions {
   uint32_t part_faces = kDefaultPartFaces;
   // Threads coding parts at once (0: one per core). The stream is the same for every count.
   uint32_t threads = 1;
+  // For a progress line: called as each part is coded, with the parts coded so far and how many
+  // there are, one call at a time, from the coding threads (a mesh coded whole: no calls).
+  std::function<void(uint32_t done, uint32_t parts)> on_part;
 };
 
 struct DecodeOptions {

@@ -211,6 +211,8 @@ Result<stream::PolygonCode> code_chunked(const Mesh& mesh, const EncodeOptions& 
   // (messy input) is refused here too, so that it is repaired, or named, as a whole. One
   // thread checks while the others code.
   std::atomic<bool> check_taken{false}, refused{false};
+  std::mutex progress_mutex;  // on_part: one call at a time
+  uint32_t parts_coded = 0;
   std::optional<Status> check;
   auto work = [&] {
     if (!check_taken.exchange(true)) {
@@ -231,6 +233,10 @@ Result<stream::PolygonCode> code_chunked(const Mesh& mesh, const EncodeOptions& 
       }
       if (local_of.empty()) local_of.assign(nv, kNone);
       code_part(p, last, local_of, coded[p]);
+      if (options.on_part) {
+        std::lock_guard<std::mutex> lock(progress_mutex);
+        options.on_part(++parts_coded, uint32_t(most));
+      }
     }
   };
   {

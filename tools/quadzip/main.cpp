@@ -168,7 +168,9 @@ cli::BatchResult compress_file(const std::string& in, std::string out, bool forc
   io::MeshFile obj = load_obj(in, &progress);
   progress.stage("compressing " + std::to_string(obj.mesh.face_count()) + " faces");
   EncodeReport rep;
-  std::vector<uint8_t> enc = encode_or_fail(name, obj, opt, rep);
+  EncodeOptions with_progress = opt;
+  if (progress.on()) with_progress.on_part = [&](uint32_t done, uint32_t parts) { progress.set_fraction(double(done) / parts); };
+  std::vector<uint8_t> enc = encode_or_fail(name, obj, with_progress, rep);
   progress.stage("writing " + out_name);
   write_out(out, as_text(enc), force);
   progress.done();
