@@ -109,7 +109,7 @@ def _extras(mesh: Mesh) -> dict:
 def encode(vertices, faces, *, uv: Optional[ArrayPair] = None, normals: Optional[ArrayPair] = None,
            colors=None, tags=None, material_libraries: Sequence[str] = (), bits: Optional[int] = None, uv_bits: Optional[int] = None, normal_bits: Optional[int] = None,
            residuals: str = "auto", strict: bool = False, threads: int = 1,
-           part_faces: Optional[int] = None) -> bytes:
+           part_faces: Optional[int] = None, on_part=None) -> bytes:
     """Compresses a polygon mesh into .qz bytes.
 
     Args:
@@ -131,6 +131,9 @@ def encode(vertices, faces, *, uv: Optional[ArrayPair] = None, normals: Optional
             the same for every count.
         part_faces: a mesh of more than twice this many faces is coded in parts that encode and
             decode in parallel (default 32768; 0: never).
+        on_part: for progress, ``on_part(done, parts)`` as each part is coded (from the coding
+            threads, one call at a time; a mesh coded whole makes no calls). An exception in it
+            is raised once the encoding is over.
 
     Raises:
         quadzip.Error: the mesh or an option is invalid; the message names the element.
@@ -138,7 +141,7 @@ def encode(vertices, faces, *, uv: Optional[ArrayPair] = None, normals: Optional
     return _quadzip.encode(vertices, faces, uv=uv, normals=normals, colors=colors, tags=tags,
                            material_libraries=list(material_libraries), bits=bits, uv_bits=uv_bits,
                            normal_bits=normal_bits, residuals=residuals, strict=strict,
-                           threads=threads, part_faces=part_faces)
+                           threads=threads, part_faces=part_faces, on_part=on_part)
 
 
 def decode(data: Union[bytes, bytearray, memoryview], *, threads: int = 1) -> Mesh:

@@ -200,7 +200,8 @@ py::bytes encode_py(const py::handle& vertices, const py::object& faces, const p
                     const py::object& normals, const py::object& colors, const py::object& tags,
                     std::vector<std::string> material_libraries, std::optional<uint32_t> bits,
                     std::optional<uint32_t> uv_bits, std::optional<uint32_t> normal_bits,
-                    const std::string& residuals, bool strict, uint32_t threads, std::optional<uint32_t> part_faces) {
+                    const std::string& residuals, bool strict, uint32_t threads, std::optional<uint32_t> part_faces,
+                    const py::object& on_part) {
   const Mesh m = mesh_from(vertices, faces, Extras{uv, normals, colors, tags, std::move(material_libraries)});
   EncodeOptions o;
   o.threads = threads;
@@ -212,7 +213,20 @@ py::bytes encode_py(const py::handle& vertices, const py::object& faces, const p
   else if (residuals == "tables") o.residual_coding = ResidualCoding::kTables;
   else fail("residuals: 'auto', 'adaptive' or 'tables'");
   o.repair = !strict;
+  // on_part(done, parts) as parts are coded, with the GIL taken for the call; an exception in
+  // it is raised again once the encoder returns (it does not stop the coding).
+  std::optional<py::error_already_set> raised;
+  if (!on_part.is_none())
+    o.on_part = [&](uint32_t done, uint32_t parts) {
+      py::gil_scoped_acquire held;
+      try {
+        on_part(done, parts);
+      } catch (py::error_already_set& e) {
+        if (!raised) raised.emplace(std::move(e));
+      }
+    };
   const std::vector<uint8_t> b = unlocked([&] { return encode(m, o); });
+  if (raised) throw std::move(*raised);
   return py::bytes(reinterpret_cast<const char*>(b.data()), b.size());
 }
 
@@ -396,7 +410,7 @@ PYBIND11_MODULE(_quadzip, m) {
         py::arg("normals") = py::none(), py::arg("colors") = py::none(), py::arg("tags") = py::none(),
         py::arg("material_libraries") = std::vector<std::string>{}, py::arg("bits") = py::none(), py::arg("uv_bits") = py::none(),
         py::arg("normal_bits") = py::none(), py::arg("residuals") = "auto", py::arg("strict") = false,
-        py::arg("threads") = 1, py::arg("part_faces") = py::none());
+        py::arg("threads") = 1, py::arg("part_faces") = py::none(), py::arg("on_part") = py::none());
   m.def("decode", &decode_py, py::arg("data"), py::arg("threads") = 1);
   m.def("decode_parts", &decode_parts_py, py::arg("data"), py::arg("on_part"), py::arg("threads") = 1);
   py::class_<StreamDecoderPy>(m, "StreamDecoder")

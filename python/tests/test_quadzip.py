@@ -296,6 +296,22 @@ def test_parts_code_on_threads_with_the_same_bytes_and_mesh():
     assert face_cycles(a) == face_cycles(mesh)
 
 
+def test_encode_reports_each_part_and_raises_the_callers_error():
+    mesh = quadzip.read(corpus("alec_horse.obj"))
+    faces = (mesh.face_sizes, mesh.corners)
+    heard = []
+    data = quadzip.encode(mesh.vertices, faces, part_faces=8000, threads=2, on_part=lambda d, n: heard.append((d, n)))
+    parts = quadzip.inspect(data)["parts"]
+    assert heard == [(i + 1, parts) for i in range(parts)]
+    assert data == quadzip.encode(mesh.vertices, faces, part_faces=8000)
+
+    def stop(done, parts):
+        raise KeyError("stop")
+
+    with pytest.raises(KeyError):
+        quadzip.encode(mesh.vertices, faces, part_faces=8000, on_part=stop)
+
+
 def test_decode_parts_hands_out_the_parts_in_order():
     mesh = quadzip.read(corpus("alec_horse.obj"))  # positions and faces only: decodable part by part
     data = quadzip.encode(mesh.vertices, (mesh.face_sizes, mesh.corners), bits=14, part_faces=8000)
