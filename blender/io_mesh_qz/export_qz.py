@@ -115,7 +115,8 @@ def save(context, filepath, perm, report, *, use_selection, use_mesh_modifiers, 
             wm.progress_update(i + 1)
         mesh = merge(obs, parts, use_materials, report)
         wm.progress_update(len(obs) + 1)
-        write(filepath, mesh, bits=position_bits or None, uv_bits=uv_bits or None, normal_bits=normal_bits or None)
+        write(filepath, mesh, bits=position_bits or None, uv_bits=uv_bits or None, normal_bits=normal_bits or None,
+              threads=0)  # a large mesh's parts on every core (the same bytes for any count)
         wm.progress_update(len(obs) + 2)
     finally:
         wm.progress_end()

@@ -48,7 +48,7 @@ def load(context, filepath, perm, report):
         with open(filepath, "rb") as f:
             data = f.read()
         wm.progress_update(5)
-        m = decode(data)
+        m = decode(data, threads=0)  # a large file's parts on every core
         wm.progress_update(40)
         return build_object(context, os.path.splitext(os.path.basename(filepath))[0], m, perm, report, wm)
     finally:
