@@ -5,6 +5,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <sstream>
 
 #include "quadzip/analysis.h"
@@ -397,4 +398,27 @@ TEST(RoundTrip, HugePolygonsPolesAndRepeatsComeBackExactly) {
   ASSERT_TRUE(d.ok()) << d.status().message;
   EXPECT_EQ(d.value().face_indices, same.face_indices);
   EXPECT_EQ(d.value().positions, same.positions);
+}
+
+// Non-finite positions: lossless keeps them bit for bit; quantizing refuses them, naming the
+// vertex (an infinite one made every other vertex decode at the grid's corner, a NaN as 0).
+TEST(RoundTrip, NonFinitePositionsAreKeptLosslessOrRefusedQuantized) {
+  for (float bad : {std::numeric_limits<float>::quiet_NaN(), std::numeric_limits<float>::infinity(),
+                    -std::numeric_limits<float>::infinity()}) {
+    Mesh m = qt::torus_grid(6, 5);
+    m.positions[3 * 7 + 1] = bad;
+    auto lossless = encode(m);
+    ASSERT_TRUE(lossless.ok()) << lossless.status().message;
+    auto back = decode(lossless.value());
+    ASSERT_TRUE(back.ok());
+    EncodeReport rep;
+    (void)encode(m, {}, &rep);
+    EXPECT_FALSE(io::compare_roundtrip(m, back.value(), rep, 0).has_value());
+    EncodeOptions q;
+    q.quantization_bits = 14;
+    auto refused = encode(m, q);
+    ASSERT_FALSE(refused.ok());
+    EXPECT_EQ(refused.status().code, Error::kInvalidArgument);
+    EXPECT_NE(refused.status().message.find("vertex 8 "), std::string::npos) << refused.status().message;
+  }
 }
