@@ -161,20 +161,18 @@ void Topology::index_poles() {
     if (list.size() <= kPoleCorners) continue;
     poles_.push_back(v);
     const size_t first = pole_edges_.size();
-    for (uint32_t c : list) pole_edges_.push_back({at(next(c)), c});
-    std::stable_sort(pole_edges_.begin() + long(first), pole_edges_.end(),
-                     [](const auto& x, const auto& y) { return x.first < y.first; });
+    for (uint32_t i = 0; i < list.size(); ++i) pole_edges_.push_back(uint64_t{at(next(list[i]))} << 32 | i);
+    std::sort(pole_edges_.begin() + long(first), pole_edges_.end());  // by next vertex, then place
     pole_start_.push_back(uint32_t(pole_edges_.size()));
   }
 }
 
 bool Topology::find_edge_at_pole(uint32_t a, uint32_t b, uint32_t& corner) const {
-  const auto pole = std::lower_bound(poles_.begin(), poles_.end(), a);
-  const size_t i = size_t(pole - poles_.begin());
+  const size_t i = size_t(std::lower_bound(poles_.begin(), poles_.end(), a) - poles_.begin());
   const auto first = pole_edges_.begin() + pole_start_[i], last = pole_edges_.begin() + pole_start_[i + 1];
-  const auto edge = std::lower_bound(first, last, b, [](const auto& x, uint32_t y) { return x.first < y; });
-  if (edge == last || edge->first != b) return false;
-  return corner = edge->second, true;
+  const auto edge = std::lower_bound(first, last, uint64_t{b} << 32);
+  if (edge == last || (*edge >> 32) != b) return false;
+  return corner = corners_of(a)[uint32_t(*edge)], true;
 }
 
 // The first corner, in face order, of an edge w1 -> w0 for each question, in one pass over the

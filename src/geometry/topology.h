@@ -135,13 +135,14 @@ class Topology {
   };
   void answer_gate_questions(std::vector<GateQuestion>& questions, uint32_t referenced) const;
   // A vertex of more than kPoleCorners listed corners is a pole: find_edge() searches its
-  // corners sorted by the next corner's vertex (stably, so the first in face order still
-  // answers), where a scan made 100,000 copies of one triangle take 14 s to code or decode.
+  // corners sorted by the next corner's vertex, then by their place in the list (so the first
+  // in face order still answers), where a scan made 100,000 copies of one triangle take 14 s
+  // to code or decode.
   static constexpr size_t kPoleCorners = 16;
   void index_poles();
   bool find_edge_at_pole(uint32_t a, uint32_t b, uint32_t& corner) const;
-  std::vector<uint32_t> poles_, pole_start_;               // the poles, ascending; their ranges
-  std::vector<std::pair<uint32_t, uint32_t>> pole_edges_;  // per pole: (next vertex, corner)
+  std::vector<uint32_t> poles_, pole_start_;  // the poles, ascending; their ranges in pole_edges_
+  std::vector<uint64_t> pole_edges_;          // per pole corner: next vertex << 32 | place in the list
   std::span<const uint32_t> corners_, offsets_, twins_, anchors_;
   bool quads_;
   uint32_t nv_ = 0;

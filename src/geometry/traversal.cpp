@@ -30,12 +30,14 @@ std::vector<uint32_t> find_twins(uint32_t nv, std::span<const uint32_t> corners)
   const std::unique_ptr<HalfEdge[]> by_start(new HalfEdge[nc]);  // every entry written below
   for (uint32_t c = 0; c < nc; ++c) by_start[start[corners[c] + 1]++] = {corners[next_corner(c)], c};
   // start[v] .. start[v + 1] is v's bucket now, in corner order. A large one (a pole: a fan
-  // of 200,000 triangles took 6 s scanned) is sorted by end, stably, so the search is a
+  // of 200,000 triangles took 6 s scanned) is sorted by end, then corner, so the search is a
   // binary one and still meets the half-edges to a given end in corner order.
   constexpr uint32_t kScan = 16;
   const auto by_end = [](const HalfEdge& x, const HalfEdge& y) { return x.end < y.end; };
   for (uint32_t v = 0; v < nv; ++v)
-    if (start[v + 1] - start[v] > kScan) std::stable_sort(by_start.get() + start[v], by_start.get() + start[v + 1], by_end);
+    if (start[v + 1] - start[v] > kScan)
+      std::sort(by_start.get() + start[v], by_start.get() + start[v + 1],
+                [](const HalfEdge& x, const HalfEdge& y) { return x.end < y.end || (x.end == y.end && x.corner < y.corner); });
   std::vector<uint32_t> twin(nc, kNone);
   for (uint32_t c = 0; c < nc; ++c) {
     if (twin[c] != kNone) continue;
