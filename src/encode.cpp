@@ -183,11 +183,13 @@ Result<std::vector<uint8_t>> encode_repaired(const Mesh& mesh, const EncodeOptio
     face_order.push_back({f, pieces.flipped[piece_face] ? (deg - rot) % deg : rot});
     if (!decoded_face.empty()) decoded_face[f] = i;
   }
-  for (uint32_t f : pieces.kept_out) {
+  // Input face f appended as it is (a stored face of the repair section).
+  auto store = [&](uint32_t f) {
     for (uint32_t v : mesh.face(f)) edits.extra_corners.push_back(final_id[rank[v]]);
     edits.extra_offsets.push_back(uint32_t(edits.extra_corners.size()));
     face_order.push_back({f, 0});
-  }
+  };
+  for (uint32_t f : pieces.kept_out) store(f);
   // Repeated faces, by the decoded face they repeat: decoded face i is input face g from its
   // corner rot (face_order), so the repeat's rotation and turn are found on input ids.
   std::vector<std::pair<repair::RepeatedFace, uint32_t>> repeats;  // (edit, input face)
@@ -202,12 +204,7 @@ Result<std::vector<uint8_t>> encode_repaired(const Mesh& mesh, const EncodeOptio
   // may ask for): beyond that (a file of one triangle 20,000 times) they are stored faces.
   const size_t most_repeats = 64 * code.order.face_order.size();
   if (repeats.size() > most_repeats) {
-    for (size_t i = most_repeats; i < repeats.size(); ++i) {
-      const uint32_t f = repeats[i].second;
-      for (uint32_t v : mesh.face(f)) edits.extra_corners.push_back(final_id[rank[v]]);
-      edits.extra_offsets.push_back(uint32_t(edits.extra_corners.size()));
-      face_order.push_back({f, 0});
-    }
+    for (size_t i = most_repeats; i < repeats.size(); ++i) store(repeats[i].second);
     repeats.resize(most_repeats);
   }
   for (const auto& [edit, r] : repeats) edits.repeats.push_back(edit), face_order.push_back({r, 0});
