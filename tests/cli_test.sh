@@ -213,6 +213,20 @@ check "parts decompress on threads" bash -c "'$QZ' -q decompress -f '$W/p1.qz' -
 # output and for every thread count; a stream cut short leaves no file.
 check "parts decompress to OBJ part by part" bash -c "'$QZ' -q decompress -f '$W/p1.qz' -o '$W/p3.obj' --threads 2 && cmp '$W/p1.obj' '$W/p3.obj' && '$QZ' decompress '$W/p1.qz' -o - 2>/dev/null | cmp - '$W/p1.obj' && python3 -c 'import sys; t=[l[0] for l in open(sys.argv[1]) if l[:2] in (\"v \",\"f \")]; assert any(a==\"f\" and b==\"v\" for a,b in zip(t,t[1:])), \"not interleaved\"' '$W/p1.obj'"
 check "parts to OBJ: a cut stream leaves no file" bash -c "head -c \$(( \$(stat -c %s '$W/p1.qz') * 2 / 3 )) '$W/p1.qz' > '$W/cut.qz' && rm -f '$W/cut.obj' && ! '$QZ' -q decompress '$W/cut.qz' -o '$W/cut.obj' 2>/dev/null && [ ! -e '$W/cut.obj' ] && [ -z \"\$(ls '$W' | grep -i 'cut.obj.')\" ]"
+# decompress - decodes a stream in parts while it arrives: with two thirds of it in a pipe,
+# the progress line already counts parts (the rest is held back until it does, 10 s at most).
+arriving() {
+  local fifo="$W/arrive.fifo" n; rm -f "$fifo" "$W/arrive.obj"; mkfifo "$fifo"
+  n=$(( $(stat -c %s "$W/p1.qz") * 2 / 3 ))
+  "$QZ" --progress decompress - -o "$W/arrive.obj" --threads 1 <"$fifo" 2>"$W/arrive.err" & local pid=$!
+  exec 3>"$fifo"; head -c "$n" "$W/p1.qz" >&3
+  local early=1 i; for i in $(seq 100); do grep -Eq '\] [1-9][0-9]?%' "$W/arrive.err" && { early=0; break; }; sleep 0.1; done
+  tail -c +$((n + 1)) "$W/p1.qz" >&3; exec 3>&-
+  wait "$pid" && [ "$early" = 0 ] && cmp "$W/arrive.obj" "$W/p1.obj"
+}
+check "decompress - decodes parts as they arrive" timeout 60 bash -c "$(declare -f arriving); W='$W' QZ='$QZ' arriving"
+check "decompress - of a stream needing the whole (attributes)" bash -c "'$QZ' -q compress -f '$TOOLS/../corpus/osd_catmark_car.obj' -o '$W/car.qz' && '$QZ' -q decompress -f '$W/car.qz' -o '$W/car.obj' && '$QZ' -q decompress - -o '$W/car2.obj' < '$W/car.qz' && cmp '$W/car.obj' '$W/car2.obj'"
+check "decompress - of a cut stream leaves no file" bash -c "rm -f '$W/cut2.obj' && ! '$QZ' -q decompress - -o '$W/cut2.obj' < '$W/cut.qz' 2>'$W/cut2.err' && grep -q '<stdin>: .*truncated' '$W/cut2.err' && [ ! -e '$W/cut2.obj' ] && [ -z \"\$(ls '$W' | grep -i 'cut2.obj.')\" ]"
 check "--part-faces 0 codes whole" bash -c "'$QZ' -q compress -f '$W/irr.obj' -o '$W/p0.qz' --part-faces 0 && ! '$QZ' info '$W/p0.qz' | grep -q parts"
 check "--version" bash -c "'$QZ' --version | grep -Eq '^quadzip [0-9]+\.[0-9]+\.[0-9]+ '"
 

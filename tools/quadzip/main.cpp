@@ -5,9 +5,15 @@
 #include <cctype>
 #include <chrono>
 #include <cmath>
+#include <cerrno>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
+#include <functional>
 #include <map>
+#include <memory>
+#include <optional>
+#include <span>
 #include <string>
 
 #include <thread>
@@ -43,14 +49,21 @@ std::string display_name(const std::string& path, bool output = false) {
   return is_stdio(path) ? (output ? "<stdout>" : "<stdin>") : path;
 }
 
-// Standard input, read once (binary-safe), for the commands that take "-".
-std::vector<uint8_t> read_stdin() {
+// Standard input, read once (binary-safe), for the commands that take "-"; each piece also
+// goes to on_piece as it arrives.
+std::vector<uint8_t> read_stdin(const std::function<void(std::span<const uint8_t>)>& on_piece = {}) {
   std::vector<uint8_t> data;
+  // read(2), not fread: fread waits until its buffer is full, so pieces of a slow pipe
+  // would sit there instead of being decoded.
   uint8_t buf[1 << 16];
-  size_t n;
-  while ((n = std::fread(buf, 1, sizeof buf, stdin)) > 0) data.insert(data.end(), buf, buf + n);
-  if (std::ferror(stdin)) throw Failure{"<stdin>: read error"};
-  return data;
+  for (;;) {
+    const ssize_t n = ::read(STDIN_FILENO, buf, sizeof buf);
+    if (n < 0 && errno == EINTR) continue;
+    if (n < 0) throw Failure{std::string("<stdin>: read error: ") + std::strerror(errno)};
+    if (n == 0) return data;
+    data.insert(data.end(), buf, buf + n);
+    if (on_piece) on_piece({buf, size_t(n)});
+  }
 }
 
 std::vector<uint8_t> load_bytes(const std::string& path) {
@@ -187,6 +200,34 @@ cli::BatchResult compress_file(const std::string& in, std::string out, bool forc
   return r;
 }
 
+// Standard input to OBJ, decoded while it arrives (a download piped in): each part goes to the
+// output as soon as its sections are in (StreamDecoder). The bytes are kept as well (a few
+// percent of the mesh): whether the mesh needs the whole stream (attributes, metadata,
+// colours, a repair: sections after the parts) shows only at its end, and then, or on any
+// error, the caller decodes them whole, which also names the error. Nullopt in that case;
+// the output is left untouched (its temporary file goes with `file`).
+std::optional<cli::BatchResult> decompress_arriving(const std::string& out, bool force, const DecodeOptions& decoding,
+                                                    cli::Progress& progress, std::vector<uint8_t>& bytes) {
+  auto file = std::make_unique<io::PartialFile>();
+  if (!is_stdio(out))
+    if (auto s = file->open(out, force)) throw Failure{s->message};
+  cli::ObjPartWriter writer(is_stdio(out) ? nullptr : file.get(), progress);
+  StreamDecoder decoder(writer, decoding);
+  bool failed = false;
+  bytes = read_stdin([&](std::span<const uint8_t> piece) { failed = failed || decoder.feed(piece).has_value(); });
+  failed = failed || decoder.finish().has_value();
+  if (!writer.error().empty()) throw Failure{out + ": " + writer.error()};
+  if (failed) return std::nullopt;
+  if (is_stdio(out)) {
+    write_out(out, writer.text(), force);
+  } else if (auto s = file->commit()) {
+    throw Failure{s->message};
+  }
+  cli::BatchResult r;
+  r.ok = true, r.vertices = writer.seen().vertices, r.faces = writer.seen().faces, r.out_bytes = writer.bytes();
+  return r;
+}
+
 cli::BatchResult decompress_file(const std::string& in, std::string out, bool force, bool show_stages,
                                  unsigned threads = 1) {
   if (out.empty()) out = is_stdio(in) ? "-" : default_output(in, ".obj");
@@ -197,8 +238,20 @@ cli::BatchResult decompress_file(const std::string& in, std::string out, bool fo
   progress.stage("decompressing " + name);
   DecodeOptions decoding;
   decoding.threads = threads;
-  const std::vector<uint8_t> bytes = load_bytes(in);
   const bool ply = fs::path(out).extension() == ".ply" && !is_stdio(out);  // standard output takes OBJ text
+  std::vector<uint8_t> bytes;
+  if (is_stdio(in) && !ply) {  // (a PLY header needs the counts, which come with the last part)
+    if (auto done = decompress_arriving(out, force, decoding, progress, bytes)) {
+      progress.done();
+      if (!g_quiet && show_stages)
+        std::fprintf(report_stream(out), "%s -> %s: %zu vertices, %zu faces\n", name.c_str(), out_name.c_str(),
+                     done->vertices, done->faces);
+      done->in_bytes = bytes.size();
+      return *done;
+    }
+  } else {
+    bytes = load_bytes(in);
+  }
   if (decodes_in_parts(bytes)) {  // positions and faces only: part by part, a few parts in memory
     io::PartialFile file;
     if (!is_stdio(out))

@@ -63,6 +63,8 @@ bool ObjPartWriter::part(const DecodedPart& d) {
     buffer_ += text;
     written_ = buffer_.size();
   }
+  seen_.vertices = d.first_vertex + d.positions.size() / 3;
+  seen_.faces = d.first_face + (d.face_offsets.empty() ? 0 : d.face_offsets.size() - 1);
   progress_.set_fraction(double(d.index + 1) / double(d.count));
   return true;
 }

@@ -53,13 +53,16 @@ class ObjPartWriter : public PartSink {
   bool part(const DecodedPart& d) override;
   const std::string& error() const { return error_; }
   const StreamTotals& totals() const { return totals_; }
+  // The vertices and faces of the parts written so far (from a StreamDecoder, totals() has
+  // no counts).
+  const StreamTotals& seen() const { return seen_; }
   uint64_t bytes() const { return written_; }
   const std::string& text() const { return buffer_; }
 
  private:
   io::PartialFile* file_;
   Progress& progress_;
-  StreamTotals totals_;
+  StreamTotals totals_, seen_;
   std::vector<std::string> texts_;  // per part, from prepare() until its part() (a few at a time)
   std::string buffer_, error_;
   uint64_t written_ = 0;
