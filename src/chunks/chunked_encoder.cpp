@@ -11,6 +11,7 @@
 #include "chunks/stitch.h"
 #include "connectivity/edge_table.h"
 #include "core/parallel.h"
+#include "core/poles.h"
 #include "core/status.h"
 
 namespace quadzip::chunks {
@@ -58,7 +59,7 @@ void split_fans(PartMesh& part) {
       return i;
     };
     // Two corners are in one fan if they share a neighbour (an edge at v).
-    if (n <= 16) {
+    if (n <= core::kPoleEntries) {
       for (uint32_t i = 0; i < n; ++i) {
         uint32_t a[2];
         neighbours(corner[b + i], a);

@@ -5,6 +5,7 @@
 #include <utility>
 
 #include "core/parallel.h"
+#include "core/poles.h"
 
 namespace quadzip::chunks {
 namespace {
@@ -75,7 +76,7 @@ std::vector<uint32_t> edge_neighbours(const Mesh& m, unsigned threads) {
     for (size_t v = v0; v < v1; ++v) {
       // A pole's bucket is sorted by the other vertex, stably (the same pairs; unsorted, a fan of
       // 200,000 triangles took 5 s), so that an edge's sides end where its other vertex does.
-      const bool sorted = start[v + 1] - start[v] > 16;
+      const bool sorted = start[v + 1] - start[v] > core::kPoleEntries;
       if (sorted) std::stable_sort(sides.get() + start[v], sides.get() + start[v + 1], by_other);
       for (uint32_t i = start[v]; i < start[v + 1]; ++i) {
         Side& a = sides[i];

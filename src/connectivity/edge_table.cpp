@@ -8,6 +8,7 @@
 #include <string>
 
 #include "core/status.h"
+#include "core/poles.h"
 #include "connectivity/edge_table_testing.h"  // build_table
 
 namespace quadzip::conn {
@@ -54,7 +55,7 @@ bool pair_in_lower_buckets(const uint32_t* E, uint32_t nh, size_t nv, EndOf&& en
   const auto by_hi = [](const Entry& a, const Entry& b) { return a.hi < b.hi; };
   for (size_t v = 0; v < nv; ++v) {
     const uint32_t first = start[v], last = start[v + 1];  // indices: a bucket may be empty
-    if (last - first > 16) {
+    if (last - first > core::kPoleEntries) {
       std::sort(bucket.begin() + first, bucket.begin() + last, by_hi);
     } else {
       for (uint32_t i = first + 1; i < last; ++i)  // insertion sort: a few entries

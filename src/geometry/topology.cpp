@@ -158,7 +158,7 @@ void Topology::index_poles() {
   pole_start_.assign(1, 0);
   for (uint32_t v = 0; v < referenced_count(); ++v) {
     const std::span<const uint32_t> list = corners_of(v);
-    if (list.size() <= kPoleCorners) continue;
+    if (list.size() <= core::kPoleEntries) continue;
     poles_.push_back(v);
     const size_t first = pole_edges_.size();
     for (uint32_t i = 0; i < list.size(); ++i) pole_edges_.push_back(uint64_t{at(next(list[i]))} << 32 | i);

@@ -9,6 +9,8 @@
 #include <span>
 #include <vector>
 
+#include "core/poles.h"
+
 namespace quadzip::geom {
 
 // The predictor's inner loops call these per corner: always inlined (GCC otherwise gives up on
@@ -120,7 +122,7 @@ class Topology {
   // list must be complete.
   bool find_edge(uint32_t a, uint32_t b, uint32_t& corner) const {
     const std::span<const uint32_t> list = corners_of(a);
-    if (list.size() > kPoleCorners) return find_edge_at_pole(a, b, corner);
+    if (list.size() > core::kPoleEntries) return find_edge_at_pole(a, b, corner);
     for (uint32_t c : list)
       if (at(next(c)) == b) return corner = c, true;
     return false;
@@ -134,11 +136,10 @@ class Topology {
     uint32_t r, c, w0, w1, gate = kNoGate;
   };
   void answer_gate_questions(std::vector<GateQuestion>& questions, uint32_t referenced) const;
-  // A vertex of more than kPoleCorners listed corners is a pole: find_edge() searches its
+  // A vertex of more than core::kPoleEntries listed corners is a pole: find_edge() searches its
   // corners sorted by the next corner's vertex, then by their place in the list (so the first
   // in face order still answers), where a scan made 100,000 copies of one triangle take 14 s
   // to code or decode.
-  static constexpr size_t kPoleCorners = 16;
   void index_poles();
   bool find_edge_at_pole(uint32_t a, uint32_t b, uint32_t& corner) const;
   std::vector<uint32_t> poles_, pole_start_;  // the poles, ascending; their ranges in pole_edges_

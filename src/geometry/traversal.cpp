@@ -4,6 +4,8 @@
 #include <array>
 #include <memory>
 
+#include "core/poles.h"
+
 namespace quadzip::geom {
 
 namespace {
@@ -32,7 +34,7 @@ std::vector<uint32_t> find_twins(uint32_t nv, std::span<const uint32_t> corners)
   // start[v] .. start[v + 1] is v's bucket now, in corner order. A large one (a pole: a fan
   // of 200,000 triangles took 6 s scanned) is sorted by end, then corner, so the search is a
   // binary one and still meets the half-edges to a given end in corner order.
-  constexpr uint32_t kScan = 16;
+  constexpr uint32_t kScan = uint32_t(core::kPoleEntries);
   const auto by_end = [](const HalfEdge& x, const HalfEdge& y) { return x.end < y.end; };
   for (uint32_t v = 0; v < nv; ++v)
     if (start[v + 1] - start[v] > kScan)
