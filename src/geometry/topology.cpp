@@ -18,6 +18,10 @@ Topology::Topology(uint32_t vertex_count, std::span<const uint32_t> corners, std
                    CornerLists lists, std::span<const uint32_t> complete_too)
     : corners_(corners), offsets_(offsets), quads_(offsets.empty()), nv_(vertex_count) {
   if (!quads_) {
+    triangles_ = corners.size() % 3 == 0 && offsets.size() == corners.size() / 3 + 1;
+    for (uint32_t f = 0; triangles_ && f < offsets.size(); ++f) triangles_ = offsets[f] == 3 * f;
+  }
+  if (!quads_ && !triangles_) {
     face_of_.resize(corners.size());
     for (uint32_t f = 0; f + 1 < offsets.size(); ++f)
       for (uint32_t c = offsets[f]; c < offsets[f + 1]; ++c) face_of_[c] = f;
@@ -35,6 +39,8 @@ Topology::Topology(uint32_t vertex_count, std::span<const uint32_t> corners, std
     const uint32_t n = uint32_t(corners.size());
     if (quads_) {
       for (uint32_t c = 0; c < n; ++c) visit(c, c >> 2, c & 3u, 4u);
+    } else if (triangles_) {
+      for (uint32_t c = 0, f = 0; c < n; c += 3, ++f) visit(c, f, 0u, 3u), visit(c + 1, f, 1u, 3u), visit(c + 2, f, 2u, 3u);
     } else {
       for (uint32_t c = 0; c < n; ++c) {
         const uint32_t f = face_of_[c], b = offsets_[f];

@@ -76,20 +76,24 @@ class Topology {
     return {at_vertex_.data() + start_[v], end - start_[v]};
   }
   QZ_HOT_INLINE uint32_t at(uint32_t corner) const { return corners_[corner]; }
-  QZ_HOT_INLINE uint32_t face_begin(uint32_t f) const { return quads_ ? 4 * f : offsets_[f]; }
-  QZ_HOT_INLINE uint32_t face_end(uint32_t f) const { return quads_ ? 4 * f + 4 : offsets_[f + 1]; }
-  QZ_HOT_INLINE uint32_t face(uint32_t corner) const { return quads_ ? corner >> 2 : face_of_[corner]; }
+  QZ_HOT_INLINE uint32_t face_begin(uint32_t f) const { return quads_ ? 4 * f : triangles_ ? 3 * f : offsets_[f]; }
+  QZ_HOT_INLINE uint32_t face_end(uint32_t f) const { return quads_ ? 4 * f + 4 : triangles_ ? 3 * f + 3 : offsets_[f + 1]; }
+  QZ_HOT_INLINE uint32_t face(uint32_t corner) const {
+    return quads_ ? corner >> 2 : triangles_ ? corner / 3 : face_of_[corner];
+  }
   QZ_HOT_INLINE uint32_t degree(uint32_t corner) const {
     const uint32_t f = face(corner);
     return face_end(f) - face_begin(f);
   }
   QZ_HOT_INLINE uint32_t next(uint32_t c) const {
     if (quads_) return (c & ~3u) | ((c + 1) & 3u);
+    if (triangles_) return c % 3 == 2 ? c - 2 : c + 1;
     const uint32_t f = face_of_[c];
     return c + 1 == offsets_[f + 1] ? offsets_[f] : c + 1;
   }
   QZ_HOT_INLINE uint32_t prev(uint32_t c) const {
     if (quads_) return (c & ~3u) | ((c + 3) & 3u);
+    if (triangles_) return c % 3 == 0 ? c + 2 : c - 1;
     const uint32_t f = face_of_[c];
     return c == offsets_[f] ? offsets_[f + 1] - 1 : c - 1;
   }
@@ -146,6 +150,10 @@ class Topology {
   std::vector<uint64_t> pole_edges_;          // per pole corner: next vertex << 32 | place in the list
   std::span<const uint32_t> corners_, offsets_, twins_, anchors_;
   bool quads_;
+  // Every face a triangle: corners in threes, so no face_of_ array (a triangle mesh's predictor
+  // and check read a corner's face, next and previous per step; from the array that was a
+  // random load each).
+  bool triangles_ = false;
   uint32_t nv_ = 0;
   std::vector<uint32_t> face_of_, start_, at_vertex_;
   static bool has_bit(const std::vector<uint64_t>& bits, uint32_t v) { return (bits[v >> 6] >> (v & 63)) & 1; }
