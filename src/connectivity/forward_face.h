@@ -67,7 +67,10 @@ struct FaceResult {
   bool hole = false;                     // kind == kHole
   uint32_t k = 0;
   uint32_t base = ForwardState::kNone;  // first half-edge of the attached face
-  uint8_t vis[4];                        // quads only: visited flags for the run rule
+  // The face's visited and boundary bits for the run rule: here for quads and triangles
+  // (own_bits), else in the coder's hole_vis / hole_bnd.
+  bool own_bits = false;
+  uint8_t vis[4];
   uint8_t bnd[4];
 };
 
@@ -278,6 +281,7 @@ class FaceCoder {
       if (!vis[i]) W[i] = s_.add_vertex();
     if (!check_and_attach<4>(r, W, tw, 4)) return false;
     r.k = 4;
+    r.own_bits = true;
     for (int i = 0; i < 4; ++i) r.vis[i] = vis[i];
     r.bnd[0] = 0, r.bnd[1] = N, r.bnd[2] = F, r.bnd[3] = P;
     return true;
@@ -318,8 +322,9 @@ class FaceCoder {
     if (!v2) W[2] = s_.add_vertex();
     if (!check_and_attach(r, W, tw, 3)) return false;
     r.k = 3;
-    hole_vis.assign({1, 1, uint8_t(v2)});
-    hole_bnd.assign({0, uint8_t(N), uint8_t(P)});
+    r.own_bits = true;
+    r.vis[0] = r.vis[1] = 1, r.vis[2] = v2;
+    r.bnd[0] = 0, r.bnd[1] = N, r.bnd[2] = P;
     return true;
   }
 
