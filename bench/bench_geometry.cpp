@@ -1,4 +1,4 @@
-// Geometry benchmark: quadzip format 12 (the default) at 14 and 11 bits and lossless, next to Draco 1.5.5 at
+// Geometry benchmark: quadzip format 13 (the default) at 14 and 11 bits and lossless, next to Draco 1.5.5 at
 // the same -qp (-cl 10, triangulated and -preserve_polygons) and xz -9 of the OBJ text; with
 // encode and decode times in-process for both codecs (best of several runs).
 // Usage: bench_geometry MESH.obj... > table.tsv

@@ -44,7 +44,7 @@ print(f"\n**Summary ({len(rows)} meshes).** v2 / Draco triangulated: median {sta
       f"{sum(int(r[3]) for r in rows)} B, Draco tri {sum(int(r[9]) for r in rows)} B, Draco pp "
       f"{sum(int(r[10]) for r in rows)} B.")
 print(f"\nDecode speed: v2 connectivity decode at {statistics.median(float(r[16]) for r in rows):.1f} M faces/s "
-      f"(median); quadzip's whole lossless decode (format 12, exact float positions) takes a median "
+      f"(median); quadzip's whole lossless decode (format 13, exact float positions) takes a median "
       f"{statistics.median(float(r[15]) / float(r[17]) for r in rows):.2f}x the time of Draco's decode at 11 bits (see the geometry section for equal-precision times).")
 PY
 paths=$(for m in $meshes; do echo "$corpus/$m"; done)
@@ -71,7 +71,7 @@ python3 - "$tsv.poly" >> docs/BENCHMARKS.md <<'PY'
 import statistics, sys
 rows = [l.rstrip("\n").split("\t") for l in open(sys.argv[1]) if l.strip()]
 print("\n## Connectivity of polygon meshes (triangles, n-gons, quad-dominant)\n")
-print("The manifold corpus meshes that are not pure quads (format 12, whose two-way split targets pay on triangles; format 1 codes quads only). "
+print("The manifold corpus meshes that are not pure quads (format 13, whose two-way split targets pay on triangles; format 1 codes quads only). "
       "Draco as above.\n")
 print("| mesh | V | F | qz B | bpv | Draco tri B | Draco pp B | qz / Draco tri | qz / Draco pp |")
 print("|---|---|---|---|---|---|---|---|---|")
@@ -85,7 +85,7 @@ geo=$(awk -F'\t' 'NR > 1 && $5 >= 500 && $6 == $7 && $14 == "0" && $15 !~ /non_m
 python3 - "$tsv.geo" >> docs/BENCHMARKS.md <<'PY'
 import statistics, sys
 rows = [l.rstrip("\n").split("\t") for l in open(sys.argv[1])][1:]
-print("\n## Geometry and whole files: format 12 against Draco 1.5.5 and xz\n")
+print("\n## Geometry and whole files: format 13 against Draco 1.5.5 and xz\n")
 print("Corpus meshes with at least 500 vertices, positions only (Draco is given a positions-only "
       "OBJ of the same mesh; its geometry bytes are everything its encoder writes after the "
       "connectivity). `-cl 10`, same `-qp`. Lossless: quadzip picks raw, predicted float32 or "

@@ -1,4 +1,4 @@
-// encode(): the polygon codec (format 12, or the thesis's format 1), messy input as manifold
+// encode(): the polygon codec (format 13, or the thesis's format 1), messy input as manifold
 // pieces plus a repair section, and method delaunay2d (format 4). Each path codes its
 // mandatory sections itself, then write_stream() adds the optional ones (optional_sections.h)
 // for the mesh as the decoder will order it.
@@ -346,7 +346,7 @@ Result<std::vector<uint8_t>> encode_any(const Mesh& mesh, const EncodeOptions& o
   if (strict.ok() || !messy || !options.repair) return strict.ok() ? smaller(std::move(strict)) : strict;
   if (options.format == kThesisFormat) {
     Status s = strict.status();
-    s.message += " (format 1 takes clean manifolds only; the default format 12 codes such input exactly)";
+    s.message += " (format 1 takes clean manifolds only; the default format 13 codes such input exactly)";
     return s;
   }
   // Messy: manifold pieces plus edits, or the faces as they are where that is smaller (soups).

@@ -39,14 +39,14 @@ check "--force overwrites" "$QZ" -q compress "$W/ex.obj" -o "$W/ex.qz" --force
 # Errors: one line naming file and problem, exit 1; nothing left behind.
 printf 'v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nf 1 2 3 4\nf 1 3 4\n' > "$W/tri.obj"
 check "bad orientation named with line (--strict)" expect_exit 1 "^quadzip: error: .*tri.obj:6: edge \(3, 4\) is traversed in the same direction by faces 1 and 2" "$QZ" compress --strict "$W/tri.obj" -o "$W/tri.qz"
-# By default messy input is coded exactly (format 12: manifold pieces plus a repair section, or its
+# By default messy input is coded exactly (format 13: manifold pieces plus a repair section, or its
 # faces as they are where that is smaller, as for these two faces), with the problem named in a warning.
 check "messy input coded exactly" expect_exit 0 "tri.obj: not a clean manifold \(edge \(3, 4\) is traversed in the same direction.*coded exactly as its faces as they are" "$QZ" compress "$W/tri.obj" -o "$W/tri5.qz"
 check "messy decompress" "$QZ" -q decompress "$W/tri5.qz" -o "$W/tri5.obj"
 check "messy mesh_compare" python3 "$TOOLS/mesh_compare.py" "$W/tri.obj" "$W/tri5.obj" --all-vertices
-check "messy info format 12, face list" bash -c "'$QZ' info '$W/tri5.qz' | grep -q 'format 12.0' && '$QZ' info '$W/tri5.qz' | grep -q 'messy input coded as its faces' && '$QZ' info --json '$W/tri5.qz' | grep -q '\"connectivity_coding\": \"face list\"'"
+check "messy info format 13, face list" bash -c "'$QZ' info '$W/tri5.qz' | grep -q 'format 13.0' && '$QZ' info '$W/tri5.qz' | grep -q 'messy input coded as its faces' && '$QZ' info --json '$W/tri5.qz' | grep -q '\"connectivity_coding\": \"face list\"'"
 # A vertex per face (flat shading): coded welded, named by info, back exactly (the independent comparer).
-check "split vertices coded welded" bash -c "'$QZ' -q compress -f '$SRC/tests/golden/v12/split_genus2.obj' -o '$W/split.qz' && '$QZ' info '$W/split.qz' | grep -q 'coded welded: 250 vertices' && '$QZ' info --json '$W/split.qz' | grep -q '\"split_copies\": 250' && '$QZ' -q decompress -f '$W/split.qz' -o '$W/split.obj' && python3 '$TOOLS/mesh_compare.py' '$SRC/tests/golden/v12/split_genus2.obj' '$W/split.obj' --all-vertices"
+check "split vertices coded welded" bash -c "'$QZ' -q compress -f '$SRC/tests/golden/v13/split_genus2.obj' -o '$W/split.qz' && '$QZ' info '$W/split.qz' | grep -q 'coded welded: 250 vertices' && '$QZ' info --json '$W/split.qz' | grep -q '\"split_copies\": 250' && '$QZ' -q decompress -f '$W/split.qz' -o '$W/split.obj' && python3 '$TOOLS/mesh_compare.py' '$SRC/tests/golden/v13/split_genus2.obj' '$W/split.obj' --all-vertices"
 check "messy teapot: manifold pieces, repaired" bash -c "'$QZ' -q compress -f '$TOOLS/../corpus/alec_teapot.obj' -o '$W/teapot.qz' && '$QZ' info '$W/teapot.qz' | grep -q 'messy input restored by' && ! '$QZ' info --json '$W/teapot.qz' | grep -q connectivity_coding"
 check "messy --format thesis is refused by name" expect_exit 1 "format 1 takes clean manifolds only" "$QZ" compress --format thesis "$W/tri.obj" -o "$W/tri1.qz"
 for m in osd_catmark_nonman_edge100 osd_catmark_nonman_quadpole360 igl_truck alec_teapot draco_non_manifold_wrap; do
@@ -71,7 +71,7 @@ for m in vcl_spot_quadrangulated alec_beast osd_catmark_lefthanded osd_catmark_n
 done
 check "quantized attributes verify" bash -c "'$QZ' verify -q 14 --quantize-uv 12 --quantize-normal 10 '$TOOLS/../corpus/osd_catmark_lefthanded.obj' 2>/dev/null | grep -q 'texture coordinates at 12 bits'"
 check "attribute bytes reported" bash -c "'$QZ' verify '$TOOLS/../corpus/alec_suzanne.obj' 2>/dev/null | grep -q 'corner attributes'"
-check "info --json attributes" bash -c "'$QZ' info --json '$W/alec_beast.qz' | python3 -c 'import json,sys; d=json.load(sys.stdin); assert d[\"format_version\"]==\"12.2\" and d[\"texcoords\"]>0 and d[\"bytes_attributes\"]>0, d; assert d[\"bytes_total\"]==d[\"bytes_container\"]+d[\"bytes_connectivity\"]+d[\"bytes_geometry\"]+d[\"bytes_attributes\"], d'"
+check "info --json attributes" bash -c "'$QZ' info --json '$W/alec_beast.qz' | python3 -c 'import json,sys; d=json.load(sys.stdin); assert d[\"format_version\"]==\"13.2\" and d[\"texcoords\"]>0 and d[\"bytes_attributes\"]>0, d; assert d[\"bytes_total\"]==d[\"bytes_container\"]+d[\"bytes_connectivity\"]+d[\"bytes_geometry\"]+d[\"bytes_attributes\"], d'"
 
 # OBJ metadata: mtllib lines and each face's object/group/material/smoothing group come back
 # (counted per tag by an independent reader), with no "ignored" warning.
@@ -127,7 +127,7 @@ check "compress --format 1" bash -c "'$QZ' -q compress --format 1 '$W/torus.obj'
 # The CLI re-executes itself once with glibc's huge-page tunable; both ways out of it work.
 check "huge pages off" bash -c "QUADZIP_NO_HUGE_PAGES=1 '$QZ' -q compress -f '$W/torus.obj' -o '$W/thp0.qz' && QUADZIP_NO_HUGE_PAGES=1 '$QZ' -q decompress -f '$W/thp0.qz' -o '$W/thp0.obj' && python3 '$TOOLS/mesh_compare.py' '$W/torus.obj' '$W/thp0.obj' --all-vertices"
 check "user's GLIBC_TUNABLES kept" bash -c "GLIBC_TUNABLES=glibc.malloc.hugetlb=0 '$QZ' -q compress -f '$W/torus.obj' -o '$W/thp1.qz' && cmp '$W/thp0.qz' '$W/thp1.qz'"
-check "default is format 12" bash -c "'$QZ' info --json '$W/ex.qz' | grep -q '\"format_version\": \"12.0\"'"
+check "default is format 13" bash -c "'$QZ' info --json '$W/ex.qz' | grep -q '\"format_version\": \"13.0\"'"
 # The progress line: asked for, it shows each stage (reading with a percentage); not on a pipe otherwise.
 check "--progress shows the stages" bash -c "'$QZ' --progress compress -f '$W/torus.obj' -o '$W/prog.qz' 2>'$W/prog.err' >/dev/null && grep -q 'reading .*%' '$W/prog.err' && grep -q 'compressing 240 faces' '$W/prog.err' && '$QZ' --progress decompress -f '$W/prog.qz' -o '$W/prog.obj' 2>'$W/prog2.err' >/dev/null && grep -q 'decompressing' '$W/prog2.err' && python3 '$TOOLS/mesh_compare.py' '$W/torus.obj' '$W/prog.obj' --all-vertices"
 check "no progress line on a pipe" bash -c "'$QZ' compress -f '$W/torus.obj' -o '$W/prog3.qz' 2>'$W/prog3.err' >/dev/null && ! grep -q 'reading' '$W/prog3.err'"

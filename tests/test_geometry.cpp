@@ -108,7 +108,7 @@ TEST(Geometry, OptionsOutOfRangeAreRefused) {
   opt.format = kThesisFormat;  // raw positions only
   EXPECT_EQ(encode(qt::cube_grid(1), opt).status().code, Error::kInvalidArgument);
   opt.quantization_bits = 0;
-  for (uint32_t development : {2u, 3u, 5u, 6u, 7u, 8u, 9u, 10u, 11u, 13u}) {  // no longer (or not yet) written
+  for (uint32_t development : {2u, 3u, 5u, 6u, 7u, 8u, 9u, 10u, 11u, 12u, 14u}) {  // no longer (or not yet) written
     opt.format = development;
     EXPECT_EQ(encode(qt::cube_grid(1), opt).status().code, Error::kInvalidArgument) << development;
   }
@@ -781,4 +781,87 @@ TEST(Geometry, IsolatedPointsNearTheSurfaceArePredictedByAnchors) {
     const auto diff = io::compare_roundtrip(m, d.value(), with, bits ? with.max_error * 1.0001 + 1e-6 : 0);
     EXPECT_FALSE(diff.has_value()) << *diff;
   }
+}
+
+// Shared residual models (coding bit 3): the encoder codes a small mesh both ways and keeps
+// the smaller, in every geometry mode; either way decodes exactly; a mesh beyond
+// kSharedModelsUpTo vertices, or one with residual tables, never shares; the bit beside the
+// tables' bit is corrupt.
+namespace {
+struct ForceShared {
+  explicit ForceShared(geom::SharedModels s) { geom::choose_shared_models_for_testing(s); }
+  ~ForceShared() { geom::choose_shared_models_for_testing(geom::SharedModels::kSmaller); }
+};
+struct Coded {
+  std::vector<uint8_t> bytes;
+  StreamInfo info;
+};
+Coded code_and_check(const Mesh& m, const EncodeOptions& o) {
+  EncodeReport rep;
+  auto e = encode(m, o, &rep);
+  EXPECT_TRUE(e.ok());
+  if (!e.ok()) return {};
+  auto d = decode(e.value());
+  EXPECT_TRUE(d.ok()) << (d.ok() ? "" : d.status().message);
+  if (d.ok() && o.quantization_bits == 0) EXPECT_FALSE(io::compare_roundtrip(m, d.value(), rep).has_value());
+  return {e.value(), inspect(e.value()).value()};
+}
+}  // namespace
+
+TEST(Geometry, SharedModelsAreKeptWhereSmaller) {
+  std::mt19937 rng(31);
+  // A small irregular triangle mesh (sharing pays) and a small regular quad grid, whose x, y and
+  // z residuals differ (sharing may not): 3-decimal values, so lossless codes a decimal grid.
+  Mesh tris = qt::relabel(rng, qt::split_quads(rng, qt::jittered_torus(rng, 14, 0.3), 1.0));
+  Mesh quads = qt::relabel(rng, qt::torus_grid(20, 12));
+  for (Mesh* m : {&tris, &quads})
+    for (float& x : m->positions) x = std::round(x * 1000.0f) / 1000.0f;
+  int shared_kept = 0;
+  for (const Mesh* m : {&tris, &quads})
+  for (uint32_t bits : {0u, 11u, 14u}) {
+    SCOPED_TRACE(std::to_string(bits) + (m == &tris ? " tris" : " quads"));
+    EncodeOptions o;
+    o.quantization_bits = bits;
+    Coded never, always;
+    {
+      const ForceShared f(geom::SharedModels::kNever);
+      never = code_and_check(*m, o);
+    }
+    {
+      const ForceShared f(geom::SharedModels::kAlways);
+      always = code_and_check(*m, o);
+    }
+    const Coded chosen = code_and_check(*m, o);
+    EXPECT_FALSE(never.info.residual_models_shared);
+    if (always.info.geometry_mode != 0) EXPECT_TRUE(always.info.residual_models_shared);
+    EXPECT_EQ(chosen.info.bytes_geometry, std::min(never.info.bytes_geometry, always.info.bytes_geometry));
+    shared_kept += chosen.info.residual_models_shared;
+  }
+  EXPECT_GE(shared_kept, 2);  // the triangles at least (2-10 % on such meshes)
+
+  // Beyond kSharedModelsUpTo vertices, and with tables, the encoder does not try them.
+  Mesh big = qt::torus_grid(100, 90);
+  ASSERT_GT(big.vertex_count(), geom::kSharedModelsUpTo);
+  EncodeOptions o;
+  o.quantization_bits = 14;
+  o.part_faces = 0;
+  EXPECT_FALSE(code_and_check(big, o).info.residual_models_shared);
+  o.residual_coding = ResidualCoding::kTables;
+  const Coded tables = code_and_check(tris, o);
+  EXPECT_TRUE(tables.info.residual_tables);
+  EXPECT_FALSE(tables.info.residual_models_shared);
+
+  // The bit beside the tables' bit: corrupt, named.
+  auto c = read_container(tables.bytes);
+  ASSERT_TRUE(c.ok());
+  std::vector<Section> s = c.value().sections;
+  std::vector<uint8_t> g(s[1].bytes.begin(), s[1].bytes.end());
+  const size_t at = 1 + 1 + 16 + 1;  // mode, bits, box, mirror field (off)
+  ASSERT_EQ(g[at] & 1, 1);
+  g[at] |= geom::kSharedModelsBit;
+  s[1].bytes = g;
+  auto d = decode(write_container(s, c.value().major, c.value().minor));
+  ASSERT_FALSE(d.ok());
+  EXPECT_EQ(d.status().code, Error::kCorrupt);
+  EXPECT_NE(d.status().message.find("shared residual models with residual tables"), std::string::npos) << d.status().message;
 }

@@ -1,4 +1,4 @@
-// Golden .qz files of every format this build reads (v1 thesis, v4 delaunay2d, v12) decode to the same mesh:
+// Golden .qz files of every format this build reads (v1 thesis, v4 delaunay2d, v13) decode to the same mesh:
 // tests/golden/v<major>/NAME.qz decodes to exactly the text of NAME.obj (our writer's output).
 #include <gtest/gtest.h>
 

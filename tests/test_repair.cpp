@@ -165,7 +165,7 @@ TEST(Repair, StrictModeNamesTheFirstProblem) {
   ASSERT_TRUE(encode(m, {}, &messy).ok());
   EXPECT_EQ(messy.repair_reason, e.status().message);
   EXPECT_EQ(messy.repair_face, 1);
-  // The thesis's stream never repairs (only format 12 carries a repair section).
+  // The thesis's stream never repairs (only format 13 carries a repair section).
   EncodeOptions thesis;
   thesis.format = kThesisFormat;
   EXPECT_FALSE(encode(m, thesis).ok());

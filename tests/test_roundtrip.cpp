@@ -61,11 +61,11 @@ long long twice_genus(const Mesh& m) {
 struct Tally {
   int meshes = 0;
   long long vertices = 0, faces = 0, handles = 0, max_genus = 0;
-  size_t bytes_v1 = 0, bytes_v12 = 0;
+  size_t bytes_v1 = 0, bytes_v13 = 0;
   void print(const char* name) const {
     std::printf("[campaign] %-24s meshes %5d  V %8lld  F %8lld  handles(v1) %5lld  max genus %2lld"
-                "  connectivity v1 %7zu B  v12 %7zu B\n",
-                name, meshes, vertices, faces, handles, max_genus, bytes_v1, bytes_v12);
+                "  connectivity v1 %7zu B  v13 %7zu B\n",
+                name, meshes, vertices, faces, handles, max_genus, bytes_v1, bytes_v13);
   }
 };
 
@@ -73,30 +73,30 @@ struct Tally {
 // same connectivity whatever the geometry; format 1 refuses them.
 void polygon_check(Tally& t, const Mesh& m, const std::string& what) {
   if (m.face_count() == 0) return;
-  const StreamInfo v12 = expect_roundtrip(m, what);
+  const StreamInfo v13 = expect_roundtrip(m, what);
   expect_roundtrip(m, what, kFormatMajor, 1 + t.meshes % 30);
   const StreamInfo tables = expect_roundtrip(m, what, kFormatMajor, 0, ResidualCoding::kTables);
   expect_roundtrip(m, what, kFormatMajor, 1 + (t.meshes + 7) % 30, ResidualCoding::kTables);
-  EXPECT_EQ(v12.bytes_connectivity, tables.bytes_connectivity) << what;
+  EXPECT_EQ(v13.bytes_connectivity, tables.bytes_connectivity) << what;
   EncodeOptions thesis;
   thesis.format = kThesisFormat;
-  if (v12.polygons) EXPECT_EQ(encode(m, thesis).status().code, Error::kNotQuad) << what;
+  if (v13.polygons) EXPECT_EQ(encode(m, thesis).status().code, Error::kNotQuad) << what;
   ++t.meshes, t.vertices += m.vertex_count(), t.faces += m.face_count();
-  t.bytes_v12 += v12.bytes_connectivity;
+  t.bytes_v13 += v13.bytes_connectivity;
 }
 
 // Every format must round-trip, lossless and quantized; format 1 must write exactly 2g handle
 // records.
 void campaign_check(Tally& t, const Mesh& m, const std::string& what) {
   if (m.face_count() == 0) return;
-  const StreamInfo v12 = expect_roundtrip(m, what);
+  const StreamInfo v13 = expect_roundtrip(m, what);
   expect_roundtrip(m, what, kFormatMajor, 1 + t.meshes % 30);
   expect_roundtrip(m, what, kFormatMajor, 0, ResidualCoding::kTables);
   expect_roundtrip(m, what, kFormatMajor, 1 + (t.meshes + 7) % 30, ResidualCoding::kTables);
   const StreamInfo v1 = expect_roundtrip(m, what, kThesisFormat);
   EXPECT_EQ((long long)v1.handles, twice_genus(m)) << what << ": handle records != 2g";
   ++t.meshes, t.vertices += m.vertex_count(), t.faces += m.face_count(), t.handles += v1.handles;
-  t.bytes_v1 += v1.bytes_connectivity, t.bytes_v12 += v12.bytes_connectivity;
+  t.bytes_v1 += v1.bytes_connectivity, t.bytes_v13 += v13.bytes_connectivity;
   for (double g : analyze(m).component_genus) t.max_genus = std::max(t.max_genus, (long long)g);
 }
 
@@ -232,7 +232,7 @@ TEST(RoundTrip, TwoWayTargetsPayOnTriangleMeshes) {
 }
 
 // A triangle's decisions read the degrees of the boundary vertices a P or an N would close
-// onto (format 12). Connectivity bytes at 14 bits measured when they came in, against the
+// onto (format 13). Connectivity bytes at 14 bits measured when they came in, against the
 // earlier contexts' (session 15: 5,556, 8,945, 5,494, 16,397 B); 1 % of slack for model drift.
 TEST(RoundTrip, TriangleScansKeepTheirConnectivityCost) {
   const std::pair<const char*, double> measured[] = {
@@ -294,33 +294,33 @@ TEST(RoundTrip, EveryManifoldCorpusMesh) {
       continue;
     }
     const int before = failures();
-    const StreamInfo v12 = expect_roundtrip(m, col[0]);
+    const StreamInfo v13 = expect_roundtrip(m, col[0]);
     const StreamInfo v10q = expect_roundtrip(m, col[0], kFormatMajor, 14);
     expect_roundtrip(m, col[0], kFormatMajor, 11);
     const StreamInfo tables = expect_roundtrip(m, col[0], kFormatMajor, 0, ResidualCoding::kTables);
     const StreamInfo tables_q = expect_roundtrip(m, col[0], kFormatMajor, 14, ResidualCoding::kTables);
-    EXPECT_LE(v12.bytes_geometry, 12 * m.vertex_count() + 1) << col[0];
-    EXPECT_FALSE(v12.repaired) << col[0];
+    EXPECT_LE(v13.bytes_geometry, 12 * m.vertex_count() + 1) << col[0];
+    EXPECT_FALSE(v13.repaired) << col[0];
     // The residual coding changes only the geometry: the same connectivity, and tables (faster
     // to decode) within their few hundred bytes plus a few percent of the adaptive models.
     // (Unless one of them is in parts and the other whole: that choice is by size, 3 %.)
-    if (tables.parts == v12.parts) EXPECT_EQ(tables.bytes_connectivity, v12.bytes_connectivity) << col[0];
-    EXPECT_LE(double(tables.bytes_geometry), 1.10 * double(v12.bytes_geometry) + 1600) << col[0];
+    if (tables.parts == v13.parts) EXPECT_EQ(tables.bytes_connectivity, v13.bytes_connectivity) << col[0];
+    EXPECT_LE(double(tables.bytes_geometry), 1.10 * double(v13.bytes_geometry) + 1600) << col[0];
     EXPECT_LE(double(tables_q.bytes_geometry), 1.10 * double(v10q.bytes_geometry) + 1600) << col[0];
     if (pure_quad) {
       const StreamInfo v1 = expect_roundtrip(m, col[0], kThesisFormat);
       EXPECT_EQ((long long)v1.handles, twice_genus(m)) << col[0];
-      std::printf("[corpus] %-40s V %6zu  connectivity v1 %6zu B  v12 %5zu B  (%.3f bpv)\n",
-                  col[0].c_str(), m.vertex_count(), v1.bytes_connectivity, v12.bytes_connectivity,
-                  8.0 * double(v12.bytes_connectivity) / double(m.vertex_count()));
+      std::printf("[corpus] %-40s V %6zu  connectivity v1 %6zu B  v13 %5zu B  (%.3f bpv)\n",
+                  col[0].c_str(), m.vertex_count(), v1.bytes_connectivity, v13.bytes_connectivity,
+                  8.0 * double(v13.bytes_connectivity) / double(m.vertex_count()));
       ++quads, quads_ok += failures() == before;
     } else {
       EncodeOptions one;
       one.format = kThesisFormat;
       EXPECT_EQ(encode(m, one).status().code, Error::kNotQuad) << col[0];
-      std::printf("[corpus] %-40s V %6zu  F %6zu  polygons %6llu  connectivity v12 %6zu B (%.3f bpv)\n",
-                  col[0].c_str(), m.vertex_count(), m.face_count(), (unsigned long long)v12.polygons,
-                  v12.bytes_connectivity, 8.0 * double(v12.bytes_connectivity) / double(m.vertex_count()));
+      std::printf("[corpus] %-40s V %6zu  F %6zu  polygons %6llu  connectivity v13 %6zu B (%.3f bpv)\n",
+                  col[0].c_str(), m.vertex_count(), m.face_count(), (unsigned long long)v13.polygons,
+                  v13.bytes_connectivity, 8.0 * double(v13.bytes_connectivity) / double(m.vertex_count()));
       ++polygons, polygons_ok += failures() == before;
     }
   }

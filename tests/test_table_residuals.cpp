@@ -1,5 +1,5 @@
 // Format 12's static-table residuals: the rANS coder (entropy/rans.h) and its table
-// normalisation, round trips of every geometry mode with tables, their size against format 12's
+// normalisation, round trips of every geometry mode with tables, their size against format 13's
 // adaptive models, the size threshold of ResidualCoding::kAuto, and forged tables and streams.
 #include <gtest/gtest.h>
 
@@ -258,7 +258,7 @@ TEST(TableResiduals, AutoKeepsAdaptiveModelsWhereTablesCostMore) {
 
 namespace {
 
-// Where the parts of a format 12 quantized geometry section (no mirror field) lie.
+// Where the parts of a format 13 quantized geometry section (no mirror field) lie.
 struct TableLayout {
   size_t coding = 0;          // the residual-coding byte
   size_t tables = 0, tables_size = 0;  // the range-coded tables (after their varint length)

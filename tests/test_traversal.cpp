@@ -74,7 +74,7 @@ TEST(Traversal, VisitsEveryVertexOnceIsolatedLast) {
 
 TEST(Traversal, EitherOrderComesBackExactlyAndTheSmallerIsKept) {
   std::mt19937 rng(9);
-  const Mesh closed = jittered_triangles(rng, 40);
+  const Mesh closed = jittered_triangles(rng, 64);
   // With holes and isolated vertices too: the decoder's order comes from the forward
   // decoder's twins, the encoder's from its own search, and they must agree.
   const Mesh holes = qt::delete_faces(rng, closed, 0.03);

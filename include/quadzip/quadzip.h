@@ -37,8 +37,8 @@ uint32_t version_number();
 // Format versions (docs/FORMAT.md). encode() writes kFormatMajor by default (with a repair
 // section for messy input coded as manifold pieces + edits), kDelaunay2DFormat for
 // Method::kDelaunay2D, and kThesisFormat when asked (EncodeOptions::format); decode() reads
-// these three. Majors 2, 3 and 5-11 were development versions and are refused.
-inline constexpr uint32_t kFormatMajor = 12;
+// these three. Majors 2, 3 and 5-12 were development versions and are refused.
+inline constexpr uint32_t kFormatMajor = 13;
 inline constexpr uint32_t kThesisFormat = 1;
 inline constexpr uint32_t kDelaunay2DFormat = 4;
 // Minor 1: the optional corner-attribute section (texture coordinates, normals); minor 2: its
@@ -50,7 +50,7 @@ inline constexpr uint32_t kFormatMinor = 5;
 // in parts that decode independently, at once on several threads.
 inline constexpr uint32_t kDefaultPartFaces = 32768;
 
-// How the connectivity is coded. kPolygon: the quad-dominant conquest codec (format 12, or the
+// How the connectivity is coded. kPolygon: the quad-dominant conquest codec (format 13, or the
 // thesis's format 1). kDelaunay2D (format 4): planar or 2.5D triangle meshes by constrained-Delaunay flips
 // (thesis chapter 5): x and y on an integer grid, z carried along; see docs/ALGORITHM.md.
 enum class Method : uint8_t { kPolygon = 0, kDelaunay2D = 1 };
@@ -69,13 +69,13 @@ struct EncodeOptions {
   // beyond the format's cap), write the default format instead and say why in
   // EncodeReport::fallback_reason. Invalid planar input is an error either way.
   bool allow_fallback = true;
-  // kFormatMajor (9, the default): forward-decoded, entropy-coded connectivity and predicted,
+  // kFormatMajor (the default): forward-decoded, entropy-coded connectivity and predicted,
   // entropy-coded positions (plus a repair section for messy input), residuals as
   // `residual_coding` says. kThesisFormat (1): the thesis-faithful stream (4-bit opcodes,
   // handle records, lazy Wrap&Zip decoding, raw positions), for clean quad meshes only.
   uint32_t format = kFormatMajor;
   ResidualCoding residual_coding = ResidualCoding::kAuto;
-  // 0 (default): lossless positions, bit for bit. 1..30 (format 12): uniform quantization
+  // 0 (default): lossless positions, bit for bit. 1..30 (format 13): uniform quantization
   // on the bounding box with this many bits on its largest side; the error of every
   // coordinate is at most half a step, plus the rounding to float32 (EncodeReport::max_error).
   uint32_t quantization_bits = 0;
@@ -129,7 +129,7 @@ struct EncodeReport {
   size_t bytes_connectivity = 0;  // opcodes, hole and handle records or tokens, roots, counts
   size_t bytes_geometry = 0;
   uint32_t format = 0;           // the format actually written
-  uint32_t parts = 0;            // format 12 in parts: how many (0: one mesh)
+  uint32_t parts = 0;            // format 13 in parts: how many (0: one mesh)
   uint32_t geometry_mode = 0;    // 0 raw, 1 quantized, 2 float, 3 decimal grid; format 4 also 4: binary grid
   uint32_t decimals = 0;         // decimal-grid mode: digits after the point
   double max_error = 0;          // quantized: the guaranteed bound on each coordinate's error (half a
@@ -156,7 +156,7 @@ struct EncodeReport {
 };
 
 // Compresses any polygon mesh (isolated vertices allowed; messy ones as EncodeOptions::repair
-// says). Quads are the cheap common case; faces of other degrees need format 12.
+// says). Quads are the cheap common case; faces of other degrees need format 13.
 // Options out of range are an Error::kInvalidArgument.
 Result<std::vector<uint8_t>> encode(const Mesh& mesh, const EncodeOptions& options = {},
                                     EncodeReport* report = nullptr);
@@ -177,13 +177,14 @@ struct StreamInfo {
   uint64_t components = 0;        // in parts: likewise
   uint64_t opcodes = 0;
   uint64_t handles = 0;          // format 1 only: handle records
-  uint64_t parts = 0;            // format 12 in parts: how many (0: one mesh)
+  uint64_t parts = 0;            // format 13 in parts: how many (0: one mesh)
   uint32_t geometry_mode = 0;    // as in EncodeReport
   Method method = Method::kPolygon;
   uint64_t flips = 0, rounds = 0;  // format 4 (kDelaunay2D); its border loops are in `holes`
   uint32_t quantization_bits = 0, decimals = 0;
   uint32_t mirror_axis = 0;       // mirror copies about x, y or z (1..3), 0 none
   bool residual_tables = false;   // position residuals from static tables
+  bool residual_models_shared = false;  // adaptive residual models shared by x, y, z (small meshes)
   bool traversal_order = false;   // a triangle mesh's positions in traversal order (FORMAT.md 6.7)
   size_t bytes_total = 0;         // = container + connectivity + geometry + attributes
   size_t bytes_container = 0;
@@ -204,7 +205,7 @@ struct StreamInfo {
   uint64_t repair_repeated_faces = 0;
   size_t bytes_colors = 0;        // vertex colours (minor version 4), counted in bytes_container
   bool colors = false;
-  // Split of bytes_connectivity: opcodes, HOLE records, aux tokens (format 12: pins and
+  // Split of bytes_connectivity: opcodes, HOLE records, aux tokens (format 13: pins and
   // targets) or handle records (format 1), and headers (counts and component roots).
   // Format 12 values are the decoder's sum of -log2 p, so they add up to the coded size
   // within the range coder's few bytes of flush, which are counted with the headers.

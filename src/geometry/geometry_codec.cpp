@@ -10,6 +10,7 @@
 //   rounds it (one correctly rounded decimal-to-float conversion); values off the grid escape.
 // * raw: float32 as stored by formats 1 and 2.
 #include "geometry/geometry_codec.h"
+#include "geometry/geometry_codec_testing.h"
 
 #include "core/parallel.h"
 
@@ -511,7 +512,8 @@ struct Coder {
       tables = with <= without || 100 * (with - without) <= section + 6400;
       if (!tables) coded.swap(other);
     }
-    out.u8(uint8_t((tables ? 1 : 0) | (m.anchored ? kAnchoredBit : 0)));
+    const bool shared = !tables && m.pivot_residual && m.pivot_residual->shared;
+    out.u8(uint8_t((tables ? 1 : 0) | (m.anchored ? kAnchoredBit : 0) | (shared ? kSharedModelsBit : 0)));
     if (tables) out.bytes(tabled.buffer());
     out.varint(coded.size());
     out.bytes(coded);
@@ -531,6 +533,17 @@ void put_mirror(core::ByteWriter& out, Mirror m) {
   if (m.axis >= 0) out.varint(m.sum >= 0 ? uint64_t(m.sum) << 1 : ((uint64_t(-(m.sum + 1)) << 1) | 1));
 }
 
+// Whether the encoder also codes a section with shared models (kSharedModelsBit) and keeps the
+// smaller: only adaptive models have them, and only small meshes gain (and a second pass
+// costs them little).
+std::atomic<SharedModels> g_shared_models{SharedModels::kSmaller};  // choose_shared_models_for_testing()
+bool tries_shared_models(TableUse tables, const Topology& t) {
+  if (tables != TableUse::kNo || g_shared_models == SharedModels::kNever) return false;
+  return g_shared_models == SharedModels::kAlways || t.vertex_count() <= kSharedModelsUpTo;
+}
+// Whether a pass without shared models is coded too (only kAlways skips it).
+bool tries_own_models(TableUse tables) { return tables != TableUse::kNo || g_shared_models != SharedModels::kAlways; }
+
 // The integer modes' coded data, with mirror copies when they pay: the
 // encoder codes with and without them and keeps the copies if at least 1 % smaller. The pass
 // with copies comes first and estimates the other (NoCopyEstimate); where the copies are at
@@ -543,9 +556,10 @@ std::vector<uint8_t> encode_integers(TableUse tables, Header header, Topology& t
                                      bool decimal, uint32_t d, std::span<const float> p, int64_t lo, int64_t hi,
                                      std::span<const uint8_t> free, bool exact_mirror) {
   const Mirror mirror = find_mirror(IntStoreOf<E>(v));
-  auto pass = [&](Mirror m, NoCopyEstimate* estimate, size_t* bypass_bytes) {
+  auto one_pass = [&](Mirror m, NoCopyEstimate* estimate, size_t* bypass_bytes, bool shared) {
     auto models = std::make_unique<ModeModels>(tables != TableUse::kNo, tables == TableUse::kUnlessLarger);
     models->anchored = !t.anchors().empty() && t.referenced_count() > 0;
+    if (shared) models->pivot_residual->shared = true;
     const std::span<const float> raw = p;  // read only (a free vertex's values are local)
     // Encoding changes the values only of free vertices (to their predictions): without any,
     // the pass codes v itself instead of a copy (a second array less at the peak).
@@ -561,6 +575,13 @@ std::vector<uint8_t> encode_integers(TableUse tables, Header header, Topology& t
     if (bypass_bytes) *bypass_bytes = coder.bits.bytes();
     coder.put(out, *models);
     return std::move(out.buffer());
+  };
+  auto pass = [&](Mirror m, NoCopyEstimate* estimate, size_t* bypass_bytes) {
+    if (!tries_own_models(tables)) return one_pass(m, estimate, bypass_bytes, true);
+    std::vector<uint8_t> own = one_pass(m, estimate, bypass_bytes, false);
+    if (!tries_shared_models(tables, t)) return own;
+    std::vector<uint8_t> shared = one_pass(m, nullptr, nullptr, true);
+    return shared.size() < own.size() ? shared : own;
   };
   std::vector<uint8_t> copies;
   if (mirror.axis >= 0) {
@@ -620,10 +641,11 @@ std::vector<uint8_t> encode_any(std::span<const float> p, Topology& t, uint32_t 
   std::vector<uint8_t> best;
   GeometryChoice best_choice{Mode::kRaw, 0, 0, 0};
   auto better = [&](size_t size) { return size < (best.empty() ? raw_size : best.size()); };
-  {
+  for (int shared = tries_own_models(tables) ? 0 : 1; shared < (tries_shared_models(tables, t) ? 2 : 1); ++shared) {
     std::vector<float> copy(p.begin(), p.end());
     auto models = std::make_unique<ModeModels>(tables != TableUse::kNo, tables == TableUse::kUnlessLarger);
     models->anchored = !t.anchors().empty() && t.referenced_count() > 0;
+    if (shared) models->pivot_residual->shared = true;
     core::ByteWriter out;
     out.u8(uint8_t(Mode::kFloat));
     Coder coder;
@@ -694,6 +716,7 @@ std::vector<uint8_t> encode_geometry_choosing_mirror_exactly(std::span<const flo
 }
 
 void choose_first_triangle_for_testing(bool first) { g_first_triangle = first; }
+void choose_shared_models_for_testing(SharedModels choice) { g_shared_models = choice; }
 
 bool looks_mirror_symmetric(std::span<const float> p, unsigned threads) {
   const Box b = grid_box(p);
@@ -813,8 +836,10 @@ Result<std::vector<float>> decode_geometry(std::span<const uint8_t> section, con
   std::unique_ptr<TableResiduals> first_tables;
   const uint8_t coding = in.u8();
   if (!in.ok()) return make_error(Error::kTruncated, "geometry header truncated");
-  if (coding & ~(1 | kTraversalOrderBit | kAnchoredBit)) return corrupt("unknown residual coding");
+  if (coding & ~(1 | kTraversalOrderBit | kAnchoredBit | kSharedModelsBit)) return corrupt("unknown residual coding");
   const bool tables = (coding & 1) != 0, anchored = (coding & kAnchoredBit) != 0;
+  const bool shared = (coding & kSharedModelsBit) != 0;
+  if (shared && tables) return corrupt("shared residual models with residual tables");
   if (anchored && t.referenced_count() == 0) return corrupt("anchored isolated vertices without referenced ones");
   if (tables) {
     const size_t at = in.position();
@@ -836,6 +861,7 @@ Result<std::vector<float>> decode_geometry(std::span<const uint8_t> section, con
     io->bypass = bypass.get();
     models = std::make_unique<ModeModels>(tables);
     models->anchored = anchored;
+    if (shared) models->pivot_residual->shared = true;
     if (first_tables) {
       models->tables = std::move(first_tables);
     } else if (tables) {
@@ -906,6 +932,7 @@ Result<std::vector<float>> decode_geometry(std::span<const uint8_t> section, con
   if (!ok) return corrupt("bad geometry residual");
   if (tables && !models->tables->rans->finished()) return corrupt("geometry table stream not used up exactly");
   c.tables = tables;
+  c.shared_models = shared;
   c.traversal_order = (coding & kTraversalOrderBit) != 0;
   // The bypass stream is exactly what the residuals read (to the byte).
   if ((bypass->bits_read() + 7) / 8 != bypass->size()) return corrupt("geometry bypass bits left over");

@@ -25,6 +25,7 @@ struct GeometryChoice {
   double max_error = 0;   // quantized: the guaranteed bound, step / 2
   int mirror_axis = -1;   // the mirror copies' axis, -1 none
   bool tables = false;    // residual classes from static tables
+  bool shared_models = false;  // adaptive residual models shared by coordinates and groups (kSharedModelsBit)
   bool traversal_order = false;  // positions in the traversal's order (kTraversalOrderBit)
 };
 
@@ -78,6 +79,10 @@ inline constexpr uint8_t kTraversalOrderBit = 2;
 // Bit 2: isolated vertices are predicted by anchors (6.1 step 0); the encoder sets it when the
 // topology carries anchors (Topology::set_anchors).
 inline constexpr uint8_t kAnchoredBit = 4;
+// Bit 3: the pivot residuals share one set of models (pivot_residuals.h; never with tables).
+// The encoder tries it on meshes of at most kSharedModelsUpTo vertices and keeps the smaller.
+inline constexpr uint8_t kSharedModelsBit = 8;
+inline constexpr uint32_t kSharedModelsUpTo = 8192;
 bool in_traversal_order(std::span<const uint8_t> section);
 void mark_traversal_order(std::vector<uint8_t>& section);  // sets the bit (modes 1-3)
 

@@ -27,7 +27,12 @@ inline constexpr int kPivotSteps = 16;
 // more than a mean of several: on triangle scans sharing their models cost 0.3-0.6 %.
 inline constexpr int kPivotGroups = 3;
 inline int pivot_group(int kind) { return kind < kOneTriangle ? 0 : kind == kOneTriangle ? 1 : 2; }
+// shared (coding bit 3, FORMAT.md 6.5): one set of models, [0][0], for every coordinate and
+// group. A small mesh's residuals are too few to teach each set apart: sharing takes 2-10 %
+// off the geometry of meshes of a few hundred to a few thousand vertices (a quad mesh's
+// coordinates often differ enough that it does not pay: the encoder tries both).
 struct PivotResidualModels {
+  bool shared = false;
   entropy::AdaptiveBit same[kPivotGroups][3][kClassContexts];
   entropy::AdaptiveBit up[kPivotGroups][3][kClassContexts];
   entropy::AdaptiveBit step[kPivotGroups][3][kClassContexts][2][kPivotSteps];
@@ -37,7 +42,7 @@ struct PivotResidualModels {
 
 // A nonzero residual's class k and refine bit are known: its sign and the k - 2 bits below the
 // refine bit, from the bypass stream (Io::raw with a bypass attached), in one field when they
-// fit. Shared by format 7's adaptive classes and format 12's tables.
+// fit. Shared by format 7's adaptive classes and format 13's tables.
 template <class Io>
 [[gnu::always_inline]] inline void code_sign_and_low_bits(Io& io, int k, int refine, uint64_t mag, int64_t& e) {
   uint64_t v = uint64_t{1} << (k - 1);
@@ -83,8 +88,9 @@ int code_pivot_value(Io& io, PivotResidualModels& m, int g, int c, int pivot, in
 
 template <class Io>
 bool code_pivot_residual(Io& io, PivotResidualModels& m, int64_t e[3], int kind = 0) {
-  const int g = pivot_group(kind);
-  for (int c = 0; c < 3; ++c) m.prev[c] = code_pivot_value(io, m, g, c, c == 0 ? m.prev[0] : m.prev[c - 1], e[c]);
+  const int g = m.shared ? 0 : pivot_group(kind);
+  for (int c = 0; c < 3; ++c)
+    m.prev[c] = code_pivot_value(io, m, g, m.shared ? 0 : c, c == 0 ? m.prev[0] : m.prev[c - 1], e[c]);
   return true;
 }
 

@@ -1,4 +1,4 @@
-// Format 12's table residuals (FORMAT.md 6.6): format 7's classes, refine bit and bypass
+// Format 13's table residuals (FORMAT.md 6.6): format 7's classes, refine bit and bypass
 // fields, but the class and refine bit are one symbol of a static rANS table per context
 // (entropy/rans.h), written at the front of the section, instead of 3-4 adaptive decisions;
 // the contexts are format 7's plus how the vertex was predicted (predict.h's PredictionKind).

@@ -1,4 +1,4 @@
-// The polygon codec's mandatory sections for one mesh (format 12, or the thesis's format 1):
+// The polygon codec's mandatory sections for one mesh (format 13, or the thesis's format 1):
 // what encode() writes for a whole mesh, and the chunked coder (chunks/chunked_encoder.h) for
 // each of its parts. code_mesh() picks between the two by size.
 #pragma once
@@ -34,7 +34,7 @@ struct PolygonCode {
   std::vector<float> decoded_positions;  // decoder order, when asked for
   geom::GeometryChoice choice;
   conn::ForwardCost cost;
-  std::string fallback;  // why format 12 was not written
+  std::string fallback;  // why format 13 was not written
   std::vector<Section> views() const;
 };
 

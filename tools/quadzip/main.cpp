@@ -137,7 +137,7 @@ std::vector<uint8_t> encode_or_fail(const std::string& in, const io::MeshFile& o
     warn(in + ": wrote format " + std::to_string(rep.format) + " (the polygon coder) instead of delaunay2d: " +
          rep.fallback_reason);
   else if (!rep.fallback_reason.empty())
-    warn(in + ": wrote format 1 because format 12 could not code this mesh (" +
+    warn(in + ": wrote format 1 because format " + std::to_string(kFormatMajor) + " could not code this mesh (" +
          rep.fallback_reason + "); please report it");
   if (rep.face_list)
     warn(in + ": not a clean manifold (" + rep.repair_reason + "); coded exactly as its faces as they are (format " +
@@ -565,7 +565,8 @@ int main(int argc, char** argv) {
   quadzip::cli::use_huge_pages(argv);
   CLI::App app{
       "quadzip: lossless compression of quad meshes (thesis chapter 4: Edge Table, quad\n"
-      "conquest with opcodes Q1..Q13). Format 12 (default) decodes the connectivity forward and\n"
+      "conquest with opcodes Q1..Q13). Format " + std::to_string(kFormatMajor) +
+      " (default) decodes the connectivity forward and\n"
       "range-codes the opcodes by the degrees of the face's vertices, and predicts positions\n"
       "from the quads around them (mirror-symmetric halves as copies; on large meshes the\n"
       "residuals from static tables, which decode faster); --format 1 writes the\n"
@@ -588,7 +589,7 @@ int main(int argc, char** argv) {
       "included (the vt/vn tables in order of first use), and so do mtllib lines, each\n"
       "face's object, group, material and smoothing group (o, g, usemtl, s), and vertex\n"
       "colours (PLY red/green/blue, OBJ `v x y z r g b`).\n"
-      "Any polygon mesh: quads are the cheap case; triangles and n-gons need format 12.\n"
+      "Any polygon mesh: quads are the cheap case; triangles and n-gons need the default format.\n"
       "Messy input (non-manifold edges or vertices, inconsistently oriented faces, faces that\n"
       "repeat a vertex) is coded exactly too, as manifold pieces plus the few edits that\n"
       "restore it (a repair section; a warning names the first problem); --strict refuses it,\n"
@@ -624,7 +625,8 @@ int main(int argc, char** argv) {
       {std::to_string(kFormatMajor), kFormatMajor}, {"1", kThesisFormat}, {"thesis", kThesisFormat}};
   auto* c = app.add_subcommand("compress", "OBJ -> .qz");
   c->add_option("--format", format_name,
-                "9 (default): entropy-coded connectivity and positions; 1 or thesis: the thesis's stream "
+                std::to_string(kFormatMajor) +
+                    " (default): entropy-coded connectivity and positions; 1 or thesis: the thesis's stream "
                 "(4-bit opcodes, handle records, Wrap&Zip decoding, raw float32 positions; clean quad meshes only)")
       ->check(CLI::IsMember(formats, CLI::ignore_case));
   // Enum options are read as names and mapped after parsing: CLI11 would print these one-byte
@@ -632,7 +634,7 @@ int main(int argc, char** argv) {
   const std::map<std::string, ResidualCoding> residual_codings{
       {"auto", ResidualCoding::kAuto}, {"adaptive", ResidualCoding::kAdaptive}, {"tables", ResidualCoding::kTables}};
   c->add_option("--residuals", residual_name,
-                "how format 12 codes position residuals: auto (default): static tables from 65,536 vertices "
+                "how the default format codes position residuals: auto (default): static tables from 65,536 vertices "
                 "up where they cost at most 1 % more, adaptive models otherwise; tables: always (positions "
                 "decode about twice as fast, a few hundred bytes of tables); adaptive: never (the smallest files)")
       ->check(CLI::IsMember(residual_codings, CLI::ignore_case));

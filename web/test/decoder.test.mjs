@@ -33,7 +33,7 @@ const cases = [
   ['draco_bun_zipper.obj', '-q', '14'], // a triangle scan, quantized
   ['vcl_spot_quadrangulated.obj', '-q', '14', '--quantize-uv', '12', '--quantize-normal', '10'],
   ['pmp_fandisk_quads.obj', '--format', '1'], // the thesis's stream (quads only)
-  ['igl_face.obj', '--method', 'delaunay2d'], // not planar: falls back to format 12 (tests/golden/v4 has format 4)
+  ['igl_face.obj', '--method', 'delaunay2d'], // not planar: falls back to format 13 (tests/golden/v4 has format 4)
   ['osd_catmark_bishop.obj', '--residuals', 'tables'],
 ];
 
