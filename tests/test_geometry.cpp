@@ -13,6 +13,7 @@
 #include "quadzip/analysis.h"
 #include "connectivity/edge_table.h"
 #include "connectivity/forward_codec.h"
+#include "core/poles.h"
 #include "entropy/bypass_bits.h"
 #include "geometry/geometry_codec.h"
 #include "geometry/geometry_codec_testing.h"
@@ -371,6 +372,34 @@ TEST(ManifoldCheck, ListedPairsCatchRepeatedEdgesBothWays) {
     EXPECT_TRUE(dt.find_edge(x, y, c) || dt.find_edge(y, x, c)) << x << " " << y;
   }
   EXPECT_FALSE(geom::check_edges(dt, d.value().unverified_edges).has_value());
+}
+
+// At a pole (more than core::kPoleEntries corners) the listed pairs are answered from sorted
+// neighbours, not a scan each (a wheel's hub with every spoke listed was quadratic): the same
+// verdicts, a repeated spoke found in either direction.
+TEST(ManifoldCheck, PairsAtAPoleAreCheckedAsElsewhere) {
+  const uint32_t d = 200;
+  std::vector<uint32_t> corners, offsets{0};
+  for (uint32_t i = 0; i < d; ++i) {
+    for (uint32_t v : {0u, 1 + i, 1 + (i + 1) % d}) corners.push_back(v);
+    offsets.push_back(uint32_t(corners.size()));
+  }
+  std::vector<std::pair<uint32_t, uint32_t>> spokes, back;
+  for (uint32_t i = 0; i < d; ++i) spokes.emplace_back(0, 1 + i), back.emplace_back(1 + i, 0);
+  const geom::Topology wheel(d + 1, corners, offsets);
+  ASSERT_GT(wheel.corners_of(0).size(), core::kPoleEntries);
+  EXPECT_FALSE(geom::check_edges(wheel, spokes).has_value());
+  EXPECT_FALSE(geom::check_edges(wheel, back).has_value());
+  // One more triangle (0, 5, 9): the hub's edge 0 -> 5 and the edge 9 -> 0 now occur twice.
+  for (uint32_t v : {0u, 5u, 9u}) corners.push_back(v);
+  offsets.push_back(uint32_t(corners.size()));
+  const geom::Topology twice(d + 1, corners, offsets);
+  const std::pair<uint32_t, uint32_t> out[] = {{0, 5}}, in[] = {{0, 9}};
+  auto a = geom::check_edges(twice, out), b = geom::check_edges(twice, in);
+  ASSERT_TRUE(a.has_value() && b.has_value());
+  EXPECT_EQ(*a, "edge (1, 6) occurs twice");
+  EXPECT_EQ(*b, "edge (10, 1) occurs twice");
+  EXPECT_TRUE(geom::check_edges(twice, spokes).has_value());
 }
 
 TEST(ManifoldCheck, AgreesWithTheEdgeTableChecks) {

@@ -8,6 +8,8 @@
 #include <algorithm>
 #include <vector>
 
+#include "core/poles.h"
+
 namespace quadzip::geom {
 
 std::optional<std::string> check_manifold(const Topology& t) {
@@ -35,7 +37,7 @@ std::optional<std::string> check_manifold(const Topology& t) {
     }
     size_t ends = 0;
     succ.assign(d, UINT32_MAX);
-    if (d <= 16) {
+    if (d <= core::kPoleEntries) {
       // Typical valences: quadratic scans beat sorting.
       for (size_t i = 0; i < d; ++i)
         for (size_t j = i + 1; j < d; ++j) {
@@ -79,12 +81,43 @@ std::optional<std::string> check_manifold(const Topology& t) {
   return std::nullopt;
 }
 
+// Each pair scans its first vertex's corners, except at a pole (core::kPoleEntries): a wheel
+// whose rim is decoded before its spokes lists every spoke at the hub, and a scan per spoke
+// was quadratic (40,000 spokes: 3.5 s). A pole's pairs are answered together from its
+// corners' next and previous vertices, sorted once.
 std::optional<std::string> check_edges(const Topology& t, std::span<const std::pair<uint32_t, uint32_t>> pairs) {
-  for (auto [a, b] : pairs) {
-    uint32_t out = 0, in = 0;
-    for (uint32_t c : t.corners_of(a)) out += t.at(t.next(c)) == b, in += t.at(t.prev(c)) == b;
+  auto twice = [](uint32_t a, uint32_t b, uint32_t out, uint32_t in) -> std::optional<std::string> {
     if (out > 1) return "edge (" + std::to_string(a + 1) + ", " + std::to_string(b + 1) + ") occurs twice";
     if (in > 1) return "edge (" + std::to_string(b + 1) + ", " + std::to_string(a + 1) + ") occurs twice";
+    return std::nullopt;
+  };
+  std::vector<std::pair<uint32_t, uint32_t>> at_poles;
+  for (auto [a, b] : pairs) {
+    const auto corners = t.corners_of(a);
+    if (corners.size() > core::kPoleEntries) {
+      at_poles.emplace_back(a, b);
+      continue;
+    }
+    uint32_t out = 0, in = 0;
+    for (uint32_t c : corners) out += t.at(t.next(c)) == b, in += t.at(t.prev(c)) == b;
+    if (auto bad = twice(a, b, out, in)) return bad;
+  }
+  std::sort(at_poles.begin(), at_poles.end());
+  std::vector<uint32_t> outs, ins;
+  for (size_t i = 0; i < at_poles.size();) {
+    const uint32_t a = at_poles[i].first;
+    outs.clear(), ins.clear();
+    for (uint32_t c : t.corners_of(a)) outs.push_back(t.at(t.next(c))), ins.push_back(t.at(t.prev(c)));
+    std::sort(outs.begin(), outs.end());
+    std::sort(ins.begin(), ins.end());
+    auto count = [](const std::vector<uint32_t>& sorted, uint32_t b) {
+      const auto [lo, hi] = std::equal_range(sorted.begin(), sorted.end(), b);
+      return uint32_t(hi - lo);
+    };
+    for (; i < at_poles.size() && at_poles[i].first == a; ++i) {
+      const uint32_t b = at_poles[i].second;
+      if (auto bad = twice(a, b, count(outs, b), count(ins, b))) return bad;
+    }
   }
   return std::nullopt;
 }
