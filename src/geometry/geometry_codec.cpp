@@ -533,16 +533,20 @@ void put_mirror(core::ByteWriter& out, Mirror m) {
   if (m.axis >= 0) out.varint(m.sum >= 0 ? uint64_t(m.sum) << 1 : ((uint64_t(-(m.sum + 1)) << 1) | 1));
 }
 
-// Whether the encoder also codes a section with shared models (kSharedModelsBit) and keeps the
-// smaller: only adaptive models have them, and only small meshes gain (and a second pass
-// costs them little).
+// A section coded by code(shared) with the residual models of each coordinate and group, and
+// (kSharedModelsBit) with one set for all: the smaller. Only adaptive models can be shared, and
+// only small meshes gain (a second pass costs them little), so others are coded once. The pass
+// without sharing comes first (a caller's estimate rides on it).
 std::atomic<SharedModels> g_shared_models{SharedModels::kSmaller};  // choose_shared_models_for_testing()
-bool tries_shared_models(TableUse tables, const Topology& t) {
-  if (tables != TableUse::kNo || g_shared_models == SharedModels::kNever) return false;
-  return g_shared_models == SharedModels::kAlways || t.vertex_count() <= kSharedModelsUpTo;
+template <class Code>
+std::vector<uint8_t> smaller_of_model_sets(TableUse tables, const Topology& t, Code&& code) {
+  const bool adaptive = tables == TableUse::kNo;
+  if (adaptive && g_shared_models == SharedModels::kAlways) return code(true);
+  std::vector<uint8_t> own = code(false);
+  if (!adaptive || g_shared_models == SharedModels::kNever || t.vertex_count() > kSharedModelsUpTo) return own;
+  std::vector<uint8_t> shared = code(true);
+  return shared.size() < own.size() ? shared : own;
 }
-// Whether a pass without shared models is coded too (only kAlways skips it).
-bool tries_own_models(TableUse tables) { return tables != TableUse::kNo || g_shared_models != SharedModels::kAlways; }
 
 // The integer modes' coded data, with mirror copies when they pay: the
 // encoder codes with and without them and keeps the copies if at least 1 % smaller. The pass
@@ -577,11 +581,12 @@ std::vector<uint8_t> encode_integers(TableUse tables, Header header, Topology& t
     return std::move(out.buffer());
   };
   auto pass = [&](Mirror m, NoCopyEstimate* estimate, size_t* bypass_bytes) {
-    if (!tries_own_models(tables)) return one_pass(m, estimate, bypass_bytes, true);
-    std::vector<uint8_t> own = one_pass(m, estimate, bypass_bytes, false);
-    if (!tries_shared_models(tables, t)) return own;
-    std::vector<uint8_t> shared = one_pass(m, nullptr, nullptr, true);
-    return shared.size() < own.size() ? shared : own;
+    bool first = true;
+    return smaller_of_model_sets(tables, t, [&](bool shared) {
+      std::vector<uint8_t> out = one_pass(m, first ? estimate : nullptr, first ? bypass_bytes : nullptr, shared);
+      first = false;
+      return out;
+    });
   };
   std::vector<uint8_t> copies;
   if (mirror.axis >= 0) {
@@ -641,18 +646,21 @@ std::vector<uint8_t> encode_any(std::span<const float> p, Topology& t, uint32_t 
   std::vector<uint8_t> best;
   GeometryChoice best_choice{Mode::kRaw, 0, 0, 0};
   auto better = [&](size_t size) { return size < (best.empty() ? raw_size : best.size()); };
-  for (int shared = tries_own_models(tables) ? 0 : 1; shared < (tries_shared_models(tables, t) ? 2 : 1); ++shared) {
-    std::vector<float> copy(p.begin(), p.end());
-    auto models = std::make_unique<ModeModels>(tables != TableUse::kNo, tables == TableUse::kUnlessLarger);
-    models->anchored = !t.anchors().empty() && t.referenced_count() > 0;
-    if (shared) models->pivot_residual->shared = true;
-    core::ByteWriter out;
-    out.u8(uint8_t(Mode::kFloat));
-    Coder coder;
-    if (tables == TableUse::kUnlessLarger) coder.twin();
-    code_floats(coder.io, *models, t, copy, free);
-    coder.put(out, *models);
-    if (better(out.size())) best = std::move(out.buffer()), best_choice = {Mode::kFloat, 0, 0, 0};
+  {
+    std::vector<uint8_t> floats = smaller_of_model_sets(tables, t, [&](bool shared) {
+      std::vector<float> copy(p.begin(), p.end());
+      auto models = std::make_unique<ModeModels>(tables != TableUse::kNo, tables == TableUse::kUnlessLarger);
+      models->anchored = !t.anchors().empty() && t.referenced_count() > 0;
+      if (shared) models->pivot_residual->shared = true;
+      core::ByteWriter out;
+      out.u8(uint8_t(Mode::kFloat));
+      Coder coder;
+      if (tables == TableUse::kUnlessLarger) coder.twin();
+      code_floats(coder.io, *models, t, copy, free);
+      coder.put(out, *models);
+      return std::move(out.buffer());
+    });
+    if (better(floats.size())) best = std::move(floats), best_choice = {Mode::kFloat, 0, 0, 0};
   }
   if (const int grid = smallest_decimal_grid(p, 3000); grid >= 0) {
     const uint32_t d = uint32_t(grid);

@@ -16,7 +16,7 @@ std::vector<uint8_t> encode_geometry_choosing_mirror_exactly(std::span<const flo
 void choose_first_triangle_for_testing(bool first);
 
 // For tests only: whether the encoder codes the pivot residuals with shared models (coding bit
-// 3): kSmaller (the default) tries both where tries_shared_models() says and keeps the smaller;
+// 3): kSmaller (the default) tries both where smaller_of_model_sets() does and keeps the smaller;
 // kNever and kAlways code one way only (kAlways wherever the models are adaptive).
 enum class SharedModels : uint8_t { kSmaller, kNever, kAlways };
 void choose_shared_models_for_testing(SharedModels choice);
