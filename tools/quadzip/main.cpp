@@ -200,32 +200,34 @@ cli::BatchResult compress_file(const std::string& in, std::string out, bool forc
   return r;
 }
 
-// Standard input to OBJ, decoded while it arrives (a download piped in): each part goes to the
-// output as soon as its sections are in (StreamDecoder). The bytes are kept as well (a few
-// percent of the mesh): whether the mesh needs the whole stream (attributes, metadata,
-// colours, a repair: sections after the parts) shows only at its end, and then, or on any
-// error, the caller decodes them whole, which also names the error. Nullopt in that case;
-// the output is left untouched (its temporary file goes with `file`).
-std::optional<cli::BatchResult> decompress_arriving(const std::string& out, bool force, const DecodeOptions& decoding,
-                                                    cli::Progress& progress, std::vector<uint8_t>& bytes) {
-  auto file = std::make_unique<io::PartialFile>();
+// Writes `out` part by part (part_writers.h: PLY at offsets, OBJ in part order) as
+// run(sink) hands the parts over: decode_parts() of the whole stream, or a StreamDecoder fed
+// as the bytes arrive. A write failure is thrown; a decoding failure returns run's message and
+// leaves `out` untouched (the temporary file goes with `file`). On success fills r's counts.
+template <class Run>
+std::optional<std::string> write_part_by_part(const std::string& out, bool force, bool ply, cli::Progress& progress,
+                                              cli::BatchResult& r, Run&& run) {
+  io::PartialFile file;
   if (!is_stdio(out))
-    if (auto s = file->open(out, force)) throw Failure{s->message};
-  cli::ObjPartWriter writer(is_stdio(out) ? nullptr : file.get(), progress);
-  StreamDecoder decoder(writer, decoding);
-  bool failed = false;
-  bytes = read_stdin([&](std::span<const uint8_t> piece) { failed = failed || decoder.feed(piece).has_value(); });
-  failed = failed || decoder.finish().has_value();
-  if (!writer.error().empty()) throw Failure{out + ": " + writer.error()};
-  if (failed) return std::nullopt;
+    if (auto s = file.open(out, force)) throw Failure{s->message};
+  cli::PlyPartWriter ply_writer(file, progress);
+  cli::ObjPartWriter obj_writer(is_stdio(out) ? nullptr : &file, progress);
+  PartSink& writer = ply ? static_cast<PartSink&>(ply_writer) : obj_writer;
+  const std::string& error = ply ? ply_writer.error() : obj_writer.error();
+  if (std::optional<std::string> failure = run(writer)) {
+    if (!error.empty()) throw Failure{out + ": " + error};
+    return failure;
+  }
   if (is_stdio(out)) {
-    write_out(out, writer.text(), force);
-  } else if (auto s = file->commit()) {
+    write_out(out, obj_writer.text(), force);
+  } else if (auto s = file.commit()) {
     throw Failure{s->message};
   }
-  cli::BatchResult r;
-  r.ok = true, r.vertices = writer.seen().vertices, r.faces = writer.seen().faces, r.out_bytes = writer.bytes();
-  return r;
+  // (From a StreamDecoder the totals have no counts: the OBJ writer counts what it wrote.)
+  const StreamTotals& totals = ply ? ply_writer.totals() : obj_writer.seen();
+  r.ok = true, r.vertices = totals.vertices, r.faces = totals.faces;
+  r.out_bytes = ply ? ply_writer.bytes() : obj_writer.bytes();
+  return std::nullopt;
 }
 
 cli::BatchResult decompress_file(const std::string& in, std::string out, bool force, bool show_stages,
@@ -239,42 +241,41 @@ cli::BatchResult decompress_file(const std::string& in, std::string out, bool fo
   DecodeOptions decoding;
   decoding.threads = threads;
   const bool ply = fs::path(out).extension() == ".ply" && !is_stdio(out);  // standard output takes OBJ text
+  auto done = [&] {
+    progress.done();
+    if (!g_quiet && show_stages)
+      std::fprintf(report_stream(out), "%s -> %s: %zu vertices, %zu faces\n", name.c_str(), out_name.c_str(), r.vertices,
+                   r.faces);
+    return r;
+  };
   std::vector<uint8_t> bytes;
   if (is_stdio(in) && !ply) {  // (a PLY header needs the counts, which come with the last part)
-    if (auto done = decompress_arriving(out, force, decoding, progress, bytes)) {
-      progress.done();
-      if (!g_quiet && show_stages)
-        std::fprintf(report_stream(out), "%s -> %s: %zu vertices, %zu faces\n", name.c_str(), out_name.c_str(),
-                     done->vertices, done->faces);
-      done->in_bytes = bytes.size();
-      return *done;
+    // Standard input to OBJ, decoded while it arrives (a download piped in): each part goes to
+    // the output as soon as its sections are in. The bytes are kept as well (a few percent of
+    // the mesh): whether the mesh needs the whole stream (attributes, metadata, colours, a
+    // repair: sections after the parts) shows only at its end, and then, or on any error, they
+    // are decoded whole below, which also names the error.
+    const auto failure = write_part_by_part(out, force, false, progress, r, [&](PartSink& sink) {
+      StreamDecoder decoder(sink, decoding);
+      bool failed = false;
+      bytes = read_stdin([&](std::span<const uint8_t> piece) { failed = failed || decoder.feed(piece).has_value(); });
+      failed = failed || decoder.finish().has_value();
+      return failed ? std::optional<std::string>("") : std::nullopt;
+    });
+    if (!failure) {
+      r.in_bytes = bytes.size();
+      return done();
     }
   } else {
     bytes = load_bytes(in);
   }
   if (decodes_in_parts(bytes)) {  // positions and faces only: part by part, a few parts in memory
-    io::PartialFile file;
-    if (!is_stdio(out))
-      if (auto s = file.open(out, force)) throw Failure{s->message};
-    cli::PlyPartWriter ply_writer(file, progress);
-    cli::ObjPartWriter obj_writer(is_stdio(out) ? nullptr : &file, progress);
-    PartSink& writer = ply ? static_cast<PartSink&>(ply_writer) : obj_writer;
-    const std::string& error = ply ? ply_writer.error() : obj_writer.error();
-    if (auto s = decode_parts(bytes, writer, decoding))
-      throw Failure{error.empty() ? name + ": " + s->message : out + ": " + error};
-    if (is_stdio(out)) {
-      write_out(out, obj_writer.text(), force);
-    } else if (auto s = file.commit()) {
-      throw Failure{s->message};
-    }
-    progress.done();
-    const StreamTotals& totals = ply ? ply_writer.totals() : obj_writer.totals();
-    r.ok = true, r.vertices = totals.vertices, r.faces = totals.faces;
-    r.out_bytes = ply ? ply_writer.bytes() : obj_writer.bytes();
-    if (!g_quiet && show_stages)
-      std::fprintf(report_stream(out), "%s -> %s: %zu vertices, %zu faces\n", name.c_str(), out_name.c_str(), r.vertices,
-                   r.faces);
-    return r;
+    const auto failure = write_part_by_part(out, force, ply, progress, r, [&](PartSink& sink) {
+      auto s = decode_parts(bytes, sink, decoding);
+      return s ? std::optional<std::string>(s->message) : std::nullopt;
+    });
+    if (failure) throw Failure{name + ": " + *failure};
+    return done();
   }
   auto mesh = decode(bytes, decoding);
   if (!mesh.ok()) throw Failure{name + ": " + mesh.status().message};
@@ -286,12 +287,8 @@ cli::BatchResult decompress_file(const std::string& in, std::string out, bool fo
   const std::string text = ply ? io::write_ply(mesh.value(), &dropped, threads) : io::write_obj(mesh.value());
   if (!dropped.empty()) warn(out + ": PLY cannot hold these " + dropped + "; they are left out (write .obj to keep them)");
   write_out(out, text, force);
-  progress.done();
   r.ok = true, r.out_bytes = text.size(), r.vertices = mesh.value().vertex_count(), r.faces = mesh.value().face_count();
-  if (!g_quiet && show_stages)
-    std::fprintf(report_stream(out), "%s -> %s: %zu vertices, %zu faces\n", name.c_str(), out_name.c_str(),
-                mesh.value().vertex_count(), mesh.value().face_count());
-  return r;
+  return done();
 }
 
 // Every mesh file of a folder (OBJ, PLY; or .qz), in parallel, into out_dir (default: the
