@@ -346,7 +346,8 @@ Result<std::vector<uint8_t>> encode_any(const Mesh& mesh, const EncodeOptions& o
   if (strict.ok() || !messy || !options.repair) return strict.ok() ? smaller(std::move(strict)) : strict;
   if (options.format == kThesisFormat) {
     Status s = strict.status();
-    s.message += " (format 1 takes clean manifolds only; the default format 13 codes such input exactly)";
+    s.message += " (format 1 takes clean manifolds only; the default format " + std::to_string(kFormatMajor) +
+                 " codes such input exactly)";
     return s;
   }
   // Messy: manifold pieces plus edits, or the faces as they are where that is smaller (soups).

@@ -63,14 +63,16 @@ Result<PolygonCode> code_polygon(const Mesh& mesh, const EncodeOptions& options,
   if (options.quantization_bits > 30)
     return make_error(Error::kInvalidArgument, "quantization bits must be 1..30 (0: lossless)");
   if (options.quantization_bits && options.format == kThesisFormat)
-    return make_error(Error::kInvalidArgument, "quantization needs format 13 (format 1 stores raw float32 positions)");
+    return make_error(Error::kInvalidArgument, "quantization needs format " + std::to_string(kFormatMajor) +
+                                                   " (format 1 stores raw float32 positions)");
   // The table reads the mesh's index array in place where it can (the mesh outlives it).
   QZ_TRY_ASSIGN(table, conn::build_edge_table(mesh, /*borrow=*/true));
   if (table.polygon_count() && options.format == kThesisFormat) {
     const uint32_t f = table.input_face(conn::FaceId(table.quad_count()));
     Status s = make_error(Error::kNotQuad, "face " + std::to_string(f + 1) + " has " +
                                                std::to_string(mesh.face_degree(f)) +
-                                               " corners; format 1 codes quads only (use the default format 13)");
+                                               " corners; format 1 codes quads only (use the default format " +
+                                               std::to_string(kFormatMajor) + ")");
     s.face = f;
     return s;
   }
