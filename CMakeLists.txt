@@ -119,7 +119,7 @@ target_compile_options(quadzip_io PRIVATE ${QZ_WARNINGS})
 
 if(QZ_BUILD_TOOLS)
   find_package(CLI11 REQUIRED)
-  add_executable(quadzip_cli tools/quadzip/main.cpp tools/quadzip/batch.cpp tools/quadzip/huge_pages.cpp tools/quadzip/part_writers.cpp
+  add_executable(quadzip_cli tools/quadzip/main.cpp tools/quadzip/batch.cpp tools/quadzip/memory_setup.cpp tools/quadzip/part_writers.cpp
                  tools/quadzip/progress.cpp)
   set_target_properties(quadzip_cli PROPERTIES OUTPUT_NAME quadzip)
   target_link_libraries(quadzip_cli PRIVATE quadzip_io CLI11::CLI11 Threads::Threads)

@@ -2,10 +2,14 @@
 #include "quadzip/io/files.h"
 
 #include <algorithm>
+#include <cerrno>
 #include <cstdio>
 #include <cstdlib>
+#include <fcntl.h>
+#include <sys/mman.h>
 #include <sys/stat.h>
 #include <unistd.h>
+#include <utility>
 
 #include "quadzip/io/obj.h"
 #include "quadzip/io/ply.h"
@@ -65,23 +69,73 @@ Result<MeshFile> parse_mesh(std::string_view text, const std::string& name,
 }
 
 Result<MeshFile> read_mesh(const std::string& path, const std::function<void(double)>& progress) {
-  auto data = read_file(path);
-  if (!data.ok()) return data.status();
-  const auto& d = data.value();
-  return parse_mesh(std::string_view(reinterpret_cast<const char*>(d.data()), d.size()), path, progress);
+  auto file = FileBytes::read(path);
+  if (!file.ok()) return file.status();
+  return parse_mesh(file.value().text(), path, progress);
 }
 
 Result<std::vector<uint8_t>> read_file(const std::string& path) {
-  std::FILE* f = std::fopen(path.c_str(), "rb");
-  if (!f) return Status{Error::kInvalidArgument, path + ": cannot open for reading"};
-  std::vector<uint8_t> data;
-  uint8_t buf[1 << 16];
-  size_t n;
-  while ((n = std::fread(buf, 1, sizeof buf, f)) > 0) data.insert(data.end(), buf, buf + n);
-  const bool err = std::ferror(f);
-  std::fclose(f);
+  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd < 0) return Status{Error::kInvalidArgument, path + ": cannot open for reading"};
+  // One read into a buffer of the file's size, straight from the page cache (through stdio's
+  // blocks and a growing vector, a large PLY was copied three times on the serial path before
+  // the threads start); what a file without a size (a pipe, /proc) or one still growing holds
+  // beyond that is read on in blocks.
+  struct stat st;
+  std::vector<uint8_t> data(::fstat(fd, &st) == 0 && S_ISREG(st.st_mode) ? size_t(st.st_size) : 0);
+  size_t used = 0;
+  bool err = false;
+  uint8_t block[1 << 16];
+  for (;;) {
+    const bool room = used < data.size();
+    const ssize_t n = room ? ::read(fd, data.data() + used, data.size() - used) : ::read(fd, block, sizeof block);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) {
+      err = n < 0;
+      break;
+    }
+    if (!room) data.insert(data.end(), block, block + n);
+    used += size_t(n);
+  }
+  ::close(fd);
   if (err) return Status{Error::kInvalidArgument, path + ": read error"};
+  data.resize(used);  // (a file that shrank meanwhile)
   return data;
+}
+
+FileBytes::FileBytes(FileBytes&& other) noexcept
+    : map_(std::exchange(other.map_, nullptr)), size_(std::exchange(other.size_, 0)), owned_(std::move(other.owned_)) {}
+
+FileBytes& FileBytes::operator=(FileBytes&& other) noexcept {
+  FileBytes moved(std::move(other));  // (its destructor unmaps what this held)
+  std::swap(map_, moved.map_);
+  std::swap(size_, moved.size_);
+  std::swap(owned_, moved.owned_);
+  return *this;
+}
+
+FileBytes::~FileBytes() {
+  if (map_) ::munmap(const_cast<uint8_t*>(map_), size_);
+}
+
+Result<FileBytes> FileBytes::read(const std::string& path) {
+  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd < 0) return Status{Error::kInvalidArgument, path + ": cannot open for reading"};
+  struct stat st;
+  void* map = MAP_FAILED;
+  if (::fstat(fd, &st) == 0 && S_ISREG(st.st_mode) && st.st_size > 0)
+    map = ::mmap(nullptr, size_t(st.st_size), PROT_READ, MAP_PRIVATE, fd, 0);
+  ::close(fd);  // (a mapping outlives its descriptor)
+  if (map == MAP_FAILED) {
+    auto data = read_file(path);
+    if (!data.ok()) return data.status();
+    return FileBytes(std::move(data).value());
+  }
+  ::madvise(map, size_t(st.st_size), MADV_SEQUENTIAL);  // the parsers read it front to back
+  FileBytes f;
+  f.map_ = static_cast<const uint8_t*>(map);
+  f.size_ = size_t(st.st_size);
+  return f;
 }
 
 std::optional<Status> write_file_atomic(const std::string& path, std::string_view bytes, bool force) {

@@ -255,10 +255,9 @@ Result<MeshFile> parse_obj(std::string_view text, const std::string& name,
 }
 
 Result<MeshFile> read_obj(const std::string& path) {
-  auto data = read_file(path);
-  if (!data.ok()) return data.status();
-  const auto& d = data.value();
-  return parse_obj(std::string_view(reinterpret_cast<const char*>(d.data()), d.size()), path);
+  auto file = FileBytes::read(path);
+  if (!file.ok()) return file.status();
+  return parse_obj(file.value().text(), path);
 }
 
 }  // namespace quadzip::io

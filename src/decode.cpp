@@ -23,7 +23,8 @@ bool needs_whole_mesh(const stream::StreamLayout& p) {
 }  // namespace
 
 bool decodes_in_parts(std::span<const uint8_t> data) {
-  auto layout = stream::parse_layout(data);
+  // (decode_parts() or decode() verifies the checksum when it reads the same bytes)
+  auto layout = stream::parse_layout(data, Checksum::kSkip);
   return layout.ok() && !needs_whole_mesh(layout.value());
 }
 

@@ -2,6 +2,8 @@
 // for what is dropped, exact float32 round trip of the writer.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cstdio>
 #include <cstring>
 #include <random>
 
@@ -120,4 +122,39 @@ TEST(ObjWriter, EveryFloatRoundTripsBitForBit) {
   EXPECT_EQ(std::memcmp(back.value().mesh.positions.data(), m.positions.data(),
                         4 * m.positions.size()), 0);
   EXPECT_EQ(back.value().mesh.face_indices, m.face_indices);
+}
+
+// Mapped or read, a file's bytes are the same; what cannot be mapped is read; a missing file
+// is named; a moved-from FileBytes gives its bytes up whole.
+TEST(MeshFiles, FileBytesAreTheFileMappedOrRead) {
+  const std::string dir = ::testing::TempDir();
+  const std::string path = dir + "/file_bytes.bin", empty = dir + "/file_bytes_empty.bin";
+  std::string content(300000, '\0');
+  std::mt19937 rng(7);
+  for (char& c : content) c = char(rng());
+  ASSERT_FALSE(io::write_file_atomic(path, content, true).has_value());
+  ASSERT_FALSE(io::write_file_atomic(empty, "", true).has_value());
+
+  auto mapped = io::FileBytes::read(path);
+  ASSERT_TRUE(mapped.ok()) << mapped.status().message;
+  EXPECT_EQ(mapped.value().text(), content);
+  auto read = io::read_file(path);
+  ASSERT_TRUE(read.ok());
+  EXPECT_TRUE(std::equal(read.value().begin(), read.value().end(), mapped.value().bytes().begin(),
+                         mapped.value().bytes().end()));
+
+  io::FileBytes moved = std::move(mapped).value();
+  EXPECT_EQ(moved.size(), content.size());
+  io::FileBytes other(std::vector<uint8_t>{1, 2, 3});
+  other = std::move(moved);  // (what `other` owned is released, the mapping taken over)
+  EXPECT_EQ(other.text(), content);
+
+  auto none = io::FileBytes::read(empty);
+  ASSERT_TRUE(none.ok());
+  EXPECT_EQ(none.value().size(), 0u);
+  auto missing = io::FileBytes::read(dir + "/no_such_file.obj");
+  ASSERT_FALSE(missing.ok());
+  EXPECT_EQ(missing.status().message, dir + "/no_such_file.obj: cannot open for reading");
+  std::remove(path.c_str());
+  std::remove(empty.c_str());
 }

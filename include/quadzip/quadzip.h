@@ -264,7 +264,8 @@ class PartSink {
 // OBJ metadata or colours) are refused with kInvalidArgument: decode() them. Safe on untrusted
 // input: an Error may come after some parts were handed out.
 std::optional<Status> decode_parts(std::span<const uint8_t> data, PartSink& sink, const DecodeOptions& options = {});
-// True if decode_parts() takes the stream (it is checked, not decoded).
+// True if decode_parts() takes the stream: its layout is read, not its checksum (the decode
+// verifies that) nor its contents.
 bool decodes_in_parts(std::span<const uint8_t> data);
 
 // decode_parts() while the bytes are still arriving (a download, a pipe): feed() them in

@@ -69,7 +69,7 @@ bool is_known_optional(uint8_t id) {
   return id == uint8_t(SectionId::kAttributes) || id == uint8_t(SectionId::kMetadata) || id == uint8_t(SectionId::kColors);
 }
 
-Result<Container> read_container(std::span<const uint8_t> data) {
+Result<Container> read_container(std::span<const uint8_t> data, Checksum checksum) {
   QZ_TRY_ASSIGN(header, read_header(data));
   Container c;
   c.major = header.major, c.minor = header.minor, c.kind = header.kind;
@@ -83,10 +83,10 @@ Result<Container> read_container(std::span<const uint8_t> data) {
     return make_error(Error::kCorrupt, "trailing bytes after the payload");
   auto payload = data.subspan(kHeaderSize);
 #ifndef FUZZING_BUILD_MODE_UNSAFE_FOR_PRODUCTION
-  if (core::crc32(payload) != crc)
+  if (checksum == Checksum::kVerify && core::crc32(payload) != crc)
     return make_error(Error::kChecksumMismatch, "checksum mismatch: the file is corrupted");
 #else
-  (void)crc;  // fuzzing builds skip it, so that mutations reach the decoders proper
+  (void)crc, (void)checksum;  // fuzzing builds skip it, so that mutations reach the decoders proper
 #endif
   core::ByteReader p(payload);
   while (p.remaining() > 0) {

@@ -56,8 +56,12 @@ bool is_known_optional(uint8_t id);
 // minor: the minor version the optional sections need (streams without one are written x.0).
 std::vector<uint8_t> write_container(std::span<const Section> sections, uint32_t major, uint32_t minor = 1);
 
+// kSkip only where a later read of the same bytes verifies it (a look at the layout before the
+// decode proper): the CRC is a serial pass over the whole stream.
+enum class Checksum { kVerify, kSkip };
+
 // Checks magic, version (majors 1, 4 and kFormatMajor), sizes and checksum, and splits the payload into sections. Optional
 // sections (id >= 128) this build does not know are skipped; known ones are in `optional`.
-Result<Container> read_container(std::span<const uint8_t> data);
+Result<Container> read_container(std::span<const uint8_t> data, Checksum checksum = Checksum::kVerify);
 
 }  // namespace quadzip

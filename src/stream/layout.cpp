@@ -49,8 +49,8 @@ Result<StreamLayout> parse_sections(Container c);
 
 }  // namespace
 
-Result<StreamLayout> parse_layout(std::span<const uint8_t> data) {
-  QZ_TRY_ASSIGN(c, read_container(data));
+Result<StreamLayout> parse_layout(std::span<const uint8_t> data, Checksum checksum) {
+  QZ_TRY_ASSIGN(c, read_container(data, checksum));
   // A split section (welded input, FORMAT.md 15) ends a polygon stream: whole, in parts,
   // repaired or a face list.
   std::span<const uint8_t> splits;

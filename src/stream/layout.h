@@ -33,7 +33,7 @@ struct StreamLayout {
   std::vector<Part> parts;
 };
 
-Result<StreamLayout> parse_layout(std::span<const uint8_t> data);
+Result<StreamLayout> parse_layout(std::span<const uint8_t> data, Checksum checksum = Checksum::kVerify);
 
 // The vertex count that leads every connectivity layout (kTruncated if none).
 Result<uint32_t> leading_vertex_count(std::span<const uint8_t> connectivity);

@@ -19,7 +19,7 @@
 #include <unistd.h>
 
 #include "batch.h"
-#include "huge_pages.h"
+#include "memory_setup.h"
 #include "part_writers.h"
 #include "progress.h"
 #include "quadzip/io.h"
@@ -65,9 +65,10 @@ std::vector<uint8_t> read_stdin(const std::function<void(std::span<const uint8_t
   }
 }
 
-std::vector<uint8_t> load_bytes(const std::string& path) {
-  if (is_stdio(path)) return read_stdin();
-  auto d = io::read_file(path);
+// A file's bytes, mapped (io::FileBytes), or standard input's for "-".
+io::FileBytes load_bytes(const std::string& path) {
+  if (is_stdio(path)) return io::FileBytes(read_stdin());
+  auto d = io::FileBytes::read(path);
   if (!d.ok()) throw Failure{d.status().message};
   return std::move(d).value();
 }
@@ -77,10 +78,10 @@ std::string_view as_text(const std::vector<uint8_t>& b) {
 }
 
 // Parses OBJ or PLY bytes or fails with their problems named; warns about what is dropped.
-io::MeshFile parse_mesh_or_fail(const std::vector<uint8_t>& bytes, const std::string& name,
+io::MeshFile parse_mesh_or_fail(const io::FileBytes& bytes, const std::string& name,
                                 cli::Progress* progress = nullptr) {
-  auto obj = progress && progress->on() ? io::parse_mesh(as_text(bytes), name, [&](double f) { progress->set_fraction(f); })
-                                        : io::parse_mesh(as_text(bytes), name);
+  auto obj = progress && progress->on() ? io::parse_mesh(bytes.text(), name, [&](double f) { progress->set_fraction(f); })
+                                        : io::parse_mesh(bytes.text(), name);
   if (!obj.ok()) throw Failure{obj.status().message};
   for (const std::string& w : obj.value().warnings) warn(name + ": " + w);
   return std::move(obj).value();
@@ -247,7 +248,7 @@ cli::BatchResult decompress_file(const std::string& in, std::string out, bool fo
                    r.faces);
     return r;
   };
-  std::vector<uint8_t> bytes;
+  io::FileBytes bytes;
   if (is_stdio(in) && !ply) {  // (a PLY header needs the counts, which come with the last part)
     // Standard input to OBJ, decoded while it arrives (a download piped in): each part goes to
     // the output as soon as its sections are in. The bytes are kept as well (a few percent of
@@ -257,7 +258,8 @@ cli::BatchResult decompress_file(const std::string& in, std::string out, bool fo
     const auto failure = write_part_by_part(out, force, false, progress, r, [&](PartSink& sink) {
       StreamDecoder decoder(sink, decoding);
       bool failed = false;
-      bytes = read_stdin([&](std::span<const uint8_t> piece) { failed = failed || decoder.feed(piece).has_value(); });
+      bytes = io::FileBytes(
+          read_stdin([&](std::span<const uint8_t> piece) { failed = failed || decoder.feed(piece).has_value(); }));
       failed = failed || decoder.finish().has_value();
       return failed ? std::optional<std::string>("") : std::nullopt;
     });
@@ -268,15 +270,15 @@ cli::BatchResult decompress_file(const std::string& in, std::string out, bool fo
   } else {
     bytes = load_bytes(in);
   }
-  if (decodes_in_parts(bytes)) {  // positions and faces only: part by part, a few parts in memory
+  if (decodes_in_parts(bytes.bytes())) {  // positions and faces only: part by part, a few parts in memory
     const auto failure = write_part_by_part(out, force, ply, progress, r, [&](PartSink& sink) {
-      auto s = decode_parts(bytes, sink, decoding);
+      auto s = decode_parts(bytes.bytes(), sink, decoding);
       return s ? std::optional<std::string>(s->message) : std::nullopt;
     });
     if (failure) throw Failure{name + ": " + *failure};
     return done();
   }
-  auto mesh = decode(bytes, decoding);
+  auto mesh = decode(bytes.bytes(), decoding);
   if (!mesh.ok()) throw Failure{name + ": " + mesh.status().message};
   if (ply)
     for (size_t f = 0; f < mesh.value().face_count(); ++f)
@@ -338,7 +340,7 @@ int cmd_decompress(const std::string& in, const std::string& out, bool force, un
 }
 
 int cmd_verify(const std::string& path, const EncodeOptions& opt) {
-  const std::vector<uint8_t> bytes = load_bytes(path);
+  const io::FileBytes bytes = load_bytes(path);
   const std::string in = display_name(path);
   io::MeshFile obj = parse_mesh_or_fail(bytes, in);
   const size_t obj_bytes = bytes.size();
@@ -386,7 +388,7 @@ int cmd_verify(const std::string& path, const EncodeOptions& opt) {
 
 // The topology report of a mesh file; for one that is not a clean manifold, one encode says
 // whether it is messy (coded as manifold pieces plus edits) or not codable, naming the problem.
-void print_mesh_info(const std::string& path, const std::vector<uint8_t>& bytes, bool json) {
+void print_mesh_info(const std::string& path, const io::FileBytes& bytes, bool json) {
   io::MeshFile obj = parse_mesh_or_fail(bytes, path);
   const TopologyReport r = analyze(obj.mesh);
   if (json) {
@@ -462,7 +464,7 @@ void print_attribute_lines(const StreamInfo& s) {
     std::printf("    normals %llu, %zu B: %s\n", (unsigned long long)s.normals, s.bytes_normals, s.normal_coding.c_str());
 }
 
-void print_stream_info(const std::string& path, const std::vector<uint8_t>& bytes, bool json) {
+void print_stream_info(const std::string& path, std::span<const uint8_t> bytes, bool json) {
   auto info = inspect(bytes);
   if (!info.ok()) throw Failure{path + ": " + info.status().message};
   const StreamInfo& s = info.value();
@@ -502,11 +504,11 @@ void print_stream_info(const std::string& path, const std::vector<uint8_t>& byte
 }
 
 int cmd_info(const std::string& path, bool json) {
-  const std::vector<uint8_t> bytes = load_bytes(path);
-  if (bytes.size() >= 4 && bytes[0] == 'Q' && bytes[1] == 'Z' && bytes[2] == 'I' && bytes[3] == 'P')
-    print_stream_info(display_name(path), bytes, json);
+  const io::FileBytes file = load_bytes(path);
+  if (file.text().starts_with("QZIP"))
+    print_stream_info(display_name(path), file.bytes(), json);
   else
-    print_mesh_info(display_name(path), bytes, json);
+    print_mesh_info(display_name(path), file, json);
   return 0;
 }
 
@@ -559,6 +561,7 @@ CLI::Validator kFileOrStdin(const CLI::Validator& exists) {
 
 int main(int argc, char** argv) {
   quadzip::cli::use_huge_pages(argv);
+  quadzip::cli::keep_freed_blocks();
   CLI::App app{
       "quadzip: lossless compression of quad meshes (thesis chapter 4: Edge Table, quad\n"
       "conquest with opcodes Q1..Q13). Format " + std::to_string(kFormatMajor) +

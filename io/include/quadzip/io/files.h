@@ -4,6 +4,7 @@
 #include <cstdint>
 #include <functional>
 #include <optional>
+#include <span>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -19,6 +20,33 @@ Result<MeshFile> parse_mesh(std::string_view text, const std::string& name,
 Result<MeshFile> read_mesh(const std::string& path, const std::function<void(double)>& progress = {});
 
 Result<std::vector<uint8_t>> read_file(const std::string& path);
+
+// A file's bytes without a copy: mapped read-only when it is a regular file (reading a 29 MB
+// PLY into a fresh buffer took 24-43 ms here with huge pages and 95 ms without, all before the
+// threads start; mapping it, 5), read into memory otherwise (a pipe, an empty file) or when
+// given a buffer (standard input). As with every program that maps its input, a file cut
+// short by another program while it is mapped ends this one (SIGBUS).
+class FileBytes {
+ public:
+  FileBytes() = default;
+  explicit FileBytes(std::vector<uint8_t> owned) : owned_(std::move(owned)) {}
+  FileBytes(FileBytes&& other) noexcept;
+  FileBytes& operator=(FileBytes&& other) noexcept;
+  FileBytes(const FileBytes&) = delete;
+  FileBytes& operator=(const FileBytes&) = delete;
+  ~FileBytes();
+
+  static Result<FileBytes> read(const std::string& path);
+
+  std::span<const uint8_t> bytes() const { return map_ ? std::span<const uint8_t>(map_, size_) : owned_; }
+  std::string_view text() const { return {reinterpret_cast<const char*>(bytes().data()), bytes().size()}; }
+  size_t size() const { return bytes().size(); }
+
+ private:
+  const uint8_t* map_ = nullptr;  // or nullptr: the bytes are owned_
+  size_t size_ = 0;
+  std::vector<uint8_t> owned_;
+};
 
 // Writes through a temporary file in the same folder and renames it into place, so a
 // failure never leaves a partial output. Refuses to replace an existing file unless `force`.

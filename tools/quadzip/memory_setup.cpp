@@ -1,10 +1,11 @@
-#include "huge_pages.h"
+#include "memory_setup.h"
 
 #include <cstdlib>
 #include <fstream>
 #include <string>
 
 #if defined(__linux__) && defined(__GLIBC__)
+#include <malloc.h>
 #include <unistd.h>
 #endif
 
@@ -26,6 +27,13 @@ void use_huge_pages(char** argv) {
   if (current) setenv("GLIBC_TUNABLES", current, 1); else unsetenv("GLIBC_TUNABLES");
 #else
   (void)argv;
+#endif
+}
+
+void keep_freed_blocks() {
+#if defined(__GLIBC__)
+  mallopt(M_MMAP_THRESHOLD, 32 << 20);  // glibc's largest (HEAP_MAX_SIZE / 2 on 64-bit)
+  mallopt(M_TRIM_THRESHOLD, 128 << 20);
 #endif
 }
 

@@ -1,4 +1,4 @@
-// Transparent huge pages for the CLI's big arrays. Decoding a 1M-quad mesh touches ~140 MB of
+// How the CLI's process allocates. Transparent huge pages for the big arrays: Decoding a 1M-quad mesh touches ~140 MB of
 // fresh memory; with 4 KB pages the page faults cost about as much as the decoding (on this VM
 // 0.6 s of system time in a 1.4 s decompress). Where the kernel gives huge pages on request
 // only (/sys/kernel/mm/transparent_hugepage/enabled = madvise), glibc's malloc asks for them
@@ -11,5 +11,12 @@ namespace quadzip::cli {
 
 // Returns only if nothing was to be done or the re-exec failed (then everything works as before).
 void use_huge_pages(char** argv);
+
+// Freed blocks of up to 32 MB stay in the heap for the next part instead of going back to the
+// kernel: a part's arrays (a few hundred KB each, allocated and freed per part on every
+// thread) are otherwise mmap'd and faulted in afresh each time, as glibc's dynamic threshold
+// only rises once a large block has been freed. Decompressing 1M quads to PLY on 2 threads:
+// 174 -> 136 ms (docs/JOURNAL.md, session 20).
+void keep_freed_blocks();
 
 }  // namespace quadzip::cli
