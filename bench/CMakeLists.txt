@@ -14,7 +14,7 @@ target_include_directories(bench_delaunay2d PRIVATE ${PROJECT_SOURCE_DIR}/src ${
 find_package(meshoptimizer QUIET)
 find_library(ZSTD_LIB zstd)
 if(meshoptimizer_FOUND AND ZSTD_LIB)
-  add_executable(bench_scale bench_scale.cpp ${PROJECT_SOURCE_DIR}/tools/quadzip/huge_pages.cpp)
+  add_executable(bench_scale bench_scale.cpp ${PROJECT_SOURCE_DIR}/tools/quadzip/memory_setup.cpp)
   target_link_libraries(bench_scale PRIVATE quadzip_io ${DRACO_LIB} meshoptimizer::meshoptimizer ${ZSTD_LIB})
 else()
   message(STATUS "bench_scale skipped: needs libmeshoptimizer-dev and libzstd-dev")

@@ -37,7 +37,7 @@
 #include <vector>
 
 #include "quadzip/analysis.h"
-#include "../tools/quadzip/huge_pages.h"
+#include "../tools/quadzip/memory_setup.h"
 #include "quadzip/io.h"
 #include "scale_meshes.h"
 
@@ -331,7 +331,7 @@ Mesh load(const std::string& spec, std::string& name) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  quadzip::cli::use_huge_pages(argv);  // as the CLI does; every codec here shares the allocator
+  quadzip::cli::use_huge_pages(argv);  // the CLI's huge pages; every codec here shares the allocator
   int runs = 3, decode_loop = 0, encode_loop = 0;
   bool threads_rows = false;  // --threads-rows: also quadzip whole, and in parts on 2 threads
   size_t peers_up_to = 5000000;

@@ -87,7 +87,7 @@ wall() { /usr/bin/time -f "%e %S" "$@" 2>&1 >/dev/null | tail -1; }
   echo "\`gen_quads.py irrtorus 408 408 --jitter 0.2 --shuffle\` ($(du -m "$obj" | cut -f1) MB of OBJ, 998,784 quads); quadzip"
   echo "\`compress -q 14\` / \`decompress\` against \`draco_encoder -qp 14 -cl 7\` / \`draco_decoder\`, wall and"
   echo "system seconds of 3 runs each (min / median). The quadzip CLI asks glibc for transparent huge"
-  echo "pages (\`tools/quadzip/huge_pages.h\`); \`QUADZIP_NO_HUGE_PAGES=1\` is the row without."
+  echo "pages (\`tools/quadzip/memory_setup.h\`); \`QUADZIP_NO_HUGE_PAGES=1\` is the row without."
   echo
   echo "| command | wall s min / median | system s median |"
   echo "|---|---|---|"

@@ -23,13 +23,23 @@ qz=./build-bench/quadzip
 "$qz" -q compress -f "$work/t.obj" -o "$work/t0.qz" --part-faces 0
 "$qz" -q decompress -f "$work/t0.qz" -o "$work/t.ply"
 : > "$work/process.tsv"
+# One timed run: the wall time from the clock in ms (time(1)'s %e counts in 10 ms steps, a
+# tenth of a 0.13 s decompress), the peak RSS from time(1).
+timed() {
+  local what=$1 threads=$2 start end
+  shift 2
+  start=$(date +%s%N)
+  /usr/bin/time -o "$work/rss" -f %M "$@"
+  end=$(date +%s%N)
+  printf '%s\t%s\t%s\t%s\n' "$what" "$threads" "$(( (end - start) / 1000000 ))" "$(cat "$work/rss")" >> "$work/process.tsv"
+}
 for r in $(seq "$runs"); do
   for t in 1 2; do
     # Outputs removed first: replacing a file makes the rename free its old blocks (8 ms for a
     # 29 MB PLY here), which is the file system's time, not the codec's.
     rm -f "$work/t$t.qz" "$work/back$t.ply"
-    /usr/bin/time -f "compress\t$t\t%e\t%M" "$qz" -q compress -f "$work/t.ply" -o "$work/t$t.qz" -q 14 --threads "$t" 2>> "$work/process.tsv"
-    /usr/bin/time -f "decompress\t$t\t%e\t%M" "$qz" -q decompress -f "$work/t1.qz" -o "$work/back$t.ply" --threads "$t" 2>> "$work/process.tsv"
+    timed compress "$t" "$qz" -q compress -f "$work/t.ply" -o "$work/t$t.qz" -q 14 --threads "$t"
+    timed decompress "$t" "$qz" -q decompress -f "$work/t1.qz" -o "$work/back$t.ply" --threads "$t"
   done
 done
 cmp "$work/t1.qz" "$work/t2.qz"
@@ -74,22 +84,23 @@ for mesh in dict.fromkeys(r[0] for r in rows):
 print("\nThe 16-core estimate: the serial fraction s measured from the 1- and 2-thread decodes "
       "(Amdahl: t2 = t1 (s + (1 - s) / 2)), and the parallel part taking ceil(P / 16) part-times, "
       "each 32,768 / F of the work: t16 / t1 = s + (1 - s) ceil(P / 16) 32768 / F.\n")
-print(f"## Whole process: PLY in, PLY out (1M quads, best of {runs}, taking turns)\n")
+print(f"## Whole process: PLY in, PLY out (1M quads, best and median of {runs}, taking turns)\n")
 print(f"`gen_quads.py irrtorus 408 408 --jitter 0.2 --shuffle --seed 3` written as binary PLY by our decompress; "
       f"`compress -q 14` ({parts} parts, {bytes_parts} bytes; {bytes_parts / bytes_whole:.4f}x the {bytes_whole} bytes "
       "of `--part-faces 0`) and `decompress` to binary PLY; the outputs are byte-identical for both thread counts.\n")
-print("| command | threads | wall s (best) | peak RSS MB | wall 2 threads / 1 |")
+print("| command | threads | wall ms (best / median) | peak RSS MB | wall 2 threads / 1 (best / median) |")
 print("|---|---|---|---|---|")
-best = {}
-for cmd, t, wall, rss in proc:
-    k = (cmd, t)
-    w, m = best.get(k, (1e9, 0))
-    best[k] = (min(w, float(wall)), max(m, int(rss)))
+walls, rss = {}, {}
+for cmd, t, wall, peak in proc:
+    walls.setdefault((cmd, t), []).append(float(wall))
+    rss[(cmd, t)] = max(rss.get((cmd, t), 0), int(peak))
+best = {k: min(v) for k, v in walls.items()}
+median = {k: sorted(v)[len(v) // 2] for k, v in walls.items()}
 for cmd in ("compress", "decompress"):
     for t in ("1", "2"):
-        w, m = best[(cmd, t)]
-        ratio = f"{best[(cmd, '2')][0] / best[(cmd, '1')][0]:.2f}" if t == "2" else ""
-        print(f"| {cmd} | {t} | {w:.2f} | {m / 1024:.0f} | {ratio} |")
+        k, one = (cmd, t), (cmd, "1")
+        ratio = f"{best[k] / best[one]:.2f} / {median[k] / median[one]:.2f}" if t == "2" else ""
+        print(f"| {cmd} | {t} | {best[k]:.0f} / {median[k]:.0f} | {rss[k] / 1024:.0f} | {ratio} |")
 PY
 if [ -n "$by_hand" ]; then printf '\n%s\n' "$by_hand" >> docs/BENCHMARKS_THREADS.md; fi
 echo "wrote docs/BENCHMARKS_THREADS.md"

@@ -561,7 +561,6 @@ CLI::Validator kFileOrStdin(const CLI::Validator& exists) {
 
 int main(int argc, char** argv) {
   quadzip::cli::use_huge_pages(argv);
-  quadzip::cli::keep_freed_blocks();
   CLI::App app{
       "quadzip: lossless compression of quad meshes (thesis chapter 4: Edge Table, quad\n"
       "conquest with opcodes Q1..Q13). Format " + std::to_string(kFormatMajor) +
@@ -732,7 +731,10 @@ int main(int argc, char** argv) {
   opt.format = formats.at(lower(format_name));
   try {
     if (*c) return cmd_compress(in, out, force, opt, threads);
-    if (*d) return cmd_decompress(in, out, force, threads);
+    if (*d) {
+      quadzip::cli::keep_freed_blocks();
+      return cmd_decompress(in, out, force, threads);
+    }
     if (*v) return cmd_verify(in, opt);
     if (*i) return cmd_info(in, json);
     if (*t) return cmd_export_thesis(in, dir, force);

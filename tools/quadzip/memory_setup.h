@@ -16,7 +16,8 @@ void use_huge_pages(char** argv);
 // kernel: a part's arrays (a few hundred KB each, allocated and freed per part on every
 // thread) are otherwise mmap'd and faulted in afresh each time, as glibc's dynamic threshold
 // only rises once a large block has been freed. Decompressing 1M quads to PLY on 2 threads:
-// 174 -> 136 ms (docs/JOURNAL.md, session 20).
+// 174 -> 136 ms (docs/JOURNAL.md, session 20). For decompress only: compress keeps its whole
+// mesh anyway, and kept blocks raised its peak by 20 MB for no time.
 void keep_freed_blocks();
 
 }  // namespace quadzip::cli
