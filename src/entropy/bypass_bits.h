@@ -41,7 +41,7 @@ class BitReader {
  public:
   explicit BitReader(std::span<const uint8_t> in)
       : p_(in.data()), end_(in.data() + in.size()), size_(in.size()) {}
-  uint32_t get(int n) {  // n <= 32
+  [[gnu::always_inline]] uint32_t get(int n) {  // n <= 32 (inline: see RangeDecoder::decode)
     if (fill_ < n) refill();
     read_ += n;
     const uint32_t v = uint32_t(acc_) & BitWriter::mask(n);

@@ -111,7 +111,9 @@ class RangeDecoder {
   explicit RangeDecoder(std::span<const uint8_t> in) : in_(in) {
     for (int i = 0; i < 4; ++i) code_ = (code_ << 8) | next_byte();
   }
-  bool decode(uint32_t p1) {
+  // The hot three are forced inline: the browser build compiles most files for size, and
+  // LTO kept one out-of-line copy that the decoding loops called (10 % of its decode).
+  [[gnu::always_inline]] bool decode(uint32_t p1) {
     const uint32_t bound = (range_ >> kProbBits) * p1;
     // Branch-free (conditional moves): the bit is data, a branch on it mispredicts often, and
     // the caller branches on it anyway.
@@ -122,7 +124,7 @@ class RangeDecoder {
     normalize();
     return bit;
   }
-  bool decode(AdaptiveBit& m) {
+  [[gnu::always_inline]] bool decode(AdaptiveBit& m) {
     const bool bit = decode(m.p());
     m.update(bit);
     return bit;
@@ -165,7 +167,7 @@ class RangeDecoder {
     normalize();
     return v;
   }
-  void normalize() {
+  [[gnu::always_inline]] void normalize() {
     while (range_ < (1u << 24)) {
       range_ <<= 8;
       code_ = (code_ << 8) | next_byte();

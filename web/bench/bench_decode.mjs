@@ -4,13 +4,15 @@
 // MESH.obj is compressed by our CLI at BITS (default 14) and by Debian's draco_encoder at
 // -qp BITS -cl 7 (Draco's decode-speed setting); both decoders turn the file into positions and
 // faces in typed arrays (Draco: its triangle indices; ours: face sizes and corners). Best of 9 runs
-// each, taking turns, after 2 warm-ups. Targets (issue 25): wasm + glue <= 40 KB gzipped; decode <= 1.0x Draco's.
+// each, taking turns, after 2 warm-ups, a garbage collection before each. Targets (issue 25): wasm + glue <= 40 KB gzipped; decode <= 1.0x Draco's.
 import { execFileSync } from 'node:child_process';
 import { mkdtempSync, readFileSync } from 'node:fs';
 import { createRequire } from 'node:module';
 import { tmpdir } from 'node:os';
 import { dirname, join } from 'node:path';
 import { fileURLToPath } from 'node:url';
+import v8 from 'node:v8';
+import { runInNewContext } from 'node:vm';
 import { gzipSync } from 'node:zlib';
 
 import createQuadzip from '../dist/quadzip.mjs';
@@ -34,12 +36,18 @@ execFileSync('draco_encoder', ['-i', mesh, '-o', drcPath, '-qp', bits, '-cl', '7
 const qzBytes = readFileSync(qzPath);
 const drcBytes = readFileSync(drcPath);
 
+// A full collection before each timed run: taking turns, each decoder otherwise paid for the
+// other's garbage (both 15-20 ms slower, Draco more: 64 vs 44 ms, 1.02x against 1.17x).
+v8.setFlagsFromString('--expose-gc');
+const collect = runInNewContext('gc');
+
 // Best of n for each, the two taking turns (so that the machine's drift falls on both alike).
 function bestOfEach(fs, n = 9) {
   for (const f of fs) for (let i = 0; i < 2; i++) f();
   const min = fs.map(() => Infinity);
   for (let i = 0; i < n; i++) {
     fs.forEach((f, j) => {
+      collect();
       const t = performance.now();
       f();
       min[j] = Math.min(min[j], performance.now() - t);
