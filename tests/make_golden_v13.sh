@@ -29,6 +29,8 @@ capsule_q14 -q 14
 chamfer
 colors
 colors_float
+colors_decimals
+colors_fractions
 cube
 float_torus --residuals tables
 genus2

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <random>
 
+#include "core/float_grid.h"
 #include "stream/container.h"
 #include "forge.h"
 #include "quadzip/io.h"
@@ -27,12 +28,13 @@ void paint(Mesh& m, bool bytes) {
     }
 }
 
-EncodeReport expect_exact(const Mesh& m, const EncodeOptions& opt, const std::string& what) {
+// minor: 4 for the byte and float modes, 6 for the decimal ones (FORMAT.md 11).
+EncodeReport expect_exact(const Mesh& m, const EncodeOptions& opt, const std::string& what, uint8_t minor = 4) {
   EncodeReport rep;
   auto e = encode(m, opt, &rep);
   EXPECT_TRUE(e.ok()) << what << ": " << e.status().message;
   if (!e.ok()) return rep;
-  EXPECT_EQ(e.value()[5], 4) << what << ": minor version";
+  EXPECT_EQ(e.value()[5], minor) << what << ": minor version";
   auto d = decode(e.value());
   EXPECT_TRUE(d.ok()) << what << ": " << d.status().message;
   if (!d.ok()) return rep;
@@ -80,6 +82,46 @@ TEST(Colors, EveryMethodCarriesThem) {
   auto e = encode(bad);
   ASSERT_FALSE(e.ok());
   EXPECT_NE(e.status().message.find("3 values per vertex"), std::string::npos) << e.status().message;
+}
+
+// OBJ colours as text gives them: bytes / 255 with 6 decimals (MeshLab's), or on a 4-decimal
+// grid; each comes back bit for bit, in a fraction of what the same values cost as floats
+// (the comparison: the same colours one float step off the grid, which only the float mode
+// holds). Values no grid holds (-0, negatives, full-precision floats) stay in the float mode.
+TEST(Colors, DecimalTextIsCodedOnItsGrid) {
+  Mesh m = qt::torus_grid(40, 30);  // vertex i * 30 + j
+  const auto smooth = [&](uint32_t v, int a) {
+    return 0.5 + 0.45 * std::sin(2 * M_PI * (v / 30) / 40 + a) * std::cos(2 * M_PI * (v % 30) / 30);
+  };
+  const auto colors_cost = [&](const std::vector<float>& colors, uint8_t minor, const std::string& what) {
+    Mesh c = m;
+    c.colors = colors;
+    return expect_exact(c, {}, what, minor).bytes_colors;
+  };
+  std::vector<float> fractions, decimals;
+  for (uint32_t v = 0; v < m.vertex_count(); ++v)
+    for (int a = 0; a < 3; ++a) {
+      const int64_t k = std::lround(255 * smooth(v, a));
+      fractions.push_back(core::decimal_to_float((2 * k * 1000000 + 255) / 510, 6));  // "%.6f" of k / 255
+      decimals.push_back(core::decimal_to_float(std::lround(1e4 * smooth(v, a)), 4));
+    }
+  EXPECT_EQ(fractions[3 * 7], io::parse_obj("v 0 0 0 " + std::to_string(fractions[3 * 7]) + " 0 0\n", "x").value().mesh.colors[0]);
+  const auto off_grid = [](std::vector<float> c) {
+    for (float& x : c) x = std::nextafter(x, 2.0f);
+    return c;
+  };
+  const size_t f = colors_cost(fractions, 6, "bytes / 255"), f_off = colors_cost(off_grid(fractions), 4, "off the grid");
+  const size_t d = colors_cost(decimals, 6, "4 decimals"), d_off = colors_cost(off_grid(decimals), 4, "off the grid");
+  EXPECT_LT(3 * f, f_off) << f << " B on the grid, " << f_off << " off it";
+  EXPECT_LT(3 * d, 2 * d_off) << d << " B on the grid, " << d_off << " off it";
+  // k / 255.0f itself (a binary exporter's floats) is a byte fraction too.
+  std::vector<float> quotients;
+  for (float x : fractions) quotients.push_back(float(std::lround(x * 255)) / 255.0f);
+  EXPECT_LT(3 * colors_cost(quotients, 6, "k / 255.0f"), f_off);
+  // -0 and a negative value keep the float mode, exactly.
+  std::vector<float> signs = decimals;
+  signs[4] = -0.0f, signs[10] = -0.25f;
+  colors_cost(signs, 4, "-0 and negatives");
 }
 
 TEST(Colors, PlyAndObjReadAndWriteThem) {
@@ -135,4 +177,18 @@ TEST(Colors, ForgedSectionsNeverCrash) {
       for (float x : dm.colors) ASSERT_TRUE(x >= 0 && x <= 255 && x == std::floor(x));
   });
   EXPECT_GT(rejected, 300);
+  // The decimal modes: a byte fraction decodes to one of the 256 values of its decimals, and
+  // more than 9 decimals are refused.
+  Mesh f = qt::torus_grid(6, 5);
+  f.colors.clear();
+  for (size_t v = 0; v < 3 * f.vertex_count(); ++v) f.colors.push_back(core::decimal_to_float((2 * int64_t(v % 256) * 1000000 + 255) / 510, 6));
+  auto ef = encode(f);
+  ASSERT_TRUE(ef.ok());
+  ASSERT_EQ(ef.value()[5], 6);
+  const int refused = qt::forged_sweep(rng, ef.value(), SectionId::kColors, 2000, [](const Mesh& dm, const auto& t) {
+    if (t.size() < 2 || t[0] != 3) return;
+    ASSERT_LE(t[1], 9) << "more than 9 decimals decoded";
+    for (float x : dm.colors) ASSERT_TRUE(x >= 0 && x <= 1) << x;
+  });
+  EXPECT_GT(refused, 300);
 }

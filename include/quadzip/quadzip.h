@@ -43,8 +43,9 @@ inline constexpr uint32_t kThesisFormat = 1;
 inline constexpr uint32_t kDelaunay2DFormat = 4;
 // Minor 1: the optional corner-attribute section (texture coordinates, normals); minor 2: its
 // predictors from the decoded positions; minor 3: the optional OBJ metadata section; minor 4:
-// the optional vertex colour section; minor 5: streams in parts (EncodeOptions::part_faces).
-inline constexpr uint32_t kFormatMinor = 5;
+// the optional vertex colour section; minor 5: streams in parts (EncodeOptions::part_faces);
+// minor 6: colours on a decimal lattice (bytes / 255 or n 10^-d, as OBJ text holds them).
+inline constexpr uint32_t kFormatMinor = 6;
 
 // EncodeOptions::part_faces by default: meshes of more than twice this many faces are coded
 // in parts that decode independently, at once on several threads.

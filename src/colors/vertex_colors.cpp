@@ -13,12 +13,39 @@ namespace quadzip::color {
 
 namespace {
 
-enum Mode : uint8_t { kFloats = 0, kBytes = 1 };
+enum Mode : uint8_t { kFloats = 0, kBytes = 1, kDecimals = 2, kByteFractions = 3 };
 
-bool all_bytes(std::span<const float> c) {
-  for (float x : c)
-    if (!(x >= 0 && x <= 255 && x == std::floor(x))) return false;
-  return true;
+// The largest value a mode codes (its integers are 0..this).
+int64_t mode_max(uint8_t mode) { return mode == kBytes || mode == kByteFractions ? 255 : 0xffffffffll; }
+
+// Mode 3's value of byte k with d decimals: k / 255 as an exporter prints it with d decimals
+// ("0.501961" for 128) and a reader parses it back; d = 0: the float quotient k / 255.0f.
+// (k 10^d / 255 is never halfway between integers, 255 being odd: every printf rounds alike.)
+float byte_fraction(int64_t k, uint32_t d) {
+  if (d == 0) return float(k) / 255.0f;
+  const int64_t scaled = k * int64_t(core::kPow10[d]);
+  return core::decimal_to_float((2 * scaled + 255) / 510, d);
+}
+
+float value_of(uint8_t mode, uint32_t d, int64_t n) {
+  switch (mode) {
+    case kBytes: return float(n);
+    case kDecimals: return core::decimal_to_float(n, d);
+    case kByteFractions: return byte_fraction(n, d);
+    default: return core::unord(uint32_t(n));
+  }
+}
+
+// The mode's integer for x, or -1 if x is not exactly one of the mode's values (so that the
+// decoder's value_of() gives x back bit for bit).
+int64_t integer_of(uint8_t mode, uint32_t d, float x) {
+  if (mode == kFloats) return int64_t{core::ord(x)};
+  if (!(x >= 0) || std::signbit(x)) return -1;  // negative, -0 or NaN
+  int64_t n = -1;
+  if (mode == kBytes) n = x <= 255 && x == std::floor(x) ? int64_t(x) : -1;
+  if (mode == kDecimals) n = double(x) * core::kPow10[d] < double(mode_max(kDecimals)) ? core::decimal_of(x, d) : -1;
+  if (mode == kByteFractions) n = x <= 1 ? std::lround(double(x) * 255) : -1;
+  return n >= 0 && core::float_bits(value_of(mode, d, n)) == core::float_bits(x) ? n : -1;
 }
 
 // Neighbours of every vertex across face edges (an edge of two faces counts twice).
@@ -82,40 +109,65 @@ std::optional<Status> check_colors(const Mesh& m) {
 }
 
 std::vector<uint8_t> encode_colors(const Mesh& mesh, std::span<const uint32_t> vertex_order,
-                                   std::span<const uint32_t> corners, std::span<const uint32_t> offsets) {
-  const bool bytes = all_bytes(mesh.colors);
-  std::vector<int64_t> v(3 * vertex_order.size());
-  for (size_t i = 0; i < vertex_order.size(); ++i)
-    for (int a = 0; a < 3; ++a) {
-      const float x = mesh.colors[3 * size_t{vertex_order[i]} + a];
-      v[3 * i + a] = bytes ? int64_t(x) : int64_t{core::ord(x)};
-    }
+                                   std::span<const uint32_t> corners, std::span<const uint32_t> offsets,
+                                   uint32_t* minor) {
   const Adjacency adj(vertex_order.size(), corners, offsets);
-  entropy::EncodeIo io;
-  code_values(io, v, vertex_order.size(), adj, bytes ? 255 : 0xffffffffll);
-  const std::vector<uint8_t> coded = io.rc.finish();
-  core::ByteWriter w;
-  w.u8(bytes ? kBytes : kFloats);
-  w.varint(coded.size());
-  w.bytes(coded);
-  return std::move(w.buffer());
+  // The section in one mode, or nothing if a value is not one of the mode's.
+  const auto coded_as = [&](uint8_t mode, uint32_t d) -> std::vector<uint8_t> {
+    std::vector<int64_t> v(3 * vertex_order.size());
+    for (size_t i = 0; i < vertex_order.size(); ++i)
+      for (int a = 0; a < 3; ++a)
+        if ((v[3 * i + a] = integer_of(mode, d, mesh.colors[3 * size_t{vertex_order[i]} + a])) < 0) return {};
+    entropy::EncodeIo io;
+    code_values(io, v, vertex_order.size(), adj, mode_max(mode));
+    const std::vector<uint8_t> coded = io.rc.finish();
+    core::ByteWriter w;
+    w.u8(mode);
+    if (mode >= kDecimals) w.u8(uint8_t(d));
+    w.varint(coded.size());
+    w.bytes(coded);
+    return std::move(w.buffer());
+  };
+  std::vector<uint8_t> best = coded_as(kBytes, 0);
+  if (!best.empty()) return *minor = 4, best;
+  best = coded_as(kFloats, 0);
+  *minor = 4;
+  // OBJ colours are decimal text: often bytes / 255 printed with 6 decimals (MeshLab and most
+  // scanners' exporters), else a decimal grid; coded on those, they cost a third or less of
+  // their float bits. Each candidate is coded in full and kept only if smaller: a fine grid
+  // (9 decimals) can hold any float yet cost more than its float bits.
+  const auto keep_if_smaller = [&](std::vector<uint8_t> other) {
+    if (!other.empty() && other.size() < best.size()) best = std::move(other), *minor = 6;
+  };
+  for (uint32_t d : {6u, 0u, 7u, 5u, 4u, 3u, 8u, 9u, 2u, 1u}) {  // the usual printf precisions first
+    std::vector<uint8_t> fractions = coded_as(kByteFractions, d);
+    if (!fractions.empty()) {
+      keep_if_smaller(std::move(fractions));
+      return best;
+    }
+  }
+  const int d = core::smallest_decimal_grid(mesh.colors);  // (98 % on it: coded_as asks for all)
+  if (d >= 0) keep_if_smaller(coded_as(kDecimals, uint32_t(d)));
+  return best;
 }
 
 std::optional<Status> decode_colors(std::span<const uint8_t> section, Mesh& mesh) {
   core::ByteReader r(section);
   const uint8_t mode = r.u8();
+  const uint32_t d = mode >= kDecimals ? r.u8() : 0;
   const uint64_t size = r.varint();
   if (!r.ok() || size > r.remaining()) return make_error(Error::kTruncated, "colour section truncated");
-  if (mode > kBytes) return make_error(Error::kCorrupt, "unknown colour mode");
+  if (mode > kByteFractions) return make_error(Error::kCorrupt, "unknown colour mode");
+  if (d > core::kMaxDecimals) return make_error(Error::kCorrupt, "colour decimals above 9");
   entropy::DecodeIo io(r.bytes(size_t(size)));
   if (r.remaining()) return make_error(Error::kCorrupt, "bytes after the colours");
   const size_t vertices = mesh.vertex_count();
   const Adjacency adj(vertices, mesh.face_indices, mesh.face_offsets);
   std::vector<int64_t> v;
-  if (!code_values(io, v, vertices, adj, mode == kBytes ? 255 : 0xffffffffll) || io.failed || io.rc.overrun() > 8)
+  if (!code_values(io, v, vertices, adj, mode_max(mode)) || io.failed || io.rc.overrun() > 8)
     return make_error(io.rc.overrun() > 8 ? Error::kTruncated : Error::kCorrupt, "colours corrupt or truncated");
   mesh.colors.resize(v.size());
-  for (size_t i = 0; i < v.size(); ++i) mesh.colors[i] = mode == kBytes ? float(v[i]) : core::unord(uint32_t(v[i]));
+  for (size_t i = 0; i < v.size(); ++i) mesh.colors[i] = value_of(mode, d, v[i]);
   return std::nullopt;
 }
 

@@ -1,7 +1,8 @@
-// Vertex colours (docs/FORMAT.md section 11, minor version 4): PLY red/green/blue and OBJ
-// `v x y z r g b`, per vertex, exactly. Scanners write them as bytes, so a byte mode codes
-// 0..255 integers directly; anything else goes through the order-preserving float integers.
-// Each vertex is predicted by the mean of its already decoded neighbours.
+// Vertex colours (docs/FORMAT.md section 11, minor versions 4 and 6): PLY red/green/blue and
+// OBJ `v x y z r g b`, per vertex, exactly. Scanners write them as bytes, so a byte mode codes
+// 0..255 integers directly; OBJ text holds them as bytes / 255 with a few decimals, or on a
+// decimal grid, each coded as its integer; anything else goes through the order-preserving
+// float integers. Each vertex is predicted by the mean of its already decoded neighbours.
 #pragma once
 
 #include <cstdint>
@@ -17,9 +18,10 @@ namespace quadzip::color {
 std::optional<Status> check_colors(const Mesh& m);
 
 // Section bytes: colours in decoded vertex order (vertex_order[i] = input vertex), decoded
-// faces as corners over decoded vertex ids.
+// faces as corners over decoded vertex ids; *minor: the minor version the chosen mode needs.
 std::vector<uint8_t> encode_colors(const Mesh& mesh, std::span<const uint32_t> vertex_order,
-                                   std::span<const uint32_t> corners, std::span<const uint32_t> offsets);
+                                   std::span<const uint32_t> corners, std::span<const uint32_t> offsets,
+                                   uint32_t* minor);
 
 // Adds the colours to a decoded mesh. Safe on hostile input.
 std::optional<Status> decode_colors(std::span<const uint8_t> section, Mesh& mesh);

@@ -35,8 +35,7 @@ std::vector<uint8_t> encode_metadata(const Mesh& m, const DecodedOrder& o, const
 bool has_colors(const Mesh& m) { return !m.colors.empty(); }
 std::vector<uint8_t> encode_colors(const Mesh& m, const DecodedOrder& o, const EncodeOptions&, EncodeReport*,
                                    uint32_t* minor) {
-  *minor = 4;
-  return color::encode_colors(m, o.vertex_order, o.corners, o.offsets);
+  return color::encode_colors(m, o.vertex_order, o.corners, o.offsets, minor);
 }
 
 constexpr SectionEncoder kEncoders[] = {
