@@ -65,7 +65,7 @@ print(f"Made by `bash bench/run_every_mesh.sh` on {cpu}. Whole files: quadzip "
       "-cl 10` with and without `-preserve_polygons` (Draco 1.5.5; attributes included on both sides), and lossless "
       "quadzip against `xz -9` of the input file. *other*: meshes not in `../shared/corpus` (given on the command line). "
       "Coding: how quadzip's lossless stream carries the faces when not as one conquest. Draco's OBJ reader drops "
-      "`v x y z r g b` vertex colours, which quadzip keeps (trimesh_reference.obj: 7,130 of its 10,673 bytes). "
+      "`v x y z r g b` vertex colours, which quadzip keeps (trimesh_reference.obj: 6,552 of its 9,983 bytes at -q 14, session 20). "
       "Draco V: the vertices Draco's file decodes to, where not the input's (it welds vertices split per face or "
       "seam and drops those no face uses; quadzip restores both).\n")
 print("| mesh | source | face degrees | qz -q14 B | Draco B | qz / Draco | Draco V | qz lossless B | xz -9 B | lossless / xz | coding |")
