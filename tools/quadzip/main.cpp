@@ -6,6 +6,7 @@
 #include <chrono>
 #include <cmath>
 #include <cerrno>
+#include <csignal>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
@@ -65,12 +66,31 @@ std::vector<uint8_t> read_stdin(const std::function<void(std::span<const uint8_t
   }
 }
 
-// A file's bytes, mapped (io::FileBytes), or standard input's for "-".
-io::FileBytes load_bytes(const std::string& path) {
+// A file's bytes, mapped (io::FileBytes), or standard input's for "-". A stream to decompress
+// is read into memory instead (a twentieth of the mesh it holds): its output is written while
+// the input is still in use, and a mapped input cut short then would end the process with the
+// output's temporary file left behind (see on_bus_error).
+io::FileBytes load_bytes(const std::string& path, bool mapped = true) {
   if (is_stdio(path)) return io::FileBytes(read_stdin());
+  if (!mapped) {
+    auto d = io::read_file(path);
+    if (!d.ok()) throw Failure{d.status().message};
+    return io::FileBytes(std::move(d).value());
+  }
   auto d = io::FileBytes::read(path);
   if (!d.ok()) throw Failure{d.status().message};
   return std::move(d).value();
+}
+
+// A mapped input that another program cuts short while it is read raises SIGBUS: say so
+// instead of dying with "Bus error". No output is open then (compress maps its input only
+// until it is parsed; verify and info write nothing).
+extern "C" void on_bus_error(int) {
+  static constexpr char kMessage[] =
+      "quadzip: error: an input file was cut short while it was being read (changed by another program?); "
+      "nothing written\n";
+  [[maybe_unused]] const ssize_t n = ::write(STDERR_FILENO, kMessage, sizeof kMessage - 1);
+  ::_exit(1);
 }
 
 std::string_view as_text(const std::vector<uint8_t>& b) {
@@ -268,7 +288,7 @@ cli::BatchResult decompress_file(const std::string& in, std::string out, bool fo
       return done();
     }
   } else {
-    bytes = load_bytes(in);
+    bytes = load_bytes(in, /*mapped=*/false);
   }
   if (decodes_in_parts(bytes.bytes())) {  // positions and faces only: part by part, a few parts in memory
     const auto failure = write_part_by_part(out, force, ply, progress, r, [&](PartSink& sink) {
@@ -561,6 +581,7 @@ CLI::Validator kFileOrStdin(const CLI::Validator& exists) {
 
 int main(int argc, char** argv) {
   quadzip::cli::use_huge_pages(argv);
+  std::signal(SIGBUS, on_bus_error);
   CLI::App app{
       "quadzip: lossless compression of quad meshes (thesis chapter 4: Edge Table, quad\n"
       "conquest with opcodes Q1..Q13). Format " + std::to_string(kFormatMajor) +
