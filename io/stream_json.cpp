@@ -46,6 +46,7 @@ std::string stream_info_json(const StreamInfo& s, std::optional<std::string_view
   if (!s.normal_coding.empty()) o.add("bytes_normals", s.bytes_normals).add("normal_coding", s.normal_coding);
   o.add("bytes_metadata", s.bytes_metadata).add("face_tags", s.face_tags);
   o.add("material_libraries", s.material_libraries);
+  if (s.colors) o.add("bytes_colors", s.bytes_colors).add("color_coding", s.color_coding);
   return o.str();
 }
 

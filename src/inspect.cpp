@@ -5,6 +5,7 @@
 #include <string>
 
 #include "attributes/corner_attributes.h"
+#include "colors/vertex_colors.h"
 #include "connectivity/thesis_stream.h"
 #include "core/byte_io.h"
 #include "core/status.h"
@@ -74,6 +75,7 @@ Result<StreamInfo> facts_of(std::span<const uint8_t> data, const stream::StreamL
   s.bytes_metadata = metadata.size();
   s.face_tags = mesh.face_tags.size(), s.material_libraries = mesh.material_libraries.size();
   s.bytes_colors = colors.size(), s.colors = !mesh.colors.empty();
+  if (s.colors) s.color_coding = color::describe_colors(colors);
   if (p.kind == StreamKind::kDelaunay2D) {
     const planar::PlanarReport& info = facts.planar;
     s.method = Method::kDelaunay2D;

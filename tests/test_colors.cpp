@@ -93,10 +93,12 @@ TEST(Colors, DecimalTextIsCodedOnItsGrid) {
   const auto smooth = [&](uint32_t v, int a) {
     return 0.5 + 0.45 * std::sin(2 * M_PI * (v / 30) / 40 + a) * std::cos(2 * M_PI * (v % 30) / 30);
   };
-  const auto colors_cost = [&](const std::vector<float>& colors, uint8_t minor, const std::string& what) {
+  const auto colors_cost = [&](const std::vector<float>& colors, uint8_t minor, const std::string& coding) {
     Mesh c = m;
     c.colors = colors;
-    return expect_exact(c, {}, what, minor).bytes_colors;
+    auto info = inspect(encode(c).value());
+    EXPECT_TRUE(info.ok() && info.value().color_coding == coding) << coding << ": " << info.value().color_coding;
+    return expect_exact(c, {}, coding, minor).bytes_colors;
   };
   std::vector<float> fractions, decimals;
   for (uint32_t v = 0; v < m.vertex_count(); ++v)
@@ -110,18 +112,18 @@ TEST(Colors, DecimalTextIsCodedOnItsGrid) {
     for (float& x : c) x = std::nextafter(x, 2.0f);
     return c;
   };
-  const size_t f = colors_cost(fractions, 6, "bytes / 255"), f_off = colors_cost(off_grid(fractions), 4, "off the grid");
-  const size_t d = colors_cost(decimals, 6, "4 decimals"), d_off = colors_cost(off_grid(decimals), 4, "off the grid");
+  const size_t f = colors_cost(fractions, 6, "bytes / 255, 6 decimals"), f_off = colors_cost(off_grid(fractions), 4, "floats");
+  const size_t d = colors_cost(decimals, 6, "decimal grid, 4 decimals"), d_off = colors_cost(off_grid(decimals), 4, "floats");
   EXPECT_LT(3 * f, f_off) << f << " B on the grid, " << f_off << " off it";
   EXPECT_LT(3 * d, 2 * d_off) << d << " B on the grid, " << d_off << " off it";
   // k / 255.0f itself (a binary exporter's floats) is a byte fraction too.
   std::vector<float> quotients;
   for (float x : fractions) quotients.push_back(float(std::lround(x * 255)) / 255.0f);
-  EXPECT_LT(3 * colors_cost(quotients, 6, "k / 255.0f"), f_off);
+  EXPECT_LT(3 * colors_cost(quotients, 6, "bytes / 255.0f"), f_off);
   // -0 and a negative value keep the float mode, exactly.
   std::vector<float> signs = decimals;
   signs[4] = -0.0f, signs[10] = -0.25f;
-  colors_cost(signs, 4, "-0 and negatives");
+  colors_cost(signs, 4, "floats");  // (-0 and a negative value)
 }
 
 TEST(Colors, PlyAndObjReadAndWriteThem) {

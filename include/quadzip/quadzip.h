@@ -204,8 +204,9 @@ struct StreamInfo {
   uint64_t split_copies = 0;      // coded welded: vertex copies the split section restores
   uint64_t repair_merges = 0, repair_flips = 0, repair_stored_faces = 0;  // if repaired
   uint64_t repair_repeated_faces = 0;
-  size_t bytes_colors = 0;        // vertex colours (minor version 4), counted in bytes_container
+  size_t bytes_colors = 0;        // vertex colours (minor versions 4 and 6), counted in bytes_container
   bool colors = false;
+  std::string color_coding;       // "bytes", "floats", "bytes / 255, 6 decimals", "decimal grid, 4 decimals"
   // Split of bytes_connectivity: opcodes, HOLE records, aux tokens (format 13: pins and
   // targets) or handle records (format 1), and headers (counts and component roots).
   // Format 12 values are the decoder's sum of -log2 p, so they add up to the coded size

@@ -153,6 +153,20 @@ std::vector<uint8_t> encode_colors(const Mesh& mesh, std::span<const uint32_t> v
   return best;
 }
 
+std::string describe_colors(std::span<const uint8_t> section) {
+  core::ByteReader r(section);
+  const uint8_t mode = r.u8();
+  const uint32_t d = mode >= kDecimals ? r.u8() : 0;
+  if (!r.ok() || mode > kByteFractions) return {};
+  const std::string decimals = std::to_string(d) + (d == 1 ? " decimal" : " decimals");
+  switch (mode) {
+    case kBytes: return "bytes";
+    case kDecimals: return "decimal grid, " + decimals;
+    case kByteFractions: return d ? "bytes / 255, " + decimals : "bytes / 255.0f";
+    default: return "floats";
+  }
+}
+
 std::optional<Status> decode_colors(std::span<const uint8_t> section, Mesh& mesh) {
   core::ByteReader r(section);
   const uint8_t mode = r.u8();

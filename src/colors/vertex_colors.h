@@ -8,6 +8,7 @@
 #include <cstdint>
 #include <optional>
 #include <span>
+#include <string>
 #include <vector>
 
 #include "quadzip/types.h"
@@ -22,6 +23,10 @@ std::optional<Status> check_colors(const Mesh& m);
 std::vector<uint8_t> encode_colors(const Mesh& mesh, std::span<const uint32_t> vertex_order,
                                    std::span<const uint32_t> corners, std::span<const uint32_t> offsets,
                                    uint32_t* minor);
+
+// How a colour section codes its values, for `quadzip info`: "bytes", "floats",
+// "bytes / 255, 6 decimals", "bytes / 255.0f", "decimal grid, 4 decimals" ("" if unreadable).
+std::string describe_colors(std::span<const uint8_t> section);
 
 // Adds the colours to a decoded mesh. Safe on hostile input.
 std::optional<Status> decode_colors(std::span<const uint8_t> section, Mesh& mesh);

@@ -459,7 +459,8 @@ void print_metadata_line(const StreamInfo& s) {
   if (s.bytes_metadata)
     std::printf("  OBJ metadata: %zu B (%llu object/group/material tags, %llu mtllib lines; in the container bytes)\n",
                 s.bytes_metadata, (unsigned long long)s.face_tags, (unsigned long long)s.material_libraries);
-  if (s.colors) std::printf("  vertex colours: %zu B (in the container bytes)\n", s.bytes_colors);
+  if (s.colors)
+    std::printf("  vertex colours: %zu B, %s (in the container bytes)\n", s.bytes_colors, s.color_coding.c_str());
   if (s.split_copies)
     std::printf("  coded welded: %llu vertices repeat an earlier one's position (split per face or seam), restored "
                 "by a split section\n",
