@@ -83,8 +83,9 @@ io::FileBytes load_bytes(const std::string& path, bool mapped = true) {
 }
 
 // A mapped input that another program cuts short while it is read raises SIGBUS: say so
-// instead of dying with "Bus error". No output is open then (compress maps its input only
-// until it is parsed; verify and info write nothing).
+// instead of dying with "Bus error". No output of that file is open then (compress maps its
+// input only until it is parsed; verify and info write nothing); in a folder's batch another
+// file's temporary output may be, and stays.
 extern "C" void on_bus_error(int) {
   static constexpr char kMessage[] =
       "quadzip: error: an input file was cut short while it was being read (changed by another program?); "
