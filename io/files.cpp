@@ -118,12 +118,12 @@ FileBytes::~FileBytes() {
   if (map_) ::munmap(const_cast<uint8_t*>(map_), size_);
 }
 
-Result<FileBytes> FileBytes::read(const std::string& path) {
+Result<FileBytes> FileBytes::read(const std::string& path, bool mapped) {
   const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
   if (fd < 0) return Status{Error::kInvalidArgument, path + ": cannot open for reading"};
   struct stat st;
   void* map = MAP_FAILED;
-  if (::fstat(fd, &st) == 0 && S_ISREG(st.st_mode) && st.st_size > 0)
+  if (mapped && ::fstat(fd, &st) == 0 && S_ISREG(st.st_mode) && st.st_size > 0)
     map = ::mmap(nullptr, size_t(st.st_size), PROT_READ, MAP_PRIVATE, fd, 0);
   ::close(fd);  // (a mapping outlives its descriptor)
   if (map == MAP_FAILED) {

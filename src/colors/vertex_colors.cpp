@@ -15,6 +15,18 @@ namespace {
 
 enum Mode : uint8_t { kFloats = 0, kBytes = 1, kDecimals = 2, kByteFractions = 3 };
 
+// The section's first bytes: the mode, and for modes 2 and 3 the decimals.
+struct Head {
+  uint8_t mode = kFloats;
+  uint32_t decimals = 0;
+};
+Head read_head(core::ByteReader& r) {
+  Head h;
+  h.mode = r.u8();
+  if (h.mode >= kDecimals) h.decimals = r.u8();
+  return h;
+}
+
 // The largest value a mode codes (its integers are 0..this).
 int64_t mode_max(uint8_t mode) { return mode == kBytes || mode == kByteFractions ? 255 : 0xffffffffll; }
 
@@ -155,8 +167,7 @@ std::vector<uint8_t> encode_colors(const Mesh& mesh, std::span<const uint32_t> v
 
 std::string describe_colors(std::span<const uint8_t> section) {
   core::ByteReader r(section);
-  const uint8_t mode = r.u8();
-  const uint32_t d = mode >= kDecimals ? r.u8() : 0;
+  const auto [mode, d] = read_head(r);
   if (!r.ok() || mode > kByteFractions) return {};
   const std::string decimals = std::to_string(d) + (d == 1 ? " decimal" : " decimals");
   switch (mode) {
@@ -169,8 +180,7 @@ std::string describe_colors(std::span<const uint8_t> section) {
 
 std::optional<Status> decode_colors(std::span<const uint8_t> section, Mesh& mesh) {
   core::ByteReader r(section);
-  const uint8_t mode = r.u8();
-  const uint32_t d = mode >= kDecimals ? r.u8() : 0;
+  const auto [mode, d] = read_head(r);
   const uint64_t size = r.varint();
   if (!r.ok() || size > r.remaining()) return make_error(Error::kTruncated, "colour section truncated");
   if (mode > kByteFractions) return make_error(Error::kCorrupt, "unknown colour mode");

@@ -72,12 +72,7 @@ std::vector<uint8_t> read_stdin(const std::function<void(std::span<const uint8_t
 // output's temporary file left behind (see on_bus_error).
 io::FileBytes load_bytes(const std::string& path, bool mapped = true) {
   if (is_stdio(path)) return io::FileBytes(read_stdin());
-  if (!mapped) {
-    auto d = io::read_file(path);
-    if (!d.ok()) throw Failure{d.status().message};
-    return io::FileBytes(std::move(d).value());
-  }
-  auto d = io::FileBytes::read(path);
+  auto d = io::FileBytes::read(path, mapped);
   if (!d.ok()) throw Failure{d.status().message};
   return std::move(d).value();
 }
