@@ -38,7 +38,8 @@ std::string stream_info_json(const StreamInfo& s, std::optional<std::string_view
   o.add("geometry_mode", describe_geometry(s)).add("quantization_bits", s.quantization_bits);
   if (!planar) {
     o.add("mirror_axis", s.mirror_axis ? std::string(1, "xyz"[(s.mirror_axis - 1) % 3]) : std::string("none"));
-    o.add("residuals", s.residual_tables ? "tables" : s.residual_models_shared ? "adaptive, shared" : "adaptive");
+    o.add("residuals", std::string(s.residual_tables ? "tables" : s.residual_models_shared ? "adaptive, shared" : "adaptive") +
+                           (s.residual_plane ? ", plane" : ""));
     o.add("position_order", s.traversal_order ? "traversal" : "conquest");
   }
   o.add("bytes_attributes", s.bytes_attributes).add("texcoords", s.texcoords).add("normals", s.normals);

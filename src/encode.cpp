@@ -297,7 +297,7 @@ Result<std::vector<uint8_t>> encode_face_list(const Mesh& mesh, const EncodeOpti
   if (report) *report = EncodeReport{};
   std::vector<uint8_t> out =
       write_stream(mesh, options, kFormatMajor, {{uint8_t(SectionId::kFaceList), faces}, {uint8_t(SectionId::kGeometry), g}},
-                   std::move(vertex_order), std::move(face_order), decoded, report);
+                   std::move(vertex_order), std::move(face_order), decoded, report, geom::minor_needed(choice));
   if (report) {
     report->bytes_connectivity = faces.size();
     report->bytes_geometry = g.size();

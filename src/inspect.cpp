@@ -43,6 +43,7 @@ std::string describe_geometry(const StreamInfo& s, bool details) {
       details && s.mirror_axis ? std::string(", mirror copies about ") + "xyz"[(s.mirror_axis - 1) % 3] : "";
   const std::string tables = std::string(details && s.residual_tables ? ", residual tables" : "") +
                              (details && s.residual_models_shared ? ", shared residual models" : "") +
+                             (details && s.residual_plane ? ", plane residuals" : "") +
                              (details && s.traversal_order ? ", in traversal order" : "");
   switch (s.geometry_mode) {
     case 1: return "quantized to " + std::to_string(s.quantization_bits) + " bits" + mirror + tables;
@@ -114,6 +115,7 @@ Result<StreamInfo> facts_of(std::span<const uint8_t> data, const stream::StreamL
     s.residual_tables = g.tables;
     s.residual_models_shared = g.shared_models;
     s.traversal_order = g.traversal_order;
+    s.residual_plane = g.plane_residuals;
     if (p.face_list)  // no conquest: no holes, components or opcodes counted
       for (size_t f = 0; f < mesh.face_count(); ++f) s.polygons += mesh.face_degree(f) != 4;
     for (const auto& part : parts) {

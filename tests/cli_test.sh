@@ -127,7 +127,7 @@ check "compress --format 1" bash -c "'$QZ' -q compress --format 1 '$W/torus.obj'
 # The CLI re-executes itself once with glibc's huge-page tunable; both ways out of it work.
 check "huge pages off" bash -c "QUADZIP_NO_HUGE_PAGES=1 '$QZ' -q compress -f '$W/torus.obj' -o '$W/thp0.qz' && QUADZIP_NO_HUGE_PAGES=1 '$QZ' -q decompress -f '$W/thp0.qz' -o '$W/thp0.obj' && python3 '$TOOLS/mesh_compare.py' '$W/torus.obj' '$W/thp0.obj' --all-vertices"
 check "user's GLIBC_TUNABLES kept" bash -c "GLIBC_TUNABLES=glibc.malloc.hugetlb=0 '$QZ' -q compress -f '$W/torus.obj' -o '$W/thp1.qz' && cmp '$W/thp0.qz' '$W/thp1.qz'"
-check "default is format 13" bash -c "'$QZ' info --json '$W/ex.qz' | grep -q '\"format_version\": \"13.0\"'"
+check "default is format 13" bash -c "'$QZ' info --json '$W/ex.qz' | grep -qE '\"format_version\": \"13\.(0|7)\"'"
 # The progress line: asked for, it shows each stage (reading with a percentage); not on a pipe otherwise.
 check "--progress shows the stages" bash -c "'$QZ' --progress compress -f '$W/torus.obj' -o '$W/prog.qz' 2>'$W/prog.err' >/dev/null && grep -q 'reading .*%' '$W/prog.err' && grep -q 'compressing 240 faces' '$W/prog.err' && '$QZ' --progress decompress -f '$W/prog.qz' -o '$W/prog.obj' 2>'$W/prog2.err' >/dev/null && grep -q 'decompressing' '$W/prog2.err' && python3 '$TOOLS/mesh_compare.py' '$W/torus.obj' '$W/prog.obj' --all-vertices"
 check "no progress line on a pipe" bash -c "'$QZ' compress -f '$W/torus.obj' -o '$W/prog3.qz' 2>'$W/prog3.err' >/dev/null && ! grep -q 'reading' '$W/prog3.err'"

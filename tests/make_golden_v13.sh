@@ -43,6 +43,8 @@ mixed_uv_quantized --residuals tables -q 14
 parts_holes --part-faces 128
 parts_q12 --part-faces 160 -q 12
 randombits
+scan
+scan_q12 -q 12
 soup_tets
 soup_tets_q12 -q 12
 split_genus2

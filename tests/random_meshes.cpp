@@ -39,6 +39,19 @@ Mesh jittered_torus(std::mt19937& rng, uint32_t n, double jitter) {
   return m;
 }
 
+Mesh surface_jittered_torus(std::mt19937& rng, uint32_t n, double jitter) {
+  Mesh m = torus_grid(n, n);
+  std::uniform_real_distribution<double> move(-jitter, jitter);
+  const double tau = 6.283185307179586;
+  for (uint32_t i = 0; i < n; ++i)
+    for (uint32_t j = 0; j < n; ++j) {
+      const double u = tau * (i + move(rng)) / n, v = tau * (j + move(rng)) / n, ring = 3 + std::cos(v);
+      const double p[3] = {ring * std::cos(u), ring * std::sin(u), std::sin(v)};
+      for (int k = 0; k < 3; ++k) m.positions[3 * (size_t{i} * n + j) + k] = float(p[k]);
+    }
+  return m;
+}
+
 Mesh tube(uint32_t around, uint32_t along) {
   Faces f;
   auto id = [&](uint32_t i, uint32_t j) { return i * around + (j % around); };

@@ -20,6 +20,9 @@ Mesh torus_grid(uint32_t m, uint32_t n);            // m x n quads, closed, genu
 // torus_grid(n, n) placed on a real torus (radii 3 and 1), each vertex moved by up to
 // `jitter` edges per axis: a scan-like surface.
 Mesh jittered_torus(std::mt19937& rng, uint32_t n, double jitter);
+// The same torus sampled irregularly along itself: each vertex's angles moved by up to `jitter`
+// steps, so it stays on the surface (a scan's irregular sampling of a smooth surface).
+Mesh surface_jittered_torus(std::mt19937& rng, uint32_t n, double jitter);
 Mesh tube(uint32_t around, uint32_t along);         // open cylinder: two loops of `around`
 Mesh plane_grid(uint32_t m, uint32_t n);
 Mesh cube_grid(uint32_t n);                         // subdivided cube surface, n x n per side

@@ -34,7 +34,10 @@ EncodeReport expect_exact(const Mesh& m, const EncodeOptions& opt, const std::st
   auto e = encode(m, opt, &rep);
   EXPECT_TRUE(e.ok()) << what << ": " << e.status().message;
   if (!e.ok()) return rep;
-  EXPECT_EQ(e.value()[5], minor) << what << ": minor version";
+  auto plane = inspect(e.value());
+  EXPECT_TRUE(plane.ok()) << what;
+  if (!plane.ok()) return rep;  // (plane residuals, where the encoder keeps them, need minor 7)
+  EXPECT_EQ(e.value()[5], plane.value().residual_plane ? 7 : minor) << what << ": minor version";
   auto d = decode(e.value());
   EXPECT_TRUE(d.ok()) << what << ": " << d.status().message;
   if (!d.ok()) return rep;

@@ -894,3 +894,132 @@ TEST(Geometry, SharedModelsAreKeptWhereSmaller) {
   EXPECT_EQ(d.status().code, Error::kCorrupt);
   EXPECT_NE(d.status().message.find("shared residual models with residual tables"), std::string::npos) << d.status().message;
 }
+
+// Plane residuals (coding bit 4, FORMAT.md 6.8): on a surface sampled irregularly along itself
+// (a scan's triangles) the encoder keeps them, at least 3 % smaller than without, in both
+// integer modes; forced on or off any mesh decodes exactly (lossless) or within the bound; the
+// chosen coding is the smaller of the two; the stream says minor version 7.
+namespace {
+struct ForcePlane {
+  explicit ForcePlane(geom::SharedModels s) { geom::choose_plane_residuals_for_testing(s); }
+  ~ForcePlane() { geom::choose_plane_residuals_for_testing(geom::SharedModels::kSmaller); }
+};
+}  // namespace
+
+TEST(Geometry, PlaneResidualsAreKeptWhereSmaller) {
+  std::mt19937 rng(47);
+  Mesh scan = qt::relabel(rng, qt::split_quads(rng, qt::surface_jittered_torus(rng, 70, 0.45), 1.0));
+  Mesh quads = qt::relabel(rng, qt::jittered_torus(rng, 30, 0.05));
+  for (Mesh* m : {&scan, &quads})
+    for (float& x : m->positions) x = std::round(x * 10000.0f) / 10000.0f;  // a 4-decimal grid
+  for (const Mesh* m : {&scan, &quads})
+    for (uint32_t bits : {0u, 12u, 14u}) {
+      SCOPED_TRACE(std::to_string(bits) + (m == &scan ? " scan" : " quads"));
+      EncodeOptions o;
+      o.quantization_bits = bits;
+      Coded never, always;
+      {
+        const ForcePlane f(geom::SharedModels::kNever);
+        never = code_and_check(*m, o);
+      }
+      {
+        const ForcePlane f(geom::SharedModels::kAlways);
+        always = code_and_check(*m, o);
+      }
+      const Coded chosen = code_and_check(*m, o);
+      ASSERT_EQ(chosen.info.geometry_mode, bits ? 1u : 3u);  // the integer modes
+      EXPECT_FALSE(never.info.residual_plane);
+      EXPECT_TRUE(always.info.residual_plane);
+      EXPECT_EQ(always.info.format_minor, 7u);
+      EXPECT_EQ(chosen.info.bytes_geometry, std::min(never.info.bytes_geometry, always.info.bytes_geometry));
+      EXPECT_EQ(chosen.info.format_minor, chosen.info.residual_plane ? 7u : 0u);
+      if (m == &scan) {
+        EXPECT_TRUE(chosen.info.residual_plane);
+        EXPECT_LT(100 * chosen.info.bytes_geometry, 97 * never.info.bytes_geometry)
+            << chosen.info.bytes_geometry << " against " << never.info.bytes_geometry;
+      }
+    }
+  // With residual tables (the large meshes' coding) as well.
+  EncodeOptions o;
+  o.quantization_bits = 14;
+  o.residual_coding = ResidualCoding::kTables;
+  const ForcePlane f(geom::SharedModels::kAlways);
+  const Coded tables = code_and_check(scan, o);
+  EXPECT_TRUE(tables.info.residual_tables);
+  EXPECT_TRUE(tables.info.residual_plane);
+
+  // Forged plane sections, quantized and decimal: an error, or a mesh of the declared size
+  // with finite positions.
+  Mesh small = qt::relabel(rng, qt::split_quads(rng, qt::surface_jittered_torus(rng, 16, 0.45), 1.0));
+  for (float& x : small.positions) x = std::round(x * 10000.0f) / 10000.0f;
+  for (uint32_t bits : {0u, 12u}) {
+    EncodeOptions so;
+    so.quantization_bits = bits;
+    const Coded c = code_and_check(small, so);
+    ASSERT_TRUE(c.info.residual_plane);
+    const int rejected = qt::forged_sweep(rng, c.bytes, SectionId::kGeometry, 1000, [&](const Mesh& d, const auto&) {
+      ASSERT_EQ(d.vertex_count(), small.vertex_count());
+      for (float x : d.positions) ASSERT_TRUE(std::isfinite(x));
+    });
+    EXPECT_GT(rejected, 100);
+  }
+}
+
+// The float mode has no plane residuals: the bit there is corrupt, named; so is a bit above it.
+TEST(Geometry, PlaneResidualsBitOutsideTheIntegerModesIsCorrupt) {
+  std::mt19937 rng(48);
+  Mesh m = qt::surface_jittered_torus(rng, 12, 0.3);  // full float values: the float mode
+  EncodeOptions o;
+  o.part_faces = 0;
+  auto e = encode(m, o);
+  ASSERT_TRUE(e.ok());
+  ASSERT_EQ(inspect(e.value()).value().geometry_mode, 2u);
+  auto c = read_container(e.value());
+  ASSERT_TRUE(c.ok());
+  for (uint8_t bit : {geom::kPlaneResidualsBit, uint8_t(32)}) {
+    std::vector<Section> s = c.value().sections;
+    std::vector<uint8_t> g(s[1].bytes.begin(), s[1].bytes.end());
+    g[1] |= bit;  // mode 2: the coding byte follows the mode
+    s[1].bytes = g;
+    auto d = decode(write_container(s, c.value().major, 7));
+    ASSERT_FALSE(d.ok());
+    EXPECT_EQ(d.status().code, Error::kCorrupt);
+    EXPECT_NE(d.status().message.find(bit == 32 ? "unknown residual coding" : "plane residuals in the float mode"),
+              std::string::npos) << d.status().message;
+  }
+}
+
+// The plane's arithmetic at its bounds: to_plane and from_plane are inverse for residuals up to
+// the coder's 2^62 and normals of +-2^15 in every orientation, rounding halves away from zero.
+TEST(Geometry, PlaneResidualsInvertAtTheirBounds) {
+  using geom::PlaneFrame;
+  EXPECT_EQ(geom::plane_detail::rounded_quotient(5, 2), 3);
+  EXPECT_EQ(geom::plane_detail::rounded_quotient(-5, 2), -3);
+  EXPECT_EQ(geom::plane_detail::rounded_quotient(5, -2), -3);
+  EXPECT_EQ(geom::plane_detail::rounded_quotient(7, 3), 2);
+  std::mt19937_64 rng(49);
+  const int64_t big = int64_t{1} << 61;
+  const int64_t values[] = {0, 1, -1, 1000, -(int64_t{1} << 40), (int64_t{1} << 40) - 1, big, -big};
+  const int64_t normals[] = {0, 1, -1, 1 << 15, -(1 << 15), 12345};
+  for (int k = 0; k < 3; ++k)
+    for (int64_t nk : normals) {
+      if (nk == 0) continue;
+      PlaneFrame f;
+      f.on = true;
+      f.order[0] = k == 0 ? 1 : 0, f.order[1] = k == 2 ? 1 : 2, f.order[2] = k;
+      f.n[k] = nk;
+      f.n[f.order[0]] = normals[rng() % 6], f.n[f.order[1]] = normals[rng() % 6];
+      for (int64_t a : values)
+        for (int64_t b : values) {
+          const int64_t e[3] = {a, b, values[rng() % 8]};
+          int64_t coded[3], back[3];
+          geom::to_plane(f, e, coded);
+          geom::from_plane(f, coded, back);
+          for (int x = 0; x < 3; ++x) EXPECT_EQ(back[x], e[x]);
+          // The predicted coordinate moves by at most the other two's magnitudes (|n_k| largest
+          // in use; here any), and not at all beyond 2^40.
+          const int64_t moved = e[f.order[2]] - coded[2];
+          if (std::max(std::llabs(e[f.order[0]]), std::llabs(e[f.order[1]])) >= (int64_t{1} << 40)) EXPECT_EQ(moved, 0);
+        }
+    }
+}

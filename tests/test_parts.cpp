@@ -118,7 +118,7 @@ TEST(Parts, EveryKindOfMeshComesBackExactly) {
       SCOPED_TRACE(what + ", parts of " + std::to_string(part_faces));
       const StreamInfo lossless = expect_parts_roundtrip(m, what, part_faces);
       EXPECT_GT(lossless.parts, 1u);
-      EXPECT_EQ(lossless.format_minor, 5u);
+      EXPECT_EQ(lossless.format_minor, lossless.residual_plane ? 7u : 5u);  // parts; plane residuals
       expect_parts_roundtrip(m, what, part_faces, 14);
       expect_parts_roundtrip(m, what, part_faces, 9, ResidualCoding::kTables);
       ++checked;

@@ -44,8 +44,9 @@ inline constexpr uint32_t kDelaunay2DFormat = 4;
 // Minor 1: the optional corner-attribute section (texture coordinates, normals); minor 2: its
 // predictors from the decoded positions; minor 3: the optional OBJ metadata section; minor 4:
 // the optional vertex colour section; minor 5: streams in parts (EncodeOptions::part_faces);
-// minor 6: colours on a decimal lattice (bytes / 255 or n 10^-d, as OBJ text holds them).
-inline constexpr uint32_t kFormatMinor = 6;
+// minor 6: colours on a decimal lattice (bytes / 255 or n 10^-d, as OBJ text holds them);
+// minor 7: position residuals across the local surface plane (scans).
+inline constexpr uint32_t kFormatMinor = 7;
 
 // EncodeOptions::part_faces by default: meshes of more than twice this many faces are coded
 // in parts that decode independently, at once on several threads.
@@ -187,6 +188,7 @@ struct StreamInfo {
   bool residual_tables = false;   // position residuals from static tables
   bool residual_models_shared = false;  // adaptive residual models shared by x, y, z (small meshes)
   bool traversal_order = false;   // a triangle mesh's positions in traversal order (FORMAT.md 6.7)
+  bool residual_plane = false;    // residuals across the local surface plane (FORMAT.md 6.8, minor 7)
   size_t bytes_total = 0;         // = container + connectivity + geometry + attributes
   size_t bytes_container = 0;
   size_t bytes_connectivity = 0;

@@ -28,7 +28,7 @@ from . import _quadzip
 
 Error = _quadzip.Error
 __version__: str = _quadzip.__version__
-#: The format version this build writes, e.g. "13.6" (kFormatMajor.kFormatMinor).
+#: The format version this build writes, e.g. "13.7" (kFormatMajor.kFormatMinor).
 format_version: str = _quadzip.format_version
 
 __all__ = ["Error", "Mesh", "encode", "decode", "decode_parts", "StreamDecoder", "inspect", "read", "write", "__version__",

@@ -314,7 +314,7 @@ def test_encode_reports_each_part_and_raises_the_callers_error():
 
 def test_decode_parts_hands_out_the_parts_in_order():
     mesh = quadzip.read(corpus("alec_horse.obj"))  # positions and faces only: decodable part by part
-    data = quadzip.encode(mesh.vertices, (mesh.face_sizes, mesh.corners), bits=14, part_faces=8000)
+    data = quadzip.encode(mesh.vertices, (mesh.face_sizes, mesh.corners), part_faces=8000)  # lossless: always in parts
     whole = quadzip.decode(data)
     for threads in (1, 2):
         parts = []
@@ -334,7 +334,7 @@ def test_decode_parts_hands_out_the_parts_in_order():
 
 def test_decode_parts_raises_the_callers_and_the_streams_errors():
     mesh = quadzip.read(corpus("alec_horse.obj"))
-    data = quadzip.encode(mesh.vertices, (mesh.face_sizes, mesh.corners), bits=14, part_faces=8000)
+    data = quadzip.encode(mesh.vertices, (mesh.face_sizes, mesh.corners), part_faces=8000)  # lossless: always in parts
     seen = []
 
     def stop_at_third(part):
@@ -354,7 +354,7 @@ def test_decode_parts_raises_the_callers_and_the_streams_errors():
 
 def test_stream_decoder_hands_out_parts_while_the_bytes_arrive():
     mesh = quadzip.read(corpus("alec_horse.obj"))
-    data = quadzip.encode(mesh.vertices, (mesh.face_sizes, mesh.corners), bits=14, part_faces=8000)
+    data = quadzip.encode(mesh.vertices, (mesh.face_sizes, mesh.corners), part_faces=8000)  # lossless: always in parts
     whole = quadzip.decode(data)
     parts, fed_when = [], []
     fed = [0]

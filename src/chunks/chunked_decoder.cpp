@@ -60,6 +60,7 @@ void add_facts(stream::DecodeFacts& all, const stream::DecodeFacts& part, bool f
   } else {
     all.geometry.max_error = std::max(all.geometry.max_error, part.geometry.max_error);
     all.geometry.tables |= part.geometry.tables;
+    all.geometry.plane_residuals |= part.geometry.plane_residuals;
   }
 }
 

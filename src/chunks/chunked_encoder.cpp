@@ -299,6 +299,8 @@ Result<stream::PolygonCode> code_chunked(const Mesh& mesh, const EncodeOptions& 
     code.cost.opcodes += c.code.cost.opcodes, code.cost.holes += c.code.cost.holes, code.cost.aux += c.code.cost.aux;
     code.choice.max_error = std::max(code.choice.max_error, c.code.choice.max_error);
     code.choice.tables |= c.code.choice.tables;
+    code.choice.plane_residuals |= c.code.choice.plane_residuals;
+    code.minor = std::max(code.minor, c.code.minor);
     for (stream::OwnedSection& s : c.code.sections) code.sections.push_back(std::move(s));
   }
   return code;

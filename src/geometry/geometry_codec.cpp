@@ -36,6 +36,7 @@
 #include "geometry/mirror.h"
 #include "geometry/position_store.h"
 #include "geometry/pivot_residuals.h"
+#include "geometry/plane_residuals.h"
 #include "geometry/table_residuals.h"
 
 namespace quadzip::geom {
@@ -67,6 +68,7 @@ struct ModeModels {
   entropy::AdaptiveBit mirrored[4];  // [min(candidates, 4) - 1]
   // The triangle terms' mask: [terms - 2][term][whether an earlier term is in].
   entropy::AdaptiveBit triangles[kMaxTriangleTerms - 1][kMaxTriangleTerms][2];
+  bool plane = false;  // coding bit 4: residuals across the local plane (integer modes)
   // Isolated vertices predicted by an anchor (coding bit 2): the gap to the previous anchor.
   bool anchored = false;
   entropy::AdaptiveGamma anchor_gap;
@@ -292,7 +294,7 @@ struct NoCopyEstimate {
 template <class Io, class Store, class Raw>
 bool code_integers(Io& io, ModeModels& m, const Topology& t, Store& v, bool decimal,
                    uint32_t d, Raw& raw, int64_t lo, int64_t hi, std::span<const uint8_t> free = {},
-                   Mirror mirror = {}, NoCopyEstimate* estimate = nullptr) {
+                   Mirror mirror = {}, NoCopyEstimate* estimate = nullptr, uint32_t vertex_limit = UINT32_MAX) {
   int64_t pred[3], e[3];
   const size_t total = 3 * size_t{t.vertex_count()};
   reserve_backed<Io>(v, t, total);
@@ -302,7 +304,8 @@ bool code_integers(Io& io, ModeModels& m, const Topology& t, Store& v, bool deci
     if (decimal) reserve_backed<Io>(raw, t, total);
   std::unique_ptr<MirrorIndex> index;
   if (mirror.axis >= 0) index = std::make_unique<MirrorIndex>(mirror, t.referenced_count());
-  for (uint32_t r = 0; r < t.vertex_count(); ++r) {
+  const uint32_t end = std::min(t.vertex_count(), vertex_limit);  // the encoder's trials code a prefix
+  for (uint32_t r = 0; r < end; ++r) {
     if (!room_for(io, m, v, r, total)) return false;
     if constexpr (kRawArray)
       if (decimal && !room_for(io, m, raw, r, total)) return false;
@@ -348,16 +351,26 @@ bool code_integers(Io& io, ModeModels& m, const Topology& t, Store& v, bool deci
     }
     const bool is_free = Io::kEncoding && r < free.size() && free[r];
     PredictionKind kind = kNeighbours;
+    PlaneFrame frame;  // off (the identity) unless coding bit 4 and a normal
     if (m.anchored && r >= t.referenced_count()) {
       uint32_t a;
       if (!code_anchor(io, m, t, r, a)) return false;
       for (int k = 0; k < 3; ++k) pred[k] = v[3 * size_t{a} + k];
     } else {
+      // The frame from the predictor's triangles, known before the encoder's chooser asks.
+      PlaneTriangles planes;
+      bool framed = !m.plane;
+      auto frame_now = [&] {
+        if (!framed) frame = plane_frame(planes, v), framed = true;
+      };
       kind = predict<IntDomain>(t, v, r, pred, triangle_chooser(io, m, [&](const int64_t* p) {
-        int64_t miss[3];
+        int64_t miss[3], coded[3];
         for (int k = 0; k < 3; ++k) miss[k] = is_free ? 0 : v[3 * size_t{r} + k] - p[k];
-        return residual_estimate(miss);
-      }));
+        frame_now();
+        to_plane(frame, miss, coded);  // (the identity when off)
+        return residual_estimate(coded);
+      }), m.plane ? &planes : nullptr);
+      frame_now();
     }
     // The encoder's float values of r: its input, or for a free vertex those of its prediction.
     float raw_r[3] = {0, 0, 0};
@@ -374,9 +387,12 @@ bool code_integers(Io& io, ModeModels& m, const Topology& t, Store& v, bool deci
         esc[k] = io.bit(m.escape[k], want);
       }
     for (int k = 0; k < 3; ++k) e[k] = Io::kEncoding ? v[3 * size_t{r} + k] - pred[k] : 0;
+    int64_t coded[3];
+    to_plane(frame, e, coded);
     if constexpr (Io::kEncoding)
-      if (estimate) estimate->add(e, kind, false, decimal ? esc : nullptr);
-    if (!code_position_residual(io, m, e, kind)) return false;
+      if (estimate) estimate->add(coded, kind, false, decimal ? esc : nullptr);
+    if (!code_position_residual(io, m, coded, kind)) return false;
+    from_plane(frame, coded, e);
     for (int k = 0; k < 3; ++k) {
       if constexpr (!Io::kEncoding) {
         // pred is within [lo, hi] and |e| < 2^62 (the residual coder's bound): no overflow.
@@ -513,7 +529,8 @@ struct Coder {
       if (!tables) coded.swap(other);
     }
     const bool shared = !tables && m.pivot_residual && m.pivot_residual->shared;
-    out.u8(uint8_t((tables ? 1 : 0) | (m.anchored ? kAnchoredBit : 0) | (shared ? kSharedModelsBit : 0)));
+    out.u8(uint8_t((tables ? 1 : 0) | (m.anchored ? kAnchoredBit : 0) | (shared ? kSharedModelsBit : 0) |
+                   (m.plane ? kPlaneResidualsBit : 0)));
     if (tables) out.bytes(tabled.buffer());
     out.varint(coded.size());
     out.bytes(coded);
@@ -538,6 +555,8 @@ void put_mirror(core::ByteWriter& out, Mirror m) {
 // only small meshes gain (a second pass costs them little), so others are coded once. The pass
 // without sharing comes first (a caller's estimate rides on it).
 std::atomic<SharedModels> g_shared_models{SharedModels::kSmaller};  // choose_shared_models_for_testing()
+std::atomic<SharedModels> g_plane_residuals{SharedModels::kSmaller};  // choose_plane_residuals_for_testing()
+constexpr uint32_t kPlanePrefix = 4096;  // vertices: the plane residuals' trial (encode_integers)
 template <class Code>
 std::vector<uint8_t> smaller_of_model_sets(TableUse tables, const Topology& t, Code&& code) {
   const bool adaptive = tables == TableUse::kNo;
@@ -560,10 +579,12 @@ std::vector<uint8_t> encode_integers(TableUse tables, Header header, Topology& t
                                      bool decimal, uint32_t d, std::span<const float> p, int64_t lo, int64_t hi,
                                      std::span<const uint8_t> free, bool exact_mirror) {
   const Mirror mirror = find_mirror(IntStoreOf<E>(v));
-  auto one_pass = [&](Mirror m, NoCopyEstimate* estimate, size_t* bypass_bytes, bool shared) {
+  auto one_pass = [&](Mirror m, NoCopyEstimate* estimate, size_t* bypass_bytes, bool shared, bool plane,
+                      uint32_t vertex_limit = UINT32_MAX) {
     auto models = std::make_unique<ModeModels>(tables != TableUse::kNo, tables == TableUse::kUnlessLarger);
     models->anchored = !t.anchors().empty() && t.referenced_count() > 0;
     if (shared) models->pivot_residual->shared = true;
+    models->plane = plane;
     const std::span<const float> raw = p;  // read only (a free vertex's values are local)
     // Encoding changes the values only of free vertices (to their predictions): without any,
     // the pass codes v itself instead of a copy (a second array less at the peak).
@@ -575,17 +596,39 @@ std::vector<uint8_t> encode_integers(TableUse tables, Header header, Topology& t
     put_mirror(out, m);
     Coder coder;
     if (tables == TableUse::kUnlessLarger) coder.twin();
-    code_integers(coder.io, *models, t, store, decimal, d, raw, lo, hi, free, m, estimate);
+    code_integers(coder.io, *models, t, store, decimal, d, raw, lo, hi, free, m, estimate, vertex_limit);
     if (bypass_bytes) *bypass_bytes = coder.bits.bytes();
     coder.put(out, *models);
     return std::move(out.buffer());
   };
+  // Plane residuals (kPlaneResidualsBit) for each model set where they pay. A small section is
+  // coded both ways and the smaller kept. A large one first codes a prefix both ways: a clear
+  // verdict (3 % smaller, or not 0.5 % smaller) is followed alone (on the corpus the prefix's
+  // verdict is the whole section's; half of a regular quad mesh's geometry encode saved), else
+  // both are coded and the plane kept only if at least 1 % smaller: it costs decode time, 5 %
+  // of a scan's and 9 % of a quad mesh's (the 1M-quad torus: 0.5 % smaller for 9 % slower).
+  enum class Plane { kOff, kOn, kBoth, kSmall };
+  auto plane_trial = [&](Mirror m, bool shared) {
+    if (g_plane_residuals != SharedModels::kSmaller) return g_plane_residuals == SharedModels::kAlways ? Plane::kOn : Plane::kOff;
+    const uint32_t prefix = std::max(kPlanePrefix, t.vertex_count() / 16);
+    if (t.vertex_count() < 2 * prefix) return Plane::kSmall;
+    const size_t off = one_pass(m, nullptr, nullptr, shared, false, prefix).size();
+    const size_t on = one_pass(m, nullptr, nullptr, shared, true, prefix).size();
+    return 100 * on < 97 * off ? Plane::kOn : 1000 * on > 995 * off ? Plane::kOff : Plane::kBoth;
+  };
   auto pass = [&](Mirror m, NoCopyEstimate* estimate, size_t* bypass_bytes) {
     bool first = true;
     return smaller_of_model_sets(tables, t, [&](bool shared) {
-      std::vector<uint8_t> out = one_pass(m, first ? estimate : nullptr, first ? bypass_bytes : nullptr, shared);
-      first = false;
-      return out;
+      auto full = [&](bool plane) {
+        std::vector<uint8_t> out = one_pass(m, first ? estimate : nullptr, first ? bypass_bytes : nullptr, shared, plane);
+        first = false;
+        return out;
+      };
+      const Plane trial = plane_trial(m, shared);
+      if (trial == Plane::kOff || trial == Plane::kOn) return full(trial == Plane::kOn);
+      std::vector<uint8_t> out = full(false), plane = full(true);
+      const size_t percent = trial == Plane::kSmall ? 100 : 99;
+      return 100 * plane.size() < percent * out.size() ? plane : out;
     });
   };
   std::vector<uint8_t> copies;
@@ -703,28 +746,50 @@ std::vector<uint8_t> encode_any(std::span<const float> p, Topology& t, uint32_t 
   return best;
 }
 
+// Where the residual-coding byte of a section lies (npos: raw mode, or a header cut short).
+size_t coding_byte_at(std::span<const uint8_t> section) {
+  core::ByteReader in(section);
+  const uint8_t mode = in.u8();
+  if (mode == uint8_t(Mode::kQuantized) || mode == uint8_t(Mode::kDecimal)) {
+    in.bytes(mode == uint8_t(Mode::kQuantized) ? 17 : 1);  // bits and box, or decimals
+    if (in.u8()) in.varint();                               // the mirror field
+  } else if (mode != uint8_t(Mode::kFloat)) {
+    return std::string::npos;
+  }
+  return in.ok() && in.remaining() ? in.position() : std::string::npos;
+}
+
+// The encoder's choice as its section's coding byte records it (plane residuals: the minor
+// version the stream needs).
+std::vector<uint8_t> noting_coding(std::vector<uint8_t> section, GeometryChoice* choice) {
+  const size_t at = coding_byte_at(section);
+  if (choice) choice->plane_residuals = at != std::string::npos && (section[at] & kPlaneResidualsBit);
+  return section;
+}
+
 }  // namespace
 
 std::vector<uint8_t> encode_geometry(std::span<const float> positions, Topology& t, uint32_t bits,
                                      GeometryChoice* choice, std::span<const uint8_t> free, TableUse tables,
                                      const GridBox* box) {
-  return encode_any(positions, t, bits, choice, free, tables, false, box);
+  return noting_coding(encode_any(positions, t, bits, choice, free, tables, false, box), choice);
 }
 
 std::vector<uint8_t> encode_geometry_in_place(std::vector<float>& positions, Topology& t, uint32_t bits,
                                               GeometryChoice* choice, std::span<const uint8_t> free, TableUse tables,
                                               const GridBox* box) {
-  if (bits == 0) return encode_any(positions, t, bits, choice, free, tables, false);
-  return encode_quantized(positions, positions, t, bits, choice, free, tables, false, box);
+  if (bits == 0) return noting_coding(encode_any(positions, t, bits, choice, free, tables, false), choice);
+  return noting_coding(encode_quantized(positions, positions, t, bits, choice, free, tables, false, box), choice);
 }
 
 std::vector<uint8_t> encode_geometry_choosing_mirror_exactly(std::span<const float> positions, Topology& t,
                                                              uint32_t bits, GeometryChoice* choice, TableUse tables) {
-  return encode_any(positions, t, bits, choice, {}, tables, true);
+  return noting_coding(encode_any(positions, t, bits, choice, {}, tables, true), choice);
 }
 
 void choose_first_triangle_for_testing(bool first) { g_first_triangle = first; }
 void choose_shared_models_for_testing(SharedModels choice) { g_shared_models = choice; }
+void choose_plane_residuals_for_testing(SharedModels choice) { g_plane_residuals = choice; }
 
 bool looks_mirror_symmetric(std::span<const float> p, unsigned threads) {
   const Box b = grid_box(p);
@@ -750,20 +815,6 @@ void grid_to_decoded_positions(std::vector<float>& grid, std::span<const uint8_t
   store.dequantize(b.min, quant_step(b, bits));  // as the decoder does
 }
 
-namespace {
-// Where the residual-coding byte of a section lies (npos: raw mode, or a header cut short).
-size_t coding_byte_at(std::span<const uint8_t> section) {
-  core::ByteReader in(section);
-  const uint8_t mode = in.u8();
-  if (mode == uint8_t(Mode::kQuantized) || mode == uint8_t(Mode::kDecimal)) {
-    in.bytes(mode == uint8_t(Mode::kQuantized) ? 17 : 1);  // bits and box, or decimals
-    if (in.u8()) in.varint();                               // the mirror field
-  } else if (mode != uint8_t(Mode::kFloat)) {
-    return std::string::npos;
-  }
-  return in.ok() && in.remaining() ? in.position() : std::string::npos;
-}
-}  // namespace
 
 bool in_traversal_order(std::span<const uint8_t> section) {
   const size_t at = coding_byte_at(section);
@@ -844,9 +895,11 @@ Result<std::vector<float>> decode_geometry(std::span<const uint8_t> section, con
   std::unique_ptr<TableResiduals> first_tables;
   const uint8_t coding = in.u8();
   if (!in.ok()) return make_error(Error::kTruncated, "geometry header truncated");
-  if (coding & ~(1 | kTraversalOrderBit | kAnchoredBit | kSharedModelsBit)) return corrupt("unknown residual coding");
+  if (coding & ~(1 | kTraversalOrderBit | kAnchoredBit | kSharedModelsBit | kPlaneResidualsBit))
+    return corrupt("unknown residual coding");
   const bool tables = (coding & 1) != 0, anchored = (coding & kAnchoredBit) != 0;
-  const bool shared = (coding & kSharedModelsBit) != 0;
+  const bool shared = (coding & kSharedModelsBit) != 0, plane = (coding & kPlaneResidualsBit) != 0;
+  if (plane && mode == uint8_t(Mode::kFloat)) return corrupt("plane residuals in the float mode");
   if (shared && tables) return corrupt("shared residual models with residual tables");
   if (anchored && t.referenced_count() == 0) return corrupt("anchored isolated vertices without referenced ones");
   if (tables) {
@@ -869,6 +922,7 @@ Result<std::vector<float>> decode_geometry(std::span<const uint8_t> section, con
     io->bypass = bypass.get();
     models = std::make_unique<ModeModels>(tables);
     models->anchored = anchored;
+    models->plane = plane;
     if (shared) models->pivot_residual->shared = true;
     if (first_tables) {
       models->tables = std::move(first_tables);
@@ -941,6 +995,7 @@ Result<std::vector<float>> decode_geometry(std::span<const uint8_t> section, con
   if (tables && !models->tables->rans->finished()) return corrupt("geometry table stream not used up exactly");
   c.tables = tables;
   c.shared_models = shared;
+  c.plane_residuals = plane;
   c.traversal_order = (coding & kTraversalOrderBit) != 0;
   // The bypass stream is exactly what the residuals read (to the byte).
   if ((bypass->bits_read() + 7) / 8 != bypass->size()) return corrupt("geometry bypass bits left over");

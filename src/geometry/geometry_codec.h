@@ -27,6 +27,7 @@ struct GeometryChoice {
   bool tables = false;    // residual classes from static tables
   bool shared_models = false;  // adaptive residual models shared by coordinates and groups (kSharedModelsBit)
   bool traversal_order = false;  // positions in the traversal's order (kTraversalOrderBit)
+  bool plane_residuals = false;  // residuals across the local surface plane (kPlaneResidualsBit)
 };
 
 // The quantization grid's box: the smallest corner of the finite coordinates and the largest
@@ -83,6 +84,12 @@ inline constexpr uint8_t kAnchoredBit = 4;
 // The encoder tries it on meshes of at most kSharedModelsUpTo vertices and keeps the smaller.
 inline constexpr uint8_t kSharedModelsBit = 8;
 inline constexpr uint32_t kSharedModelsUpTo = 8192;
+// Bit 4 (integer modes): each residual's coordinate nearest the local normal is predicted from
+// the other two (plane_residuals.h). The encoder codes the chosen model set both ways and keeps
+// the smaller: scans gain (nefertiti 6 %), regular quad meshes do not.
+inline constexpr uint8_t kPlaneResidualsBit = 16;
+// The minor version a geometry section needs (FORMAT.md 6.8): 7 with plane residuals, else 0.
+inline uint32_t minor_needed(const GeometryChoice& c) { return c.plane_residuals ? 7 : 0; }
 bool in_traversal_order(std::span<const uint8_t> section);
 void mark_traversal_order(std::vector<uint8_t>& section);  // sets the bit (modes 1-3)
 

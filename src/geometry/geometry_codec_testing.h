@@ -21,4 +21,8 @@ void choose_first_triangle_for_testing(bool first);
 enum class SharedModels : uint8_t { kSmaller, kNever, kAlways };
 void choose_shared_models_for_testing(SharedModels choice);
 
+// For tests only: the same for plane residuals (coding bit 4, integer modes): kSmaller tries
+// both, kNever and kAlways code one way.
+void choose_plane_residuals_for_testing(SharedModels choice);
+
 }  // namespace quadzip::geom

@@ -14,6 +14,7 @@
 #include <cstdint>
 #include <type_traits>
 
+#include "geometry/plane_residuals.h"
 #include "geometry/topology.h"
 
 namespace quadzip::geom {
@@ -89,9 +90,12 @@ struct FirstTriangle {
 };
 
 // Positions v are read as v[3 * vertex + axis]: a pointer, or a position_store.h view.
-// Returns how the prediction was made.
+// Returns how the prediction was made. planes (may be null): the triangles of the quad terms,
+// or of the triangle candidates, for plane residuals (plane_residuals.h), given before choose
+// is asked.
 template <class D, class V, class Choose = FirstTriangle>
-PredictionKind predict(const Topology& t, const V& v, uint32_t r, typename D::T out[3], Choose&& choose = {}) {
+PredictionKind predict(const Topology& t, const V& v, uint32_t r, typename D::T out[3], Choose&& choose = {},
+                       PlaneTriangles* planes = nullptr) {
   using T = typename D::T;
   T sum[3] = {0, 0, 0};
   int64_t n = 0;
@@ -107,7 +111,10 @@ PredictionKind predict(const Topology& t, const V& v, uint32_t r, typename D::T 
   for (uint32_t c : corners) {
     if (t.degree(c) != 4) continue;  // parallelograms live in quads
     const uint32_t n1 = t.at(t.next(c)), o = t.at(t.next(t.next(c))), n2 = t.at(t.prev(c));
-    if (n1 < r && n2 < r && o < r) add(n1, n2, o);
+    if (n1 < r && n2 < r && o < r) {
+      add(n1, n2, o);
+      if (planes) planes->add(n1, o, n2);
+    }
   }
   if (n) return finish(n == 1 ? kOneParallelogram : n == 2 ? kTwoParallelograms : kMoreParallelograms);
   // Triangles (r, a, b) with a and b decoded whose far edge a -> b borders a triangle (b, a, o)
@@ -132,6 +139,7 @@ PredictionKind predict(const Topology& t, const V& v, uint32_t r, typename D::T 
     const uint32_t o = t.at(t.prev(g));
     if (o >= r) continue;
     for (int x = 0; x < 3; ++x) terms[nt][x] = v[3 * size_t{a} + x] + v[3 * size_t{b} + x] - v[3 * size_t{o} + x];
+    if (planes) planes->add(b, a, o);
     if (++nt == kMaxTriangleTerms) break;
   }
   if (nt) {

@@ -25,11 +25,11 @@ std::vector<uint8_t> write_container(std::span<const Section> sections, uint32_t
   core::ByteWriter out;
   out.bytes(kMagic);
   out.u8(static_cast<uint8_t>(major));
-  // The minor version of the newest optional feature used (optional sections, parts); streams
-  // without one stay x.0.
+  // The minor version of the newest feature used (optional sections, parts, plane residuals);
+  // streams without one stay x.0.
   bool optional = false;
   for (const Section& s : sections) optional = optional || s.id >= 128 || s.id == uint8_t(SectionId::kParts);
-  out.u8(static_cast<uint8_t>(optional ? std::max(minor, 1u) : 0));
+  out.u8(static_cast<uint8_t>(optional ? std::max(minor, 1u) : minor));
   out.u16(0);
   out.u64(payload.size());
   out.u32(core::crc32(payload.buffer()));

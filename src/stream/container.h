@@ -53,8 +53,9 @@ Result<ContainerHeader> read_header(std::span<const uint8_t> data);
 // The known optional sections (id >= 128) that this build reads; others are skipped.
 bool is_known_optional(uint8_t id);
 
-// minor: the minor version the optional sections need (streams without one are written x.0).
-std::vector<uint8_t> write_container(std::span<const Section> sections, uint32_t major, uint32_t minor = 1);
+// minor: the minor version the sections need (at least 1 with an optional section or parts;
+// streams without any such feature are written x.0).
+std::vector<uint8_t> write_container(std::span<const Section> sections, uint32_t major, uint32_t minor = 0);
 
 // kSkip only where a later read of the same bytes verifies it (a look at the layout before the
 // decode proper): the CRC is a serial pass over the whole stream.

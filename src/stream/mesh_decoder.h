@@ -16,7 +16,7 @@ namespace quadzip::stream {
 struct DecodeFacts {
   conn::ForwardCost cost;          // kPolygon: the connectivity's cost split (sum of -log2 p; summed over parts)
   conn::ConnectivityCode thesis;   // kThesis: the records as read
-  geom::GeometryChoice geometry;   // kPolygon (in parts: the first part's, the largest error, tables if any)
+  geom::GeometryChoice geometry;   // kPolygon (in parts: the first part's, the largest error, tables and plane residuals if any)
   planar::PlanarReport planar;     // kDelaunay2D
   repair::Edits edits;             // a repaired stream's edits
   uint64_t split_copies = 0;       // a welded stream's vertex copies (split section)

@@ -213,6 +213,7 @@ Result<PolygonCode> code_polygon(const Mesh& mesh, const EncodeOptions& options,
       for (size_t j = 0; j < tail.size(); ++j) vo[first + j] = tail[best.isolated_order[j]];
     }
     code.choice = best.choice;
+    code.minor = std::max(code.minor, geom::minor_needed(best.choice));
     std::vector<uint8_t>& g = best.bytes;
     geom.bytes(g);
   }
