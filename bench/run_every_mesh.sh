@@ -33,13 +33,36 @@ for f in $files; do
   vertices=$("$QZ" info "$f" 2>/dev/null | sed -n 's/^  vertices \([0-9]*\).*/\1/p')
   [ -z "$degrees" ] && continue
   if [[ "$degrees" =~ ^3:[0-9]+$ ]]; then tri+=("$f"); fi
-  lossy=$("$QZ" -q compress -f -q 14 --quantize-uv 12 --quantize-normal 10 "$f" -o "$work/a.qz" 2>/dev/null && stat -c %s "$work/a.qz" || echo 0)
+  lossy=$("$QZ" -q compress -f -q 14 --quantize-uv 12 --quantize-normal 10 --quantize-color 8 "$f" -o "$work/a.qz" 2>/dev/null && stat -c %s "$work/a.qz" || echo 0)
   lossless=$("$QZ" -q compress -f "$f" -o "$work/b.qz" 2>/dev/null && stat -c %s "$work/b.qz" || echo 0)
   coding=$("$QZ" info --json "$work/b.qz" 2>/dev/null | python3 -c 'import json,sys; d=json.load(sys.stdin); print("face list" if d.get("connectivity_coding") else "in parts" if d.get("parts") else "")' || true)
   draco=""
-  for pp in "" "-preserve_polygons"; do
+  # Draco's OBJ reader drops `v x y z r g b` colours: such a mesh goes to it as a PLY of byte
+  # colours (what quadzip's --quantize-color 8 keeps), so that both files carry them.
+  inputs=("$f" "$f")
+  if [[ "$f" == *.obj ]] && grep -qm1 -E '^v( +[^ ]+){6}' "$f"; then
+    python3 - "$f" "$work/rgb.ply" <<'PLY'
+import sys
+vs, fs = [], []
+for line in open(sys.argv[1]):
+    p = line.split()
+    if p and p[0] == "v": vs.append([float(x) for x in p[1:7]])
+    elif p and p[0] == "f": fs.append([int(x.split("/")[0]) for x in p[1:]])
+unit = all(c <= 1 for v in vs for c in v[3:])
+byte = lambda c: max(0, min(255, round(c * 255 if unit else c)))
+with open(sys.argv[2], "w") as o:
+    o.write("ply\nformat ascii 1.0\nelement vertex %d\nproperty float x\nproperty float y\nproperty float z\n"
+            "property uchar red\nproperty uchar green\nproperty uchar blue\nelement face %d\n"
+            "property list uchar int vertex_indices\nend_header\n" % (len(vs), len(fs)))
+    for v in vs: o.write("%r %r %r %d %d %d\n" % (v[0], v[1], v[2], byte(v[3]), byte(v[4]), byte(v[5])))
+    for f in fs: o.write("%d %s\n" % (len(f), " ".join(str(i - 1 if i > 0 else len(vs) + i) for i in f)))
+PLY
+    inputs=("$work/rgb.ply" "$work/rgb.ply")
+  fi
+  for i in 0 1; do
+    pp=""; [ "$i" = 1 ] && pp="-preserve_polygons"
     # shellcheck disable=SC2086
-    if draco_encoder -i "$f" -o "$work/d.drc" -qp 14 -qt 12 -qn 10 -cl 10 $pp >/dev/null 2>&1; then
+    if draco_encoder -i "${inputs[$i]}" -o "$work/d.drc" -qp 14 -qt 12 -qn 10 -cl 10 $pp >/dev/null 2>&1; then
       s=$(stat -c %s "$work/d.drc"); if [ -z "$draco" ] || [ "$s" -lt "$draco" ]; then draco=$s; cp "$work/d.drc" "$work/best.drc"; fi
     fi
   done
@@ -61,11 +84,12 @@ geo = [l.rstrip("\n").split("\t") for l in open(sys.argv[2])][1:] if os.path.exi
 cpu = next((l.split(":", 1)[1].strip() for l in open("/proc/cpuinfo") if l.startswith("model name")), "?")
 print("# Benchmarks: every mesh against Draco and xz\n")
 print(f"Made by `bash bench/run_every_mesh.sh` on {cpu}. Whole files: quadzip "
-      "`-q 14 --quantize-uv 12 --quantize-normal 10` against the smaller of `draco_encoder -qp 14 -qt 12 -qn 10 "
+      "`-q 14 --quantize-uv 12 --quantize-normal 10 --quantize-color 8` against the smaller of `draco_encoder -qp 14 -qt 12 -qn 10 "
       "-cl 10` with and without `-preserve_polygons` (Draco 1.5.5; attributes included on both sides), and lossless "
       "quadzip against `xz -9` of the input file. *other*: meshes not in `../shared/corpus` (given on the command line). "
       "Coding: how quadzip's lossless stream carries the faces when not as one conquest. Draco's OBJ reader drops "
-      "`v x y z r g b` vertex colours, which quadzip keeps (trimesh_reference.obj: 6,552 of its 9,983 bytes at -q 14, session 20). "
+      "`v x y z r g b` vertex colours: such meshes go to Draco as a PLY of byte colours (the same values quadzip's "
+      "`--quantize-color 8` keeps), so that both files carry them. "
       "Draco V: the vertices Draco's file decodes to, where not the input's (it welds vertices split per face or "
       "seam and drops those no face uses; quadzip restores both).\n")
 print("| mesh | source | face degrees | qz -q14 B | Draco B | qz / Draco | Draco V | qz lossless B | xz -9 B | lossless / xz | coding |")

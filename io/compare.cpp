@@ -102,13 +102,22 @@ std::optional<std::string> compare_roundtrip(const Mesh& a, const Mesh& b, const
       }
     }
   }
-  // Vertex colours, bit for bit.
+  // Vertex colours, bit for bit, or at 8 bits within the report's bound (finite values; the
+  // others became a byte value).
   if (a.colors.empty() != b.colors.empty()) return std::string("vertex colours appeared or vanished");
   if (!a.colors.empty()) {
     if (b.colors.size() != b.positions.size()) return std::string("vertex colour count changed");
-    for (size_t i = 0; i < b.vertex_count(); ++i)
-      if (std::memcmp(&a.colors[3 * size_t{r.vertex_order[i]}], &b.colors[3 * i], 12) != 0)
-        return "colour of vertex " + std::to_string(r.vertex_order[i] + 1) + " changed";
+    for (size_t i = 0; i < b.vertex_count(); ++i) {
+      const float* x = &a.colors[3 * size_t{r.vertex_order[i]}];
+      const float* y = &b.colors[3 * i];
+      bool same = std::memcmp(x, y, 12) == 0;
+      if (!same && r.color_bits) {
+        same = true;
+        for (int k = 0; k < 3; ++k)
+          same = same && (!std::isfinite(x[k]) || std::fabs(double(x[k]) - double(y[k])) <= r.color_max_error);
+      }
+      if (!same) return "colour of vertex " + std::to_string(r.vertex_order[i] + 1) + " changed";
+    }
   }
   // OBJ metadata: the same libraries, and every face the same object, group, material and
   // smoothing group.

@@ -188,6 +188,20 @@ check "compress -o - writes the file's bytes" bash -c "'$QZ' -q compress -f '$W/
 check "decompress -o - is the file's OBJ" bash -c "'$QZ' -q decompress -f '$W/hf.qz' -o '$W/hf.obj' && '$QZ' decompress '$W/hf.qz' -o - 2>/dev/null | cmp - '$W/hf.obj'"
 check "info - reads a stream" bash -c "'$QZ' info --json - < '$W/hf.qz' | python3 -c 'import json,sys; d=json.load(sys.stdin); assert d[\"file\"]==\"<stdin>\" and d[\"kind\"]==\"qz\", d'"
 check "info - reads a mesh" bash -c "'$QZ' info --json - < '$W/holes.obj' | python3 -c 'import json,sys; d=json.load(sys.stdin); assert d[\"kind\"]==\"mesh\" and d[\"faces\"]>0, d'"
+# Vertex colours at 8 bits: k / 255 within 1/510 of the 6-decimal text, smaller than lossless; verify
+# accepts them within that bound.
+python3 -c "
+import random; random.seed(5)
+for l in open('$W/torus.obj'):
+    print(l.rstrip() + (' %.6f %.6f %.6f' % tuple(random.random() for _ in range(3)) if l.startswith('v ') else ''))" > "$W/rgb.obj"
+check "compress --quantize-color 8" bash -c "'$QZ' -q compress -f '$W/rgb.obj' -o '$W/rgb0.qz' && '$QZ' -q compress -f --quantize-color 8 '$W/rgb.obj' -o '$W/rgb8.qz' && test \$(stat -c %s '$W/rgb8.qz') -lt \$(stat -c %s '$W/rgb0.qz') && '$QZ' info '$W/rgb8.qz' | grep -q 'bytes / 255.0f' && '$QZ' -q decompress -f '$W/rgb8.qz' -o '$W/rgb8.obj' && python3 -c \"
+import sys
+def colours(path):  # position -> colour (lossless positions: the same floats; the order is the codec's)
+    return {tuple(map(float, l.split()[1:4])): list(map(float, l.split()[4:])) for l in open(path) if l.startswith('v ')}
+a, b = colours('$W/rgb.obj'), colours('$W/rgb8.obj')
+assert a.keys() == b.keys() and all(abs(x - y) <= 1 / 510 + 1e-6 and abs(y * 255 - round(y * 255)) < 1e-3 for k in a for x, y in zip(a[k], b[k])), 'colour off'
+\""
+check "verify --quantize-color 8" "$QZ" -q verify --quantize-color 8 "$W/rgb.obj"
 check "verify -" bash -c "'$QZ' verify - < '$W/holes.obj' | grep -q '<stdin>: identical'"
 check "decompress - names <stdin> in errors" expect_exit 1 "<stdin>: .*magic" bash -c "printf garbage | '$QZ' decompress -"
 refuses_terminal() {  # under a pseudo-terminal (script), binary output to stdout is refused

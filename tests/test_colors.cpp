@@ -197,3 +197,65 @@ TEST(Colors, ForgedSectionsNeverCrash) {
   });
   EXPECT_GT(refused, 300);
 }
+
+// Colours at 8 bits (EncodeOptions::color_bits): unit-scale colours become k / 255.0f, byte-scale
+// ones whole numbers, each within the reported bound (1/510, 1/2) and smaller than lossless;
+// out-of-range values are clamped, NaN becomes 0; compare_roundtrip accepts them within the
+// bound (and only then); any other bit count is refused.
+TEST(Colors, EightBitsKeepEachColourWithinHalfAStep) {
+  std::mt19937 rng(33);
+  Mesh m = qt::relabel(rng, qt::torus_grid(30, 20));
+  paint(m, false);
+  for (float& c : m.colors) c = std::round(c * 1e6f) / 1e6f;  // 6-decimal text, not bytes / 255
+  Mesh bytes = m;
+  paint(bytes, true);
+  for (float& c : bytes.colors) c += 0.25f;  // byte scale, off the whole numbers
+  for (const Mesh* mesh : {&m, &bytes}) {
+    const bool unit = mesh == &m;
+    SCOPED_TRACE(unit ? "unit scale" : "byte scale");
+    EncodeOptions lossless, opt;
+    opt.color_bits = 8;
+    EncodeReport exact, rep;
+    auto a = encode(*mesh, lossless, &exact);
+    auto e = encode(*mesh, opt, &rep);
+    ASSERT_TRUE(a.ok() && e.ok());
+    EXPECT_LT(rep.bytes_colors, exact.bytes_colors);
+    EXPECT_EQ(rep.color_bits, 8u);
+    EXPECT_GT(rep.color_max_error, 0.0);
+    EXPECT_LE(rep.color_max_error, unit ? 1.0 / 510 + 1e-7 : 0.5);
+    EXPECT_EQ(inspect(e.value()).value().color_coding, unit ? "bytes / 255.0f" : "bytes");
+    auto d = decode(e.value());
+    ASSERT_TRUE(d.ok());
+    for (size_t i = 0; i < d.value().vertex_count(); ++i)
+      for (int k = 0; k < 3; ++k) {
+        const float x = mesh->colors[3 * size_t{rep.vertex_order[i]} + k], y = d.value().colors[3 * i + k];
+        EXPECT_LE(std::fabs(double(x) - double(y)), rep.color_max_error);
+        const float byte = unit ? y * 255.0f : y;
+        EXPECT_EQ(byte, std::round(byte));
+      }
+    EXPECT_FALSE(io::compare_roundtrip(*mesh, d.value(), rep).has_value());
+    EncodeReport strict = rep;
+    strict.color_bits = 0;  // as if lossless: the changed colours are named
+    EXPECT_TRUE(io::compare_roundtrip(*mesh, d.value(), strict).has_value());
+  }
+  // Clamped: below 0, above the scale, NaN.
+  Mesh odd = m;
+  odd.colors[0] = -0.5f, odd.colors[1] = 1.0f, odd.colors[2] = std::nanf("");
+  EncodeOptions opt;
+  opt.color_bits = 8;
+  EncodeReport rep;
+  auto e = encode(odd, opt, &rep);
+  ASSERT_TRUE(e.ok());
+  auto d = decode(e.value());
+  ASSERT_TRUE(d.ok());
+  size_t first = 0;
+  while (rep.vertex_order[first] != 0) ++first;
+  EXPECT_EQ(d.value().colors[3 * first], 0.0f);
+  EXPECT_EQ(d.value().colors[3 * first + 1], 1.0f);
+  EXPECT_EQ(d.value().colors[3 * first + 2], 0.0f);
+  opt.color_bits = 7;
+  auto bad = encode(m, opt);
+  ASSERT_FALSE(bad.ok());
+  EXPECT_EQ(bad.status().code, Error::kInvalidArgument);
+  EXPECT_NE(bad.status().message.find("colour quantization"), std::string::npos);
+}

@@ -85,6 +85,10 @@ struct EncodeOptions {
   // grid of that many bits on their bounding box's largest side; normals on the octahedral
   // square (unit length after decoding). EncodeReport::*_max_error gives the deviation.
   uint32_t texcoord_bits = 0, normal_bits = 0;
+  // 0 (default): vertex colours bit for bit. 8: colours as bytes: on the unit scale (no value
+  // above 1, OBJ's convention) the nearest k / 255 (each moves at most 1/510), else the nearest
+  // whole number 0..255 (PLY's bytes); out-of-range values are clamped. EncodeReport::color_max_error.
+  uint32_t color_bits = 0;
   // Messy input (non-manifold edges or vertices, inconsistent orientation, faces repeating a
   // vertex): true (default) codes it exactly anyway, as manifold pieces plus the edits that
   // restore it (a repair section); false refuses it,
@@ -126,6 +130,8 @@ struct EncodeReport {
   uint32_t texcoord_bits = 0, normal_bits = 0;  // as asked (0: lossless)
   double texcoord_max_error = 0;  // quantized texture coordinates: largest component deviation
   double normal_max_error = 0;    // quantized normals: largest component deviation of the unit normal
+  uint32_t color_bits = 0;        // as asked (0: lossless)
+  double color_max_error = 0;     // colours at 8 bits: the largest change of a finite value
   size_t bytes_total = 0;         // = container + connectivity + geometry + attributes
   size_t bytes_container = 0;     // file header (magic, version, size, CRC) and section framing
   size_t bytes_connectivity = 0;  // opcodes, hole and handle records or tokens, roots, counts

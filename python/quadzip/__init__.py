@@ -108,7 +108,7 @@ def _extras(mesh: Mesh) -> dict:
 
 def encode(vertices, faces, *, uv: Optional[ArrayPair] = None, normals: Optional[ArrayPair] = None,
            colors=None, tags=None, material_libraries: Sequence[str] = (), bits: Optional[int] = None, uv_bits: Optional[int] = None, normal_bits: Optional[int] = None,
-           residuals: str = "auto", strict: bool = False, threads: int = 1,
+           color_bits: Optional[int] = None, residuals: str = "auto", strict: bool = False, threads: int = 1,
            part_faces: Optional[int] = None, on_part=None) -> bytes:
     """Compresses a polygon mesh into .qz bytes.
 
@@ -119,12 +119,14 @@ def encode(vertices, faces, *, uv: Optional[ArrayPair] = None, normals: Optional
             ``(face_sizes, corners)`` of 1-D integer arrays for mixed degrees.
         uv, normals: ``(values, corner_indices)`` pairs: (T, 2) / (N, 3) floats and one index per
             corner (negative: the corner has none), like OBJ's ``vt`` / ``vn``.
-        colors: (V, 3) floats, one colour per vertex, kept exactly.
+        colors: (V, 3) floats, one colour per vertex, kept exactly (unless ``color_bits``).
         tags: ``(table, face_indices)`` as :attr:`Mesh.tags` (a list of dicts with the keys
             object, group, material, smoothing, and one index into it per face).
         material_libraries: ``mtllib`` names, written back into OBJ.
         bits: quantize positions to this many bits (1..30) on the bounding box; None: lossless.
         uv_bits, normal_bits: the same for texture coordinates and normals (octahedral).
+        color_bits: 8: colours as bytes (k / 255 for colours in [0, 1], within 1/510; whole
+            numbers 0..255 for byte-scale ones); None: exact.
         residuals: "auto" (default), "adaptive" or "tables" (see ``quadzip compress --help``).
         strict: refuse messy input (non-manifold, mis-oriented) instead of coding it exactly.
         threads: threads coding a large mesh's parts at once (0: one per core). The bytes are
@@ -140,7 +142,7 @@ def encode(vertices, faces, *, uv: Optional[ArrayPair] = None, normals: Optional
     """
     return _quadzip.encode(vertices, faces, uv=uv, normals=normals, colors=colors, tags=tags,
                            material_libraries=list(material_libraries), bits=bits, uv_bits=uv_bits,
-                           normal_bits=normal_bits, residuals=residuals, strict=strict,
+                           normal_bits=normal_bits, color_bits=color_bits, residuals=residuals, strict=strict,
                            threads=threads, part_faces=part_faces, on_part=on_part)
 
 

@@ -200,7 +200,7 @@ py::bytes encode_py(const py::handle& vertices, const py::object& faces, const p
                     const py::object& normals, const py::object& colors, const py::object& tags,
                     std::vector<std::string> material_libraries, std::optional<uint32_t> bits,
                     std::optional<uint32_t> uv_bits, std::optional<uint32_t> normal_bits,
-                    const std::string& residuals, bool strict, uint32_t threads, std::optional<uint32_t> part_faces,
+                    std::optional<uint32_t> color_bits, const std::string& residuals, bool strict, uint32_t threads, std::optional<uint32_t> part_faces,
                     const py::object& on_part) {
   const Mesh m = mesh_from(vertices, faces, Extras{uv, normals, colors, tags, std::move(material_libraries)});
   EncodeOptions o;
@@ -208,6 +208,7 @@ py::bytes encode_py(const py::handle& vertices, const py::object& faces, const p
   if (part_faces) o.part_faces = *part_faces;
   o.quantization_bits = bits.value_or(0);
   o.texcoord_bits = uv_bits.value_or(0), o.normal_bits = normal_bits.value_or(0);
+  o.color_bits = color_bits.value_or(0);
   if (residuals == "auto") o.residual_coding = ResidualCoding::kAuto;
   else if (residuals == "adaptive") o.residual_coding = ResidualCoding::kAdaptive;
   else if (residuals == "tables") o.residual_coding = ResidualCoding::kTables;
@@ -409,7 +410,8 @@ PYBIND11_MODULE(_quadzip, m) {
   m.def("encode", &encode_py, py::arg("vertices"), py::arg("faces"), py::kw_only(), py::arg("uv") = py::none(),
         py::arg("normals") = py::none(), py::arg("colors") = py::none(), py::arg("tags") = py::none(),
         py::arg("material_libraries") = std::vector<std::string>{}, py::arg("bits") = py::none(), py::arg("uv_bits") = py::none(),
-        py::arg("normal_bits") = py::none(), py::arg("residuals") = "auto", py::arg("strict") = false,
+        py::arg("normal_bits") = py::none(), py::arg("color_bits") = py::none(), py::arg("residuals") = "auto",
+        py::arg("strict") = false,
         py::arg("threads") = 1, py::arg("part_faces") = py::none(), py::arg("on_part") = py::none());
   m.def("decode", &decode_py, py::arg("data"), py::arg("threads") = 1);
   m.def("decode_parts", &decode_parts_py, py::arg("data"), py::arg("on_part"), py::arg("threads") = 1);

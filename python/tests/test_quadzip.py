@@ -150,6 +150,15 @@ def test_tags_colours_and_material_libraries_travel(tmp_path):
     assert face_tag_multiset(d) == face_tag_multiset(m)
     by_position = {tuple(p): tuple(c) for p, c in zip(m.vertices.tolist(), colors.tolist())}
     assert [by_position[tuple(p)] for p in d.vertices.tolist()] == [tuple(c) for c in d.colors.tolist()]
+    # colour_bits=8: bytes / 255, within 1/510 of each colour, and smaller
+    small = quadzip.encode(m.vertices, (m.face_sizes, m.corners), colors=colors, color_bits=8)
+    assert len(small) < len(quadzip.encode(m.vertices, (m.face_sizes, m.corners), colors=colors))
+    q = quadzip.decode(small)
+    want = np.array([by_position[tuple(p)] for p in q.vertices.tolist()])
+    assert np.abs(q.colors - want).max() <= 1 / 510 + 1e-7
+    assert np.abs(q.colors * 255.0 - np.round(q.colors * 255.0)).max() < 1e-3  # bytes / 255
+    with pytest.raises(quadzip.Error, match="colour quantization"):
+        quadzip.encode(m.vertices, (m.face_sizes, m.corners), colors=colors, color_bits=7)
     d.colors = None
     quadzip.write(tmp_path / "back.obj", d)
     again = quadzip.read(tmp_path / "back.obj")

@@ -1,5 +1,6 @@
 #include "colors/vertex_colors.h"
 
+#include <algorithm>
 #include <cmath>
 #include <memory>
 
@@ -120,16 +121,35 @@ std::optional<Status> check_colors(const Mesh& m) {
   return std::nullopt;
 }
 
+float quantized_color(float x, bool unit_scale) {
+  const double scaled = unit_scale ? double(x) * 255.0 : double(x);
+  const double k = std::isnan(scaled) ? 0.0 : std::clamp(std::nearbyint(scaled), 0.0, 255.0);
+  return unit_scale ? float(k) / 255.0f : float(k);
+}
+
 std::vector<uint8_t> encode_colors(const Mesh& mesh, std::span<const uint32_t> vertex_order,
                                    std::span<const uint32_t> corners, std::span<const uint32_t> offsets,
-                                   uint32_t* minor) {
+                                   uint32_t* minor, bool to_bytes, double* max_error) {
+  // To bytes: the quantized copy is coded like any input (the byte mode or bytes / 255.0f).
+  std::vector<float> quantized;
+  if (to_bytes) {
+    const bool unit = std::all_of(mesh.colors.begin(), mesh.colors.end(), [](float x) { return !(x > 1); });
+    quantized.resize(mesh.colors.size());
+    double worst = 0;
+    for (size_t i = 0; i < mesh.colors.size(); ++i) {
+      quantized[i] = quantized_color(mesh.colors[i], unit);
+      if (std::isfinite(mesh.colors[i])) worst = std::max(worst, std::abs(double(quantized[i]) - mesh.colors[i]));
+    }
+    if (max_error) *max_error = worst;
+  }
+  const std::vector<float>& colors = to_bytes ? quantized : mesh.colors;
   const Adjacency adj(vertex_order.size(), corners, offsets);
   // The section in one mode, or nothing if a value is not one of the mode's.
   const auto coded_as = [&](uint8_t mode, uint32_t d) -> std::vector<uint8_t> {
     std::vector<int64_t> v(3 * vertex_order.size());
     for (size_t i = 0; i < vertex_order.size(); ++i)
       for (int a = 0; a < 3; ++a)
-        if ((v[3 * i + a] = integer_of(mode, d, mesh.colors[3 * size_t{vertex_order[i]} + a])) < 0) return {};
+        if ((v[3 * i + a] = integer_of(mode, d, colors[3 * size_t{vertex_order[i]} + a])) < 0) return {};
     entropy::EncodeIo io;
     code_values(io, v, vertex_order.size(), adj, mode_max(mode));
     const std::vector<uint8_t> coded = io.rc.finish();
@@ -160,7 +180,7 @@ std::vector<uint8_t> encode_colors(const Mesh& mesh, std::span<const uint32_t> v
   }
   // A first guess from a sample (coded_as then checks every value); above 7 decimals the grid
   // is finer than a float's steps in [0.1, 1] and holds nearly any float, so it cannot win.
-  const int d = core::smallest_decimal_grid(mesh.colors, 4096);
+  const int d = core::smallest_decimal_grid(colors, 4096);
   if (d >= 0 && d <= 7) keep_if_smaller(coded_as(kDecimals, uint32_t(d)));
   return best;
 }

@@ -33,9 +33,11 @@ std::vector<uint8_t> encode_metadata(const Mesh& m, const DecodedOrder& o, const
 }
 
 bool has_colors(const Mesh& m) { return !m.colors.empty(); }
-std::vector<uint8_t> encode_colors(const Mesh& m, const DecodedOrder& o, const EncodeOptions&, EncodeReport*,
-                                   uint32_t* minor) {
-  return color::encode_colors(m, o.vertex_order, o.corners, o.offsets, minor);
+std::vector<uint8_t> encode_colors(const Mesh& m, const DecodedOrder& o, const EncodeOptions& options,
+                                   EncodeReport* report, uint32_t* minor) {
+  if (report) report->color_bits = options.color_bits;
+  return color::encode_colors(m, o.vertex_order, o.corners, o.offsets, minor, options.color_bits == 8,
+                              report ? &report->color_max_error : nullptr);
 }
 
 constexpr SectionEncoder kEncoders[] = {
@@ -70,6 +72,8 @@ std::optional<Status> check_optional_sections(const Mesh& mesh, const EncodeOpti
   if (auto s = color::check_colors(mesh)) return s;
   if (options.texcoord_bits > 30 || options.normal_bits > 30)
     return Status{Error::kInvalidArgument, "attribute quantization bits must be 1..30 (0: lossless)"};
+  if (options.color_bits != 0 && options.color_bits != 8)
+    return Status{Error::kInvalidArgument, "colour quantization bits must be 8 (0: lossless)"};
   return attr::check_quantizable(mesh, {options.texcoord_bits, options.normal_bits});
 }
 

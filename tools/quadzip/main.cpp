@@ -678,6 +678,10 @@ int main(int argc, char** argv) {
                 "decoded normal is within 256 / 2^BITS degrees of the input's direction (1 at 8 bits, 0.25 at 10). "
                 "Default: lossless")
       ->check(CLI::Range(1, 30));
+  c->add_option("--quantize-color", opt.color_bits,
+                "quantize vertex colours to 8 bits per channel: colours in [0, 1] become k / 255 (each moves at most "
+                "1/510), byte-scale colours whole numbers 0..255 (Draco and glTF keep them so). Default: lossless")
+      ->check(CLI::IsMember({8u}));
   c->add_option("--part-faces", opt.part_faces,
                  "faces per part: a mesh of more than twice as many is coded in parts that encode and decode "
                  "in parallel, for about 1 % more bytes (default: " + std::to_string(kDefaultPartFaces) + "; 0: never)");
@@ -710,6 +714,7 @@ int main(int argc, char** argv) {
   v->add_flag("--strict", strict, "as for compress");
   v->add_option("--quantize-uv", opt.texcoord_bits, "as for compress")->check(CLI::Range(1, 30));
   v->add_option("--quantize-normal", opt.normal_bits, "as for compress")->check(CLI::Range(1, 30));
+  v->add_option("--quantize-color", opt.color_bits, "as for compress")->check(CLI::IsMember({8u}));
   v->add_option("--method", method_name, "polygon (default) or delaunay2d, as for compress")
       ->check(CLI::IsMember(methods, CLI::ignore_case));
   v->add_option("-q,--quantize", opt.quantization_bits,
