@@ -41,23 +41,35 @@ for f in $files; do
   # colours (what quadzip's --quantize-color 8 keeps), so that both files carry them.
   inputs=("$f" "$f")
   if [[ "$f" == *.obj ]] && grep -qm1 -E '^v( +[^ ]+){6}' "$f"; then
-    python3 - "$f" "$work/rgb.ply" <<'PLY'
+    python3 - "$f" "$work/rgb.ply" <<'PLY' && inputs=("$work/rgb.ply" "$work/rgb.ply")
 import sys
-vs, fs = [], []
+# Per-vertex normals where every corner of a vertex has the same one (the PLY has no corners);
+# a mesh with texture coordinates, or normals split per corner, stays an OBJ for Draco.
+vs, ns, fs = [], [], []
 for line in open(sys.argv[1]):
     p = line.split()
     if p and p[0] == "v": vs.append([float(x) for x in p[1:7]])
-    elif p and p[0] == "f": fs.append([int(x.split("/")[0]) for x in p[1:]])
+    elif p and p[0] == "vn": ns.append(p[1:4])
+    elif p and p[0] == "f": fs.append([c.split("/") for c in p[1:]])
+idx = lambda i, n: int(i) - 1 if int(i) > 0 else n + int(i)
+normal = {}
+for f in fs:
+    for c in f:
+        if len(c) > 1 and c[1]: sys.exit(1)  # texture coordinates
+        if len(c) > 2 and c[2] and normal.setdefault(idx(c[0], len(vs)), idx(c[2], len(ns))) != idx(c[2], len(ns)): sys.exit(1)
+with_normals = len(normal) == len(vs)
 unit = all(c <= 1 for v in vs for c in v[3:])
 byte = lambda c: max(0, min(255, round(c * 255 if unit else c)))
 with open(sys.argv[2], "w") as o:
-    o.write("ply\nformat ascii 1.0\nelement vertex %d\nproperty float x\nproperty float y\nproperty float z\n"
-            "property uchar red\nproperty uchar green\nproperty uchar blue\nelement face %d\n"
-            "property list uchar int vertex_indices\nend_header\n" % (len(vs), len(fs)))
-    for v in vs: o.write("%r %r %r %d %d %d\n" % (v[0], v[1], v[2], byte(v[3]), byte(v[4]), byte(v[5])))
-    for f in fs: o.write("%d %s\n" % (len(f), " ".join(str(i - 1 if i > 0 else len(vs) + i) for i in f)))
+    o.write("ply\nformat ascii 1.0\nelement vertex %d\nproperty float x\nproperty float y\nproperty float z\n" % len(vs))
+    if with_normals: o.write("property float nx\nproperty float ny\nproperty float nz\n")
+    o.write("property uchar red\nproperty uchar green\nproperty uchar blue\nelement face %d\n"
+            "property list uchar int vertex_indices\nend_header\n" % len(fs))
+    for i, v in enumerate(vs):
+        n = " ".join(ns[normal[i]]) + " " if with_normals else ""
+        o.write("%r %r %r %s%d %d %d\n" % (v[0], v[1], v[2], n, byte(v[3]), byte(v[4]), byte(v[5])))
+    for f in fs: o.write("%d %s\n" % (len(f), " ".join(str(idx(c[0], len(vs))) for c in f)))
 PLY
-    inputs=("$work/rgb.ply" "$work/rgb.ply")
   fi
   for i in 0 1; do
     pp=""; [ "$i" = 1 ] && pp="-preserve_polygons"
@@ -72,6 +84,25 @@ PLY
   if [ -n "$draco" ] && draco_decoder -i "$work/best.drc" -o "$work/best.obj" >/dev/null 2>&1; then
     dv=$(grep -c '^v ' "$work/best.obj" || true)
     [ "$dv" != "$vertices" ] && kept="$dv of $vertices"
+  fi
+  # A triangle mesh whose unused vertices Draco drops: its geometry is compared like for like
+  # too, on a copy without them ("<name>_referenced" below).
+  if [ -n "$kept" ] && [[ "$degrees" =~ ^3:[0-9]+$ ]] && [[ "$f" == *.obj ]]; then
+    stem=$(basename "$f" .obj)
+    python3 - "$f" "$work/${stem}_referenced.obj" <<'REF' && tri+=("$work/${stem}_referenced.obj")
+import sys
+vs, fs = [], []
+for line in open(sys.argv[1]):
+    p = line.split()
+    if p and p[0] == "v": vs.append(line)
+    elif p and p[0] == "f": fs.append([int(c.split("/")[0]) for c in p[1:]])
+used = sorted({i if i > 0 else len(vs) + 1 + i for f in fs for i in f})
+if len(used) == len(vs): sys.exit(1)
+new = {old: k + 1 for k, old in enumerate(used)}
+with open(sys.argv[2], "w") as o:
+    o.writelines(vs[i - 1] for i in used)
+    o.writelines("f " + " ".join(str(new[i if i > 0 else len(vs) + 1 + i]) for i in f) + "\n" for f in fs)
+REF
   fi
   xz=$(xz -9 -c "$f" | wc -c)
   printf '%s\t%s\t%s\t%s\t%s\t%s\t%s\t%s\t%s\n' "$name" "$src" "$degrees" "$lossy" "${draco:-0}" "$lossless" "$xz" "$coding" "$kept" >> "$tsv"
@@ -121,7 +152,9 @@ for src in ("corpus", "other"):
     summary([x for x in rx if x[2] == src], f"lossless / xz -9, {src} meshes", 1.0, 0.5)
 if geo:
     print("\n## Triangle-only meshes: positions against Draco's geometry bytes (14 bits, -cl 10)\n")
-    print("Positions-only meshes in process (`bench_geometry`): Draco's geometry bytes are all it writes after its connectivity.\n")
+    print("Positions-only meshes in process (`bench_geometry`): Draco's geometry bytes are all it writes after its connectivity. "
+          "*name*_referenced: the mesh without the vertices no face uses, which Draco drops and quadzip keeps (like for "
+          "like: the same vertices on both sides); the summary counts it in place of *name*.\n")
     print("| mesh | V | qz geometry B | Draco geometry B | qz / Draco | qz decode ms | Draco decode ms |")
     print("|---|---|---|---|---|---|---|")
     g = []
@@ -130,6 +163,8 @@ if geo:
         ratio = float(r[10]); g.append((ratio, r[0], ""))
         print(f"| {r[0]} | {r[1]} | {r[3]} | {r[6]} | {ratio:.3f} | {r[14]} | {r[16]} |")
     print()
+    like = {n[: -len("_referenced")]: (x, n, e) for x, n, e in g if n.endswith("_referenced")}
+    g = [like.get(n, (x, n, e)) for x, n, e in g if not n.endswith("_referenced")]
     summary(g, "triangle-only geometry / Draco's", 0.95, 0.95)
 PY
 echo "wrote docs/BENCHMARKS_EVERY_MESH.md"

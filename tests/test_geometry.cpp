@@ -898,7 +898,8 @@ TEST(Geometry, SharedModelsAreKeptWhereSmaller) {
 // Plane residuals (coding bit 4, FORMAT.md 6.8): on a surface sampled irregularly along itself
 // (a scan's triangles) the encoder keeps them, at least 3 % smaller than without, in both
 // integer modes; forced on or off any mesh decodes exactly (lossless) or within the bound; the
-// chosen coding is the smaller of the two; the stream says minor version 7.
+// chosen coding is never larger than without, and with them at least 0.5 % smaller (a small
+// section); the stream says minor version 7.
 namespace {
 struct ForcePlane {
   explicit ForcePlane(geom::SharedModels s) { geom::choose_plane_residuals_for_testing(s); }
@@ -931,7 +932,9 @@ TEST(Geometry, PlaneResidualsAreKeptWhereSmaller) {
       EXPECT_FALSE(never.info.residual_plane);
       EXPECT_TRUE(always.info.residual_plane);
       EXPECT_EQ(always.info.format_minor, 7u);
-      EXPECT_EQ(chosen.info.bytes_geometry, std::min(never.info.bytes_geometry, always.info.bytes_geometry));
+      // (The model set is chosen without plane residuals, then the plane tried with it.)
+      EXPECT_LE(chosen.info.bytes_geometry, never.info.bytes_geometry);
+      if (chosen.info.residual_plane) EXPECT_LT(1000 * chosen.info.bytes_geometry, 995 * never.info.bytes_geometry);
       EXPECT_EQ(chosen.info.format_minor, chosen.info.residual_plane ? 7u : 0u);
       if (m == &scan) {
         EXPECT_TRUE(chosen.info.residual_plane);

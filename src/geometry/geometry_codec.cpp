@@ -601,12 +601,13 @@ std::vector<uint8_t> encode_integers(TableUse tables, Header header, Topology& t
     coder.put(out, *models);
     return std::move(out.buffer());
   };
-  // Plane residuals (kPlaneResidualsBit) for each model set where they pay. A small section is
-  // coded both ways and the smaller kept. A large one first codes a prefix both ways: a clear
-  // verdict (3 % smaller, or not 0.5 % smaller) is followed alone (on the corpus the prefix's
-  // verdict is the whole section's; half of a regular quad mesh's geometry encode saved), else
-  // both are coded and the plane kept only if at least 1 % smaller: it costs decode time, 5 %
-  // of a scan's and 9 % of a quad mesh's (the 1M-quad torus: 0.5 % smaller for 9 % slower).
+  // Plane residuals (kPlaneResidualsBit) where they pay: they cost decode time, 5 % of a
+  // scan's and of the 1M-quad torus's (whose 0.5 % gain would not be worth it), up to 10 % of a
+  // small quad mesh's, so a large section keeps them only if 1 % smaller, a small one (a
+  // millisecond's decode) if 0.5 %. A small section is coded both ways, with the model set
+  // kept without them. A large one first codes a prefix both ways and follows a clear verdict
+  // (3 % smaller, or not 0.5 % smaller; on the corpus the prefix's verdict is the whole
+  // section's; half of a regular quad mesh's geometry encode saved), else codes both.
   enum class Plane { kOff, kOn, kBoth, kSmall };
   auto plane_trial = [&](Mirror m, bool shared) {
     if (g_plane_residuals != SharedModels::kSmaller) return g_plane_residuals == SharedModels::kAlways ? Plane::kOn : Plane::kOff;
@@ -617,19 +618,30 @@ std::vector<uint8_t> encode_integers(TableUse tables, Header header, Topology& t
     return 100 * on < 97 * off ? Plane::kOn : 1000 * on > 995 * off ? Plane::kOff : Plane::kBoth;
   };
   auto pass = [&](Mirror m, NoCopyEstimate* estimate, size_t* bypass_bytes) {
-    bool first = true;
-    return smaller_of_model_sets(tables, t, [&](bool shared) {
+    bool first = true, small = false;
+    size_t own = SIZE_MAX, shared_size = SIZE_MAX;
+    std::vector<uint8_t> best = smaller_of_model_sets(tables, t, [&](bool shared) {
       auto full = [&](bool plane) {
         std::vector<uint8_t> out = one_pass(m, first ? estimate : nullptr, first ? bypass_bytes : nullptr, shared, plane);
         first = false;
         return out;
       };
       const Plane trial = plane_trial(m, shared);
-      if (trial == Plane::kOff || trial == Plane::kOn) return full(trial == Plane::kOn);
-      std::vector<uint8_t> out = full(false), plane = full(true);
-      const size_t percent = trial == Plane::kSmall ? 100 : 99;
-      return 100 * plane.size() < percent * out.size() ? plane : out;
+      std::vector<uint8_t> out;
+      if (trial == Plane::kBoth) {
+        out = full(false);
+        std::vector<uint8_t> plane = full(true);
+        if (100 * plane.size() < 99 * out.size()) out = std::move(plane);
+      } else {
+        small = trial == Plane::kSmall;
+        out = full(trial == Plane::kOn);
+      }
+      (shared ? shared_size : own) = out.size();
+      return out;
     });
+    if (!small) return best;
+    std::vector<uint8_t> plane = one_pass(m, nullptr, nullptr, shared_size < own, true);
+    return 1000 * plane.size() < 995 * best.size() ? plane : best;
   };
   std::vector<uint8_t> copies;
   if (mirror.axis >= 0) {

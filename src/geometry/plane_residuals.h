@@ -22,11 +22,10 @@ struct PlaneFrame {
 
 namespace plane_detail {
 inline uint64_t magnitude(int64_t x) { return x < 0 ? 0 - uint64_t(x) : uint64_t(x); }
-// a / b rounded half away from zero, b != 0, |b| <= 2^15. (A 32-bit division where it fits:
-// a 64-bit one was most of the plane's decode time.)
+// a / b rounded half away from zero, b != 0.
 inline int64_t rounded_quotient(int64_t a, int64_t b) {
-  const uint64_t ua = magnitude(a), ub = magnitude(b), top = ua + ub / 2;
-  const int64_t q = top <= UINT32_MAX ? int64_t(uint32_t(top) / uint32_t(ub)) : int64_t(top / ub);
+  const uint64_t ua = magnitude(a), ub = magnitude(b);
+  const int64_t q = int64_t((ua + ub / 2) / ub);
   return (a < 0) != (b < 0) ? -q : q;
 }
 }  // namespace plane_detail
