@@ -19,6 +19,15 @@ rows = [l.rstrip("\n").split("\t") for l in open(sys.argv[1]) if l.strip()]
 cpu = next((l.split(":", 1)[1].strip() for l in open("/proc/cpuinfo") if l.startswith("model name")), "?")
 print("# Benchmarks\n")
 print("Method delaunay2d (format 4) has its own page: docs/BENCHMARKS_DELAUNAY2D.md (`bash bench/run_delaunay2d.sh`).\n")
+# Every mesh against Draco and xz (issue 21's targets) has its own page too; its summary here.
+try:
+    every = [l.rstrip() for l in open("docs/BENCHMARKS_EVERY_MESH.md") if l.startswith("* **")]
+except OSError:
+    every = []
+print("Every mesh (corpus and beyond) against Draco and `xz -9`, whole files and triangle geometry: "
+      "docs/BENCHMARKS_EVERY_MESH.md (`bash bench/run_every_mesh.sh`)" + (", whose summary is:\n" if every else ".\n"))
+for l in every: print(l)
+if every: print()
 print("## Connectivity: quadzip format 1 and 2, bzip2 of the thesis's codes, Draco 1.5.5\n")
 print(f"Made by `bash {sys.argv[2].strip()}` on {cpu}, {subprocess.getoutput('nproc')} cores "
       "(timings are noisy on this shared machine; compare ratios within one run).\n")

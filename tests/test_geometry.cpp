@@ -817,9 +817,12 @@ TEST(Geometry, IsolatedPointsNearTheSurfaceArePredictedByAnchors) {
 // kSharedModelsUpTo vertices, or one with residual tables, never shares; the bit beside the
 // tables' bit is corrupt.
 namespace {
-struct ForceShared {
-  explicit ForceShared(geom::SharedModels s) { geom::choose_shared_models_for_testing(s); }
-  ~ForceShared() { geom::choose_shared_models_for_testing(geom::SharedModels::kSmaller); }
+// A testing choice of the encoder (shared models, plane residuals) forced for a scope.
+using Chooser = void (*)(geom::SharedModels);
+struct Force {
+  Force(Chooser choose, geom::SharedModels s) : choose(choose) { choose(s); }
+  ~Force() { choose(geom::SharedModels::kSmaller); }
+  Chooser choose;
 };
 struct Coded {
   std::vector<uint8_t> bytes;
@@ -834,6 +837,23 @@ Coded code_and_check(const Mesh& m, const EncodeOptions& o) {
   EXPECT_TRUE(d.ok()) << (d.ok() ? "" : d.status().message);
   if (d.ok() && o.quantization_bits == 0) EXPECT_FALSE(io::compare_roundtrip(m, d.value(), rep).has_value());
   return {e.value(), inspect(e.value()).value()};
+}
+// m coded with the choice forced off, forced on, and left to the encoder.
+struct ThreeWays {
+  Coded never, always, chosen;
+};
+ThreeWays code_three_ways(const Mesh& m, const EncodeOptions& o, Chooser choose) {
+  ThreeWays c;
+  {
+    const Force f(choose, geom::SharedModels::kNever);
+    c.never = code_and_check(m, o);
+  }
+  {
+    const Force f(choose, geom::SharedModels::kAlways);
+    c.always = code_and_check(m, o);
+  }
+  c.chosen = code_and_check(m, o);
+  return c;
 }
 }  // namespace
 
@@ -851,16 +871,7 @@ TEST(Geometry, SharedModelsAreKeptWhereSmaller) {
     SCOPED_TRACE(std::to_string(bits) + (m == &tris ? " tris" : " quads"));
     EncodeOptions o;
     o.quantization_bits = bits;
-    Coded never, always;
-    {
-      const ForceShared f(geom::SharedModels::kNever);
-      never = code_and_check(*m, o);
-    }
-    {
-      const ForceShared f(geom::SharedModels::kAlways);
-      always = code_and_check(*m, o);
-    }
-    const Coded chosen = code_and_check(*m, o);
+    const auto [never, always, chosen] = code_three_ways(*m, o, geom::choose_shared_models_for_testing);
     EXPECT_FALSE(never.info.residual_models_shared);
     if (always.info.geometry_mode != 0) EXPECT_TRUE(always.info.residual_models_shared);
     EXPECT_EQ(chosen.info.bytes_geometry, std::min(never.info.bytes_geometry, always.info.bytes_geometry));
@@ -900,13 +911,6 @@ TEST(Geometry, SharedModelsAreKeptWhereSmaller) {
 // integer modes; forced on or off any mesh decodes exactly (lossless) or within the bound; the
 // chosen coding is never larger than without, and with them at least 0.5 % smaller (a small
 // section); the stream says minor version 7.
-namespace {
-struct ForcePlane {
-  explicit ForcePlane(geom::SharedModels s) { geom::choose_plane_residuals_for_testing(s); }
-  ~ForcePlane() { geom::choose_plane_residuals_for_testing(geom::SharedModels::kSmaller); }
-};
-}  // namespace
-
 TEST(Geometry, PlaneResidualsAreKeptWhereSmaller) {
   std::mt19937 rng(47);
   Mesh scan = qt::relabel(rng, qt::split_quads(rng, qt::surface_jittered_torus(rng, 70, 0.45), 1.0));
@@ -918,16 +922,7 @@ TEST(Geometry, PlaneResidualsAreKeptWhereSmaller) {
       SCOPED_TRACE(std::to_string(bits) + (m == &scan ? " scan" : " quads"));
       EncodeOptions o;
       o.quantization_bits = bits;
-      Coded never, always;
-      {
-        const ForcePlane f(geom::SharedModels::kNever);
-        never = code_and_check(*m, o);
-      }
-      {
-        const ForcePlane f(geom::SharedModels::kAlways);
-        always = code_and_check(*m, o);
-      }
-      const Coded chosen = code_and_check(*m, o);
+      const auto [never, always, chosen] = code_three_ways(*m, o, geom::choose_plane_residuals_for_testing);
       ASSERT_EQ(chosen.info.geometry_mode, bits ? 1u : 3u);  // the integer modes
       EXPECT_FALSE(never.info.residual_plane);
       EXPECT_TRUE(always.info.residual_plane);
@@ -946,7 +941,7 @@ TEST(Geometry, PlaneResidualsAreKeptWhereSmaller) {
   EncodeOptions o;
   o.quantization_bits = 14;
   o.residual_coding = ResidualCoding::kTables;
-  const ForcePlane f(geom::SharedModels::kAlways);
+  const Force f(geom::choose_plane_residuals_for_testing, geom::SharedModels::kAlways);
   const Coded tables = code_and_check(scan, o);
   EXPECT_TRUE(tables.info.residual_tables);
   EXPECT_TRUE(tables.info.residual_plane);

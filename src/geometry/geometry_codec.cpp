@@ -827,7 +827,6 @@ void grid_to_decoded_positions(std::vector<float>& grid, std::span<const uint8_t
   store.dequantize(b.min, quant_step(b, bits));  // as the decoder does
 }
 
-
 bool in_traversal_order(std::span<const uint8_t> section) {
   const size_t at = coding_byte_at(section);
   return at != std::string::npos && (section[at] & kTraversalOrderBit);
