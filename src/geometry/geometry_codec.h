@@ -85,8 +85,9 @@ inline constexpr uint8_t kAnchoredBit = 4;
 inline constexpr uint8_t kSharedModelsBit = 8;
 inline constexpr uint32_t kSharedModelsUpTo = 8192;
 // Bit 4 (integer modes): each residual's coordinate nearest the local normal is predicted from
-// the other two (plane_residuals.h). The encoder codes the chosen model set both ways and keeps
-// the smaller: scans gain (nefertiti 6 %), regular quad meshes do not.
+// the other two (plane_residuals.h). The encoder keeps it where it pays for its decode time
+// (1 % smaller; 0.5 % below kSharedModelsUpTo vertices): scans gain (nefertiti 6 %), regular
+// quad meshes do not.
 inline constexpr uint8_t kPlaneResidualsBit = 16;
 // The minor version a geometry section needs (FORMAT.md 6.8): 7 with plane residuals, else 0.
 inline uint32_t minor_needed(const GeometryChoice& c) { return c.plane_residuals ? 7 : 0; }
