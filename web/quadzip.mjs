@@ -13,6 +13,11 @@
 // Vertices and faces come in the order `quadzip decompress` writes them. A bad stream throws an
 // Error with the library's message; the decoder stays usable afterwards.
 //
+// Threads: createQuadzip({ threads }) (default: the cores, at most 8, where shared memory is
+// allowed: Node, and pages or workers that are cross-origin isolated; elsewhere 1). With more
+// than one, decode() runs a stream in parts (large meshes) on a pool of workers, the threaded
+// build in ./threads/, giving the same mesh; qz.threads says how many it got.
+//
 // While the bytes arrive (a download: progressive display), part by part:
 //   await qz.decodeStream(response /* a fetch Response, ReadableStream or async iterable */,
 //                         (part) => { ... });
@@ -38,6 +43,46 @@ async function loadWasm(url) {
   return new Uint8Array(await response.arrayBuffer());
 }
 
+// How many threads decode() takes unless told: shared memory is what a pool of workers needs.
+async function defaultThreads() {
+  let cores = 1;
+  if (isNode) {
+    const os = await import('node:os');
+    cores = os.availableParallelism?.() ?? os.cpus().length;
+  } else if (globalThis.crossOriginIsolated === true && typeof SharedArrayBuffer === 'function') {
+    cores = globalThis.navigator?.hardwareConcurrency ?? 1;
+  }
+  return Math.max(1, Math.min(8, cores));
+}
+
+// The threaded module with `workers` workers, started from its compiled code; its workers are
+// let go of in Node (they would keep the process alive). Rejects if the workers do not start
+// within `ms` (a page whose policy forbids them, say): decode() then stays on one thread.
+async function startThreaded(compiled, workers, ms = 10000) {
+  const { default: createThreaded } = await import('./threads/quadzip_wasm.mjs');
+  let timer;
+  const timeout = new Promise((_, reject) => {
+    timer = setTimeout(() => reject(new Error('quadzip: the decoding workers did not start')), ms);
+  });
+  try {
+    const module = await Promise.race([
+      createThreaded({
+        qzWorkers: workers,
+        wasmBinary: new Uint8Array(0),
+        instantiateWasm(imports, done) {
+          WebAssembly.instantiate(compiled, imports).then((instance) => done(instance, compiled));
+          return {};
+        },
+      }),
+      timeout,
+    ]);
+    if (isNode) for (const w of module.PThread.unusedWorkers) w.unref();
+    return module;
+  } finally {
+    clearTimeout(timer);
+  }
+}
+
 // One instance of the module, made synchronously from the compiled code: after an abort (a
 // stream asking for more memory than the decoder may take) the next decode() gets a new one.
 function instantiate(compiled) {
@@ -53,18 +98,24 @@ function instantiate(compiled) {
   return module;
 }
 
+// A view of the module's memory as it is now: the threaded module's memory is shared, and a
+// worker that grows it leaves the module's own views short.
+function heap(module, Type) {
+  const buffer = module.wasmMemory ? module.wasmMemory.buffer : module.HEAPU8.buffer;
+  return new Type(buffer);
+}
+
 function cString(module, pointer) {
-  const heap = module.HEAPU8;
+  const bytes = heap(module, Uint8Array);
   let end = pointer;
-  while (heap[end] !== 0) end++;
-  return new TextDecoder().decode(heap.subarray(pointer, end));
+  while (bytes[end] !== 0) end++;
+  return new TextDecoder().decode(bytes.slice(pointer, end)); // a copy: not of shared memory
 }
 
 // A copy out of the module's memory (which the next call may move or free).
 function copyOut(module, Type, pointer, count) {
   if (count === 0) return new Type(0);
-  const heap = Type === Float32Array ? module.HEAPF32 : module.HEAPU32;
-  return heap.slice(pointer >>> 2, (pointer >>> 2) + count);
+  return heap(module, Type).slice(pointer >>> 2, (pointer >>> 2) + count);
 }
 
 function readMesh(module, result, info) {
@@ -76,9 +127,9 @@ function readMesh(module, result, info) {
   // Face sizes straight from the offsets in the module's memory (no copy of the offsets).
   const faceSizes = new Uint32Array(faces);
   if (faces) {
-    const heap = q.HEAPU32;
+    const offsets = heap(q, Uint32Array);
     const base = q._qz_face_offsets(result) >>> 2;
-    for (let f = 0; f < faces; f++) faceSizes[f] = heap[base + f + 1] - heap[base + f];
+    for (let f = 0; f < faces; f++) faceSizes[f] = offsets[base + f + 1] - offsets[base + f];
   }
   const mesh = {
     positions,
@@ -105,33 +156,81 @@ function readMesh(module, result, info) {
 
 export { NO_VALUE };
 
+// Runs entry(data, n, ...args) in module q on a copy of bytes; returns what read() makes of the
+// result. An abort or a trap is thrown as a Trap: that instance's memory is not to be trusted.
+class Trap extends Error {}
+function run(q, entry, bytes, args, read) {
+  let data = 0;
+  let result = 0;
+  try {
+    data = q._malloc(Math.max(bytes.length, 1));
+    if (!data) throw new RangeError('no memory');
+    heap(q, Uint8Array).set(bytes, data);
+    result = q[entry](data, bytes.length, ...args);
+    if (!result) throw new RangeError('no memory');
+    const error = cString(q, q._qz_error(result));
+    if (error) throw new Error(`quadzip: ${error}`);
+    return read(q, result);
+  } catch (e) {
+    if (e instanceof Error && e.message.startsWith('quadzip: ')) throw e;
+    data = result = 0;
+    throw new Trap(`quadzip: out of memory decoding ${bytes.length} bytes (the decoder may take at most 2 GB)`);
+  } finally {
+    if (result) q._qz_free(result);
+    if (data) q._free(data);
+  }
+}
+
 export default async function createQuadzip(options = {}) {
-  const binary = options.wasmBinary ?? (await loadWasm(options.wasmUrl ?? new URL('./quadzip_wasm.wasm', import.meta.url)));
+  const wasmUrl = options.wasmUrl ?? new URL('./quadzip_wasm.wasm', import.meta.url);
+  const binary = options.wasmBinary ?? (await loadWasm(wasmUrl));
   const compiled = await WebAssembly.compile(binary);
   let module = instantiate(compiled);
 
-  // Runs qz_decode or qz_inspect on bytes; returns what read() makes of the result.
-  function call(entry, bytes, read) {
-    let data = 0;
-    let result = 0;
+  // The threaded module, when asked for (or by default where it can run); null while it
+  // restarts after a trap, when decode() runs on the one-thread module meanwhile.
+  let threads = Math.max(1, Math.floor(options.threads ?? (await defaultThreads())));
+  let threaded = null;
+  let restart = null;
+  if (threads > 1) {
     try {
-      data = module._malloc(Math.max(bytes.length, 1));
-      if (!data) throw new RangeError('no memory');
-      module.HEAPU8.set(bytes, data);
-      result = module[entry](data, bytes.length);
-      if (!result) throw new RangeError('no memory');
-      const error = cString(module, module._qz_error(result));
-      if (error) throw new Error(`quadzip: ${error}`);
-      return read(module, result);
+      const url = options.threadsWasmUrl ?? new URL('./threads/quadzip_wasm.wasm', import.meta.url);
+      const threadedCompiled = await WebAssembly.compile(await loadWasm(url));
+      restart = async () => {
+        threaded = await startThreaded(threadedCompiled, threads - 1);
+      };
+      await restart();
     } catch (e) {
-      if (e instanceof Error && e.message.startsWith('quadzip: ')) throw e;
-      // an abort or a trap: this instance's memory is no longer to be trusted
-      module = instantiate(compiled);
-      data = result = 0;
-      throw new Error(`quadzip: out of memory decoding ${bytes.length} bytes (the decoder may take at most 2 GB)`);
-    } finally {
-      if (result) module._qz_free(result);
-      if (data) module._free(data);
+      if (options.threads > 1) throw new Error(`quadzip: no threads here (${e.message})`);
+      threads = 1; // by default only where they start
+    }
+  }
+
+  // Runs qz_decode or qz_inspect on bytes in the one-thread module; after a trap the next call
+  // gets a new instance.
+  function call(entry, bytes, read) {
+    try {
+      return run(module, entry, bytes, entry === '_qz_decode' ? [1] : [], read);
+    } catch (e) {
+      if (e instanceof Trap) module = instantiate(compiled);
+      throw e;
+    }
+  }
+
+  // decode() on the threads where there are; after a trap there, on one thread until the
+  // threaded module has restarted (its workers start asynchronously).
+  function decodeBytes(bytes, read) {
+    if (!threaded) return call('_qz_decode', bytes, read);
+    const q = threaded;
+    try {
+      return run(q, '_qz_decode', bytes, [threads], read);
+    } catch (e) {
+      if (e instanceof Trap) {
+        threaded = null;
+        q.PThread.terminateAllThreads();
+        restart().catch(() => {});
+      }
+      throw e;
     }
   }
 
@@ -186,7 +285,7 @@ export default async function createQuadzip(options = {}) {
         run(() => {
           const data = owner._malloc(Math.max(bytes.length, 1));
           if (!data) throw new RangeError('no memory');
-          owner.HEAPU8.set(bytes, data);
+          heap(owner, Uint8Array).set(bytes, data);
           try {
             return owner._qz_stream_feed(handle, data, bytes.length);
           } finally {
@@ -226,10 +325,13 @@ export default async function createQuadzip(options = {}) {
   }
   return {
     version: cString(module, module._qz_version()),
+    get threads() {
+      return threads;
+    },
     decode(input) {
       const bytes = input instanceof Uint8Array ? input : new Uint8Array(input);
       const kept = bytes.slice(); // for info, should it be read after the caller reuses its buffer
-      return call('_qz_decode', bytes, (q, r) => readMesh(q, r, () => inspect(kept)));
+      return decodeBytes(bytes, (q, r) => readMesh(q, r, () => inspect(kept)));
     },
     // The stream's facts alone, as `quadzip info --json` prints them (without "file").
     inspect(input) {

@@ -56,10 +56,18 @@ function bestOfEach(fs, n = 9) {
   return min;
 }
 
-const qz = await createQuadzip();
+// One thread (every page), and threaded (Node, cross-origin isolated pages): on the CLI's file,
+// and on the same mesh in parts of PART_FACES faces (QZ_THREADS_PART_FACES, default 30000: 9 parts of the 250k-quad torus), the
+// stream a user who wants the threads asks for with --part-faces.
+const qz1 = await createQuadzip({ threads: 1 });
+const qzT = await createQuadzip();
+const threadedParts = process.env.QZ_THREADS_PART_FACES ?? '30000';
+const partsPath = join(work, 'parts.qz');
+execFileSync(cli, ['compress', '-q', bits, mesh, '-o', partsPath, '-f', '--part-faces', threadedParts], { stdio: 'ignore' });
+const partsBytes = readFileSync(partsPath);
 let faces = 0;
-const decodeOurs = () => {
-  faces = qz.decode(qzBytes).faceSizes.length;
+const decodeWith = (qz, bytes) => () => {
+  faces = qz.decode(bytes).faceSizes.length;
 };
 
 const require = createRequire(import.meta.url);
@@ -85,7 +93,15 @@ const decodeTheirs = () => {
   draco.destroy(dracoMesh);
   draco.destroy(decoder);
 };
-const [ours, theirs] = bestOfEach([decodeOurs, decodeTheirs]);
+const [ours, theirs, oursT, parts1, partsT] = bestOfEach([
+  decodeWith(qz1, qzBytes),
+  decodeTheirs,
+  decodeWith(qzT, qzBytes),
+  decodeWith(qz1, partsBytes),
+  decodeWith(qzT, partsBytes),
+]);
+const partCount = qz1.inspect(partsBytes).parts ?? 1;
+const threadedGz = gz('threads/quadzip_wasm.wasm') + gz('threads/quadzip_wasm.mjs') + gz('threads/quadzip_wasm.worker.js');
 
 const native = Math.min(
   ...[0, 1, 2].map(() => Number(/decode ([0-9.]+) ms/.exec(execFileSync(cli, ['verify', '-q', bits, mesh], { encoding: 'utf8' }))[1])),
@@ -95,3 +111,7 @@ console.log(`decoder size: wasm ${wasmGz} B + glue ${glueGz} B = ${wasmGz + glue
 console.log(`${mesh}: ${faces} faces; .qz ${qzBytes.length} B, Draco -cl 7 ${drcBytes.length} B (${triangles} triangles)`);
 console.log(`decode in Node: quadzip wasm ${ours.toFixed(1)} ms, draco3d ${theirs.toFixed(1)} ms: ${(ours / theirs).toFixed(2)}x` +
   ` (target <= 1.0x); native quadzip ${native.toFixed(1)} ms (wasm ${(ours / native).toFixed(2)}x native)`);
+const ratio = (x) => `${x.toFixed(1)} ms (${(x / theirs).toFixed(2)}x draco3d)`;
+console.log(`threaded build (${threadedGz} B gzipped with its glue and worker), ${qzT.threads} threads: the CLI's file ${ratio(oursT)};` +
+  ` in ${partCount} parts (--part-faces ${threadedParts}, ${partsBytes.length} B, ${((partsBytes.length / qzBytes.length - 1) * 100).toFixed(1)} % more)` +
+  ` one thread ${ratio(parts1)}, ${qzT.threads} threads ${ratio(partsT)}`);

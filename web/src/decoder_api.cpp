@@ -60,13 +60,18 @@ struct Streamed : PartSink {
 
 extern "C" {
 
-// Decodes n bytes at data. Returns a result to query and free with qz_free (null only when
-// even that cannot be allocated). The stream's facts are left to qz_inspect: collecting them
-// during the decode (the model's cost estimates) would slow every decode by a tenth.
-Decoded* qz_decode(const uint8_t* data, size_t n) {
+// Decodes n bytes at data, a stream in parts on up to `threads` threads (the threaded build
+// only; JavaScript asks for no more than its pool of workers plus the calling thread, as a
+// thread beyond them would wait for a worker that the blocked caller cannot start). Returns a
+// result to query and free with qz_free (null only when even that cannot be allocated). The
+// stream's facts are left to qz_inspect: collecting them during the decode (the model's cost
+// estimates) would slow every decode by a tenth.
+Decoded* qz_decode(const uint8_t* data, size_t n, uint32_t threads) {
   auto* d = new (std::nothrow) Decoded;
   if (!d) return nullptr;
-  auto mesh = decode(std::span<const uint8_t>(data, n));
+  DecodeOptions options;
+  options.threads = threads ? threads : 1;  // 0 would mean every core, not the workers there are
+  auto mesh = decode(std::span<const uint8_t>(data, n), nullptr, options);
   if (mesh.ok()) d->mesh = std::move(mesh).value();
   else d->error = mesh.status().message;
   return d;

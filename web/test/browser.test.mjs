@@ -21,14 +21,19 @@ let server, browser, base;
 
 before(async () => {
   server = createServer((req, res) => {
-    const path = decodeURIComponent(new URL(req.url, 'http://x').pathname);
+    let path = decodeURIComponent(new URL(req.url, 'http://x').pathname);
+    // /isolated/...: the same files, cross-origin isolated (shared memory, so threads)
+    const isolated = path.startsWith('/isolated/');
+    if (isolated) path = path.slice(9);
     const [dir, rel] = path.startsWith('/files/') ? [work, path.slice(7)] : [webDir, path.slice(1)];
     const file = resolve(dir, normalize(rel));
     if (!file.startsWith(dir) || !existsSync(file) || !statSync(file).isFile()) {
       res.writeHead(404).end('not found');
       return;
     }
-    res.writeHead(200, { 'content-type': types[extname(file)] ?? 'application/octet-stream' });
+    const headers = { 'content-type': types[extname(file)] ?? 'application/octet-stream' };
+    if (isolated) Object.assign(headers, { 'cross-origin-opener-policy': 'same-origin', 'cross-origin-embedder-policy': 'require-corp' });
+    res.writeHead(200, headers);
     createReadStream(file).pipe(res);
   });
   await new Promise((ok) => server.listen(0, '127.0.0.1', ok));
@@ -132,6 +137,46 @@ test('a stream in parts is drawn part by part while it downloads', async () => {
     assert.equal(state.vertices, info.vertices);
     const { differ } = await coverage(page);
     assert.ok(differ > 0.05 && differ < 0.95, `mesh covers ${differ}`);
+  } finally {
+    await page.close();
+  }
+});
+
+test('a cross-origin isolated page decodes a stream in parts on threads, as on one', async () => {
+  const path = compressed('alec_nefertiti.obj', '-q', '14', '--part-faces', '8000');
+  const info = cliInfo(path);
+  const page = await browser.newPage();
+  try {
+    await page.goto(`${base}/isolated/viewer.html`, { waitUntil: 'load', timeout: 30000 });
+    const got = await page.evaluate(async (file) => {
+      const { default: createQuadzip } = await import('/isolated/dist/quadzip.mjs');
+      const bytes = new Uint8Array(await (await fetch(`/isolated/files/${file}`)).arrayBuffer());
+      const digest = (m) => {
+        let h = 0;
+        for (const a of [new Uint32Array(m.positions.buffer), m.faceSizes, m.corners])
+          for (let i = 0; i < a.length; i++) h = (Math.imul(h, 31) + a[i]) | 0;
+        return h;
+      };
+      const threaded = await createQuadzip();
+      const one = await createQuadzip({ threads: 1 });
+      const m = threaded.decode(bytes);
+      let refused = '';
+      try {
+        threaded.decode(bytes.subarray(0, bytes.length >> 1));
+      } catch (e) {
+        refused = e.message;
+      }
+      return { isolated: globalThis.crossOriginIsolated, threads: threaded.threads, vertices: m.positions.length / 3,
+        faces: m.faceSizes.length, same: digest(m) === digest(one.decode(bytes)), refused,
+        again: digest(threaded.decode(bytes)) === digest(m) };
+    }, path.split('/').pop());
+    assert.equal(got.isolated, true);
+    assert.ok(got.threads >= 2, `${got.threads} threads`);
+    assert.equal(got.vertices, info.vertices);
+    assert.equal(got.faces, info.faces);
+    assert.ok(got.same, 'the threaded decode gives the one-thread mesh');
+    assert.match(got.refused, /^quadzip: .*truncated/);
+    assert.ok(got.again, 'decoding goes on after an error');
   } finally {
     await page.close();
   }

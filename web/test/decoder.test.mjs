@@ -60,6 +60,21 @@ test('decodes every golden file as quadzip decompress does', () => {
   assert.ok(files >= 30, `${files} golden files`);
 });
 
+test('a stream in parts decodes on threads as quadzip decompress does, whatever their count', async () => {
+  const path = compressed('alec_nefertiti.obj', '-q', '14', '--part-faces', '8000');
+  assert.ok(cliInfo(path).parts >= 6);
+  const want = decompressed(path);
+  const bytes = readFileSync(path);
+  for (const threads of [1, 2, 3]) {
+    const q = await createQuadzip({ threads });
+    assert.equal(q.threads, threads);
+    assertSameMesh(q.decode(bytes), want, `${threads} threads`);
+    assert.throws(() => q.decode(bytes.subarray(0, bytes.length - 9)), /^Error: quadzip: .*truncated/);
+    assertSameMesh(q.decode(bytes), want, `${threads} threads, after an error`);
+  }
+  assert.ok(qz.threads >= 1 && qz.threads <= 8, `${qz.threads} threads by default`);
+});
+
 test('hostile bytes throw an Error with the library message, and decoding goes on', () => {
   const good = readFileSync(compressed('osd_catmark_lefthanded.obj'));
   const want = qz.decode(good).corners.length;
