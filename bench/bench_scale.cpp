@@ -209,6 +209,48 @@ std::vector<Row> run_quadzip_part_by_part(const Mesh& m, int runs) {
   return {parts, streamed};
 }
 
+// The serial time of a decode in parts, measured: decode_parts() on one thread into a sink that
+// notes when it is told the totals (the stream parsed, its checksum checked, the part table and
+// the parts' headers read: all before any part decodes) and when the last part is handed over;
+// the rest of the call is after every part. On one thread the parts decode in turn, so the
+// time between two hand-overs is a part's decode: the longest is the largest part's work.
+// Row "serial t1": encode columns the serial ms (min) and the longest part's ms (min), decode
+// columns the whole call (bench/run_threads.sh reads them so).
+struct TimingSink : quadzip::PartSink {
+  Clock::time_point begun, last;
+  double longest_ms = 0;
+  bool begin(const quadzip::StreamTotals&) override {
+    begun = last = Clock::now();
+    return true;
+  }
+  bool part(const quadzip::DecodedPart&) override {
+    const auto now = Clock::now();
+    longest_ms = std::max(longest_ms, std::chrono::duration<double, std::milli>(now - last).count());
+    last = now;
+    return true;
+  }
+};
+Row run_quadzip_serial(const Mesh& m, int runs) {
+  quadzip::EncodeOptions opt;
+  opt.quantization_bits = g_bits;
+  opt.format = g_format;
+  const std::vector<uint8_t> out = quadzip::encode(m, opt).value();
+  const std::string q = g_bits ? "quadzip -q" + std::to_string(g_bits) : "quadzip lossless";
+  Row r{q + " serial t1", out.size(), {}, {}};
+  std::vector<double> serial;
+  double longest = 1e300;
+  r.dec = measure(runs, [&] {
+    TimingSink sink;
+    const auto t0 = Clock::now();
+    if (quadzip::decode_parts(out, sink, quadzip::DecodeOptions{})) std::fprintf(stderr, "quadzip decode_parts failed\n"), std::exit(1);
+    const auto t1 = Clock::now();
+    serial.push_back(std::chrono::duration<double, std::milli>((sink.begun - t0) + (t1 - sink.last)).count());
+    longest = std::min(longest, sink.longest_ms);
+  });
+  r.enc.min_ms = *std::min_element(serial.begin(), serial.end()), r.enc.median_ms = longest;
+  return r;
+}
+
 // The mesh as Draco holds a loaded OBJ: one point per vertex, each quad as two triangles.
 std::unique_ptr<draco::Mesh> to_draco(const Mesh& m) {
   auto d = std::make_unique<draco::Mesh>();
@@ -369,6 +411,7 @@ int main(int argc, char** argv) {
       rows.push_back(run_quadzip(m, runs, 0, 1, " whole"));
       rows.push_back(run_quadzip(m, runs, quadzip::kDefaultPartFaces, 2, " parts t2"));
       for (Row& r : run_quadzip_part_by_part(m, runs)) rows.push_back(r);
+      rows.push_back(run_quadzip_serial(m, runs));
     }
     if (m.face_count() <= peers_up_to) {
       const auto dm = to_draco(m);

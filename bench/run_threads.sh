@@ -67,23 +67,33 @@ for r in rows:
     by[(r[0], r[3])] = r
     print(f"| {r[0]} | {r[2]} | {r[3]} | {r[4]} | {r[5]} | {r[7]} | {r[11]} |")
 print("\n**Ratios** (same run):\n")
-print("| mesh | parts / whole bytes | decode 2 threads / 1 | encode 2 threads / 1 | decode 2 threads / draco -cl 7 | serial fraction (decode) | 16-core decode speed-up (estimate) |")
-print("|---|---|---|---|---|---|---|")
+print("| mesh | parts / whole bytes | decode 2 threads / 1 | encode 2 threads / 1 | decode 2 threads / draco -cl 7 | serial fraction (decode, measured) | largest part (of the work) | 16-core decode speed-up (estimate) | serial fraction from 2 threads (with the cores' contention) |")
+print("|---|---|---|---|---|---|---|---|---|")
 for mesh in dict.fromkeys(r[0] for r in rows):
     one, two, whole, draco = by[(mesh, "quadzip -q14")], by[(mesh, "quadzip -q14 parts t2")], by[(mesh, "quadzip -q14 whole")], by.get((mesh, "draco -cl 7"))
+    timed = by[(mesh, "quadzip -q14 serial t1")]
     quads = int(one[2])
-    p = max(1, (quads + 32767) // 32768) if quads > 65536 else 1
     d1, d2, e1, e2 = float(one[7]), float(two[7]), float(one[5]), float(two[5])
-    # Amdahl on 2 threads: d2 = d1 (s + (1 - s) / 2), so s = 2 d2 / d1 - 1. On 16 threads the
-    # parallel part takes ceil(P / 16) part-times of the P nearly equal parts (the last smaller).
-    s = max(0.0, 2 * d2 / d1 - 1)
-    share = 32768 / quads if p > 1 else 1.0
-    t16 = s + (1 - s) * min(1.0, -(-p // 16) * share)
+    # Measured (bench_scale's "serial t1" row): the time before any part decodes and after the
+    # last, and the longest part, as shares of that one-thread decode in parts.
+    total = float(timed[7])
+    s, share = min(1.0, float(timed[5]) / total), min(1.0, float(timed[6]) / total)
+    p = max(1, round((1 - s) / share)) if 0 < share < 1 else 1
+    # On 16 threads the parallel part takes ceil(P / 16) rounds of the longest part.
+    t16 = s + min(1.0 - s, -(-p // 16) * share)
+    # Amdahl on 2 threads: d2 = d1 (s + (1 - s) / 2), so s = 2 d2 / d1 - 1 (this also counts the
+    # two vCPUs slowing each other, which no serial code causes).
+    s2 = max(0.0, 2 * d2 / d1 - 1)
     dr = f"{d2 / float(draco[7]):.2f}" if draco else "-"
-    print(f"| {mesh} | {int(one[4]) / int(whole[4]):.4f} | {d2 / d1:.2f} | {e2 / e1:.2f} | {dr} | {s:.3f} | {1 / t16:.1f} (P = {p}, largest part {share:.3f} of the work) |")
-print("\nThe 16-core estimate: the serial fraction s measured from the 1- and 2-thread decodes "
-      "(Amdahl: t2 = t1 (s + (1 - s) / 2)), and the parallel part taking ceil(P / 16) part-times, "
-      "each 32,768 / F of the work: t16 / t1 = s + (1 - s) ceil(P / 16) 32768 / F.\n")
+    print(f"| {mesh} | {int(one[4]) / int(whole[4]):.4f} | {d2 / d1:.2f} | {e2 / e1:.2f} | {dr} | {s:.4f} | {share:.3f} | {1 / t16:.1f} (P = {p}) | {s2:.3f} |")
+print("\nThe serial fraction s and the largest part's share w are measured on one thread "
+      "(`bench_scale`'s `serial t1` row: `decode_parts()` into a sink that notes when it is told the totals, "
+      "before any part decodes, and when each part is handed over; the longest gap between two is the largest part). "
+      "The 16-core estimate: the parts taking ceil(P / 16) rounds of the largest, P = (1 - s) / w: "
+      "t16 / t1 = s + ceil(P / 16) w. It leaves out what the cores' contention for memory costs: on this machine "
+      "the 2-thread decode's own Amdahl fraction (last column) is that plus s. A decode into one mesh also copies "
+      "each part into place under a lock while the next parts decode (about 1.5 % of the work at 1M quads), "
+      "off the critical path while it is shorter than a round.\n")
 print(f"## Whole process: PLY in, PLY out (1M quads, best and median of {runs}, taking turns)\n")
 print(f"`gen_quads.py irrtorus 408 408 --jitter 0.2 --shuffle --seed 3` written as binary PLY by our decompress; "
       f"`compress -q 14` ({parts} parts, {bytes_parts} bytes; {bytes_parts / bytes_whole:.4f}x the {bytes_whole} bytes "

@@ -9,7 +9,9 @@ namespace {
 
 using Tables = std::array<std::array<uint32_t, 256>, 8>;
 
-constexpr Tables make_tables() {
+// Filled at the first checksum, not at compile time: as constants they were 8 KB of the
+// browser decoder's data, which gzip cannot shrink (a few microseconds to fill).
+Tables make_tables() {
   Tables t{};
   for (uint32_t i = 0; i < 256; ++i) {
     uint32_t c = i;
@@ -21,11 +23,10 @@ constexpr Tables make_tables() {
   return t;
 }
 
-constexpr Tables kTables = make_tables();
-
 }  // namespace
 
 uint32_t crc32(std::span<const uint8_t> data, uint32_t crc) {
+  static const Tables kTables = make_tables();
   crc = ~crc;
   const uint8_t* p = data.data();
   size_t n = data.size();
