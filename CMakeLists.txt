@@ -85,6 +85,7 @@ add_library(quadzip
   src/chunks/partition.cpp
   src/chunks/stitch.cpp
   src/chunks/chunked_encoder.cpp
+  src/chunks/part_coder.cpp
   src/chunks/chunked_decoder.cpp
   src/core/public_types.cpp
   src/encode.cpp
