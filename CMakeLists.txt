@@ -91,6 +91,7 @@ add_library(quadzip
   src/encode.cpp
   src/decode.cpp
   src/stream_decoder.cpp
+  src/part_encoder.cpp
   src/inspect.cpp
   src/thesis_export.cpp)
 add_library(quadzip::quadzip ALIAS quadzip)
@@ -121,7 +122,7 @@ target_compile_options(quadzip_io PRIVATE ${QZ_WARNINGS})
 if(QZ_BUILD_TOOLS)
   find_package(CLI11 REQUIRED)
   add_executable(quadzip_cli tools/quadzip/main.cpp tools/quadzip/batch.cpp tools/quadzip/memory_setup.cpp tools/quadzip/part_writers.cpp
-                 tools/quadzip/progress.cpp)
+                 tools/quadzip/ply_parts.cpp tools/quadzip/progress.cpp)
   set_target_properties(quadzip_cli PROPERTIES OUTPUT_NAME quadzip)
   target_link_libraries(quadzip_cli PRIVATE quadzip_io CLI11::CLI11 Threads::Threads)
   target_compile_options(quadzip_cli PRIVATE ${QZ_WARNINGS})

@@ -118,6 +118,14 @@ FileBytes::~FileBytes() {
   if (map_) ::munmap(const_cast<uint8_t*>(map_), size_);
 }
 
+void FileBytes::release(size_t begin, size_t end) const {
+  if (!map_) return;
+  const uintptr_t page = uintptr_t(::sysconf(_SC_PAGESIZE));
+  const uintptr_t from = (uintptr_t(map_) + begin + page - 1) / page * page;
+  const uintptr_t to = (uintptr_t(map_) + std::min(end, size_)) / page * page;
+  if (to > from) ::madvise(reinterpret_cast<void*>(from), to - from, MADV_DONTNEED);
+}
+
 Result<FileBytes> FileBytes::read(const std::string& path, bool mapped) {
   const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
   if (fd < 0) return Status{Error::kInvalidArgument, path + ": cannot open for reading"};

@@ -123,7 +123,16 @@ Status ply_error(const std::string& name, const std::string& msg) {
 // Header lines end in LF, CR LF, or CR alone (Rhino's exporter): "ply" and its terminator.
 bool looks_like_ply(std::string_view text) { return text.substr(0, 4) == "ply\n" || text.substr(0, 4) == "ply\r"; }
 
-Result<MeshFile> parse_ply(std::string_view text, const std::string& name) {
+namespace {
+
+// The header: format (0 ascii, 1 little endian, 2 big endian), the elements, where the body starts.
+struct Header {
+  int format = -1;
+  std::vector<Element> elements;
+  size_t body_at = 0;
+};
+
+Result<Header> read_header(std::string_view text, const std::string& name) {
   size_t pos = 0, line_no = 0;
   // The first line's terminator is every header line's: with CR alone, a binary body's first
   // byte may be an LF, which must not be taken for the end of "end_header".
@@ -140,8 +149,9 @@ Result<MeshFile> parse_ply(std::string_view text, const std::string& name) {
   };
   std::string_view line;
   if (!next_line(line) || line != "ply") return ply_error(name, "not a PLY file");
-  int format = -1;
-  std::vector<Element> elements;
+  Header h;
+  int& format = h.format;
+  std::vector<Element>& elements = h.elements;
   for (;;) {
     if (!next_line(line)) return ply_error(name, "header does not end (no end_header)");
     auto at = [&](const std::string& msg) { return ply_error(name + ":" + std::to_string(line_no), msg); };
@@ -185,7 +195,39 @@ Result<MeshFile> parse_ply(std::string_view text, const std::string& name) {
     }
   }
   if (format < 0) return ply_error(name, "no format line in the header");
+  h.body_at = std::min(pos, text.size());  // a header may end the file without a newline
+  return h;
+}
 
+}  // namespace
+
+std::optional<PlainPly> plain_binary_ply(std::string_view text) {
+  auto h = read_header(text, "");
+  if (!h.ok() || h.value().format != 1 || std::endian::native != std::endian::little) return std::nullopt;
+  const std::vector<Element>& e = h.value().elements;
+  if (e.size() != 2 || e[0].name != "vertex" || e[1].name != "face" || e[0].props.size() != 3 || e[1].props.size() != 1)
+    return std::nullopt;
+  const char* xyz[3] = {"x", "y", "z"};
+  for (int k = 0; k < 3; ++k)
+    if (e[0].props[k].name != xyz[k] || e[0].props[k].type != Type::kFloat || e[0].props[k].list()) return std::nullopt;
+  const Property& list = e[1].props[0];
+  if (!list.list() || list.count_type != Type::kUChar || (list.type != Type::kInt && list.type != Type::kUInt) ||
+      (list.name != "vertex_indices" && list.name != "vertex_index"))
+    return std::nullopt;
+  PlainPly p;
+  p.vertices = e[0].count, p.faces = e[1].count;
+  p.vertex_at = h.value().body_at;
+  if (p.vertices > (text.size() - p.vertex_at) / 12) return std::nullopt;
+  p.face_at = p.vertex_at + 12 * p.vertices;
+  return p;
+}
+
+Result<MeshFile> parse_ply(std::string_view text, const std::string& name) {
+  auto header = read_header(text, name);
+  if (!header.ok()) return header.status();
+  const int format = header.value().format;
+  const std::vector<Element>& elements = header.value().elements;
+  const size_t pos = header.value().body_at;
   MeshFile out;
   Mesh& m = out.mesh;
   Body body(text.substr(std::min(pos, text.size())), format);  // a header may end the file without a newline

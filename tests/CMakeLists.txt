@@ -5,6 +5,7 @@ add_executable(quadzip_tests
   random_meshes.cpp
   test_opcodes.cpp
   test_parts.cpp
+  test_part_encoder.cpp
   test_edge_table.cpp
   test_golden_vectors.cpp
   test_golden_files.cpp

@@ -241,6 +241,24 @@ arriving() {
 check "decompress - decodes parts as they arrive" timeout 60 bash -c "$(declare -f arriving); W='$W' QZ='$QZ' arriving"
 check "decompress - of a stream needing the whole (attributes)" bash -c "'$QZ' -q compress -f '$TOOLS/../corpus/osd_catmark_car.obj' -o '$W/car.qz' && '$QZ' -q decompress -f '$W/car.qz' -o '$W/car.obj' && '$QZ' -q decompress - -o '$W/car2.obj' < '$W/car.qz' && cmp '$W/car.obj' '$W/car2.obj'"
 check "decompress - of a cut stream leaves no file" bash -c "rm -f '$W/cut2.obj' && ! '$QZ' -q decompress - -o '$W/cut2.obj' < '$W/cut.qz' 2>'$W/cut2.err' && grep -q '<stdin>: .*truncated' '$W/cut2.err' && [ ! -e '$W/cut2.obj' ] && [ -z \"\$(ls '$W' | grep -i 'cut2.obj.')\" ]"
+# A binary PLY whose faces come in compact runs (a stream in parts, decoded) is compressed run by
+# run as it is read (tools/quadzip/ply_parts.h); one in another order (the OBJ's shuffled faces)
+# is parsed and coded whole. Both come back as they were.
+check "PLY in parts order: read part by part" bash -c "'$QZ' -q decompress -f '$W/p1.qz' -o '$W/runs.ply' && '$QZ' compress -f '$W/runs.ply' -o '$W/runs1.qz' --part-faces 2000 --threads 1 | grep -q 'in 3 parts, read part by part' && '$QZ' -q compress -f '$W/runs.ply' -o '$W/runs2.qz' --part-faces 2000 --threads 2 && cmp '$W/runs1.qz' '$W/runs2.qz' && '$QZ' -q decompress -f '$W/runs1.qz' -o '$W/runs.obj' && python3 '$TOOLS/mesh_compare.py' '$W/irr.obj' '$W/runs.obj' --all-vertices"
+check "PLY in parts order, quantized" bash -c "'$QZ' compress -f '$W/runs.ply' -o '$W/runsq.qz' --part-faces 2000 -q 14 | grep -q 'read part by part' && '$QZ' -q decompress -f '$W/runsq.qz' -o '$W/runsq.obj' && python3 '$TOOLS/geom_compare.py' '$W/irr.obj' '$W/runsq.obj'"
+python3 - "$W/irr.obj" "$W/shuffled.ply" <<'PY'
+import struct, sys
+v, f = [], []
+for line in open(sys.argv[1]):
+    w = line.split()
+    if w and w[0] == 'v': v.append([float(x) for x in w[1:4]])
+    elif w and w[0] == 'f': f.append([int(x.split('/')[0]) - 1 for x in w[1:]])
+with open(sys.argv[2], 'wb') as out:
+    out.write(f'ply\nformat binary_little_endian 1.0\nelement vertex {len(v)}\nproperty float x\nproperty float y\nproperty float z\nelement face {len(f)}\nproperty list uchar int vertex_indices\nend_header\n'.encode())
+    for p in v: out.write(struct.pack('<3f', *p))
+    for c in f: out.write(struct.pack(f'<B{len(c)}i', len(c), *c))
+PY
+check "PLY of shuffled faces: coded whole" bash -c "'$QZ' compress -f '$W/shuffled.ply' -o '$W/shuf.qz' --part-faces 2000 > '$W/shuf.txt' && grep -q 'in 3 parts' '$W/shuf.txt' && ! grep -q 'part by part' '$W/shuf.txt' && '$QZ' -q decompress -f '$W/shuf.qz' -o '$W/shuf.obj' && python3 '$TOOLS/mesh_compare.py' '$W/irr.obj' '$W/shuf.obj' --all-vertices"
 check "--part-faces 0 codes whole" bash -c "'$QZ' -q compress -f '$W/irr.obj' -o '$W/p0.qz' --part-faces 0 && ! '$QZ' info '$W/p0.qz' | grep -q parts"
 check "--version" bash -c "'$QZ' --version | grep -Eq '^quadzip [0-9]+\.[0-9]+\.[0-9]+ '"
 

@@ -304,6 +304,37 @@ class StreamDecoder {
   std::unique_ptr<State> state_;
 };
 
+// Encoding a mesh fed part by part, for one too large to hold twice (a binary PLY whose faces
+// already come in compact runs, as `quadzip decompress` writes them): every position first,
+// then the faces a part at a time, each naming vertices by their index in `positions`. Memory
+// is the positions, 8 bytes a vertex more (4 more per thread), the coded bytes and the parts
+// not yet coded: not the mesh's face arrays nor encode()'s working copies. The stream is format 13 in parts, as encode() writes
+// for a large mesh, with the caller's parts (one part owns a vertex: the first to use it;
+// vertices no face uses go to the last part); the same bytes for every thread count. Parts
+// are coded options.threads at a time as they come (options.on_part is called as each is
+// put in the stream, with 0 for the count, not known ahead). Positions only (no attributes, colours or
+// metadata) and the polygon method; repeated positions stay separate vertices. A part the
+// strict coder refuses (messy faces), or a mirror-symmetric mesh (smaller coded whole), is an
+// Error naming it: encode() the whole mesh then.
+class PartEncoder {
+ public:
+  // positions: 3 floats per vertex, to outlive the encoder. report_orders: finish()'s report
+  // also gives the vertex and face order (12 bytes a vertex and face more).
+  explicit PartEncoder(std::span<const float> positions, const EncodeOptions& options = {}, bool report_orders = false);
+  ~PartEncoder();
+  PartEncoder(const PartEncoder&) = delete;
+  PartEncoder& operator=(const PartEncoder&) = delete;
+  // One part's faces: face_offsets (faces + 1 entries, from 0) into corners (vertex ids).
+  // After an Error every call returns it again.
+  std::optional<Status> add(std::span<const uint32_t> face_offsets, std::span<const uint32_t> corners);
+  // The stream, after the last part. report: sizes, parts and geometry (and the orders, if asked).
+  Result<std::vector<uint8_t>> finish(EncodeReport* report = nullptr);
+
+ private:
+  struct State;
+  std::unique_ptr<State> state_;
+};
+
 // The geometry coding in words, as `quadzip info` names it ("quantized to 14 bits", "lossless
 // decimal grid, 6 decimals", "lossless float32 (predicted)", "raw float32", ...); with details,
 // also the mirror axis and residual tables (", mirror copies about x, residual tables").

@@ -22,6 +22,7 @@
 #include "batch.h"
 #include "memory_setup.h"
 #include "part_writers.h"
+#include "ply_parts.h"
 #include "progress.h"
 #include "quadzip/io.h"
 #include "quadzip/analysis.h"
@@ -194,24 +195,43 @@ cli::BatchResult compress_file(const std::string& in, std::string out, bool forc
   cli::Progress progress(show_progress(show_stages, r.in_bytes, kLongJobBytes));
   const std::string name = display_name(in), out_name = display_name(out, true);
   progress.stage("reading " + name, 0);
-  io::MeshFile obj = load_obj(in, &progress);
-  progress.stage("compressing " + std::to_string(obj.mesh.face_count()) + " faces");
   EncodeReport rep;
-  EncodeOptions with_progress = opt;
-  if (progress.on()) with_progress.on_part = [&](uint32_t done, uint32_t parts) { progress.set_fraction(double(done) / parts); };
-  std::vector<uint8_t> enc = encode_or_fail(name, obj, with_progress, rep);
+  std::vector<uint8_t> enc;
+  uint64_t vertices = 0, faces = 0;
+  bool read_by_parts = false;
+  {
+    io::FileBytes bytes = load_bytes(in);
+    // A large binary PLY whose faces come in compact runs: read and coded run by run.
+    std::string why;
+    auto in_parts = io::looks_like_ply(bytes.text())
+                        ? cli::compress_ply_in_parts(bytes, opt, rep, vertices, faces,
+                                                     [&](double f) { progress.set_fraction(f); }, &why)
+                        : std::nullopt;
+    if (in_parts) {
+      enc = std::move(*in_parts);
+      read_by_parts = true;
+    } else {
+      io::MeshFile obj = parse_mesh_or_fail(bytes, name, &progress);
+      bytes = io::FileBytes();  // (no mapping is held while the output is written)
+      progress.stage("compressing " + std::to_string(obj.mesh.face_count()) + " faces");
+      EncodeOptions with_progress = opt;
+      if (progress.on()) with_progress.on_part = [&](uint32_t done, uint32_t parts) { progress.set_fraction(double(done) / parts); };
+      enc = encode_or_fail(name, obj, with_progress, rep);
+      vertices = obj.mesh.vertex_count(), faces = obj.mesh.face_count();
+    }
+  }
   progress.stage("writing " + out_name);
   write_out(out, as_text(enc), force);
   progress.done();
-  r.ok = true, r.out_bytes = enc.size(), r.vertices = obj.mesh.vertex_count(), r.faces = obj.mesh.face_count();
+  r.ok = true, r.out_bytes = enc.size(), r.vertices = vertices, r.faces = faces;
   if (!g_quiet && show_stages)
     std::fprintf(report_stream(out), "%s -> %s: %zu vertices, %zu faces, %zu bytes (format %u; connectivity %zu B = "
                 "%.3f bpv, geometry %zu B)%s\n",
-                name.c_str(), out_name.c_str(), obj.mesh.vertex_count(), obj.mesh.face_count(),
+                name.c_str(), out_name.c_str(), size_t(vertices), size_t(faces),
                 rep.bytes_total, rep.format, rep.bytes_connectivity,
-                bpv(rep.bytes_connectivity, obj.mesh.vertex_count()), rep.bytes_geometry,
+                bpv(rep.bytes_connectivity, vertices), rep.bytes_geometry,
                 rep.format == 4   ? (", " + std::to_string(rep.flips) + " flips").c_str()
-                : rep.parts ? (", in " + std::to_string(rep.parts) + " parts").c_str()
+                : rep.parts ? (", in " + std::to_string(rep.parts) + " parts" + (read_by_parts ? ", read part by part" : "")).c_str()
                             : "");
   return r;
 }

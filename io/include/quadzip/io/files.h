@@ -42,6 +42,9 @@ class FileBytes {
   std::span<const uint8_t> bytes() const { return map_ ? std::span<const uint8_t>(map_, size_) : owned_; }
   std::string_view text() const { return {reinterpret_cast<const char*>(bytes().data()), bytes().size()}; }
   size_t size() const { return bytes().size(); }
+  // Bytes [begin, end) will not be read again: a mapped file's whole pages among them leave
+  // the process's resident set (the file's cache keeps them). Reading them after is allowed.
+  void release(size_t begin, size_t end) const;
 
  private:
   const uint8_t* map_ = nullptr;  // or nullptr: the bytes are owned_

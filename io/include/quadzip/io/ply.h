@@ -1,6 +1,9 @@
 // Stanford PLY: reading (ASCII and binary) and writing (binary little-endian).
 #pragma once
 
+#include <cstddef>
+#include <cstdint>
+#include <optional>
 #include <span>
 #include <string>
 #include <string_view>
@@ -14,6 +17,16 @@ namespace quadzip::io {
 // nz, and face texcoord lists, as corner attributes. Other properties are dropped with a warning.
 bool looks_like_ply(std::string_view text);
 Result<MeshFile> parse_ply(std::string_view text, const std::string& name);
+
+// A binary little-endian PLY holding only what a part-by-part encode reads in place (as
+// quadzip writes it): element vertex of float x, y, z, then element face of one list of uchar
+// counts and int or uint vertex_indices; else nullopt. The vertex body starts at vertex_at
+// (12 bytes a vertex, within the text), the face body at face_at (unchecked: read with care).
+struct PlainPly {
+  uint64_t vertices = 0, faces = 0;
+  size_t vertex_at = 0, face_at = 0;
+};
+std::optional<PlainPly> plain_binary_ply(std::string_view text);
 
 // Binary little-endian PLY, float32 positions (exact), faces up to 255 corners. Attributes
 // that are one per vertex become vertex properties (u, v; nx, ny, nz); per-corner texture
