@@ -269,4 +269,45 @@ Mesh relabel(std::mt19937& rng, const Mesh& m) {
   return out;
 }
 
+std::vector<std::pair<std::string, Mesh>> every_kind_of_mesh(std::mt19937& rng) {
+  std::vector<std::pair<std::string, Mesh>> meshes;
+  meshes.push_back({"torus", torus_grid(40, 30)});
+  meshes.push_back({"plane", plane_grid(37, 23)});
+  meshes.push_back({"cube", cube_grid(12)});
+  meshes.push_back({"holed torus", delete_faces(rng, torus_grid(36, 36), 0.05)});
+  meshes.push_back({"triangles and quads", relabel(rng, split_quads(rng, torus_grid(30, 30), 0.3))});
+  {
+    // Side by side: the generators put vertex i of each at the same place, which would weld.
+    std::vector<Mesh> parts = {torus_grid(10, 8), plane_grid(9, 9), cube_grid(5), tube(12, 7),
+                               torus_grid(4, 3)};
+    for (size_t i = 0; i < parts.size(); ++i)
+      for (size_t k = 0; k < parts[i].positions.size(); k += 3) parts[i].positions[k] += 10.0f * float(i);
+    meshes.push_back({"components", merge(parts)});
+  }
+  meshes.push_back({"voxels", random_voxels(rng, 9, 0.45)});
+  Mesh isolated = relabel(rng, torus_grid(24, 20));
+  for (int i = 0; i < 17; ++i) isolated.positions.insert(isolated.positions.end(), {float(i), 0.5f, -2.0f});
+  meshes.push_back({"isolated vertices", isolated});
+  // N-gons: pairs of quads merged into hexagons along a row.
+  Mesh hexes = plane_grid(20, 20);
+  {
+    Mesh out;
+    out.positions = hexes.positions;
+    out.face_offsets.push_back(0);
+    for (uint32_t f = 0; f < hexes.face_count(); ++f) {
+      const auto a = hexes.face(f);
+      if (f % 40 < 20 && f % 2 == 0 && f + 1 < hexes.face_count()) {
+        const auto b = hexes.face(f + 1);  // the next quad of the row shares a[2]-a[3] = b[1]-b[0]
+        out.face_indices.insert(out.face_indices.end(), {a[0], a[1], b[1], b[2], b[3], b[0]});
+        ++f;
+      } else {
+        out.face_indices.insert(out.face_indices.end(), a.begin(), a.end());
+      }
+      out.face_offsets.push_back(uint32_t(out.face_indices.size()));
+    }
+    meshes.push_back({"hexagons", out});
+  }
+  return meshes;
+}
+
 }  // namespace quadzip::gen

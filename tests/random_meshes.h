@@ -6,6 +6,8 @@
 
 #include <cstdint>
 #include <random>
+#include <string>
+#include <utility>
 #include <vector>
 
 #include "quadzip/quadzip.h"
@@ -45,5 +47,9 @@ Mesh split_quads(std::mt19937& rng, const Mesh& m, double p);
 Mesh merge(const std::vector<Mesh>& parts);
 // Random vertex permutation, face order and corner rotation; same surface.
 Mesh relabel(std::mt19937& rng, const Mesh& m);
+
+// Named meshes of every kind a codec must take: tori, open grids, holes, many components,
+// triangles with quads, voxel solids, isolated vertices, hexagons.
+std::vector<std::pair<std::string, Mesh>> every_kind_of_mesh(std::mt19937& rng);
 
 }  // namespace quadzip::gen
