@@ -22,6 +22,10 @@ qz=./build-bench/quadzip
 /usr/bin/python3 ../shared/tools/gen_quads.py irrtorus 408 408 --jitter 0.2 --shuffle --seed 3 -o "$work/t.obj" >/dev/null 2>&1
 "$qz" -q compress -f "$work/t.obj" -o "$work/t0.qz" --part-faces 0
 "$qz" -q decompress -f "$work/t0.qz" -o "$work/t.ply"
+# The same mesh as a stream in parts decodes it (faces in compact runs): compress reads it part
+# by part (tools/quadzip/ply_parts.h).
+"$qz" -q compress -f "$work/t.obj" -o "$work/tp.qz"
+"$qz" -q decompress -f "$work/tp.qz" -o "$work/tp.ply"
 : > "$work/process.tsv"
 # One timed run: the wall time from the clock in ms (time(1)'s %e counts in 10 ms steps, a
 # tenth of a 0.13 s decompress), the peak RSS from time(1).
@@ -40,21 +44,25 @@ for r in $(seq "$runs"); do
     rm -f "$work/t$t.qz" "$work/back$t.ply"
     timed compress "$t" "$qz" -q compress -f "$work/t.ply" -o "$work/t$t.qz" -q 14 --threads "$t"
     timed decompress "$t" "$qz" -q decompress -f "$work/t1.qz" -o "$work/back$t.ply" --threads "$t"
+    rm -f "$work/tp$t.qz"
+    timed runs "$t" "$qz" -q compress -f "$work/tp.ply" -o "$work/tp$t.qz" -q 14 --threads "$t"
   done
 done
 cmp "$work/t1.qz" "$work/t2.qz"
 cmp "$work/back1.ply" "$work/back2.ply"
+cmp "$work/tp1.qz" "$work/tp2.qz"
+bytes_runs=$(stat -c %s "$work/tp1.qz")
 bytes_parts=$(stat -c %s "$work/t1.qz")
 "$qz" -q compress -f "$work/t.ply" -o "$work/tw.qz" -q 14 --part-faces 0
 bytes_whole=$(stat -c %s "$work/tw.qz")
 parts=$("$qz" info --json "$work/t1.qz" | /usr/bin/python3 -c 'import json,sys; print(json.load(sys.stdin)["parts"])')
 # The 20M-quad section is measured by hand (minutes per run): kept from the previous file.
 by_hand=$(sed -n '/^## 20M quads/,$p' docs/BENCHMARKS_THREADS.md 2>/dev/null || true)
-/usr/bin/python3 - "$work/inproc.tsv" "$work/process.tsv" "$bytes_parts" "$bytes_whole" "$parts" "$runs" > docs/BENCHMARKS_THREADS.md <<'PY'
+/usr/bin/python3 - "$work/inproc.tsv" "$work/process.tsv" "$bytes_parts" "$bytes_whole" "$parts" "$runs" "$bytes_runs" > docs/BENCHMARKS_THREADS.md <<'PY'
 import sys, subprocess
 rows = [l.rstrip("\n").split("\t") for l in open(sys.argv[1])][1:]
 proc = [l.rstrip("\n").split("\t") for l in open(sys.argv[2]) if "\t" in l]
-bytes_parts, bytes_whole, parts, runs = int(sys.argv[3]), int(sys.argv[4]), int(sys.argv[5]), int(sys.argv[6])
+bytes_parts, bytes_whole, parts, runs, bytes_runs = (int(a) for a in sys.argv[3:8])
 cpu = next((l.split(":", 1)[1].strip() for l in open("/proc/cpuinfo") if l.startswith("model name")), "?")
 print("# Benchmarks: parts on threads\n")
 print(f"Made by `bash bench/run_threads.sh {runs}` on {cpu}, {subprocess.getoutput('nproc')} cores (a shared "
@@ -106,11 +114,17 @@ for cmd, t, wall, peak in proc:
     rss[(cmd, t)] = max(rss.get((cmd, t), 0), int(peak))
 best = {k: min(v) for k, v in walls.items()}
 median = {k: sorted(v)[len(v) // 2] for k, v in walls.items()}
-for cmd in ("compress", "decompress"):
+names = {"compress": "compress", "decompress": "decompress", "runs": "compress, a PLY in parts order"}
+for cmd in ("compress", "decompress", "runs"):
     for t in ("1", "2"):
         k, one = (cmd, t), (cmd, "1")
         ratio = f"{best[k] / best[one]:.2f} / {median[k] / median[one]:.2f}" if t == "2" else ""
-        print(f"| {cmd} | {t} | {best[k]:.0f} / {median[k]:.0f} | {rss[k] / 1024:.0f} | {ratio} |")
+        print(f"| {names[cmd]} | {t} | {best[k]:.0f} / {median[k]:.0f} | {rss[k] / 1024:.0f} | {ratio} |")
+print(f"\nA PLY in parts order: the mesh compressed by default (in parts) and decompressed, so its faces "
+      f"come in compact runs; compress reads and codes it run by run (`tools/quadzip/ply_parts.h`): "
+      f"{bytes_runs} bytes at `-q 14`, {bytes_runs / bytes_parts:.4f}x the file above. "
+      f"The PLY above is in the conquest order of the mesh coded whole, whose runs are thin rings: "
+      f"it is parsed whole.")
 PY
 if [ -n "$by_hand" ]; then printf '\n%s\n' "$by_hand" >> docs/BENCHMARKS_THREADS.md; fi
 echo "wrote docs/BENCHMARKS_THREADS.md"

@@ -3,8 +3,8 @@
 // in compact runs, as `quadzip decompress` writes a stream in parts (each run of part_faces
 // faces uses at most half as many vertices as it has corners; a shuffled file's first run
 // uses nearly one per corner). Then the faces are read in place run by run and never held
-// whole: memory is the positions and a few parts (1M quads: 43 MB at the peak against 130 MB
-// parsed whole; docs/BENCHMARKS_THREADS.md).
+// whole: memory is the positions and a few parts (1M quads on 2 threads: 58 MB at the peak
+// against 136 MB parsed whole; docs/BENCHMARKS_THREADS.md).
 #pragma once
 
 #include <cstdint>
