@@ -3,7 +3,8 @@
 // surface grown from the input's bits with faces deleted and quads split into triangles by
 // later bits, which is always a manifold, or a planar triangulation for --method delaunay2d:
 // a jittered grid with holes and random flips). Every format (8 with and without residual
-// tables), delaunay2d and a quantized variant must round-trip or be refused cleanly.
+// tables), delaunay2d and a quantized variant must round-trip or be refused cleanly, and so
+// must the mesh fed part by part (PartEncoder).
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
@@ -132,6 +133,30 @@ void check(const Mesh& m, uint32_t format, uint32_t bits, Method method = Method
   if (io::compare_roundtrip(m, dec.value(), rep, tol)) std::abort();
 }
 
+// Fed part by part (quadzip::PartEncoder) in runs of `run` faces: its positions and faces only
+// (the encoder takes nothing else), lossless; an exact round trip or a clean refusal (a messy
+// part, a symmetric mesh, fewer than two parts).
+void check_part_by_part(const Mesh& input, uint32_t run) {
+  Mesh m;
+  m.positions = input.positions, m.face_offsets = input.face_offsets, m.face_indices = input.face_indices;
+  PartEncoder pe(m.positions, EncodeOptions{}, true);
+  std::optional<Status> refused;
+  for (size_t first = 0; first < m.face_count() && !refused; first += run) {
+    const size_t last = std::min<size_t>(m.face_count(), first + run);
+    std::vector<uint32_t> offsets;
+    for (size_t f = first; f <= last; ++f) offsets.push_back(m.face_offsets[f] - m.face_offsets[first]);
+    refused = pe.add(offsets, std::span<const uint32_t>(m.face_indices.data() + m.face_offsets[first], offsets.back()));
+  }
+  EncodeReport rep;
+  auto enc = refused ? Result<std::vector<uint8_t>>(*refused) : pe.finish(&rep);
+  if (!enc.ok()) {
+    if (enc.status().message.empty()) std::abort();
+    return;
+  }
+  auto dec = decode(enc.value());
+  if (!dec.ok() || io::compare_roundtrip(m, dec.value(), rep, 0)) std::abort();
+}
+
 }  // namespace
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
@@ -158,5 +183,6 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   // (lossless or quantized by one input bit, so that the replay stays quick).
   check(m, kFormatMajor, (data[0] & 4) ? 1 + (data[0] >> 3) % 30 : 0, Method::kPolygon, ResidualCoding::kAuto,
         3 + (data[0] >> 2) % 61);
+  check_part_by_part(m, 2 + (data[0] >> 2) % 17);
   return 0;
 }
