@@ -31,7 +31,7 @@ __version__: str = _quadzip.__version__
 #: The format version this build writes, e.g. "13.7" (kFormatMajor.kFormatMinor).
 format_version: str = _quadzip.format_version
 
-__all__ = ["Error", "Mesh", "encode", "decode", "decode_parts", "StreamDecoder", "inspect", "read", "write", "__version__",
+__all__ = ["Error", "Mesh", "encode", "PartEncoder", "decode", "decode_parts", "StreamDecoder", "inspect", "read", "write", "__version__",
            "format_version"]
 
 ArrayPair = Tuple[np.ndarray, np.ndarray]
@@ -144,6 +144,33 @@ def encode(vertices, faces, *, uv: Optional[ArrayPair] = None, normals: Optional
                            material_libraries=list(material_libraries), bits=bits, uv_bits=uv_bits,
                            normal_bits=normal_bits, color_bits=color_bits, residuals=residuals, strict=strict,
                            threads=threads, part_faces=part_faces, on_part=on_part)
+
+
+class PartEncoder:
+    """encode() for a mesh given a part at a time: every vertex first, then the faces part by
+    part (each ``add(faces)``: a (F, k) array or a ``(face_sizes, corners)`` pair naming
+    vertices by their row in ``vertices``), so that the whole mesh's faces are never held; for
+    a mesh read from a large file whose faces come in compact runs (as ``decode_parts()`` gives
+    them back). The stream is in parts, the caller's; a vertex belongs to the first part that
+    uses it. Positions only (no uv, normals, colours or tags); messy parts and a
+    mirror-symmetric mesh raise quadzip.Error (encode() the whole mesh then).
+
+        e = quadzip.PartEncoder(vertices, bits=14, threads=0)
+        for sizes, corners in runs_of_faces:
+            e.add((sizes, corners))
+        data = e.finish()
+
+    bits, residuals: as encode()'s. threads: parts coded at once (0: one per core); the bytes
+    are the same for every count."""
+
+    def __init__(self, vertices, *, bits: Optional[int] = None, residuals: str = "auto", threads: int = 1):
+        self._encoder = _quadzip.PartEncoder(vertices, bits=bits, residuals=residuals, threads=threads)
+
+    def add(self, faces) -> None:
+        self._encoder.add(faces)
+
+    def finish(self) -> bytes:
+        return self._encoder.finish()
 
 
 def decode(data: Union[bytes, bytearray, memoryview], *, threads: int = 1) -> Mesh:

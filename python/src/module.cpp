@@ -352,6 +352,38 @@ struct StreamDecoderPy {
   }
 };
 
+// PartEncoder: the positions kept here (the encoder reads them until finish()), each part's
+// faces converted as encode()'s are, the GIL released while parts code.
+struct PartEncoderPy {
+  std::vector<float> positions;
+  std::unique_ptr<PartEncoder> encoder;
+  PartEncoderPy(const py::handle& vertices, std::optional<uint32_t> bits, const std::string& residuals, uint32_t threads) {
+    positions = table(vertices, 3, "vertices");
+    EncodeOptions o;
+    o.threads = threads;
+    o.quantization_bits = bits.value_or(0);
+    if (residuals == "auto") o.residual_coding = ResidualCoding::kAuto;
+    else if (residuals == "adaptive") o.residual_coding = ResidualCoding::kAdaptive;
+    else if (residuals == "tables") o.residual_coding = ResidualCoding::kTables;
+    else fail("residuals: 'auto', 'adaptive' or 'tables'");
+    encoder = std::make_unique<PartEncoder>(positions, o);
+  }
+  void add(const py::object& faces) {
+    Mesh part;
+    set_faces(part, faces);
+    std::optional<Status> s;
+    {
+      py::gil_scoped_release released;
+      s = encoder->add(part.face_offsets, part.face_indices);
+    }
+    if (s) fail(*s);
+  }
+  py::bytes finish() {
+    const std::vector<uint8_t> b = unlocked([&] { return encoder->finish(); });
+    return py::bytes(reinterpret_cast<const char*>(b.data()), b.size());
+  }
+};
+
 // The stream's facts as `quadzip info --json` gives them (without "file").
 std::string inspect_json_py(const py::buffer& data) {
   const py::buffer_info info = data.request();
@@ -421,6 +453,11 @@ PYBIND11_MODULE(_quadzip, m) {
       .def("finish", &StreamDecoderPy::finish)
       .def_property_readonly("parts_done", [](const StreamDecoderPy& d) { return d.decoder->parts_done(); })
       .def_property_readonly("part_count", [](const StreamDecoderPy& d) { return d.decoder->part_count(); });
+  py::class_<PartEncoderPy>(m, "PartEncoder")
+      .def(py::init<py::handle, std::optional<uint32_t>, std::string, uint32_t>(), py::arg("vertices"), py::kw_only(),
+           py::arg("bits") = py::none(), py::arg("residuals") = "auto", py::arg("threads") = 1)
+      .def("add", &PartEncoderPy::add, py::arg("faces"))
+      .def("finish", &PartEncoderPy::finish);
   m.def("inspect_json", &inspect_json_py, py::arg("data"));
   m.def("parse_mesh", &parse_mesh_py, py::arg("data"), py::arg("name"));
   m.def("write_text", &write_text_py, py::arg("kind"), py::arg("vertices"), py::arg("faces"), py::arg("uv"),

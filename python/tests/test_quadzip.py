@@ -341,6 +341,35 @@ def test_decode_parts_hands_out_the_parts_in_order():
         assert all(int(p["corners"].max()) < p["first_vertex"] + len(p["positions"]) for p in parts)
 
 
+def test_part_encoder_codes_the_parts_decode_parts_gives_back():
+    mesh = quadzip.read(corpus("alec_horse.obj"))
+    data = quadzip.encode(mesh.vertices, (mesh.face_sizes, mesh.corners), part_faces=8000)
+    whole = quadzip.decode(data)
+    parts = []
+    quadzip.decode_parts(data, parts.append)
+    streams = []
+    for threads in (1, 2):
+        e = quadzip.PartEncoder(whole.vertices, threads=threads)
+        for p in parts:  # each part's own faces, as a file in parts order holds them
+            e.add((p["face_sizes"], p["corners"]))
+        streams.append(e.finish())
+    assert streams[0] == streams[1]
+    assert quadzip.inspect(streams[0])["parts"] == len(parts)
+    back = quadzip.decode(streams[0])
+    assert back.vertices.shape == whole.vertices.shape
+    assert face_cycles(back) == face_cycles(whole)  # the same faces over the same positions
+    assert len(streams[0]) < 1.02 * len(data)
+    quantized = quadzip.PartEncoder(whole.vertices, bits=12)
+    for p in parts:
+        quantized.add((p["face_sizes"], p["corners"]))
+    assert quadzip.inspect(quantized.finish())["quantization_bits"] == 12
+    bad = quadzip.PartEncoder(whole.vertices)
+    with pytest.raises(quadzip.Error, match="references vertex"):
+        bad.add(np.array([[0, 1, 2, len(whole.vertices) + 5]]))
+    with pytest.raises(quadzip.Error, match="references vertex"):
+        bad.finish()  # the error stays
+
+
 def test_decode_parts_raises_the_callers_and_the_streams_errors():
     mesh = quadzip.read(corpus("alec_horse.obj"))
     data = quadzip.encode(mesh.vertices, (mesh.face_sizes, mesh.corners), part_faces=8000)  # lossless: always in parts
