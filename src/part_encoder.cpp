@@ -144,7 +144,9 @@ std::optional<Status> PartEncoder::add(std::span<const uint32_t> face_offsets, s
                                                           ": face offsets do not cover its corners (or no faces)"));
   const uint32_t index = s.parts;
   for (size_t f = 0; f + 1 < face_offsets.size(); ++f) {
-    if (face_offsets[f + 1] < face_offsets[f] + 3)
+    if (face_offsets[f + 1] > corners.size() || face_offsets[f + 1] < face_offsets[f])
+      return s.fail(make_error(Error::kInvalidArgument, "part " + std::to_string(s.parts + 1) + ": face offsets decrease"));
+    if (face_offsets[f + 1] - face_offsets[f] < 3)
       return s.fail_at(Error::kDegenerateFace, s.faces + f,
                        "face " + std::to_string(s.faces + f + 1) + " has fewer than 3 corners");
     for (uint32_t i = face_offsets[f]; i < face_offsets[f + 1]; ++i) {

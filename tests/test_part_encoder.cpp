@@ -139,6 +139,14 @@ TEST(PartEncoder, BadFacesAreNamedInTheWholeMesh) {
     EXPECT_EQ(s->face, 1);
   }
   {
+    PartEncoder pe(m.positions);  // offsets past the corners, or going back: refused, not read
+    auto s = pe.add(std::vector<uint32_t>{0, 100, 8}, first);
+    ASSERT_TRUE(s.has_value());
+    EXPECT_NE(s->message.find("face offsets"), std::string::npos) << s->message;
+    PartEncoder again(m.positions);
+    EXPECT_TRUE(again.add(std::vector<uint32_t>{0, 6, 4, 8}, first).has_value());
+  }
+  {
     PartEncoder pe(m.positions);
     EXPECT_FALSE(pe.add(offsets, first));
     auto s = pe.finish();
