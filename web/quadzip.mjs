@@ -13,10 +13,10 @@
 // Vertices and faces come in the order `quadzip decompress` writes them. A bad stream throws an
 // Error with the library's message; the decoder stays usable afterwards.
 //
-// Threads: createQuadzip({ threads }) (default: the cores, at most 8, where shared memory is
-// allowed: Node, and pages or workers that are cross-origin isolated; elsewhere 1). With more
-// than one, decode() runs a stream in parts (large meshes) on a pool of workers, the threaded
-// build in ./threads/, giving the same mesh; qz.threads says how many it got.
+// Threads: createQuadzip({ threads }) (unset or 0: the cores, at most 8, where shared memory
+// is allowed: Node, and pages or workers that are cross-origin isolated; elsewhere 1). With
+// more than one, decode() runs a stream in parts (large meshes) on a pool of workers, the
+// threaded build in ./threads/, giving the same mesh; qz.threads says how many it got.
 //
 // While the bytes arrive (a download: progressive display), part by part:
 //   await qz.decodeStream(response /* a fetch Response, ReadableStream or async iterable */,
@@ -189,7 +189,7 @@ export default async function createQuadzip(options = {}) {
 
   // The threaded module, when asked for (or by default where it can run); null while it
   // restarts after a trap, when decode() runs on the one-thread module meanwhile.
-  let threads = Math.max(1, Math.floor(options.threads ?? (await defaultThreads())));
+  let threads = options.threads >= 1 ? Math.floor(options.threads) : await defaultThreads(); // 0: the cores, as in C++
   let threaded = null;
   let restart = null;
   if (threads > 1) {

@@ -73,6 +73,7 @@ test('a stream in parts decodes on threads as quadzip decompress does, whatever 
     assertSameMesh(q.decode(bytes), want, `${threads} threads, after an error`);
   }
   assert.ok(qz.threads >= 1 && qz.threads <= 8, `${qz.threads} threads by default`);
+  assert.equal((await createQuadzip({ threads: 0 })).threads, qz.threads, 'threads: 0 is the default');
 });
 
 test('hostile bytes throw an Error with the library message, and decoding goes on', () => {
