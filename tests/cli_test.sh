@@ -245,6 +245,7 @@ check "decompress - of a cut stream leaves no file" bash -c "rm -f '$W/cut2.obj'
 # run as it is read (tools/quadzip/ply_parts.h); one in another order (the OBJ's shuffled faces)
 # is parsed and coded whole. Both come back as they were.
 check "PLY in parts order: read part by part" bash -c "'$QZ' -q decompress -f '$W/p1.qz' -o '$W/runs.ply' && '$QZ' compress -f '$W/runs.ply' -o '$W/runs1.qz' --part-faces 2000 --threads 1 | grep -q 'in 3 parts, read part by part' && '$QZ' -q compress -f '$W/runs.ply' -o '$W/runs2.qz' --part-faces 2000 --threads 2 && cmp '$W/runs1.qz' '$W/runs2.qz' && '$QZ' -q decompress -f '$W/runs1.qz' -o '$W/runs.obj' && python3 '$TOOLS/mesh_compare.py' '$W/irr.obj' '$W/runs.obj' --all-vertices"
+check "PLY in parts order, --strict: checked whole" bash -c "'$QZ' compress -f '$W/runs.ply' -o '$W/runss.qz' --part-faces 2000 --strict > '$W/runss.txt' && grep -q 'in 3 parts' '$W/runss.txt' && ! grep -q 'part by part' '$W/runss.txt'"
 check "PLY in parts order, quantized" bash -c "'$QZ' compress -f '$W/runs.ply' -o '$W/runsq.qz' --part-faces 2000 -q 14 | grep -q 'read part by part' && '$QZ' -q decompress -f '$W/runsq.qz' -o '$W/runsq.obj' && python3 '$TOOLS/geom_compare.py' '$W/irr.obj' '$W/runsq.obj'"
 python3 - "$W/irr.obj" "$W/shuffled.ply" <<'PY'
 import struct, sys

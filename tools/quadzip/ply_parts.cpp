@@ -28,6 +28,9 @@ std::optional<std::vector<uint8_t>> compress_ply_in_parts(const io::FileBytes& f
   if (run == 0 || ply->faces <= 2 * uint64_t{run} || ply->vertices >= 0xffffffffu)
     return no("not more than two parts' worth of faces");
   if (options.method != Method::kPolygon || options.format != kFormatMajor) return no("not the polygon method");
+  // --strict refuses messy input, which part by part is seen only within each part (an edge
+  // of three faces in three parts codes as it is): the whole mesh's coder checks it all.
+  if (!options.repair) return no("--strict: checked as a whole");
   const uint8_t* bytes = file.bytes().data();
   const size_t size = file.size();
   const uint32_t nv = uint32_t(ply->vertices);

@@ -1,10 +1,11 @@
 // `compress` of a large binary PLY part by part (quadzip::PartEncoder), where the file allows:
-// positions and faces only, laid out as quadzip writes them (io::plain_binary_ply), and faces
-// in compact runs, as `quadzip decompress` writes a stream in parts (each run of part_faces
-// faces uses at most half as many vertices as it has corners; a shuffled file's first run
-// uses nearly one per corner). Then the faces are read in place run by run and never held
-// whole: memory is the positions and a few parts (1M quads on 2 threads: 58 MB at the peak
-// against 136 MB parsed whole; docs/BENCHMARKS_THREADS.md).
+// positions and faces only, laid out as quadzip writes them (io::plain_binary_ply), faces in
+// compact runs, as `quadzip decompress` writes a stream in parts (each run of part_faces faces
+// uses at most half as many vertices as it has corners, few of them used by earlier runs; a
+// shuffled file's first run uses nearly one per corner), and not --strict (which checks the
+// whole mesh). Then the faces are read in place run by run and never held whole: memory is
+// the positions and a few parts (1M quads on 2 threads: 58 MB at the peak against 136 MB
+// parsed whole; docs/BENCHMARKS_THREADS.md).
 #pragma once
 
 #include <cstdint>
