@@ -704,7 +704,9 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember({8u}));
   c->add_option("--part-faces", opt.part_faces,
                  "faces per part: a mesh of more than twice as many is coded in parts that encode and decode "
-                 "in parallel, for about 1 % more bytes (default: " + std::to_string(kDefaultPartFaces) + "; 0: never)");
+                 "in parallel, for about 1 % more bytes (default: " + std::to_string(kDefaultPartFaces) + "; 0: never). "
+                 "A binary PLY whose faces come in compact runs of this many (as decompress writes a stream in "
+                 "parts) is read and coded run by run, in a fraction of the memory");
   c->add_flag("-f,--force", force, "overwrite an existing output");
   bool strict = false;
   c->add_flag("--strict", strict,
