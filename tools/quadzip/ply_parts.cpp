@@ -34,8 +34,8 @@ std::optional<std::vector<uint8_t>> compress_ply_in_parts(const io::FileBytes& f
   const uint8_t* bytes = file.bytes().data();
   const size_t size = file.size();
   const uint32_t nv = uint32_t(ply->vertices);
-  // Runs of `run` faces in file order, each handed to fn(offsets, corners, faces read so far);
-  // a message from fn or a truncated body stops them.
+  // Runs of `run` faces in file order: each is in `offsets` and `corners` while fn(faces read
+  // so far, the byte after them) runs; a message from fn or a truncated body stops them.
   std::vector<uint32_t> offsets{0}, corners;
   auto for_each_run = [&](auto&& fn) -> std::optional<std::string> {
     size_t at = ply->face_at;
