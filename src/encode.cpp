@@ -4,7 +4,6 @@
 // for the mesh as the decoder will order it.
 #include <algorithm>
 #include <atomic>
-#include <cmath>
 #include <optional>
 #include <string>
 
@@ -47,21 +46,6 @@ std::optional<Status> check_mesh_arrays(const Mesh& m) {
       return make_error(Error::kInvalidArgument, "face_offsets decrease");
   if (m.face_offsets.empty() && !m.face_indices.empty())
     return make_error(Error::kInvalidArgument, "face_indices without face_offsets");
-  return std::nullopt;
-}
-
-// Quantized positions need finite ones: an infinite coordinate made the grid's box infinite and
-// every other vertex decode at its corner, and a NaN came back as 0.
-std::optional<Status> check_quantizable_positions(const Mesh& m, const EncodeOptions& options) {
-  if (!options.quantization_bits) return std::nullopt;
-  for (size_t i = 0; i < m.positions.size(); ++i)
-    if (!std::isfinite(m.positions[i])) {
-      Status s = make_error(Error::kInvalidArgument, "vertex " + std::to_string(i / 3 + 1) + " has a coordinate " +
-                                                         (std::isnan(m.positions[i]) ? "nan" : "inf") +
-                                                         ", which cannot be quantized");
-      s.hint = "compress it losslessly (no quantization), which keeps every value bit for bit";
-      return s;
-    }
   return std::nullopt;
 }
 
@@ -315,7 +299,7 @@ Result<std::vector<uint8_t>> encode_face_list(const Mesh& mesh, const EncodeOpti
 Result<std::vector<uint8_t>> encode_any(const Mesh& mesh, const EncodeOptions& options, EncodeReport* report,
                                         bool may_weld) {
   if (auto s = check_mesh_arrays(mesh)) return *s;
-  if (auto s = check_quantizable_positions(mesh, options)) return *s;
+  if (auto s = stream::check_quantizable_positions(mesh.positions, options)) return *s;
   if (auto s = stream::check_optional_sections(mesh, options)) return *s;
   if (options.method == Method::kDelaunay2D) {
     auto planar = encode_delaunay2d(mesh, options, report);

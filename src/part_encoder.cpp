@@ -4,7 +4,6 @@
 // no face uses go with it.
 #include <algorithm>
 #include <atomic>
-#include <cmath>
 #include <string>
 
 #include "chunks/part_coder.h"
@@ -13,6 +12,7 @@
 #include "geometry/geometry_codec.h"
 #include "quadzip/quadzip.h"
 #include "stream/container.h"
+#include "stream/polygon_encoder.h"
 
 namespace quadzip {
 
@@ -113,13 +113,10 @@ PartEncoder::PartEncoder(std::span<const float> positions, const EncodeOptions& 
     return;
   }
   s.vertex_count = uint32_t(positions.size() / 3);
-  if (options.quantization_bits)
-    for (size_t i = 0; i < positions.size(); ++i)
-      if (!std::isfinite(positions[i])) {
-        s.fail(make_error(Error::kInvalidArgument, "vertex " + std::to_string(i / 3 + 1) +
-                                                       " has a coordinate that is not finite, which cannot be quantized"));
-        return;
-      }
+  if (auto e = stream::check_quantizable_positions(positions, options)) {
+    s.fail(std::move(*e));
+    return;
+  }
   // Mirror copies find their partners anywhere in the mesh: encode() codes such a mesh whole.
   if (geom::looks_mirror_symmetric(positions, options.threads)) {
     s.fail(make_error(Error::kInvalidArgument, "mirror-symmetric: coded smaller as one mesh (encode() it)"));

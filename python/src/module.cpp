@@ -196,6 +196,13 @@ Mesh mesh_from(const py::handle& vertices, const py::object& faces, const Extras
   return m;
 }
 
+ResidualCoding residual_coding(const std::string& name) {
+  if (name == "auto") return ResidualCoding::kAuto;
+  if (name == "adaptive") return ResidualCoding::kAdaptive;
+  if (name == "tables") return ResidualCoding::kTables;
+  fail("residuals: 'auto', 'adaptive' or 'tables'");
+}
+
 py::bytes encode_py(const py::handle& vertices, const py::object& faces, const py::object& uv,
                     const py::object& normals, const py::object& colors, const py::object& tags,
                     std::vector<std::string> material_libraries, std::optional<uint32_t> bits,
@@ -209,10 +216,7 @@ py::bytes encode_py(const py::handle& vertices, const py::object& faces, const p
   o.quantization_bits = bits.value_or(0);
   o.texcoord_bits = uv_bits.value_or(0), o.normal_bits = normal_bits.value_or(0);
   o.color_bits = color_bits.value_or(0);
-  if (residuals == "auto") o.residual_coding = ResidualCoding::kAuto;
-  else if (residuals == "adaptive") o.residual_coding = ResidualCoding::kAdaptive;
-  else if (residuals == "tables") o.residual_coding = ResidualCoding::kTables;
-  else fail("residuals: 'auto', 'adaptive' or 'tables'");
+  o.residual_coding = residual_coding(residuals);
   o.repair = !strict;
   // on_part(done, parts) as parts are coded, with the GIL taken for the call; an exception in
   // it is raised again once the encoder returns (it does not stop the coding).
@@ -362,10 +366,7 @@ struct PartEncoderPy {
     EncodeOptions o;
     o.threads = threads;
     o.quantization_bits = bits.value_or(0);
-    if (residuals == "auto") o.residual_coding = ResidualCoding::kAuto;
-    else if (residuals == "adaptive") o.residual_coding = ResidualCoding::kAdaptive;
-    else if (residuals == "tables") o.residual_coding = ResidualCoding::kTables;
-    else fail("residuals: 'auto', 'adaptive' or 'tables'");
+    o.residual_coding = residual_coding(residuals);
     encoder = std::make_unique<PartEncoder>(positions, o);
   }
   void add(const py::object& faces) {

@@ -5,6 +5,8 @@
 
 #include <algorithm>
 #include <atomic>
+#include <cmath>
+#include <string>
 #include <optional>
 
 #include "chunks/chunked_encoder.h"
@@ -29,6 +31,19 @@ std::vector<float> positions_in_order(const Mesh& mesh, std::span<const uint32_t
 }
 
 }  // namespace
+
+std::optional<Status> check_quantizable_positions(std::span<const float> positions, const EncodeOptions& options) {
+  if (!options.quantization_bits) return std::nullopt;
+  for (size_t i = 0; i < positions.size(); ++i)
+    if (!std::isfinite(positions[i])) {
+      Status s = make_error(Error::kInvalidArgument, "vertex " + std::to_string(i / 3 + 1) + " has a coordinate " +
+                                                         (std::isnan(positions[i]) ? "nan" : "inf") +
+                                                         ", which cannot be quantized");
+      s.hint = "compress it losslessly (no quantization), which keeps every value bit for bit";
+      return s;
+    }
+  return std::nullopt;
+}
 
 geom::TableUse residual_tables_for(const EncodeOptions& options, uint64_t vertex_count) {
 #ifdef FUZZING_BUILD_MODE_UNSAFE_FOR_PRODUCTION

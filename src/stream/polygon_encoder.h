@@ -55,6 +55,10 @@ struct PolygonParams {
 // frequencies fit (docs/ALGORITHM.md 14), as options.residual_coding asks.
 geom::TableUse residual_tables_for(const EncodeOptions& options, uint64_t vertex_count);
 
+// Quantized positions need finite ones: an infinite coordinate made the grid's box infinite and
+// every other vertex decode at its corner, and a NaN came back as 0. The first one is named.
+std::optional<Status> check_quantizable_positions(std::span<const float> positions, const EncodeOptions& options);
+
 // One mesh, unchunked.
 Result<PolygonCode> code_polygon(const Mesh& mesh, const EncodeOptions& options, const PolygonParams& params);
 
