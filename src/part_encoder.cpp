@@ -117,12 +117,12 @@ PartEncoder::PartEncoder(std::span<const float> positions, const EncodeOptions& 
     s.fail(std::move(*e));
     return;
   }
+  s.box = geom::grid_box(positions, options.threads);
   // Mirror copies find their partners anywhere in the mesh: encode() codes such a mesh whole.
-  if (geom::looks_mirror_symmetric(positions, options.threads)) {
+  if (geom::looks_mirror_symmetric(positions, s.box, options.threads)) {
     s.fail(make_error(Error::kInvalidArgument, "mirror-symmetric: coded smaller as one mesh (encode() it)"));
     return;
   }
-  s.box = geom::grid_box(positions);
   s.tables = stream::residual_tables_for(options, s.vertex_count);
   s.owner.assign(s.vertex_count, kNone);
   s.scratch.resize(core::thread_count(options.threads));

@@ -23,18 +23,19 @@ bool wants_parts(const Mesh& mesh, const EncodeOptions& options) {
 
 Result<stream::PolygonCode> code_chunked(const Mesh& mesh, const EncodeOptions& options,
                                          const stream::PolygonParams& params) {
+  // The parts share one quantization grid (so that a copy and its vertex agree): the whole
+  // mesh's box, which the mirror test uses too.
+  const geom::GridBox box = geom::grid_box(mesh.positions, options.threads);
   // Mirror copies find their partners anywhere in the mesh: a symmetric mesh is coded whole.
   // Decided before any part is coded (a few ms at 1M vertices): found by a thread beside the
   // parts, the refusal came after most of them were coded, and a 100k-quad symmetric mesh
   // took 1.7x its whole encode.
-  if (geom::looks_mirror_symmetric(mesh.positions, options.threads))
+  if (geom::looks_mirror_symmetric(mesh.positions, box, options.threads))
     return make_error(Error::kInvalidArgument, "mirror-symmetric: coded as one mesh");
   RegionGrower cut(mesh, options.part_faces, options.threads);
   if (!cut.ok()) return make_error(Error::kInvalidArgument, "a corner names no vertex");
   const uint32_t nv = uint32_t(mesh.vertex_count());
-  // The parts share one quantization grid (so that a copy and its vertex agree) and one
-  // residual coding rule: the whole mesh's.
-  const geom::GridBox box = geom::grid_box(mesh.positions);
+  // And one residual coding rule, the whole mesh's.
   const geom::TableUse tables = stream::residual_tables_for(options, nv);
 
   const PartRules rules{options, params, box, tables};
@@ -65,11 +66,39 @@ Result<stream::PolygonCode> code_chunked(const Mesh& mesh, const EncodeOptions& 
   std::mutex progress_mutex;  // on_part: one call at a time
   uint32_t parts_coded = 0;
   std::optional<Status> check;
+  // Parts are assembled in order as they come, by the thread that codes the next one in line,
+  // beside the coding of the others (after them all, the assembly was 9 ms of one thread at
+  // 1M quads, the others idle); from when the check is done, whose memory goes first. Up to a
+  // part that failed, whose error is returned below.
+  std::optional<PartAssembler> assembled;
+  std::mutex assembly_mutex;
+  std::vector<uint8_t> coded_yet(most, 0);  // these four under assembly_mutex
+  uint32_t assembled_parts = 0;
+  bool checked = false, assembling = false;
+  // part: the part just coded, or none when the check is done.
+  auto assemble_in_order = [&](std::optional<uint32_t> part) {
+    std::unique_lock<std::mutex> lock(assembly_mutex);
+    if (part)
+      coded_yet[*part] = 1;
+    else
+      checked = true;
+    if (assembling || !checked) return;  // that thread, or the check's, will take this part too
+    assembling = true;
+    if (!assembled) assembled.emplace(nv, true, params.want_positions);
+    while (assembled_parts < most && coded_yet[assembled_parts] && !coded[assembled_parts].error) {
+      const uint32_t q = assembled_parts++;
+      lock.unlock();
+      assembled->add(coded[q], 0, cut.faces(q));
+      lock.lock();
+    }
+    assembling = false;
+  };
   auto work = [&] {
     if (!check_taken.exchange(true)) {
       auto table = conn::build_edge_table(mesh, /*borrow=*/true);
       if (!table.ok()) check = table.status();
       refused = check.has_value();
+      if (!refused) assemble_in_order(std::nullopt);
     }
     std::vector<uint32_t> local_of;
     for (;;) {
@@ -84,6 +113,7 @@ Result<stream::PolygonCode> code_chunked(const Mesh& mesh, const EncodeOptions& 
       }
       if (local_of.empty()) local_of.assign(nv, kNoLocal);
       code_region(p, last, local_of, coded[p]);
+      assemble_in_order(p);
       if (options.on_part) {
         std::lock_guard<std::mutex> lock(progress_mutex);
         options.on_part(++parts_coded, uint32_t(most));
@@ -110,9 +140,9 @@ Result<stream::PolygonCode> code_chunked(const Mesh& mesh, const EncodeOptions& 
   for (const CodedPart& c : coded)
     if (c.error) return *c.error;
 
-  PartAssembler assembled(nv, true, params.want_positions);
-  for (uint32_t p = 0; p < parts; ++p) assembled.add(coded[p], 0, cut.faces(p));
-  return assembled.finish();
+  if (!assembled) assembled.emplace(nv, true, params.want_positions);
+  for (uint32_t p = assembled_parts; p < parts; ++p) assembled->add(coded[p], 0, cut.faces(p));
+  return assembled->finish();
 }
 
 }  // namespace quadzip::chunks

@@ -1,6 +1,8 @@
 #include "chunks/partition.h"
 
 #include <algorithm>
+#include <atomic>
+#include <bit>
 #include <memory>
 #include <utility>
 
@@ -14,44 +16,46 @@ constexpr uint32_t kNone = RegionGrower::kNone;
 
 // Per corner i of face f (the edge from corner i to the next): the face across that edge, or
 // kNone. Edges are bucketed by their smaller vertex, so both sides of an edge meet in one short
-// bucket: a scatter and a scan, not a probe into another vertex's list per edge (which, on a
-// mesh stored in random order, is a cache miss each). On `threads` threads, each bucketing a
-// range of faces at offsets from per-thread counts, so the buckets' order (and so the pairing
-// of an edge with more than two sides) does not depend on the thread count.
-std::vector<uint32_t> edge_neighbours(const Mesh& m, unsigned threads) {
+// bucket: a sort and a scan, not a probe into another vertex's list per edge. The sort is in two
+// steps so that no write lands at random in a large array (on a mesh stored in random order,
+// each such write is a cache miss; one step, filing every side straight under its vertex, took
+// 46 ms of 93 at 1M quads and did not get faster on two threads): the sides go first to coarse
+// buckets of 2^shift vertices (a thousand write streams, each at its own cache line), then each
+// coarse bucket, small enough for the cache, is sorted by vertex and paired. Threads take
+// ranges of faces in the first step (at offsets from per-thread counts, so the order within a
+// bucket, and so the pairing of an edge with more than two sides, does not depend on the
+// thread count: faces in order) and coarse buckets in the second.
+std::unique_ptr<uint32_t[]> edge_neighbours(const Mesh& m, unsigned threads) {
   const size_t nv = m.vertex_count(), nc = m.face_indices.size();
   const uint32_t nf = uint32_t(m.face_count());
   struct Side {
-    uint32_t other, face, corner;
+    uint32_t low, other, face, corner;  // low < other: the edge's vertices
   };
-  // At most 4 threads: each holds a count per vertex.
-  const unsigned t_count = std::max(1u, std::min({core::thread_count(threads), nf / 65536 + 1, 4u}));
+  const unsigned shift = std::max(0, int(std::bit_width(nv)) - 10);
+  const size_t coarse = (nv >> shift) + 1;
+  const unsigned t_count = std::max(1u, std::min({core::thread_count(threads), nf / 65536 + 1, 16u}));
   auto face_range = [&](unsigned t) { return std::pair<uint32_t, uint32_t>(uint32_t(uint64_t{nf} * t / t_count), uint32_t(uint64_t{nf} * (t + 1) / t_count)); };
   auto run = [&](auto&& fn) { core::parallel_for(t_count, t_count, [&](size_t t) { fn(unsigned(t)); }); };
-  // count[t][v]: sides thread t files under v; then where each thread's first one goes.
-  std::vector<std::vector<uint32_t>> count(t_count, std::vector<uint32_t>(nv, 0));
+  // count[t][b]: sides thread t files under coarse bucket b; then where its next one goes.
+  std::vector<std::vector<uint32_t>> count(t_count, std::vector<uint32_t>(coarse, 0));
   run([&](unsigned t) {
     auto [f0, f1] = face_range(t);
     for (uint32_t f = f0; f < f1; ++f) {
       const auto c = m.face(f);
-      for (size_t i = 0; i < c.size(); ++i) ++count[t][std::min(c[i], c[(i + 1) % c.size()])];
+      for (size_t i = 0; i < c.size(); ++i) ++count[t][std::min(c[i], c[(i + 1) % c.size()]) >> shift];
     }
   });
-  std::vector<uint32_t> start(nv + 1, 0);
-  {
-    uint32_t at = 0;
-    for (size_t v = 0; v < nv; ++v) {
-      start[v] = at;
-      for (unsigned t = 0; t < t_count; ++t) {
-        const uint32_t n = count[t][v];
-        count[t][v] = at;  // now: where thread t's next side under v goes
-        at += n;
-      }
+  std::vector<uint32_t> start(coarse + 1, 0);
+  for (uint32_t b = 0, at = 0; b < coarse; ++b) {
+    start[b] = at;
+    for (unsigned t = 0; t < t_count; ++t) {
+      const uint32_t n = count[t][b];
+      count[t][b] = at;
+      at += n;
     }
-    start[nv] = at;
+    start[b + 1] = at;
   }
-  // Not zeroed: the fill writes every slot, on the threads (zeroing 12 bytes per corner on one
-  // thread first was half of this pass on two).
+  // Not zeroed: the fill writes every slot, on the threads.
   std::unique_ptr<Side[]> sides(new Side[nc]);
   run([&](unsigned t) {
     auto [f0, f1] = face_range(t);
@@ -59,38 +63,49 @@ std::vector<uint32_t> edge_neighbours(const Mesh& m, unsigned threads) {
     for (uint32_t f = f0; f < f1; ++f) {
       const auto c = m.face(f);
       for (size_t i = 0; i < c.size(); ++i) {
-        const uint32_t a = c[i], b = c[(i + 1) % c.size()];
-        sides[at[std::min(a, b)]++] = {std::max(a, b), f, uint32_t(m.face_offsets[f] + i)};
+        const uint32_t a = c[i], b = c[(i + 1) % c.size()], low = std::min(a, b);
+        sides[at[low >> shift]++] = {low, std::max(a, b), f, uint32_t(m.face_offsets[f] + i)};
       }
     }
   });
-  count.clear();
-  count.shrink_to_fit();
   // Every corner is one side, so every entry of `across` is written once, here: no fill first,
-  // and a paired side is marked in its bucket (other = kNone, which no vertex is), not looked
-  // up in `across` (a random read per side).
-  std::vector<uint32_t> across(nc);
-  run([&](unsigned t) {  // buckets are independent: vertex ranges
-    const size_t v0 = nv * t / t_count, v1 = nv * (t + 1) / t_count;
+  // and a paired side is marked (other = kNone, which no vertex is), not looked up in `across`.
+  std::unique_ptr<uint32_t[]> across(new uint32_t[nc]);
+  std::atomic<size_t> next_bucket{0};
+  run([&](unsigned) {
+    std::vector<Side> sorted;
+    std::vector<uint32_t> fine(size_t{1} << shift | 1);
     const auto by_other = [](const Side& x, const Side& y) { return x.other < y.other; };
-    for (size_t v = v0; v < v1; ++v) {
-      // A pole's bucket is sorted by the other vertex, stably (the same pairs; unsorted, a fan of
-      // 200,000 triangles took 5 s), so that an edge's sides end where its other vertex does.
-      const bool sorted = start[v + 1] - start[v] > core::kPoleEntries;
-      if (sorted) std::stable_sort(sides.get() + start[v], sides.get() + start[v + 1], by_other);
-      for (uint32_t i = start[v]; i < start[v + 1]; ++i) {
-        Side& a = sides[i];
-        if (a.other == kNone) continue;  // paired with an earlier side
-        uint32_t face = kNone;
-        for (uint32_t j = i + 1; j < start[v + 1]; ++j) {
-          Side& b = sides[j];
-          if (b.other == a.other && b.face != a.face) {
-            across[b.corner] = a.face, face = b.face, b.other = kNone;
-            break;
+    for (size_t cb; (cb = next_bucket.fetch_add(1, std::memory_order_relaxed)) < coarse;) {
+      const Side* in = sides.get() + start[cb];
+      const uint32_t n = start[cb + 1] - start[cb], mask = (1u << shift) - 1;
+      // By vertex, stably (faces in order within a vertex).
+      std::fill(fine.begin(), fine.end(), 0);
+      for (uint32_t i = 0; i < n; ++i) ++fine[(in[i].low & mask) + 1];
+      for (size_t v = 1; v < fine.size(); ++v) fine[v] += fine[v - 1];
+      sorted.resize(n);
+      for (uint32_t i = 0; i < n; ++i) sorted[fine[in[i].low & mask]++] = in[i];
+      // fine[v] is now where vertex v's sides end.
+      for (uint32_t v = 0, b0 = 0; v <= mask && b0 < n; b0 = fine[v++]) {
+        const uint32_t b1 = fine[v];
+        // A pole's bucket is sorted by the other vertex, stably (the same pairs; unsorted, a fan
+        // of 200,000 triangles took 5 s), so that an edge's sides end where its other vertex does.
+        const bool by_pole = b1 - b0 > core::kPoleEntries;
+        if (by_pole) std::stable_sort(sorted.begin() + b0, sorted.begin() + b1, by_other);
+        for (uint32_t i = b0; i < b1; ++i) {
+          Side& a = sorted[i];
+          if (a.other == kNone) continue;  // paired with an earlier side
+          uint32_t face = kNone;
+          for (uint32_t j = i + 1; j < b1; ++j) {
+            Side& b = sorted[j];
+            if (b.other == a.other && b.face != a.face) {
+              across[b.corner] = a.face, face = b.face, b.other = kNone;
+              break;
+            }
+            if (by_pole && b.other > a.other && b.other != kNone) break;
           }
-          if (sorted && b.other > a.other && b.other != kNone) break;
+          across[a.corner] = face;
         }
-        across[a.corner] = face;
       }
     }
   });

@@ -6,6 +6,7 @@
 #pragma once
 
 #include <cstdint>
+#include <memory>
 #include <span>
 #include <vector>
 
@@ -41,7 +42,7 @@ class RegionGrower {
   const Mesh& mesh_;
   uint32_t part_faces_;
   bool ok_ = true, finished_ = false;
-  std::vector<uint32_t> across_;   // per corner: the face across its edge, or kNone
+  std::unique_ptr<uint32_t[]> across_;  // per corner: the face across its edge, or kNone
   struct FaceState {
     uint32_t region = kNone;
     uint8_t touching = 0;          // edges shared with the growing region

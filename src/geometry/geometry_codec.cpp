@@ -464,16 +464,31 @@ using Box = GridBox;
 
 }  // namespace
 
-GridBox grid_box(std::span<const float> p) {
+GridBox grid_box(std::span<const float> p, unsigned threads) {
   Box b;
-  if (p.empty()) return b;
-  float lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
-  for (size_t i = 0; i < p.size(); ++i)
-    if (std::isfinite(p[i])) lo[i % 3] = std::min(lo[i % 3], p[i]), hi[i % 3] = std::max(hi[i % 3], p[i]);
+  const size_t n = p.size() / 3;
+  if (n == 0) return b;
+  // Per range of vertices (on threads above 64K vertices: the box comes before any coding
+  // starts), merged after: minima and maxima do not depend on the ranges.
+  struct Bounds {
+    float lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
+  };
+  const size_t ranges = n >= 65536 ? std::min(core::thread_count(threads), 8u) : 1;
+  std::vector<Bounds> part(ranges);
+  core::parallel_for(ranges, unsigned(ranges), [&](size_t r) {
+    Bounds& o = part[r];
+    for (size_t v = n * r / ranges, end = n * (r + 1) / ranges; v < end; ++v)
+      for (int k = 0; k < 3; ++k) {
+        const float x = p[3 * v + size_t(k)];
+        if (std::isfinite(x)) o.lo[k] = std::min(o.lo[k], x), o.hi[k] = std::max(o.hi[k], x);
+      }
+  });
   for (int k = 0; k < 3; ++k) {
-    if (lo[k] > hi[k]) lo[k] = hi[k] = 0;
-    b.min[k] = lo[k];
-    b.extent = std::max(b.extent, float(double(hi[k]) - double(lo[k])));
+    float lo = INFINITY, hi = -INFINITY;
+    for (const Bounds& o : part) lo = std::min(lo, o.lo[k]), hi = std::max(hi, o.hi[k]);
+    if (lo > hi) lo = hi = 0;
+    b.min[k] = lo;
+    b.extent = std::max(b.extent, float(double(hi) - double(lo)));
   }
   return b;
 }
@@ -803,8 +818,7 @@ void choose_first_triangle_for_testing(bool first) { g_first_triangle = first; }
 void choose_shared_models_for_testing(SharedModels choice) { g_shared_models = choice; }
 void choose_plane_residuals_for_testing(SharedModels choice) { g_plane_residuals = choice; }
 
-bool looks_mirror_symmetric(std::span<const float> p, unsigned threads) {
-  const Box b = grid_box(p);
+bool looks_mirror_symmetric(std::span<const float> p, const GridBox& b, unsigned threads) {
   const double step = quant_step(b, 16);
   std::vector<int32_t> q(p.size());
   const size_t ranges = p.size() >= 3 * 65536 ? std::min(core::thread_count(threads), 8u) : 1;

@@ -31,17 +31,17 @@ struct GeometryChoice {
 };
 
 // The quantization grid's box: the smallest corner of the finite coordinates and the largest
-// side (Draco's grid: step = extent / (2^bits - 1)).
+// side (Draco's grid: step = extent / (2^bits - 1)). threads: 0 for all cores.
 struct GridBox {
   float min[3] = {0, 0, 0};
   float extent = 0;
 };
-GridBox grid_box(std::span<const float> positions);
+GridBox grid_box(std::span<const float> positions, unsigned threads = 1);
 
-// True if the positions, on a 16-bit grid of their box, look mirror-symmetric about an
+// True if the positions, on a 16-bit grid of their box (grid_box's), look mirror-symmetric about an
 // axis-aligned plane (the test the integer modes run before trying mirror copies): mirror
 // partners may lie in different parts, so such meshes are not cut. threads: 0 for all cores.
-bool looks_mirror_symmetric(std::span<const float> positions, unsigned threads = 1);
+bool looks_mirror_symmetric(std::span<const float> positions, const GridBox& box, unsigned threads = 1);
 
 // positions: 3 floats per vertex in decoder order. quantization_bits = 0: lossless (the
 // smallest of raw, float and decimal-grid coding); else 1..30 bits on the bounding box.

@@ -208,10 +208,23 @@ Mirror find_mirror(const V& v, double share = 0.1, unsigned threads = 1) {
   const size_t stride = std::max<size_t>(1, n / 4096);
   size_t samples = 0;
   for (size_t i = 0; i < n; i += stride) ++samples;
+  // Vertices in ranges (on threads from 64K vertices), each range with its own bounds and hits,
+  // merged after.
+  const size_t ranges = n >= 65536 ? std::min<size_t>(core::thread_count(threads), 8) : 1;
+  std::vector<std::array<int64_t, 6>> bounds(ranges);  // per range: lo[3], hi[3]
+  core::parallel_for(ranges, unsigned(ranges), [&](size_t r) {
+    std::array<int64_t, 6>& o = bounds[r];
+    o = {INT64_MAX, INT64_MAX, INT64_MAX, INT64_MIN, INT64_MIN, INT64_MIN};
+    for (size_t i = n * r / ranges, end = n * (r + 1) / ranges; i < end; ++i)
+      for (int a = 0; a < 3; ++a) {
+        const int64_t x = v[3 * i + size_t(a)];
+        o[a] = std::min(o[a], x), o[3 + a] = std::max(o[3 + a], x);
+      }
+  });
   int64_t lo[3], hi[3];
   for (int a = 0; a < 3; ++a) {
-    lo[a] = hi[a] = v[a];
-    for (size_t i = 0; i < n; ++i) lo[a] = std::min<int64_t>(lo[a], v[3 * i + a]), hi[a] = std::max<int64_t>(hi[a], v[3 * i + a]);
+    lo[a] = INT64_MAX, hi[a] = INT64_MIN;
+    for (const auto& o : bounds) lo[a] = std::min(lo[a], o[a]), hi[a] = std::max(hi[a], o[3 + a]);
   }
   struct Probe {
     Key key;
@@ -249,8 +262,7 @@ Mirror find_mirror(const V& v, double share = 0.1, unsigned threads = 1) {
     while (table[at] != kEmpty) at = (at + 1) & (capacity - 1);
     table[at] = d;
   }
-  // In ranges of vertices, each with its own hits (the sample's few), merged after.
-  const size_t ranges = n >= 65536 ? std::min<size_t>(core::thread_count(threads), 8) : 1;
+  // Each range with its own hits (the sample's few).
   std::vector<std::vector<uint8_t>> hits(ranges, std::vector<uint8_t>(starts.size(), 0));
   core::parallel_for(ranges, unsigned(ranges), [&](size_t r) {
     std::vector<uint8_t>& hit = hits[r];
