@@ -2,6 +2,7 @@
 #include "quadzip/io/files.h"
 
 #include <algorithm>
+#include <atomic>
 #include <cerrno>
 #include <cstdio>
 #include <cstdlib>
@@ -168,7 +169,36 @@ std::optional<Status> write_file_atomic(const std::string& path, std::string_vie
   return std::nullopt;
 }
 
+namespace {
+
+// The temporary names of the open PartialFiles, for remove_partial_files(): fixed slots of
+// atomic pointers, which a signal handler may read (a folder's decompression has at most one
+// file open per thread). A file that finds no free slot is simply not listed.
+constexpr int kPartialSlots = 1024;
+std::atomic<const char*> g_partial_files[kPartialSlots];
+
+int list_partial(const char* name) {
+  for (int i = 0; i < kPartialSlots; ++i) {
+    const char* none = nullptr;
+    if (g_partial_files[i].compare_exchange_strong(none, name)) return i;
+  }
+  return -1;
+}
+
+void unlist_partial(int& slot) {
+  if (slot >= 0) g_partial_files[slot].store(nullptr);
+  slot = -1;
+}
+
+}  // namespace
+
+void remove_partial_files() noexcept {
+  for (std::atomic<const char*>& name : g_partial_files)
+    if (const char* n = name.load()) ::unlink(n);
+}
+
 PartialFile::~PartialFile() {
+  unlist_partial(slot_);
   if (fd_ >= 0) ::close(fd_), ::unlink(tmp_.c_str());
 }
 
@@ -180,6 +210,7 @@ std::optional<Status> PartialFile::open(const std::string& path, bool force) {
   tmp_ = path + ".tmp.XXXXXX";
   fd_ = ::mkstemp(tmp_.data());
   if (fd_ < 0) return Status{Error::kInvalidArgument, path + ": cannot create a file here"};
+  slot_ = list_partial(tmp_.c_str());  // (tmp_ stays as it is until the file is done)
   return std::nullopt;
 }
 
@@ -199,6 +230,7 @@ bool PartialFile::write_at(uint64_t offset, std::string_view bytes) {
 }
 
 std::optional<Status> PartialFile::commit() {
+  unlist_partial(slot_);
   const bool ok = ::fsync(fd_) == 0;
   ::fchmod(fd_, 0644);
   const bool closed = ::close(fd_) == 0;

@@ -2,10 +2,17 @@
 // for what is dropped, exact float32 round trip of the writer.
 #include <gtest/gtest.h>
 
+#include <sys/wait.h>
+#include <unistd.h>
+
 #include <algorithm>
+#include <csignal>
 #include <cstdio>
 #include <cstring>
+#include <filesystem>
 #include <random>
+#include <string>
+#include <vector>
 
 #include "quadzip/io.h"
 
@@ -157,4 +164,42 @@ TEST(MeshFiles, FileBytesAreTheFileMappedOrRead) {
   EXPECT_EQ(missing.status().message, dir + "/no_such_file.obj: cannot open for reading");
   std::remove(path.c_str());
   std::remove(empty.c_str());
+}
+
+// A mapped input cut short while an output is written from it ends the process (SIGBUS);
+// remove_partial_files(), from the handler, leaves no temporary output behind, and nothing
+// at the output's name. In a child process: the signal ends it.
+TEST(MeshFiles, PartialOutputsGoWhenAMappedInputIsCutShort) {
+  const std::string dir = ::testing::TempDir() + "/partial_outputs";
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  const std::string input = dir + "/input.bin";
+  ASSERT_FALSE(io::write_file_atomic(input, std::string(1 << 20, 'q'), true).has_value());
+  const pid_t child = ::fork();
+  ASSERT_GE(child, 0);
+  if (child == 0) {
+    std::signal(SIGBUS, [](int) {
+      io::remove_partial_files();
+      ::_exit(7);
+    });
+    auto in = io::FileBytes::read(input);
+    io::PartialFile first, second, committed;
+    if (!in.ok() || first.open(dir + "/a.ply", false) || second.open(dir + "/b.ply", false) ||
+        committed.open(dir + "/c.ply", false) || !first.write_at(0, "ply\n") || !committed.write_at(0, "done") ||
+        committed.commit())
+      ::_exit(2);
+    if (::truncate(input.c_str(), 0) != 0) ::_exit(3);
+    volatile uint8_t sum = 0;
+    for (uint8_t b : in.value().bytes()) sum = uint8_t(sum + b);  // past the file's end: SIGBUS
+    ::_exit(4);
+  }
+  int status = 0;
+  ASSERT_EQ(::waitpid(child, &status, 0), child);
+  ASSERT_TRUE(WIFEXITED(status));
+  EXPECT_EQ(WEXITSTATUS(status), 7);
+  std::vector<std::string> left;
+  for (const auto& e : std::filesystem::directory_iterator(dir)) left.push_back(e.path().filename().string());
+  std::sort(left.begin(), left.end());
+  EXPECT_EQ(left, (std::vector<std::string>{"c.ply", "input.bin"}));
+  std::filesystem::remove_all(dir);
 }

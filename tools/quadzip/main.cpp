@@ -67,22 +67,20 @@ std::vector<uint8_t> read_stdin(const std::function<void(std::span<const uint8_t
   }
 }
 
-// A file's bytes, mapped (io::FileBytes), or standard input's for "-". A stream to decompress
-// is read into memory instead (a twentieth of the mesh it holds): its output is written while
-// the input is still in use, and a mapped input cut short then would end the process with the
-// output's temporary file left behind (see on_bus_error).
-io::FileBytes load_bytes(const std::string& path, bool mapped = true) {
+// A file's bytes, mapped (io::FileBytes), or standard input's for "-".
+io::FileBytes load_bytes(const std::string& path) {
   if (is_stdio(path)) return io::FileBytes(read_stdin());
-  auto d = io::FileBytes::read(path, mapped);
+  auto d = io::FileBytes::read(path);
   if (!d.ok()) throw Failure{d.status().message};
   return std::move(d).value();
 }
 
 // A mapped input that another program cuts short while it is read raises SIGBUS: say so
-// instead of dying with "Bus error". No output of that file is open then (compress maps its
-// input only until it is parsed; verify and info write nothing); in a folder's batch another
-// file's temporary output may be, and stays.
+// instead of dying with "Bus error", and remove the temporary files of the outputs being
+// written part by part (decompress writes a stream's parts while its mapped input is read;
+// other outputs are written whole, after their input is read).
 extern "C" void on_bus_error(int) {
+  io::remove_partial_files();
   static constexpr char kMessage[] =
       "quadzip: error: an input file was cut short while it was being read (changed by another program?); "
       "nothing written\n";
@@ -304,7 +302,9 @@ cli::BatchResult decompress_file(const std::string& in, std::string out, bool fo
       return done();
     }
   } else {
-    bytes = load_bytes(in, /*mapped=*/false);
+    // Mapped: no copy (a fresh buffer for a 2.3 MB stream took 5 of the 130 ms of its
+    // decompression to PLY on two threads, all before they start).
+    bytes = load_bytes(in);
   }
   if (decodes_in_parts(bytes.bytes())) {  // positions and faces only: part by part, a few parts in memory
     const auto failure = write_part_by_part(out, force, ply, progress, r, [&](PartSink& sink) {

@@ -58,7 +58,8 @@ std::optional<Status> write_file_atomic(const std::string& path, std::string_vie
 
 // The same for a file written piece by piece at offsets (a PLY whose parts arrive in turn):
 // a temporary file in the same folder, renamed into place by commit(); removed if the object
-// goes away uncommitted, so a failure never leaves a partial output.
+// goes away uncommitted, so a failure never leaves a partial output; and by
+// remove_partial_files() (below) if the process must end at once.
 class PartialFile {
  public:
   PartialFile() = default;
@@ -72,6 +73,12 @@ class PartialFile {
  private:
   std::string path_, tmp_;
   int fd_ = -1;
+  int slot_ = -1;  // in the registry of open partial files, or -1
 };
+
+// Removes the temporary file of every PartialFile open in the process. Async-signal-safe (no
+// locks, no allocation): for a handler that ends the process, such as one for SIGBUS, raised
+// when a mapped input is cut short while an output is being written from it.
+void remove_partial_files() noexcept;
 
 }  // namespace quadzip::io
