@@ -92,27 +92,30 @@ std::optional<Welded> weld(const Mesh& input) {
   const size_t capacity = std::bit_ceil(std::max<size_t>(16, 2 * used));
   constexpr uint32_t kEmpty = 0xffffffffu;
   std::vector<uint32_t> slot(capacity, kEmpty);
-  Welded w;
-  w.welded_of.assign(nv, 0);
-  uint32_t next = 0;
-  size_t repeats = 0;
-  for (size_t v = 0; v < nv; ++v) {
-    if (!referenced[v]) {  // an isolated vertex keeps its own vertex
-      w.welded_of[v] = next++;
-      continue;
-    }
+  // The slot of v's position: the first vertex there, or kEmpty (then v is put there).
+  const auto first_at = [&](size_t v) -> uint32_t& {
     size_t at = hash(v) & (capacity - 1);
     for (; slot[at] != kEmpty; at = (at + 1) & (capacity - 1))
       if (bits(slot[at], 0) == bits(v, 0) && bits(slot[at], 1) == bits(v, 1) && bits(slot[at], 2) == bits(v, 2)) break;
-    if (slot[at] != kEmpty) {
-      w.welded_of[v] = w.welded_of[slot[at]];
-      ++repeats;
-    } else {
-      slot[at] = uint32_t(v);
-      w.welded_of[v] = next++;
+    return slot[at];
+  };
+  // Counted first, the ids after, for a mesh that welds: most do not, and their ids cost as
+  // much again (a 4 MB array at 1M vertices, written at random).
+  size_t repeats = 0;
+  for (size_t v = 0; v < nv; ++v)
+    if (referenced[v]) {
+      uint32_t& first = first_at(v);
+      if (first == kEmpty) first = uint32_t(v);
+      else ++repeats;
     }
-  }
   if (100 * repeats < used) return std::nullopt;
+  Welded w;
+  w.welded_of.assign(nv, 0);
+  uint32_t next = 0;
+  for (size_t v = 0; v < nv; ++v) {
+    const uint32_t first = referenced[v] ? first_at(v) : uint32_t(v);  // an isolated vertex keeps its own
+    w.welded_of[v] = first == v ? next++ : w.welded_of[first];
+  }
   std::vector<uint32_t>().swap(slot);
   // Fresh ids were given in increasing order: a vertex is the first at its position iff its id
   // is the next one.
