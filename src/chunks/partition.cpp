@@ -28,11 +28,18 @@ constexpr uint32_t kNone = RegionGrower::kNone;
 std::unique_ptr<uint32_t[]> edge_neighbours(const Mesh& m, unsigned threads) {
   const size_t nv = m.vertex_count(), nc = m.face_indices.size();
   const uint32_t nf = uint32_t(m.face_count());
+  // 12 bytes a side (16 with the smaller vertex and the corner whole: 16 MB more at 1M quads,
+  // whose fresh pages cost more than the reads of face_offsets that find the corner).
   struct Side {
-    uint32_t low, other, face, corner;  // low < other: the edge's vertices
+    uint32_t other, face;  // other: the edge's larger vertex
+    uint32_t packed;       // the smaller vertex's bits below `shift`, then the corner's place in the face
   };
-  const unsigned shift = std::max(0, int(std::bit_width(nv)) - 10);
+  uint32_t widest = 1;  // the most corners of a face
+  for (uint32_t f = 0; f < nf; ++f) widest = std::max(widest, m.face_offsets[f + 1] - m.face_offsets[f]);
+  const unsigned place_bits = unsigned(std::bit_width(widest - 1));
+  const unsigned shift = unsigned(std::clamp(int(std::bit_width(nv)) - 10, 0, 32 - int(place_bits)));
   const size_t coarse = (nv >> shift) + 1;
+  const uint32_t mask = shift ? (1u << shift) - 1 : 0;
   const unsigned t_count = std::max(1u, std::min({core::thread_count(threads), nf / 65536 + 1, 16u}));
   auto face_range = [&](unsigned t) { return std::pair<uint32_t, uint32_t>(uint32_t(uint64_t{nf} * t / t_count), uint32_t(uint64_t{nf} * (t + 1) / t_count)); };
   auto run = [&](auto&& fn) { core::parallel_for(t_count, t_count, [&](size_t t) { fn(unsigned(t)); }); };
@@ -64,7 +71,7 @@ std::unique_ptr<uint32_t[]> edge_neighbours(const Mesh& m, unsigned threads) {
       const auto c = m.face(f);
       for (size_t i = 0; i < c.size(); ++i) {
         const uint32_t a = c[i], b = c[(i + 1) % c.size()], low = std::min(a, b);
-        sides[at[low >> shift]++] = {low, std::max(a, b), f, uint32_t(m.face_offsets[f] + i)};
+        sides[at[low >> shift]++] = {std::max(a, b), f, (low & mask) | uint32_t(i) << shift};
       }
     }
   });
@@ -78,13 +85,14 @@ std::unique_ptr<uint32_t[]> edge_neighbours(const Mesh& m, unsigned threads) {
     const auto by_other = [](const Side& x, const Side& y) { return x.other < y.other; };
     for (size_t cb; (cb = next_bucket.fetch_add(1, std::memory_order_relaxed)) < coarse;) {
       const Side* in = sides.get() + start[cb];
-      const uint32_t n = start[cb + 1] - start[cb], mask = (1u << shift) - 1;
+      const uint32_t n = start[cb + 1] - start[cb];
       // By vertex, stably (faces in order within a vertex).
       std::fill(fine.begin(), fine.end(), 0);
-      for (uint32_t i = 0; i < n; ++i) ++fine[(in[i].low & mask) + 1];
+      for (uint32_t i = 0; i < n; ++i) ++fine[(in[i].packed & mask) + 1];
       for (size_t v = 1; v < fine.size(); ++v) fine[v] += fine[v - 1];
       sorted.resize(n);
-      for (uint32_t i = 0; i < n; ++i) sorted[fine[in[i].low & mask]++] = in[i];
+      for (uint32_t i = 0; i < n; ++i) sorted[fine[in[i].packed & mask]++] = in[i];
+      const auto corner = [&](const Side& x) { return m.face_offsets[x.face] + (uint64_t{x.packed} >> shift); };
       // fine[v] is now where vertex v's sides end.
       for (uint32_t v = 0, b0 = 0; v <= mask && b0 < n; b0 = fine[v++]) {
         const uint32_t b1 = fine[v];
@@ -99,12 +107,12 @@ std::unique_ptr<uint32_t[]> edge_neighbours(const Mesh& m, unsigned threads) {
           for (uint32_t j = i + 1; j < b1; ++j) {
             Side& b = sorted[j];
             if (b.other == a.other && b.face != a.face) {
-              across[b.corner] = a.face, face = b.face, b.other = kNone;
+              across[corner(b)] = a.face, face = b.face, b.other = kNone;
               break;
             }
             if (by_pole && b.other > a.other && b.other != kNone) break;
           }
-          across[a.corner] = face;
+          across[corner(a)] = face;
         }
       }
     }
