@@ -81,7 +81,7 @@ std::unique_ptr<uint32_t[]> edge_neighbours(const Mesh& m, unsigned threads) {
   std::atomic<size_t> next_bucket{0};
   run([&](unsigned) {
     std::vector<Side> sorted;
-    std::vector<uint32_t> fine(size_t{1} << shift | 1);
+    std::vector<uint32_t> fine((size_t{1} << shift) + 1);  // per vertex of the bucket, and one more
     const auto by_other = [](const Side& x, const Side& y) { return x.other < y.other; };
     for (size_t cb; (cb = next_bucket.fetch_add(1, std::memory_order_relaxed)) < coarse;) {
       const Side* in = sides.get() + start[cb];
