@@ -1,9 +1,14 @@
 // quadzip::PartEncoder: a chunked stream from parts the caller cuts (chunks/part_coder.h does
-// the coding, as for the regions chunked_encoder.cpp grows). The parts are held until
-// `threads` of them wait, then coded at once; the last is held to the end, since the vertices
-// no face uses go with it.
+// the coding, as for the regions chunked_encoder.cpp grows). A pipeline: while the caller
+// reads and adds parts, threads of the encoder's own code those known final (every part but
+// the last added: the vertices no face uses go with the last one, known at finish()), and
+// the coded parts go into the stream in order as they come.
 #include <algorithm>
 #include <atomic>
+#include <condition_variable>
+#include <deque>
+#include <map>
+#include <mutex>
 #include <string>
 
 #include "chunks/part_coder.h"
@@ -18,13 +23,19 @@ namespace quadzip {
 
 namespace {
 constexpr uint32_t kNone = chunks::kNoLocal;
-// Parts coded at once, per thread.
-constexpr size_t kBatch = 4;
+// Final parts waiting for a thread, per thread, before the caller codes one itself (so that
+// the parts held stay few, and the caller's core works when it reads faster than they code).
+constexpr size_t kWaitingPerThread = 2;
 
 // One part's faces as added, input vertex ids.
 struct HeldPart {
   std::vector<uint32_t> offsets, corners;
   uint32_t index = 0;
+  uint64_t first_face = 0;
+};
+
+struct CodedInOrder {
+  chunks::CodedPart coded;
   uint64_t first_face = 0;
 };
 }  // namespace
@@ -38,17 +49,33 @@ struct PartEncoder::State {
   geom::GridBox box;
   geom::TableUse tables = geom::TableUse::kNo;
   std::vector<uint32_t> owner;  // per input vertex: the first part with a face on it, or kNone
-  std::vector<HeldPart> held;   // added, not yet coded, in order
-  std::vector<std::vector<uint32_t>> scratch;  // per coding thread: input vertex -> local id
+  std::optional<HeldPart> last;  // the part added last (the caller's)
+  std::vector<std::vector<uint32_t>> scratch;  // per coding thread, [0] the caller's: input vertex -> local id
+  std::atomic<size_t> next_scratch{1};
   std::optional<chunks::PartAssembler> assembled;
   uint32_t parts = 0;
   uint64_t faces = 0;
   bool finished = false, report_orders = false;
+  // The pipeline, under `mutex`: final parts waiting for a thread, in order; coded parts not
+  // yet in the stream; how many parts were released to be coded, and how many are in the
+  // stream; the first part in order that failed.
+  std::mutex mutex;
+  std::condition_variable wake, placed;  // a part waits (or stop); parts went into the stream
+  std::deque<HeldPart> waiting;
+  std::map<uint32_t, CodedInOrder> coded;
+  uint32_t released = 0, in_stream = 0;
+  bool assembling = false, stop = false;
+  std::optional<Status> part_error;
+  std::optional<core::ThreadGroup> workers;  // last: stopped first
 
-  std::optional<Status> fail_at(Error code, uint64_t face, std::string message) {
-    Status e = make_error(code, std::move(message));
-    e.face = int64_t(face);
-    return fail(std::move(e));
+  ~State() {
+    {
+      std::lock_guard<std::mutex> lock(mutex);
+      stop = true;
+      waiting.clear();
+    }
+    wake.notify_all();
+    workers.reset();
   }
 
   std::optional<Status> fail(Status s) {
@@ -56,46 +83,97 @@ struct PartEncoder::State {
     return error;
   }
 
-  // Codes held parts [0, n) at once (the one holding the isolated vertices last) and puts them
-  // into the stream in order.
-  std::optional<Status> code_held(size_t n, std::span<const uint32_t> isolated) {
-    const chunks::PartRules rules{options, params, box, tables};
-    std::vector<chunks::CodedPart> coded(n);
-    const unsigned threads = unsigned(std::min<size_t>(scratch.size(), n));
-    std::atomic<size_t> next{0}, slots{0};
-    auto work = [&] {
-      std::vector<uint32_t>& local_of = scratch[slots.fetch_add(1)];
-      if (local_of.empty()) local_of.assign(vertex_count, kNone);
-      for (size_t i; (i = next.fetch_add(1)) < n;) {
-        const HeldPart& h = held[i];
-        const bool last = !isolated.empty() && i + 1 == n;
-        coded[i] = chunks::code_part(
-            chunks::build_part(
-                h.offsets.size() - 1,
-                [&](size_t f) {
-                  return std::span<const uint32_t>(h.corners.data() + h.offsets[f], h.offsets[f + 1] - h.offsets[f]);
-                },
-                [&](uint32_t v) { return owner[v] == h.index; }, positions,
-                last ? isolated : std::span<const uint32_t>(), local_of),
-            rules);
-      }
-    };
-    {
-      core::ThreadGroup pool(threads - 1, work);
-      work();
+  void start_workers() {
+    const size_t threads = scratch.size();
+    if (threads > 1) workers.emplace(threads - 1, [this] { work(); });
+  }
+
+  void work() {
+    std::vector<uint32_t>& local_of = scratch[next_scratch.fetch_add(1)];
+    std::unique_lock<std::mutex> lock(mutex);
+    for (;;) {
+      wake.wait(lock, [&] { return stop || !waiting.empty(); });
+      if (waiting.empty()) return;
+      HeldPart h = std::move(waiting.front());
+      waiting.pop_front();
+      lock.unlock();
+      code_and_place(h, {}, local_of);
+      lock.lock();
     }
-    for (size_t i = 0; i < n; ++i) {
-      if (coded[i].error) {
-        Status s = *coded[i].error;
-        s.message = "part " + std::to_string(held[i].index + 1) + ": " + s.message;
-        s.face = -1;  // a face of the part, not of the mesh
-        return fail(std::move(s));
+  }
+
+  // Codes part h, then puts every coded part next in line into the stream (the thread that
+  // finds none putting them in does it), up to a part that failed.
+  void code_and_place(const HeldPart& h, std::span<const uint32_t> isolated, std::vector<uint32_t>& local_of) {
+    if (local_of.empty()) local_of.assign(vertex_count, kNone);
+    CodedInOrder c;
+    c.first_face = h.first_face;
+    c.coded = chunks::code_part(
+        chunks::build_part(
+            h.offsets.size() - 1,
+            [&](size_t f) {
+              return std::span<const uint32_t>(h.corners.data() + h.offsets[f], h.offsets[f + 1] - h.offsets[f]);
+            },
+            [&](uint32_t v) { return owner[v] == h.index; }, positions, isolated, local_of),
+        chunks::PartRules{options, params, box, tables});
+    std::unique_lock<std::mutex> lock(mutex);
+    coded.emplace(h.index, std::move(c));
+    if (assembling) return;
+    assembling = true;
+    for (auto it = coded.find(in_stream); it != coded.end() && !part_error; it = coded.find(in_stream)) {
+      CodedInOrder next = std::move(it->second);
+      coded.erase(it);
+      if (next.coded.error) {
+        Status e = *next.coded.error;
+        e.message = "part " + std::to_string(in_stream + 1) + ": " + e.message;
+        e.face = -1;  // a face of the part, not of the mesh
+        part_error = std::move(e);
+        waiting.clear();  // nothing after it is needed
+        break;
       }
-      assembled->add(coded[i], uint32_t(held[i].first_face), {});
-      if (options.on_part) options.on_part(held[i].index + 1, 0);
+      lock.unlock();
+      assembled->add(next.coded, uint32_t(next.first_face), {});
+      if (options.on_part) options.on_part(in_stream + 1, 0);  // (in_stream changes only here)
+      lock.lock();
+      ++in_stream;
     }
-    held.erase(held.begin(), held.begin() + long(n));
-    return std::nullopt;
+    assembling = false;
+    placed.notify_all();
+  }
+
+  // Part p is final: to a thread, or coded by the caller when enough wait (or no thread does).
+  void release(HeldPart p) {
+    std::unique_lock<std::mutex> lock(mutex);
+    if (part_error) return;
+    ++released;
+    waiting.push_back(std::move(p));
+    if (workers && waiting.size() <= kWaitingPerThread * (scratch.size() - 1)) {
+      wake.notify_one();
+      return;
+    }
+    HeldPart h = std::move(waiting.front());
+    waiting.pop_front();
+    lock.unlock();
+    code_and_place(h, {}, scratch[0]);
+  }
+
+  // Every released part coded, the caller helping; then the first failing one, if any.
+  std::optional<Status> drain() {
+    std::unique_lock<std::mutex> lock(mutex);
+    while (!waiting.empty() && !part_error) {
+      HeldPart h = std::move(waiting.front());
+      waiting.pop_front();
+      lock.unlock();
+      code_and_place(h, {}, scratch[0]);
+      lock.lock();
+    }
+    placed.wait(lock, [&] { return part_error || in_stream == released; });
+    return part_error;
+  }
+
+  std::optional<Status> part_error_now() {
+    std::lock_guard<std::mutex> lock(mutex);
+    return part_error;
   }
 };
 
@@ -128,6 +206,7 @@ PartEncoder::PartEncoder(std::span<const float> positions, const EncodeOptions& 
   s.scratch.resize(core::thread_count(options.threads));
   s.assembled.emplace(s.vertex_count, report_orders, false);
   s.report_orders = report_orders;
+  s.start_workers();
 }
 
 PartEncoder::~PartEncoder() = default;
@@ -136,32 +215,44 @@ std::optional<Status> PartEncoder::add(std::span<const uint32_t> face_offsets, s
   State& s = *state_;
   if (s.error) return s.error;
   if (s.finished) return s.fail(make_error(Error::kInvalidArgument, "add() after finish()"));
+  if (auto e = s.part_error_now()) return s.fail(std::move(*e));
+  // A part refused here is reported unless an earlier one failed to code: the first error in
+  // the parts' order, whichever thread found it first.
+  auto refuse = [&](Status bad) {
+    if (auto earlier = s.drain()) return s.fail(std::move(*earlier));
+    return s.fail(std::move(bad));
+  };
+  auto refuse_at = [&](Error code, uint64_t face, std::string message) {
+    Status e = make_error(code, std::move(message));
+    e.face = int64_t(face);
+    return refuse(std::move(e));
+  };
   if (face_offsets.size() < 2 || face_offsets.front() != 0 || face_offsets.back() != corners.size())
-    return s.fail(make_error(Error::kInvalidArgument, "part " + std::to_string(s.parts + 1) +
+    return refuse(make_error(Error::kInvalidArgument, "part " + std::to_string(s.parts + 1) +
                                                           ": face offsets do not cover its corners (or no faces)"));
   const uint32_t index = s.parts;
   for (size_t f = 0; f + 1 < face_offsets.size(); ++f) {
     if (face_offsets[f + 1] > corners.size() || face_offsets[f + 1] < face_offsets[f])
-      return s.fail(make_error(Error::kInvalidArgument, "part " + std::to_string(s.parts + 1) + ": face offsets decrease"));
+      return refuse(make_error(Error::kInvalidArgument, "part " + std::to_string(s.parts + 1) + ": face offsets decrease"));
     if (face_offsets[f + 1] - face_offsets[f] < 3)
-      return s.fail_at(Error::kDegenerateFace, s.faces + f,
+      return refuse_at(Error::kDegenerateFace, s.faces + f,
                        "face " + std::to_string(s.faces + f + 1) + " has fewer than 3 corners");
     for (uint32_t i = face_offsets[f]; i < face_offsets[f + 1]; ++i) {
       const uint32_t v = corners[i];
       if (v >= s.vertex_count)
-        return s.fail_at(Error::kBadIndex, s.faces + f,
+        return refuse_at(Error::kBadIndex, s.faces + f,
                          "face " + std::to_string(s.faces + f + 1) + " references vertex " + std::to_string(v + 1) +
                              " but the mesh has " + std::to_string(s.vertex_count) + " vertices");
+      // (the threads read the owners of earlier parts' vertices only, all set before)
       if (s.owner[v] == kNone) s.owner[v] = index;
     }
   }
-  s.held.push_back({std::vector<uint32_t>(face_offsets.begin(), face_offsets.end()),
-                    std::vector<uint32_t>(corners.begin(), corners.end()), index, s.faces});
+  // The part before this one is final now.
+  if (s.last) s.release(std::move(*s.last));
+  s.last = HeldPart{std::vector<uint32_t>(face_offsets.begin(), face_offsets.end()),
+                    std::vector<uint32_t>(corners.begin(), corners.end()), index, s.faces};
   s.faces += face_offsets.size() - 1;
   ++s.parts;
-  // Every held part but the last is final: code them once there are kBatch per thread (the
-  // threads take them in turn, so that a slow part does not leave the others idle).
-  if (s.held.size() > kBatch * s.scratch.size()) return s.code_held(s.held.size() - 1, {});
   return std::nullopt;
 }
 
@@ -174,8 +265,14 @@ Result<std::vector<uint8_t>> PartEncoder::finish(EncodeReport* report) {
   std::vector<uint32_t> isolated;
   for (uint32_t v = 0; v < s.vertex_count; ++v)
     if (s.owner[v] == kNone) isolated.push_back(v);
-  // (the vertices no face uses go to the last part, which is always still held here)
-  if (auto e = s.code_held(s.held.size(), isolated)) return *e;
+  // The last part takes the vertices no face uses.
+  {
+    std::lock_guard<std::mutex> lock(s.mutex);
+    ++s.released;
+  }
+  s.code_and_place(*s.last, isolated, s.scratch[0]);
+  s.last.reset();
+  if (auto e = s.drain()) return *s.fail(std::move(*e));
   std::vector<uint32_t>().swap(s.owner);
   stream::PolygonCode code = s.assembled->finish();
   std::vector<uint8_t> out = write_container(code.views(), kFormatMajor, code.minor);

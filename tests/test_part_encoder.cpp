@@ -189,3 +189,39 @@ TEST(PartEncoder, MessyPartsAndSymmetricMeshesAreRefused) {
   ASSERT_TRUE(r.has_value());
   EXPECT_NE(r->message.find("mirror-symmetric"), std::string::npos) << r->message;
 }
+
+// Parts are coded on threads while the caller adds more: the error reported is the first in
+// the parts' order (a part that fails to code before a later part's bad face), on any thread
+// count, and every call after it returns it again.
+TEST(PartEncoder, TheFirstFailingPartIsTheOneNamed) {
+  std::mt19937 rng(5);
+  const Mesh m = qt::jittered_torus(rng, 40, 0.2);  // 1,600 quads: 8 runs of 200
+  auto run = [&](uint32_t r) {
+    std::vector<uint32_t> offsets, corners;
+    for (uint32_t f = 200 * r; f <= 200 * (r + 1); ++f) offsets.push_back(m.face_offsets[f] - m.face_offsets[200 * r]);
+    corners.assign(m.face_indices.begin() + m.face_offsets[200 * r], m.face_indices.begin() + m.face_offsets[200 * (r + 1)]);
+    return std::pair(offsets, corners);
+  };
+  for (uint32_t threads : {1u, 2u, 3u}) {
+    SCOPED_TRACE(std::to_string(threads) + " threads");
+    EncodeOptions o;
+    o.threads = threads;
+    PartEncoder pe(m.positions, o);
+    std::optional<Status> s;
+    for (uint32_t r = 0; r < 8 && !s; ++r) {
+      auto [offsets, corners] = run(r);
+      if (r == 2) {  // a third face on the part's first edge: refused when the part is coded
+        corners.insert(corners.end(), {corners[0], corners[1], corners[6]});
+        offsets.push_back(uint32_t(corners.size()));
+      }
+      if (r == 5) corners[9] = uint32_t(m.vertex_count());  // no such vertex: refused at once
+      s = pe.add(offsets, corners);
+    }
+    ASSERT_TRUE(s.has_value());
+    EXPECT_EQ(s->message.rfind("part 3: ", 0), 0u) << s->message;
+    EXPECT_EQ(s->face, -1);
+    auto again = pe.finish();
+    ASSERT_FALSE(again.ok());
+    EXPECT_EQ(again.status().message, s->message);
+  }
+}

@@ -311,8 +311,10 @@ class StreamDecoder {
 // not yet coded: not the mesh's face arrays nor encode()'s working copies. The stream is format 13 in parts, as encode() writes
 // for a large mesh, with the caller's parts (one part owns a vertex: the first to use it;
 // vertices no face uses go to the last part); the same bytes for every thread count. Parts
-// are coded options.threads at a time as they come (options.on_part is called as each is
-// put in the stream, with 0 for the count, not known ahead). Positions only (no attributes, colours or
+// are coded on options.threads threads while the caller adds more, at most two per thread
+// waiting (options.on_part is called as each is put in the stream, one call at a time from
+// any of those threads, with 0 for the count, not known ahead); an error is the first in the
+// parts' order, returned by add() or finish(). Positions only (no attributes, colours or
 // metadata) and the polygon method; repeated positions stay separate vertices. A part the
 // strict coder refuses (messy faces), or a mirror-symmetric mesh (smaller coded whole), is an
 // Error naming it: encode() the whole mesh then.
