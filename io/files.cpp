@@ -127,12 +127,12 @@ void FileBytes::release(size_t begin, size_t end) const {
   if (to > from) ::madvise(reinterpret_cast<void*>(from), to - from, MADV_DONTNEED);
 }
 
-Result<FileBytes> FileBytes::read(const std::string& path, bool mapped) {
+Result<FileBytes> FileBytes::read(const std::string& path) {
   const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
   if (fd < 0) return Status{Error::kInvalidArgument, path + ": cannot open for reading"};
   struct stat st;
   void* map = MAP_FAILED;
-  if (mapped && ::fstat(fd, &st) == 0 && S_ISREG(st.st_mode) && st.st_size > 0)
+  if (::fstat(fd, &st) == 0 && S_ISREG(st.st_mode) && st.st_size > 0)
     map = ::mmap(nullptr, size_t(st.st_size), PROT_READ, MAP_PRIVATE, fd, 0);
   ::close(fd);  // (a mapping outlives its descriptor)
   if (map == MAP_FAILED) {

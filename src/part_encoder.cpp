@@ -151,6 +151,11 @@ struct PartEncoder::State {
       wake.notify_one();
       return;
     }
+    code_first_waiting(lock);
+  }
+
+  // The caller codes the first waiting part (lock held on entry, released on return).
+  void code_first_waiting(std::unique_lock<std::mutex>& lock) {
     HeldPart h = std::move(waiting.front());
     waiting.pop_front();
     lock.unlock();
@@ -161,10 +166,7 @@ struct PartEncoder::State {
   std::optional<Status> drain() {
     std::unique_lock<std::mutex> lock(mutex);
     while (!waiting.empty() && !part_error) {
-      HeldPart h = std::move(waiting.front());
-      waiting.pop_front();
-      lock.unlock();
-      code_and_place(h, {}, scratch[0]);
+      code_first_waiting(lock);
       lock.lock();
     }
     placed.wait(lock, [&] { return part_error || in_stream == released; });

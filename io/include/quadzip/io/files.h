@@ -24,9 +24,8 @@ Result<std::vector<uint8_t>> read_file(const std::string& path);
 // A file's bytes without a copy: mapped read-only when it is a regular file (reading a 29 MB
 // PLY into a fresh buffer took 24-43 ms here with huge pages and 95 ms without, all before the
 // threads start; mapping it, 5), read into memory otherwise (a pipe, an empty file) or when
-// given a buffer (standard input) or asked to (mapped = false). As with every program that
-// maps its input, a file cut short by another program while it is mapped ends this one
-// (SIGBUS).
+// given a buffer (standard input). As with every program that maps its input, a file cut
+// short by another program while it is mapped ends this one (SIGBUS).
 class FileBytes {
  public:
   FileBytes() = default;
@@ -37,7 +36,7 @@ class FileBytes {
   FileBytes& operator=(const FileBytes&) = delete;
   ~FileBytes();
 
-  static Result<FileBytes> read(const std::string& path, bool mapped = true);
+  static Result<FileBytes> read(const std::string& path);
 
   std::span<const uint8_t> bytes() const { return map_ ? std::span<const uint8_t>(map_, size_) : owned_; }
   std::string_view text() const { return {reinterpret_cast<const char*>(bytes().data()), bytes().size()}; }
