@@ -7,10 +7,10 @@
 #include <atomic>
 #include <condition_variable>
 #include <deque>
-#include <map>
 #include <mutex>
 #include <string>
 
+#include "chunks/in_order.h"
 #include "chunks/part_coder.h"
 #include "core/parallel.h"
 #include "core/status.h"
@@ -56,16 +56,16 @@ struct PartEncoder::State {
   uint32_t parts = 0;
   uint64_t faces = 0;
   bool finished = false, report_orders = false;
-  // The pipeline, under `mutex`: final parts waiting for a thread, in order; coded parts not
-  // yet in the stream; how many parts were released to be coded, and how many are in the
-  // stream; the first part in order that failed.
+  // The pipeline, under `mutex`: final parts waiting for a thread, in order; how many parts
+  // were released to be coded, and how many are in the stream; the first part in order that
+  // failed. The coded parts go into the stream through `in_order`.
   std::mutex mutex;
   std::condition_variable wake, placed;  // a part waits (or stop); parts went into the stream
   std::deque<HeldPart> waiting;
-  std::map<uint32_t, CodedInOrder> coded;
   uint32_t released = 0, in_stream = 0;
-  bool assembling = false, stop = false;
+  bool stop = false;
   std::optional<Status> part_error;
+  chunks::InOrder<CodedInOrder> in_order;
   std::optional<core::ThreadGroup> workers;  // last: stopped first
 
   ~State() {
@@ -102,8 +102,8 @@ struct PartEncoder::State {
     }
   }
 
-  // Codes part h, then puts every coded part next in line into the stream (the thread that
-  // finds none putting them in does it), up to a part that failed.
+  // Codes part h, then puts it and the coded parts after it into the stream in order (unless
+  // another thread is doing that), up to a part that failed.
   void code_and_place(const HeldPart& h, std::span<const uint32_t> isolated, std::vector<uint32_t>& local_of) {
     if (local_of.empty()) local_of.assign(vertex_count, kNone);
     CodedInOrder c;
@@ -116,29 +116,24 @@ struct PartEncoder::State {
             },
             [&](uint32_t v) { return owner[v] == h.index; }, positions, isolated, local_of),
         chunks::PartRules{options, params, box, tables});
-    std::unique_lock<std::mutex> lock(mutex);
-    coded.emplace(h.index, std::move(c));
-    if (assembling) return;
-    assembling = true;
-    for (auto it = coded.find(in_stream); it != coded.end() && !part_error; it = coded.find(in_stream)) {
-      CodedInOrder next = std::move(it->second);
-      coded.erase(it);
+    in_order.ready(h.index, std::move(c), [&](uint32_t q, CodedInOrder& next) {
       if (next.coded.error) {
         Status e = *next.coded.error;
-        e.message = "part " + std::to_string(in_stream + 1) + ": " + e.message;
+        e.message = "part " + std::to_string(q + 1) + ": " + e.message;
         e.face = -1;  // a face of the part, not of the mesh
+        std::lock_guard<std::mutex> lock(mutex);
         part_error = std::move(e);
         waiting.clear();  // nothing after it is needed
-        break;
+        placed.notify_all();
+        return false;
       }
-      lock.unlock();
       assembled->add(next.coded, uint32_t(next.first_face), {});
-      if (options.on_part) options.on_part(in_stream + 1, 0);  // (in_stream changes only here)
-      lock.lock();
+      if (options.on_part) options.on_part(q + 1, 0);
+      std::lock_guard<std::mutex> lock(mutex);
       ++in_stream;
-    }
-    assembling = false;
-    placed.notify_all();
+      placed.notify_all();
+      return true;
+    });
   }
 
   // Part p is final: to a thread, or coded by the caller when enough wait (or no thread does).

@@ -7,6 +7,7 @@
 #include <optional>
 #include <string>
 
+#include "chunks/in_order.h"
 #include "chunks/part_coder.h"
 #include "chunks/partition.h"
 #include "chunks/stitch.h"
@@ -51,7 +52,6 @@ Result<stream::PolygonCode> code_chunked(const Mesh& mesh, const EncodeOptions& 
   };
   // Every region but the last has part_faces faces: their count is known before they grow.
   const uint64_t most = std::max<uint64_t>(1, (mesh.face_count() + options.part_faces - 1) / options.part_faces);
-  std::vector<CodedPart> coded(most);
   // The calling thread grows the regions, publishing each, then codes parts too; the others
   // code each part as soon as its region is out.
   std::mutex published_mutex;
@@ -66,43 +66,30 @@ Result<stream::PolygonCode> code_chunked(const Mesh& mesh, const EncodeOptions& 
   std::mutex progress_mutex;  // on_part: one call at a time
   uint32_t parts_coded = 0;
   std::optional<Status> check;
-  // Parts are assembled in order as they come, by the thread that codes the next one in line,
-  // beside the coding of the others (after them all, the assembly was 9 ms of one thread at
-  // 1M quads, the others idle); from when the check is done, whose memory goes first. Up to a
-  // part that failed, whose error is returned below.
-  std::optional<PartAssembler> assembled;
-  std::mutex assembly_mutex;
-  std::vector<uint8_t> coded_yet(most, 0);  // these four under assembly_mutex
-  uint32_t assembled_parts = 0;
-  bool checked = false, assembling = false;
-  // part: the part just coded, or none when the check is done.
-  auto assemble_in_order = [&](std::optional<uint32_t> part) {
-    std::unique_lock<std::mutex> lock(assembly_mutex);
-    if (part)
-      coded_yet[*part] = 1;
-    else
-      checked = true;
-    if (assembling || !checked) return;  // that thread, or the check's, will take this part too
-    assembling = true;
-    if (!assembled) assembled.emplace(nv, true, params.want_positions);
-    while (assembled_parts < most && coded_yet[assembled_parts] && !coded[assembled_parts].error) {
-      const uint32_t q = assembled_parts++;
-      lock.unlock();
-      assembled->add(coded[q], 0, cut.faces(q));
-      lock.lock();
+  // Parts go into the stream as they come, in order, from when the check is done (its memory
+  // goes first), up to the first that failed (in the parts' order, whichever thread found it).
+  InOrder<CodedPart> in_order(/*open=*/false);
+  std::optional<PartAssembler> assembled;  // made by the first take
+  std::optional<Status> failed;
+  auto take = [&](uint32_t q, CodedPart& c) {
+    if (c.error) {
+      failed = std::move(c.error);
+      return false;
     }
-    assembling = false;
+    if (!assembled) assembled.emplace(nv, true, params.want_positions);
+    assembled->add(c, 0, cut.faces(q));
+    return true;
   };
   auto work = [&] {
     if (!check_taken.exchange(true)) {
       auto table = conn::build_edge_table(mesh, /*borrow=*/true);
       if (!table.ok()) check = table.status();
       refused = check.has_value();
-      if (!refused) assemble_in_order(std::nullopt);
+      if (!refused) in_order.open(take);
     }
     std::vector<uint32_t> local_of;
     for (;;) {
-      if (refused) return;
+      if (refused || in_order.stopped()) return;
       const uint32_t p = next.fetch_add(1);
       bool last;
       {
@@ -112,8 +99,9 @@ Result<stream::PolygonCode> code_chunked(const Mesh& mesh, const EncodeOptions& 
         last = finished && p + 1 == published;
       }
       if (local_of.empty()) local_of.assign(nv, kNoLocal);
-      code_region(p, last, local_of, coded[p]);
-      assemble_in_order(p);
+      CodedPart coded;
+      code_region(p, last, local_of, coded);
+      in_order.ready(p, std::move(coded), take);
       if (options.on_part) {
         std::lock_guard<std::mutex> lock(progress_mutex);
         options.on_part(++parts_coded, uint32_t(most));
@@ -135,13 +123,9 @@ Result<stream::PolygonCode> code_chunked(const Mesh& mesh, const EncodeOptions& 
     work();
   }
   if (check) return *check;
-  const uint32_t parts = cut.count();
-  coded.resize(parts);
-  for (const CodedPart& c : coded)
-    if (c.error) return *c.error;
-
+  if (failed) return *failed;
+  if (in_order.taken() != cut.count()) return make_error(Error::kInvalidArgument, "a part was not coded");
   if (!assembled) assembled.emplace(nv, true, params.want_positions);
-  for (uint32_t p = assembled_parts; p < parts; ++p) assembled->add(coded[p], 0, cut.faces(p));
   return assembled->finish();
 }
 

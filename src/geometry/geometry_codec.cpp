@@ -476,12 +476,16 @@ GridBox grid_box(std::span<const float> p, unsigned threads) {
   const size_t ranges = n >= 65536 ? std::min(core::thread_count(threads), 8u) : 1;
   std::vector<Bounds> part(ranges);
   core::parallel_for(ranges, unsigned(ranges), [&](size_t r) {
-    Bounds& o = part[r];
+    // Kept here and stored once: the ranges' bounds share a cache line, and the compiler must
+    // store each update (they are floats, as the positions are), so on two threads the box
+    // took 6 ms against 3 on one.
+    Bounds o;
     for (size_t v = n * r / ranges, end = n * (r + 1) / ranges; v < end; ++v)
       for (int k = 0; k < 3; ++k) {
         const float x = p[3 * v + size_t(k)];
         if (std::isfinite(x)) o.lo[k] = std::min(o.lo[k], x), o.hi[k] = std::max(o.hi[k], x);
       }
+    part[r] = o;
   });
   for (int k = 0; k < 3; ++k) {
     float lo = INFINITY, hi = -INFINITY;
