@@ -371,6 +371,7 @@ int cmd_compress(const std::string& in, const std::string& out, bool force, cons
 
 int cmd_decompress(const std::string& in, const std::string& out, bool force, unsigned threads) {
   if (fs::is_directory(in)) return cmd_batch(false, in, out, force, {}, threads);
+  quadzip::cli::share_one_heap();
   decompress_file(in, out, force, true, threads);
   return 0;
 }

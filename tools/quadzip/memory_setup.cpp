@@ -37,4 +37,10 @@ void keep_freed_blocks() {
 #endif
 }
 
+void share_one_heap() {
+#if defined(__GLIBC__)
+  mallopt(M_ARENA_MAX, 1);
+#endif
+}
+
 }  // namespace quadzip::cli

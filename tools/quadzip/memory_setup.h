@@ -20,4 +20,14 @@ void use_huge_pages(char** argv);
 // mesh anyway, and kept blocks raised its peak by 20 MB for no time.
 void keep_freed_blocks();
 
+// All threads allocate from the main heap (glibc's arena_max = 1), for a single file's
+// decompression part by part: each decoding thread's per-part arrays are otherwise faulted in
+// afresh in an arena of its own, 4 KB pages at a time (glibc's huge-page advice covers the main
+// heap only: twice the page faults on two threads), while with one heap a part reuses what the
+// last part on any thread freed, and its few allocations per part hardly contend. 1M quads to
+// PLY on 2 threads, 12 turns each: 128.7 -> 122.6 ms first quartile, 2/1 0.61 -> 0.59
+// (docs/JOURNAL.md, session 24). Not for a folder, whose threads each decode a whole mesh.
+// Before any thread starts.
+void share_one_heap();
+
 }  // namespace quadzip::cli
